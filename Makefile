@@ -1,0 +1,138 @@
+# flexascent — top-level build.  Out-of-tree objects in $(BUILD); pkg-config for every library.
+#   make            build everything (installs missing Debian packages first: make deps)
+#   make run        the daemon on 127.0.0.1:8080 with its SQLite store in ./var
+#   make test       every test suite (alias: check)
+#   make bench      benchmarks (figures, not assertions)
+#   make SANITIZER=address|undefined|thread test-unit
+#   make install PREFIX=/usr/local DESTDIR=
+
+PREFIX ?= /usr/local
+BINDIR ?= $(PREFIX)/bin
+SANITIZER ?=
+
+ifeq ($(SANITIZER),)
+BUILD ?= build
+SANFLAGS :=
+else ifneq ($(filter $(SANITIZER),address undefined thread),)
+BUILD ?= build/$(SANITIZER)
+SANFLAGS := -fsanitize=$(SANITIZER) -fno-omit-frame-pointer
+ifeq ($(SANITIZER),undefined)
+SANFLAGS += -fno-sanitize-recover=undefined
+endif
+else
+$(error SANITIZER must be one of: address undefined thread (got '$(SANITIZER)'))
+endif
+
+CC ?= cc
+PKG_CONFIG ?= pkg-config
+WARNINGS := -Wall -Wextra -Wshadow -Wpointer-arith -Wstrict-prototypes -Wmissing-prototypes \
+            -Wformat=2 -Wvla -Wno-unused-parameter
+OPT ?= -O2 -g
+BASE_CFLAGS := -std=c11 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE $(OPT) $(WARNINGS) \
+               $(SANFLAGS) -MMD -MP -I.
+ALL_CFLAGS = $(BASE_CFLAGS) $(PKG_CFLAGS) $(CFLAGS)
+ALL_LDFLAGS = $(SANFLAGS) $(LDFLAGS)
+
+# Libraries (pkg-config where the package ships a .pc file)
+LAPACK_LIBS := $(shell $(PKG_CONFIG) --libs lapacke 2>/dev/null || echo -llapacke) -llapack -lblas
+CJSON_LIBS := $(shell $(PKG_CONFIG) --libs libcjson 2>/dev/null || echo -lcjson)
+MHD_LIBS := $(shell $(PKG_CONFIG) --libs libmicrohttpd 2>/dev/null)
+SQLITE_LIBS := $(shell $(PKG_CONFIG) --libs sqlite3 2>/dev/null)
+RENDER_LIBS := $(shell $(PKG_CONFIG) --libs osmesa libpng freetype2 2>/dev/null)
+CMOCKA_LIBS := $(shell $(PKG_CONFIG) --libs cmocka 2>/dev/null)
+PKG_CFLAGS := $(shell $(PKG_CONFIG) --cflags lapacke libcjson libmicrohttpd sqlite3 osmesa libpng freetype2 cmocka 2>/dev/null)
+
+ENGINE_SRC := $(wildcard engine/*.c)
+API_SRC := $(wildcard api/*.c)
+RENDER_SRC := $(wildcard render/*.c)
+SERVER_SRC := $(wildcard server/*.c)
+CLI_SRC := $(wildcard cli/*.c)
+UNIT_SRC := $(wildcard tests/unit/test_*.c)
+BENCH_SRC := $(wildcard bench/*.c)
+
+obj = $(patsubst %.c,$(BUILD)/obj/%.o,$(1))
+
+LIB_ENGINE := $(BUILD)/libfaengine.a
+LIB_API := $(BUILD)/libfaapi.a
+LIB_RENDER := $(BUILD)/libfarender.a
+CLI_BIN := $(BUILD)/flexascent
+SERVER_BIN := $(BUILD)/flexascentd
+UNIT_BINS := $(patsubst tests/unit/%.c,$(BUILD)/tests/%,$(UNIT_SRC))
+BENCH_BINS := $(patsubst bench/%.c,$(BUILD)/bench/%,$(BENCH_SRC))
+
+# Link order: server/cli -> render -> api -> engine -> system libraries
+LINK_ALL = $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE) $(RENDER_LIBS) $(CJSON_LIBS) $(LAPACK_LIBS) -lpthread -lm
+
+.PHONY: all deps run test check test-unit test-cli test-server test-render test-ui bench \
+        install uninstall clean golden asan ubsan
+
+all: deps
+	@$(MAKE) --no-print-directory binaries
+
+.PHONY: binaries
+binaries: $(CLI_BIN) $(SERVER_BIN) $(UNIT_BINS) $(BENCH_BINS)
+
+deps:
+	@scripts/deps.sh
+
+$(BUILD)/obj/%.o: %.c
+	@mkdir -p $(dir $@)
+	$(CC) $(ALL_CFLAGS) -c $< -o $@
+
+$(LIB_ENGINE): $(call obj,$(ENGINE_SRC))
+	@mkdir -p $(dir $@)
+	$(AR) rcs $@ $^
+$(LIB_API): $(call obj,$(API_SRC))
+	@mkdir -p $(dir $@)
+	$(AR) rcs $@ $^
+$(LIB_RENDER): $(call obj,$(RENDER_SRC))
+	@mkdir -p $(dir $@)
+	$(AR) rcs $@ $^
+
+$(CLI_BIN): $(call obj,$(CLI_SRC)) $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE)
+	$(CC) $(ALL_LDFLAGS) -o $@ $(call obj,$(CLI_SRC)) $(LINK_ALL)
+
+$(SERVER_BIN): $(call obj,$(SERVER_SRC)) $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE)
+	$(CC) $(ALL_LDFLAGS) -o $@ $(call obj,$(SERVER_SRC)) $(LINK_ALL) $(MHD_LIBS) $(SQLITE_LIBS)
+
+# Unit tests may reach internal headers of any layer; each links everything it might need.
+$(BUILD)/tests/%: $(BUILD)/obj/tests/unit/%.o $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE)
+	@mkdir -p $(dir $@)
+	$(CC) $(ALL_LDFLAGS) -o $@ $< $(LINK_ALL) $(CMOCKA_LIBS)
+
+$(BUILD)/bench/%: $(BUILD)/obj/bench/%.o $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE)
+	@mkdir -p $(dir $@)
+	$(CC) $(ALL_LDFLAGS) -o $@ $< $(LINK_ALL)
+
+run: all
+	$(SERVER_BIN) --listen 127.0.0.1:8080 --data ./var
+
+# Every suite; each runner ends with "N passed, N failed"; tests/run.sh sums them.
+test: all
+	@BUILD=$(BUILD) tests/run.sh all
+check: test
+
+test-unit: deps
+	@$(MAKE) --no-print-directory $(UNIT_BINS)
+	@BUILD=$(BUILD) tests/run.sh unit
+
+test-cli test-server test-render test-ui: all
+	@BUILD=$(BUILD) tests/run.sh $(patsubst test-%,%,$@)
+
+bench: all
+	@BUILD=$(BUILD) bench/run.sh
+
+golden: all
+	@BUILD=$(BUILD) tests/render/regen-golden.sh
+
+install: all
+	install -d $(DESTDIR)$(BINDIR)
+	install -m 755 $(CLI_BIN) $(SERVER_BIN) $(DESTDIR)$(BINDIR)/
+
+uninstall:
+	rm -f $(DESTDIR)$(BINDIR)/flexascent $(DESTDIR)$(BINDIR)/flexascentd
+
+clean:
+	rm -rf build
+
+-include $(shell find $(BUILD)/obj -name '*.d' 2>/dev/null)

@@ -1,0 +1,517 @@
+/* flexascent engine: pitch-plane response and bending loads of a flexible launch vehicle
+ * ascending through a detailed wind profile.  Physics contract: shared/MODEL.md.
+ *
+ * Pure library: no I/O, no globals, re-entrant.  Every allocation goes through the allocator
+ * hook of fa_alloc (default: malloc/free).  Units are consistent within a spec: US (ft, slug,
+ * lbf, s) or SI (m, kg, N, s); angles are radians inside the engine (the JSON layer converts
+ * degrees).  Only the atmosphere and g0 depend on the unit system.
+ */
+#ifndef FLEXASCENT_H
+#define FLEXASCENT_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define FA_VERSION "0.1.0"
+
+/* ---------------------------------------------------------------------------------------- */
+/* Status codes: positive informative, zero ok, negative failure (CVODE convention).        */
+/* ---------------------------------------------------------------------------------------- */
+#define FA_STATUS_LIST(X)                                                                     \
+    X(FA_CANCELLED, 2, "cancelled by the caller")                                              \
+    X(FA_REACHED_END, 1, "reached the end time")                                               \
+    X(FA_OK, 0, "ok")                                                                          \
+    X(FA_ENOMEM, -1, "out of memory")                                                          \
+    X(FA_EINVAL, -2, "invalid argument")                                                       \
+    X(FA_ESPEC, -3, "invalid specification")                                                   \
+    X(FA_ESTEP_MIN, -4, "step size fell below dt_min")                                         \
+    X(FA_ENONFINITE, -5, "non-finite state or derivative")                                     \
+    X(FA_EMAX_STEPS, -6, "too many steps")                                                     \
+    X(FA_EGROUND, -7, "vehicle hit the ground")                                                \
+    X(FA_ERHS, -8, "right-hand side failed")                                                   \
+    X(FA_ELINALG, -9, "linear algebra failure (matrix not positive definite)")                 \
+    X(FA_EEIGEN, -10, "eigen-solver failure")                                                  \
+    X(FA_ENOLIFTOFF, -11, "vehicle does not lift off (thrust below weight)")
+
+typedef enum {
+#define FA_X_ENUM(name, value, msg) name = value,
+    FA_STATUS_LIST(FA_X_ENUM)
+#undef FA_X_ENUM
+} fa_status;
+
+/* Static message for a status code; never NULL. */
+const char *fa_strerror(int status);
+
+/* Caller-owned error detail: which spec path, which value, which rule. */
+typedef struct {
+    int status;
+    char path[128];
+    char message[384];
+} fa_error;
+
+void fa_error_set(fa_error *err, int status, const char *path, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 4, 5)))
+#endif
+    ;
+
+/* ---------------------------------------------------------------------------------------- */
+/* Allocator hook (Lua lua_Alloc style).  realloc semantics: ptr NULL = malloc, size 0 = free.*/
+/* ---------------------------------------------------------------------------------------- */
+typedef void *(*fa_alloc_fn)(void *ud, void *ptr, size_t size);
+typedef struct {
+    fa_alloc_fn fn;
+    void *ud;
+} fa_alloc;
+/* The default allocator (malloc/realloc/free). */
+const fa_alloc *fa_alloc_default(void);
+void *fa_malloc(const fa_alloc *a, size_t size);          /* NULL on failure */
+void *fa_calloc(const fa_alloc *a, size_t n, size_t size); /* zeroed; NULL on failure */
+void *fa_realloc(const fa_alloc *a, void *p, size_t size);
+void fa_free(const fa_alloc *a, void *p);                  /* accepts NULL */
+
+/* ---------------------------------------------------------------------------------------- */
+/* Units and constants                                                                       */
+/* ---------------------------------------------------------------------------------------- */
+typedef enum { FA_UNITS_US = 0, FA_UNITS_SI = 1 } fa_units;
+
+#define FA_FT 0.3048            /* m per ft (exact) */
+#define FA_SLUG 14.59390293720636 /* kg per slug */
+#define FA_LBF 4.4482216152605  /* N per lbf (exact) */
+#define FA_G0_SI 9.80665        /* m/s^2 (exact) */
+#define FA_G0_US (FA_G0_SI / FA_FT) /* 32.17404855643 ft/s^2 */
+#define FA_PI 3.14159265358979323846
+#define FA_DEG (FA_PI / 180.0)
+
+double fa_g0(fa_units u);
+
+/* ---------------------------------------------------------------------------------------- */
+/* US Standard Atmosphere 1976 (identical to 1962 below 51 km), 0..86 km geometric.          */
+/* ---------------------------------------------------------------------------------------- */
+typedef struct {
+    double temperature;    /* K (both unit systems) */
+    double pressure;       /* Pa or lbf/ft^2 */
+    double density;        /* kg/m^3 or slug/ft^3 */
+    double speed_of_sound; /* m/s or ft/s */
+} fa_atmos;
+
+/* Properties at geometric altitude h (m or ft by u).  Below -5 km or above 86 km the last
+ * layer's formulas are continued (returns FA_REACHED_END as a warning there, FA_OK inside). */
+int fa_atmosphere(double h, fa_units u, fa_atmos *out);
+
+/* ---------------------------------------------------------------------------------------- */
+/* 1-D tables: linear interpolation, end values held, cached bracketing (hunt search).       */
+/* ---------------------------------------------------------------------------------------- */
+typedef struct {
+    size_t n;        /* number of points, >= 1 (n == 1: constant) */
+    const double *x; /* strictly increasing, borrowed */
+    const double *y;
+} fa_table;
+
+/* Index i with x[i] <= xq < x[i+1] (clamped to [0, n-2]); *hint is the cached bracket,
+ * updated; O(1) for nearby queries, O(log n) otherwise. */
+size_t fa_bracket(const double *x, size_t n, double xq, size_t *hint);
+/* Linear interpolation with held end values. hint may be NULL. */
+double fa_table_eval(const fa_table *t, double xq, size_t *hint);
+/* Derivative dy/dx of the piece containing xq (0 outside the table). */
+double fa_table_slope(const fa_table *t, double xq, size_t *hint);
+/* Integral of the table from x[0] (held value before) to xq. */
+double fa_table_integral(const fa_table *t, double xq);
+
+/* ---------------------------------------------------------------------------------------- */
+/* ODE integration (GSL gsl_odeiv2 style)                                                    */
+/* ---------------------------------------------------------------------------------------- */
+
+/* RHS: dydt = f(t, y).  Returns 0 ok, > 0 recoverable (retry with a smaller step),
+ * < 0 abort (the value is returned by the evolve functions as the status). */
+typedef int (*fa_rhs_fn)(double t, const double *y, double *dydt, void *params);
+
+typedef struct {
+    fa_rhs_fn rhs;
+    size_t dim;
+    void *params;
+} fa_ode_system;
+
+typedef struct fa_stepper_type fa_stepper_type;
+extern const fa_stepper_type *const fa_stepper_rk4_richardson; /* the paper's method */
+extern const fa_stepper_type *const fa_stepper_dopri5;         /* Dormand-Prince 5(4) */
+extern const fa_stepper_type *const fa_stepper_rk4;            /* plain RK4, fixed step */
+
+/* NULL for an unknown name. Names: "rk4-richardson", "dopri5", "rk4". */
+const fa_stepper_type *fa_stepper_lookup(const char *name);
+const char *fa_stepper_name(const fa_stepper_type *t);
+int fa_stepper_order(const fa_stepper_type *t); /* order of the accepted solution */
+
+typedef struct {
+    double rtol;       /* relative tolerance, > 0 */
+    double atol;       /* absolute tolerance, > 0 (scaled per component by atol_scale) */
+    const double *atol_scale; /* optional per-component multipliers of atol (borrowed), or NULL */
+    double dt_initial; /* first step */
+    double dt_min;     /* a step below this fails with FA_ESTEP_MIN */
+    double dt_max;     /* upper bound of the step */
+    unsigned long max_steps; /* 0 = unlimited */
+    int fixed_step;    /* nonzero: never adapt, always dt_initial (still lands on stops) */
+} fa_ode_opts;
+
+void fa_ode_opts_init(fa_ode_opts *o); /* rtol 1e-6, atol 1e-8, dt 1e-3, dt_min 1e-9, dt_max 1 */
+/* Checks ranges and cross-field rules; fills err with the field name. */
+int fa_ode_opts_validate(const fa_ode_opts *o, fa_error *err);
+
+typedef struct {
+    unsigned long steps;          /* accepted */
+    unsigned long rejected_steps;
+    unsigned long rhs_evaluations;
+    double last_dt;
+    double min_dt_used;
+    double max_dt_used;
+} fa_ode_stats;
+
+typedef struct fa_evolve fa_evolve;
+
+/* Create an evolve object owning the work vectors for `type` on systems of dimension dim. */
+int fa_evolve_create(const fa_alloc *a, const fa_stepper_type *type, size_t dim,
+                     const fa_ode_opts *opts, fa_evolve **out);
+void fa_evolve_free(fa_evolve **pp);
+void fa_evolve_reset(fa_evolve *e); /* forget step-size history and counters */
+
+/* Advance (t, y) toward t1 by one accepted step, never passing t1 and landing on it exactly
+ * when reached (the last step is shortened).  On failure t and y stay at the last accepted
+ * point and the status is returned: FA_ESTEP_MIN, FA_ENONFINITE, FA_EMAX_STEPS, or the RHS's
+ * negative code.  Returns FA_OK after a step. */
+int fa_evolve_step(fa_evolve *e, const fa_ode_system *sys, double *t, double t1, double *y);
+
+/* Integrate from *t to t1 exactly (many steps).  cancel (may be NULL) is checked every step;
+ * when it becomes nonzero the function returns FA_CANCELLED at the last accepted point. */
+int fa_evolve_apply(fa_evolve *e, const fa_ode_system *sys, double *t, double t1, double *y,
+                    const volatile int *cancel);
+
+/* Dense output inside the last accepted step [t_prev, t]: fills y_out at tq.  Supported by
+ * dopri5 (4th-order continuous extension) and by the RK4 family (cubic Hermite).
+ * Returns FA_EINVAL if tq is outside the last step or no step was taken. */
+int fa_evolve_dense(const fa_evolve *e, double tq, double *y_out);
+
+const fa_ode_stats *fa_evolve_stats(const fa_evolve *e);
+double fa_evolve_next_dt(const fa_evolve *e);
+
+/* ---------------------------------------------------------------------------------------- */
+/* Job specification (plain data; the api layer fills it from JSON and owns the arrays).     */
+/* ---------------------------------------------------------------------------------------- */
+
+/* A scalar that may vary with time (or Mach): n == 1 means constant. */
+typedef fa_table fa_sched;
+
+typedef struct {
+    double x0, x1;   /* station range (from the aft end), x0 < x1 */
+    double mass;     /* total mass of the segment, spread uniformly */
+} fa_mass_segment;
+
+typedef struct {
+    double x;        /* station */
+    double mass;
+    double inertia;  /* pitch moment of inertia about its own c.g. */
+} fa_point_mass;
+
+typedef struct {
+    char name[32];
+    double x_bottom;      /* station of the flat tank bottom */
+    double radius;        /* tank radius */
+    double density;       /* liquid density (mass per volume) */
+    double mass0;         /* propellant mass at t = 0 */
+    double flow_fraction; /* share of the engine mass flow drawn from this tank, 0..1 */
+    double slosh_damping; /* damping ratio of the first slosh mode */
+    int slosh;            /* nonzero: the first antisymmetric slosh mode is a DOF */
+} fa_tank;
+
+/* Given slosh masses (instead of tank-derived ones): tables in time. */
+typedef struct {
+    char name[32];
+    fa_table mass, station, frequency_hz, damping;
+} fa_slosh_given;
+
+typedef enum {
+    FA_AERO_NOSE_LINEAR = 0,  /* linear build-up from the tip over length `length` */
+    FA_AERO_EXP_DECAY = 1,    /* (CN/lambda) exp(-(x_start - x)/lambda) for x < x_start */
+    FA_AERO_UNIFORM = 2       /* CN spread uniformly over [x0, x1] */
+} fa_aero_kind;
+
+typedef struct {
+    fa_aero_kind kind;
+    double x0, x1;          /* NOSE_LINEAR: x1 = tip, x0 = shoulder; EXP: x1 = start (x0 unused);
+                               UNIFORM: range */
+    double decay_length;    /* EXP_DECAY only */
+    fa_table cn_alpha;      /* normal-force slope of this component (per rad) vs Mach */
+} fa_aero_component;
+
+/* Given bending modes (instead of computed): at nt times, shapes on ns stations. */
+typedef struct {
+    size_t n_modes, n_times, n_stations;
+    const double *times;     /* [nt] */
+    const double *stations;  /* [ns] */
+    const double *frequency_hz;      /* [nt * n_modes] (time-major) */
+    const double *damping;           /* [nt * n_modes] */
+    const double *generalized_mass;  /* [nt * n_modes] */
+    const double *shape;             /* [(nt * n_modes) * ns] */
+    const double *slope;             /* [(nt * n_modes) * ns] */
+} fa_modes_given;
+
+typedef enum { FA_PITCH_TABLE = 0, FA_PITCH_ZERO_LIFT = 1 } fa_pitch_kind;
+typedef enum { FA_EQ_BASELINE = 0, FA_EQ_FULL = 1 } fa_equations;
+
+typedef struct {
+    fa_units units;
+
+    /* geometry */
+    double length, diameter, ref_area; /* ref_area 0 = pi d^2 / 4 */
+    double nose_length;                /* cone length (for drawing and the default aero) */
+
+    /* mass model (structure and fixed items; tanks add liquid) */
+    size_t n_segments;   const fa_mass_segment *segments;
+    size_t n_points;     const fa_point_mass *points;
+    size_t n_tanks;      const fa_tank *tanks;
+    size_t n_slosh_given; const fa_slosh_given *slosh_given;
+    size_t n_table_times; const double *table_times; /* times at which mass/modes are tabulated */
+
+    /* structure */
+    fa_table stiffness;        /* EI vs station (linear between points) */
+    size_t n_elements;         /* beam elements over the length */
+    size_t n_modes;            /* bending modes used (0 = rigid) */
+    double modal_damping;      /* structural damping ratio of computed modes */
+    const fa_modes_given *modes_given; /* non-NULL: use these instead of the beam */
+
+    /* propulsion */
+    fa_table thrust;           /* vs time: vacuum thrust if nozzle_exit_area > 0, else actual */
+    double nozzle_exit_area;   /* altitude compensation T = T_vac - p A_e when > 0 */
+    fa_table mass_flow;        /* total propellant mass flow vs time (mass per s) */
+    double burnout_time;       /* thrust and flow end here (0 = end of the thrust table) */
+    double gimbal_station;     /* x_g */
+    double gimbaled_fraction;  /* T_c / T */
+    double engine_mass;        /* gimbaled mass m_E (part of the point masses at delta = 0) */
+    double engine_cg_offset;   /* l_E: engine c.g. aft of the gimbal */
+    double engine_inertia;     /* I_E about its own c.g. */
+
+    /* aerodynamics */
+    size_t n_aero;  const fa_aero_component *aero;
+    fa_table axial_coeff;      /* C_A vs Mach */
+
+    /* control */
+    fa_sched gain_a;           /* K_A (rad/rad) vs time */
+    fa_sched gain_r;           /* K_R (s) */
+    fa_sched gain_i;           /* K_I (1/s) */
+    double filter_num[3];      /* n0, n1, n2 */
+    double filter_den[2];      /* d0, d1 */
+    double actuator_tau, actuator_omega, actuator_zeta;
+    double delta_max;          /* command limit (rad), > 0 */
+    double delta_rate_max;     /* rate limit (rad/s), 0 = none */
+    double sensor_attitude_station, sensor_rate_station;
+    int command_rate_feedforward;
+    int control_on;            /* 0 = open loop (delta_c = 0) */
+
+    /* trajectory */
+    double launch_altitude;
+    double vertical_rise_time;
+    fa_pitch_kind pitch_kind;
+    fa_table pitch_table;      /* theta command vs time (rad), when PITCH_TABLE */
+    double kick_angle;         /* zero-lift: flight-path turn during the kick (rad) */
+    double kick_duration;      /* zero-lift: kick from vertical_rise_time over this duration */
+
+    /* wind: in-plane headwind component vs altitude */
+    fa_table wind;
+
+    /* model switches */
+    fa_equations equations;
+    int aero_pitch_damping;    /* theta-dot xi / V term */
+    int thrust_follower;       /* T u'_g terms */
+    int tail_wags_dog;         /* engine inertia terms */
+    int slosh_couple;          /* C_k = a_x m_k zeta_k */
+    int gravity_on;
+    int aero_on;
+    int thrust_on;
+    int gravity_inverse_square; /* g(h) = g0 (r0/(r0+h))^2 */
+    int nominal_mach;          /* paper mode: aero coefficients from a nominal Mach-time table */
+    fa_table nominal_mach_table;
+    int frozen;                /* freeze mass/modal/atmosphere tables at t = 0 (tests) */
+
+    /* initial conditions beyond the pad (tests): optional, length = state dim or NULL */
+    const double *initial_state;
+    size_t initial_state_len;
+
+    /* integration */
+    const char *method;        /* stepper name */
+    fa_ode_opts ode;
+    double t_final;
+    double output_interval;
+
+    /* outputs */
+    size_t n_stations; const double *stations; /* bending-moment stations */
+    int envelope;              /* compute the max/min envelope along the vehicle */
+} fa_spec;
+
+/* Fill every field with the engine's defaults (no vehicle: arrays empty). */
+void fa_spec_init(fa_spec *s);
+/* Check ranges and cross-field rules; reports the first failure with its spec path.
+ * (The api layer reports all JSON-level problems; this is the engine's own guard.) */
+int fa_spec_check(const fa_spec *s, fa_error *err);
+
+/* ---------------------------------------------------------------------------------------- */
+/* State vector layout (MODEL.md §2)                                                          */
+/* ---------------------------------------------------------------------------------------- */
+enum {
+    FA_Y_R = 0, FA_Y_H = 1, FA_Y_VX = 2, FA_Y_VY = 3, FA_Y_THETA = 4, FA_Y_THETADOT = 5,
+    FA_Y_ELASTIC = 6 /* then q[n], qdot[n], zeta[m], zetadot[m], xf1, xf2, xI, d, dd, ddd */
+};
+typedef struct {
+    size_t n_modes, n_slosh, dim;
+    size_t q, qdot, zeta, zetadot, xf1, xf2, xi, delta, deltadot, deltaddot;
+} fa_layout;
+void fa_layout_init(fa_layout *l, size_t n_modes, size_t n_slosh);
+
+/* ---------------------------------------------------------------------------------------- */
+/* Result: columnar histories sampled every output_interval, summary, solver stats.          */
+/* ---------------------------------------------------------------------------------------- */
+
+/* Scalar histories (order fixed; names in fa_hist_name). */
+#define FA_HIST_LIST(X)                                            \
+    X(FA_H_T, "t", "s")                                            \
+    X(FA_H_ALTITUDE, "altitude", "L")                              \
+    X(FA_H_RANGE, "range", "L")                                    \
+    X(FA_H_VELOCITY, "velocity", "L/s")                            \
+    X(FA_H_AIRSPEED, "airspeed", "L/s")                            \
+    X(FA_H_MACH, "mach", "1")                                      \
+    X(FA_H_Q, "dynamic_pressure", "F/L2")                          \
+    X(FA_H_DENSITY, "density", "M/L3")                             \
+    X(FA_H_SOUND, "speed_of_sound", "L/s")                         \
+    X(FA_H_THETA, "theta", "deg")                                  \
+    X(FA_H_THETA_CMD, "theta_command", "deg")                      \
+    X(FA_H_GAMMA, "gamma", "deg")                                  \
+    X(FA_H_ALPHA, "alpha", "deg")                                  \
+    X(FA_H_ALPHA_WIND, "alpha_wind", "deg")                        \
+    X(FA_H_ALPHA_TOTAL, "alpha_total", "deg")                      \
+    X(FA_H_DELTA, "delta", "deg")                                  \
+    X(FA_H_DELTA_CMD, "delta_command", "deg")                      \
+    X(FA_H_WIND, "wind", "L/s")                                    \
+    X(FA_H_THETADOT, "theta_rate", "deg/s")                        \
+    X(FA_H_THRUST, "thrust", "F")                                  \
+    X(FA_H_MASS, "mass", "M")                                      \
+    X(FA_H_XCG, "x_cg", "L")                                       \
+    X(FA_H_AXIAL_ACCEL, "axial_acceleration", "L/s2")              \
+    X(FA_H_NORMAL_FORCE, "normal_force", "F")
+
+typedef enum {
+#define FA_X_ENUM(id, name, unit) id,
+    FA_HIST_LIST(FA_X_ENUM)
+#undef FA_X_ENUM
+    FA_H_COUNT
+} fa_hist_id;
+
+const char *fa_hist_name(int id);
+/* Unit class: "L" length, "F" force, "M" mass, combos; resolved by fa_unit_label. */
+const char *fa_hist_unit_class(int id);
+/* Unit label for a class in a unit system, e.g. ("F/L2", US) -> "lbf/ft^2". */
+const char *fa_unit_label(const char *unit_class, fa_units u);
+
+/* Per-table-time modal data as flown. */
+typedef struct {
+    double time;
+    double frequency_hz, damping, generalized_mass;
+} fa_mode_point;
+
+typedef struct {
+    double station, max, min, time_of_max, time_of_min;
+} fa_station_peak;
+
+typedef struct {
+    double value, time, mach, altitude;
+} fa_peak;
+
+typedef struct {
+    const fa_alloc *alloc;
+    fa_units units;
+    int status;             /* FA_OK / FA_REACHED_END = success; < 0 failure */
+    char reason[256];       /* empty on success */
+
+    size_t n_out, cap_out;  /* samples stored / capacity */
+    double *hist[FA_H_COUNT];
+    size_t n_modes, n_slosh, n_stations;
+    double *mode_q;         /* [n_modes][cap_out]: mode i at mode_q[i*cap_out + k] */
+    double *mode_qdot;
+    double *slosh;          /* [n_slosh][cap_out] */
+    double *bending;        /* [n_stations][cap_out] force-summation bending moment */
+    double *shear;          /* [n_stations][cap_out] */
+    double *bending_md;     /* [n_stations][cap_out] mode-displacement cross-check */
+    double *closure_moment; /* [cap_out] residual M_b at the aft end (loads self-check) */
+    double *closure_shear;  /* [cap_out] */
+    char (*slosh_names)[32];
+    double *stations;       /* [n_stations] copy */
+
+    /* envelope along the vehicle: node stations */
+    size_t n_env;
+    double *env_station, *env_max, *env_min, *env_at_maxq;
+
+    /* modes as flown */
+    size_t n_mode_times;
+    fa_mode_point *modes;   /* [n_mode_times * n_modes] */
+    size_t n_shape_stations;
+    double *shape_stations; /* [n_shape_stations] (the beam nodes) */
+    double *shapes;         /* [(j * n_modes + i) * n_shape_stations + s]: phi_i at time j */
+
+    /* per-sample extras for figures */
+    double *slosh_station;  /* [n_slosh][cap_out] station of each slosh mass */
+    double *bend_dist;      /* [k * n_env + s]: bending moment along the envelope stations at
+                               sample k (NULL when loads are off) */
+
+    /* geometry echo for drawing */
+    double length, diameter, nose_length, gimbal_station;
+
+    /* summary */
+    fa_peak max_q, max_alpha, max_gimbal, max_alpha_total;
+    fa_station_peak *peaks; /* [n_stations] */
+    double max_mode_q[8];   /* per mode max |q| (first 8) */
+    double max_slosh[8];    /* per tank max |zeta| */
+    const char *method;
+    fa_ode_stats stats;
+    double wall_seconds;    /* filled by the caller (the engine has no clock) */
+
+    /* warnings: path + message */
+    size_t n_warnings;
+    struct { char path[96]; char message[224]; } warnings[16];
+} fa_result;
+
+void fa_result_free(fa_result **pp);
+/* Mode i of sample k, etc. */
+static inline double fa_result_mode(const fa_result *r, size_t i, size_t k)
+{ return r->mode_q[i * r->cap_out + k]; }
+static inline double fa_result_slosh(const fa_result *r, size_t i, size_t k)
+{ return r->slosh[i * r->cap_out + k]; }
+static inline double fa_result_bending(const fa_result *r, size_t i, size_t k)
+{ return r->bending[i * r->cap_out + k]; }
+static inline double fa_result_shear(const fa_result *r, size_t i, size_t k)
+{ return r->shear[i * r->cap_out + k]; }
+
+/* ---------------------------------------------------------------------------------------- */
+/* Flight                                                                                     */
+/* ---------------------------------------------------------------------------------------- */
+
+/* Progress callback: simulated time t of t_final; called at most every output sample. */
+typedef void (*fa_progress_fn)(double t, double t_final, void *ud);
+
+typedef struct {
+    const fa_alloc *alloc;         /* NULL = default */
+    fa_progress_fn progress;       /* may be NULL */
+    void *progress_ud;
+    const volatile int *cancel;    /* may be NULL; nonzero stops the flight (FA_CANCELLED) */
+} fa_run_opts;
+
+/* Fly the spec.  On success or numerical failure *out holds the result (partial history up to
+ * the failure, status and reason inside) and the return value is the flight status; on a bad
+ * spec or no memory, *out may be NULL and err says why.  Free with fa_result_free. */
+int fa_flight_run(const fa_spec *spec, const fa_run_opts *opts, fa_result **out,
+                  fa_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,15 @@
+# Shared helpers for shell test suites.  Source it; call ok/fail/check; finish with `summary`.
+# Each suite prints "FAIL name: detail" for failures and ends with "N passed, N failed".
+PASS=0; FAIL=0
+BUILD=${BUILD:-build}
+FA_ROOT=${FA_ROOT:-$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)}
+FA_BIN="$FA_ROOT/$BUILD"
+ok()   { PASS=$((PASS + 1)); echo "ok   $1"; }
+fail() { FAIL=$((FAIL + 1)); echo "FAIL $1: ${2:-}"; }
+# check NAME CMD... : passes when CMD exits 0
+check() { local n=$1; shift; if "$@"; then ok "$n"; else fail "$n" "command failed: $*"; fi; }
+# check_jq NAME FILE EXPR : passes when jq -e EXPR on FILE is true
+check_jq() { if jq -e "$3" "$2" >/dev/null 2>&1; then ok "$1"; else fail "$1" "jq '$3' is false: $(jq -c "$3" "$2" 2>&1 | head -c 300)"; fi; }
+summary() { echo "$PASS passed, $FAIL failed"; [ "$FAIL" -eq 0 ]; }
+# A free TCP port on 127.0.0.1 (the kernel picks it).
+free_port() { python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1]); s.close()'; }
