@@ -1,0 +1,140 @@
+/* Engine internals shared between model building, equations of motion, loads and the flight
+ * driver.  Not part of the public API. */
+#ifndef FA_INTERNAL_H
+#define FA_INTERNAL_H
+
+#include "flexascent.h"
+
+#define FA_MAX_MODES 8
+#define FA_MAX_SLOSH 8
+#define FA_MAX_ACC (2 + FA_MAX_MODES + FA_MAX_SLOSH)
+
+/* Offsets into one time-table row (all time-dependent scalars, linearly interpolated). */
+typedef struct {
+    size_t mass, xcg, inertia, mass_structure;
+    size_t omega, zeta, gmass;           /* [n] */
+    size_t phi_g, dphi_g, dphi_att, dphi_rate; /* [n] */
+    size_t sl_mass, sl_x, sl_k, sl_zeta; /* [m]: sl_k = omega^2 / a_x (tank) or omega^2 */
+    size_t sl_phi, sl_dphi;              /* [m * n]: phi_i(x_k) at [k * n + i] */
+    size_t len;
+} fa_row_layout;
+
+/* Offsets into one aero record (per table time and Mach grid point). */
+typedef struct {
+    size_t a0, a1, a2, b, bx, c, cx, d, e; /* b, bx, c, cx: [n]; d, e: [n*n] (i*n + j) */
+    size_t len;
+} fa_aero_layout;
+
+typedef struct {
+    const fa_spec *spec;
+    const fa_alloc *alloc;
+    fa_units units;
+    double g0;
+
+    size_t n_modes, n_slosh;
+    fa_layout lay;
+
+    /* mesh: nodes x[0..nn-1], elements between consecutive nodes */
+    size_t nn, ne;
+    double *x;            /* [nn] */
+
+    /* time tables */
+    size_t nt;
+    const double *tt;     /* [nt] table times (borrowed from the spec) */
+    fa_row_layout rl;
+    double *rows;         /* [nt * rl.len] */
+    double *elem_mass;    /* [nt * ne] structure mass per length */
+    double *modes;        /* [nt * n * 2 nn]: nodal (w, slope) of mode i at time j */
+    int *slosh_scaled;    /* [m]: 1 = tank (omega^2 = kappa a_x), 0 = given frequency */
+    char (*slosh_names)[32];
+
+    /* aerodynamics: Mach grid and per-element hat-function coefficients */
+    size_t nm;
+    double *mach;         /* [nm] */
+    double *aero_elem;    /* [nm * ne * 2]: int_e c N_a, int_e c N_b (per rad) */
+    fa_aero_layout al;
+    double *aero;         /* [(nt * nm) * al.len] */
+
+    /* point masses (fixed in time) */
+    size_t np;
+    const fa_point_mass *pts;
+
+    /* engine */
+    double ig;            /* I_E + m_E l_E^2 */
+
+    /* pitch reference (zero-lift) */
+    size_t n_ref;
+    double *ref_t, *ref_gamma;
+
+    /* per-mode data as flown, for the result */
+    double max_first_rigid_ratio;
+} fa_model;
+
+/* Build every table from the spec (mass distribution, slosh, modes, aero). */
+int fa_model_build(fa_model *m, const fa_spec *s, const fa_alloc *a, fa_error *err);
+void fa_model_free(fa_model *m);
+
+/* Beam modes at one table time: fills modes_out [n * 2 nn] (w, slope per node),
+ * omega2 [n], gmass [n].  prev (may be NULL) is the previous time's modes for tracking. */
+int fa_beam_modes(const fa_model *m, const double *elem_mass, const double *ei_elem,
+                  size_t n_modes, const double *prev, double *modes_out, double *omega2,
+                  double *gmass, fa_error *err);
+
+/* Hermite interpolation of a nodal (w, slope) field at station xq: value and slope. */
+void fa_field_eval(const fa_model *m, const double *field, double xq, double *w, double *dw);
+/* Element index containing xq. */
+size_t fa_mesh_element(const fa_model *m, double xq);
+
+/* Diagnostics of one evaluation of the equations of motion. */
+typedef struct {
+    double rho, sound, pressure, wind, vmw, q, mach;
+    double alpha, alpha_r, alpha_w, gamma, theta_c, thetadot_c, velocity;
+    double thrust, tc, fx, fy, mcg, ax, normal, axial;
+    double fy_thrust, fy_engine;  /* side forces at the gimbal */
+    double delta_c;
+    double acc[FA_MAX_ACC];       /* solved [Vy', theta'', q''[n], zeta''[m]] */
+    double ny;                    /* Vy' + thetadot Vx + g cos theta */
+    double row[128 + 16 * FA_MAX_MODES + 4 * FA_MAX_SLOSH * (FA_MAX_MODES + 2)];
+    double slosh_force[FA_MAX_SLOSH], slosh_couple[FA_MAX_SLOSH];
+    double tw;                    /* time used for tables (t, or 0 when frozen) */
+} fa_aux;
+
+typedef struct {
+    const fa_model *m;
+    size_t hint_t, hint_mach, hint_wind, hint_thrust, hint_flow, hint_pitch, hint_ref;
+    int full;
+} fa_eom;
+
+/* The flight's RHS (fa_rhs_fn signature with params = fa_eom*). */
+int fa_eom_rhs(double t, const double *y, double *dydt, void *params);
+/* Same, filling diagnostics. */
+int fa_eom_eval(fa_eom *w, double t, const double *y, double *dydt, fa_aux *aux);
+
+/* Thrust and mass flow at time t and pressure p (after burnout: 0). */
+double fa_thrust(const fa_spec *s, double t, double pressure, size_t *hint);
+/* Propellant consumed from t = 0 to t. */
+double fa_propellant_used(const fa_spec *s, double t);
+/* Attitude command at t (rad) and its rate. */
+double fa_theta_command(const fa_model *m, double t, double *rate, size_t *hint);
+/* Compute the zero-lift reference attitude schedule (MODEL.md §12.3). */
+int fa_pitch_reference(fa_model *m, fa_error *err);
+
+/* Loads at every node (force summation and mode displacement) from one evaluation. */
+typedef struct {
+    double *em;      /* [ne] structure mass per length at tw */
+    double *modes;   /* [n * 2 nn] mode shapes at tw */
+    double *item_f, *item_p, *item_md, *item_mdf; /* [ne] point items per element */
+    double *acc_w, *acc_th;            /* [nn] acceleration field DOFs */
+} fa_loads_scratch;
+int fa_loads_scratch_alloc(const fa_model *m, fa_loads_scratch *ws);
+void fa_loads_scratch_free(const fa_model *m, fa_loads_scratch *ws);
+void fa_loads_nodes(const fa_model *m, const double *y, const fa_aux *aux,
+                    fa_loads_scratch *ws, double *mb, double *sh, double *mb_md);
+/* Interpolate the time row at tw into out (rl.len), using hint. */
+void fa_model_row(const fa_model *m, double tw, size_t *hint, double *out, size_t *j0,
+                  double *wt);
+/* Modes at tw interpolated into out [n * 2 nn]. */
+void fa_model_modes_at(const fa_model *m, double tw, double *out);
+void fa_model_elem_mass_at(const fa_model *m, double tw, double *out);
+
+#endif

@@ -1,0 +1,168 @@
+/* Bending moment and shear along the vehicle (MODEL.md §8) at every mesh node, by force
+ * summation from the nose aft: distributed aerodynamic load (hat-function coefficients, the
+ * same quadrature as the equations of motion), structure inertia through the consistent
+ * element mass matrices (exact integrals of m(x) times the Hermite acceleration field), point
+ * masses, slosh spring/damper forces and couples on the tanks, gimbal side forces and the
+ * engine-inertia couple.  Also the mode-displacement cross-check (§8.3). */
+#include "internal.h"
+
+#include <math.h>
+#include <string.h>
+
+int fa_loads_scratch_alloc(const fa_model *m, fa_loads_scratch *ws)
+{
+    size_t n = m->n_modes ? m->n_modes : 1;
+    ws->em = fa_calloc(m->alloc, m->ne, sizeof(double));
+    ws->modes = fa_calloc(m->alloc, n * 2 * m->nn, sizeof(double));
+    ws->item_f = fa_calloc(m->alloc, m->ne, sizeof(double));
+    ws->item_p = fa_calloc(m->alloc, m->ne, sizeof(double));
+    ws->item_md = fa_calloc(m->alloc, m->ne, sizeof(double));
+    ws->item_mdf = fa_calloc(m->alloc, m->ne, sizeof(double));
+    ws->acc_w = fa_calloc(m->alloc, 2 * m->nn, sizeof(double));
+    ws->acc_th = fa_calloc(m->alloc, 2 * m->nn, sizeof(double));
+    if (!ws->em || !ws->modes || !ws->item_f || !ws->item_p || !ws->item_md || !ws->item_mdf || !ws->acc_w ||
+        !ws->acc_th) {
+        fa_loads_scratch_free(m, ws);
+        return FA_ENOMEM;
+    }
+    return FA_OK;
+}
+
+void fa_loads_scratch_free(const fa_model *m, fa_loads_scratch *ws)
+{
+    fa_free(m->alloc, ws->em);
+    fa_free(m->alloc, ws->modes);
+    fa_free(m->alloc, ws->item_f);
+    fa_free(m->alloc, ws->item_p);
+    fa_free(m->alloc, ws->item_md);
+    fa_free(m->alloc, ws->item_mdf);
+    fa_free(m->alloc, ws->acc_w);
+    fa_free(m->alloc, ws->acc_th);
+    memset(ws, 0, sizeof *ws);
+}
+
+/* Point item at x: force F (+Y) and couple C; md: mode-displacement moment contribution
+ * (force and couple folded to the moment about station 0 is done by the caller). */
+static void add_item(const fa_model *m, fa_loads_scratch *ws, double x, double F, double C)
+{
+    size_t e = fa_mesh_element(m, x);
+    ws->item_f[e] += F;
+    ws->item_p[e] += F * x + C;
+}
+
+void fa_loads_nodes(const fa_model *m, const double *y, const fa_aux *aux,
+                    fa_loads_scratch *ws, double *mb, double *sh, double *mb_md)
+{
+    const fa_spec *s = m->spec;
+    const fa_row_layout *rl = &m->rl;
+    const size_t n = m->n_modes, nn = m->nn, ne = m->ne, ns = m->n_slosh;
+    const double *row = aux->row;
+    const double *q = y + m->lay.q, *qd = y + m->lay.qdot;
+    double xcg = row[rl->xcg];
+    double thd = y[FA_Y_THETADOT];
+    double thdd = aux->acc[1], ny = aux->ny;
+    const double *qdd = aux->acc + 2;
+
+    fa_model_elem_mass_at(m, aux->tw, ws->em);
+    if (n) fa_model_modes_at(m, aux->tw, ws->modes);
+
+    /* acceleration field (w, slope DOFs), elastic velocity/deflection and the
+       mode-displacement field, per node */
+    double *aw = ws->acc_w, *md = ws->acc_th; /* aw: [2 nn] accel DOFs; md: [2 nn] */
+    for (size_t k = 0; k < nn; k++) {
+        double a_w = ny + (m->x[k] - xcg) * thdd, a_t = thdd, m_w = 0, m_t = 0;
+        for (size_t i = 0; i < n; i++) {
+            const double *f = ws->modes + i * 2 * nn + 2 * k;
+            double om = row[rl->omega + i];
+            a_w += f[0] * qdd[i];
+            a_t += f[1] * qdd[i];
+            m_w += om * om * q[i] * f[0];
+            m_t += om * om * q[i] * f[1];
+        }
+        aw[2 * k] = a_w;
+        aw[2 * k + 1] = a_t;
+        md[2 * k] = m_w;
+        md[2 * k + 1] = m_t;
+    }
+
+    /* Mach interpolation of the element aero coefficients */
+    size_t im = 0;
+    double wm = 0;
+    if (m->nm > 1) {
+        size_t hh = 0;
+        im = fa_bracket(m->mach, m->nm, aux->mach, &hh);
+        wm = (aux->mach - m->mach[im]) / (m->mach[im + 1] - m->mach[im]);
+        wm = wm < 0 ? 0 : wm > 1 ? 1 : wm;
+    }
+    const double *ca = m->aero_elem + im * ne * 2;
+    const double *cb = m->nm > 1 ? ca + ne * 2 : ca;
+    double qs = aux->q * s->ref_area;
+    double rv = s->aero_on ? 0.5 * aux->rho * aux->vmw * s->ref_area : 0.0;
+    double rv_rigid = s->aero_pitch_damping ? rv : 0.0;
+    if (!s->aero_on) qs = 0;
+
+    /* point items, bucketed per element */
+    memset(ws->item_f, 0, ne * sizeof(double));
+    memset(ws->item_p, 0, ne * sizeof(double));
+    memset(ws->item_md, 0, ne * sizeof(double));
+    memset(ws->item_mdf, 0, ne * sizeof(double));
+    for (size_t p = 0; p < m->np; p++) {
+        double x = m->pts[p].x, uw = 0, ut = 0, vw = 0, vt = 0;
+        double mass = m->pts[p].mass, J = m->pts[p].inertia;
+        fa_field_eval(m, aw, x, &uw, &ut);
+        add_item(m, ws, x, -mass * uw, -J * ut);
+        fa_field_eval(m, md, x, &vw, &vt);
+        size_t e = fa_mesh_element(m, x);
+        ws->item_md[e] += mass * vw * x + J * vt;
+        ws->item_mdf[e] += mass * vw;
+    }
+    for (size_t k = 0; k < ns; k++)
+        add_item(m, ws, row[rl->sl_x + k], aux->slosh_force[k], aux->slosh_couple[k]);
+    double tw_couple = s->tail_wags_dog ? m->ig * y[m->lay.deltaddot] : 0.0;
+    add_item(m, ws, s->gimbal_station, aux->fy_thrust + aux->fy_engine, tw_couple);
+
+    double S = 0, P = 0, Smd = 0, Pmd = 0;
+    mb[nn - 1] = sh[nn - 1] = 0;
+    if (mb_md) mb_md[nn - 1] = 0;
+    for (size_t e = ne; e-- > 0;) {
+        double xa = m->x[e], xb = m->x[e + 1], l = xb - xa, l2 = l * l;
+        double fm = ws->em[e] * l / 420.0;
+        const double *v = aw + 2 * e;
+        double f0 = fm * (156 * v[0] + 22 * l * v[1] + 54 * v[2] - 13 * l * v[3]);
+        double f1 = fm * (22 * l * v[0] + 4 * l2 * v[1] + 13 * l * v[2] - 3 * l2 * v[3]);
+        double f2 = fm * (54 * v[0] + 13 * l * v[1] + 156 * v[2] - 22 * l * v[3]);
+        double f3 = fm * (-13 * l * v[0] - 3 * l2 * v[1] - 22 * l * v[2] + 4 * l2 * v[3]);
+        S -= f0 + f2;
+        P -= xa * f0 + f1 + xb * f2 + f3;
+        if (mb_md) {
+            const double *u = md + 2 * e;
+            double g0 = fm * (156 * u[0] + 22 * l * u[1] + 54 * u[2] - 13 * l * u[3]);
+            double g1 = fm * (22 * l * u[0] + 4 * l2 * u[1] + 13 * l * u[2] - 3 * l2 * u[3]);
+            double g2 = fm * (54 * u[0] + 13 * l * u[1] + 156 * u[2] - 22 * l * u[3]);
+            double g3 = fm * (-13 * l * u[0] - 3 * l2 * u[1] - 22 * l * u[2] + 4 * l2 * u[3]);
+            Smd += g0 + g2 + ws->item_mdf[e];
+            Pmd += xa * g0 + g1 + xb * g2 + g3 + ws->item_md[e];
+        }
+        /* aerodynamics at the two nodes of the element */
+        if (qs != 0 || rv != 0) {
+            for (int side = 0; side < 2; side++) {
+                size_t k = e + (size_t)side;
+                double c = (1 - wm) * ca[2 * e + (size_t)side] + wm * cb[2 * e + (size_t)side];
+                double xk = m->x[k], up = 0, ud = 0;
+                for (size_t i = 0; i < n; i++) {
+                    const double *f = ws->modes + i * 2 * nn + 2 * k;
+                    up += f[1] * q[i];
+                    ud += f[0] * qd[i];
+                }
+                double dn = c * (qs * (aux->alpha_r + up) - rv_rigid * thd * (xk - xcg) - rv * ud);
+                S += dn;
+                P += dn * xk;
+            }
+        }
+        S += ws->item_f[e];
+        P += ws->item_p[e];
+        sh[e] = S;
+        mb[e] = P - S * xa;
+        if (mb_md) mb_md[e] = Pmd - Smd * xa;
+    }
+}

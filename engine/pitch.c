@@ -1,0 +1,102 @@
+/* Pitch program: a table, or the zero-lift schedule (MODEL.md §12.3): vertical rise, a kick
+ * that turns the flight path by kick_angle over kick_duration, then a gravity turn
+ * (gamma' = -g cos(gamma) / V) of a no-wind point-mass run of the same vehicle (same thrust,
+ * drag and mass tables) at zero angle of attack.  The command is theta_c(t) = gamma_ref(t). */
+#include "internal.h"
+
+#include <math.h>
+
+/* Reference integration step: RK4 at 0.02 s is converged to 1e-9 rad on the example
+ * (halving it changes gamma_ref by less than that), far below the attitude loop's errors. */
+#define REF_DT 0.02
+
+double fa_theta_command(const fa_model *m, double t, double *rate, size_t *hint)
+{
+    const fa_spec *s = m->spec;
+    if (s->pitch_kind == FA_PITCH_TABLE) {
+        if (rate) *rate = fa_table_slope(&s->pitch_table, t, hint);
+        return fa_table_eval(&s->pitch_table, t, hint);
+    }
+    fa_table ref = {m->n_ref, m->ref_t, m->ref_gamma};
+    if (rate) *rate = fa_table_slope(&ref, t, hint);
+    return fa_table_eval(&ref, t, hint);
+}
+
+typedef struct {
+    const fa_model *m;
+    size_t ht, hth;
+} ref_ctx;
+
+/* point mass: y = (h, V, gamma) */
+static void ref_rhs(ref_ctx *c, double t, const double *y, double *dy)
+{
+    const fa_model *m = c->m;
+    const fa_spec *s = m->spec;
+    double row[4 + 16 * FA_MAX_MODES + 8 * FA_MAX_SLOSH * (FA_MAX_MODES + 2)];
+    fa_model_row(m, s->frozen ? 0.0 : t, &c->ht, row, NULL, NULL);
+    double M = row[m->rl.mass];
+    fa_atmos at;
+    fa_atmosphere(s->frozen ? s->launch_altitude : y[0], m->units, &at);
+    double V = y[1], gam = y[2];
+    double rho = s->aero_on ? at.density : 0.0;
+    double mach = s->nominal_mach ? fa_table_eval(&s->nominal_mach_table, t, NULL)
+                                  : V / at.speed_of_sound;
+    double D = 0.5 * rho * V * V * s->ref_area *
+               (s->axial_coeff.n ? fa_table_eval(&s->axial_coeff, mach, NULL) : 0.0);
+    double T = fa_thrust(s, t, at.pressure, &c->hth);
+    double g = s->gravity_on ? m->g0 : 0.0;
+    dy[0] = V * sin(gam);
+    dy[1] = (T - D) / M - g * sin(gam);
+    double tv = s->vertical_rise_time, tk = tv + s->kick_duration;
+    if (t < tv) dy[2] = 0;
+    else if (t < tk) dy[2] = -s->kick_angle / s->kick_duration;
+    else dy[2] = V > 0 ? -g * cos(gam) / V : 0;
+    if (t < tv && dy[1] < 0 && V <= 0) dy[1] = 0; /* still on the pad */
+}
+
+int fa_pitch_reference(fa_model *m, fa_error *err)
+{
+    const fa_spec *s = m->spec;
+    size_t n = (size_t)ceil(s->t_final / REF_DT) + 6;
+    m->ref_t = fa_malloc(m->alloc, n * sizeof(double));
+    m->ref_gamma = fa_malloc(m->alloc, n * sizeof(double));
+    if (!m->ref_t || !m->ref_gamma) {
+        fa_error_set(err, FA_ENOMEM, "", "out of memory for the pitch reference");
+        return FA_ENOMEM;
+    }
+    ref_ctx c = {m, 0, 0};
+    double y[3] = {s->launch_altitude, 0.0, FA_PI / 2}, t = 0;
+    double tv = s->vertical_rise_time, tk = tv + s->kick_duration;
+    size_t k = 0;
+    m->ref_t[k] = 0;
+    m->ref_gamma[k++] = y[2];
+    while (k < n) {
+        double h = REF_DT;
+        /* land on the program's switch times so the kink is exact */
+        if (t < tv && t + h > tv) h = tv - t;
+        else if (t < tk && t + h > tk) h = tk - t;
+        if (h <= 1e-12) h = REF_DT;
+        double k1[3], k2[3], k3[3], k4[3], yt[3];
+        ref_rhs(&c, t, y, k1);
+        for (int i = 0; i < 3; i++) yt[i] = y[i] + 0.5 * h * k1[i];
+        ref_rhs(&c, t + 0.5 * h, yt, k2);
+        for (int i = 0; i < 3; i++) yt[i] = y[i] + 0.5 * h * k2[i];
+        ref_rhs(&c, t + 0.5 * h, yt, k3);
+        for (int i = 0; i < 3; i++) yt[i] = y[i] + h * k3[i];
+        ref_rhs(&c, t + h, yt, k4);
+        for (int i = 0; i < 3; i++) y[i] += h / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+        t += h;
+        if (!isfinite(y[2])) {
+            fa_error_set(err, FA_ENONFINITE, "trajectory.pitch_program",
+                         "zero-lift reference diverged at t = %g s", t);
+            return FA_ENONFINITE;
+        }
+        if (t > m->ref_t[k - 1]) {
+            m->ref_t[k] = t;
+            m->ref_gamma[k++] = y[2];
+        }
+        if (t > s->t_final + REF_DT) break;
+    }
+    m->n_ref = k;
+    return FA_OK;
+}
