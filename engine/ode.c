@@ -1,0 +1,368 @@
+/* ODE integration: options, stepper lookup, the evolve object (work vectors, counters,
+ * step-size control) and the drivers.  The methods themselves are in ode_rk4.c and
+ * ode_dopri5.c; the stepper-type table is in ode_internal.h.  GSL gsl_odeiv2 style. */
+#include "ode_internal.h"
+
+#include <stdint.h>
+#include <string.h>
+
+/* Largest accepted rtol: above 10 % the error estimates of these explicit methods no longer
+ * mean anything (the asymptotic error expansion they rely on fails). */
+#define RTOL_MAX 0.1
+/* When the interval left to t1 is less than SLIVER_FACTOR times the step, take it whole
+ * (within dt_max) or split it into two equal steps, instead of leaving a sliver step. */
+#define SLIVER_FACTOR 1.01
+/* t1 - t within SNAP_ULPS ulps of t1 counts as arrived: the change of y is below round-off. */
+#define SNAP_ULPS 4.0
+/* Standard controller (Hairer-Wanner DOPRI5): safety factor and limits of h_new / h. */
+#define CTRL_SAFETY 0.9
+#define CTRL_FAC_MIN 0.2
+#define CTRL_FAC_MAX 5.0
+/* Step-size factor after a failed RHS evaluation or a non-finite trial state. */
+#define FAIL_FACTOR 0.5
+
+/* ---------------------------------------------------------------------------------------- */
+/* Stepper types and options                                                                 */
+/* ---------------------------------------------------------------------------------------- */
+
+const fa_stepper_type *fa_stepper_lookup(const char *name)
+{
+    const fa_stepper_type *const all[] = {fa_stepper_rk4_richardson, fa_stepper_dopri5,
+                                          fa_stepper_rk4};
+    if (!name) return NULL;
+    for (size_t i = 0; i < sizeof all / sizeof all[0]; i++)
+        if (strcmp(all[i]->name, name) == 0) return all[i];
+    return NULL;
+}
+
+const char *fa_stepper_name(const fa_stepper_type *t) { return t ? t->name : NULL; }
+
+int fa_stepper_order(const fa_stepper_type *t) { return t ? t->order : 0; }
+
+void fa_ode_opts_init(fa_ode_opts *o)
+{
+    if (!o) return;
+    *o = (fa_ode_opts){
+        .rtol = 1e-6,
+        .atol = 1e-8,
+        .atol_scale = NULL,
+        .dt_initial = 1e-3,
+        .dt_min = 1e-9,
+        .dt_max = 1.0,
+        .max_steps = 0,
+        .fixed_step = 0,
+    };
+}
+
+int fa_ode_opts_validate(const fa_ode_opts *o, fa_error *err)
+{
+#define BAD(field, ...)                                                                        \
+    do {                                                                                       \
+        fa_error_set(err, FA_ESPEC, "integration." field, __VA_ARGS__);                        \
+        return FA_ESPEC;                                                                       \
+    } while (0)
+    if (!o) {
+        fa_error_set(err, FA_EINVAL, "integration", "no integration options");
+        return FA_EINVAL;
+    }
+    /* The negated comparisons also reject NaN. */
+    if (!(o->rtol > 0.0 && o->rtol <= RTOL_MAX))
+        BAD("rtol", "rtol must be in (0, %g] (got %g)", RTOL_MAX, o->rtol);
+    if (!(o->atol > 0.0 && isfinite(o->atol)))
+        BAD("atol", "atol must be finite and > 0 (got %g)", o->atol);
+    if (!(o->dt_initial > 0.0 && isfinite(o->dt_initial)))
+        BAD("dt_initial", "dt_initial must be finite and > 0 (got %g)", o->dt_initial);
+    if (!(o->dt_min > 0.0 && isfinite(o->dt_min)))
+        BAD("dt_min", "dt_min must be finite and > 0 (got %g)", o->dt_min);
+    if (!(o->dt_max > 0.0 && isfinite(o->dt_max)))
+        BAD("dt_max", "dt_max must be finite and > 0 (got %g)", o->dt_max);
+    if (o->dt_min > o->dt_max)
+        BAD("dt_min", "dt_min (%g) must not exceed dt_max (%g)", o->dt_min, o->dt_max);
+    if (o->dt_min > o->dt_initial)
+        BAD("dt_min", "dt_min (%g) must not exceed dt_initial (%g)", o->dt_min, o->dt_initial);
+    return FA_OK;
+#undef BAD
+}
+
+/* ---------------------------------------------------------------------------------------- */
+/* Evolve object                                                                             */
+/* ---------------------------------------------------------------------------------------- */
+
+static int is_fixed(const fa_evolve *e)
+{
+    return e->opts.fixed_step || e->type->control == FA_CTRL_FIXED;
+}
+
+/* The first step: dt_initial, clamped to [dt_min, dt_max] when adaptive. */
+static double initial_h(const fa_evolve *e)
+{
+    double h = e->opts.dt_initial;
+    if (!is_fixed(e) && h > e->opts.dt_max) h = e->opts.dt_max;
+    return h;
+}
+
+int fa_evolve_create(const fa_alloc *a, const fa_stepper_type *type, size_t dim,
+                     const fa_ode_opts *opts, fa_evolve **out)
+{
+    if (!out) return FA_EINVAL;
+    *out = NULL;
+    if (!type || dim == 0 || !opts || fa_ode_opts_validate(opts, NULL) != FA_OK)
+        return FA_EINVAL;
+    if (opts->atol_scale)
+        for (size_t j = 0; j < dim; j++)
+            if (!(opts->atol_scale[j] > 0.0 && isfinite(opts->atol_scale[j]))) return FA_EINVAL;
+    /* atol, 3 points of (y, f), the type's work vectors */
+    const size_t nvec = 1 + 6 + type->n_work;
+    if (dim > SIZE_MAX / sizeof(double) / nvec) return FA_ENOMEM;
+    if (!a) a = fa_alloc_default();
+
+    int status = FA_ENOMEM;
+    fa_evolve *e = fa_calloc(a, 1, sizeof *e);
+    if (!e) goto fail;
+    e->alloc = a;
+    e->type = type;
+    e->dim = dim;
+    e->opts = *opts;
+    e->opts.atol_scale = NULL; /* borrowed pointer not kept: e->atol is an owned copy */
+    e->atol = fa_calloc(a, nvec * dim, sizeof(double));
+    if (!e->atol) goto fail;
+    for (size_t j = 0; j < dim; j++)
+        e->atol[j] = opts->atol * (opts->atol_scale ? opts->atol_scale[j] : 1.0);
+    for (int i = 0; i < 3; i++) {
+        e->pt[i].y = e->atol + (1 + 2 * (size_t)i) * dim;
+        e->pt[i].f = e->atol + (2 + 2 * (size_t)i) * dim;
+    }
+    e->work = e->atol + 7 * dim;
+    fa_evolve_reset(e);
+    *out = e;
+    return FA_OK;
+fail:
+    fa_evolve_free(&e);
+    return status;
+}
+
+void fa_evolve_free(fa_evolve **pp)
+{
+    if (!pp || !*pp) return;
+    fa_evolve *e = *pp;
+    fa_free(e->alloc, e->atol); /* one block: atol, points, work */
+    fa_free(e->alloc, e);
+    *pp = NULL;
+}
+
+void fa_evolve_reset(fa_evolve *e)
+{
+    if (!e) return;
+    e->prv = 0;
+    e->cur = 1;
+    e->nxt = 2;
+    e->stage_set = 0;
+    e->have_point = e->have_f = e->have_dense = 0;
+    e->t_cur = e->t_comp = e->t_prev = e->h_last = 0.0;
+    e->sys_rhs = NULL;
+    e->sys_params = NULL;
+    e->h = initial_h(e);
+    e->last_rejected = 0;
+    memset(&e->stats, 0, sizeof e->stats);
+}
+
+/* Unit in the last place of |x|. */
+static double ulp(double x)
+{
+    x = fabs(x);
+    return nextafter(x, INFINITY) - x;
+}
+
+/* Make pt[cur] the caller's (t, y): reuse the cached point and derivative when the caller
+ * continues from where the last step left off, else copy and invalidate. */
+static int sync_point(fa_evolve *e, const fa_ode_system *sys, double t, const double *y)
+{
+    double *yc = e->pt[e->cur].y;
+    const size_t bytes = e->dim * sizeof(double);
+    if (e->have_point && e->t_cur == t && e->sys_rhs == sys->rhs &&
+        e->sys_params == sys->params && memcmp(yc, y, bytes) == 0)
+        return FA_OK;
+    if (!fa_ode_all_finite(y, e->dim)) return FA_ENONFINITE;
+    memcpy(yc, y, bytes);
+    e->t_cur = t;
+    e->t_comp = 0.0;
+    e->sys_rhs = sys->rhs;
+    e->sys_params = sys->params;
+    e->have_point = 1;
+    e->have_f = 0;
+    e->have_dense = 0;
+    return FA_OK;
+}
+
+/* Why an attempt failed. */
+enum { ATT_OK, ATT_ERROR, ATT_RECOVERABLE, ATT_NONFINITE };
+
+int fa_evolve_step(fa_evolve *e, const fa_ode_system *sys, double *t, double t1, double *y)
+{
+    if (!e || !sys || !sys->rhs || !t || !y || sys->dim != e->dim) return FA_EINVAL;
+    const double t0 = *t;
+    if (!isfinite(t0) || !isfinite(t1) || t1 < t0) return FA_EINVAL;
+    if (t1 == t0) return FA_OK;
+    if (t1 - t0 <= SNAP_ULPS * ulp(fmax(fabs(t0), fabs(t1)))) {
+        *t = t1;
+        return FA_OK;
+    }
+    if (e->opts.max_steps && e->stats.steps >= e->opts.max_steps) return FA_EMAX_STEPS;
+    int rc = sync_point(e, sys, t0, y);
+    if (rc != FA_OK) return rc;
+
+    const fa_stepper_type *type = e->type;
+    const size_t n = e->dim;
+    const int fixed = is_fixed(e);
+    const double dt_min = e->opts.dt_min;
+    const double hmax = fixed ? INFINITY : e->opts.dt_max;
+    const double remaining = t1 - t0;
+    double h = fixed ? e->opts.dt_initial : e->h; /* the controller's step */
+    double ht, err, t_new, comp_new;
+    int landing;
+
+    for (;;) {
+        /* the trial step: h, or what is left when that is (nearly) all of it */
+        landing = 0;
+        if (h >= remaining) {
+            ht = remaining;
+            landing = 1;
+        } else if (h * SLIVER_FACTOR > remaining) {
+            if (remaining <= hmax) {
+                ht = remaining;
+                landing = 1;
+            } else {
+                ht = 0.5 * remaining;
+            }
+        } else {
+            ht = h;
+        }
+        if (landing) {
+            t_new = t1;
+            comp_new = 0.0;
+        } else { /* Kahan-compensated time accumulation (MODEL §11.5) */
+            const double yk = ht - e->t_comp;
+            t_new = t0 + yk;
+            comp_new = (t_new - t0) - yk;
+            if (!(t_new > t0)) return FA_ESTEP_MIN; /* step below the resolution of t */
+        }
+
+        int why = ATT_OK;
+        err = 0.0;
+        rc = 0;
+        if (!e->have_f) {
+            double *f0 = e->pt[e->cur].f;
+            rc = fa_ode_eval(e, sys, t0, e->pt[e->cur].y, f0);
+            if (rc == 0) {
+                if (fa_ode_all_finite(f0, n)) e->have_f = 1;
+                else why = ATT_NONFINITE;
+            }
+        }
+        if (rc == 0 && why == ATT_OK) rc = type->attempt(e, sys, t0, ht, &err);
+        if (rc < 0) return rc;
+        if (rc > 0) why = ATT_RECOVERABLE;
+        else if (why == ATT_OK && isnan(err)) why = ATT_NONFINITE;
+        else if (why == ATT_OK && !fixed && err > 1.0) why = ATT_ERROR;
+        if (why == ATT_OK && !type->fsal) {
+            double *fn = e->pt[e->nxt].f;
+            rc = fa_ode_eval(e, sys, t_new, e->pt[e->nxt].y, fn);
+            if (rc < 0) return rc;
+            if (rc > 0) why = ATT_RECOVERABLE;
+            else if (!fa_ode_all_finite(fn, n)) why = ATT_NONFINITE;
+        }
+        if (why == ATT_OK) break;
+
+        /* rejected: t and y untouched; retry smaller */
+        e->stats.rejected_steps++;
+        e->last_rejected = 1;
+        double hn;
+        if (why == ATT_ERROR && type->control == FA_CTRL_SAFETY) {
+            double fac = CTRL_SAFETY * pow(err, -1.0 / type->err_order);
+            hn = ht * (fac > CTRL_FAC_MIN ? fac : CTRL_FAC_MIN);
+        } else {
+            hn = FAIL_FACTOR * ht; /* HALVE_DOUBLE rejects by halving; failures halve */
+        }
+        if (hn < dt_min) {
+            if (ht > dt_min) hn = dt_min;
+            else return why == ATT_NONFINITE ? FA_ENONFINITE : FA_ESTEP_MIN;
+        }
+        h = hn;
+    }
+
+    /* accept: pt[nxt] becomes the current point, the old current one the step's start */
+    const int old_prv = e->prv;
+    e->prv = e->cur;
+    e->cur = e->nxt;
+    e->nxt = old_prv;
+    e->stage_set = 1 - e->stage_set;
+    e->t_prev = t0;
+    e->t_cur = t_new;
+    e->t_comp = comp_new;
+    e->h_last = ht;
+    e->have_f = e->have_dense = 1;
+    memcpy(y, e->pt[e->cur].y, n * sizeof(double));
+    *t = t_new;
+
+    fa_ode_stats *st = &e->stats;
+    if (st->steps == 0 || ht < st->min_dt_used) st->min_dt_used = ht;
+    if (st->steps == 0 || ht > st->max_dt_used) st->max_dt_used = ht;
+    st->steps++;
+    st->last_dt = ht;
+
+    if (!fixed) {
+        double prop;
+        if (type->control == FA_CTRL_HALVE_DOUBLE) {
+            /* doubling multiplies an h^err_order error by 2^err_order (1/32: MODEL §11.3) */
+            prop = err < ldexp(1.0, -type->err_order) ? 2.0 * ht : ht;
+        } else {
+            double fac = err > 0.0 ? CTRL_SAFETY * pow(err, -1.0 / type->err_order)
+                                   : CTRL_FAC_MAX;
+            const double fmax = e->last_rejected ? 1.0 : CTRL_FAC_MAX;
+            if (fac > fmax) fac = fmax;
+            if (fac < CTRL_FAC_MIN) fac = CTRL_FAC_MIN;
+            prop = ht * fac;
+        }
+        /* A step shortened to land (or split) says nothing against the controller's h. */
+        if (ht < h && prop >= ht && prop < h) prop = h;
+        if (prop > e->opts.dt_max) prop = e->opts.dt_max;
+        if (prop < dt_min) prop = dt_min;
+        e->h = prop;
+    }
+    e->last_rejected = 0;
+    return FA_OK;
+}
+
+int fa_evolve_apply(fa_evolve *e, const fa_ode_system *sys, double *t, double t1, double *y,
+                    const volatile int *cancel)
+{
+    if (!e || !t || !isfinite(*t) || !isfinite(t1) || t1 < *t) return FA_EINVAL;
+    while (*t != t1) {
+        if (cancel && *cancel) return FA_CANCELLED;
+        const int rc = fa_evolve_step(e, sys, t, t1, y);
+        if (rc != FA_OK) return rc;
+    }
+    return FA_OK;
+}
+
+int fa_evolve_dense(const fa_evolve *e, double tq, double *y_out)
+{
+    if (!e || !y_out || !e->have_dense) return FA_EINVAL;
+    if (!(tq >= e->t_prev && tq <= e->t_cur)) return FA_EINVAL;
+    const size_t bytes = e->dim * sizeof(double);
+    if (tq == e->t_cur) {
+        memcpy(y_out, e->pt[e->cur].y, bytes);
+    } else if (tq == e->t_prev) {
+        memcpy(y_out, e->pt[e->prv].y, bytes);
+    } else {
+        e->type->dense(e, (tq - e->t_prev) / (e->t_cur - e->t_prev), y_out);
+    }
+    return FA_OK;
+}
+
+const fa_ode_stats *fa_evolve_stats(const fa_evolve *e) { return e ? &e->stats : NULL; }
+
+double fa_evolve_next_dt(const fa_evolve *e)
+{
+    if (!e) return 0.0;
+    return is_fixed(e) ? e->opts.dt_initial : e->h;
+}
