@@ -66,7 +66,7 @@ static int result_alloc(fa_result *r, const fa_model *m, size_t cap)
     r->n_slosh = ns;
     r->n_stations = nst;
 #define ALLOC(field, count)                                                                   \
-    if (!(r->field = fa_calloc(a, (count) ? (count) : 1, sizeof *r->field))) return FA_ENOMEM
+    if (!(r->field = fa_calloc(a, (count) > 0 ? (count) : 1, sizeof *r->field))) return FA_ENOMEM
     ALLOC(mode_q, n * cap);
     ALLOC(mode_qdot, n * cap);
     ALLOC(slosh, ns * cap);

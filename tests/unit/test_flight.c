@@ -1,0 +1,326 @@
+/* Rigid-body flight physics against closed forms (MODEL.md §13): vacuum ballistic flight,
+ * vertical rise against the rocket equation, divergence of an uncontrolled statically unstable
+ * vehicle at its linearized rate, a constant crosswind under attitude hold (trim ratio and
+ * drift rate), and failure paths that keep the partial history. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "engine/flexascent.h"
+#include "testutil.h"
+
+/* A uniform cylinder: L = 100 ft, D = 10 ft, 1000 slug, nose 10 ft; no tanks, rigid. */
+typedef struct {
+    fa_spec s;
+    fa_mass_segment seg;
+    fa_tank tank;
+    fa_aero_component aero[2];
+    double tt[2];
+    double thrust_x[1], thrust_y[1], flow_x[1], flow_y[1];
+    double ca_x[1], ca_y[1], cn_x[1], cn_y[1], cn2_y[1];
+    double ga_x[1], ga_y[1], gr_y[1], gi_y[1];
+    double pitch_x[1], pitch_y[1];
+    double wind_x[2], wind_y[2];
+    double y0[32];
+} vehicle;
+
+static void set_table(fa_table *t, size_t n, const double *x, const double *y)
+{
+    t->n = n;
+    t->x = x;
+    t->y = y;
+}
+
+static void cylinder(vehicle *v)
+{
+    memset(v, 0, sizeof *v);
+    fa_spec *s = &v->s;
+    fa_spec_init(s);
+    s->length = 100;
+    s->diameter = 10;
+    s->nose_length = 10;
+    v->seg = (fa_mass_segment){0, 100, 1000};
+    s->segments = &v->seg;
+    s->n_segments = 1;
+    v->tt[0] = 0;
+    v->tt[1] = 100;
+    s->table_times = v->tt;
+    s->n_table_times = 1;
+    s->n_elements = 20;
+    v->thrust_x[0] = 0;
+    v->thrust_y[0] = 0;
+    set_table(&s->thrust, 1, v->thrust_x, v->thrust_y);
+    v->flow_x[0] = 0;
+    v->flow_y[0] = 0;
+    set_table(&s->mass_flow, 1, v->flow_x, v->flow_y);
+    s->burnout_time = 1000;
+    s->gimbal_station = 0;
+    s->sensor_attitude_station = 50;
+    s->sensor_rate_station = 50;
+    v->ga_y[0] = 1;
+    set_table(&s->gain_a, 1, v->ga_x, v->ga_y);
+    v->gr_y[0] = 0.5;
+    set_table(&s->gain_r, 1, v->ga_x, v->gr_y);
+    v->gi_y[0] = 0;
+    set_table(&s->gain_i, 1, v->ga_x, v->gi_y);
+    s->pitch_kind = FA_PITCH_TABLE;
+    v->pitch_y[0] = FA_PI / 2;
+    set_table(&s->pitch_table, 1, v->pitch_x, v->pitch_y);
+    s->vertical_rise_time = 0;
+    s->method = "rk4-richardson";
+    s->ode.rtol = 1e-10;
+    s->ode.atol = 1e-12;
+    s->t_final = 10;
+    s->output_interval = 0.5;
+    s->envelope = 0;
+}
+
+/* Nose-only normal force (2 per rad, slender-body): c.p. 2/3 of the nose aft of the tip,
+ * at 93.33 ft (MODEL.md §5.1). */
+static void nose_aero(vehicle *v)
+{
+    v->cn_y[0] = 2.0;
+    v->aero[0] = (fa_aero_component){.kind = FA_AERO_NOSE_LINEAR, .x0 = 90, .x1 = 100};
+    set_table(&v->aero[0].cn_alpha, 1, v->cn_x, v->cn_y);
+    v->s.aero = v->aero;
+    v->s.n_aero = 1;
+}
+
+static double *state(vehicle *v, size_t n_modes, size_t n_slosh)
+{
+    fa_layout l;
+    fa_layout_init(&l, n_modes, n_slosh);
+    v->s.initial_state = v->y0;
+    v->s.initial_state_len = l.dim;
+    return v->y0;
+}
+
+static fa_result *fly(const fa_spec *s, int expect)
+{
+    fa_result *r = NULL;
+    fa_error err;
+    int rc = fa_flight_run(s, NULL, &r, &err);
+    if (rc != expect) fail_msg("flight status %d (%s), expected %d: %s %s", rc, fa_strerror(rc),
+                               expect, err.path, err.message);
+    return r;
+}
+
+static double last(const fa_result *r, int id) { return r->hist[id][r->n_out - 1]; }
+
+/* Vacuum, thrust off: body-axis equations must reproduce the inertial parabola.  RK4 with
+ * Richardson is exact for a quadratic in t, so only round-off remains: 1e-9 relative.  A sign
+ * error in gravity (g_x = -g sin theta, g_y = -g cos theta) fails this test. */
+static void test_ballistic(void **st)
+{
+    (void)st;
+    vehicle v;
+    cylinder(&v);
+    v.s.thrust_on = 0;
+    v.s.aero_on = 0;
+    v.s.control_on = 0;
+    double *y = state(&v, 0, 0);
+    double th = 60 * FA_DEG, vx = 500, vy = 20, h0 = 10000;
+    y[FA_Y_H] = h0;
+    y[FA_Y_VX] = vx;
+    y[FA_Y_VY] = vy;
+    y[FA_Y_THETA] = th;
+    v.s.t_final = 20;
+    fa_result *r = fly(&v.s, FA_REACHED_END);
+    double g = FA_G0_US, t = 20;
+    double vr = vx * cos(th) - vy * sin(th), vh = vx * sin(th) + vy * cos(th);
+    assert_close(last(r, FA_H_T), t, 0);
+    assert_close(last(r, FA_H_RANGE), vr * t, 1e-9 * fabs(vr * t));
+    assert_close(last(r, FA_H_ALTITUDE), h0 + vh * t - 0.5 * g * t * t, 1e-9 * h0);
+    double v_end = sqrt(vr * vr + (vh - g * t) * (vh - g * t));
+    assert_close(last(r, FA_H_VELOCITY), v_end, 1e-9 * v_end);
+    assert_close(last(r, FA_H_THETA), 60.0, 1e-12);
+    fa_result_free(&r);
+}
+
+/* Vertical rise, drag off: V(t) = c ln(M0/M(t)) - g t and h(t) = c (t + (M/mdot) ln(M/M0))
+ * - g t^2 / 2 with c = T/mdot (Tsiolkovsky with gravity loss).  The tank drains linearly,
+ * so the tabulated mass is exact; 1e-8 relative leaves room for the adaptive error control
+ * at rtol 1e-10.  A thrust sign error, or a mass flow not drawn from the tank, fails it. */
+static void test_rocket_equation(void **st)
+{
+    (void)st;
+    vehicle v;
+    cylinder(&v);
+    v.s.aero_on = 0;
+    v.tank = (fa_tank){.name = "prop", .x_bottom = 10, .radius = 4.5, .density = 2.0,
+                       .mass0 = 2000, .flow_fraction = 1.0, .slosh = 0};
+    v.s.tanks = &v.tank;
+    v.s.n_tanks = 1;
+    v.s.n_table_times = 2;
+    double M0 = 3000, mdot = 10, g = FA_G0_US, T = 1.5 * M0 * g;
+    v.thrust_y[0] = T;
+    v.flow_y[0] = mdot;
+    v.s.t_final = 60;
+    fa_result *r = fly(&v.s, FA_REACHED_END);
+    double c = T / mdot;
+    for (size_t k = 1; k < r->n_out; k++) {
+        double t = r->hist[FA_H_T][k], M = M0 - mdot * t;
+        double V = c * log(M0 / M) - g * t;
+        double h = c * (t + (M / mdot) * log(M / M0)) - 0.5 * g * t * t;
+        assert_close(r->hist[FA_H_MASS][k], M, 1e-9 * M);
+        assert_close(r->hist[FA_H_VELOCITY][k], V, 1e-8 * V);
+        assert_close(r->hist[FA_H_ALTITUDE][k], h, 1e-8 * h);
+    }
+    fa_result_free(&r);
+}
+
+/* Uncontrolled, statically unstable, rigid, frozen, g = 0, T = A = 0 (constant speed),
+ * pitch damping off: s^2 + Z s - mu_a = 0 (MODEL.md §13 test 4).  The angle of attack must
+ * grow at s+ = (-Z + sqrt(Z^2 + 4 mu_a)) / 2 within 0.5 % once the stable root (-3.3/s) has
+ * died out (after 1.5 s it is e^-10 of the growing one).  Reversing the aerodynamic moment
+ * (or the normal force) fails it. */
+static void test_unstable_divergence(void **st)
+{
+    (void)st;
+    vehicle v;
+    cylinder(&v);
+    nose_aero(&v);
+    v.s.thrust_on = 0;
+    v.s.gravity_on = 0;
+    v.s.control_on = 0;
+    v.s.frozen = 1;
+    v.s.aero_pitch_damping = 0;
+    v.s.t_final = 3;
+    v.s.output_interval = 0.05;
+    double V = 1000, a0 = 1e-7;
+    double *y = state(&v, 0, 0);
+    y[FA_Y_VX] = V * cos(a0); /* flying vertically, nose a0 above the velocity */
+    y[FA_Y_VY] = -V * sin(a0);
+    y[FA_Y_THETA] = FA_PI / 2 + a0;
+    fa_result *r = fly(&v.s, FA_REACHED_END);
+    fa_atmos at;
+    fa_atmosphere(0, FA_UNITS_US, &at);
+    double S = FA_PI * 25, qsc = 0.5 * at.density * V * V * S * 2.0;
+    double M = 1000, I = M * 100.0 * 100.0 / 12, la = (100 - 20.0 / 3) - 50;
+    double Z = qsc / (M * V), mu = qsc * la / I;
+    double sp = (-Z + sqrt(Z * Z + 4 * mu)) / 2;
+    size_t k1 = 30, k2 = 60; /* 1.5 s and 3 s */
+    double a1 = r->hist[FA_H_ALPHA][k1], a2 = r->hist[FA_H_ALPHA][k2];
+    assert_true(a1 > 0 && a2 > a1);
+    double rate = log(a2 / a1) / (r->hist[FA_H_T][k2] - r->hist[FA_H_T][k1]);
+    assert_close(rate, sp, 5e-3 * sp);
+    fa_result_free(&r);
+}
+
+/* Constant crosswind, attitude hold, rigid, frozen, g = 0, T = A (MODEL.md §13 test 5):
+ * alpha(0+) = w/V; afterwards the trim ratio delta/alpha = -(q S CNa l_a)/(T l_c) within 2 %
+ * and alpha decays at lambda = q S CNa (1 + l_a/l_c)/(M V) within 5 %.  A control-sign error
+ * diverges; a wrong gimbal side-force sign changes lambda by a factor ~ 15. */
+static void test_constant_wind_trim(void **st)
+{
+    (void)st;
+    vehicle v;
+    cylinder(&v);
+    nose_aero(&v);
+    v.s.gravity_on = 0;
+    v.s.frozen = 1;
+    v.s.aero_pitch_damping = 0;
+    double V = 1000, w = 20;
+    fa_atmos at;
+    fa_atmosphere(0, FA_UNITS_US, &at);
+    double S = FA_PI * 25, q = 0.5 * at.density * V * V;
+    double T = q * S * 1.0; /* C_A = 1 below, so T = A at V */
+    v.thrust_y[0] = T;
+    v.ca_y[0] = 1.0;
+    set_table(&v.s.axial_coeff, 1, v.ca_x, v.ca_y);
+    /* autopilot: rigid closed-loop frequency 20 rad/s, damping 0.7 (MODEL.md §7.4 rule): a
+       high gain, so that the attitude error needed to hold delta is small ("attitude hold") */
+    double M = 1000, I = M * 1e4 / 12, la = (100 - 20.0 / 3) - 50, lc = 50;
+    double qsc = q * S * 2.0, mua = qsc * la / I, muc = T * lc / I, wc = 20;
+    double a0 = (wc * wc + mua) / muc, a1 = 2 * 0.7 * wc / muc;
+    v.ga_y[0] = a0;
+    v.gr_y[0] = a1 / a0;
+    /* unity filter and a fast actuator, so the loop is the ideal second-order one */
+    double wf = 40;
+    v.s.filter_num[0] = v.s.filter_den[0] = wf * wf;
+    v.s.filter_num[1] = v.s.filter_den[1] = 2 * 0.7 * wf;
+    v.s.filter_num[2] = 1;
+    v.s.actuator_tau = 0.002;
+    v.s.actuator_omega = 500;
+    v.s.actuator_zeta = 0.7;
+    v.s.delta_max = 20 * FA_DEG;
+    v.wind_x[0] = 0;
+    v.wind_x[1] = 1e6;
+    v.wind_y[0] = v.wind_y[1] = w;
+    set_table(&v.s.wind, 2, v.wind_x, v.wind_y);
+    double *y = state(&v, 0, 0);
+    y[FA_Y_VX] = V;
+    y[FA_Y_THETA] = FA_PI / 2;
+    v.s.t_final = 12;
+    v.s.output_interval = 0.05;
+    fa_result *r = fly(&v.s, FA_REACHED_END);
+    if (getenv("FA_TEST_DUMP"))
+        for (size_t k = 0; k < r->n_out; k += 10)
+            printf("t %g alpha_r %g delta %g theta %g ratio %g\n", r->hist[FA_H_T][k],
+                   r->hist[FA_H_ALPHA_TOTAL][k], r->hist[FA_H_DELTA][k], r->hist[FA_H_THETA][k],
+                   r->hist[FA_H_DELTA][k] / r->hist[FA_H_ALPHA_TOTAL][k]);
+    assert_close(r->hist[FA_H_ALPHA_TOTAL][0], atan2(w, V) / FA_DEG, 1e-9);
+    double ratio = -mua / muc;
+    /* with a finite gain the attitude gives way by -delta/a0, so d(alpha)/dt picks up
+       theta-dot = (mua/muc)/a0 * d(alpha)/dt: the drift rate is lambda / (1 - (mua/muc)/a0)
+       (a 2.4 % correction here; MODEL.md's formula is its a0 -> infinity limit) */
+    double lambda = qsc * (1 + la / lc) / (M * V) / (1 - (mua / muc) / a0);
+    size_t k1 = 100, k2 = 200; /* 5 s and 10 s: loop transients (20 rad/s) long gone */
+    for (size_t k = k1; k <= k2; k += 20) {
+        double d = r->hist[FA_H_DELTA][k], a = r->hist[FA_H_ALPHA_TOTAL][k];
+        assert_close(d / a, ratio, 0.02 * fabs(ratio));
+    }
+    double a1v = r->hist[FA_H_ALPHA_TOTAL][k1], a2v = r->hist[FA_H_ALPHA_TOTAL][k2];
+    double rate = -log(a2v / a1v) / (r->hist[FA_H_T][k2] - r->hist[FA_H_T][k1]);
+    assert_close(rate, lambda, 0.05 * lambda);
+    fa_result_free(&r);
+}
+
+/* Failures keep the partial history and the reason. */
+static void test_failure_keeps_history(void **st)
+{
+    (void)st;
+    vehicle v;
+    cylinder(&v);
+    v.s.thrust_on = 0;
+    v.s.aero_on = 0;
+    v.s.control_on = 0;
+    double *y = state(&v, 0, 0);
+    y[FA_Y_H] = 1000;
+    y[FA_Y_THETA] = FA_PI / 2;
+    v.s.t_final = 30; /* falls 1000 ft in 7.9 s */
+    fa_result *r = fly(&v.s, FA_EGROUND);
+    assert_non_null(r);
+    assert_true(r->n_out >= 15);
+    assert_true(strstr(r->reason, "ground") != NULL);
+    assert_true(last(r, FA_H_T) < 8.5 && last(r, FA_H_T) > 7.5);
+    fa_result_free(&r);
+
+    /* thrust below weight on the pad: a clear error, no flight */
+    cylinder(&v);
+    v.thrust_y[0] = 0.9 * 1000 * FA_G0_US;
+    fa_error err;
+    int rc = fa_flight_run(&v.s, NULL, &r, &err);
+    assert_int_equal(rc, FA_ENOLIFTOFF);
+    assert_null(r);
+    assert_string_equal(err.path, "vehicle.propulsion.thrust");
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_ballistic),
+        cmocka_unit_test(test_rocket_equation),
+        cmocka_unit_test(test_unstable_divergence),
+        cmocka_unit_test(test_constant_wind_trim),
+        cmocka_unit_test(test_failure_keeps_history),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
