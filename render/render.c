@@ -1,17 +1,15 @@
-/* flexascent render: public entry points (figures dispatched to render/fig_*.c). */
-#include "render.h"
+/* flexascent render: public entry points.  One render_ctx per thread: a GL 3.3 core context
+ * (render/gl_backend.h), an FT_Library with the DejaVu faces and a glyph atlas. */
+#include "internal.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 const char *const render_figure_names[] = {
     "wind", "trajectory", "attitude", "modes", "slosh", "bending", "bending-envelope",
     "deformed", NULL};
-
-struct render_ctx {
-    int dummy;
-};
 
 void render_params_init(render_params *p)
 {
@@ -27,30 +25,128 @@ void render_params_init(render_params *p)
 
 int render_ctx_create(render_ctx **out, fa_error *err)
 {
-    *out = calloc(1, sizeof **out);
-    if (!*out) {
+    if (!out) {
+        fa_error_set(err, FA_EINVAL, "ctx", "NULL output pointer");
+        return FA_EINVAL;
+    }
+    *out = NULL;
+    render_ctx *c = calloc(1, sizeof *c);
+    if (!c) {
         fa_error_set(err, FA_ENOMEM, "render", "out of memory");
         return FA_ENOMEM;
     }
+    int rc = gl_backend_create(&c->gl, err);
+    if (rc == FA_OK) rc = rgl_init(c, err);
+    if (rc == FA_OK) rc = text_init(c, err);
+    if (rc != FA_OK) {
+        render_ctx_free(&c);
+        return rc;
+    }
+    *out = c;
     return FA_OK;
 }
 
 void render_ctx_free(render_ctx **pp)
 {
-    if (pp && *pp) {
-        free(*pp);
-        *pp = NULL;
-    }
+    if (!pp || !*pp) return;
+    render_ctx *c = *pp;
+    if (c->gl && gl_backend_make_current(c->gl, NULL) == FA_OK) rgl_free(c);
+    gl_backend_destroy(&c->gl);
+    text_free(c);
+    cv_free(&c->cv);
+    free(c);
+    *pp = NULL;
+}
+
+int render_last_layout(const render_ctx *ctx, render_panel_info *panels, int max)
+{
+    if (!ctx) return 0;
+    for (int i = 0; i < ctx->n_panels && i < max; i++) panels[i] = ctx->panels[i];
+    return ctx->n_panels;
+}
+
+static int known_figure(const char *name)
+{
+    for (int i = 0; render_figure_names[i]; i++)
+        if (!strcmp(render_figure_names[i], name)) return 1;
+    return 0;
 }
 
 int render_figure_png(render_ctx *ctx, const fa_result *r, const char *figure,
                       const render_params *p, unsigned char **png, size_t *png_len,
                       fa_error *err)
 {
-    (void)ctx; (void)r; (void)p;
     if (png) *png = NULL;
     if (png_len) *png_len = 0;
-    fa_error_set(err, FA_EINVAL, "figure", "figure '%s': not implemented yet",
-                 figure ? figure : "(null)");
-    return FA_EINVAL;
+    if (!ctx) { fa_error_set(err, FA_EINVAL, "ctx", "no render context"); return FA_EINVAL; }
+    if (!png || !png_len) { fa_error_set(err, FA_EINVAL, "png", "NULL output pointer"); return FA_EINVAL; }
+    if (!figure || !known_figure(figure)) {
+        fa_error_set(err, FA_EINVAL, "figure", "unknown figure '%s' (known: wind, trajectory, attitude, modes, slosh, bending, bending-envelope, deformed)",
+                     figure ? figure : "(null)");
+        return FA_EINVAL;
+    }
+    render_params def;
+    if (!p) { render_params_init(&def); p = &def; }
+    if (p->width < 16 || p->width > 8192) {
+        fa_error_set(err, FA_EINVAL, "width", "width %d is outside 16..8192", p->width);
+        return FA_EINVAL;
+    }
+    if (p->height < 16 || p->height > 8192) {
+        fa_error_set(err, FA_EINVAL, "height", "height %d is outside 16..8192", p->height);
+        return FA_EINVAL;
+    }
+    if (!r) { fa_error_set(err, FA_EINVAL, "result", "no result"); return FA_EINVAL; }
+    if (r->n_out < 2 || !r->hist[FA_H_T]) {
+        fa_error_set(err, FA_EINVAL, "result", "the result holds %zu samples (at least 2 needed)", r->n_out);
+        return FA_EINVAL;
+    }
+    const double *T = r->hist[FA_H_T];
+    double tf = T[0], tl = T[r->n_out - 1];
+    if (!(tl > tf)) { fa_error_set(err, FA_EINVAL, "result", "the result's time history is not increasing"); return FA_EINVAL; }
+    if (!isnan(p->time) && !(p->time >= tf - 1e-9 && p->time <= tl + 1e-9)) {
+        fa_error_set(err, FA_EINVAL, "time", "time %g s is outside the flight [%g, %g] s", p->time, tf, tl);
+        return FA_EINVAL;
+    }
+    if (!(p->exaggeration >= 0) || !isfinite(p->exaggeration)) {
+        fa_error_set(err, FA_EINVAL, "exaggeration", "exaggeration %g must be >= 0 (0 = automatic)", p->exaggeration);
+        return FA_EINVAL;
+    }
+    if ((!isnan(p->t0) && !isfinite(p->t0)) || (!isnan(p->t1) && !isfinite(p->t1))) {
+        fa_error_set(err, FA_EINVAL, isfinite(p->t0) || isnan(p->t0) ? "t1" : "t0", "time window bounds must be finite");
+        return FA_EINVAL;
+    }
+    int rc = gl_backend_make_current(ctx->gl, err);
+    if (rc != FA_OK) return rc;
+
+    rc = fig_build(ctx, r, figure, p, err);
+    if (rc == FA_OK && ctx->atlas_full) { /* the glyph atlas overflowed: start it afresh */
+        text_atlas_clear(ctx);
+        rc = fig_build(ctx, r, figure, p, err);
+    }
+    if (rc != FA_OK) return rc;
+
+    size_t nbytes = (size_t)p->width * (size_t)p->height * 3;
+    unsigned char *rgb = malloc(nbytes);
+    if (!rgb) { fa_error_set(err, FA_ENOMEM, "render", "out of memory for a %dx%d image", p->width, p->height); return FA_ENOMEM; }
+    rc = rgl_draw(ctx, p->width, p->height, rgb, err);
+    if (rc == FA_OK) rc = png_encode_rgb(rgb, p->width, p->height, png, png_len, err);
+    free(rgb);
+    /* keep the vertex buffer's memory bounded across very different figures */
+    if (ctx->cv.cap > (size_t)1 << 22) cv_free(&ctx->cv);
+    return rc;
+}
+
+int render_write_file(const char *path, const unsigned char *png, size_t len, fa_error *err)
+{
+    FILE *fp = fopen(path, "wb");
+    if (!fp) {
+        fa_error_set(err, FA_EINVAL, "output", "cannot open %s for writing", path);
+        return FA_EINVAL;
+    }
+    size_t w = fwrite(png, 1, len, fp);
+    if (fclose(fp) != 0 || w != len) {
+        fa_error_set(err, FA_EINVAL, "output", "cannot write %s", path);
+        return FA_EINVAL;
+    }
+    return FA_OK;
 }

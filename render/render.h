@@ -38,6 +38,23 @@ int render_figure_png(render_ctx *ctx, const fa_result *r, const char *figure,
                       const render_params *p, unsigned char **png, size_t *png_len,
                       fa_error *err);
 
+
+/* ---- Introspection (tests, tools): where the last figure put its panels. ---------------- */
+typedef struct {
+    int x0, y0, x1, y1;       /* plot area in pixels, y down from the top edge */
+    double xlo, xhi, ylo, yhi;/* data range mapped to it (x0 <-> xlo, y1 <-> ylo) */
+} render_panel_info;
+
+/* Panels of the last figure rendered with ctx, in drawing order (top to bottom).  Returns
+ * the number of panels (copies at most max). */
+int render_last_layout(const render_ctx *ctx, render_panel_info *panels, int max);
+
+/* Colour of series i (0-based, cycles through 10) as 8-bit RGB. */
+void render_series_color(int i, unsigned char rgb[3]);
+
+/* Write PNG bytes to a file (helper for the CLI and tools). */
+int render_write_file(const char *path, const unsigned char *png, size_t len, fa_error *err);
+
 #ifdef __cplusplus
 }
 #endif

@@ -1,0 +1,820 @@
+/* Figures from an fa_result (names in render_figure_names). */
+#include "plot.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define MAXSER 10
+
+typedef struct {
+    const double *x, *y;
+    size_t n;
+    char label[64];
+    int color, dash;
+    float w;
+} ser;
+
+typedef struct {
+    char yname[96];
+    char yunit[48];
+    ser s[MAXSER];
+    int ns;
+    const double *fx, *flo, *fhi; /* optional shaded envelope */
+    size_t fn;
+    int fcolor;
+    int legend;                    /* draw a legend (when ns > 1 or forced) */
+    int fill_legend;
+    char fill_label[64];
+} pdef;
+
+static const char *ulabel(const fa_result *r, int id)
+{
+    const char *u = fa_unit_label(fa_hist_unit_class(id), r->units);
+    return u ? u : "";
+}
+
+static void moment_unit(const fa_result *r, char *buf, size_t n)
+{
+    const char *F = fa_unit_label("F", r->units), *L = fa_unit_label("L", r->units);
+    snprintf(buf, n, "%s*%s", F ? F : "", L ? L : "");
+}
+
+static const char *len_unit(const fa_result *r)
+{
+    const char *L = fa_unit_label("L", r->units);
+    return L ? L : "";
+}
+
+static void minmax(const double *y, size_t n, double *lo, double *hi)
+{
+    for (size_t i = 0; i < n; i++)
+        if (isfinite(y[i])) {
+            if (y[i] < *lo) *lo = y[i];
+            if (y[i] > *hi) *hi = y[i];
+        }
+}
+
+static int targets(float pix, float per) { int t = (int)(pix / per); return t < 2 ? 2 : t > 10 ? 10 : t; }
+
+/* Stacked panels sharing x.  xlo/xhi NaN: from the data (nice, not tight). */
+static void draw_stack(fig *f, const char *title, const char *sub, pdef *pd, int np,
+                       const char *xname, const char *xunit, double xlo, double xhi, int xpad,
+                       float top)
+{
+    panel ps[RENDER_MAX_PANELS];
+    memset(ps, 0, sizeof ps);
+    if (np > RENDER_MAX_PANELS) np = RENDER_MAX_PANELS;
+    double dxlo = INFINITY, dxhi = -INFINITY;
+    for (int i = 0; i < np; i++)
+        for (int j = 0; j < pd[i].ns; j++) minmax(pd[i].s[j].x, pd[i].s[j].n, &dxlo, &dxhi);
+    int tight = 1;
+    if (!(isfinite(xlo) && isfinite(xhi))) {
+        xlo = dxlo; xhi = dxhi;
+        if (xpad && xhi > xlo) { double d = 0.05 * (xhi - xlo); xlo -= d; xhi += d; }
+        if (!(xhi > xlo)) tight = 0;
+    }
+    float hp_guess = (f->H - top - f->fs * 3.2f) / np;
+    for (int i = 0; i < np; i++) {
+        double lo = INFINITY, hi = -INFINITY;
+        for (int j = 0; j < pd[i].ns; j++) minmax(pd[i].s[j].y, pd[i].s[j].n, &lo, &hi);
+        if (pd[i].fn) { minmax(pd[i].flo, pd[i].fn, &lo, &hi); minmax(pd[i].fhi, pd[i].fn, &lo, &hi); }
+        if (!(lo <= hi)) { lo = 0; hi = 1; }
+        double pad = 0.05 * (hi - lo);
+        if (pad > 0) { lo -= pad; hi += pad; }
+        axis_nice(&ps[i].ya, lo, hi, targets(hp_guess, f->fs * 2.6f), pad > 0);
+        axis_nice(&ps[i].xa, xlo, xhi, targets((float)f->W * 0.8f, f->fs * 6.5f), tight);
+        axis_title(ps[i].ytitle, sizeof ps[i].ytitle, pd[i].yname, pd[i].yunit, ps[i].ya.exp10);
+    }
+    axis_title(ps[np - 1].xtitle, sizeof ps[np - 1].xtitle, xname, xunit, ps[np - 1].xa.exp10);
+    for (int i = 0; i < np - 1; i++) ps[i].xa.exp10 = ps[np - 1].xa.exp10;
+    fig_title(f, title, sub);
+    fig_stack(f, ps, np, top, (float)f->H - f->fs * 0.4f, f->fs * 1.5f);
+    for (int i = 0; i < np; i++) {
+        panel_grid(f, &ps[i]);
+        if (pd[i].fn) {
+            rgba c = rgba_mix(series_rgba(pd[i].fcolor), (rgba){255, 255, 255, 255}, 0.65f);
+            plot_fill(f, &ps[i], pd[i].fx, pd[i].flo, pd[i].fhi, pd[i].fn, c);
+        }
+        for (int j = 0; j < pd[i].ns; j++)
+            plot_series(f, &ps[i], pd[i].s[j].x, pd[i].s[j].y, pd[i].s[j].n, pd[i].s[j].color,
+                        pd[i].s[j].dash, pd[i].s[j].w);
+        panel_frame(f, &ps[i]);
+        if (pd[i].ns > 1 || pd[i].legend) {
+            legend_item it[MAXSER + 1];
+            int n = 0;
+            if (pd[i].fn && pd[i].fill_legend)
+                it[n++] = (legend_item){pd[i].fill_label, pd[i].fcolor, 0, 1};
+            for (int j = 0; j < pd[i].ns; j++)
+                it[n++] = (legend_item){pd[i].s[j].label, pd[i].s[j].color, pd[i].s[j].dash, 0};
+            plot_legend(f, &ps[i], it, n, 0);
+        }
+    }
+}
+
+static void add_ser(pdef *p, const double *x, const double *y, size_t n, const char *label,
+                    int color, int dash)
+{
+    if (p->ns >= MAXSER) return;
+    ser *s = &p->s[p->ns++];
+    s->x = x; s->y = y; s->n = n; s->color = color; s->dash = dash; s->w = 1.0f;
+    snprintf(s->label, sizeof s->label, "%s", label ? label : "");
+}
+
+static float top_of(const fig *f, int has_sub) { return f->fs * (has_sub ? 4.4f : 3.0f); }
+
+/* -------------------------------------------------------------------------------------- */
+
+typedef struct {
+    const fa_result *r;
+    const render_params *p;
+    size_t k0, k1; /* window [k0, k1] */
+    double *tmp;   /* scratch, freed by the caller */
+} figctx;
+
+static int need_hist(const fa_result *r, int id, fa_error *err)
+{
+    if (!r->hist[id]) {
+        fa_error_set(err, FA_EINVAL, "figure", "the result has no '%s' history", fa_hist_name(id));
+        return FA_EINVAL;
+    }
+    return FA_OK;
+}
+
+static int fig_wind(fig *f, figctx *c, fa_error *err)
+{
+    const fa_result *r = c->r;
+    if (need_hist(r, FA_H_WIND, err) || need_hist(r, FA_H_ALTITUDE, err)) return FA_EINVAL;
+    pdef pd;
+    memset(&pd, 0, sizeof pd);
+    snprintf(pd.yname, sizeof pd.yname, "Altitude");
+    snprintf(pd.yunit, sizeof pd.yunit, "%s", ulabel(r, FA_H_ALTITUDE));
+    add_ser(&pd, r->hist[FA_H_WIND], r->hist[FA_H_ALTITUDE], r->n_out, "wind", 0, 0);
+    char sub[160];
+    double wmax = -INFINITY, hmax = 0;
+    for (size_t k = 0; k < r->n_out; k++)
+        if (r->hist[FA_H_WIND][k] > wmax) { wmax = r->hist[FA_H_WIND][k]; hmax = r->hist[FA_H_ALTITUDE][k]; }
+    char u1[48], u2[48];
+    unit_pretty(u1, sizeof u1, ulabel(r, FA_H_WIND));
+    unit_pretty(u2, sizeof u2, ulabel(r, FA_H_ALTITUDE));
+    snprintf(sub, sizeof sub, "Headwind as flown; peak %.0f %s at %.0f %s", wmax, u1, hmax, u2);
+    draw_stack(f, "Wind speed vs altitude", sub, &pd, 1, "Wind speed (headwind)",
+               ulabel(r, FA_H_WIND), NAN, NAN, 1, top_of(f, 1));
+    return FA_OK;
+}
+
+static int fig_trajectory(fig *f, figctx *c, fa_error *err)
+{
+    const fa_result *r = c->r;
+    const int ids[3] = {FA_H_ALTITUDE, FA_H_MACH, FA_H_Q};
+    const char *names[3] = {"Altitude", "Mach number", "Dynamic pressure"};
+    pdef pd[3];
+    memset(pd, 0, sizeof pd);
+    for (int i = 0; i < 3; i++) {
+        if (need_hist(r, ids[i], err)) return FA_EINVAL;
+        snprintf(pd[i].yname, sizeof pd[i].yname, "%s", names[i]);
+        snprintf(pd[i].yunit, sizeof pd[i].yunit, "%s", ulabel(r, ids[i]));
+        add_ser(&pd[i], r->hist[FA_H_T], r->hist[ids[i]], r->n_out, names[i], i, 0);
+    }
+    char sub[192], uq[48];
+    unit_pretty(uq, sizeof uq, ulabel(r, FA_H_Q));
+    snprintf(sub, sizeof sub, "max q %.0f %s at t = %.1f s (Mach %.2f)", r->max_q.value, uq,
+             r->max_q.time, r->max_q.mach);
+    draw_stack(f, "Trajectory", sub, pd, 3, "Time", "s", NAN, NAN, 0, top_of(f, 1));
+    return FA_OK;
+}
+
+static int fig_attitude(fig *f, figctx *c, fa_error *err)
+{
+    const fa_result *r = c->r;
+    pdef pd[3];
+    memset(pd, 0, sizeof pd);
+    const double *t = r->hist[FA_H_T];
+    size_t n = r->n_out;
+    if (need_hist(r, FA_H_THETA, err) || need_hist(r, FA_H_ALPHA, err) ||
+        need_hist(r, FA_H_DELTA, err))
+        return FA_EINVAL;
+    snprintf(pd[0].yname, sizeof pd[0].yname, "Attitude \xce\xb8");
+    snprintf(pd[0].yunit, sizeof pd[0].yunit, "deg");
+    add_ser(&pd[0], t, r->hist[FA_H_THETA], n, "\xce\xb8", 0, 0);
+    if (r->hist[FA_H_THETA_CMD]) add_ser(&pd[0], t, r->hist[FA_H_THETA_CMD], n, "\xce\xb8 command", 7, 1);
+    snprintf(pd[1].yname, sizeof pd[1].yname, "Angle of attack \xce\xb1");
+    snprintf(pd[1].yunit, sizeof pd[1].yunit, "deg");
+    add_ser(&pd[1], t, r->hist[FA_H_ALPHA], n, "\xce\xb1 (rigid)", 1, 0);
+    if (r->hist[FA_H_ALPHA_TOTAL]) add_ser(&pd[1], t, r->hist[FA_H_ALPHA_TOTAL], n, "\xce\xb1 relative to air", 3, 1);
+    snprintf(pd[2].yname, sizeof pd[2].yname, "Gimbal angle \xce\xb4");
+    snprintf(pd[2].yunit, sizeof pd[2].yunit, "deg");
+    add_ser(&pd[2], t, r->hist[FA_H_DELTA], n, "\xce\xb4", 2, 0);
+    if (r->hist[FA_H_DELTA_CMD]) add_ser(&pd[2], t, r->hist[FA_H_DELTA_CMD], n, "\xce\xb4 command", 7, 1);
+    char sub[192];
+    snprintf(sub, sizeof sub, "max |\xce\xb1| %.2f\xc2\xb0 at t = %.1f s; max |\xce\xb4| %.2f\xc2\xb0 at t = %.1f s",
+             r->max_alpha.value, r->max_alpha.time, r->max_gimbal.value, r->max_gimbal.time);
+    draw_stack(f, "Attitude, angle of attack and gimbal angle", sub, pd, 3, "Time", "s", NAN,
+               NAN, 0, top_of(f, 1));
+    return FA_OK;
+}
+
+/* Mode-table time bracket: weight of time j (lower) */
+static void mode_time_bracket(const fa_result *r, double t, size_t *j, double *w)
+{
+    size_t nt = r->n_mode_times;
+    *j = 0; *w = 1.0;
+    if (nt < 2) return;
+    const double t0 = r->modes[0].time, tn = r->modes[(nt - 1) * r->n_modes].time;
+    if (t <= t0) return;
+    if (t >= tn) { *j = nt - 2; *w = 0.0; return; }
+    for (size_t i = 0; i + 1 < nt; i++) {
+        double a = r->modes[i * r->n_modes].time, b = r->modes[(i + 1) * r->n_modes].time;
+        if (t >= a && t <= b) { *j = i; *w = b > a ? (b - t) / (b - a) : 1.0; return; }
+    }
+}
+
+static double interp_x(const double *xs, const double *ys, size_t n, double x)
+{
+    if (n == 0) return 0.0;
+    if (n == 1 || x <= xs[0]) return ys[0];
+    if (x >= xs[n - 1]) return ys[n - 1];
+    size_t lo = 0, hi = n - 1;
+    while (hi - lo > 1) { size_t m = (lo + hi) / 2; if (xs[m] <= x) lo = m; else hi = m; }
+    double d = xs[hi] - xs[lo];
+    return d > 0 ? ys[lo] + (ys[hi] - ys[lo]) * (x - xs[lo]) / d : ys[lo];
+}
+
+static int have_shapes(const fa_result *r)
+{
+    return r->shapes && r->n_shape_stations >= 2 && r->shape_stations && r->n_mode_times >= 1 && r->modes;
+}
+
+/* phi_i at station x and time t */
+static double shape_at(const fa_result *r, size_t i, double x, double t)
+{
+    size_t j; double w;
+    mode_time_bracket(r, t, &j, &w);
+    size_t ns = r->n_shape_stations;
+    double a = interp_x(r->shape_stations, r->shapes + (j * r->n_modes + i) * ns, ns, x);
+    if (w >= 1.0 || r->n_mode_times < 2) return a;
+    double b = interp_x(r->shape_stations, r->shapes + ((j + 1) * r->n_modes + i) * ns, ns, x);
+    return w * a + (1.0 - w) * b;
+}
+
+static int fig_modes(fig *f, figctx *c, fa_error *err)
+{
+    const fa_result *r = c->r;
+    if (r->n_modes == 0 || !r->mode_q) {
+        fa_error_set(err, FA_EINVAL, "figure", "figure 'modes': the result has no bending modes (n_modes = 0)");
+        return FA_EINVAL;
+    }
+    size_t n = r->n_out, nm = r->n_modes;
+    int shp = have_shapes(r);
+    c->tmp = malloc(nm * n * sizeof(double));
+    if (!c->tmp) { fa_error_set(err, FA_ENOMEM, "render", "out of memory"); return FA_ENOMEM; }
+    for (size_t i = 0; i < nm; i++)
+        for (size_t k = 0; k < n; k++) {
+            double q = fa_result_mode(r, i, k);
+            c->tmp[i * n + k] = shp ? q * shape_at(r, i, r->gimbal_station, r->hist[FA_H_T][k]) : q;
+        }
+    int per = nm <= 4;
+    int np = per ? (int)nm : 1;
+    pdef pd[4];
+    memset(pd, 0, sizeof pd);
+    for (size_t i = 0; i < nm && i < MAXSER; i++) {
+        pdef *p = &pd[per ? i : 0];
+        char lab[64];
+        snprintf(lab, sizeof lab, "mode %zu", i + 1);
+        if (per || i == 0) {
+            if (per) snprintf(p->yname, sizeof p->yname, "Mode %zu", i + 1);
+            else snprintf(p->yname, sizeof p->yname, "Deflection at gimbal");
+            snprintf(p->yunit, sizeof p->yunit, "%s", shp ? len_unit(r) : "");
+        }
+        add_ser(p, r->hist[FA_H_T], c->tmp + i * n, n, lab, (int)i, per ? 0 : (int)i);
+    }
+    char sub[160], st[32];
+    unit_pretty(st, sizeof st, len_unit(r));
+    if (shp) snprintf(sub, sizeof sub, "Elastic deflection q\xe1\xb5\xa2(t) \xcf\x86\xe1\xb5\xa2(x\xe1\xb5\x8d) at the gimbal station x = %.4g %s", r->gimbal_station, st);
+    else snprintf(sub, sizeof sub, "Generalized coordinates q\xe1\xb5\xa2(t) (no mode shapes in the result)");
+    draw_stack(f, "Bending-mode deflection at the gimbal station", sub, pd, np, "Time", "s", NAN,
+               NAN, 0, top_of(f, 1));
+    return FA_OK;
+}
+
+static int fig_slosh(fig *f, figctx *c, fa_error *err)
+{
+    const fa_result *r = c->r;
+    if (r->n_slosh == 0 || !r->slosh) {
+        fa_error_set(err, FA_EINVAL, "figure", "figure 'slosh': the result has no slosh masses (n_slosh = 0)");
+        return FA_EINVAL;
+    }
+    size_t ns = r->n_slosh;
+    int per = ns <= 4;
+    pdef pd[4];
+    memset(pd, 0, sizeof pd);
+    for (size_t i = 0; i < ns && i < MAXSER; i++) {
+        pdef *p = &pd[per ? i : 0];
+        char lab[64];
+        if (r->slosh_names && r->slosh_names[i][0]) snprintf(lab, sizeof lab, "%.32s", r->slosh_names[i]);
+        else snprintf(lab, sizeof lab, "tank %zu", i + 1);
+        if (per || i == 0) {
+            if (per) snprintf(p->yname, sizeof p->yname, "%s slosh", lab);
+            else snprintf(p->yname, sizeof p->yname, "Slosh displacement");
+            snprintf(p->yunit, sizeof p->yunit, "%s", len_unit(r));
+        }
+        add_ser(p, r->hist[FA_H_T], r->slosh + i * r->cap_out, r->n_out, lab, (int)i, per ? 0 : (int)i);
+    }
+    draw_stack(f, "Propellant slosh displacement", "Lateral displacement of each tank's first slosh mass",
+               pd, per ? (int)ns : 1, "Time", "s", NAN, NAN, 0, top_of(f, 1));
+    return FA_OK;
+}
+
+static int fig_bending(fig *f, figctx *c, fa_error *err)
+{
+    const fa_result *r = c->r;
+    if (r->n_stations == 0 || !r->bending) {
+        fa_error_set(err, FA_EINVAL, "figure", "figure 'bending': the result has no bending-moment stations");
+        return FA_EINVAL;
+    }
+    size_t k0 = c->k0, n = c->k1 - c->k0 + 1, nst = r->n_stations;
+    if (nst > MAXSER) nst = MAXSER;
+    c->tmp = malloc(nst * n * sizeof(double));
+    if (!c->tmp) { fa_error_set(err, FA_ENOMEM, "render", "out of memory"); return FA_ENOMEM; }
+    pdef pd;
+    memset(&pd, 0, sizeof pd);
+    char mu[48];
+    moment_unit(r, mu, sizeof mu);
+    snprintf(pd.yname, sizeof pd.yname, c->p->normalize ? "Bending moment / peak" : "Bending moment");
+    snprintf(pd.yunit, sizeof pd.yunit, "%s", c->p->normalize ? "" : mu);
+    char lu[32];
+    unit_pretty(lu, sizeof lu, len_unit(r));
+    for (size_t i = 0; i < nst; i++) {
+        double peak = 0;
+        for (size_t k = 0; k < n; k++) {
+            double v = fa_result_bending(r, i, k0 + k);
+            c->tmp[i * n + k] = v;
+            if (fabs(v) > peak) peak = fabs(v);
+        }
+        if (c->p->normalize && peak > 0)
+            for (size_t k = 0; k < n; k++) c->tmp[i * n + k] /= peak;
+        char lab[64];
+        snprintf(lab, sizeof lab, "x = %.4g %s", r->stations ? r->stations[i] : 0.0, lu);
+        add_ser(&pd, r->hist[FA_H_T] + k0, c->tmp + i * n, n, lab, (int)i, (int)(i % 4));
+    }
+    pd.legend = 1;
+    char sub[192];
+    int win = isfinite(c->p->t0) || isfinite(c->p->t1);
+    double ta = r->hist[FA_H_T][c->k0], tb = r->hist[FA_H_T][c->k1];
+    if (c->p->normalize)
+        snprintf(sub, sizeof sub, "Each station normalized to its peak |M| over %s%.1f\xe2\x80\x93%.1f s",
+                 win ? "the window " : "", ta, tb);
+    else
+        snprintf(sub, sizeof sub, "Force-summation bending moment%s, t = %.1f\xe2\x80\x93%.1f s",
+                 win ? " (expanded view)" : "", ta, tb);
+    draw_stack(f, "Bending moment at the stations", sub, &pd, 1, "Time", "s",
+               win ? ta : NAN, win ? tb : NAN, 0, top_of(f, 1));
+    return FA_OK;
+}
+
+static int fig_envelope(fig *f, figctx *c, fa_error *err)
+{
+    const fa_result *r = c->r;
+    if (r->n_env < 2 || !r->env_station || !r->env_max || !r->env_min) {
+        fa_error_set(err, FA_EINVAL, "figure", "figure 'bending-envelope': the result has no envelope (outputs.envelope off)");
+        return FA_EINVAL;
+    }
+    pdef pd;
+    memset(&pd, 0, sizeof pd);
+    char mu[48];
+    moment_unit(r, mu, sizeof mu);
+    snprintf(pd.yname, sizeof pd.yname, "Bending moment");
+    snprintf(pd.yunit, sizeof pd.yunit, "%s", mu);
+    pd.fx = r->env_station; pd.flo = r->env_min; pd.fhi = r->env_max; pd.fn = r->n_env;
+    pd.fcolor = 0; pd.fill_legend = 1;
+    snprintf(pd.fill_label, sizeof pd.fill_label, "flight envelope");
+    add_ser(&pd, r->env_station, r->env_max, r->n_env, "max over the flight", 0, 0);
+    add_ser(&pd, r->env_station, r->env_min, r->n_env, "min over the flight", 0, 1);
+    char lab[64];
+    snprintf(lab, sizeof lab, "at max q (t = %.1f s)", r->max_q.time);
+    if (r->env_at_maxq) add_ser(&pd, r->env_station, r->env_at_maxq, r->n_env, lab, 1, 0);
+    double mx = 0, xs = 0;
+    for (size_t s = 0; s < r->n_env; s++) {
+        if (fabs(r->env_max[s]) > mx) { mx = fabs(r->env_max[s]); xs = r->env_station[s]; }
+        if (fabs(r->env_min[s]) > mx) { mx = fabs(r->env_min[s]); xs = r->env_station[s]; }
+    }
+    char sub[192], mu2[48], lu[32];
+    unit_pretty(mu2, sizeof mu2, mu);
+    unit_pretty(lu, sizeof lu, len_unit(r));
+    snprintf(sub, sizeof sub, "Peak |M| %.4g %s at x = %.4g %s", mx, mu2, xs, lu);
+    draw_stack(f, "Bending-moment envelope along the vehicle", sub, &pd, 1,
+               "Station from the aft end", len_unit(r), NAN, NAN, 0, top_of(f, 1));
+    return FA_OK;
+}
+
+/* ---------------------------------- deformed vehicle ---------------------------------- */
+
+static double nice_floor(double v)
+{
+    if (!(v > 0) || !isfinite(v)) return 1.0;
+    double m = pow(10.0, floor(log10(v))), n = v / m;
+    return (n >= 5 ? 5 : n >= 2 ? 2 : 1) * m;
+}
+
+static rgba coolwarm(double s) /* s in [-1, 1] */
+{
+    if (s < -1) s = -1;
+    if (s > 1) s = 1;
+    const rgba lo = {59, 76, 192, 255}, mid = {232, 232, 232, 255}, hi = {180, 4, 38, 255};
+    return s < 0 ? rgba_mix(mid, lo, (float)-s) : rgba_mix(mid, hi, (float)s);
+}
+
+static double hist_at(const fa_result *r, int id, size_t k, double w)
+{
+    const double *h = r->hist[id];
+    if (!h) return NAN;
+    return k + 1 < r->n_out ? (1 - w) * h[k] + w * h[k + 1] : h[k];
+}
+
+static double arr_at(const double *a, size_t k, double w, size_t n)
+{
+    return k + 1 < n ? (1 - w) * a[k] + w * a[k + 1] : a[k];
+}
+
+/* Exaggerated elastic deflection of the centerline at station x, time t. */
+static double u_at(const fa_result *r, size_t nm, const double *qk, double t, double fac, double x)
+{
+    double u = 0;
+    for (size_t i = 0; i < nm; i++) u += shape_at(r, i, x, t) * qk[i];
+    return u * fac;
+}
+
+static int fig_deformed(fig *f, figctx *c, fa_error *err)
+{
+    const fa_result *r = c->r;
+    const render_params *p = c->p;
+    if (!(r->length > 0) || !(r->diameter > 0)) {
+        fa_error_set(err, FA_EINVAL, "figure", "figure 'deformed': the result has no vehicle geometry (length, diameter)");
+        return FA_EINVAL;
+    }
+    const double *T = r->hist[FA_H_T];
+    size_t n = r->n_out;
+    double t = p->time;
+    if (!isfinite(t)) {
+        t = r->max_q.time;
+        if (!(t >= T[0] && t <= T[n - 1]) && r->hist[FA_H_Q]) {
+            double qm = -INFINITY;
+            for (size_t k = 0; k < n; k++) if (r->hist[FA_H_Q][k] > qm) { qm = r->hist[FA_H_Q][k]; t = T[k]; }
+        }
+        if (!(t >= T[0] && t <= T[n - 1])) t = T[0];
+    }
+    size_t k = 0;
+    while (k + 2 < n && T[k + 1] <= t) k++;
+    double w = (k + 1 < n && T[k + 1] > T[k]) ? (t - T[k]) / (T[k + 1] - T[k]) : 0.0;
+    if (w < 0) w = 0;
+    if (w > 1) w = 1;
+    const double L = r->length, D = r->diameter, R = 0.5 * D;
+    double nose = r->nose_length > 0 && r->nose_length < L ? r->nose_length : 0.0;
+    size_t nm = (r->mode_q && have_shapes(r)) ? r->n_modes : 0;
+
+    /* exaggeration: flight-wide max deflection to 5 % of the length */
+    double fac = p->exaggeration;
+    if (!(fac > 0)) {
+        double umax = 0;
+        if (nm) {
+            size_t ns = r->n_shape_stations;
+            for (size_t kk = 0; kk < n; kk++) {
+                size_t j; double ww;
+                mode_time_bracket(r, T[kk], &j, &ww);
+                if (ww < 0.5 && j + 1 < r->n_mode_times) j++;
+                for (size_t s = 0; s < ns; s++) {
+                    double u = 0;
+                    for (size_t i = 0; i < nm; i++)
+                        u += r->shapes[(j * r->n_modes + i) * ns + s] * fa_result_mode(r, i, kk);
+                    if (fabs(u) > umax) umax = fabs(u);
+                }
+            }
+        }
+        fac = umax > 0 ? nice_floor(0.05 * L / umax) : 1.0;
+        if (fac < 1) fac = 1;
+    }
+    double qk[16] = {0};
+    for (size_t i = 0; i < nm && i < 16; i++)
+        qk[i] = arr_at(r->mode_q + i * r->cap_out, k, w, n);
+    if (nm > 16) nm = 16;
+#define U_AT(x) u_at(r, nm, qk, t, fac, (x))
+
+    /* slosh factor */
+    double sfac = 1.0;
+    if (r->n_slosh && r->slosh) {
+        double zmax = 0;
+        for (size_t i = 0; i < r->n_slosh; i++)
+            for (size_t kk = 0; kk < n; kk++) {
+                double z = fabs(fa_result_slosh(r, i, kk));
+                if (z > zmax) zmax = z;
+            }
+        sfac = zmax > 0 ? nice_floor(0.3 * D / zmax) : 1.0;
+        if (sfac < 1) sfac = 1;
+    }
+
+    /* bending distribution at t */
+    int has_bd = r->bend_dist && r->n_env >= 2 && r->env_station;
+    double mref = 0;
+    double *bd = NULL;
+    if (has_bd) {
+        bd = c->tmp = malloc(r->n_env * sizeof(double));
+        if (!bd) { fa_error_set(err, FA_ENOMEM, "render", "out of memory"); return FA_ENOMEM; }
+        for (size_t s = 0; s < r->n_env; s++) {
+            double a = r->bend_dist[k * r->n_env + s];
+            double b = k + 1 < n ? r->bend_dist[(k + 1) * r->n_env + s] : a;
+            bd[s] = (1 - w) * a + w * b;
+        }
+        for (size_t i = 0; i < n * r->n_env; i++)
+            if (fabs(r->bend_dist[i]) > mref) mref = fabs(r->bend_dist[i]);
+        if (!(mref > 0)) mref = 1;
+    }
+
+    /* text */
+    char title[96], sub[320], uh[32], uq[48], mu[48], mu2[48], lu[32];
+    unit_pretty(uh, sizeof uh, ulabel(r, FA_H_ALTITUDE));
+    unit_pretty(uq, sizeof uq, ulabel(r, FA_H_Q));
+    unit_pretty(lu, sizeof lu, len_unit(r));
+    moment_unit(r, mu, sizeof mu);
+    unit_pretty(mu2, sizeof mu2, mu);
+    double alpha = hist_at(r, FA_H_ALPHA, k, w), delta = hist_at(r, FA_H_DELTA, k, w);
+    snprintf(title, sizeof title, "Deformed vehicle at t = %.2f s", t);
+    int o = snprintf(sub, sizeof sub,
+             "h = %.0f %s    Mach %.2f    q = %.0f %s    \xce\xb1 = %.2f\xc2\xb0    \xce\xb4 = %.2f\xc2\xb0    deflection \xc3\x97%g",
+             hist_at(r, FA_H_ALTITUDE, k, w), uh, hist_at(r, FA_H_MACH, k, w),
+             hist_at(r, FA_H_Q, k, w), uq, alpha, delta, fac);
+    if (r->n_slosh && o > 0 && (size_t)o < sizeof sub)
+        snprintf(sub + o, sizeof sub - (size_t)o, ", slosh \xc3\x97%g", sfac);
+    fig_title(f, title, sub);
+
+    /* layout: scene on top, bending distribution below, sharing the station axis */
+    float top = top_of(f, 1);
+    panel side;
+    memset(&side, 0, sizeof side);
+    double xlo = -0.14 * L, xhi = 1.04 * L;
+    axis_nice(&side.xa, xlo, xhi, targets((float)f->W * 0.7f, f->fs * 6.5f), 1);
+    if (has_bd) {
+        double lo = INFINITY, hi = -INFINITY;
+        minmax(bd, r->n_env, &lo, &hi);
+        if (r->env_max) minmax(r->env_max, r->n_env, &lo, &hi);
+        if (r->env_min) minmax(r->env_min, r->n_env, &lo, &hi);
+        axis_nice(&side.ya, lo, hi, targets((float)f->H * 0.3f, f->fs * 2.6f), 0);
+        axis_title(side.ytitle, sizeof side.ytitle, "Bending moment", mu, side.ya.exp10);
+    }
+    axis_title(side.xtitle, sizeof side.xtitle, "Station from the aft end", len_unit(r), side.xa.exp10);
+    float left = has_bd ? fig_left_margin(f, &side, 1) : f->fs * 2.0f;
+    float right = f->fs * 7.5f;
+    float bottom = (float)f->H - f->fs * 0.4f;
+    panel scene;
+    memset(&scene, 0, sizeof scene);
+    scene.x0 = floorf(left) + 0.5f;
+    scene.x1 = floorf(f->W - right) + 0.5f;
+    scene.y0 = floorf(top) + 0.5f;
+    float scene_h = has_bd ? 0.52f * (bottom - top - f->fs * 3.2f) : bottom - top - f->fs * 3.2f;
+    scene.y1 = floorf(top + scene_h) + 0.5f;
+    scene.xa = side.xa;
+    double ppu = (scene.x1 - scene.x0) / (xhi - xlo);
+    scene.xa.lo = xlo; scene.xa.hi = xhi;
+    double half = 0.5 * (scene.y1 - scene.y0) / ppu;
+    scene.ya.lo = -half; scene.ya.hi = half; scene.ya.step = half; scene.ya.exp10 = 0;
+    side.xa.lo = xlo; side.xa.hi = xhi;
+    side.x0 = scene.x0; side.x1 = scene.x1;
+    side.y0 = floorf(scene.y1 + f->fs * 1.2f) + 0.5f;
+    side.y1 = floorf(bottom - f->fs * 3.2f) + 0.5f;
+    side.xlabels = 1;
+
+    canvas *cv = &f->ctx->cv;
+    rgba sky = {247, 249, 252, 255};
+    cv_rect(cv, scene.x0, scene.y0, scene.x1, scene.y1, sky);
+#define SX(x) panel_px(&scene, (x))
+#define SY(y) panel_py(&scene, (y))
+
+    /* body: N stations, deformed centerline, radius, colour from the bending moment */
+    enum { NB = 161 };
+    float ux[NB], uy[NB], ox[2][NB], oy[2][NB];
+    rgba col[NB];
+    for (int i = 0; i < NB; i++) {
+        double x = L * i / (NB - 1);
+        ux[i] = (float)x;
+        uy[i] = (float)U_AT(x);
+        double m = has_bd ? interp_x(r->env_station, bd, r->n_env, x) : 0;
+        col[i] = has_bd ? coolwarm(m / mref) : (rgba){205, 210, 218, 255};
+    }
+    for (int i = 0; i < NB; i++) {
+        int a = i > 0 ? i - 1 : 0, b = i < NB - 1 ? i + 1 : NB - 1;
+        double tx = ux[b] - ux[a], ty = uy[b] - uy[a], tl = sqrt(tx * tx + ty * ty);
+        double nx = -ty / tl, ny = tx / tl;
+        double x = ux[i], rad = (nose > 0 && x > L - nose) ? R * (L - x) / nose : R;
+        for (int sgn = 0; sgn < 2; sgn++) {
+            double s = sgn ? -rad : rad;
+            ox[sgn][i] = SX(ux[i] + s * nx);
+            oy[sgn][i] = SY(uy[i] + s * ny);
+        }
+    }
+    for (int i = 0; i + 1 < NB; i++) {
+        float q1[6] = {ox[0][i], oy[0][i], ox[0][i + 1], oy[0][i + 1], ox[1][i + 1], oy[1][i + 1]};
+        rgba c1[3] = {col[i], col[i + 1], col[i + 1]};
+        cv_tri3(cv, q1, c1);
+        float q2[6] = {ox[0][i], oy[0][i], ox[1][i + 1], oy[1][i + 1], ox[1][i], oy[1][i]};
+        rgba c2[3] = {col[i], col[i + 1], col[i]};
+        cv_tri3(cv, q2, c2);
+    }
+    /* undeformed axis, dashed */
+    {
+        float xs[2] = {SX(-0.02 * L), SX(1.02 * L)}, ys[2] = {SY(0), SY(0)}, d[4];
+        int nd = dash_pattern(1, f->lw, d);
+        cv_polyline(cv, xs, ys, 2, f->lw * 0.8f, (rgba){60, 60, 60, 255}, d, nd, NULL);
+    }
+    /* deformed centerline, thin dash-dot */
+    {
+        float xs[NB], ys[NB], d[4];
+        for (int i = 0; i < NB; i++) { xs[i] = SX(ux[i]); ys[i] = SY(uy[i]); }
+        int nd = dash_pattern(2, f->lw * 0.7f, d);
+        cv_polyline(cv, xs, ys, NB, f->lw * 0.6f, (rgba){90, 90, 90, 255}, d, nd, NULL);
+    }
+    /* outline */
+    cv_polyline(cv, ox[0], oy[0], NB, f->lw, C_BLACK, NULL, 0, NULL);
+    cv_polyline(cv, ox[1], oy[1], NB, f->lw, C_BLACK, NULL, 0, NULL);
+    cv_seg(cv, ox[0][0], oy[0][0], ox[1][0], oy[1][0], f->lw, C_BLACK);
+
+    /* engine at the gimbal, at its angle delta (relative to the local deformed axis) */
+    {
+        double xg = r->gimbal_station, yg = U_AT(xg);
+        double slope = (U_AT(xg + 0.01 * L) - U_AT(xg - 0.01 * L)) / (0.02 * L);
+        double ang = atan(slope) + (isfinite(delta) ? delta * FA_DEG : 0.0);
+        double dx = -cos(ang), dy = -sin(ang), nx = -dy, ny = dx;
+        double ln = 0.09 * L, w0 = 0.10 * D, w1 = 0.28 * D;
+        double P[4][2] = {{xg + nx * w0, yg + ny * w0}, {xg - nx * w0, yg - ny * w0},
+                          {xg + dx * ln - nx * w1, yg + dy * ln - ny * w1},
+                          {xg + dx * ln + nx * w1, yg + dy * ln + ny * w1}};
+        rgba ec = {70, 70, 78, 255};
+        cv_tri(cv, SX(P[0][0]), SY(P[0][1]), SX(P[1][0]), SY(P[1][1]), SX(P[2][0]), SY(P[2][1]), ec);
+        cv_tri(cv, SX(P[0][0]), SY(P[0][1]), SX(P[2][0]), SY(P[2][1]), SX(P[3][0]), SY(P[3][1]), ec);
+        cv_circle(cv, SX(xg), SY(yg), f->lw * 2.0f, C_BLACK);
+        char lab[64];
+        snprintf(lab, sizeof lab, "engine \xce\xb4 = %.2f\xc2\xb0", delta);
+        fig_text(f, SX(xg + dx * ln), SY(yg + dy * ln - w1) + f->fs * 0.3f, lab, 0.85f,
+                 FONT_REGULAR, C_TEXT, 0.0f, 0.0f);
+    }
+    /* slosh masses */
+    for (size_t i = 0; r->slosh && r->slosh_station && i < r->n_slosh; i++) {
+        double xs = arr_at(r->slosh_station + i * r->cap_out, k, w, n);
+        double z = arr_at(r->slosh + i * r->cap_out, k, w, n);
+        if (!isfinite(xs)) continue;
+        double y = U_AT(xs) + sfac * z;
+        rgba sc = series_rgba(4 + (int)i);
+        cv_circle(cv, SX(xs), SY(y), (float)(0.16 * D * ppu) + 1.0f, C_BLACK);
+        cv_circle(cv, SX(xs), SY(y), (float)(0.16 * D * ppu), sc);
+        char lab[48];
+        if (r->slosh_names && r->slosh_names[i][0]) snprintf(lab, sizeof lab, "%.32s", r->slosh_names[i]);
+        else snprintf(lab, sizeof lab, "slosh %zu", i + 1);
+        fig_text(f, SX(xs), SY(U_AT(xs) - R) + f->fs * 0.3f, lab, 0.85f, FONT_REGULAR, C_TEXT, 0.5f, 0.0f);
+    }
+    /* velocity, wind and air-relative velocity (body axes: rotate inertial vectors by -theta) */
+    {
+        double V = hist_at(r, FA_H_VELOCITY, k, w), gam = hist_at(r, FA_H_GAMMA, k, w) * FA_DEG;
+        double th = hist_at(r, FA_H_THETA, k, w) * FA_DEG, Vw = hist_at(r, FA_H_WIND, k, w);
+        if (isfinite(V) && V > 0 && isfinite(gam) && isfinite(th)) {
+            if (!isfinite(Vw)) Vw = 0;
+            double vi[2] = {V * cos(gam), V * sin(gam)}, wi[2] = {-Vw, 0.0};
+            double ai[2] = {vi[0] - wi[0], vi[1] - wi[1]};
+            double c0 = cos(-th), s0 = sin(-th);
+            double vb[2] = {c0 * vi[0] - s0 * vi[1], s0 * vi[0] + c0 * vi[1]};
+            double ab[2] = {c0 * ai[0] - s0 * ai[1], s0 * ai[0] + c0 * ai[1]};
+            double sc = 0.42 * L / fmax(V, sqrt(ab[0] * ab[0] + ab[1] * ab[1]));
+            double x0 = r->hist[FA_H_XCG] ? hist_at(r, FA_H_XCG, k, w) : 0.5 * L;
+            if (!isfinite(x0)) x0 = 0.5 * L;
+            double y0 = U_AT(x0);
+            float head = f->fs * 0.9f, lw2 = f->lw * 1.4f;
+            float X0 = SX(x0), Y0 = SY(y0);
+            float XV = SX(x0 + vb[0] * sc), YV = SY(y0 + vb[1] * sc);
+            float XA = SX(x0 + ab[0] * sc), YA = SY(y0 + ab[1] * sc);
+            cv_arrow(cv, X0, Y0, XV, YV, lw2, head, series_rgba(0));
+            cv_arrow(cv, X0, Y0, XA, YA, lw2, head, series_rgba(1));
+            cv_arrow(cv, XA, YA, XV, YV, lw2, head * 0.8f, series_rgba(2));
+            legend_item it[3] = {{"velocity (inertial)", 0, 0, 0},
+                                 {"air-relative velocity", 1, 0, 0},
+                                 {"wind", 2, 0, 0}};
+            char l0[80], l1[80], l2[80], uv[32];
+            unit_pretty(uv, sizeof uv, ulabel(r, FA_H_VELOCITY));
+            snprintf(l0, sizeof l0, "velocity %.0f %s", V, uv);
+            snprintf(l1, sizeof l1, "air-relative %.0f %s", sqrt(ai[0] * ai[0] + ai[1] * ai[1]), uv);
+            snprintf(l2, sizeof l2, "wind %.0f %s", Vw, uv);
+            it[0].label = l0; it[1].label = l1; it[2].label = l2;
+            plot_legend(f, &scene, it, 3, 3);
+        }
+    }
+    /* scene frame and notes */
+    {
+        float fw = fmaxf(1.0f, f->lw * 0.6f);
+        rgba e = {170, 170, 170, 255};
+        cv_seg(cv, scene.x0, scene.y0, scene.x1, scene.y0, fw, e);
+        cv_seg(cv, scene.x0, scene.y1, scene.x1, scene.y1, fw, e);
+        cv_seg(cv, scene.x0, scene.y0, scene.x0, scene.y1, fw, e);
+        cv_seg(cv, scene.x1, scene.y0, scene.x1, scene.y1, fw, e);
+        char note[160];
+        snprintf(note, sizeof note, "body axes, nose to the right; lateral deflection \xc3\x97%g; undeformed axis dashed", fac);
+        fig_text(f, scene.x0 + f->fs * 0.5f, scene.y0 + f->fs * 0.5f, note, 0.85f, FONT_REGULAR,
+                 C_TEXT, 0.0f, 0.0f);
+        panel_record(f, &scene);
+    }
+    /* colour bar */
+    if (has_bd) {
+        float bx0 = scene.x1 + f->fs * 1.2f, bx1 = bx0 + f->fs * 1.1f;
+        float by0 = scene.y0 + f->fs * 1.5f, by1 = scene.y1 - f->fs * 0.5f;
+        enum { NCB = 32 };
+        for (int i = 0; i < NCB; i++) {
+            float ya = by1 - (by1 - by0) * i / NCB, yb = by1 - (by1 - by0) * (i + 1) / NCB;
+            rgba ca = coolwarm(-1.0 + 2.0 * i / NCB), cb = coolwarm(-1.0 + 2.0 * (i + 1) / NCB);
+            float q1[6] = {bx0, ya, bx1, ya, bx1, yb};
+            rgba c1[3] = {ca, ca, cb};
+            cv_tri3(cv, q1, c1);
+            float q2[6] = {bx0, ya, bx1, yb, bx0, yb};
+            rgba c2[3] = {ca, cb, cb};
+            cv_tri3(cv, q2, c2);
+        }
+        axis cb;
+        axis_nice(&cb, -mref, mref, 2, 1);
+        char b[64];
+        double vals[3] = {-mref, 0, mref};
+        for (int i = 0; i < 3; i++) {
+            axis_label(&cb, vals[i], b, sizeof b);
+            float y = by1 - (by1 - by0) * (float)(i * 0.5);
+            cv_seg(cv, bx1, y, bx1 + f->fs * 0.3f, y, f->lw * 0.7f, C_AXIS);
+            fig_text(f, bx1 + f->fs * 0.45f, y, b, 0.85f, FONT_REGULAR, C_TEXT, 0.0f, 0.5f);
+        }
+        char ct[96];
+        axis_title(ct, sizeof ct, "M", mu, cb.exp10);
+        fig_text(f, 0.5f * (bx0 + bx1), scene.y0 + f->fs * 0.3f, ct, 0.85f, FONT_REGULAR, C_TEXT, 0.5f, 0.0f);
+
+        /* side plot: distribution now, envelope dashed */
+        panel_grid(f, &side);
+        if (r->env_max) plot_series(f, &side, r->env_station, r->env_max, r->n_env, 7, 1, 0.8f);
+        if (r->env_min) plot_series(f, &side, r->env_station, r->env_min, r->n_env, 7, 1, 0.8f);
+        plot_series(f, &side, r->env_station, bd, r->n_env, 1, 0, 1.2f);
+        panel_frame(f, &side);
+        char l0[64];
+        snprintf(l0, sizeof l0, "at t = %.2f s", t);
+        legend_item it[2] = {{l0, 1, 0, 0}, {"flight envelope", 7, 1, 0}};
+        plot_legend(f, &side, it, r->env_max ? 2 : 1, 0);
+    } else {
+        fig_text(f, 0.5f * (scene.x0 + scene.x1), scene.y1 + f->fs * 1.0f,
+                 "(no bending-moment distribution in the result)", 0.9f, FONT_REGULAR, C_TEXT, 0.5f, 0.0f);
+    }
+#undef U_AT
+#undef SX
+#undef SY
+    (void)mu2;
+    return FA_OK;
+}
+
+/* -------------------------------------------------------------------------------------- */
+
+int fig_build(render_ctx *ctx, const fa_result *r, const char *figure, const render_params *p,
+              fa_error *err)
+{
+    figctx c = {r, p, 0, r->n_out - 1, NULL};
+    const double *T = r->hist[FA_H_T];
+    double tf = T[0], tl = T[r->n_out - 1], eps = 1e-9 * fmax(1.0, fabs(tl));
+    if (strcmp(figure, "bending") == 0 && (isfinite(p->t0) || isfinite(p->t1))) {
+        double a = isfinite(p->t0) ? p->t0 : tf, b = isfinite(p->t1) ? p->t1 : tl;
+        if (a < tf - eps || a > tl + eps) {
+            fa_error_set(err, FA_EINVAL, "t0", "t0 = %g s is outside the flight [%g, %g] s", a, tf, tl);
+            return FA_EINVAL;
+        }
+        if (b < tf - eps || b > tl + eps || b <= a) {
+            fa_error_set(err, FA_EINVAL, "t1", "t1 = %g s must be after t0 = %g s and inside the flight [%g, %g] s", b, a, tf, tl);
+            return FA_EINVAL;
+        }
+        size_t k0 = 0, k1 = r->n_out - 1;
+        while (k0 < r->n_out && T[k0] < a - eps) k0++;
+        while (k1 > 0 && T[k1] > b + eps) k1--;
+        if (k0 >= r->n_out || k1 <= k0) {
+            fa_error_set(err, FA_EINVAL, "t1", "the window [%g, %g] s holds fewer than 2 samples", a, b);
+            return FA_EINVAL;
+        }
+        c.k0 = k0;
+        c.k1 = k1;
+    }
+    fig f;
+    fig_begin(&f, ctx, p->width, p->height);
+    int rc;
+    if (!strcmp(figure, "wind")) rc = fig_wind(&f, &c, err);
+    else if (!strcmp(figure, "trajectory")) rc = fig_trajectory(&f, &c, err);
+    else if (!strcmp(figure, "attitude")) rc = fig_attitude(&f, &c, err);
+    else if (!strcmp(figure, "modes")) rc = fig_modes(&f, &c, err);
+    else if (!strcmp(figure, "slosh")) rc = fig_slosh(&f, &c, err);
+    else if (!strcmp(figure, "bending")) rc = fig_bending(&f, &c, err);
+    else if (!strcmp(figure, "bending-envelope")) rc = fig_envelope(&f, &c, err);
+    else if (!strcmp(figure, "deformed")) rc = fig_deformed(&f, &c, err);
+    else {
+        fa_error_set(err, FA_EINVAL, "figure", "unknown figure '%s'", figure);
+        rc = FA_EINVAL;
+    }
+    free(c.tmp);
+    if (rc == FA_OK && ctx->cv.oom) {
+        fa_error_set(err, FA_ENOMEM, "render", "out of memory building the figure");
+        rc = FA_ENOMEM;
+    }
+    return rc;
+}

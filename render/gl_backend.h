@@ -1,0 +1,29 @@
+/* GL context backend seam.  A backend gives one off-screen GL 3.3 core context per thread,
+ * never shared.  Rendering goes to framebuffer objects, so the backend's own drawable is a
+ * token 16x16 buffer.
+ *
+ *   OSMesa (render/gl_osmesa.c, Debian libosmesa6-dev, Mesa 22.3 llvmpipe) is the backend now.
+ *   EGL surfaceless (EGL_MESA_platform_surfaceless + eglCreateContext with
+ *   EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT, no surface, eglMakeCurrent(dpy, NO_SURFACE, ...)) is
+ *   the known successor: Mesa 25.1 removed OSMesa.  A new backend implements these functions
+ *   and nothing else in render/ changes.
+ */
+#ifndef FLEXASCENT_GL_BACKEND_H
+#define FLEXASCENT_GL_BACKEND_H
+
+#include "../engine/flexascent.h"
+
+typedef struct gl_backend gl_backend;
+typedef void (*gl_proc)(void);
+
+/* Create a core-profile GL 3.3 context and make it current on the calling thread. */
+int gl_backend_create(gl_backend **out, fa_error *err);
+/* Make the context current on the calling thread (one thread at a time). */
+int gl_backend_make_current(gl_backend *b, fa_error *err);
+void gl_backend_destroy(gl_backend **pp);
+/* GL entry point by name (NULL if missing); valid while a context of this backend exists. */
+gl_proc gl_backend_proc(const char *name);
+/* Human-readable backend name ("OSMesa"). */
+const char *gl_backend_name(void);
+
+#endif
