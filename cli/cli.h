@@ -1,4 +1,9 @@
+/* flexascent command line: subcommands implemented outside cli/flexascent.c. */
 #ifndef FLEXASCENT_CLI_H
 #define FLEXASCENT_CLI_H
+
+/* `flexascent plot ...` (cli/plot.c).  argv[0] is "plot", argv[1..argc-1] the arguments
+ * after it.  Returns the process exit code: 0 ok, 1 rendering failed, 2 bad usage or input. */
 int cli_plot(int argc, char **argv);
+
 #endif

@@ -1,0 +1,282 @@
+/* flexascent: the engine from the command line (shared/API.md "Programs").
+ *   flexascent example [NAME]
+ *   flexascent run SPEC.json|- [-o RESULT.json] [--csv FILE]
+ *   flexascent validate SPEC.json|-
+ *   flexascent plot RESULT.json --figure NAME -o FILE.png [--width W --height H --time T]
+ * Exit codes: 0 success, 1 the flight failed (reason printed), 2 bad usage or bad spec. */
+#include "api/api.h"
+#include "cli/cli.h"
+#include "engine/flexascent.h"
+
+#include <errno.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+enum { EXIT_OK = 0, EXIT_FLIGHT = 1, EXIT_USAGE = 2 };
+
+static const char usage_text[] =
+    "usage: flexascent COMMAND [ARGS]\n"
+    "\n"
+    "Launch-vehicle response and bending loads in detailed wind profiles.\n"
+    "\n"
+    "commands:\n"
+    "  example [NAME]                     print a complete, runnable job spec (JSON);\n"
+    "                                     NAME: paper (default), rigid\n"
+    "  run SPEC.json|- [-o RESULT.json] [--csv FILE]\n"
+    "                                     fly the spec; write the result document to\n"
+    "                                     RESULT.json (default: stdout) and the histories\n"
+    "                                     as CSV to FILE\n"
+    "  validate SPEC.json|-               list every problem in the spec (path: message)\n"
+    "  plot RESULT.json --figure NAME -o FILE.png [--width W --height H --time T]\n"
+    "                                     render a figure of a result\n"
+    "  --help, --version\n"
+    "\n"
+    "exit status: 0 success, 1 the flight failed, 2 bad usage or bad spec\n"
+    "docs: docs/spec.md (job spec), docs/results.md (result document)\n";
+
+static int usage(const char *msg)
+{
+    if (msg) fprintf(stderr, "flexascent: %s\n", msg);
+    fputs("try 'flexascent --help'\n", stderr);
+    return EXIT_USAGE;
+}
+
+/* Whole file (or stdin for "-") into a malloc'd buffer; NULL with a message on failure. */
+static char *read_all(const char *path, size_t *len)
+{
+    FILE *f = strcmp(path, "-") == 0 ? stdin : fopen(path, "rb");
+    if (!f) {
+        fprintf(stderr, "flexascent: cannot open %s: %s\n", path, strerror(errno));
+        return NULL;
+    }
+    size_t cap = 1 << 16, n = 0;
+    char *buf = malloc(cap);
+    while (buf) {
+        if (n == cap) {
+            char *p = cap > ((size_t)-1) / 2 ? NULL : realloc(buf, cap * 2);
+            if (!p) { free(buf); buf = NULL; break; }
+            buf = p;
+            cap *= 2;
+        }
+        size_t k = fread(buf + n, 1, cap - n, f);
+        n += k;
+        if (k == 0) break;
+    }
+    int err = ferror(f);
+    if (f != stdin) fclose(f);
+    if (!buf) {
+        fprintf(stderr, "flexascent: %s: out of memory\n", path);
+        return NULL;
+    }
+    if (err) {
+        fprintf(stderr, "flexascent: error reading %s\n", path);
+        free(buf);
+        return NULL;
+    }
+    *len = n;
+    return buf;
+}
+
+static int write_file(const char *path, const char *text)
+{
+    FILE *f = strcmp(path, "-") == 0 ? stdout : fopen(path, "wb");
+    if (!f) {
+        fprintf(stderr, "flexascent: cannot write %s: %s\n", path, strerror(errno));
+        return -1;
+    }
+    size_t n = strlen(text);
+    int bad = fwrite(text, 1, n, f) != n;
+    bad |= f == stdout ? fflush(f) != 0 : fclose(f) != 0;
+    if (bad) fprintf(stderr, "flexascent: error writing %s\n", path);
+    return bad ? -1 : 0;
+}
+
+static void print_issues(const api_issues *is)
+{
+    for (size_t i = 0; i < is->n; i++) {
+        if (is->items[i].path[0]) fprintf(stderr, "%s: %s\n", is->items[i].path, is->items[i].message);
+        else fprintf(stderr, "%s\n", is->items[i].message);
+    }
+}
+
+/* Parse a spec file; prints the problems.  Returns FA_OK, FA_ESPEC or FA_ENOMEM. */
+static int load_spec(const char *path, api_job **job)
+{
+    size_t len = 0;
+    char *text = read_all(path, &len);
+    if (!text) return FA_EINVAL;
+    api_issues is;
+    api_issues_init(&is);
+    int rc = api_job_parse(text, len, job, &is);
+    free(text);
+    if (rc == FA_ENOMEM) fprintf(stderr, "flexascent: out of memory\n");
+    print_issues(&is);
+    api_issues_free(&is);
+    return rc;
+}
+
+static int cmd_example(int argc, char **argv)
+{
+    if (argc > 2) return usage("example takes at most one NAME");
+    const char *name = argc == 2 ? argv[1] : NULL;
+    char *s = api_example_spec(name);
+    if (!s) {
+        fprintf(stderr, "flexascent: unknown example '%s' (known:", name ? name : "");
+        for (size_t i = 0; api_example_names[i]; i++) fprintf(stderr, " %s", api_example_names[i]);
+        fprintf(stderr, ")\n");
+        return EXIT_USAGE;
+    }
+    size_t n = strlen(s);
+    int rc = fwrite(s, 1, n, stdout) == n ? EXIT_OK : EXIT_FLIGHT;
+    if (n && s[n - 1] != '\n') putchar('\n');
+    free(s);
+    return rc;
+}
+
+static int cmd_validate(int argc, char **argv)
+{
+    if (argc != 2) return usage("validate takes one SPEC.json (or - for stdin)");
+    api_job *job = NULL;
+    int rc = load_spec(argv[1], &job);
+    api_job_free(&job);
+    if (rc == FA_OK) {
+        puts("ok");
+        return EXIT_OK;
+    }
+    return EXIT_USAGE;
+}
+
+typedef struct {
+    double last;
+    int shown;
+} progress_state;
+
+static void progress(double t, double t_final, void *ud)
+{
+    progress_state *p = ud;
+    /* at most every 0.5 % of the flight: a terminal, not a log */
+    if (t < t_final && t - p->last < 0.005 * t_final && p->shown) return;
+    p->last = t;
+    p->shown = 1;
+    fprintf(stderr, "\r  t = %7.2f / %.2f s  (%3.0f%%)", t, t_final,
+            t_final > 0 ? 100.0 * t / t_final : 100.0);
+    fflush(stderr);
+}
+
+static volatile int cancel_flag;
+static void on_sigint(int sig)
+{
+    (void)sig;
+    cancel_flag = 1;
+}
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static int cmd_run(int argc, char **argv)
+{
+    const char *spec_path = NULL, *out_path = NULL, *csv_path = NULL;
+    for (int i = 1; i < argc; i++) {
+        if (strcmp(argv[i], "-o") == 0 || strcmp(argv[i], "--output") == 0) {
+            if (++i >= argc) return usage("-o needs a file name");
+            out_path = argv[i];
+        } else if (strcmp(argv[i], "--csv") == 0) {
+            if (++i >= argc) return usage("--csv needs a file name");
+            csv_path = argv[i];
+        } else if (argv[i][0] == '-' && argv[i][1]) {
+            fprintf(stderr, "flexascent: unknown option '%s'\n", argv[i]);
+            return usage(NULL);
+        } else if (!spec_path) {
+            spec_path = argv[i];
+        } else {
+            return usage("run takes one SPEC.json");
+        }
+    }
+    if (!spec_path) return usage("run needs SPEC.json (or - for stdin)");
+
+    api_job *job = NULL;
+    int rc = load_spec(spec_path, &job);
+    if (rc != FA_OK) return rc == FA_ESPEC || rc == FA_EINVAL ? EXIT_USAGE : EXIT_FLIGHT;
+
+    progress_state ps = {0, 0};
+    int tty = isatty(STDERR_FILENO);
+    fa_run_opts opts = {NULL, tty ? progress : NULL, &ps, &cancel_flag};
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_sigint;
+    sigaction(SIGINT, &sa, NULL);
+
+    fa_result *r = NULL;
+    fa_error err;
+    memset(&err, 0, sizeof err);
+    double t0 = now();
+    int st = fa_flight_run(api_job_spec(job), &opts, &r, &err);
+    double wall = now() - t0;
+    if (tty && ps.shown) fputc('\n', stderr);
+    if (!r) {
+        if (err.path[0]) fprintf(stderr, "%s: %s\n", err.path, err.message);
+        else fprintf(stderr, "flexascent: %s\n", err.message[0] ? err.message : fa_strerror(st));
+        api_job_free(&job);
+        return st == FA_ESPEC || st == FA_EINVAL ? EXIT_USAGE : EXIT_FLIGHT;
+    }
+    r->wall_seconds = wall;
+    int code = (r->status == FA_OK || r->status == FA_REACHED_END) ? EXIT_OK : EXIT_FLIGHT;
+
+    char *doc = api_result_json(job, r);
+    if (!doc) {
+        fprintf(stderr, "flexascent: out of memory writing the result\n");
+        code = EXIT_FLIGHT;
+    } else if (write_file(out_path ? out_path : "-", doc)) {
+        code = EXIT_FLIGHT;
+    }
+    free(doc);
+    if (csv_path) {
+        api_issues is;
+        api_issues_init(&is);
+        char *csv = api_result_csv(r, NULL, 1, &is);
+        if (!csv || write_file(csv_path, csv)) code = EXIT_FLIGHT;
+        print_issues(&is);
+        api_issues_free(&is);
+        free(csv);
+    }
+    if (r->status < 0 || r->status == FA_CANCELLED)
+        fprintf(stderr, "flexascent: flight %s: %s\n",
+                r->status == FA_CANCELLED ? "cancelled" : "failed",
+                r->reason[0] ? r->reason : fa_strerror(r->status));
+    fa_result_free(&r);
+    api_job_free(&job);
+    return code;
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2) return usage("missing COMMAND");
+    const char *cmd = argv[1];
+    if (!strcmp(cmd, "--help") || !strcmp(cmd, "-h") || !strcmp(cmd, "help")) {
+        fputs(usage_text, stdout);
+        return EXIT_OK;
+    }
+    if (!strcmp(cmd, "--version")) {
+        printf("flexascent %s\n", FA_VERSION);
+        return EXIT_OK;
+    }
+    for (int i = 2; i < argc; i++)
+        if (!strcmp(argv[i], "--help") && strcmp(cmd, "plot") != 0) {
+            fputs(usage_text, stdout);
+            return EXIT_OK;
+        }
+    if (!strcmp(cmd, "example")) return cmd_example(argc - 1, argv + 1);
+    if (!strcmp(cmd, "run")) return cmd_run(argc - 1, argv + 1);
+    if (!strcmp(cmd, "validate")) return cmd_validate(argc - 1, argv + 1);
+    if (!strcmp(cmd, "plot")) return cli_plot(argc - 1, argv + 1);
+    fprintf(stderr, "flexascent: unknown command '%s'\n", cmd);
+    return usage(NULL);
+}
