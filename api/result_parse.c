@@ -73,7 +73,7 @@ static void read_summary(R *x, const cJSON *s, fa_result *r)
 {
     peak(s, "max_q", &r->max_q);
     peak(s, "max_alpha", &r->max_alpha);
-    peak(s, "max_alpha_total", &r->max_alpha_total);
+    peak(s, "max_alpha_rigid", &r->max_alpha_rigid);
     peak(s, "max_gimbal", &r->max_gimbal);
     const cJSON *mq = cJSON_GetObjectItemCaseSensitive(s, "max_mode_q");
     const cJSON *ms = cJSON_GetObjectItemCaseSensitive(s, "max_slosh");

@@ -151,7 +151,7 @@ static void summary(api_sb *b, const fa_result *r)
     api_sb_putc(b, ',');
     peak(b, "max_alpha", &r->max_alpha);
     api_sb_putc(b, ',');
-    peak(b, "max_alpha_total", &r->max_alpha_total);
+    peak(b, "max_alpha_rigid", &r->max_alpha_rigid);
     api_sb_putc(b, ',');
     peak(b, "max_gimbal", &r->max_gimbal);
     api_sb_puts(b, ",\"stations\":[");

@@ -74,7 +74,8 @@ int fa_eom_eval(fa_eom *w, double t, const double *y, double *dydt, fa_aux *auxp
     double tw = s->frozen ? 0.0 : t;
     double *row = aux->row;
     fa_model_row(m, tw, &w->hint_t, row, NULL, NULL);
-    double M = row[rl->mass], xcg = row[rl->xcg], I = row[rl->inertia];
+    double M, xcg, I;
+    fa_row_totals(m, row, &M, &xcg, &I);
 
     double th = y[FA_Y_THETA], thd = y[FA_Y_THETADOT];
     double vx = y[FA_Y_VX], vy = y[FA_Y_VY], h = y[FA_Y_H];
@@ -278,6 +279,9 @@ int fa_eom_eval(fa_eom *w, double t, const double *y, double *dydt, fa_aux *auxp
         /* on the pad the flight path is undefined: take it along the body (alpha = 0) */
         double gam = vel > 0 ? atan2(dydt[FA_Y_H], dydt[FA_Y_R]) : th;
         aux->tw = tw;
+        aux->mass = M;
+        aux->xcg = xcg;
+        aux->inertia = I;
         aux->rho = at.density;
         aux->sound = at.speed_of_sound;
         aux->pressure = at.pressure;

@@ -387,9 +387,9 @@ void fa_layout_init(fa_layout *l, size_t n_modes, size_t n_slosh);
     X(FA_H_THETA, "theta", "deg")                                  \
     X(FA_H_THETA_CMD, "theta_command", "deg")                      \
     X(FA_H_GAMMA, "gamma", "deg")                                  \
-    X(FA_H_ALPHA, "alpha", "deg")                                  \
+    X(FA_H_ALPHA, "alpha", "deg")   /* air-relative: rigid + wind */ \
     X(FA_H_ALPHA_WIND, "alpha_wind", "deg")                        \
-    X(FA_H_ALPHA_TOTAL, "alpha_total", "deg")                      \
+    X(FA_H_ALPHA_RIGID, "alpha_rigid", "deg") /* theta - gamma */   \
     X(FA_H_DELTA, "delta", "deg")                                  \
     X(FA_H_DELTA_CMD, "delta_command", "deg")                      \
     X(FA_H_WIND, "wind", "L/s")                                    \
@@ -467,7 +467,7 @@ typedef struct {
     double length, diameter, nose_length, gimbal_station;
 
     /* summary */
-    fa_peak max_q, max_alpha, max_gimbal, max_alpha_total;
+    fa_peak max_q, max_alpha, max_gimbal, max_alpha_rigid;
     fa_station_peak *peaks; /* [n_stations] */
     double max_mode_q[8];   /* per mode max |q| (first 8) */
     double max_slosh[8];    /* per tank max |zeta| */

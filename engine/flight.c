@@ -141,16 +141,16 @@ static void sample(flight *F, fa_result *r, double t, const double *y, double *d
     H[FA_H_THETA][k] = y[FA_Y_THETA] / FA_DEG;
     H[FA_H_THETA_CMD][k] = aux.theta_c / FA_DEG;
     H[FA_H_GAMMA][k] = aux.gamma / FA_DEG;
-    H[FA_H_ALPHA][k] = aux.alpha / FA_DEG;
+    H[FA_H_ALPHA][k] = aux.alpha_r / FA_DEG;
     H[FA_H_ALPHA_WIND][k] = aux.alpha_w / FA_DEG;
-    H[FA_H_ALPHA_TOTAL][k] = aux.alpha_r / FA_DEG;
+    H[FA_H_ALPHA_RIGID][k] = aux.alpha / FA_DEG;
     H[FA_H_DELTA][k] = y[m->lay.delta] / FA_DEG;
     H[FA_H_DELTA_CMD][k] = aux.delta_c / FA_DEG;
     H[FA_H_WIND][k] = aux.wind;
     H[FA_H_THETADOT][k] = y[FA_Y_THETADOT] / FA_DEG;
     H[FA_H_THRUST][k] = aux.thrust;
-    H[FA_H_MASS][k] = aux.row[m->rl.mass];
-    H[FA_H_XCG][k] = aux.row[m->rl.xcg];
+    H[FA_H_MASS][k] = aux.mass;
+    H[FA_H_XCG][k] = aux.xcg;
     H[FA_H_AXIAL_ACCEL][k] = aux.ax;
     H[FA_H_NORMAL_FORCE][k] = aux.normal;
     for (size_t i = 0; i < m->n_modes; i++) {
@@ -201,7 +201,7 @@ static void summarize(const flight *F, fa_result *r)
     size_t n = r->n_out;
     /* angle of attack and gimbal peaks after lift-off transients: whole flight, signed */
     peak_abs(r->hist[FA_H_ALPHA], t, n, &r->max_alpha);
-    peak_abs(r->hist[FA_H_ALPHA_TOTAL], t, n, &r->max_alpha_total);
+    peak_abs(r->hist[FA_H_ALPHA_RIGID], t, n, &r->max_alpha_rigid);
     peak_abs(r->hist[FA_H_DELTA], t, n, &r->max_gimbal);
     for (fa_peak *p = &r->max_alpha; p; p = p == &r->max_alpha ? &r->max_gimbal : NULL) {
         for (size_t k = 0; k < n; k++)
@@ -335,7 +335,9 @@ int fa_flight_run(const fa_spec *spec, const fa_run_opts *opts, fa_result **out,
         if (m->rl.len <= 4096) {
             fa_model_row(m, 0, NULL, row0, NULL, NULL);
             double T0 = fa_thrust(&s, 0, at.pressure, NULL);
-            double W0 = row0[m->rl.mass] * m->g0;
+            double M0, x0;
+            fa_row_totals(m, row0, &M0, &x0, NULL);
+            double W0 = M0 * m->g0;
             if (s.thrust_on && s.gravity_on && !s.initial_state && T0 <= W0) {
                 rc = FA_ENOLIFTOFF;
                 fa_error_set(err, rc, "vehicle.propulsion.thrust",

@@ -11,7 +11,9 @@
 
 /* Offsets into one time-table row (all time-dependent scalars, linearly interpolated). */
 typedef struct {
-    size_t mass, xcg, inertia, mass_structure;
+    size_t ms0, ms1, ms2;                /* structure mass and its moments about station 0
+                                            (linear in the element masses, so interpolating
+                                            them keeps totals consistent with the loads) */
     size_t omega, zeta, gmass;           /* [n] */
     size_t phi_g, dphi_g, dphi_att, dphi_rate; /* [n] */
     size_t sl_mass, sl_x, sl_k, sl_zeta; /* [m]: sl_k = omega^2 / a_x (tank) or omega^2 */
@@ -85,8 +87,26 @@ void fa_field_eval(const fa_model *m, const double *field, double xq, double *w,
 /* Element index containing xq. */
 size_t fa_mesh_element(const fa_model *m, double xq);
 
+/* Totals including the slosh masses at their interpolated stations: mass, c.g. station and
+ * pitch inertia about the c.g. */
+static inline void fa_row_totals(const fa_model *m, const double *row, double *M, double *xcg,
+                                 double *I)
+{
+    double a = row[m->rl.ms0], b = row[m->rl.ms1], c = row[m->rl.ms2];
+    for (size_t k = 0; k < m->n_slosh; k++) {
+        double mk = row[m->rl.sl_mass + k], xk = row[m->rl.sl_x + k];
+        a += mk;
+        b += mk * xk;
+        c += mk * xk * xk;
+    }
+    *M = a;
+    *xcg = b / a;
+    if (I) *I = c - b * b / a;
+}
+
 /* Diagnostics of one evaluation of the equations of motion. */
 typedef struct {
+    double mass, xcg, inertia;
     double rho, sound, pressure, wind, vmw, q, mach;
     double alpha, alpha_r, alpha_w, gamma, theta_c, thetadot_c, velocity;
     double thrust, tc, fx, fy, mcg, ax, normal, axial;

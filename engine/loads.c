@@ -58,7 +58,7 @@ void fa_loads_nodes(const fa_model *m, const double *y, const fa_aux *aux,
     const size_t n = m->n_modes, nn = m->nn, ne = m->ne, ns = m->n_slosh;
     const double *row = aux->row;
     const double *q = y + m->lay.q, *qd = y + m->lay.qdot;
-    double xcg = row[rl->xcg];
+    double xcg = aux->xcg;
     double thd = y[FA_Y_THETADOT];
     double thdd = aux->acc[1], ny = aux->ny;
     const double *qdd = aux->acc + 2;

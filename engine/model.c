@@ -216,7 +216,7 @@ static void layouts(fa_model *m)
 {
     size_t n = m->n_modes, k = m->n_slosh, o = 0;
     fa_row_layout *r = &m->rl;
-    r->mass = o++; r->xcg = o++; r->inertia = o++; r->mass_structure = o++;
+    r->ms0 = o++; r->ms1 = o++; r->ms2 = o++;
     r->omega = o; o += n; r->zeta = o; o += n; r->gmass = o; o += n;
     r->phi_g = o; o += n; r->dphi_g = o; o += n; r->dphi_att = o; o += n; r->dphi_rate = o; o += n;
     r->sl_mass = o; o += k; r->sl_x = o; o += k; r->sl_k = o; o += k; r->sl_zeta = o; o += k;
@@ -415,17 +415,9 @@ int fa_model_build(fa_model *m, const fa_spec *s, const fa_alloc *a, fa_error *e
 
         double M0, M1, M2;
         structure_totals(m, em, &M0, &M1, &M2);
-        double Mt = M0, S1 = M1, S2 = M2;
-        for (size_t i = 0; i < ns; i++) {
-            Mt += sm[i];
-            S1 += sm[i] * sx[i];
-            S2 += sm[i] * sx[i] * sx[i];
-        }
-        double xcg = S1 / Mt;
-        row[m->rl.mass] = Mt;
-        row[m->rl.xcg] = xcg;
-        row[m->rl.inertia] = S2 - Mt * xcg * xcg;
-        row[m->rl.mass_structure] = M0;
+        row[m->rl.ms0] = M0;
+        row[m->rl.ms1] = M1;
+        row[m->rl.ms2] = M2;
         for (size_t i = 0; i < ns; i++) {
             row[m->rl.sl_mass + i] = sm[i];
             row[m->rl.sl_x + i] = sx[i];

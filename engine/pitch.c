@@ -34,7 +34,8 @@ static void ref_rhs(ref_ctx *c, double t, const double *y, double *dy)
     const fa_spec *s = m->spec;
     double row[4 + 16 * FA_MAX_MODES + 8 * FA_MAX_SLOSH * (FA_MAX_MODES + 2)];
     fa_model_row(m, s->frozen ? 0.0 : t, &c->ht, row, NULL, NULL);
-    double M = row[m->rl.mass];
+    double M, xcg;
+    fa_row_totals(m, row, &M, &xcg, NULL);
     fa_atmos at;
     fa_atmosphere(s->frozen ? s->launch_altitude : y[0], m->units, &at);
     double V = y[1], gam = y[2];

@@ -202,7 +202,7 @@ static int fig_attitude(fig *f, figctx *c, fa_error *err)
     snprintf(pd[1].yname, sizeof pd[1].yname, "Angle of attack \xce\xb1");
     snprintf(pd[1].yunit, sizeof pd[1].yunit, "deg");
     add_ser(&pd[1], t, r->hist[FA_H_ALPHA], n, "\xce\xb1 (rigid)", 1, 0);
-    if (r->hist[FA_H_ALPHA_TOTAL]) add_ser(&pd[1], t, r->hist[FA_H_ALPHA_TOTAL], n, "\xce\xb1 relative to air", 3, 1);
+    if (r->hist[FA_H_ALPHA_RIGID]) add_ser(&pd[1], t, r->hist[FA_H_ALPHA_RIGID], n, "\xce\xb1 rigid (\xce\xb8 \xe2\x88\x92 \xce\xb3)", 3, 1);
     snprintf(pd[2].yname, sizeof pd[2].yname, "Gimbal angle \xce\xb4");
     snprintf(pd[2].yunit, sizeof pd[2].yunit, "deg");
     add_ser(&pd[2], t, r->hist[FA_H_DELTA], n, "\xce\xb4", 2, 0);
@@ -402,7 +402,7 @@ static int fig_envelope(fig *f, figctx *c, fa_error *err)
     char sub[192], mu2[48], lu[32];
     unit_pretty(mu2, sizeof mu2, mu);
     unit_pretty(lu, sizeof lu, len_unit(r));
-    snprintf(sub, sizeof sub, "Peak |M| %.4g %s at x = %.4g %s", mx, mu2, xs, lu);
+    snprintf(sub, sizeof sub, mx >= 1000 ? "Peak |M| %.0f %s at x = %.4g %s" : "Peak |M| %.4g %s at x = %.4g %s", mx, mu2, xs, lu);
     draw_stack(f, "Bending-moment envelope along the vehicle", sub, &pd, 1,
                "Station from the aft end", len_unit(r), NAN, NAN, 0, top_of(f, 1));
     return FA_OK;

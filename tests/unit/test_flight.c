@@ -264,9 +264,9 @@ static void test_constant_wind_trim(void **st)
     if (getenv("FA_TEST_DUMP"))
         for (size_t k = 0; k < r->n_out; k += 10)
             printf("t %g alpha_r %g delta %g theta %g ratio %g\n", r->hist[FA_H_T][k],
-                   r->hist[FA_H_ALPHA_TOTAL][k], r->hist[FA_H_DELTA][k], r->hist[FA_H_THETA][k],
-                   r->hist[FA_H_DELTA][k] / r->hist[FA_H_ALPHA_TOTAL][k]);
-    assert_close(r->hist[FA_H_ALPHA_TOTAL][0], atan2(w, V) / FA_DEG, 1e-9);
+                   r->hist[FA_H_ALPHA][k], r->hist[FA_H_DELTA][k], r->hist[FA_H_THETA][k],
+                   r->hist[FA_H_DELTA][k] / r->hist[FA_H_ALPHA][k]);
+    assert_close(r->hist[FA_H_ALPHA][0], atan2(w, V) / FA_DEG, 1e-9);
     double ratio = -mua / muc;
     /* with a finite gain the attitude gives way by -delta/a0, so d(alpha)/dt picks up
        theta-dot = (mua/muc)/a0 * d(alpha)/dt: the drift rate is lambda / (1 - (mua/muc)/a0)
@@ -274,10 +274,10 @@ static void test_constant_wind_trim(void **st)
     double lambda = qsc * (1 + la / lc) / (M * V) / (1 - (mua / muc) / a0);
     size_t k1 = 100, k2 = 200; /* 5 s and 10 s: loop transients (20 rad/s) long gone */
     for (size_t k = k1; k <= k2; k += 20) {
-        double d = r->hist[FA_H_DELTA][k], a = r->hist[FA_H_ALPHA_TOTAL][k];
+        double d = r->hist[FA_H_DELTA][k], a = r->hist[FA_H_ALPHA][k];
         assert_close(d / a, ratio, 0.02 * fabs(ratio));
     }
-    double a1v = r->hist[FA_H_ALPHA_TOTAL][k1], a2v = r->hist[FA_H_ALPHA_TOTAL][k2];
+    double a1v = r->hist[FA_H_ALPHA][k1], a2v = r->hist[FA_H_ALPHA][k2];
     double rate = -log(a2v / a1v) / (r->hist[FA_H_T][k2] - r->hist[FA_H_T][k1]);
     assert_close(rate, lambda, 0.05 * lambda);
     fa_result_free(&r);

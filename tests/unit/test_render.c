@@ -51,7 +51,7 @@ static fa_result *synth(int with_modes)
         H[FA_H_THETA][k] = 90.0 - 0.4 * t;
         H[FA_H_THETA_CMD][k] = 90.0 - 0.4 * t;
         H[FA_H_ALPHA][k] = 2.0 * sin(2.0 * FA_PI * t / 25.0);
-        H[FA_H_ALPHA_TOTAL][k] = H[FA_H_ALPHA][k] + 1.0;
+        H[FA_H_ALPHA_RIGID][k] = H[FA_H_ALPHA][k] + 1.0;
         H[FA_H_GAMMA][k] = H[FA_H_THETA][k] - H[FA_H_ALPHA][k];
         H[FA_H_DELTA][k] = -0.5 * H[FA_H_ALPHA][k];
         H[FA_H_DELTA_CMD][k] = -0.5 * H[FA_H_ALPHA][k];
