@@ -415,6 +415,365 @@ static void test_richardson_ratio_32(void **state)
     ASSERT_IN(e1 / e2, 26.0, 39.4);
 }
 
+/* ---------------------------------------------------------------------------------------- */
+/* Tolerance proportionality                                                                 */
+/* ---------------------------------------------------------------------------------------- */
+
+/* Adaptive run over the problem with rtol = atol = tol; max error over the accepted points. */
+static double run_adaptive(const fa_stepper_type *type, const problem *p, double tol,
+                           fa_ode_stats *st_out)
+{
+    fa_ode_opts o = adaptive_opts(tol, tol);
+    fa_evolve *e = make(type, p->dim, &o);
+    fa_ode_system sys = sys_of(p, NULL);
+    double t = p->t0, y[MAX_DIM], err = 0.0;
+    p->exact(t, y);
+    while (t < p->t1) {
+        assert_int_equal(fa_evolve_step(e, &sys, &t, p->t1, y), FA_OK);
+        err = fmax(err, sol_error(p, t, y));
+    }
+    assert_true(t == p->t1);
+    const fa_ode_stats *st = fa_evolve_stats(e);
+    /* honest counts without failures: rk4-richardson 10 per rejected attempt (f(t, y) is
+     * kept) and 11 per accepted one; dopri5 6 per attempt (FSAL); plus the first f(t0, y0) */
+    if (type == fa_stepper_dopri5)
+        assert_int_equal(st->rhs_evaluations, 1 + 6 * (st->steps + st->rejected_steps));
+    else
+        assert_int_equal(st->rhs_evaluations, 1 + 11 * st->steps + 10 * st->rejected_steps);
+    if (st_out) *st_out = *st;
+    fa_evolve_free(&e);
+    return err;
+}
+
+/* rtol = atol from 1e-4 to 1e-8 on every problem: the global error must fall monotonically
+ * with the tolerance, with a log-log slope near the theory, and stay within a modest multiple
+ * of it.  Theory: the controller keeps the local error estimate (O(h^5) for both methods)
+ * near tol, so h ~ tol^(1/5); the propagated solution is 5th order (local extrapolation), so
+ * the global error ~ h^5 ~ tol^1.  Without extrapolation it would be tol^(4/5) (p/(p+1)).
+ * The band [0.75, 1.15] holds both predictions with room for the granular step sequence of
+ * halving/doubling (measured 0.89 .. 1.07); a controller that ignored rtol or atol gives a
+ * slope near 0.  err/tol <= 10: each step's local error is kept below tol, and over these
+ * intervals the problems amplify and accumulate it by at most a few (measured max 5.8 for
+ * rk4-richardson on y' = cos(t) y, 2.2 for dopri5). */
+static void check_tolerance(const fa_stepper_type *type, double slope_lo, double slope_hi,
+                            double max_ratio)
+{
+    for (size_t i = 0; i < N_BANK; i++) {
+        const problem *p = &bank[i];
+        double tols[5], errs[5];
+        unsigned long steps[5];
+        for (int k = 0; k < 5; k++) {
+            fa_ode_stats st;
+            tols[k] = pow(10.0, -4 - k);
+            errs[k] = run_adaptive(type, p, tols[k], &st);
+            steps[k] = st.steps;
+        }
+        const double slope = loglog_slope(tols, errs, 5);
+        print_message("  %-15s %-9s d log err / d log tol %.3f; err/tol %.2g .. %.2g; "
+                      "steps %lu .. %lu\n", fa_stepper_name(type), p->name, slope,
+                      errs[0] / tols[0], errs[4] / tols[4], steps[0], steps[4]);
+        for (int k = 0; k < 5; k++) {
+            ASSERT_LE(errs[k] / tols[k], max_ratio);
+            if (k > 0) {
+                ASSERT_LE(errs[k], errs[k - 1]); /* a tighter tolerance is never worse */
+                assert_true(steps[k] >= steps[k - 1]);
+            }
+        }
+        ASSERT_IN(slope, slope_lo, slope_hi);
+    }
+}
+
+static void test_tolerance_rk4_richardson(void **state)
+{
+    (void)state;
+    check_tolerance(fa_stepper_rk4_richardson, 0.75, 1.15, 10.0);
+}
+
+static void test_tolerance_dopri5(void **state)
+{
+    (void)state;
+    check_tolerance(fa_stepper_dopri5, 0.75, 1.15, 10.0);
+}
+
+/* ---------------------------------------------------------------------------------------- */
+/* Exact landing, step-size history, fixed-step reference                                    */
+/* ---------------------------------------------------------------------------------------- */
+
+/* Integrating to a list of output times lands on each bitwise, for every stepper on every
+ * problem, and the solution there stays accurate.  Bound 1e-7: 10 tol for the adaptive runs
+ * (the tolerance test above); rk4 at h = 0.0137 has global errors ~h^4 C = 3.5e-8 C with
+ * C <= 1 on these problems (measured 1.2e-8 on y' = t y out to t = 2.8). */
+static void test_exact_landing(void **state)
+{
+    (void)state;
+    for (int k = 0; k < N_TYPES; k++) {
+        const fa_stepper_type *type = types()[k];
+        for (size_t i = 0; i < N_BANK; i++) {
+            const problem *p = &bank[i];
+            /* rk4: a step that divides nothing (0.0137); the adaptive ones at tol 1e-8 */
+            fa_ode_opts o = type == fa_stepper_rk4 ? fixed_opts(0.0137) : adaptive_opts(1e-8, 1e-8);
+            const double bound = 1e-7;
+            fa_evolve *e = make(type, p->dim, &o);
+            fa_ode_system sys = sys_of(p, NULL);
+            double t = p->t0, y[MAX_DIM], yd[MAX_DIM];
+            p->exact(t, y);
+            const int n_out = 37; /* (t1 - t0) k / 37: not representable, not step multiples */
+            for (int j = 1; j <= n_out; j++) {
+                const double tk = p->t0 + (p->t1 - p->t0) * j / n_out;
+                assert_int_equal(fa_evolve_apply(e, &sys, &t, tk, y, NULL), FA_OK);
+                assert_memory_equal(&t, &tk, sizeof t);
+                ASSERT_LE(sol_error(p, t, y), bound);
+                /* dense output at the end of the last step is that state, exactly */
+                assert_int_equal(fa_evolve_dense(e, tk, yd), FA_OK);
+                assert_memory_equal(yd, y, p->dim * sizeof(double));
+            }
+            /* an irregular list, including output times closer than a step */
+            const double extra[] = {p->t1 + 0.001, p->t1 + 0.0011, p->t1 + 1.0 / 3.0,
+                                    p->t1 + 0.5 + 1e-9, p->t1 + 0.5 + 2e-9, p->t1 + M_PI / 4};
+            for (size_t j = 0; j < sizeof extra / sizeof extra[0]; j++) {
+                assert_int_equal(fa_evolve_apply(e, &sys, &t, extra[j], y, NULL), FA_OK);
+                assert_memory_equal(&t, &extra[j], sizeof t);
+                ASSERT_LE(sol_error(p, t, y), bound);
+            }
+            fa_evolve_free(&e);
+        }
+    }
+}
+
+/* The step-size history survives calls: output times every 0.5 on x'' = -x from a tiny
+ * dt_initial cost at most 2 extra steps per output (the landing step, or a split), where
+ * restarting from dt_initial = 1e-6 would cost ~log2(h / 1e-6) ~ 15 steps each. */
+static void test_history_kept(void **state)
+{
+    (void)state;
+    const fa_stepper_type *adaptive[2] = {fa_stepper_rk4_richardson, fa_stepper_dopri5};
+    const problem *p = &bank[0];
+    fa_ode_system sys = sys_of(p, NULL);
+    for (int k = 0; k < 2; k++) {
+        fa_ode_opts o = adaptive_opts(1e-8, 1e-8);
+        o.dt_initial = 1e-6;
+        fa_evolve *e = make(adaptive[k], p->dim, &o);
+        double t = 0.0, y[2];
+        p->exact(t, y);
+        assert_int_equal(fa_evolve_apply(e, &sys, &t, p->t1, y, NULL), FA_OK);
+        const unsigned long s0 = fa_evolve_stats(e)->steps;
+
+        fa_evolve_reset(e);
+        assert_int_equal(fa_evolve_stats(e)->steps, 0);
+        assert_true(fa_evolve_next_dt(e) == 1e-6);
+        t = 0.0;
+        p->exact(t, y);
+        for (int j = 1; j <= 10; j++)
+            assert_int_equal(fa_evolve_apply(e, &sys, &t, 0.5 * j, y, NULL), FA_OK);
+        const unsigned long s1 = fa_evolve_stats(e)->steps;
+        print_message("  %-15s straight %lu steps, with 10 outputs %lu\n",
+                      fa_stepper_name(adaptive[k]), s0, s1);
+        assert_true(s1 <= s0 + 2 * 10);
+
+        /* a landing step shortened to a tenth does not shrink the suggested step */
+        const double h0 = fa_evolve_next_dt(e), t_land = t + 0.1 * h0;
+        assert_int_equal(fa_evolve_step(e, &sys, &t, t_land, y), FA_OK);
+        assert_true(t == t_land);
+        ASSERT_IN(fa_evolve_stats(e)->last_dt, 0.0999 * h0, 0.1001 * h0);
+        ASSERT_LE(h0, fa_evolve_next_dt(e));
+        fa_evolve_free(&e);
+    }
+}
+
+/* The sliver rule and the snap: no tiny last step. */
+static void test_sliver_and_snap(void **state)
+{
+    (void)state;
+    const problem *p = &bank[0];
+    fa_ode_system sys = sys_of(p, NULL);
+    double t, y[2];
+
+    /* fixed h = 0.1 to 0.1005: one step of 0.1005, not 0.1 + 0.0005 */
+    fa_ode_opts o = fixed_opts(0.1);
+    fa_evolve *e = make(fa_stepper_rk4, 2, &o);
+    t = 0.0;
+    p->exact(t, y);
+    assert_int_equal(fa_evolve_apply(e, &sys, &t, 0.1005, y, NULL), FA_OK);
+    assert_int_equal(fa_evolve_stats(e)->steps, 1);
+    assert_true(fa_evolve_stats(e)->last_dt == 0.1005);
+    /* but 0.103 = 1.03 h is two steps (the rule is for slivers below 1 % of h) */
+    assert_int_equal(fa_evolve_apply(e, &sys, &t, 0.1005 + 0.103, y, NULL), FA_OK);
+    assert_int_equal(fa_evolve_stats(e)->steps, 3);
+
+    /* snap: t1 within a few ulps is reached without a step or an evaluation */
+    const unsigned long nrhs = fa_evolve_stats(e)->rhs_evaluations;
+    double t1 = nextafter(nextafter(t, 1.0), 1.0);
+    const double y0 = y[0];
+    assert_int_equal(fa_evolve_step(e, &sys, &t, t1, y), FA_OK);
+    assert_true(t == t1 && y[0] == y0);
+    t1 = nextafter(t, 1.0);
+    assert_int_equal(fa_evolve_apply(e, &sys, &t, t1, y, NULL), FA_OK);
+    assert_true(t == t1);
+    assert_int_equal(fa_evolve_stats(e)->steps, 3);
+    assert_int_equal(fa_evolve_stats(e)->rhs_evaluations, nrhs);
+    fa_evolve_free(&e);
+
+    /* adaptive at dt_max = 0.1 (loose tol keeps h there) to 0.1005 > dt_max: split evenly */
+    o = adaptive_opts(1e-3, 1e-3);
+    o.dt_initial = o.dt_max = 0.1;
+    e = make(fa_stepper_dopri5, 2, &o);
+    t = 0.0;
+    p->exact(t, y);
+    assert_int_equal(fa_evolve_apply(e, &sys, &t, 0.1005, y, NULL), FA_OK);
+    assert_int_equal(fa_evolve_stats(e)->steps, 2);
+    ASSERT_IN(fa_evolve_stats(e)->min_dt_used, 0.05025 - 1e-15, 0.05025 + 1e-15);
+    ASSERT_IN(fa_evolve_stats(e)->max_dt_used, 0.05025 - 1e-15, 0.05025 + 1e-15);
+    fa_evolve_free(&e);
+}
+
+/* Time is accumulated with compensated summation (MODEL §11.5): 1000 fixed steps of 0.1
+ * end within 2 ulps of 100, where plain summation drifts by ~1.4e-12 (~100 ulps). */
+static void test_time_summation(void **state)
+{
+    (void)state;
+    const problem *p = &bank[0];
+    fa_ode_system sys = sys_of(p, NULL);
+    fa_ode_opts o = fixed_opts(0.1);
+    fa_evolve *e = make(fa_stepper_rk4, 2, &o);
+    double t = 0.0, y[2];
+    p->exact(t, y);
+    for (int i = 0; i < 1000; i++) assert_int_equal(fa_evolve_step(e, &sys, &t, 1e9, y), FA_OK);
+    ASSERT_LE(fabs(t - 100.0), 2.0 * (nextafter(100.0, 200.0) - 100.0));
+    fa_evolve_free(&e);
+}
+
+/* Nonlinear pendulum near the separatrix (theta0 = 2.5 rad), no closed form: the adaptive
+ * runs reproduce a fixed-small-step reference (rk4, h = 1e-3, global error ~1e-11) at every
+ * output time.  Bound 1e-7 = 100 tol: this problem amplifies phase errors roughly linearly
+ * over its ~2.5 periods (measured differences below 1.5e-8). */
+static int pend_rhs(double t, const double *y, double *f, void *p)
+{
+    (void)t, (void)p;
+    f[0] = y[1];
+    f[1] = -sin(y[0]);
+    return 0;
+}
+
+static void test_reference_reproduced(void **state)
+{
+    (void)state;
+    const fa_ode_system sys = {pend_rhs, 2, NULL};
+    enum { N_OUT = 40 };
+    double ref[N_OUT][2];
+    fa_ode_opts o = fixed_opts(1e-3);
+    fa_evolve *e = make(fa_stepper_rk4, 2, &o);
+    double t = 0.0, y[2] = {2.5, 0.0};
+    for (int j = 0; j < N_OUT; j++) {
+        assert_int_equal(fa_evolve_apply(e, &sys, &t, 0.5 * (j + 1), y, NULL), FA_OK);
+        memcpy(ref[j], y, sizeof y);
+    }
+    fa_evolve_free(&e);
+    const fa_stepper_type *adaptive[2] = {fa_stepper_rk4_richardson, fa_stepper_dopri5};
+    for (int k = 0; k < 2; k++) {
+        o = adaptive_opts(1e-9, 1e-9);
+        e = make(adaptive[k], 2, &o);
+        t = 0.0;
+        y[0] = 2.5;
+        y[1] = 0.0;
+        double dmax = 0.0;
+        for (int j = 0; j < N_OUT; j++) {
+            assert_int_equal(fa_evolve_apply(e, &sys, &t, 0.5 * (j + 1), y, NULL), FA_OK);
+            dmax = fmax(dmax, fmax(fabs(y[0] - ref[j][0]), fabs(y[1] - ref[j][1])));
+        }
+        print_message("  %-15s vs fixed-step reference: max difference %.2e (%lu steps)\n",
+                      fa_stepper_name(adaptive[k]), dmax, fa_evolve_stats(e)->steps);
+        ASSERT_LE(dmax, 1e-7);
+        fa_evolve_free(&e);
+    }
+}
+
+/* ---------------------------------------------------------------------------------------- */
+/* Dense output                                                                              */
+/* ---------------------------------------------------------------------------------------- */
+
+/* Max dense-output error inside one step of size h from the exact state at ts. */
+static double dense_step_error(const fa_stepper_type *type, const problem *p, double ts,
+                               double h)
+{
+    fa_ode_opts o = fixed_opts(h);
+    fa_evolve *e = make(type, p->dim, &o);
+    fa_ode_system sys = sys_of(p, NULL);
+    double t = ts, y[MAX_DIM], yd[MAX_DIM], m = 0.0;
+    p->exact(t, y);
+    assert_int_equal(fa_evolve_step(e, &sys, &t, ts + 10.0, y), FA_OK);
+    for (int i = 1; i < 20; i++) {
+        const double tq = ts + h * i / 20.0;
+        assert_int_equal(fa_evolve_dense(e, tq, yd), FA_OK);
+        m = fmax(m, sol_error(p, tq, yd));
+    }
+    fa_evolve_free(&e);
+    return m;
+}
+
+/* Order of the interpolation error within a step (from the exact state, so it is the local
+ * error): dopri5's continuous extension is 4th order, its error O(h^5); the cubic Hermite of
+ * the RK4 family is O(h^4).  Same +-0.3 band and reasoning as the order tests, over
+ * h = 0.2 .. 0.025 (errors ~1e-4 .. 1e-12; from h = 0.4 the decay problem, lambda h = 1, is
+ * still pre-asymptotic). */
+static void test_dense_order(void **state)
+{
+    (void)state;
+    for (int k = 0; k < N_TYPES; k++) {
+        const fa_stepper_type *type = types()[k];
+        const int expected = type == fa_stepper_dopri5 ? 5 : 4;
+        for (size_t i = 0; i < N_BANK; i++) {
+            const problem *p = &bank[i];
+            double hs[4], errs[4];
+            for (int j = 0; j < 4; j++) {
+                hs[j] = 0.2 / (1 << j);
+                errs[j] = dense_step_error(type, p, p->t0 + 0.3, hs[j]);
+            }
+            const double slope = loglog_slope(hs, errs, 4);
+            print_message("  %-15s %-9s dense error order %.3f (%.2e .. %.2e)\n",
+                          fa_stepper_name(type), p->name, slope, errs[0], errs[3]);
+            ASSERT_IN(slope, expected - 0.3, expected + 0.3);
+        }
+    }
+}
+
+/* Dense output across a whole adaptive dopri5 run (tol 1e-8) matches the exact solution at
+ * 3 interior points of every step.  The continuous extension is 4th order and not
+ * error-controlled: its O(h^5) error is C_d h^5 where the controller holds the embedded
+ * estimate C_e h^5 near tol, so the bound is tol times a problem-dependent C_d / C_e
+ * (measured <= 18 on y' = t y); 50 tol.  Wrong dense coefficients give O(h^2..h^4) errors,
+ * ~1e-4 at these steps. */
+static void test_dense_adaptive(void **state)
+{
+    (void)state;
+    for (size_t i = 0; i < N_BANK; i++) {
+        const problem *p = &bank[i];
+        fa_ode_opts o = adaptive_opts(1e-8, 1e-8);
+        fa_evolve *e = make(fa_stepper_dopri5, p->dim, &o);
+        fa_ode_system sys = sys_of(p, NULL);
+        double t = p->t0, y[MAX_DIM], yd[MAX_DIM], m = 0.0;
+        p->exact(t, y);
+        assert_int_equal(fa_evolve_dense(e, t, yd), FA_EINVAL); /* no step yet */
+        while (t < p->t1) {
+            const double tp = t;
+            assert_int_equal(fa_evolve_step(e, &sys, &t, p->t1, y), FA_OK);
+            for (int q = 1; q <= 3; q++) {
+                const double tq = tp + (t - tp) * q / 4.0;
+                assert_int_equal(fa_evolve_dense(e, tq, yd), FA_OK);
+                m = fmax(m, sol_error(p, tq, yd));
+            }
+            assert_int_equal(fa_evolve_dense(e, tp, yd), FA_OK); /* the step's start */
+            /* outside the last step */
+            assert_int_equal(fa_evolve_dense(e, nextafter(tp, -INFINITY), yd), FA_EINVAL);
+            assert_int_equal(fa_evolve_dense(e, nextafter(t, INFINITY), yd), FA_EINVAL);
+        }
+        print_message("  dopri5 dense   %-9s max error %.2e\n", p->name, m);
+        ASSERT_LE(m, 50.0 * 1e-8);
+        fa_evolve_reset(e);
+        assert_int_equal(fa_evolve_dense(e, t, yd), FA_EINVAL); /* forgotten */
+        fa_evolve_free(&e);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -426,6 +785,15 @@ int main(void)
         cmocka_unit_test(test_order_rk4_richardson),
         cmocka_unit_test(test_order_dopri5),
         cmocka_unit_test(test_richardson_ratio_32),
+        cmocka_unit_test(test_tolerance_rk4_richardson),
+        cmocka_unit_test(test_tolerance_dopri5),
+        cmocka_unit_test(test_exact_landing),
+        cmocka_unit_test(test_history_kept),
+        cmocka_unit_test(test_sliver_and_snap),
+        cmocka_unit_test(test_time_summation),
+        cmocka_unit_test(test_reference_reproduced),
+        cmocka_unit_test(test_dense_order),
+        cmocka_unit_test(test_dense_adaptive),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
