@@ -1,11 +1,151 @@
-/* flexascent plot RESULT.json --figure NAME -o FILE.png (stub; full version follows). */
+/* flexascent plot RESULT.json --figure NAME -o FILE.png
+ *     [--width W --height H --time T --t0 T0 --t1 T1 --normalize --exaggeration X]
+ * Reads a result document (api_result_parse), renders one figure off-screen (render/) and
+ * writes the PNG.  RESULT.json may be "-" for standard input.
+ * Exit status: 0 ok, 1 rendering failed, 2 bad usage or bad input. */
 #include "cli.h"
 
+#include <errno.h>
+#include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "api/api.h"
+#include "render/render.h"
+
+static const char plot_usage[] =
+    "usage: flexascent plot RESULT.json --figure NAME -o FILE.png\n"
+    "         [--width W] [--height H] [--time T] [--t0 T0] [--t1 T1] [--normalize]\n"
+    "         [--exaggeration X]\n"
+    "figures: wind trajectory attitude modes slosh bending bending-envelope deformed\n"
+    "  --width/--height  pixels, 16..8192 (default 1200x800)\n"
+    "  --time T          deformed: flight time in s (default: time of max q)\n"
+    "  --t0/--t1         bending: time window in s (expanded view)\n"
+    "  --normalize       bending: each station divided by its peak\n"
+    "  --exaggeration X  deformed: deflection scale (default automatic)\n";
+
+static int bad(const char *msg)
+{
+    if (msg) fprintf(stderr, "flexascent plot: %s\n", msg);
+    fputs(plot_usage, stderr);
+    return 2;
+}
+
+static int num(const char *opt, const char *s, double *out)
+{
+    char *end = NULL;
+    errno = 0;
+    double v = strtod(s, &end);
+    if (!s[0] || *end || errno || !isfinite(v)) {
+        fprintf(stderr, "flexascent plot: %s: not a number: '%s'\n", opt, s);
+        return 0;
+    }
+    *out = v;
+    return 1;
+}
+
+static char *read_all(const char *path, size_t *len)
+{
+    FILE *fp = strcmp(path, "-") ? fopen(path, "rb") : stdin;
+    if (!fp) return NULL;
+    size_t cap = 1 << 16, n = 0;
+    char *buf = malloc(cap);
+    while (buf) {
+        if (n + 4096 > cap) {
+            char *nb = realloc(buf, cap *= 2);
+            if (!nb) { free(buf); buf = NULL; break; }
+            buf = nb;
+        }
+        size_t got = fread(buf + n, 1, cap - n - 1, fp);
+        n += got;
+        if (got == 0) break;
+    }
+    if (fp != stdin) fclose(fp);
+    if (buf) buf[n] = 0;
+    *len = n;
+    return buf;
+}
 
 int cli_plot(int argc, char **argv)
 {
-    (void)argc; (void)argv;
-    fprintf(stderr, "flexascent plot: not implemented yet\n");
-    return 2;
+    const char *in = NULL, *out = NULL, *figure = NULL;
+    render_params p;
+    render_params_init(&p);
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        double v;
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) { fputs(plot_usage, stdout); return 0; }
+        else if (!strcmp(a, "--normalize")) p.normalize = 1;
+        else if (!strcmp(a, "--figure") || !strcmp(a, "-f") || !strcmp(a, "-o") ||
+                 !strcmp(a, "--output") || !strcmp(a, "--width") || !strcmp(a, "--height") ||
+                 !strcmp(a, "--time") || !strcmp(a, "--t0") || !strcmp(a, "--t1") ||
+                 !strcmp(a, "--exaggeration")) {
+            if (i + 1 >= argc) {
+                fprintf(stderr, "flexascent plot: %s needs a value\n", a);
+                return bad(NULL);
+            }
+            const char *val = argv[++i];
+            if (!strcmp(a, "--figure") || !strcmp(a, "-f")) figure = val;
+            else if (!strcmp(a, "-o") || !strcmp(a, "--output")) out = val;
+            else {
+                if (!num(a, val, &v)) return bad(NULL);
+                if (!strcmp(a, "--width") || !strcmp(a, "--height")) {
+                    if (v != floor(v) || fabs(v) > 1e6) {
+                        fprintf(stderr, "flexascent plot: %s must be an integer: '%s'\n", a, val);
+                        return bad(NULL);
+                    }
+                    if (!strcmp(a, "--width")) p.width = (int)v; else p.height = (int)v;
+                } else if (!strcmp(a, "--time")) p.time = v;
+                else if (!strcmp(a, "--t0")) p.t0 = v;
+                else if (!strcmp(a, "--t1")) p.t1 = v;
+                else p.exaggeration = v;
+            }
+        } else if (a[0] == '-' && a[1]) {
+            fprintf(stderr, "flexascent plot: unknown option %s\n", a);
+            return bad(NULL);
+        } else if (!in) in = a;
+        else return bad("more than one RESULT.json given");
+    }
+    if (!in) return bad("missing RESULT.json");
+    if (!figure) return bad("missing --figure NAME");
+    if (!out) return bad("missing -o FILE.png");
+
+    size_t len = 0;
+    char *json = read_all(in, &len);
+    if (!json) {
+        fprintf(stderr, "flexascent plot: cannot read %s: %s\n", in, strerror(errno));
+        return 2;
+    }
+    api_issues is;
+    api_issues_init(&is);
+    fa_result *r = NULL;
+    int rc = api_result_parse(json, len, &r, NULL, &is);
+    free(json);
+    if (rc != FA_OK || !r) {
+        fprintf(stderr, "flexascent plot: %s is not a result document:\n", in);
+        for (size_t i = 0; i < is.n && i < 20; i++)
+            fprintf(stderr, "  %s: %s\n", is.items[i].path, is.items[i].message);
+        api_issues_free(&is);
+        fa_result_free(&r);
+        return 2;
+    }
+    api_issues_free(&is);
+
+    render_ctx *ctx = NULL;
+    fa_error err = {0};
+    unsigned char *png = NULL;
+    size_t png_len = 0;
+    int exit_code = 0;
+    rc = render_ctx_create(&ctx, &err);
+    if (rc == FA_OK) rc = render_figure_png(ctx, r, figure, &p, &png, &png_len, &err);
+    if (rc == FA_OK) rc = render_write_file(out, png, png_len, &err);
+    if (rc != FA_OK) {
+        fprintf(stderr, "flexascent plot: %s: %s\n", err.path[0] ? err.path : "render", err.message);
+        exit_code = (rc == FA_EINVAL && strncmp(err.path, "render", 6) != 0) ? 2 : 1;
+    }
+    free(png);
+    render_ctx_free(&ctx);
+    fa_result_free(&r);
+    return exit_code;
 }

@@ -653,7 +653,7 @@ static int fig_deformed(fig *f, figctx *c, fa_error *err)
         cv_circle(cv, SX(xg), SY(yg), f->lw * 2.0f, C_BLACK);
         char lab[64];
         snprintf(lab, sizeof lab, "engine \xce\xb4 = %.2f\xc2\xb0", delta);
-        fig_text(f, SX(xg + dx * ln), SY(yg + dy * ln - w1) + f->fs * 0.3f, lab, 0.85f,
+        fig_text(f, SX(xg + dx * ln - 0.02 * L), SY(-R) + f->fs * 1.7f, lab, 0.85f,
                  FONT_REGULAR, C_TEXT, 0.0f, 0.0f);
     }
     /* slosh masses */

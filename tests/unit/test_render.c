@@ -513,7 +513,7 @@ static void golden_params(render_params *p, const char *fig)
     render_params_init(p);
     p->width = GOLDEN_W;
     p->height = GOLDEN_H;
-    if (!strcmp(fig, "deformed")) p->time = 10.0;
+    if (!strcmp(fig, "deformed")) p->time = 11.3;
 }
 
 /* Tolerance: llvmpipe and FreeType versions move edges a little.  A pixel "differs" when a
