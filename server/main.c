@@ -1,0 +1,299 @@
+/* flexascentd: flags, signals, start-up and the shutdown order.
+ *
+ * Start: parse flags; block SIGTERM/SIGINT/SIGHUP (before any thread exists, so every thread
+ * inherits the mask and only main's sigwait sees them); take the data directory's lock; open
+ * the store; restore its jobs into the queue; start the workers; start MHD.
+ * Stop (first SIGTERM/SIGINT): stop accepting; cancel running flights and put them back to
+ * "accepted" in the store; join the workers; answer still-suspended requests; stop MHD; close
+ * the store; exit 0.  The whole sequence is bounded by the engine's cancel latency (one step).
+ */
+#include "server.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <getopt.h>
+#include <pthread.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <microhttpd.h>
+#include <sqlite3.h>
+
+/* How long shutdown waits for replies to suspended requests to leave before stopping MHD. */
+#define DRAIN_SECONDS 0.5
+
+void srv_config_init(srv_config *c)
+{
+    memset(c, 0, sizeof *c);
+    snprintf(c->host, sizeof c->host, "127.0.0.1");
+    c->port = 8080;
+    long n = sysconf(_SC_NPROCESSORS_ONLN);
+    c->workers = n > 0 ? (unsigned)n : 1;
+    c->http_threads = 4;
+    snprintf(c->data_dir, sizeof c->data_dir, "./var");
+    c->queue_max = 1000;
+    c->body_max = SRV_BODY_MAX_DEFAULT;
+    c->max_connections = 1000;
+    c->conn_timeout = 60;
+    c->figure_cache_bytes = (size_t)32 << 20;
+}
+
+static void usage(FILE *f)
+{
+    fprintf(f,
+            "usage: " SRV_NAME " [options]\n"
+            "The flexascent HTTP job service (OGC API - Processes; see shared/API.md).\n"
+            "\n"
+            "  --listen HOST:PORT   address to listen on (default 127.0.0.1:8080; [::1]:8080)\n"
+            "  --workers N          worker threads running flights and figures (default: cores)\n"
+            "  --data DIR           job store directory (default ./var)\n"
+            "  --queue-max N        queued jobs before POST answers 503 (default 1000)\n"
+            "  --token-file FILE    require 'Authorization: Bearer <token>' (the file's first\n"
+            "                       line) on everything but /health and the UI\n"
+            "  --body-max BYTES     request body limit (default 16777216 = 16 MiB)\n"
+            "  --http-threads N     HTTP polling threads (default 4)\n"
+            "  --max-connections N  simultaneous connections (default 1000)\n"
+            "  --timeout SECONDS    idle connection timeout (default 60)\n"
+            "  --figure-cache MB    PNG cache budget (default 32)\n"
+            "  --store-max-pages N  testing: cap the SQLite database at N pages\n"
+            "  --help, --version\n"
+            "\n"
+            "Logs one line per request and per job state change to stderr.\n"
+            "SIGTERM/SIGINT: stop accepting, requeue running jobs, exit 0.\n");
+}
+
+static int parse_uint(const char *s, unsigned long long lo, unsigned long long hi,
+                      unsigned long long *out)
+{
+    if (!s || !*s) return -1;
+    char *end = NULL;
+    errno = 0;
+    unsigned long long v = strtoull(s, &end, 10);
+    if (*end || errno || s[0] == '-' || v < lo || v > hi) return -1;
+    *out = v;
+    return 0;
+}
+
+static int parse_listen(const char *s, srv_config *c)
+{
+    const char *colon;
+    if (s[0] == '[') {
+        const char *rb = strchr(s, ']');
+        if (!rb || rb[1] != ':') return -1;
+        size_t n = (size_t)(rb - s - 1);
+        if (n == 0 || n >= sizeof c->host) return -1;
+        memcpy(c->host, s + 1, n);
+        c->host[n] = '\0';
+        colon = rb + 1;
+    } else {
+        colon = strrchr(s, ':');
+        if (!colon) return -1;
+        size_t n = (size_t)(colon - s);
+        if (n >= sizeof c->host) return -1;
+        memcpy(c->host, s, n);
+        c->host[n] = '\0';
+    }
+    unsigned long long port;
+    if (parse_uint(colon + 1, 1, 65535, &port) != 0) return -1;
+    c->port = (unsigned)port;
+    return 0;
+}
+
+static char *read_token(const char *path)
+{
+    FILE *f = fopen(path, "r");
+    if (!f) {
+        fprintf(stderr, SRV_NAME ": cannot read --token-file %s: %s\n", path, strerror(errno));
+        return NULL;
+    }
+    char buf[1024];
+    char *line = fgets(buf, sizeof buf, f);
+    fclose(f);
+    if (!line) buf[0] = '\0';
+    size_t n = strlen(buf);
+    while (n && (buf[n - 1] == '\n' || buf[n - 1] == '\r' || buf[n - 1] == ' ' ||
+                 buf[n - 1] == '\t'))
+        buf[--n] = '\0';
+    if (n == 0) {
+        fprintf(stderr, SRV_NAME ": --token-file %s: the token is empty\n", path);
+        return NULL;
+    }
+    return strdup(buf);
+}
+
+static void on_panic(void *cls, const char *file, unsigned int line, const char *reason)
+{
+    srv_log("FATAL libmicrohttpd panic at %s:%u: %s", file ? file : "?", line,
+            reason ? reason : "(no reason)");
+    _exit(70); /* EX_SOFTWARE; the store (WAL) is consistent after any stop */
+}
+
+int main(int argc, char **argv)
+{
+    srv_config cfg;
+    srv_config_init(&cfg);
+    enum { O_LISTEN = 1000, O_WORKERS, O_DATA, O_QMAX, O_TOKEN, O_BODY, O_HTHREADS, O_MAXCONN,
+           O_TIMEOUT, O_FIGCACHE, O_MAXPAGES, O_HELP, O_VERSION };
+    static const struct option opts[] = {
+        {"listen", required_argument, NULL, O_LISTEN},
+        {"workers", required_argument, NULL, O_WORKERS},
+        {"data", required_argument, NULL, O_DATA},
+        {"queue-max", required_argument, NULL, O_QMAX},
+        {"token-file", required_argument, NULL, O_TOKEN},
+        {"body-max", required_argument, NULL, O_BODY},
+        {"http-threads", required_argument, NULL, O_HTHREADS},
+        {"max-connections", required_argument, NULL, O_MAXCONN},
+        {"timeout", required_argument, NULL, O_TIMEOUT},
+        {"figure-cache", required_argument, NULL, O_FIGCACHE},
+        {"store-max-pages", required_argument, NULL, O_MAXPAGES},
+        {"help", no_argument, NULL, O_HELP},
+        {"version", no_argument, NULL, O_VERSION},
+        {NULL, 0, NULL, 0},
+    };
+    int c;
+    unsigned long long v;
+    while ((c = getopt_long(argc, argv, "h", opts, NULL)) != -1) {
+        int bad = 0;
+        switch (c) {
+        case O_LISTEN: bad = parse_listen(optarg, &cfg); break;
+        case O_WORKERS:
+            bad = parse_uint(optarg, 1, 1024, &v);
+            cfg.workers = (unsigned)v;
+            break;
+        case O_DATA:
+            bad = !*optarg || strlen(optarg) >= sizeof cfg.data_dir;
+            if (!bad) snprintf(cfg.data_dir, sizeof cfg.data_dir, "%s", optarg);
+            break;
+        case O_QMAX:
+            bad = parse_uint(optarg, 1, 100000000, &v);
+            cfg.queue_max = (size_t)v;
+            break;
+        case O_TOKEN:
+            free(cfg.token);
+            cfg.token = read_token(optarg);
+            if (!cfg.token) return 2;
+            break;
+        case O_BODY:
+            bad = parse_uint(optarg, 1024, (unsigned long long)1 << 32, &v);
+            cfg.body_max = (size_t)v;
+            break;
+        case O_HTHREADS:
+            bad = parse_uint(optarg, 1, 256, &v);
+            cfg.http_threads = (unsigned)v;
+            break;
+        case O_MAXCONN:
+            bad = parse_uint(optarg, 4, 100000, &v);
+            cfg.max_connections = (unsigned)v;
+            break;
+        case O_TIMEOUT:
+            bad = parse_uint(optarg, 1, 86400, &v);
+            cfg.conn_timeout = (unsigned)v;
+            break;
+        case O_FIGCACHE:
+            bad = parse_uint(optarg, 0, 65536, &v);
+            cfg.figure_cache_bytes = (size_t)v << 20;
+            break;
+        case O_MAXPAGES:
+            bad = parse_uint(optarg, 1, 1ull << 31, &v);
+            cfg.store_max_pages = (long)v;
+            break;
+        case 'h':
+        case O_HELP: usage(stdout); return 0;
+        case O_VERSION:
+            printf(SRV_NAME " %s (libmicrohttpd %s, SQLite %s)\n", FA_VERSION,
+                   MHD_get_version(), sqlite3_libversion());
+            return 0;
+        default: usage(stderr); return 2;
+        }
+        if (bad) {
+            fprintf(stderr, SRV_NAME ": bad value for --%s: '%s'\n", opts[c - O_LISTEN].name,
+                    optarg);
+            return 2;
+        }
+    }
+    if (optind < argc) {
+        fprintf(stderr, SRV_NAME ": unexpected argument '%s'\n", argv[optind]);
+        usage(stderr);
+        return 2;
+    }
+
+    /* Signals: blocked before any thread exists; only sigwait below receives them. */
+    sigset_t sigs;
+    sigemptyset(&sigs);
+    sigaddset(&sigs, SIGTERM);
+    sigaddset(&sigs, SIGINT);
+    sigaddset(&sigs, SIGHUP);
+    pthread_sigmask(SIG_BLOCK, &sigs, NULL);
+    signal(SIGPIPE, SIG_IGN);
+    MHD_set_panic_func(on_panic, NULL);
+
+    srv_g.cfg = &cfg;
+    srv_g.started = srv_now();
+    char err[600];
+    if (srv_store_open(cfg.data_dir, cfg.store_max_pages, &srv_g.store, err, sizeof err) != 0) {
+        srv_log("cannot open the job store in %s: %s", cfg.data_dir, err);
+        return 1;
+    }
+    /* One daemon per data directory. */
+    char lockpath[1100];
+    snprintf(lockpath, sizeof lockpath, "%s/lock", cfg.data_dir);
+    int lockfd = open(lockpath, O_RDWR | O_CREAT | O_CLOEXEC, 0600);
+    if (lockfd < 0 || flock(lockfd, LOCK_EX | LOCK_NB) != 0) {
+        srv_log("%s is in use by another " SRV_NAME " (or cannot be locked: %s)", cfg.data_dir,
+                strerror(errno));
+        srv_store_close(&srv_g.store);
+        return 1;
+    }
+    if (srv_queue_create(&cfg, srv_g.store, &srv_g.queue) != 0) {
+        srv_log("out of memory");
+        return 1;
+    }
+    size_t requeued = 0;
+    if (srv_queue_restore(srv_g.queue, &requeued) != 0) {
+        srv_log("cannot load the jobs of %s: %s", cfg.data_dir, srv_store_error());
+        return 1;
+    }
+    if (srv_queue_start(srv_g.queue) != 0) {
+        srv_log("cannot start the worker threads");
+        return 1;
+    }
+    srv_http *http = NULL;
+    if (srv_http_start(&cfg, &http) != 0) {
+        srv_queue_shutdown(srv_g.queue);
+        srv_queue_free(&srv_g.queue);
+        srv_store_close(&srv_g.store);
+        return 1;
+    }
+    srv_log("listening on %s%s%s:%u; %u workers, queue max %zu, data %s%s; %zu jobs requeued",
+            strchr(cfg.host, ':') ? "[" : "", cfg.host, strchr(cfg.host, ':') ? "]" : "",
+            cfg.port, cfg.workers, cfg.queue_max, cfg.data_dir,
+            cfg.token ? ", token required" : "", requeued);
+
+    int sig = 0;
+    for (;;) {
+        if (sigwait(&sigs, &sig) != 0) continue;
+        if (sig == SIGHUP) {
+            srv_log("SIGHUP ignored (restart to change the configuration)");
+            continue;
+        }
+        break;
+    }
+    double t0 = srv_mono();
+    srv_log("%s: shutting down", sig == SIGTERM ? "SIGTERM" : "SIGINT");
+    srv_http_quiesce(http);                 /* 1. stop accepting */
+    srv_queue_shutdown(srv_g.queue);        /* 2-3. requeue running jobs, join workers */
+    for (int i = 0; i < 100 && srv_http_suspended(http) > 0 &&
+                    srv_mono() - t0 < DRAIN_SECONDS; i++)
+        usleep(5000);                       /* let the 503s to waiting clients go out */
+    srv_http_stop(&http);                   /* 4. stop MHD */
+    srv_queue_free(&srv_g.queue);
+    srv_store_close(&srv_g.store);          /* 5. close the store (checkpoints the WAL) */
+    srv_log("stopped in %.3f s", srv_mono() - t0);
+    close(lockfd);
+    free(cfg.token);
+    return 0;
+}

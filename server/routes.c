@@ -1,0 +1,734 @@
+/* Handlers of every endpoint of shared/API.md (OGC API - Processes 1.0 core job model).
+ * Handlers run on MHD threads: they parse, read the job index or the store and reply, or
+ * hand the request to a worker (flights, CSV and selections, figures) and suspend it. */
+#include "server.h"
+
+#include <ctype.h>
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+
+#include <cjson/cJSON.h>
+
+#define REL_OGC "http://www.opengis.net/def/rel/ogc/1.0/"
+#define JSON_TYPE "application/json"
+#define LIST_LIMIT_DEFAULT 100
+#define LIST_LIMIT_MAX 10000
+
+/* ------------------------------------------------------------------------------------------ */
+/* JSON helpers                                                                                 */
+/* ------------------------------------------------------------------------------------------ */
+static void add_link(cJSON *links, const char *href, const char *rel, const char *type,
+                     const char *title)
+{
+    cJSON *l = cJSON_CreateObject();
+    cJSON_AddStringToObject(l, "href", href);
+    cJSON_AddStringToObject(l, "rel", rel);
+    if (type) cJSON_AddStringToObject(l, "type", type);
+    if (title) cJSON_AddStringToObject(l, "title", title);
+    cJSON_AddItemToArray(links, l);
+}
+
+/* Serialize o (deleted) into the reply. */
+static srv_handled reply_json(srv_request *rq, unsigned status, cJSON *o)
+{
+    char *text = o ? cJSON_PrintUnformatted(o) : NULL;
+    cJSON_Delete(o);
+    srv_reply *r = srv_req_reply(rq);
+    if (!text) {
+        srv_reply_problem(r, 500, "no-memory", "Out of memory", "the reply could not be built",
+                          NULL);
+        return SRV_DONE;
+    }
+    srv_reply_set(r, status, JSON_TYPE, text, strlen(text));
+    return SRV_DONE;
+}
+
+static srv_handled problem(srv_request *rq, unsigned status, const char *type,
+                           const char *title, const char *detail)
+{
+    srv_reply_problem(srv_req_reply(rq), status, type, title, detail, NULL);
+    return SRV_DONE;
+}
+
+static cJSON *status_info(const srv_job_info *in)
+{
+    cJSON *o = cJSON_CreateObject();
+    char buf[64], href[96];
+    cJSON_AddStringToObject(o, "jobID", in->id);
+    cJSON_AddStringToObject(o, "processID", SRV_PROCESS_ID);
+    cJSON_AddStringToObject(o, "type", "process");
+    cJSON_AddStringToObject(o, "status", srv_status_name(in->status));
+    cJSON_AddStringToObject(o, "message", in->message);
+    srv_rfc3339(in->created, buf, sizeof buf);
+    if (buf[0]) cJSON_AddStringToObject(o, "created", buf);
+    srv_rfc3339(in->started, buf, sizeof buf);
+    if (buf[0]) cJSON_AddStringToObject(o, "started", buf);
+    srv_rfc3339(in->finished, buf, sizeof buf);
+    if (buf[0]) cJSON_AddStringToObject(o, "finished", buf);
+    srv_rfc3339(in->updated, buf, sizeof buf);
+    if (buf[0]) cJSON_AddStringToObject(o, "updated", buf);
+    double p = floor(in->progress);
+    cJSON_AddNumberToObject(o, "progress", p < 0 ? 0 : p > 100 ? 100 : p);
+    cJSON *links = cJSON_AddArrayToObject(o, "links");
+    snprintf(href, sizeof href, "/jobs/%s", in->id);
+    add_link(links, href, "self", JSON_TYPE, "job status");
+    if (in->status == SRV_SUCCESSFUL) {
+        snprintf(href, sizeof href, "/jobs/%s/results", in->id);
+        add_link(links, href, REL_OGC "results", JSON_TYPE, "job results");
+    }
+    return o;
+}
+
+/* The job named by the first path parameter, or a 404 reply. */
+static int lookup_job(srv_request *rq, srv_job_info *info)
+{
+    const char *id = srv_req_param(rq, 0);
+    if (!srv_uuid_valid(id) || srv_queue_info(srv_g.queue, id, info) != 0) {
+        char detail[256];
+        snprintf(detail, sizeof detail, "no job with ID '%.64s'", id);
+        problem(rq, 404, "no-such-job", "No such job", detail);
+        return -1;
+    }
+    return 0;
+}
+
+/* For results and figures: the job must be successful. */
+static int require_result(srv_request *rq, const srv_job_info *info)
+{
+    char detail[400];
+    switch (info->status) {
+    case SRV_SUCCESSFUL:
+        return 0;
+    case SRV_ACCEPTED:
+    case SRV_RUNNING:
+        snprintf(detail, sizeof detail, "job %s is %s (progress %.0f %%); try again when it is "
+                 "successful", info->id, srv_status_name(info->status), floor(info->progress));
+        problem(rq, 404, "result-not-ready", "Result not ready", detail);
+        return -1;
+    case SRV_DISMISSED:
+        snprintf(detail, sizeof detail, "job %s was dismissed", info->id);
+        problem(rq, 410, "job-dismissed", "Job dismissed", detail);
+        return -1;
+    default:
+        snprintf(detail, sizeof detail, "job %s failed: %s", info->id, info->message);
+        problem(rq, 422, "flight-failed", "The flight failed", detail);
+        return -1;
+    }
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* Landing page, UI, conformance                                                                */
+/* ------------------------------------------------------------------------------------------ */
+static const srv_asset *find_asset(const char *path)
+{
+    for (const srv_asset *a = srv_ui_assets; a->path; a++)
+        if (strcmp(a->path, path) == 0) return a;
+    return NULL;
+}
+
+static srv_handled send_asset(srv_request *rq, const srv_asset *a)
+{
+    srv_reply *r = srv_req_reply(rq);
+    srv_reply_copy(r, 200, a->content_type, a->data, a->len);
+    srv_reply_header(r, "Cache-Control", "no-cache");
+    return SRV_DONE;
+}
+
+static int wants_json(srv_request *rq)
+{
+    const char *f = srv_req_arg(rq, "f");
+    if (f) return strcmp(f, "json") == 0;
+    const char *acc = srv_req_header(rq, "Accept");
+    if (!acc) return 0;
+    const char *j = strstr(acc, "application/json");
+    const char *h = strstr(acc, "text/html");
+    return j && (!h || j < h);
+}
+
+srv_handled srv_route_root(srv_request *rq)
+{
+    if (!wants_json(rq)) {
+        const srv_asset *a = find_asset("/");
+        if (a) {
+            srv_handled hd = send_asset(rq, a);
+            srv_reply_header(srv_req_reply(rq), "Vary", "Accept");
+            return hd;
+        }
+    }
+    cJSON *o = cJSON_CreateObject();
+    cJSON_AddStringToObject(o, "title", "flexascent");
+    cJSON_AddStringToObject(o, "description",
+                            "Launch-vehicle pitch-plane response and bending loads in detailed "
+                            "wind profiles, as an OGC API - Processes service.");
+    cJSON_AddStringToObject(o, "version", FA_VERSION);
+    cJSON *links = cJSON_AddArrayToObject(o, "links");
+    add_link(links, "/", "self", JSON_TYPE, "this document");
+    add_link(links, "/", "alternate", "text/html", "the browser UI");
+    add_link(links, "/conformance", REL_OGC "conformance", JSON_TYPE, "conformance classes");
+    add_link(links, "/processes", REL_OGC "processes", JSON_TYPE, "the processes");
+    add_link(links, "/jobs", REL_OGC "job-list", JSON_TYPE, "the jobs");
+    add_link(links, "/health", "status", JSON_TYPE, "health");
+    add_link(links, "/metrics", "monitor", "text/plain", "Prometheus metrics");
+    srv_handled hd = reply_json(rq, 200, o);
+    srv_reply_header(srv_req_reply(rq), "Vary", "Accept");
+    return hd;
+}
+
+srv_handled srv_route_ui(srv_request *rq)
+{
+    const srv_asset *a = find_asset(srv_req_path(rq));
+    if (!a) return problem(rq, 404, "not-found", "Not found", "no such UI file");
+    return send_asset(rq, a);
+}
+
+srv_handled srv_route_conformance(srv_request *rq)
+{
+    cJSON *o = cJSON_CreateObject();
+    cJSON *c = cJSON_AddArrayToObject(o, "conformsTo");
+    static const char *const classes[] = {
+        "http://www.opengis.net/spec/ogcapi-processes-1/1.0/conf/core",
+        "http://www.opengis.net/spec/ogcapi-processes-1/1.0/conf/json",
+        "http://www.opengis.net/spec/ogcapi-processes-1/1.0/conf/job-list",
+        "http://www.opengis.net/spec/ogcapi-processes-1/1.0/conf/dismiss", NULL};
+    for (int i = 0; classes[i]; i++) cJSON_AddItemToArray(c, cJSON_CreateString(classes[i]));
+    return reply_json(rq, 200, o);
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* Processes                                                                                    */
+/* ------------------------------------------------------------------------------------------ */
+static cJSON *process_summary(void)
+{
+    cJSON *o = cJSON_CreateObject();
+    cJSON_AddStringToObject(o, "id", SRV_PROCESS_ID);
+    cJSON_AddStringToObject(o, "title", "Flexible launch-vehicle ascent");
+    cJSON_AddStringToObject(o, "description",
+                            "Flies a job spec (vehicle, control, trajectory, wind, integration, "
+                            "outputs) and returns the result document: summary, histories, "
+                            "modes as flown and warnings.");
+    cJSON_AddStringToObject(o, "version", FA_VERSION);
+    cJSON *jc = cJSON_AddArrayToObject(o, "jobControlOptions");
+    cJSON_AddItemToArray(jc, cJSON_CreateString("sync-execute"));
+    cJSON_AddItemToArray(jc, cJSON_CreateString("async-execute"));
+    cJSON_AddItemToArray(jc, cJSON_CreateString("dismiss"));
+    cJSON *ot = cJSON_AddArrayToObject(o, "outputTransmission");
+    cJSON_AddItemToArray(ot, cJSON_CreateString("value"));
+    cJSON *links = cJSON_AddArrayToObject(o, "links");
+    add_link(links, "/processes/" SRV_PROCESS_ID, "self", JSON_TYPE, "process description");
+    add_link(links, "/processes/" SRV_PROCESS_ID "/execution", REL_OGC "execute", JSON_TYPE,
+             "execute the process");
+    return o;
+}
+
+srv_handled srv_route_processes(srv_request *rq)
+{
+    cJSON *o = cJSON_CreateObject();
+    cJSON *ps = cJSON_AddArrayToObject(o, "processes");
+    cJSON_AddItemToArray(ps, process_summary());
+    cJSON *links = cJSON_AddArrayToObject(o, "links");
+    add_link(links, "/processes", "self", JSON_TYPE, "process list");
+    return reply_json(rq, 200, o);
+}
+
+/* The job spec's top-level members (docs/spec.md) as the process inputs. */
+static const struct {
+    const char *name, *title, *type;
+    int required;
+} spec_members[] = {
+    {"name", "Free label, echoed in the result", "string", 0},
+    {"units", "Unit system: \"US\" (ft, slug, lbf, s; default) or \"SI\" (m, kg, N, s)",
+     "string", 0},
+    {"vehicle", "Geometry, mass, tanks, structure or given modes, propulsion, aerodynamics",
+     "object", 1},
+    {"control", "Autopilot gains, filter, integrator, actuator, limits", "object", 1},
+    {"trajectory", "Launch altitude, vertical rise, pitch program", "object", 1},
+    {"wind", "Wind profile: speed/direction table, headwind table or CSV", "object", 0},
+    {"integration", "Method, tolerances, step limits, t_final, output_interval", "object", 0},
+    {"outputs", "Body stations for bending moment and shear histories", "object", 0},
+    {"model", "Physics switches", "object", 0},
+};
+
+srv_handled srv_route_process(srv_request *rq)
+{
+    if (strcmp(srv_req_param(rq, 0), SRV_PROCESS_ID) != 0) {
+        char detail[200];
+        snprintf(detail, sizeof detail, "no process '%.64s' (the only one is '%s')",
+                 srv_req_param(rq, 0), SRV_PROCESS_ID);
+        return problem(rq, 404, "no-such-process", "No such process", detail);
+    }
+    cJSON *o = process_summary();
+    cJSON *inputs = cJSON_AddObjectToObject(o, "inputs");
+    for (size_t i = 0; i < sizeof spec_members / sizeof spec_members[0]; i++) {
+        cJSON *in = cJSON_AddObjectToObject(inputs, spec_members[i].name);
+        cJSON_AddStringToObject(in, "title", spec_members[i].title);
+        cJSON_AddStringToObject(in, "description", "See docs/spec.md.");
+        cJSON_AddNumberToObject(in, "minOccurs", spec_members[i].required);
+        cJSON_AddNumberToObject(in, "maxOccurs", 1);
+        cJSON *schema = cJSON_AddObjectToObject(in, "schema");
+        cJSON_AddStringToObject(schema, "type", spec_members[i].type);
+    }
+    cJSON *outputs = cJSON_AddObjectToObject(o, "outputs");
+    cJSON *res = cJSON_AddObjectToObject(outputs, "result");
+    cJSON_AddStringToObject(res, "title", "Result document (docs/results.md)");
+    cJSON *schema = cJSON_AddObjectToObject(res, "schema");
+    cJSON_AddStringToObject(schema, "type", "object");
+    cJSON_AddStringToObject(schema, "contentMediaType", JSON_TYPE);
+    char *example = api_example_spec(NULL);
+    cJSON *ex = example ? cJSON_Parse(example) : NULL;
+    free(example);
+    if (ex) {
+        cJSON *wrap = cJSON_AddObjectToObject(o, "example");
+        cJSON_AddItemToObject(wrap, "inputs", ex);
+    }
+    return reply_json(rq, 200, o);
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* Execution                                                                                    */
+/* ------------------------------------------------------------------------------------------ */
+/* Case-insensitive search (strcasestr is a GNU extension). */
+static const char *find_ci(const char *hay, const char *needle)
+{
+    size_t n = strlen(needle);
+    for (; *hay; hay++)
+        if (strncasecmp(hay, needle, n) == 0) return hay;
+    return NULL;
+}
+
+/* RFC 7240: does the Prefer header hold the respond-async token? */
+static int prefer_async(const char *prefer)
+{
+    if (!prefer) return 0;
+    const char *p = prefer;
+    while ((p = find_ci(p, "respond-async")) != NULL) {
+        int start_ok = p == prefer || p[-1] == ',' || p[-1] == ' ' || p[-1] == ';';
+        char e = p[13];
+        if (start_ok && (e == '\0' || e == ',' || e == ' ' || e == ';')) return 1;
+        p += 13;
+    }
+    return 0;
+}
+
+/* Line and column of byte offset off in text (for bad JSON). */
+static void line_col(const char *text, size_t len, size_t off, int *line, int *col)
+{
+    *line = 1;
+    *col = 1;
+    for (size_t i = 0; i < off && i < len; i++) {
+        if (text[i] == '\n') { (*line)++; *col = 1; }
+        else (*col)++;
+    }
+}
+
+static void submit_failed(srv_reply *r, srv_submit_result sr)
+{
+    switch (sr) {
+    case SRV_SUBMIT_FULL: {
+        char detail[160];
+        snprintf(detail, sizeof detail, "the job queue is full (%zu queued); retry later",
+                 srv_g.cfg->queue_max);
+        srv_reply_problem(r, 503, "queue-full", "Queue full", detail, NULL);
+        srv_reply_header(r, "Retry-After", "2");
+        break;
+    }
+    case SRV_SUBMIT_STORE: {
+        char detail[600];
+        snprintf(detail, sizeof detail, "the job could not be stored, so it was not accepted: %s",
+                 srv_store_error());
+        srv_reply_problem(r, 503, "store-unavailable", "Job store unavailable", detail, NULL);
+        srv_reply_header(r, "Retry-After", "30");
+        break;
+    }
+    case SRV_SUBMIT_CLOSED:
+        srv_reply_problem(r, 503, "shutting-down", "Service shutting down",
+                          "the daemon is shutting down; retry after it restarts", NULL);
+        srv_reply_header(r, "Retry-After", "5");
+        break;
+    default:
+        srv_reply_problem(r, 500, "no-memory", "Out of memory", "the job was not accepted",
+                          NULL);
+        break;
+    }
+}
+
+srv_handled srv_route_execute(srv_request *rq)
+{
+    if (strcmp(srv_req_param(rq, 0), SRV_PROCESS_ID) != 0) return srv_route_process(rq);
+    size_t len;
+    const char *body = srv_req_body(rq, &len);
+    const char *end = NULL;
+    cJSON *doc = cJSON_ParseWithLengthOpts(body, len, &end, 0);
+    if (!doc) {
+        size_t off = end && end >= body ? (size_t)(end - body) : 0;
+        int line, col;
+        line_col(body, len, off, &line, &col);
+        char detail[200];
+        if (len == 0)
+            snprintf(detail, sizeof detail, "the request body is empty; send {\"inputs\": <job spec>}");
+        else
+            snprintf(detail, sizeof detail, "the body is not valid JSON (near line %d, column %d)",
+                     line, col);
+        return problem(rq, 400, "bad-json", "Bad JSON", detail);
+    }
+    api_issues is;
+    api_issues_init(&is);
+    cJSON *inputs = NULL;
+    if (!cJSON_IsObject(doc)) {
+        api_issues_add(&is, "", "the body must be a JSON object {\"inputs\": <job spec>}");
+    } else {
+        for (cJSON *m = doc->child; m; m = m->next) {
+            if (strcmp(m->string, "inputs") == 0) inputs = m;
+            else if (strcmp(m->string, "outputs") != 0 && strcmp(m->string, "response") != 0 &&
+                     strcmp(m->string, "subscriber") != 0)
+                api_issues_add(&is, m->string, "unknown member '%.100s' of the execute request "
+                               "(allowed: inputs, outputs, response, subscriber)", m->string);
+        }
+        if (!inputs) api_issues_add(&is, "inputs", "required: the job spec");
+        else if (!cJSON_IsObject(inputs)) {
+            api_issues_add(&is, "inputs", "must be an object (the job spec)");
+            inputs = NULL;
+        }
+    }
+    char *spec_text = inputs ? cJSON_PrintUnformatted(inputs) : NULL;
+    cJSON_Delete(doc);
+    if (is.n) {
+        free(spec_text);
+        srv_reply_issues(srv_req_reply(rq), 400, "bad-request", "Bad execute request", &is);
+        api_issues_free(&is);
+        return SRV_DONE;
+    }
+    if (!spec_text) {
+        api_issues_free(&is);
+        return problem(rq, 500, "no-memory", "Out of memory", "the request could not be read");
+    }
+    api_job *job = NULL;
+    int rc = api_job_parse(spec_text, strlen(spec_text), &job, &is);
+    if (rc != FA_OK || !job) {
+        if (is.n)
+            srv_reply_issues(srv_req_reply(rq), 400, "invalid-spec", "Invalid job spec", &is);
+        else
+            srv_reply_problem(srv_req_reply(rq), rc == FA_ENOMEM ? 500 : 400,
+                              rc == FA_ENOMEM ? "no-memory" : "invalid-spec", "Invalid job spec",
+                              fa_strerror(rc), NULL);
+        api_issues_free(&is);
+        api_job_free(&job);
+        free(spec_text);
+        return SRV_DONE;
+    }
+    api_issues_free(&is);
+
+    srv_job_info info;
+    if (prefer_async(srv_req_header(rq, "Prefer"))) {
+        srv_submit_result sr = srv_queue_submit(srv_g.queue, job, spec_text, NULL, &info);
+        free(spec_text);
+        if (sr != SRV_SUBMIT_OK) {
+            submit_failed(srv_req_reply(rq), sr);
+            return SRV_DONE;
+        }
+        char loc[96];
+        snprintf(loc, sizeof loc, "/jobs/%s", info.id);
+        srv_handled hd = reply_json(rq, 201, status_info(&info));
+        srv_reply_header(srv_req_reply(rq), "Location", loc);
+        srv_reply_header(srv_req_reply(rq), "Preference-Applied", "respond-async");
+        return hd;
+    }
+    /* Synchronous: same queue; the connection waits suspended until the job ends. */
+    srv_req_suspend(rq);
+    srv_submit_result sr = srv_queue_submit(srv_g.queue, job, spec_text, rq, &info);
+    free(spec_text);
+    if (sr != SRV_SUBMIT_OK) {
+        submit_failed(srv_req_reply(rq), sr);
+        srv_req_resume(rq);
+    }
+    return SRV_SUSPENDED;
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* Jobs                                                                                         */
+/* ------------------------------------------------------------------------------------------ */
+srv_handled srv_route_jobs(srv_request *rq)
+{
+    api_issues is;
+    api_issues_init(&is);
+    size_t limit = LIST_LIMIT_DEFAULT;
+    const char *ls = srv_req_arg(rq, "limit");
+    if (ls) {
+        char *end = NULL;
+        errno = 0;
+        long v = strtol(ls, &end, 10);
+        if (end == ls || *end || errno || v < 1 || v > LIST_LIMIT_MAX)
+            api_issues_add(&is, "limit", "'%.40s' is not an integer in 1..%d", ls,
+                           LIST_LIMIT_MAX);
+        else
+            limit = (size_t)v;
+    }
+    unsigned mask = (1u << SRV_NSTATUS) - 1;
+    const char *ss = srv_req_arg(rq, "status");
+    if (ss && *ss) {
+        mask = 0;
+        const char *p = ss;
+        while (*p) {
+            const char *e = strchr(p, ',');
+            size_t n = e ? (size_t)(e - p) : strlen(p);
+            int s = srv_status_parse(p, n);
+            if (s < 0)
+                api_issues_add(&is, "status", "unknown status '%.*s' (accepted, running, "
+                               "successful, failed, dismissed)", (int)(n > 40 ? 40 : n), p);
+            else
+                mask |= 1u << s;
+            p += n;
+            if (*p == ',') p++;
+        }
+    }
+    if (is.n) {
+        srv_reply_issues(srv_req_reply(rq), 400, "bad-parameters", "Bad query parameters", &is);
+        api_issues_free(&is);
+        return SRV_DONE;
+    }
+    api_issues_free(&is);
+    srv_job_info *arr = NULL;
+    size_t n = srv_queue_list(srv_g.queue, mask, limit, &arr);
+    cJSON *o = cJSON_CreateObject();
+    cJSON *jobs = cJSON_AddArrayToObject(o, "jobs");
+    for (size_t i = 0; i < n; i++) cJSON_AddItemToArray(jobs, status_info(&arr[i]));
+    free(arr);
+    cJSON *links = cJSON_AddArrayToObject(o, "links");
+    add_link(links, "/jobs", "self", JSON_TYPE, "job list");
+    return reply_json(rq, 200, o);
+}
+
+srv_handled srv_route_job(srv_request *rq)
+{
+    srv_job_info info;
+    if (lookup_job(rq, &info) != 0) return SRV_DONE;
+    return reply_json(rq, 200, status_info(&info));
+}
+
+srv_handled srv_route_dismiss(srv_request *rq)
+{
+    srv_job_info info;
+    if (lookup_job(rq, &info) != 0) return SRV_DONE;
+    int rc = srv_queue_dismiss(srv_g.queue, info.id, &info);
+    if (rc == -1) return problem(rq, 404, "no-such-job", "No such job", "no such job");
+    if (rc == -2) {
+        char detail[600];
+        snprintf(detail, sizeof detail, "the job was dismissed but the store could not record "
+                 "it (%s); it may run again after a restart", srv_store_error());
+        return problem(rq, 503, "store-unavailable", "Job store unavailable", detail);
+    }
+    return reply_json(rq, 200, status_info(&info));
+}
+
+/* Parse stride: integer >= 1. */
+static int parse_stride(const char *s, size_t *out, api_issues *is)
+{
+    *out = 1;
+    if (!s) return 0;
+    char *end = NULL;
+    errno = 0;
+    long long v = strtoll(s, &end, 10);
+    if (end == s || *end || errno || v < 1 || v > 1000000000LL) {
+        api_issues_add(is, "stride", "'%.40s' is not an integer >= 1", s);
+        return -1;
+    }
+    *out = (size_t)v;
+    return 0;
+}
+
+static srv_handled hand_to_worker(srv_request *rq, srv_task *t)
+{
+    t->rq = rq;
+    srv_req_suspend(rq);
+    srv_submit_result sr = srv_queue_task(srv_g.queue, t);
+    if (sr != SRV_SUBMIT_OK) {
+        srv_task_free(t);
+        srv_reply *r = srv_req_reply(rq);
+        if (sr == SRV_SUBMIT_CLOSED) {
+            submit_failed(r, sr);
+        } else {
+            srv_reply_problem(r, 503, "busy", "Too many pending tasks",
+                              "too many figure or conversion requests are waiting; retry later",
+                              NULL);
+            srv_reply_header(r, "Retry-After", "2");
+        }
+        srv_req_resume(rq);
+    }
+    return SRV_SUSPENDED;
+}
+
+srv_handled srv_route_results(srv_request *rq)
+{
+    srv_job_info info;
+    if (lookup_job(rq, &info) != 0) return SRV_DONE;
+    api_issues is;
+    api_issues_init(&is);
+    const char *format = srv_req_arg(rq, "format");
+    const char *f = srv_req_arg(rq, "f");
+    if (!format) format = f;
+    int csv = 0;
+    if (format && strcmp(format, "csv") == 0) csv = 1;
+    else if (format && strcmp(format, "json") != 0)
+        api_issues_add(&is, "format", "'%.40s' is not a format (json, csv)", format);
+    const char *vars = srv_req_arg(rq, "variables");
+    const char *stride_s = srv_req_arg(rq, "stride");
+    size_t stride = 1;
+    parse_stride(stride_s, &stride, &is);
+    if (is.n) {
+        srv_reply_issues(srv_req_reply(rq), 400, "bad-parameters", "Bad query parameters", &is);
+        api_issues_free(&is);
+        return SRV_DONE;
+    }
+    api_issues_free(&is);
+    if (require_result(rq, &info) != 0) return SRV_DONE;
+
+    if (!csv && !(vars && *vars) && stride == 1) {
+        /* The stored document, exactly as written by api_result_json. */
+        char *text = NULL;
+        size_t len = 0;
+        if (srv_store_result(srv_g.store, info.id, &text, &len) != 0) {
+            char detail[600];
+            snprintf(detail, sizeof detail, "%s", srv_store_error());
+            return problem(rq, 503, "store-unavailable", "Job store unavailable", detail);
+        }
+        srv_reply_set(srv_req_reply(rq), 200, JSON_TYPE, text, len);
+        return SRV_DONE;
+    }
+    srv_task *t = calloc(1, sizeof *t);
+    if (!t) return problem(rq, 500, "no-memory", "Out of memory", "no memory for the task");
+    t->kind = csv ? SRV_TASK_CSV : SRV_TASK_SELECT;
+    memcpy(t->job_id, info.id, sizeof t->job_id);
+    t->variables = vars && *vars ? strdup(vars) : NULL;
+    t->stride = stride;
+    return hand_to_worker(rq, t);
+}
+
+/* Figure parameters: every bad one is listed. */
+static void parse_int_param(srv_request *rq, const char *name, int lo, int hi, int *out,
+                            api_issues *is)
+{
+    const char *s = srv_req_arg(rq, name);
+    if (!s) return;
+    char *end = NULL;
+    errno = 0;
+    long v = strtol(s, &end, 10);
+    if (end == s || *end || errno || v < lo || v > hi)
+        api_issues_add(is, name, "'%.40s' is not an integer in %d..%d", s, lo, hi);
+    else
+        *out = (int)v;
+}
+
+static void parse_num_param(srv_request *rq, const char *name, double *out, api_issues *is)
+{
+    const char *s = srv_req_arg(rq, name);
+    if (!s) return;
+    char *end = NULL;
+    errno = 0;
+    double v = strtod(s, &end);
+    if (end == s || *end || errno || !isfinite(v))
+        api_issues_add(is, name, "'%.40s' is not a finite number", s);
+    else
+        *out = v;
+}
+
+srv_handled srv_route_figure(srv_request *rq)
+{
+    srv_job_info info;
+    if (lookup_job(rq, &info) != 0) return SRV_DONE;
+    const char *file = srv_req_param(rq, 1);
+    size_t fl = strlen(file);
+    char name[32] = "";
+    int known = 0;
+    if (fl > 4 && fl - 4 < sizeof name && strcmp(file + fl - 4, ".png") == 0) {
+        memcpy(name, file, fl - 4);
+        name[fl - 4] = '\0';
+        for (const char *const *n = render_figure_names; *n; n++)
+            if (strcmp(*n, name) == 0) known = 1;
+    }
+    if (!known) {
+        char detail[600] = "";
+        size_t off = (size_t)snprintf(detail, sizeof detail, "no figure '%.64s'; figures are",
+                                      file);
+        for (const char *const *n = render_figure_names; *n && off < sizeof detail; n++)
+            off += (size_t)snprintf(detail + off, sizeof detail - off, " %s.png", *n);
+        return problem(rq, 404, "no-such-figure", "No such figure", detail);
+    }
+    render_params p;
+    render_params_init(&p);
+    api_issues is;
+    api_issues_init(&is);
+    parse_int_param(rq, "width", 16, 8192, &p.width, &is);
+    parse_int_param(rq, "height", 16, 8192, &p.height, &is);
+    parse_num_param(rq, "time", &p.time, &is);
+    parse_num_param(rq, "t0", &p.t0, &is);
+    parse_num_param(rq, "t1", &p.t1, &is);
+    parse_num_param(rq, "exaggeration", &p.exaggeration, &is);
+    const char *norm = srv_req_arg(rq, "normalize");
+    if (norm) {
+        if (strcmp(norm, "1") == 0 || strcmp(norm, "true") == 0) p.normalize = 1;
+        else if (strcmp(norm, "0") == 0 || strcmp(norm, "false") == 0) p.normalize = 0;
+        else api_issues_add(&is, "normalize", "'%.40s' is not a boolean (true, false)", norm);
+    }
+    if (is.n) {
+        srv_reply_issues(srv_req_reply(rq), 400, "bad-figure-parameters",
+                         "Bad figure parameters", &is);
+        api_issues_free(&is);
+        return SRV_DONE;
+    }
+    api_issues_free(&is);
+    if (require_result(rq, &info) != 0) return SRV_DONE;
+
+    char key[128];
+    snprintf(key, sizeof key, "%s/%s/%d/%d/%.9g/%.9g/%.9g/%d/%.9g", info.id, name, p.width,
+             p.height, p.time, p.t0, p.t1, p.normalize, p.exaggeration);
+    char *png = NULL;
+    size_t len = 0;
+    if (srv_figcache_get(key, &png, &len) == 0) {
+        srv_reply_set(srv_req_reply(rq), 200, "image/png", png, len);
+        srv_reply_header(srv_req_reply(rq), "Cache-Control", "private, max-age=3600");
+        return SRV_DONE;
+    }
+    srv_task *t = calloc(1, sizeof *t);
+    if (!t) return problem(rq, 500, "no-memory", "Out of memory", "no memory for the task");
+    t->kind = SRV_TASK_RENDER;
+    memcpy(t->job_id, info.id, sizeof t->job_id);
+    snprintf(t->figure, sizeof t->figure, "%s", name);
+    t->params = p;
+    snprintf(t->cache_key, sizeof t->cache_key, "%s", key);
+    return hand_to_worker(rq, t);
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* Operations                                                                                   */
+/* ------------------------------------------------------------------------------------------ */
+srv_handled srv_route_health(srv_request *rq)
+{
+    srv_queue_stats st;
+    srv_queue_stats_get(srv_g.queue, &st);
+    cJSON *o = cJSON_CreateObject();
+    cJSON_AddStringToObject(o, "status", "ok");
+    cJSON_AddStringToObject(o, "version", FA_VERSION);
+    cJSON_AddNumberToObject(o, "workers", (double)st.workers);
+    cJSON_AddNumberToObject(o, "busy", (double)st.busy);
+    cJSON_AddNumberToObject(o, "queue_depth", (double)st.queued);
+    cJSON_AddNumberToObject(o, "queue_max", (double)st.queue_max);
+    cJSON_AddNumberToObject(o, "tasks_pending", (double)st.tasks);
+    cJSON *jobs = cJSON_AddObjectToObject(o, "jobs");
+    for (int s = 0; s < SRV_NSTATUS; s++)
+        cJSON_AddNumberToObject(jobs, srv_status_name((srv_status)s), (double)st.by_status[s]);
+    cJSON_AddStringToObject(o, "store", srv_store_failing(srv_g.store) ? "failing" : "ok");
+    cJSON_AddNumberToObject(o, "uptime_seconds", floor((srv_now() - srv_g.started) * 1e3) / 1e3);
+    return reply_json(rq, 200, o);
+}
+
+srv_handled srv_route_metrics(srv_request *rq)
+{
+    size_t len = 0;
+    char *text = srv_metrics_text(&len);
+    if (!text) return problem(rq, 500, "no-memory", "Out of memory", "metrics");
+    srv_reply_set(srv_req_reply(rq), 200, "text/plain; version=0.0.4; charset=utf-8", text, len);
+    return SRV_DONE;
+}
