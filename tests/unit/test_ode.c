@@ -643,9 +643,11 @@ static void test_time_summation(void **state)
 }
 
 /* Nonlinear pendulum near the separatrix (theta0 = 2.5 rad), no closed form: the adaptive
- * runs reproduce a fixed-small-step reference (rk4, h = 1e-3, global error ~1e-11) at every
- * output time.  Bound 1e-7 = 100 tol: this problem amplifies phase errors roughly linearly
- * over its ~2.5 periods (measured differences below 1.5e-8). */
+ * runs reproduce a fixed-small-step reference (rk4, h = 1e-3; it agrees with h = 5e-4 to
+ * 1e-13) at 40 output times, and the difference falls in proportion to the tolerance.  The
+ * bound is 300 tol: near the separatrix the period depends strongly on the energy, so local
+ * errors grow into phase errors; the measured amplification is a steady ~90 tol at every
+ * tolerance from 1e-8 to 1e-12, for both methods. */
 static int pend_rhs(double t, const double *y, double *f, void *p)
 {
     (void)t, (void)p;
@@ -670,20 +672,27 @@ static void test_reference_reproduced(void **state)
     fa_evolve_free(&e);
     const fa_stepper_type *adaptive[2] = {fa_stepper_rk4_richardson, fa_stepper_dopri5};
     for (int k = 0; k < 2; k++) {
-        o = adaptive_opts(1e-9, 1e-9);
-        e = make(adaptive[k], 2, &o);
-        t = 0.0;
-        y[0] = 2.5;
-        y[1] = 0.0;
-        double dmax = 0.0;
-        for (int j = 0; j < N_OUT; j++) {
-            assert_int_equal(fa_evolve_apply(e, &sys, &t, 0.5 * (j + 1), y, NULL), FA_OK);
-            dmax = fmax(dmax, fmax(fabs(y[0] - ref[j][0]), fabs(y[1] - ref[j][1])));
+        double d[2];
+        for (int c = 0; c < 2; c++) {
+            const double tol = c == 0 ? 1e-9 : 1e-11;
+            o = adaptive_opts(tol, tol);
+            e = make(adaptive[k], 2, &o);
+            t = 0.0;
+            y[0] = 2.5;
+            y[1] = 0.0;
+            double dmax = 0.0;
+            for (int j = 0; j < N_OUT; j++) {
+                assert_int_equal(fa_evolve_apply(e, &sys, &t, 0.5 * (j + 1), y, NULL), FA_OK);
+                dmax = fmax(dmax, fmax(fabs(y[0] - ref[j][0]), fabs(y[1] - ref[j][1])));
+            }
+            print_message("  %-15s tol %g vs fixed-step reference: max difference %.2e "
+                          "(%lu steps)\n", fa_stepper_name(adaptive[k]), tol, dmax,
+                          fa_evolve_stats(e)->steps);
+            ASSERT_LE(dmax, 300.0 * tol);
+            d[c] = dmax;
+            fa_evolve_free(&e);
         }
-        print_message("  %-15s vs fixed-step reference: max difference %.2e (%lu steps)\n",
-                      fa_stepper_name(adaptive[k]), dmax, fa_evolve_stats(e)->steps);
-        ASSERT_LE(dmax, 1e-7);
-        fa_evolve_free(&e);
+        ASSERT_LE(30.0 * d[1], d[0]); /* 100x tighter tolerance, >= 30x closer */
     }
 }
 
@@ -774,6 +783,362 @@ static void test_dense_adaptive(void **state)
     }
 }
 
+/* ---------------------------------------------------------------------------------------- */
+/* Failure paths                                                                             */
+/* ---------------------------------------------------------------------------------------- */
+
+enum { BAD_NONE, BAD_NAN, BAD_INF_ONE, BAD_NEG, BAD_POS };
+
+/* Fault-injecting wrapper around a bank problem. */
+typedef struct {
+    const problem *p;
+    double t_bad;          /* misbehave for t > t_bad */
+    int mode;
+    int code;              /* BAD_NEG: the status returned */
+    unsigned long calls;
+    unsigned long every;   /* nonzero: every n-th call returns +1 (transient) */
+    volatile int *cancel;  /* set to 1 at call number cancel_at */
+    unsigned long cancel_at;
+    const fa_evolve *ev;
+    unsigned long steps_at_cancel;
+} fault;
+
+static int fault_rhs(double t, const double *y, double *f, void *params)
+{
+    fault *q = params;
+    q->calls++;
+    const int rc = q->p->rhs(t, y, f, NULL);
+    if (q->cancel && q->calls == q->cancel_at) {
+        *q->cancel = 1;
+        q->steps_at_cancel = fa_evolve_stats(q->ev)->steps;
+    }
+    if (q->every && q->calls % q->every == 0) return 1;
+    if (t > q->t_bad) {
+        switch (q->mode) {
+        case BAD_NAN:
+            for (size_t j = 0; j < q->p->dim; j++) f[j] = NAN;
+            break;
+        case BAD_INF_ONE: f[q->p->dim - 1] = INFINITY; break;
+        case BAD_NEG: return q->code;
+        case BAD_POS: return 1;
+        default: break;
+        }
+    }
+    return rc;
+}
+
+static fa_ode_opts opts_for(const fa_stepper_type *type)
+{
+    fa_ode_opts o = type == fa_stepper_rk4 ? fixed_opts(0.01) : adaptive_opts(1e-8, 1e-8);
+    o.dt_min = 1e-6;
+    return o;
+}
+
+/* Step until failure; every failing call must leave (t, y) bitwise at the last accepted
+ * point.  Returns the failing status (or FA_OK if t1 was reached). */
+static int step_until_failure(fa_evolve *e, const fa_ode_system *sys, double *t, double t1,
+                              double *y)
+{
+    double ts, ys[MAX_DIM];
+    while (*t < t1) {
+        ts = *t;
+        memcpy(ys, y, sys->dim * sizeof(double));
+        const int rc = fa_evolve_step(e, sys, t, t1, y);
+        if (rc != FA_OK) {
+            assert_memory_equal(&ts, t, sizeof ts);
+            assert_memory_equal(ys, y, sys->dim * sizeof(double));
+            return rc;
+        }
+    }
+    return FA_OK;
+}
+
+/* An RHS that turns non-finite after t_bad = 0.55: FA_ENONFINITE with t/y at the last good
+ * point, which lies within dt_min (1e-6) of t_bad (the steps halve down to dt_min first);
+ * the state there is still accurate (1e-7 as in the landing test) and the last step's
+ * dense output remains available. */
+static void test_nonfinite(void **state)
+{
+    (void)state;
+    const int modes[2] = {BAD_NAN, BAD_INF_ONE};
+    for (int k = 0; k < N_TYPES; k++) {
+        for (int m = 0; m < 2; m++) {
+            const fa_stepper_type *type = types()[k];
+            fault q = {.p = &bank[0], .t_bad = 0.55, .mode = modes[m]};
+            const fa_ode_system sys = {fault_rhs, 2, &q};
+            fa_ode_opts o = opts_for(type);
+            fa_evolve *e = make(type, 2, &o);
+            double t = 0.0, y[2], yd[2];
+            harm_exact(t, y);
+            assert_int_equal(step_until_failure(e, &sys, &t, 1.0, y), FA_ENONFINITE);
+            ASSERT_IN(t, 0.55 - 2e-6, 0.55);
+            ASSERT_LE(sol_error(&bank[0], t, y), 1e-7);
+            assert_true(fa_evolve_stats(e)->rejected_steps > 0);
+            assert_int_equal(fa_evolve_dense(e, t, yd), FA_OK);
+            assert_memory_equal(yd, y, sizeof y);
+            /* the driver reports the same */
+            double t2 = 0.0, y2[2];
+            harm_exact(t2, y2);
+            fa_evolve_reset(e);
+            assert_int_equal(fa_evolve_apply(e, &sys, &t2, 1.0, y2, NULL), FA_ENONFINITE);
+            assert_true(t2 == t && y2[0] == y[0] && y2[1] == y[1]);
+            fa_evolve_free(&e);
+        }
+    }
+}
+
+/* An RHS returning a negative code aborts at once with that code; t/y at the last step. */
+static void test_rhs_abort(void **state)
+{
+    (void)state;
+    for (int k = 0; k < N_TYPES; k++) {
+        const fa_stepper_type *type = types()[k];
+        fault q = {.p = &bank[0], .t_bad = 0.3, .mode = BAD_NEG, .code = -42};
+        const fa_ode_system sys = {fault_rhs, 2, &q};
+        fa_ode_opts o = opts_for(type);
+        fa_evolve *e = make(type, 2, &o);
+        double t = 0.0, y[2];
+        harm_exact(t, y);
+        assert_int_equal(step_until_failure(e, &sys, &t, 1.0, y), -42);
+        assert_true(t <= 0.3 && t > 0.0);
+        assert_int_equal(fa_evolve_stats(e)->rejected_steps, 0); /* no retry on abort */
+        q.code = FA_ERHS;
+        t = 0.0;
+        harm_exact(t, y);
+        fa_evolve_reset(e);
+        assert_int_equal(fa_evolve_apply(e, &sys, &t, 1.0, y, NULL), FA_ERHS);
+        assert_true(t <= 0.3);
+        fa_evolve_free(&e);
+    }
+}
+
+/* RHS > 0 is recoverable: a transient refusal (every 23rd call: more than the 11 calls of
+ * the longest attempt, so a retry can succeed) costs rejected steps but the
+ * run completes as accurately as usual (1e-7: 10 tol, or rk4's h^4 level); a persistent
+ * one (t > 0.5) ends in FA_ESTEP_MIN at the last good point, within dt_min of 0.5. */
+static void test_rhs_recoverable(void **state)
+{
+    (void)state;
+    for (int k = 0; k < N_TYPES; k++) {
+        const fa_stepper_type *type = types()[k];
+        fault q = {.p = &bank[0], .t_bad = INFINITY, .every = 23};
+        const fa_ode_system sys = {fault_rhs, 2, &q};
+        fa_ode_opts o = opts_for(type);
+        fa_evolve *e = make(type, 2, &o);
+        double t = 0.0, y[2];
+        harm_exact(t, y);
+        assert_int_equal(fa_evolve_apply(e, &sys, &t, 2.0, y, NULL), FA_OK);
+        assert_true(t == 2.0);
+        assert_true(fa_evolve_stats(e)->rejected_steps > 0);
+        ASSERT_LE(sol_error(&bank[0], t, y), 1e-7);
+        assert_int_equal(fa_evolve_stats(e)->rhs_evaluations, q.calls); /* honest count */
+
+        q = (fault){.p = &bank[0], .t_bad = 0.5, .mode = BAD_POS};
+        fa_evolve_reset(e);
+        t = 0.0;
+        harm_exact(t, y);
+        assert_int_equal(step_until_failure(e, &sys, &t, 1.0, y), FA_ESTEP_MIN);
+        ASSERT_IN(t, 0.5 - 2e-6, 0.5);
+        fa_evolve_free(&e);
+    }
+}
+
+/* dt_min too large for the tolerance: the first step is rejected and cannot shrink. */
+static void test_step_min(void **state)
+{
+    (void)state;
+    const fa_stepper_type *adaptive[2] = {fa_stepper_rk4_richardson, fa_stepper_dopri5};
+    for (int k = 0; k < 2; k++) {
+        fa_ode_opts o = adaptive_opts(1e-10, 1e-12);
+        o.dt_initial = o.dt_min = 0.5;
+        fa_evolve *e = make(adaptive[k], 2, &o);
+        fa_ode_system sys = sys_of(&bank[0], NULL);
+        double t = 0.0, y[2] = {1.0, 0.0};
+        assert_int_equal(fa_evolve_apply(e, &sys, &t, 5.0, y, NULL), FA_ESTEP_MIN);
+        assert_true(t == 0.0 && y[0] == 1.0 && y[1] == 0.0);
+        assert_int_equal(fa_evolve_stats(e)->steps, 0);
+        assert_int_equal(fa_evolve_stats(e)->rejected_steps, 1);
+        /* a looser dt_min lets the same run through, and dt_min is respected */
+        fa_evolve_free(&e);
+        o.dt_min = 1e-3;
+        e = make(adaptive[k], 2, &o);
+        assert_int_equal(fa_evolve_apply(e, &sys, &t, 5.0, y, NULL), FA_OK);
+        ASSERT_LE(1e-3, fa_evolve_stats(e)->min_dt_used);
+        fa_evolve_free(&e);
+    }
+}
+
+/* max_steps counts accepted steps since create/reset. */
+static void test_max_steps(void **state)
+{
+    (void)state;
+    for (int k = 0; k < N_TYPES; k++) {
+        const fa_stepper_type *type = types()[k];
+        fa_ode_opts o = opts_for(type);
+        o.dt_initial = o.dt_max = 0.01;
+        o.max_steps = 10;
+        fa_evolve *e = make(type, 2, &o);
+        fa_ode_system sys = sys_of(&bank[0], NULL);
+        double t = 0.0, y[2];
+        harm_exact(t, y);
+        assert_int_equal(fa_evolve_apply(e, &sys, &t, 1.0, y, NULL), FA_EMAX_STEPS);
+        assert_int_equal(fa_evolve_stats(e)->steps, 10);
+        ASSERT_LE(t, 0.1 + 1e-15); /* at most 10 steps of 0.01 */
+        assert_true(t > 0.0);
+        ASSERT_LE(sol_error(&bank[0], t, y), 1e-7);
+        const double ts = t, y0 = y[0];
+        assert_int_equal(fa_evolve_step(e, &sys, &t, 1.0, y), FA_EMAX_STEPS);
+        assert_true(t == ts && y[0] == y0);
+        fa_evolve_reset(e); /* a new budget */
+        assert_int_equal(fa_evolve_apply(e, &sys, &t, 0.15, y, NULL), FA_OK);
+        fa_evolve_free(&e);
+    }
+}
+
+/* The cancel flag is checked before every step: raised during step n+1, the driver returns
+ * FA_CANCELLED right after that step, at an accepted point.  Resuming gives bitwise the
+ * result of an uninterrupted run (the step history and the cached derivative survive). */
+static void test_cancel(void **state)
+{
+    (void)state;
+    for (int k = 0; k < N_TYPES; k++) {
+        const fa_stepper_type *type = types()[k];
+        fa_ode_opts o = opts_for(type);
+        volatile int cancel = 0;
+        fault q = {.p = &bank[0], .t_bad = INFINITY, .cancel = &cancel, .cancel_at = 50};
+        const fa_ode_system sys = {fault_rhs, 2, &q};
+        fa_evolve *e = make(type, 2, &o);
+        q.ev = e;
+        double t = 0.0, y[2];
+        harm_exact(t, y);
+        assert_int_equal(fa_evolve_apply(e, &sys, &t, 3.0, y, &cancel), FA_CANCELLED);
+        assert_true(FA_CANCELLED > 0);
+        assert_int_equal(fa_evolve_stats(e)->steps, q.steps_at_cancel + 1);
+        assert_true(t > 0.0 && t < 3.0);
+        ASSERT_LE(sol_error(&bank[0], t, y), 1e-7);
+        /* still set: returns at once, nothing evaluated */
+        const unsigned long n = q.calls;
+        const double ts = t;
+        assert_int_equal(fa_evolve_apply(e, &sys, &t, 3.0, y, &cancel), FA_CANCELLED);
+        assert_true(t == ts && q.calls == n);
+        cancel = 0;
+        assert_int_equal(fa_evolve_apply(e, &sys, &t, 3.0, y, &cancel), FA_OK);
+        assert_true(t == 3.0);
+
+        /* uninterrupted */
+        fa_evolve *e2 = make(type, 2, &o);
+        fa_ode_system plain = sys_of(&bank[0], NULL);
+        double t2 = 0.0, y2[2];
+        harm_exact(t2, y2);
+        assert_int_equal(fa_evolve_apply(e2, &plain, &t2, 3.0, y2, NULL), FA_OK);
+        assert_memory_equal(y, y2, sizeof y);
+        assert_int_equal(fa_evolve_stats(e)->steps, fa_evolve_stats(e2)->steps);
+        assert_int_equal(fa_evolve_stats(e)->rhs_evaluations,
+                         fa_evolve_stats(e2)->rhs_evaluations);
+        fa_evolve_free(&e);
+        fa_evolve_free(&e2);
+    }
+}
+
+/* Allocator hook that fails the n-th allocation and counts live blocks. */
+typedef struct {
+    long fail_at, count, live;
+} fail_alloc;
+
+static void *failing_alloc(void *ud, void *ptr, size_t size)
+{
+    fail_alloc *fa = ud;
+    if (size == 0) {
+        if (ptr) {
+            fa->live--;
+            free(ptr);
+        }
+        return NULL;
+    }
+    if (ptr) return realloc(ptr, size);
+    if (fa->count++ == fa->fail_at) return NULL;
+    void *p = malloc(size);
+    if (p) fa->live++;
+    return p;
+}
+
+/* Every allocation of fa_evolve_create fails in turn: FA_ENOMEM, *out NULL, nothing leaked;
+ * once all succeed the object works and frees everything. */
+static void test_alloc_failure(void **state)
+{
+    (void)state;
+    for (int k = 0; k < N_TYPES; k++) {
+        long n_fail = 0;
+        for (long fail_at = 0;; fail_at++) {
+            fail_alloc fa = {.fail_at = fail_at};
+            const fa_alloc hook = {failing_alloc, &fa};
+            fa_ode_opts o = opts_for(types()[k]);
+            fa_evolve *e = NULL;
+            const int rc = fa_evolve_create(&hook, types()[k], 2, &o, &e);
+            if (rc == FA_OK) {
+                assert_non_null(e);
+                fa_ode_system sys = sys_of(&bank[0], NULL);
+                double t = 0.0, y[2] = {1.0, 0.0};
+                assert_int_equal(fa_evolve_apply(e, &sys, &t, 1.0, y, NULL), FA_OK);
+                const long allocs = fa.count;
+                fa_evolve_free(&e);
+                assert_null(e);
+                assert_int_equal(fa.live, 0);
+                assert_int_equal(allocs, fail_at); /* no allocation while stepping */
+                break;
+            }
+            assert_int_equal(rc, FA_ENOMEM);
+            assert_null(e);
+            assert_int_equal(fa.live, 0);
+            n_fail++;
+            assert_true(fail_at < 100);
+        }
+        assert_true(n_fail >= 1);
+    }
+    /* an absurd dimension is refused without overflow */
+    fa_ode_opts o;
+    fa_ode_opts_init(&o);
+    fa_evolve *e = NULL;
+    assert_int_equal(fa_evolve_create(NULL, fa_stepper_dopri5, SIZE_MAX / 8, &o, &e), FA_ENOMEM);
+    assert_null(e);
+}
+
+/* Per-component atol_scale: multipliers of 1 change nothing (bitwise), looser components take
+ * fewer steps, and the array is copied at create (changing it later has no effect). */
+static void test_atol_scale(void **state)
+{
+    (void)state;
+    const fa_stepper_type *adaptive[2] = {fa_stepper_rk4_richardson, fa_stepper_dopri5};
+    const problem *p = &bank[1]; /* decay: 3 components */
+    fa_ode_system sys = sys_of(p, NULL);
+    for (int k = 0; k < 2; k++) {
+        double scale[3] = {1.0, 1.0, 1.0};
+        const double *scales[4] = {NULL, scale, scale, scale};
+        const double values[4][3] = {{0}, {1, 1, 1}, {1, 1e3, 1}, {1e3, 1e3, 1e3}};
+        unsigned long steps[4];
+        double yend[4][3];
+        for (int c = 0; c < 4; c++) {
+            memcpy(scale, values[c], sizeof scale);
+            fa_ode_opts o = adaptive_opts(1e-12, 1e-9); /* absolute part dominates */
+            o.atol_scale = scales[c];
+            fa_evolve *e = make(adaptive[k], 3, &o);
+            scale[0] = scale[1] = scale[2] = 1e-3; /* must not matter: copied */
+            double t = 0.0, y[3];
+            p->exact(t, y);
+            assert_int_equal(fa_evolve_apply(e, &sys, &t, p->t1, y, NULL), FA_OK);
+            steps[c] = fa_evolve_stats(e)->steps;
+            memcpy(yend[c], y, sizeof y);
+            fa_evolve_free(&e);
+        }
+        print_message("  %-15s steps: NULL %lu, ones %lu, one loose %lu, all loose %lu\n",
+                      fa_stepper_name(adaptive[k]), steps[0], steps[1], steps[2], steps[3]);
+        assert_int_equal(steps[0], steps[1]);
+        assert_memory_equal(yend[0], yend[1], sizeof yend[0]);
+        assert_true(steps[2] <= steps[1]);
+        assert_true(steps[3] < steps[2]);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -794,6 +1159,14 @@ int main(void)
         cmocka_unit_test(test_reference_reproduced),
         cmocka_unit_test(test_dense_order),
         cmocka_unit_test(test_dense_adaptive),
+        cmocka_unit_test(test_nonfinite),
+        cmocka_unit_test(test_rhs_abort),
+        cmocka_unit_test(test_rhs_recoverable),
+        cmocka_unit_test(test_step_min),
+        cmocka_unit_test(test_max_steps),
+        cmocka_unit_test(test_cancel),
+        cmocka_unit_test(test_alloc_failure),
+        cmocka_unit_test(test_atol_scale),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
