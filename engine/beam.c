@@ -1,7 +1,9 @@
 /* Free-free Euler-Bernoulli beam modes by finite elements (MODEL.md §9.1): Hermite cubic
  * elements, consistent mass, point masses and inertias through the shape functions, solved as
- * the banded symmetric-definite generalized eigenproblem K phi = w^2 M phi with LAPACK dsbgvx
- * (only the lowest n + 2 pairs; the two rigid-body modes are dropped). */
+ * the banded symmetric-definite generalized eigenproblem K phi = w^2 M phi: eigenvalues of the
+ * lowest n + 2 pairs by LAPACK dsbgvx (no vectors: forming them costs O(n^2) Givens updates,
+ * 40 % of a whole flight), eigenvectors by inverse iteration on the banded K - sigma M
+ * (dgbtrf/dgbtrs, O(n)).  The two rigid-body modes are dropped. */
 #include "internal.h"
 
 #include <lapacke.h>
@@ -12,6 +14,11 @@
 /* A mode whose gimbal-station deflection is below this fraction of its peak is not
  * normalized at the gimbal (near a node) but to unit peak deflection. */
 #define GIMBAL_NODE_FRACTION 0.05
+/* Inverse-iteration shift below the eigenvalue, relative: with neighbours at least ~30 %
+ * away, each iteration shrinks every other component by ~1e-8, so two iterations reach
+ * round-off; a third is a margin. */
+#define INVIT_SHIFT 1e-9
+#define INVIT_ITERATIONS 3
 
 static void hermite_at(double s, double l, double N[4], double dN[4])
 {
@@ -31,6 +38,20 @@ static void add_band(double *ab, size_t ld, size_t d, const double k[4][4])
 {
     for (size_t c = 0; c < 4; c++)
         for (size_t r = 0; r <= c; r++) ab[(KD + (d + r) - (d + c)) + (d + c) * ld] += k[r][c];
+}
+
+static void band_mul(const double *ab, size_t ld, size_t n, const double *u, double *out)
+{
+    /* out = B u for symmetric band B (upper storage) */
+    for (size_t i = 0; i < n; i++) out[i] = 0;
+    for (size_t j = 0; j < n; j++) {
+        size_t i0 = j >= KD ? j - KD : 0;
+        for (size_t i = i0; i <= j; i++) {
+            double b = ab[(KD + i - j) + j * ld];
+            out[i] += b * u[j];
+            if (i != j) out[j] += b * u[i];
+        }
+    }
 }
 
 static double band_quad(const double *ab, size_t ld, size_t n, const double *u, const double *v)
@@ -61,12 +82,15 @@ int fa_beam_modes(const fa_model *m, const double *em, const double *ei, size_t 
     double *ka = fa_calloc(al, ld * nd, sizeof(double));
     double *mb = fa_calloc(al, ld * nd, sizeof(double));
     double *mb_copy = fa_calloc(al, ld * nd, sizeof(double));
-    double *q = fa_calloc(al, nd * nd, sizeof(double));
+    double *ka_copy = fa_calloc(al, ld * nd, sizeof(double));
+    double *gb = fa_calloc(al, (3 * KD + 1) * nd, sizeof(double));
+    double *tmp = fa_calloc(al, nd, sizeof(double));
+    lapack_int *ipiv = fa_calloc(al, nd, sizeof(lapack_int));
     double *z = fa_calloc(al, nd * want, sizeof(double));
     double *w = fa_calloc(al, nd, sizeof(double));
     lapack_int *ifail = fa_calloc(al, nd, sizeof(lapack_int));
     int rc = FA_OK;
-    if (!ka || !mb || !mb_copy || !q || !z || !w || !ifail) {
+    if (!ka || !mb || !mb_copy || !ka_copy || !gb || !tmp || !ipiv || !z || !w || !ifail) {
         rc = FA_ENOMEM;
         fa_error_set(err, rc, "", "out of memory in the beam eigen-solve");
         goto done;
@@ -97,11 +121,11 @@ int fa_beam_modes(const fa_model *m, const double *em, const double *ei, size_t 
         add_band(mb, ld, 2 * e, P);
     }
     memcpy(mb_copy, mb, ld * nd * sizeof(double));
+    memcpy(ka_copy, ka, ld * nd * sizeof(double));
     lapack_int found = 0;
-    lapack_int info = LAPACKE_dsbgvx(LAPACK_COL_MAJOR, 'V', 'I', 'U', (lapack_int)nd, KD, KD, ka,
-                                     (lapack_int)ld, mb, (lapack_int)ld, q, (lapack_int)nd, 0.0,
-                                     0.0, 1, (lapack_int)want, 0.0, &found, w, z,
-                                     (lapack_int)nd, ifail);
+    lapack_int info = LAPACKE_dsbgvx(LAPACK_COL_MAJOR, 'N', 'I', 'U', (lapack_int)nd, KD, KD, ka,
+                                     (lapack_int)ld, mb, (lapack_int)ld, NULL, 1, 0.0, 0.0, 1,
+                                     (lapack_int)want, 0.0, &found, w, NULL, 1, ifail);
     if (info != 0 || (size_t)found < want) {
         rc = FA_EEIGEN;
         fa_error_set(err, rc, "vehicle.structure",
@@ -116,6 +140,42 @@ int fa_beam_modes(const fa_model *m, const double *em, const double *ei, size_t 
                      "beam is not free-free: rigid-mode eigenvalue %g vs first elastic %g", w[1],
                      w[2]);
         goto done;
+    }
+    for (size_t c = 2; c < want; c++) {
+        /* general band storage of A = K - sigma M for dgbtrf: kl = ku = KD */
+        size_t lg = 3 * KD + 1;
+        double sigma = w[c] * (1 - INVIT_SHIFT);
+        memset(gb, 0, lg * nd * sizeof(double));
+        for (size_t j = 0; j < nd; j++) {
+            size_t i0 = j >= KD ? j - KD : 0;
+            for (size_t i = i0; i <= j; i++) {
+                double v = ka_copy[(KD + i - j) + j * ld] - sigma * mb_copy[(KD + i - j) + j * ld];
+                gb[(2 * KD + i - j) + j * lg] = v; /* (i, j) */
+                gb[(2 * KD + j - i) + i * lg] = v; /* (j, i) */
+            }
+        }
+        info = LAPACKE_dgbtrf(LAPACK_COL_MAJOR, (lapack_int)nd, (lapack_int)nd, KD, KD, gb,
+                              (lapack_int)lg, ipiv);
+        if (info < 0) {
+            rc = FA_EEIGEN;
+            fa_error_set(err, rc, "vehicle.structure", "inverse iteration failed (dgbtrf %d)",
+                         (int)info);
+            goto done;
+        }
+        double *x = z + c * nd;
+        for (size_t d = 0; d < nd; d++) x[d] = 1.0 + 0.37 * sin(0.61 * (double)d + 0.2 * (double)c);
+        for (int it = 0; it < INVIT_ITERATIONS; it++) {
+            band_mul(mb_copy, ld, nd, x, tmp);
+            info = LAPACKE_dgbtrs(LAPACK_COL_MAJOR, 'N', (lapack_int)nd, KD, KD, 1, gb,
+                                  (lapack_int)lg, ipiv, tmp, (lapack_int)nd);
+            double nrm = sqrt(band_quad(mb_copy, ld, nd, tmp, tmp));
+            if (info != 0 || !(nrm > 0) || !isfinite(nrm)) {
+                rc = FA_EEIGEN;
+                fa_error_set(err, rc, "vehicle.structure", "inverse iteration diverged");
+                goto done;
+            }
+            for (size_t d = 0; d < nd; d++) x[d] = tmp[d] / nrm;
+        }
     }
     int used[FA_MAX_MODES] = {0};
     for (size_t k = 0; k < n_modes; k++) {
@@ -166,7 +226,10 @@ done:
     fa_free(al, ka);
     fa_free(al, mb);
     fa_free(al, mb_copy);
-    fa_free(al, q);
+    fa_free(al, ka_copy);
+    fa_free(al, gb);
+    fa_free(al, tmp);
+    fa_free(al, ipiv);
     fa_free(al, z);
     fa_free(al, w);
     fa_free(al, ifail);

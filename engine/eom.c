@@ -27,9 +27,9 @@ double fa_propellant_used(const fa_spec *s, double t)
     return pre + fa_table_integral(&s->mass_flow, t);
 }
 
-/* Solve the SPD system A x = b in place (A n x n row-major, overwritten by its Cholesky
- * factor).  Returns 0, or -1 when A is not positive definite. */
-static int cholesky_solve(double *A, double *b, size_t n)
+/* Cholesky factor of the SPD matrix A (n x n row-major, lower triangle overwritten).
+ * Returns 0, or -1 when A is not positive definite. */
+static int cholesky_factor(double *A, size_t n)
 {
     for (size_t j = 0; j < n; j++) {
         double d = A[j * n + j];
@@ -37,23 +37,60 @@ static int cholesky_solve(double *A, double *b, size_t n)
         if (!(d > 0)) return -1;
         d = sqrt(d);
         A[j * n + j] = d;
+        double inv = 1.0 / d;
         for (size_t i = j + 1; i < n; i++) {
             double v = A[i * n + j];
             for (size_t k = 0; k < j; k++) v -= A[i * n + k] * A[j * n + k];
-            A[i * n + j] = v / d;
+            A[i * n + j] = v * inv;
         }
     }
+    return 0;
+}
+
+/* Solve L L^T x = b in place with the factor from cholesky_factor. */
+static void cholesky_solve(const double *L, double *b, size_t n)
+{
     for (size_t i = 0; i < n; i++) {
         double v = b[i];
-        for (size_t k = 0; k < i; k++) v -= A[i * n + k] * b[k];
-        b[i] = v / A[i * n + i];
+        for (size_t k = 0; k < i; k++) v -= L[i * n + k] * b[k];
+        b[i] = v / L[i * n + i];
     }
     for (size_t i = n; i-- > 0;) {
         double v = b[i];
-        for (size_t k = i + 1; k < n; k++) v -= A[k * n + i] * b[k];
-        b[i] = v / A[i * n + i];
+        for (size_t k = i + 1; k < n; k++) v -= L[k * n + i] * b[k];
+        b[i] = v / L[i * n + i];
     }
-    return 0;
+}
+
+/* Mass matrix of MODEL.md §6.3 at the cached row (symmetric, row-major na x na). */
+static void mass_matrix(const fa_model *m, const double *row, double M, double xcg, double I,
+                        double *Mm)
+{
+    const fa_row_layout *rl = &m->rl;
+    const size_t n = m->n_modes, ns = m->n_slosh, na = 2 + n + ns;
+    const size_t iy = 0, it = 1, iq = 2, iz = 2 + n;
+    memset(Mm, 0, na * na * sizeof *Mm);
+    Mm[iy * na + iy] = M;
+    Mm[it * na + it] = I;
+    for (size_t i = 0; i < n; i++) Mm[(iq + i) * na + iq + i] = row[rl->gmass + i];
+    for (size_t k = 0; k < ns; k++) {
+        double mk = row[rl->sl_mass + k], xik = row[rl->sl_x + k] - xcg;
+        const double *ph = row + rl->sl_phi + k * n;
+        size_t r = iz + k;
+        Mm[r * na + r] = mk;
+        Mm[r * na + iy] = Mm[iy * na + r] = mk;
+        Mm[r * na + it] = Mm[it * na + r] = mk * xik;
+        for (size_t i = 0; i < n; i++) {
+            Mm[(iq + i) * na + iy] += mk * ph[i];
+            Mm[(iq + i) * na + it] += mk * xik * ph[i];
+            Mm[r * na + iq + i] = Mm[(iq + i) * na + r] = mk * ph[i];
+            for (size_t j = 0; j < n; j++) Mm[(iq + i) * na + iq + j] += mk * ph[i] * ph[j];
+        }
+    }
+    for (size_t i = 0; i < n; i++) {
+        Mm[iy * na + iq + i] = Mm[(iq + i) * na + iy];
+        Mm[it * na + iq + i] = Mm[(iq + i) * na + it];
+    }
 }
 
 int fa_eom_rhs(double t, const double *y, double *dydt, void *params)
@@ -72,10 +109,19 @@ int fa_eom_eval(fa_eom *w, double t, const double *y, double *dydt, fa_aux *auxp
     fa_aux *aux = auxp ? auxp : &local;
 
     double tw = s->frozen ? 0.0 : t;
-    double *row = aux->row;
-    fa_model_row(m, tw, &w->hint_t, row, NULL, NULL);
-    double M, xcg, I;
-    fa_row_totals(m, row, &M, &xcg, &I);
+    size_t na = 2 + n + ns;
+    if (!w->cache_valid || w->cache_tw != tw) {
+        fa_model_row(m, tw, &w->hint_t, w->row, NULL, NULL);
+        fa_row_totals(m, w->row, &w->mass, &w->xcg, &w->inertia);
+        mass_matrix(m, w->row, w->mass, w->xcg, w->inertia, w->chol);
+        w->cache_valid = 0;
+        if (cholesky_factor(w->chol, na)) return FA_ELINALG;
+        w->cache_valid = 1;
+        w->cache_tw = tw;
+    }
+    const double *row = w->row;
+    if (auxp) memcpy(aux->row, row, rl->len * sizeof *row);
+    double M = w->mass, xcg = w->xcg;
 
     double th = y[FA_Y_THETA], thd = y[FA_Y_THETADOT];
     double vx = y[FA_Y_VX], vy = y[FA_Y_VY], h = y[FA_Y_H];
@@ -172,50 +218,31 @@ int fa_eom_eval(fa_eom *w, double t, const double *y, double *dydt, fa_aux *auxp
     }
     double n0 = thd * vx + g * cth;
 
-    /* mass matrix and right-hand side (MODEL.md §6.3) */
-    size_t na = 2 + n + ns;
-    double Mm[FA_MAX_ACC * FA_MAX_ACC];
+    /* right-hand side of the mass-matrix system (MODEL.md §6.3), solved with the cached
+       factor */
     double *f = aux->acc;
-    memset(Mm, 0, na * na * sizeof *Mm);
     const size_t iy = 0, it = 1, iq = 2, iz = 2 + n;
-    Mm[iy * na + iy] = M;
-    Mm[it * na + it] = I;
     f[iy] = fy - M * g * cth - M * thd * vx;
     f[it] = mcg;
     for (size_t i = 0; i < n; i++) {
         double om = row[rl->omega + i], zt = row[rl->zeta + i], Mi = row[rl->gmass + i];
-        Mm[(iq + i) * na + iq + i] = Mi;
         double Qi = QA[i] + row[rl->phi_g + i] * (fyT + fyE);
         if (s->tail_wags_dog) Qi += m->ig * row[rl->dphi_g + i] * dldd;
         f[iq + i] = Qi - Mi * (2 * zt * om * qd[i] + om * om * q[i]);
     }
     for (size_t k = 0; k < ns; k++) {
-        double mk = row[rl->sl_mass + k], xik = row[rl->sl_x + k] - xcg;
+        double mk = row[rl->sl_mass + k];
         double w2 = m->slosh_scaled[k] ? row[rl->sl_k + k] * fmax(ax, 0.0) : row[rl->sl_k + k];
         double kk = mk * w2, ck = 2 * row[rl->sl_zeta + k] * mk * sqrt(w2);
         double Ck = s->slosh_couple ? ax * mk * z[k] : 0.0;
         aux->slosh_force[k] = kk * z[k] + ck * zd[k];
         aux->slosh_couple[k] = Ck;
         const double *ph = row + rl->sl_phi + k * n, *dph = row + rl->sl_dphi + k * n;
-        size_t r = iz + k;
-        Mm[r * na + r] = mk;
-        Mm[r * na + iy] = Mm[iy * na + r] = mk;
-        Mm[r * na + it] = Mm[it * na + r] = mk * xik;
         f[it] += Ck;
-        f[r] = -ck * zd[k] - kk * z[k] - mk * n0;
-        for (size_t i = 0; i < n; i++) {
-            Mm[(iq + i) * na + iy] += mk * ph[i];
-            Mm[(iq + i) * na + it] += mk * xik * ph[i];
-            Mm[r * na + iq + i] = Mm[(iq + i) * na + r] = mk * ph[i];
-            for (size_t j = 0; j < n; j++) Mm[(iq + i) * na + iq + j] += mk * ph[i] * ph[j];
-            f[iq + i] += dph[i] * Ck - mk * ph[i] * n0;
-        }
+        f[iz + k] = -ck * zd[k] - kk * z[k] - mk * n0;
+        for (size_t i = 0; i < n; i++) f[iq + i] += dph[i] * Ck - mk * ph[i] * n0;
     }
-    for (size_t i = 0; i < n; i++) {
-        Mm[iy * na + iq + i] = Mm[(iq + i) * na + iy];
-        Mm[it * na + iq + i] = Mm[(iq + i) * na + it];
-    }
-    if (cholesky_solve(Mm, f, na)) return FA_ELINALG;
+    cholesky_solve(w->chol, f, na);
 
     /* rigid-body kinematics */
     dydt[FA_Y_R] = vx * cth - vy * sth;
@@ -281,7 +308,7 @@ int fa_eom_eval(fa_eom *w, double t, const double *y, double *dydt, fa_aux *auxp
         aux->tw = tw;
         aux->mass = M;
         aux->xcg = xcg;
-        aux->inertia = I;
+        aux->inertia = w->inertia;
         aux->rho = at.density;
         aux->sound = at.speed_of_sound;
         aux->pressure = at.pressure;

@@ -114,15 +114,22 @@ typedef struct {
     double delta_c;
     double acc[FA_MAX_ACC];       /* solved [Vy', theta'', q''[n], zeta''[m]] */
     double ny;                    /* Vy' + thetadot Vx + g cos theta */
-    double row[128 + 16 * FA_MAX_MODES + 4 * FA_MAX_SLOSH * (FA_MAX_MODES + 2)];
+    double row[4 + 16 * FA_MAX_MODES + 4 * FA_MAX_SLOSH * (FA_MAX_MODES + 2)];
     double slosh_force[FA_MAX_SLOSH], slosh_couple[FA_MAX_SLOSH];
     double tw;                    /* time used for tables (t, or 0 when frozen) */
 } fa_aux;
 
+/* Workspace of one flight's equations of motion.  The mass matrix depends only on the table
+ * time, so its Cholesky factor and the interpolated row are cached per table time (the RK
+ * stages share times: 3 of 4 in RK4, 5 of 11 evaluations in a Richardson attempt). */
 typedef struct {
     const fa_model *m;
     size_t hint_t, hint_mach, hint_wind, hint_thrust, hint_flow, hint_pitch, hint_ref;
-    int full;
+    int cache_valid;
+    double cache_tw;
+    double row[4 + 16 * FA_MAX_MODES + 4 * FA_MAX_SLOSH * (FA_MAX_MODES + 2)];
+    double chol[FA_MAX_ACC * FA_MAX_ACC];
+    double mass, xcg, inertia;
 } fa_eom;
 
 /* The flight's RHS (fa_rhs_fn signature with params = fa_eom*). */
