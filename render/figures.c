@@ -701,7 +701,7 @@ static int fig_deformed(fig *f, figctx *c, fa_error *err)
             snprintf(l1, sizeof l1, "air-relative %.0f %s", sqrt(ai[0] * ai[0] + ai[1] * ai[1]), uv);
             snprintf(l2, sizeof l2, "wind %.0f %s", Vw, uv);
             it[0].label = l0; it[1].label = l1; it[2].label = l2;
-            plot_legend(f, &scene, it, 3, 3);
+            plot_legend(f, &scene, it, 3, 2);
         }
     }
     /* scene frame and notes */

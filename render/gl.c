@@ -209,8 +209,12 @@ int rgl_draw(render_ctx *ctx, int w, int h, unsigned char *rgb, fa_error *err)
         ctx->atlas_dirty_y0 = ATLAS_H;
         ctx->atlas_dirty_y1 = 0;
     }
-    f->PixelStorei(GL_PACK_ALIGNMENT, 1);
-    f->PixelStorei(GL_PACK_ROW_LENGTH, w);
+    unsigned char *rgba_buf = malloc((size_t)tw * (size_t)th * 4);
+    if (!rgba_buf) {
+        fa_error_set(err, FA_ENOMEM, "render", "out of memory for the read-back buffer");
+        return FA_ENOMEM;
+    }
+    f->PixelStorei(GL_PACK_ALIGNMENT, 4);
     for (int ty = 0; ty < h; ty += th) {
         for (int tx = 0; tx < w; tx += tw) {
             int cw = (w - tx < tw) ? w - tx : tw, ch = (h - ty < th) ? h - ty : th;
@@ -227,11 +231,20 @@ int rgl_draw(render_ctx *ctx, int w, int h, unsigned char *rgb, fa_error *err)
             f->BlitFramebuffer(0, 0, cw, ch, 0, 0, cw, ch, GL_COLOR_BUFFER_BIT, GL_NEAREST);
             f->BindFramebuffer(GL_READ_FRAMEBUFFER, ctx->fbo_rs);
             /* GL rows are bottom-up: tile rows land at image rows h - ty - ch .. h - ty */
-            unsigned char *dst = rgb + ((size_t)(h - ty - ch) * (size_t)w + (size_t)tx) * 3;
-            f->ReadPixels(0, 0, cw, ch, GL_RGB, GL_UNSIGNED_BYTE, dst);
+            /* read RGBA (the renderbuffer's own format: llvmpipe's fast path), pack to RGB */
+            f->ReadPixels(0, 0, cw, ch, GL_RGBA, GL_UNSIGNED_BYTE, rgba_buf);
+            for (int row = 0; row < ch; row++) {
+                const unsigned char *s4 = rgba_buf + (size_t)row * (size_t)cw * 4;
+                unsigned char *d3 = rgb + ((size_t)(h - ty - ch + row) * (size_t)w + (size_t)tx) * 3;
+                for (int x = 0; x < cw; x++) {
+                    d3[3 * x] = s4[4 * x];
+                    d3[3 * x + 1] = s4[4 * x + 1];
+                    d3[3 * x + 2] = s4[4 * x + 2];
+                }
+            }
         }
     }
-    f->PixelStorei(GL_PACK_ROW_LENGTH, 0);
+    free(rgba_buf);
     f->BindFramebuffer(GL_FRAMEBUFFER, 0);
     GLenum e = f->GetError();
     if (e != GL_NO_ERROR) {

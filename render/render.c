@@ -6,6 +6,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 const char *const render_figure_names[] = {
     "wind", "trajectory", "attitude", "modes", "slosh", "bending", "bending-envelope",
@@ -118,6 +119,8 @@ int render_figure_png(render_ctx *ctx, const fa_result *r, const char *figure,
     int rc = gl_backend_make_current(ctx->gl, err);
     if (rc != FA_OK) return rc;
 
+    struct timespec ts0, ts1, ts2, ts3;
+    clock_gettime(CLOCK_MONOTONIC, &ts0);
     rc = fig_build(ctx, r, figure, p, err);
     if (rc == FA_OK && ctx->atlas_full) { /* the glyph atlas overflowed: start it afresh */
         text_atlas_clear(ctx);
@@ -128,8 +131,16 @@ int render_figure_png(render_ctx *ctx, const fa_result *r, const char *figure,
     size_t nbytes = (size_t)p->width * (size_t)p->height * 3;
     unsigned char *rgb = malloc(nbytes);
     if (!rgb) { fa_error_set(err, FA_ENOMEM, "render", "out of memory for a %dx%d image", p->width, p->height); return FA_ENOMEM; }
+    clock_gettime(CLOCK_MONOTONIC, &ts1);
     rc = rgl_draw(ctx, p->width, p->height, rgb, err);
+    clock_gettime(CLOCK_MONOTONIC, &ts2);
     if (rc == FA_OK) rc = png_encode_rgb(rgb, p->width, p->height, png, png_len, err);
+    clock_gettime(CLOCK_MONOTONIC, &ts3);
+    if (getenv("FA_RENDER_PROFILE"))
+        fprintf(stderr, "render %s: build %.1f ms, draw %.1f ms (%zu vertices), png %.1f ms\n", figure,
+                1e3 * (ts1.tv_sec - ts0.tv_sec) + 1e-6 * (ts1.tv_nsec - ts0.tv_nsec),
+                1e3 * (ts2.tv_sec - ts1.tv_sec) + 1e-6 * (ts2.tv_nsec - ts1.tv_nsec), ctx->cv.n,
+                1e3 * (ts3.tv_sec - ts2.tv_sec) + 1e-6 * (ts3.tv_nsec - ts2.tv_nsec));
     free(rgb);
     /* keep the vertex buffer's memory bounded across very different figures */
     if (ctx->cv.cap > (size_t)1 << 22) cv_free(&ctx->cv);

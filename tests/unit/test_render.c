@@ -16,6 +16,15 @@
 
 #include "render/render.h"
 
+/* Mesa keeps a few hundred bytes of per-process state (OSMesaMakeCurrent, the llvmpipe screen)
+ * until exit; LeakSanitizer reads this hook in SANITIZER=address builds.  Our own allocations
+ * are still checked. */
+const char *__lsan_default_suppressions(void);
+const char *__lsan_default_suppressions(void)
+{
+    return "leak:libOSMesa.so\nleak:libgallium\nleak:libLLVM\n";
+}
+
 #define NS 1001 /* samples: t = 0..100 s every 0.1 s */
 #define NENV 21
 #define NSHAPE 11
