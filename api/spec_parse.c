@@ -255,8 +255,7 @@ static const rule R_STATION = {0, 0, 1, 1, 1};
 static int rule_ok(const P *p, rule r, double v)
 {
     if (r.station) {
-        if (!isfinite(p->length)) return 1;
-        return v >= 0 && v <= p->length;
+        return v >= 0 && (!isfinite(p->length) || v <= p->length); /* length bad: >= 0 only */
     }
     if (r.lo_in ? !(v >= r.lo) : !(v > r.lo)) return 0;
     if (r.hi_in ? !(v <= r.hi) : !(v < r.hi)) return 0;
@@ -265,8 +264,10 @@ static int rule_ok(const P *p, rule r, double v)
 
 static void rule_issue(P *p, rule r, double v)
 {
-    if (r.station)
+    if (r.station && isfinite(p->length))
         issue(p, "must be on the vehicle (0 <= station <= %g), got %g", p->length, v);
+    else if (r.station)
+        issue(p, "must be on the vehicle (station >= 0), got %g", v);
     else if (isinf(r.hi))
         issue(p, "must be %s %g, got %g", r.lo_in ? ">=" : ">", r.lo, v);
     else if (isinf(r.lo))
@@ -1413,7 +1414,9 @@ static void parse_outputs(P *p, const cJSON *root, cJSON *echo, fa_spec *s)
             s->n_stations = n;
         }
     } else {
-        eadd(p, eo, "stations", cJSON_CreateDoubleArray(s->stations, (int)s->n_stations));
+        eadd(p, eo, "stations", s->n_stations ? cJSON_CreateDoubleArray(s->stations,
+                                                                        (int)s->n_stations)
+                                              : cJSON_CreateArray());
     }
     bool_member(p, o, eo, "envelope", s->envelope, &s->envelope);
     pop(p, m);

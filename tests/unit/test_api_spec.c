@@ -1,0 +1,711 @@
+/* api_job_parse: a data-driven table of bad specs (each mutation of the built-in example
+ * with the JSON paths it must be reported at, several problems per spec all reported), the
+ * unit systems, the three wind forms including CSV with unit suffixes, the defaults echo,
+ * the hash (stable under member order, sensitive to values) and SHA-256 test vectors. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include <cmocka.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "api/internal.h"
+#include "tests/unit/testutil.h"
+
+/* ---- helpers ----------------------------------------------------------------------------- */
+
+static cJSON *example_tree(void)
+{
+    char *s = api_example_spec(NULL);
+    assert_non_null(s);
+    cJSON *t = cJSON_Parse(s);
+    free(s);
+    assert_non_null(t);
+    return t;
+}
+
+/* Item at a path like "vehicle.tanks[1].radius"; with parent_out, the parent and the last
+ * key (or index) are returned instead. */
+static cJSON *walk(cJSON *root, const char *path, cJSON **parent_out, char *last_key,
+                   int *last_index)
+{
+    cJSON *cur = root, *parent = NULL;
+    const char *p = path;
+    char key[128];
+    int idx = -1;
+    while (*p) {
+        parent = cur;
+        idx = -1;
+        if (*p == '[') {
+            idx = (int)strtol(p + 1, (char **)&p, 10);
+            p++; /* ']' */
+            key[0] = 0;
+            cur = cur ? cJSON_GetArrayItem(cur, idx) : NULL;
+        } else {
+            if (*p == '.') p++;
+            size_t n = strcspn(p, ".[");
+            memcpy(key, p, n);
+            key[n] = 0;
+            p += n;
+            cur = cur ? cJSON_GetObjectItemCaseSensitive(cur, key) : NULL;
+        }
+    }
+    if (parent_out) *parent_out = parent;
+    if (last_key) strcpy(last_key, key);
+    if (last_index) *last_index = idx;
+    return cur;
+}
+
+/* Apply "path=JSON" (set or add) or "-path" (delete). */
+static void edit(cJSON *root, const char *e)
+{
+    char path[256];
+    cJSON *parent;
+    char key[128];
+    int idx;
+    if (e[0] == '-') {
+        walk(root, e + 1, &parent, key, &idx);
+        if (!parent) fail_msg("edit %s: no parent", e);
+        if (idx >= 0) cJSON_DeleteItemFromArray(parent, idx);
+        else cJSON_DeleteItemFromObjectCaseSensitive(parent, key);
+        return;
+    }
+    const char *eq = strchr(e, '=');
+    assert_non_null(eq);
+    memcpy(path, e, (size_t)(eq - e));
+    path[eq - e] = 0;
+    cJSON *v = cJSON_Parse(eq + 1);
+    if (!v) fail_msg("bad JSON in edit %s", e);
+    cJSON *old = walk(root, path, &parent, key, &idx);
+    if (!parent) fail_msg("edit %s: no parent", e);
+    if (idx >= 0) cJSON_ReplaceItemInArray(parent, idx, v);
+    else if (old) cJSON_ReplaceItemInObjectCaseSensitive(parent, key, v);
+    else cJSON_AddItemToObject(parent, key, v);
+}
+
+static char *print(const cJSON *t)
+{
+    api_sb b;
+    api_sb_init(&b);
+    api_sb_cjson(&b, t);
+    return api_sb_take(&b);
+}
+
+static int parse_text(const char *text, api_job **job, api_issues *is)
+{
+    api_issues_init(is);
+    return api_job_parse(text, strlen(text), job, is);
+}
+
+static const api_issue *find_issue(const api_issues *is, const char *path)
+{
+    for (size_t i = 0; i < is->n; i++)
+        if (strcmp(is->items[i].path, path) == 0) return &is->items[i];
+    return NULL;
+}
+
+static void dump(const api_issues *is)
+{
+    for (size_t i = 0; i < is->n; i++)
+        print_message("    %s: %s\n", is->items[i].path, is->items[i].message);
+}
+
+/* ---- the table of bad specs -------------------------------------------------------------- */
+
+typedef struct {
+    const char *name;
+    const char *edits[6];   /* applied to the example, in order */
+    const char *paths[6];   /* every one must be reported */
+    const char *message;    /* substring of the first path's message (or NULL) */
+} bad_case;
+
+static const bad_case bad_cases[] = {
+    {"negative length", {"vehicle.length=-3"}, {"vehicle.length"}, "must be > 0, got -3"},
+    {"wrong type", {"vehicle.tanks[1].radius=\"big\""}, {"vehicle.tanks[1].radius"},
+     "must be a number, got a string"},
+    {"missing required", {"-vehicle.diameter"}, {"vehicle.diameter"}, "required"},
+    {"missing section", {"-control"}, {"control"}, "required"},
+    {"unknown member", {"vehicle.bogus=1"}, {"vehicle.bogus"}, "unknown member \"bogus\""},
+    {"unknown top-level", {"colour=\"red\""}, {"colour"}, "unknown member"},
+    {"non-monotonic wind", {"wind.altitude[37]=0"}, {"wind.altitude[37]"}, "strictly increasing"},
+    {"parallel arrays", {"-wind.headwind[5]"}, {"wind.headwind"}, "same length"},
+    {"station off the vehicle", {"outputs.stations[0]=500"}, {"outputs.stations[0]"},
+     "on the vehicle"},
+    {"sensor off the vehicle", {"control.rate_sensor_station=-1"},
+     {"control.rate_sensor_station"}, "got -1"},
+    {"enum", {"integration.method=\"euler\""}, {"integration.method"}, "\"rk4-richardson\""},
+    {"units enum", {"units=\"metric\""}, {"units"}, "\"SI\""},
+    {"range", {"integration.rtol=0.5"}, {"integration.rtol"}, "(0, 0.1], got 0.5"},
+    {"integer", {"vehicle.structure.elements=2.5"}, {"vehicle.structure.elements"}, "integer"},
+    {"integer range", {"vehicle.structure.modes=9"}, {"vehicle.structure.modes"}, "[0, 8]"},
+    {"table times start", {"vehicle.table_times[0]=5"}, {"vehicle.table_times[0]"}, "must be 0"},
+    {"nose longer than vehicle", {"vehicle.nose_length=200"}, {"vehicle.nose_length"}, "< length"},
+    {"segment reversed", {"vehicle.segments[0].to=0"}, {"vehicle.segments[0].to"}, "> from"},
+    {"flow fractions", {"vehicle.tanks[0].flow_fraction=0.7", "vehicle.tanks[1].flow_fraction=0.7"},
+     {"vehicle.tanks"}, "sum to 1.4"},
+    {"pitch kind", {"trajectory.pitch_program.kind=\"spiral\""}, {"trajectory.pitch_program.kind"},
+     "\"zero_lift\""},
+    {"pitch member of the other kind", {"trajectory.pitch_program.theta=[1,2]"},
+     {"trajectory.pitch_program.theta"}, "unknown member"},
+    {"filter both forms", {"control.filter.numerator=[1,0,0]"}, {"control.filter"}, "not both"},
+    {"filter denominator length", {"control.filter={\"numerator\":[1,0,0],\"denominator\":[1]}"},
+     {"control.filter.denominator"}, "at least 2"},
+    {"aero component kind", {"vehicle.aerodynamics.normal[1].kind=\"wing\""},
+     {"vehicle.aerodynamics.normal[1].kind"}, "\"afterbody\""},
+    {"aero cn_alpha table", {"vehicle.aerodynamics.normal[1].cn_alpha.mach[2]=0.1"},
+     {"vehicle.aerodynamics.normal[1].cn_alpha.mach[2]"}, "strictly increasing"},
+    {"schedule type", {"control.gain_rate=\"fast\""}, {"control.gain_rate"},
+     "number or {\"time\""},
+    {"dt_min above dt_max", {"integration.dt_min=1"}, {"integration.dt_min"}, "<= dt_max"},
+    {"too many samples", {"integration.output_interval=1e-5"}, {"integration.output_interval"},
+     "at most 1000000"},
+    {"wind forms mixed", {"wind.speed=[1,2]"}, {"wind"}, "one form"},
+    {"wind speed needs azimuth",
+     {"wind={\"altitude\":[0,1000],\"speed\":[10,20],\"direction\":[0,90]}"},
+     {"wind.flight_azimuth"}, "required"},
+    {"wind headwind with azimuth",
+     {"wind={\"altitude\":[0,1000],\"headwind\":[10,20],\"flight_azimuth\":90}"},
+     {"wind.flight_azimuth"}, "only with speed"},
+    {"wind negative speed",
+     {"wind={\"altitude\":[0,1000],\"speed\":[10,-20],\"direction\":[0,90],\"flight_azimuth\":0}"},
+     {"wind.speed[1]"}, ">= 0"},
+    {"wind one level", {"wind={\"altitude\":[0],\"headwind\":[1]}"}, {"wind.altitude"},
+     "at least 2"},
+    {"wind csv unknown column", {"wind={\"csv\":\"altitude_ft,temp\\n0,1\\n10,2\\n\"}"},
+     {"wind.csv"}, "unknown column \"temp\""},
+    {"wind csv bad cell", {"wind={\"csv\":\"altitude,headwind\\n0,1\\n10,x\\n\"}"}, {"wind.csv"},
+     "line 3"},
+    {"wind csv needs azimuth", {"wind={\"csv\":\"altitude,speed,direction\\n0,1,0\\n10,2,0\\n\"}"},
+     {"wind.flight_azimuth"}, "required"},
+    {"given modes shape", {"vehicle.modes={\"time\":[0],\"station\":[0,180],\"frequency\":[[2]],"
+                           "\"damping\":[[0.01]],\"generalized_mass\":[[100]],"
+                           "\"shape\":[[[1,1,1]]],\"slope\":[[[0,0]]]}"},
+     {"vehicle.modes.shape[0][0]"}, "expected 2 (one per station)"},
+    {"given modes frequency", {"vehicle.modes={\"time\":[0,10],\"station\":[0,180],"
+                               "\"frequency\":[[2],[-2]],\"damping\":[[0.01],[0.01]],"
+                               "\"generalized_mass\":[[100],[100]],\"shape\":[[[1,1]],[[1,1]]],"
+                               "\"slope\":[[[0,0]],[[0,0]]]}"},
+     {"vehicle.modes.frequency[1][0]"}, "> 0"},
+    {"engine check (liquid past the nose)", {"vehicle.tanks[1].propellant_mass=1e7"},
+     {"vehicle.tanks"}, "nose"},
+    {"several problems at once",
+     {"vehicle.length=-3", "vehicle.tanks[1].radius=\"big\"", "wind.altitude[37]=0",
+      "-control.gain_attitude", "outputs.stations[1]=-5", "outputs.envelope=1"},
+     {"vehicle.length", "vehicle.tanks[1].radius", "wind.altitude[37]", "control.gain_attitude",
+      "outputs.envelope", "outputs.stations[1]"},
+     NULL},
+};
+
+static void test_bad_specs(void **state)
+{
+    (void)state;
+    size_t n = sizeof bad_cases / sizeof bad_cases[0];
+    int failures = 0;
+    for (size_t c = 0; c < n; c++) {
+        const bad_case *bc = &bad_cases[c];
+        cJSON *t = example_tree();
+        for (int i = 0; i < 6 && bc->edits[i]; i++) edit(t, bc->edits[i]);
+        char *text = print(t);
+        cJSON_Delete(t);
+        api_job *job = (api_job *)1;
+        api_issues is;
+        int rc = parse_text(text, &job, &is);
+        free(text);
+        int ok = rc == FA_ESPEC && job == NULL && is.n > 0;
+        for (int i = 0; i < 6 && bc->paths[i]; i++) {
+            const api_issue *it = find_issue(&is, bc->paths[i]);
+            if (!it) {
+                print_message("  case '%s': no issue at %s\n", bc->name, bc->paths[i]);
+                ok = 0;
+            } else if (i == 0 && bc->message && !strstr(it->message, bc->message)) {
+                print_message("  case '%s': message \"%s\" lacks \"%s\"\n", bc->name,
+                              it->message, bc->message);
+                ok = 0;
+            }
+        }
+        if (!ok) {
+            print_message("  case '%s' failed (rc %d); issues:\n", bc->name, rc);
+            dump(&is);
+            failures++;
+        }
+        api_issues_free(&is);
+    }
+    assert_int_equal(failures, 0);
+}
+
+static void test_example_parses(void **state)
+{
+    (void)state;
+    for (size_t i = 0; api_example_names[i]; i++) {
+        char *s = api_example_spec(api_example_names[i]);
+        api_job *job = NULL;
+        api_issues is;
+        int rc = parse_text(s, &job, &is);
+        if (rc) dump(&is);
+        assert_int_equal(rc, FA_OK);
+        assert_int_equal(is.n, 0);
+        const fa_spec *sp = api_job_spec(job);
+        assert_int_equal(sp->units, FA_UNITS_US);
+        assert_true(sp->length > 0);
+        assert_true(sp->wind.n >= 2);
+        assert_int_equal(strlen(api_job_spec_hash(job)), 64);
+        api_job_free(&job);
+        assert_null(job);
+        free(s);
+    }
+    assert_null(api_example_spec("no-such-example"));
+}
+
+/* Degrees in, radians in the engine; the echo keeps degrees. */
+static void test_angles(void **state)
+{
+    (void)state;
+    cJSON *t = example_tree();
+    edit(t, "control.delta_max=6");
+    edit(t, "control.delta_rate_max=20");
+    edit(t, "trajectory.pitch_program={\"kind\":\"table\",\"time\":[0,50,100],"
+            "\"theta\":[90,60,30]}");
+    char *text = print(t);
+    cJSON_Delete(t);
+    api_job *job = NULL;
+    api_issues is;
+    assert_int_equal(parse_text(text, &job, &is), FA_OK);
+    const fa_spec *s = api_job_spec(job);
+    assert_close(s->delta_max, 6 * FA_DEG, 1e-15);
+    assert_close(s->delta_rate_max, 20 * FA_DEG, 1e-15);
+    assert_int_equal(s->pitch_kind, FA_PITCH_TABLE);
+    assert_int_equal(s->pitch_table.n, 3);
+    assert_close(s->pitch_table.y[1], 60 * FA_DEG, 1e-15);
+    cJSON *echo = cJSON_Parse(api_job_spec_json(job));
+    assert_close(walk(echo, "control.delta_max", NULL, NULL, NULL)->valuedouble, 6, 0);
+    assert_close(walk(echo, "trajectory.pitch_program.theta[2]", NULL, NULL, NULL)->valuedouble,
+                 30, 0);
+    cJSON_Delete(echo);
+    api_job_free(&job);
+    free(text);
+}
+
+static void test_non_finite_and_syntax(void **state)
+{
+    (void)state;
+    api_job *job = NULL;
+    api_issues is;
+    /* 1e999 overflows to infinity: a non-finite number */
+    assert_int_equal(parse_text("{\"vehicle\": {\"length\": 1e999}}", &job, &is), FA_ESPEC);
+    const api_issue *it = find_issue(&is, "vehicle.length");
+    assert_non_null(it);
+    assert_non_null(strstr(it->message, "finite"));
+    assert_non_null(find_issue(&is, "control")); /* missing sections reported too */
+    assert_non_null(find_issue(&is, "vehicle.diameter"));
+    api_issues_free(&is);
+
+    assert_int_equal(parse_text("{\"units\": \"US\",\n \"vehicle\": [1, 2,]}", &job, &is),
+                     FA_ESPEC);
+    assert_int_equal(is.n, 1);
+    assert_string_equal(is.items[0].path, "");
+    assert_non_null(strstr(is.items[0].message, "line 2"));
+    api_issues_free(&is);
+
+    assert_int_equal(parse_text("[1, 2]", &job, &is), FA_ESPEC);
+    assert_non_null(strstr(is.items[0].message, "JSON object"));
+    api_issues_free(&is);
+
+    assert_int_equal(parse_text("{} trailing", &job, &is), FA_ESPEC);
+    assert_non_null(strstr(is.items[0].message, "after the end"));
+    api_issues_free(&is);
+
+    assert_int_equal(parse_text("{\"units\": \"US\", \"units\": \"SI\"}", &job, &is), FA_ESPEC);
+    it = find_issue(&is, "units");
+    assert_non_null(it);
+    assert_non_null(strstr(it->message, "duplicate"));
+    api_issues_free(&is);
+    assert_null(job);
+
+    /* not NUL-terminated: the length bounds the parse */
+    const char txt[] = "{\"units\": 3}XXXX";
+    api_issues_init(&is);
+    assert_int_equal(api_job_parse(txt, 12, &job, &is), FA_ESPEC);
+    assert_non_null(find_issue(&is, "units"));
+    api_issues_free(&is);
+}
+
+/* The same vehicle numbers read as SI: units SI in the spec and the echo. */
+static void test_units(void **state)
+{
+    (void)state;
+    cJSON *t = example_tree();
+    edit(t, "units=\"SI\"");
+    char *text = print(t);
+    cJSON_Delete(t);
+    api_job *job = NULL;
+    api_issues is;
+    int rc = parse_text(text, &job, &is);
+    if (rc) dump(&is);
+    assert_int_equal(rc, FA_OK);
+    assert_int_equal(api_job_spec(job)->units, FA_UNITS_SI);
+    assert_non_null(strstr(api_job_spec_json(job), "\"units\":\"SI\""));
+    api_job_free(&job);
+    free(text);
+
+    t = example_tree();
+    cJSON_DeleteItemFromObject(t, "units");
+    text = print(t);
+    cJSON_Delete(t);
+    assert_int_equal(parse_text(text, &job, &is), FA_OK);
+    assert_int_equal(api_job_spec(job)->units, FA_UNITS_US);
+    assert_non_null(strstr(api_job_spec_json(job), "\"units\":\"US\""));
+    api_job_free(&job);
+    free(text);
+}
+
+static api_job *with_wind(const char *units, const char *wind_json)
+{
+    cJSON *t = example_tree();
+    char e[4096];
+    snprintf(e, sizeof e, "units=\"%s\"", units);
+    edit(t, e);
+    snprintf(e, sizeof e, "wind=%s", wind_json);
+    edit(t, e);
+    char *text = print(t);
+    cJSON_Delete(t);
+    api_job *job = NULL;
+    api_issues is;
+    int rc = parse_text(text, &job, &is);
+    if (rc) dump(&is);
+    assert_int_equal(rc, FA_OK);
+    api_issues_free(&is);
+    free(text);
+    return job;
+}
+
+static void test_wind_forms(void **state)
+{
+    (void)state;
+    /* speed/direction: from the west (270) while flying east (90) is a tailwind */
+    api_job *job = with_wind("US", "{\"altitude\":[0,1000,2000],\"speed\":[10,20,30],"
+                                   "\"direction\":[90,270,180],\"flight_azimuth\":90}");
+    const fa_table *w = &api_job_spec(job)->wind;
+    assert_int_equal(w->n, 3);
+    assert_close(w->y[0], 10, 1e-12);
+    assert_close(w->y[1], -20, 1e-12);
+    assert_close(w->y[2], 0, 1e-12);
+    api_job_free(&job);
+
+    /* CSV in metres and knots into a US spec: ft and ft/s */
+    job = with_wind("US", "{\"csv\":\"# smoke trail\\naltitude_m, speed_kt, direction_deg\\r\\n"
+                          "0,10,90\\n\\n1000,20,180\\n2000,30,0\\n\",\"flight_azimuth\":90}");
+    w = &api_job_spec(job)->wind;
+    assert_int_equal(w->n, 3);
+    const double kt_fps = 1852.0 / 3600.0 / 0.3048;
+    assert_close(w->x[1], 1000 / 0.3048, 1e-9);
+    assert_close(w->y[0], 10 * kt_fps, 1e-12);
+    assert_close(w->y[1], 0, 1e-12);
+    assert_close(w->y[2], 0, 1e-12);
+    /* the echo keeps the csv text */
+    assert_non_null(strstr(api_job_spec_json(job), "altitude_m, speed_kt"));
+    api_job_free(&job);
+
+    /* CSV in feet into an SI spec; headwind column in ft/s */
+    job = with_wind("SI", "{\"csv\":\"altitude_ft,headwind_fps\\n0,100\\n1000,-50\\n\"}");
+    w = &api_job_spec(job)->wind;
+    assert_close(w->x[1], 304.8, 1e-12);
+    assert_close(w->y[0], 30.48, 1e-12);
+    assert_close(w->y[1], -15.24, 1e-12);
+    api_job_free(&job);
+
+    /* no suffix: the spec's units */
+    job = with_wind("SI", "{\"csv\":\"altitude,headwind\\n0,1\\n10,2\\n\"}");
+    w = &api_job_spec(job)->wind;
+    assert_close(w->x[1], 10, 0);
+    assert_close(w->y[1], 2, 0);
+    api_job_free(&job);
+
+    /* calm: no wind member */
+    cJSON *t = example_tree();
+    cJSON_DeleteItemFromObject(t, "wind");
+    char *text = print(t);
+    cJSON_Delete(t);
+    api_issues is;
+    assert_int_equal(parse_text(text, &job, &is), FA_OK);
+    assert_int_equal(api_job_spec(job)->wind.n, 0);
+    api_job_free(&job);
+    free(text);
+}
+
+static void test_wind_csv_direct(void **state)
+{
+    (void)state;
+    api_issues is;
+    api_issues_init(&is);
+    size_t n;
+    double *a, *h, *s, *d;
+    int rc = api_wind_csv("altitude,headwind\n0,1\n5,2\n4,3\n", FA_UNITS_US, "wind.csv", &is, &n,
+                          &a, &h, &s, &d);
+    assert_int_equal(rc, FA_ESPEC);
+    assert_int_equal(is.n, 1);
+    assert_non_null(strstr(is.items[0].message, "line 4"));
+    assert_non_null(strstr(is.items[0].message, "strictly increasing"));
+    api_issues_free(&is);
+
+    rc = api_wind_csv("altitude_mi,headwind\n0,1\n5,2\n", FA_UNITS_US, "wind.csv", &is, &n, &a,
+                      &h, &s, &d);
+    assert_int_equal(rc, FA_ESPEC);
+    assert_non_null(strstr(is.items[0].message, "_mi"));
+    api_issues_free(&is);
+
+    rc = api_wind_csv("altitude,headwind\n0,1,3\n5,2\n", FA_UNITS_US, "wind.csv", &is, &n, &a, &h,
+                      &s, &d);
+    assert_int_equal(rc, FA_ESPEC);
+    assert_non_null(strstr(is.items[0].message, "3 values"));
+    api_issues_free(&is);
+
+    rc = api_wind_csv("", FA_UNITS_US, "wind.csv", &is, &n, &a, &h, &s, &d);
+    assert_int_equal(rc, FA_ESPEC);
+    api_issues_free(&is);
+
+    rc = api_wind_csv("altitude,speed,direction_deg\n0,1,0\n5,2,nan\n6,1e999,0\n", FA_UNITS_US,
+                      "wind.csv", &is, &n, &a, &h, &s, &d);
+    assert_int_equal(rc, FA_ESPEC);
+    assert_int_equal(is.n, 2); /* nan and the overflow, both named */
+    api_issues_free(&is);
+}
+
+/* 10^6 levels are accepted; 10^6 + 1 are not (and say so at the array's path). */
+static char *big_wind_spec(size_t n)
+{
+    cJSON *t = example_tree();
+    cJSON_DeleteItemFromObject(t, "wind");
+    char *base = print(t);
+    cJSON_Delete(t);
+    api_sb b;
+    api_sb_init(&b);
+    api_sb_putn(&b, base, strlen(base) - 1);
+    free(base);
+    api_sb_puts(&b, ",\"wind\":{\"altitude\":[");
+    for (size_t i = 0; i < n; i++) api_sb_printf(&b, i ? ",%zu" : "%zu", i);
+    api_sb_puts(&b, "],\"headwind\":[");
+    for (size_t i = 0; i < n; i++) api_sb_puts(&b, i ? ",1" : "1");
+    api_sb_puts(&b, "]}}");
+    return api_sb_take(&b);
+}
+
+static void test_wind_levels(void **state)
+{
+    (void)state;
+    char *text = big_wind_spec(API_MAX_WIND_LEVELS);
+    api_job *job = NULL;
+    api_issues is;
+    assert_int_equal(parse_text(text, &job, &is), FA_OK);
+    assert_int_equal(api_job_spec(job)->wind.n, API_MAX_WIND_LEVELS);
+    api_job_free(&job);
+    free(text);
+    text = big_wind_spec(API_MAX_WIND_LEVELS + 1);
+    assert_int_equal(parse_text(text, &job, &is), FA_ESPEC);
+    const api_issue *it = find_issue(&is, "wind.altitude");
+    assert_non_null(it);
+    assert_non_null(strstr(it->message, "at most 1000000"));
+    api_issues_free(&is);
+    free(text);
+}
+
+/* Defaults: a spec without optional members echoes every default, in degrees. */
+static void test_defaults_echo(void **state)
+{
+    (void)state;
+    cJSON *t = example_tree();
+    cJSON_DeleteItemFromObject(t, "integration");
+    cJSON_DeleteItemFromObject(t, "model");
+    cJSON_DeleteItemFromObject(t, "name");
+    edit(t, "-control.filter");
+    edit(t, "-control.actuator");
+    edit(t, "-control.delta_max");
+    edit(t, "-trajectory.pitch_program");
+    edit(t, "-vehicle.reference_area");
+    char *text = print(t);
+    cJSON_Delete(t);
+    api_job *job = NULL;
+    api_issues is;
+    assert_int_equal(parse_text(text, &job, &is), FA_OK);
+    free(text);
+    fa_spec d;
+    fa_spec_init(&d);
+    const fa_spec *s = api_job_spec(job);
+    assert_string_equal(s->method, d.method);
+    assert_true(s->ode.rtol == d.ode.rtol && s->t_final == d.t_final);
+    assert_true(s->filter_num[0] == d.filter_num[0] && s->filter_den[1] == d.filter_den[1]);
+    assert_true(s->delta_max == d.delta_max && s->kick_angle == d.kick_angle);
+    assert_close(s->ref_area, FA_PI * s->diameter * s->diameter / 4, 0);
+
+    cJSON *e = cJSON_Parse(api_job_spec_json(job));
+    assert_string_equal(walk(e, "name", NULL, NULL, NULL)->valuestring, "");
+    assert_string_equal(walk(e, "integration.method", NULL, NULL, NULL)->valuestring,
+                        "rk4-richardson");
+    assert_true(walk(e, "integration.rtol", NULL, NULL, NULL)->valuedouble == 1e-6);
+    assert_true(walk(e, "integration.t_final", NULL, NULL, NULL)->valuedouble == 100);
+    assert_true(walk(e, "control.delta_max", NULL, NULL, NULL)->valuedouble == 8);
+    assert_true(walk(e, "control.filter.frequency", NULL, NULL, NULL)->valuedouble == 1.2);
+    assert_true(walk(e, "control.filter.damping", NULL, NULL, NULL)->valuedouble == 0.6);
+    assert_true(walk(e, "control.actuator.omega", NULL, NULL, NULL)->valuedouble == 50);
+    assert_string_equal(walk(e, "trajectory.pitch_program.kind", NULL, NULL, NULL)->valuestring,
+                        "zero_lift");
+    assert_true(walk(e, "trajectory.pitch_program.kick_angle", NULL, NULL, NULL)->valuedouble ==
+                3.5);
+    assert_true(cJSON_IsTrue(walk(e, "model.gravity", NULL, NULL, NULL)));
+    assert_true(cJSON_IsFalse(walk(e, "model.frozen", NULL, NULL, NULL)));
+    assert_string_equal(walk(e, "model.equations", NULL, NULL, NULL)->valuestring, "baseline");
+    assert_non_null(walk(e, "vehicle.propulsion.burnout_time", NULL, NULL, NULL));
+    cJSON_Delete(e);
+
+    /* the echo is a fixed point: parsing it gives the same echo */
+    api_job *again = NULL;
+    assert_int_equal(parse_text(api_job_spec_json(job), &again, &is), FA_OK);
+    assert_string_equal(api_job_spec_json(again), api_job_spec_json(job));
+    assert_string_equal(api_job_spec_hash(again), api_job_spec_hash(job));
+    api_job_free(&again);
+    api_job_free(&job);
+}
+
+/* Reverse the member order of every object (recursively). */
+static void reverse_members(cJSON *o)
+{
+    if (!o) return;
+    if (cJSON_IsObject(o) || cJSON_IsArray(o))
+        for (cJSON *c = o->child; c; c = c->next) reverse_members(c);
+    if (!cJSON_IsObject(o) || !o->child) return;
+    cJSON *items[256];
+    int n = 0;
+    while (o->child && n < 256) items[n++] = cJSON_DetachItemViaPointer(o, o->child);
+    for (int i = n - 1; i >= 0; i--) cJSON_AddItemToArray(o, items[i]); /* keeps ->string */
+}
+
+static void test_hash(void **state)
+{
+    (void)state;
+    char *s = api_example_spec(NULL);
+    api_job *a = NULL, *b = NULL, *c = NULL;
+    api_issues is;
+    assert_int_equal(parse_text(s, &a, &is), FA_OK);
+
+    cJSON *t = cJSON_Parse(s);
+    reverse_members(t);
+    char *rev = print(t);
+    cJSON_Delete(t);
+    assert_string_not_equal(rev, s);
+    assert_int_equal(parse_text(rev, &b, &is), FA_OK);
+    assert_string_equal(api_job_spec_hash(a), api_job_spec_hash(b));
+    assert_string_equal(api_job_spec_json(a), api_job_spec_json(b));
+
+    t = cJSON_Parse(s);
+    edit(t, "integration.rtol=2e-6");
+    char *chg = print(t);
+    cJSON_Delete(t);
+    assert_int_equal(parse_text(chg, &c, &is), FA_OK);
+    assert_string_not_equal(api_job_spec_hash(a), api_job_spec_hash(c));
+
+    /* the hash is the SHA-256 of the echo text */
+    char hex[65];
+    api_sha256_hex(api_job_spec_json(a), strlen(api_job_spec_json(a)), hex);
+    assert_string_equal(hex, api_job_spec_hash(a));
+    api_job_free(&a);
+    api_job_free(&b);
+    api_job_free(&c);
+    free(s);
+    free(rev);
+    free(chg);
+}
+
+static void test_sha256_vectors(void **state)
+{
+    (void)state;
+    char hex[65];
+    /* FIPS 180-2 appendix B */
+    api_sha256_hex("abc", 3, hex);
+    assert_string_equal(hex, "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+    api_sha256_hex("", 0, hex);
+    assert_string_equal(hex, "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
+    const char *two = "abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq";
+    api_sha256_hex(two, strlen(two), hex);
+    assert_string_equal(hex, "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
+    /* one million 'a', fed in uneven pieces through the streaming interface */
+    api_sha256 c;
+    api_sha256_init(&c);
+    char buf[997];
+    memset(buf, 'a', sizeof buf);
+    size_t left = 1000000;
+    while (left) {
+        size_t k = left < sizeof buf ? left : sizeof buf;
+        api_sha256_update(&c, buf, k);
+        left -= k;
+    }
+    unsigned char d[32];
+    api_sha256_final(&c, d);
+    char h2[65];
+    for (int i = 0; i < 32; i++) snprintf(h2 + 2 * i, 3, "%02x", d[i]);
+    assert_string_equal(h2, "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
+}
+
+static void test_issues_json(void **state)
+{
+    (void)state;
+    api_issues is;
+    api_issues_init(&is);
+    api_issues_add(&is, "vehicle.length", "must be > 0, got %g", -3.0);
+    api_issues_add(&is, "wind.csv", "line 2: \"quoted\"\tand tab");
+    char *j = api_issues_json(&is);
+    cJSON *t = cJSON_Parse(j);
+    assert_non_null(t);
+    assert_int_equal(cJSON_GetArraySize(t), 2);
+    assert_string_equal(walk(t, "[0].path", NULL, NULL, NULL)->valuestring, "vehicle.length");
+    assert_string_equal(walk(t, "[1].message", NULL, NULL, NULL)->valuestring,
+                        "line 2: \"quoted\"\tand tab");
+    cJSON_Delete(t);
+    free(j);
+    api_issues_free(&is);
+    j = api_issues_json(&is);
+    assert_string_equal(j, "[]");
+    free(j);
+}
+
+/* A spec with hundreds of problems lists the first API_MAX_ISSUES and says so. */
+static void test_issue_cap(void **state)
+{
+    (void)state;
+    api_sb b;
+    api_sb_init(&b);
+    api_sb_puts(&b, "{");
+    for (int i = 0; i < 2 * API_MAX_ISSUES; i++) api_sb_printf(&b, "%s\"x%d\":1", i ? "," : "", i);
+    api_sb_puts(&b, "}");
+    char *text = api_sb_take(&b);
+    api_job *job = NULL;
+    api_issues is;
+    assert_int_equal(parse_text(text, &job, &is), FA_ESPEC);
+    assert_int_equal(is.n, API_MAX_ISSUES + 1);
+    assert_non_null(strstr(is.items[is.n - 1].message, "too many problems"));
+    api_issues_free(&is);
+    free(text);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_example_parses),
+        cmocka_unit_test(test_bad_specs),
+        cmocka_unit_test(test_angles),
+        cmocka_unit_test(test_non_finite_and_syntax),
+        cmocka_unit_test(test_units),
+        cmocka_unit_test(test_wind_forms),
+        cmocka_unit_test(test_wind_csv_direct),
+        cmocka_unit_test(test_wind_levels),
+        cmocka_unit_test(test_defaults_echo),
+        cmocka_unit_test(test_hash),
+        cmocka_unit_test(test_sha256_vectors),
+        cmocka_unit_test(test_issues_json),
+        cmocka_unit_test(test_issue_cap),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
