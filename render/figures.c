@@ -745,7 +745,12 @@ static int fig_deformed(fig *f, figctx *c, fa_error *err)
         }
         char ct[96];
         axis_title(ct, sizeof ct, "M", mu, cb.exp10);
-        fig_text(f, 0.5f * (bx0 + bx1), scene.y0 + f->fs * 0.3f, ct, 0.85f, FONT_REGULAR, C_TEXT, 0.5f, 0.0f);
+        {   /* centred on the bar, but kept inside the figure */
+            float tw = text_width(f->ctx, ct, (int)lroundf(f->fs * 0.85f), FONT_REGULAR);
+            float cx = 0.5f * (bx0 + bx1);
+            if (cx + 0.5f * tw > f->W - f->fs * 0.3f) cx = f->W - f->fs * 0.3f - 0.5f * tw;
+            fig_text(f, cx, scene.y0 + f->fs * 0.3f, ct, 0.85f, FONT_REGULAR, C_TEXT, 0.5f, 0.0f);
+        }
 
         /* side plot: distribution now, envelope dashed */
         panel_grid(f, &side);
