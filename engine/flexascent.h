@@ -398,7 +398,9 @@ void fa_layout_init(fa_layout *l, size_t n_modes, size_t n_slosh);
     X(FA_H_MASS, "mass", "M")                                      \
     X(FA_H_XCG, "x_cg", "L")                                       \
     X(FA_H_AXIAL_ACCEL, "axial_acceleration", "L/s2")              \
-    X(FA_H_NORMAL_FORCE, "normal_force", "F")
+    X(FA_H_NORMAL_FORCE, "normal_force", "F")                      \
+    X(FA_H_VX, "axial_velocity", "L/s")                            \
+    X(FA_H_VY, "lateral_velocity", "L/s")
 
 typedef enum {
 #define FA_X_ENUM(id, name, unit) id,
@@ -439,6 +441,7 @@ typedef struct {
     double *mode_q;         /* [n_modes][cap_out]: mode i at mode_q[i*cap_out + k] */
     double *mode_qdot;
     double *slosh;          /* [n_slosh][cap_out] */
+    double *slosh_dot;      /* [n_slosh][cap_out] slosh velocity (not in the document) */
     double *bending;        /* [n_stations][cap_out] force-summation bending moment */
     double *shear;          /* [n_stations][cap_out] */
     double *bending_md;     /* [n_stations][cap_out] mode-displacement cross-check */

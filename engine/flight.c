@@ -26,6 +26,7 @@ void fa_result_free(fa_result **pp)
     fa_free(a, r->mode_q);
     fa_free(a, r->mode_qdot);
     fa_free(a, r->slosh);
+    fa_free(a, r->slosh_dot);
     fa_free(a, r->bending);
     fa_free(a, r->shear);
     fa_free(a, r->bending_md);
@@ -70,6 +71,7 @@ static int result_alloc(fa_result *r, const fa_model *m, size_t cap)
     ALLOC(mode_q, n * cap);
     ALLOC(mode_qdot, n * cap);
     ALLOC(slosh, ns * cap);
+    ALLOC(slosh_dot, ns * cap);
     ALLOC(slosh_station, ns * cap);
     ALLOC(slosh_names, ns);
     ALLOC(bending, nst * cap);
@@ -153,12 +155,15 @@ static void sample(flight *F, fa_result *r, double t, const double *y, double *d
     H[FA_H_XCG][k] = aux.xcg;
     H[FA_H_AXIAL_ACCEL][k] = aux.ax;
     H[FA_H_NORMAL_FORCE][k] = aux.normal;
+    H[FA_H_VX][k] = y[FA_Y_VX];
+    H[FA_H_VY][k] = y[FA_Y_VY];
     for (size_t i = 0; i < m->n_modes; i++) {
         r->mode_q[i * r->cap_out + k] = y[m->lay.q + i];
         r->mode_qdot[i * r->cap_out + k] = y[m->lay.qdot + i];
     }
     for (size_t i = 0; i < m->n_slosh; i++) {
         r->slosh[i * r->cap_out + k] = y[m->lay.zeta + i];
+        r->slosh_dot[i * r->cap_out + k] = y[m->lay.zetadot + i];
         r->slosh_station[i * r->cap_out + k] = aux.row[m->rl.sl_x + i];
     }
     fa_loads_nodes(m, y, &aux, &F->ls, F->mb, F->sh, F->mbmd);

@@ -90,7 +90,7 @@ size_t fa_mesh_element(const fa_model *m, double xq);
 /* Totals including the slosh masses at their interpolated stations: mass, c.g. station and
  * pitch inertia about the c.g. */
 static inline void fa_row_totals(const fa_model *m, const double *row, double *M, double *xcg,
-                                 double *I)
+                                 double *inertia)
 {
     double a = row[m->rl.ms0], b = row[m->rl.ms1], c = row[m->rl.ms2];
     for (size_t k = 0; k < m->n_slosh; k++) {
@@ -101,7 +101,7 @@ static inline void fa_row_totals(const fa_model *m, const double *row, double *M
     }
     *M = a;
     *xcg = b / a;
-    if (I) *I = c - b * b / a;
+    if (inertia) *inertia = c - b * b / a;
 }
 
 /* Diagnostics of one evaluation of the equations of motion. */
