@@ -3,6 +3,7 @@
 #include "internal.h"
 
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -179,7 +180,13 @@ cJSON *api_json_parse(const char *text, size_t len, api_issues *issues)
         return NULL;
     }
     const char *end = NULL;
+    /* cJSON 1.7.15 resets (and on failure sets) a process-wide error position on every parse;
+     * the lock keeps concurrent parses (daemon threads) free of that data race.  The error
+     * position itself comes back through `end`, never through cJSON_GetErrorPtr. */
+    static pthread_mutex_t parse_lock = PTHREAD_MUTEX_INITIALIZER;
+    pthread_mutex_lock(&parse_lock);
     cJSON *root = cJSON_ParseWithLengthOpts(text, len, &end, 0);
+    pthread_mutex_unlock(&parse_lock);
     size_t pos = end ? (size_t)(end - text) : 0;
     if (root) {
         while (pos < len && (text[pos] == ' ' || text[pos] == '\t' || text[pos] == '\n' ||
