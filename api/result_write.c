@@ -143,20 +143,11 @@ const char *api_status_name(int status)
     return "failed";
 }
 
-static void summary(api_sb *b, const fa_result *r)
+static void station_peaks(api_sb *b, const fa_station_peak *pk, size_t n)
 {
-    key(b, "summary");
-    api_sb_putc(b, '{');
-    peak(b, "max_q", &r->max_q);
-    api_sb_putc(b, ',');
-    peak(b, "max_alpha", &r->max_alpha);
-    api_sb_putc(b, ',');
-    peak(b, "max_alpha_rigid", &r->max_alpha_rigid);
-    api_sb_putc(b, ',');
-    peak(b, "max_gimbal", &r->max_gimbal);
-    api_sb_puts(b, ",\"stations\":[");
-    for (size_t i = 0; i < r->n_stations && r->peaks; i++) {
-        const fa_station_peak *p = &r->peaks[i];
+    api_sb_putc(b, '[');
+    for (size_t i = 0; i < n && pk; i++) {
+        const fa_station_peak *p = &pk[i];
         if (i) api_sb_putc(b, ',');
         api_sb_putc(b, '{');
         kv_num(b, "station", p->station);
@@ -170,7 +161,38 @@ static void summary(api_sb *b, const fa_result *r)
         kv_num(b, "time_of_min", p->time_of_min);
         api_sb_putc(b, '}');
     }
-    api_sb_puts(b, "],");
+    api_sb_putc(b, ']');
+}
+
+static void summary(api_sb *b, const fa_result *r)
+{
+    key(b, "summary");
+    api_sb_putc(b, '{');
+    peak(b, "max_q", &r->max_q);
+    api_sb_putc(b, ',');
+    peak(b, "max_alpha", &r->max_alpha);
+    api_sb_putc(b, ',');
+    peak(b, "max_alpha_rigid", &r->max_alpha_rigid);
+    api_sb_putc(b, ',');
+    peak(b, "max_gimbal", &r->max_gimbal);
+    api_sb_puts(b, ",\"stations\":");
+    station_peaks(b, r->peaks, r->n_stations);
+    api_sb_putc(b, ',');
+    if (r->rigid_peaks) {
+        /* the same flight rigid (no modes, no slosh): how much the elastic response adds */
+        api_sb_puts(b, "\"rigid_comparison\":{");
+        peak(b, "max_q", &r->rigid_max_q);
+        api_sb_puts(b, ",\"stations\":");
+        station_peaks(b, r->rigid_peaks, r->n_stations);
+        api_sb_puts(b, ",\"peak_ratio\":[");
+        for (size_t i = 0; i < r->n_stations; i++) {
+            double fl = fmax(fabs(r->peaks[i].max), fabs(r->peaks[i].min));
+            double rg = fmax(fabs(r->rigid_peaks[i].max), fabs(r->rigid_peaks[i].min));
+            if (i) api_sb_putc(b, ',');
+            api_sb_printf(b, "%.6g", rg > 0 ? fl / rg : 0.0);
+        }
+        api_sb_puts(b, "]},");
+    }
     size_t nm = r->n_modes < 8 ? r->n_modes : 8, ns = r->n_slosh < 8 ? r->n_slosh : 8;
     key(b, "max_mode_q");
     nums(b, r->max_mode_q, nm, 1);

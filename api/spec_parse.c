@@ -1401,7 +1401,7 @@ static void parse_integration(P *p, const cJSON *root, cJSON *echo, fa_spec *s)
 
 static void parse_outputs(P *p, const cJSON *root, cJSON *echo, fa_spec *s)
 {
-    static const char *const keys[] = {"stations", "envelope", NULL};
+    static const char *const keys[] = {"stations", "envelope", "compare_rigid", NULL};
     size_t m;
     const cJSON *o = obj_member(p, root, "outputs", OPT, keys, &m);
     cJSON *eo = eobj(p, echo, "outputs");
@@ -1419,6 +1419,7 @@ static void parse_outputs(P *p, const cJSON *root, cJSON *echo, fa_spec *s)
                                               : cJSON_CreateArray());
     }
     bool_member(p, o, eo, "envelope", s->envelope, &s->envelope);
+    bool_member(p, o, eo, "compare_rigid", s->compare_rigid, &s->compare_rigid);
     pop(p, m);
 }
 

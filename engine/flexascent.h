@@ -348,6 +348,8 @@ typedef struct {
     /* outputs */
     size_t n_stations; const double *stations; /* bending-moment stations */
     int envelope;              /* compute the max/min envelope along the vehicle */
+    int compare_rigid;         /* also fly the same flight rigid (no modes, no slosh) and report
+                                  its station peaks beside the flexible ones */
 } fa_spec;
 
 /* Fill every field with the engine's defaults (no vehicle: arrays empty). */
@@ -472,6 +474,9 @@ typedef struct {
     /* summary */
     fa_peak max_q, max_alpha, max_gimbal, max_alpha_rigid;
     fa_station_peak *peaks; /* [n_stations] */
+    fa_station_peak *rigid_peaks; /* [n_stations] peaks of the rigid comparison flight, or
+                                     NULL when it was not flown */
+    fa_peak rigid_max_q;
     double max_mode_q[8];   /* per mode max |q| (first 8) */
     double max_slosh[8];    /* per tank max |zeta| */
     const char *method;

@@ -44,6 +44,7 @@ void fa_result_free(fa_result **pp)
     fa_free(a, r->slosh_station);
     fa_free(a, r->bend_dist);
     fa_free(a, r->peaks);
+    fa_free(a, r->rigid_peaks);
     fa_free(a, r);
     *pp = NULL;
 }
@@ -208,13 +209,13 @@ static void summarize(const flight *F, fa_result *r)
     peak_abs(r->hist[FA_H_ALPHA], t, n, &r->max_alpha);
     peak_abs(r->hist[FA_H_ALPHA_RIGID], t, n, &r->max_alpha_rigid);
     peak_abs(r->hist[FA_H_DELTA], t, n, &r->max_gimbal);
-    for (fa_peak *p = &r->max_alpha; p; p = p == &r->max_alpha ? &r->max_gimbal : NULL) {
+    fa_peak *pk3[3] = {&r->max_alpha, &r->max_alpha_rigid, &r->max_gimbal};
+    for (int i = 0; i < 3; i++)
         for (size_t k = 0; k < n; k++)
-            if (t[k] == p->time) {
-                p->mach = r->hist[FA_H_MACH][k];
-                p->altitude = r->hist[FA_H_ALTITUDE][k];
+            if (t[k] == pk3[i]->time) {
+                pk3[i]->mach = r->hist[FA_H_MACH][k];
+                pk3[i]->altitude = r->hist[FA_H_ALTITUDE][k];
             }
-    }
     for (size_t i = 0; i < r->n_stations; i++) {
         fa_station_peak *pk = &r->peaks[i];
         pk->station = r->stations[i];
@@ -393,6 +394,40 @@ int fa_flight_run(const fa_spec *spec, const fa_run_opts *opts, fa_result **out,
                                      "value was held");
     }
     if (!s.wind.n) warn(r, "wind", "no wind given: calm air");
+    if (s.compare_rigid && status == FA_REACHED_END && s.n_stations > 0 &&
+        (m->n_modes > 0 || m->n_slosh > 0)) {
+        /* the same flight with every elastic and slosh degree of freedom removed (the slosh
+           liquid then moves with its tank) */
+        fa_spec rs = s;
+        fa_tank tk[FA_MAX_SLOSH * 4];
+        size_t nt = s.n_tanks < sizeof tk / sizeof tk[0] ? s.n_tanks : sizeof tk / sizeof tk[0];
+        for (size_t i = 0; i < nt; i++) {
+            tk[i] = s.tanks[i];
+            tk[i].slosh = 0;
+        }
+        rs.tanks = tk;
+        rs.n_tanks = nt;
+        rs.n_slosh_given = 0;
+        rs.n_modes = 0;
+        rs.modes_given = NULL;
+        rs.compare_rigid = 0;
+        rs.envelope = 0;
+        fa_run_opts ro = {a, NULL, NULL, opts ? opts->cancel : NULL};
+        fa_result *rr = NULL;
+        fa_error rerr;
+        int rrc = fa_flight_run(&rs, &ro, &rr, &rerr);
+        if (rrc == FA_REACHED_END && rr) {
+            r->rigid_peaks = fa_calloc(a, s.n_stations, sizeof *r->rigid_peaks);
+            if (r->rigid_peaks) memcpy(r->rigid_peaks, rr->peaks, s.n_stations * sizeof *rr->peaks);
+            r->rigid_max_q = rr->max_q;
+        } else {
+            char msg[224];
+            snprintf(msg, sizeof msg, "rigid comparison flight failed: %.190s",
+                     rr ? rr->reason : rerr.message);
+            warn(r, "outputs.compare_rigid", msg);
+        }
+        fa_result_free(&rr);
+    }
     rc = status;
     *out = r;
     r = NULL;

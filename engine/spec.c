@@ -42,6 +42,7 @@ void fa_spec_init(fa_spec *s)
     s->t_final = 100.0;
     s->output_interval = 0.1;
     s->envelope = 1;
+    s->compare_rigid = 1;
 }
 
 static int table_ok(const fa_table *t, const char *path, fa_error *err)
