@@ -104,6 +104,19 @@ static void read_summary(R *x, const cJSON *s, fa_result *r)
     (void)x;
 }
 
+static void read_peaks(const cJSON *arr, fa_station_peak *pk, size_t n)
+{
+    size_t i = 0;
+    for (const cJSON *c = arr ? arr->child : NULL; c && i < n; c = c->next, i++) {
+        fa_station_peak *p = &pk[i];
+        p->station = get_num(c, "station");
+        p->max = get_num(c, "max");
+        p->min = get_num(c, "min");
+        p->time_of_max = get_num(c, "time_of_max");
+        p->time_of_min = get_num(c, "time_of_min");
+    }
+}
+
 /* Stations and peaks: layout.stations gives n_stations; summary.stations the peaks. */
 static void read_layout(R *x, const cJSON *doc, fa_result *r)
 {
@@ -133,18 +146,17 @@ static void read_layout(R *x, const cJSON *doc, fa_result *r)
          c = c->next, i++)
         if (cJSON_IsString(c)) snprintf(r->slosh_names[i], 32, "%s", c->valuestring);
 
+    const cJSON *sum = cJSON_GetObjectItemCaseSensitive(doc, "summary");
     r->peaks = fa_calloc(x->a, r->n_stations ? r->n_stations : 1, sizeof *r->peaks);
     if (!r->peaks) { x->oom = 1; return; }
-    const cJSON *sp = cJSON_GetObjectItemCaseSensitive(
-        cJSON_GetObjectItemCaseSensitive(doc, "summary"), "stations");
-    i = 0;
-    for (const cJSON *c = sp ? sp->child : NULL; c && i < r->n_stations; c = c->next, i++) {
-        fa_station_peak *p = &r->peaks[i];
-        p->station = get_num(c, "station");
-        p->max = get_num(c, "max");
-        p->min = get_num(c, "min");
-        p->time_of_max = get_num(c, "time_of_max");
-        p->time_of_min = get_num(c, "time_of_min");
+    read_peaks(cJSON_GetObjectItemCaseSensitive(sum, "stations"), r->peaks, r->n_stations);
+    const cJSON *rc = cJSON_GetObjectItemCaseSensitive(sum, "rigid_comparison");
+    if (cJSON_IsObject(rc)) {
+        r->rigid_peaks = fa_calloc(x->a, r->n_stations ? r->n_stations : 1, sizeof *r->peaks);
+        if (!r->rigid_peaks) { x->oom = 1; return; }
+        read_peaks(cJSON_GetObjectItemCaseSensitive(rc, "stations"), r->rigid_peaks,
+                   r->n_stations);
+        peak(rc, "max_q", &r->rigid_max_q);
     }
 }
 

@@ -178,7 +178,7 @@ static void summary(api_sb *b, const fa_result *r)
     api_sb_puts(b, ",\"stations\":");
     station_peaks(b, r->peaks, r->n_stations);
     api_sb_putc(b, ',');
-    if (r->rigid_peaks) {
+    if (r->rigid_peaks && r->peaks) {
         /* the same flight rigid (no modes, no slosh): how much the elastic response adds */
         api_sb_puts(b, "\"rigid_comparison\":{");
         peak(b, "max_q", &r->rigid_max_q);
@@ -189,7 +189,7 @@ static void summary(api_sb *b, const fa_result *r)
             double fl = fmax(fabs(r->peaks[i].max), fabs(r->peaks[i].min));
             double rg = fmax(fabs(r->rigid_peaks[i].max), fabs(r->rigid_peaks[i].min));
             if (i) api_sb_putc(b, ',');
-            api_sb_printf(b, "%.6g", rg > 0 ? fl / rg : 0.0);
+            api_sb_num(b, rg > 0 ? fl / rg : 0.0);
         }
         api_sb_puts(b, "]},");
     }

@@ -61,6 +61,12 @@ static fa_result *make_result(int failed)
     r->peaks = fa_calloc(NULL, NST, sizeof *r->peaks);
     for (size_t i = 0; i < NST; i++)
         r->peaks[i] = (fa_station_peak){r->stations[i], 1e6 + (double)i, -2e6, 0.3, 0.4};
+    if (!failed) {
+        r->rigid_peaks = fa_calloc(NULL, NST, sizeof *r->rigid_peaks);
+        for (size_t i = 0; i < NST; i++)
+            r->rigid_peaks[i] = (fa_station_peak){r->stations[i], 0.9e6, -1.5e6, 0.2, 0.3};
+        r->rigid_max_q = (fa_peak){850.5, 71.7, 1.6, 36000};
+    }
     r->n_env = NENV;
     r->env_station = zeros(NENV);
     r->env_max = zeros(NENV);
@@ -262,6 +268,7 @@ static void test_round_trip(void **state)
         assert_true(same(a->peaks[i].time_of_min, b->peaks[i].time_of_min));
     }
     assert_true(same(a->max_q.altitude, b->max_q.altitude));
+    assert_true((a->rigid_peaks == NULL) == (b->rigid_peaks == NULL));
     assert_true(same(a->max_gimbal.value, b->max_gimbal.value));
     assert_true(same(a->max_mode_q[1], b->max_mode_q[1]));
     assert_string_equal(b->slosh_names[0], a->slosh_names[0]);
@@ -279,6 +286,30 @@ static void test_round_trip(void **state)
     fa_result_free(&a);
     fa_result_free(&b);
     api_issues_free(&is);
+}
+
+static void test_round_trip_rigid(void **state)
+{
+    (void)state;
+    fa_result *a = make_result(0);
+    char *doc = api_result_json(NULL, a);
+    fa_result *b = NULL;
+    assert_int_equal(api_result_parse(doc, strlen(doc), &b, NULL, NULL), FA_OK);
+    assert_non_null(b->rigid_peaks);
+    for (size_t i = 0; i < NST; i++) {
+        assert_true(same(a->rigid_peaks[i].max, b->rigid_peaks[i].max));
+        assert_true(same(a->rigid_peaks[i].time_of_min, b->rigid_peaks[i].time_of_min));
+    }
+    assert_true(same(a->rigid_max_q.value, b->rigid_max_q.value));
+    char *doc2 = api_result_json(NULL, b);
+    assert_string_equal(doc, doc2);
+    cJSON *t = cJSON_Parse(doc);
+    assert_int_equal(cJSON_GetArraySize(jget(t, "summary.rigid_comparison.peak_ratio")), NST);
+    cJSON_Delete(t);
+    free(doc);
+    free(doc2);
+    fa_result_free(&a);
+    fa_result_free(&b);
 }
 
 static void test_round_trip_with_spec(void **state)
@@ -468,11 +499,62 @@ static void test_hist_names(void **state)
     }
 }
 
+
+/* A real flight (the example, shortened): document -> fa_result -> the same document. */
+static void test_real_flight_round_trip(void **state)
+{
+    (void)state;
+    char *spec = api_example_spec(NULL);
+    cJSON *t = cJSON_Parse(spec);
+    cJSON_ReplaceItemInObjectCaseSensitive(cJSON_GetObjectItem(t, "integration"), "t_final",
+                                           cJSON_CreateNumber(8));
+    char *text = cJSON_PrintUnformatted(t);
+    cJSON_Delete(t);
+    api_job *job = NULL;
+    api_issues is;
+    api_issues_init(&is);
+    assert_int_equal(api_job_parse(text, strlen(text), &job, &is), FA_OK);
+    fa_result *r = NULL;
+    fa_error err;
+    int rc = fa_flight_run(api_job_spec(job), NULL, &r, &err);
+    assert_int_equal(rc, FA_REACHED_END);
+    assert_non_null(r);
+    r->wall_seconds = 0.5;
+    char *doc = api_result_json(job, r);
+    fa_result *b = NULL;
+    api_job *job2 = NULL;
+    assert_int_equal(api_result_parse(doc, strlen(doc), &b, &job2, &is), FA_OK);
+    char *doc2 = api_result_json(job2, b);
+    assert_string_equal(doc, doc2);
+    for (int i = 0; i < FA_H_COUNT; i++)
+        assert_same_array(r->hist[i], b->hist[i], r->n_out, fa_hist_name(i));
+    for (size_t i = 0; i < r->n_modes; i++)
+        assert_same_array(r->mode_q + i * r->cap_out, b->mode_q + i * b->cap_out, r->n_out,
+                          "mode_q");
+    for (size_t i = 0; i < r->n_stations; i++)
+        assert_same_array(r->bending + i * r->cap_out, b->bending + i * b->cap_out, r->n_out,
+                          "bending");
+    /* units: every history in the example's system */
+    cJSON *d = cJSON_Parse(doc);
+    assert_string_equal(jget(d, "units.altitude")->valuestring, "ft");
+    assert_string_equal(jget(d, "unit_system")->valuestring, "US");
+    cJSON_Delete(d);
+    free(doc);
+    free(doc2);
+    free(text);
+    free(spec);
+    fa_result_free(&r);
+    fa_result_free(&b);
+    api_job_free(&job);
+    api_job_free(&job2);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_json_structure),
         cmocka_unit_test(test_round_trip),
+        cmocka_unit_test(test_round_trip_rigid),
         cmocka_unit_test(test_round_trip_with_spec),
         cmocka_unit_test(test_parse_errors),
         cmocka_unit_test(test_csv),
@@ -480,6 +562,7 @@ int main(void)
         cmocka_unit_test(test_selection),
         cmocka_unit_test(test_number_format),
         cmocka_unit_test(test_hist_names),
+        cmocka_unit_test(test_real_flight_round_trip),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
