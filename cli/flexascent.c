@@ -95,16 +95,17 @@ static int write_file(const char *path, const char *text)
     return bad ? -1 : 0;
 }
 
-static void print_issues(const api_issues *is)
+static void print_issues(FILE *f, const api_issues *is)
 {
     for (size_t i = 0; i < is->n; i++) {
-        if (is->items[i].path[0]) fprintf(stderr, "%s: %s\n", is->items[i].path, is->items[i].message);
-        else fprintf(stderr, "%s\n", is->items[i].message);
+        if (is->items[i].path[0]) fprintf(f, "%s: %s\n", is->items[i].path, is->items[i].message);
+        else fprintf(f, "%s\n", is->items[i].message);
     }
 }
 
-/* Parse a spec file; prints the problems.  Returns FA_OK, FA_ESPEC or FA_ENOMEM. */
-static int load_spec(const char *path, api_job **job)
+/* Parse a spec file; prints the problems to `report`.  Returns FA_OK, FA_ESPEC, FA_ENOMEM
+ * or FA_EINVAL (unreadable file). */
+static int load_spec(const char *path, api_job **job, FILE *report)
 {
     size_t len = 0;
     char *text = read_all(path, &len);
@@ -114,7 +115,7 @@ static int load_spec(const char *path, api_job **job)
     int rc = api_job_parse(text, len, job, &is);
     free(text);
     if (rc == FA_ENOMEM) fprintf(stderr, "flexascent: out of memory\n");
-    print_issues(&is);
+    print_issues(report, &is);
     api_issues_free(&is);
     return rc;
 }
@@ -141,7 +142,8 @@ static int cmd_validate(int argc, char **argv)
 {
     if (argc != 2) return usage("validate takes one SPEC.json (or - for stdin)");
     api_job *job = NULL;
-    int rc = load_spec(argv[1], &job);
+    /* the problems are validate's report: stdout */
+    int rc = load_spec(argv[1], &job, stdout);
     api_job_free(&job);
     if (rc == FA_OK) {
         puts("ok");
@@ -203,7 +205,7 @@ static int cmd_run(int argc, char **argv)
     if (!spec_path) return usage("run needs SPEC.json (or - for stdin)");
 
     api_job *job = NULL;
-    int rc = load_spec(spec_path, &job);
+    int rc = load_spec(spec_path, &job, stderr);
     if (rc != FA_OK) return rc == FA_ESPEC || rc == FA_EINVAL ? EXIT_USAGE : EXIT_FLIGHT;
 
     progress_state ps = {0, 0};
@@ -243,7 +245,7 @@ static int cmd_run(int argc, char **argv)
         api_issues_init(&is);
         char *csv = api_result_csv(r, NULL, 1, &is);
         if (!csv || write_file(csv_path, csv)) code = EXIT_FLIGHT;
-        print_issues(&is);
+        print_issues(stderr, &is);
         api_issues_free(&is);
         free(csv);
     }

@@ -19,6 +19,8 @@ expect_rc() {
 }
 # grep_err NAME PATTERN : the last command's stderr contains PATTERN (fixed string)
 grep_err() { if grep -qF -- "$2" "$work/err"; then ok "$1"; else fail "$1" "stderr lacks '$2': $(head -c 300 "$work/err")"; fi; }
+# grep_out NAME PATTERN : the last command's stdout contains PATTERN (validate reports there)
+grep_out() { if grep -qF -- "$2" "$work/out"; then ok "$1"; else fail "$1" "stdout lacks '$2': $(head -c 300 "$work/out")"; fi; }
 
 [ -x "$FA" ] || { fail "binary" "$FA missing (make first)"; summary; exit 1; }
 
@@ -131,17 +133,19 @@ for p in "vehicle.length: must be > 0, got -3" "vehicle.tanks[1].radius: must be
          "wind.altitude[37]: " "vehicle.bogus: unknown member" "integration.method: must be one of" \
          "control.gain_attitude: required" "outputs.stations[0]: " \
          "trajectory.pitch_program.kick_duration: must be > 0"; do
-  grep_err "broken spec lists '${p%%:*}'" "$p"
+  grep_out "broken spec lists '${p%%:*}'" "$p"
 done
-check "broken spec: nothing on stdout" test ! -s "$work/out"
+check "validate broken spec: one line per problem" test "$(wc -l <"$work/out")" -eq 8
 expect_rc "run broken spec exits 2" 2 "$FA" run broken.json -o broken_res.json
+grep_err "run lists the problems on stderr" "vehicle.length: must be > 0, got -3"
+check "run broken spec: nothing on stdout" test ! -s "$work/out"
 check "run broken spec writes no result" test ! -e broken_res.json
 printf '{"units": "US", "vehicle": {' >syntax.json
 expect_rc "JSON syntax error exits 2" 2 "$FA" validate syntax.json
-grep_err "syntax error names the place" "line 1"
+grep_out "syntax error names the place" "line 1"
 echo '{"units":"US"}' | "$FA" validate - >"$work/out" 2>"$work/err"; rc=$?
 check "validate - on a broken stdin spec exits 2" test "$rc" -eq 2
-grep_err "missing sections reported" "vehicle: required member missing"
+grep_out "missing sections reported" "vehicle: required member missing"
 jq '.wind = {"csv": "altitude_ft,speed_kt,direction_deg\n0,10,90\n50000,40,270\n", "flight_azimuth": 90}' ex.json >csvwind.json
 expect_rc "csv wind validates" 0 "$FA" validate csvwind.json
 
@@ -175,7 +179,7 @@ python3 -c "
 import json; s = json.load(open('big.json')); s['wind']['altitude'].append(1e9); s['wind']['headwind'].append(0)
 json.dump(s, open('toobig.json', 'w'))"
 expect_rc "10^6 + 1 levels rejected" 2 "$FA" validate toobig.json
-grep_err "too many levels named" "wind.altitude: at most 1000000"
+grep_out "too many levels named" "wind.altitude: at most 1000000"
 
 # ---- physics checks by the lead, if present ----------------------------------------------
 for f in "$here"/checks_*.sh; do
