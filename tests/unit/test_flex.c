@@ -356,12 +356,278 @@ static void test_free_vibration(void **st)
     }
 }
 
+
+/* MODEL.md §10.1 table: flat-bottom cylinder, first mode.  The table is given to 4
+ * significant figures: 1e-3 relative. */
+static void test_slosh_table(void **st)
+{
+    (void)st;
+    static const double hr[4] = {0.5, 1.0, 2.0, 3.0};
+    static const double m1[4] = {0.6601, 0.4322, 0.2270, 0.1515};
+    static const double om[4] = {1.1563, 1.3232, 1.3560, 1.3569};
+    static const double depth[4] = {0.4674, 0.7888, 1.0329, 1.0776};
+    static const double lp[4] = {0.7479, 0.5712, 0.5438, 0.5431};
+    for (int i = 0; i < 4; i++) {
+        beam_vehicle v;
+        uniform(&v, 40, 0);
+        double R = 5, h = hr[i] * R, rho = 2.0;
+        v.tank = (fa_tank){.name = "t", .x_bottom = 10, .radius = R, .density = rho,
+                           .mass0 = rho * FA_PI * R * R * h, .flow_fraction = 0,
+                           .slosh_damping = 0.05, .slosh = 1};
+        v.s.tanks = &v.tank;
+        v.s.n_tanks = 1;
+        fa_model m;
+        fa_error err;
+        assert_int_equal(fa_model_build(&m, &v.s, NULL, &err), FA_OK);
+        const double *row = m.rows;
+        double kappa = row[m.rl.sl_k];
+        assert_close(row[m.rl.sl_mass] / v.tank.mass0, m1[i], 1e-3 * m1[i]);
+        assert_close(sqrt(kappa * R), om[i], 1e-3 * om[i]);
+        assert_close((10 + h - row[m.rl.sl_x]) / R, depth[i], 1e-3 * depth[i]);
+        assert_close(1 / (kappa * R), lp[i], 1e-3 * lp[i]);
+        /* the non-sloshing part and the slosh mass keep the liquid's mass and c.g. */
+        double M0 = 0, M1 = 0, xs = row[m.rl.sl_x], ms = row[m.rl.sl_mass];
+        for (size_t e = 0; e < m.ne; e++) {
+            double a = m.x[e], b = m.x[e + 1], em = m.elem_mass[e] - M_LIN;
+            M0 += em * (b - a);
+            M1 += em * (b * b - a * a) / 2;
+        }
+        assert_close(M0 + ms, v.tank.mass0, 1e-9 * v.tank.mass0);
+        assert_close((M1 + ms * xs) / (M0 + ms), 10 + h / 2, 1e-9 * 10);
+        fa_model_free(&m);
+    }
+}
+
+/* A slosh mass on a very massive vehicle in a constant axial acceleration a_x: the slosh
+ * coordinate oscillates at w = sqrt(a_x xi1 tanh(xi1 h/R)/R) with the specified damping
+ * ratio.  Vehicle/slosh mass ratio 1e6, so the coupling shifts the frequency by ~1e-6.
+ * Damped frequency from zero crossings within 1e-4, damping ratio from the logarithmic
+ * decrement of successive peaks within 1 % (peaks sampled every 1/400 of a period). */
+static void test_slosh_constant_acceleration(void **st)
+{
+    (void)st;
+    beam_vehicle v;
+    uniform(&v, 20, 0);
+    v.seg.mass = 1e9;
+    double R = 5, h = 10, rho = 2.0, zeta = 0.05;
+    v.tank = (fa_tank){.name = "t", .x_bottom = 10, .radius = R, .density = rho,
+                       .mass0 = rho * FA_PI * R * R * h, .flow_fraction = 0,
+                       .slosh_damping = zeta, .slosh = 1};
+    v.s.tanks = &v.tank;
+    v.s.n_tanks = 1;
+    double ax = 1.25 * FA_G0_US;
+    v.thrust_y[0] = ax * (1e9 + v.tank.mass0);
+    v.s.thrust_on = 1;
+    fa_layout l;
+    double *y = initial(&v, 0, 1, &l);
+    y[l.zeta] = 0.1;
+    double xi = 1.841184, w = sqrt(ax * xi * tanh(xi * h / R) / R);
+    double wd = w * sqrt(1 - zeta * zeta);
+    v.s.t_final = 8 * 2 * FA_PI / w;
+    v.s.output_interval = 2 * FA_PI / w / 400;
+    fa_result *r = NULL;
+    fa_error err;
+    assert_int_equal(fa_flight_run(&v.s, NULL, &r, &err), FA_REACHED_END);
+    int n;
+    double T = period(r->hist[FA_H_T], r->slosh, r->n_out, 1, &n);
+    assert_true(n >= 6);
+    assert_close(2 * FA_PI / T, wd, 1e-4 * wd);
+    double pk[16];
+    int np = 0;
+    for (size_t k = 1; k + 1 < r->n_out && np < 16; k++)
+        if (r->slosh[k] > r->slosh[k - 1] && r->slosh[k] >= r->slosh[k + 1]) pk[np++] = r->slosh[k];
+    assert_true(np >= 5);
+    double dlog = log(pk[0] / pk[4]) / 4;
+    double zeta_obs = dlog / sqrt(4 * FA_PI * FA_PI + dlog * dlog);
+    assert_close(zeta_obs, zeta, 0.01 * zeta);
+    fa_result_free(&r);
+}
+
+/* A flight with given modes whose shapes are scaled by c_k (generalized masses by c_k^2):
+ * theta, alpha, delta, the gimbal-station deflection sum_k phi_k(x_g) q_k and the bending
+ * moment are unchanged (MODEL.md §13 test 10).  Fixed-step RK4, so both runs take the same
+ * steps and differ only by round-off: 1e-10 relative to each signal's peak. */
+static void run_scaled(const double *c, fa_result **out)
+{
+    static beam_vehicle v; /* large: keep off the stack */
+    uniform(&v, 40, 0);
+    given_modes(&v, 2, c, 0.5);
+    slosh_given(&v, 50, 30, 0.8, 0.05);
+    v.s.thrust_on = v.s.aero_on = v.s.gravity_on = v.s.control_on = 1;
+    v.s.frozen = 0;
+    v.cn_y[0] = 2.0;
+    v.aero[0] = (fa_aero_component){.kind = FA_AERO_NOSE_LINEAR, .x0 = 90, .x1 = 100};
+    tab(&v.aero[0].cn_alpha, 1, v.zero, v.cn_y);
+    v.aero[1] = (fa_aero_component){.kind = FA_AERO_UNIFORM, .x0 = 0, .x1 = 15};
+    tab(&v.aero[1].cn_alpha, 1, v.zero, v.cn_y);
+    v.s.aero = v.aero;
+    v.s.n_aero = 2;
+    v.thrust_y[0] = 1.6 * 1050 * FA_G0_US;
+    v.ga_y[0] = 2.0;
+    v.gr_y[0] = 0.4;
+    static double wx[2] = {0, 1e5}, wy[2] = {40, 40};
+    tab(&v.s.wind, 2, wx, wy);
+    static double stn[1] = {40};
+    v.s.stations = stn;
+    v.s.n_stations = 1;
+    v.s.compare_rigid = 0;
+    v.s.method = "rk4";
+    v.s.ode.dt_initial = 1e-3;
+    v.s.t_final = 8;
+    v.s.output_interval = 0.05;
+    v.s.initial_state = NULL;
+    fa_error err;
+    int rc = fa_flight_run(&v.s, NULL, out, &err);
+    if (rc != FA_REACHED_END) fail_msg("rc %d %s %s", rc, err.path, err.message);
+}
+
+static double peak_abs(const double *x, size_t n)
+{
+    double p = 0;
+    for (size_t k = 0; k < n; k++) p = fmax(p, fabs(x[k]));
+    return p;
+}
+
+static void test_normalization_invariance(void **st)
+{
+    (void)st;
+    double c1[2] = {1, 1}, c2[2] = {-2.5, 0.3};
+    fa_result *a = NULL, *b = NULL;
+    run_scaled(c1, &a);
+    run_scaled(c2, &b);
+    assert_int_equal(a->n_out, b->n_out);
+    int ids[3] = {FA_H_THETA, FA_H_ALPHA, FA_H_DELTA};
+    for (int i = 0; i < 3; i++) {
+        double p = peak_abs(a->hist[ids[i]], a->n_out);
+        for (size_t k = 0; k < a->n_out; k++)
+            assert_close(b->hist[ids[i]][k], a->hist[ids[i]][k], 1e-10 * p);
+    }
+    double pu = 0, pm = peak_abs(a->bending, a->n_out);
+    for (size_t k = 0; k < a->n_out; k++)
+        pu = fmax(pu, fabs(a->mode_q[k] + a->mode_q[a->cap_out + k]));
+    assert_true(pu > 1e-6 && pm > 1);
+    for (size_t k = 0; k < a->n_out; k++) {
+        double ua = c1[0] * a->mode_q[k] + c1[1] * a->mode_q[a->cap_out + k];
+        double ub = c2[0] * b->mode_q[k] + c2[1] * b->mode_q[b->cap_out + k];
+        assert_close(ub, ua, 1e-10 * pu);
+        assert_close(b->bending[k], a->bending[k], 1e-10 * pm);
+        /* and the scaled coordinates really are different */
+        if (k > 10) assert_true(fabs(b->mode_q[k] - a->mode_q[k]) > 1e-3 * fabs(a->mode_q[k]));
+    }
+    fa_result_free(&a);
+    fa_result_free(&b);
+}
+
+/* Quasi-static loads: rigid uniform beam, frozen, no gravity or thrust, a uniform normal-
+ * force band over the forward half at alpha = 2 deg.  At t = 0 the bending moment and shear
+ * at 20, 50 and 75 ft equal the closed form of the free-free beam balanced by its rigid-body
+ * inertia (here integrated independently with composite Simpson on 2 x 10^4 panels, exact
+ * for the piecewise-linear load).  The engine's sums are exact for this load: 1e-9. */
+static void test_quasi_static_moment(void **st)
+{
+    (void)st;
+    beam_vehicle v;
+    uniform(&v, 40, 0);
+    v.s.aero_on = 1;
+    v.s.aero_pitch_damping = 0;
+    v.cn_y[0] = 2.0;
+    v.aero[0] = (fa_aero_component){.kind = FA_AERO_UNIFORM, .x0 = 50, .x1 = 100};
+    tab(&v.aero[0].cn_alpha, 1, v.zero, v.cn_y);
+    v.s.aero = v.aero;
+    v.s.n_aero = 1;
+    static double stn[3] = {20, 50, 75};
+    v.s.stations = stn;
+    v.s.n_stations = 3;
+    v.s.t_final = 0.1;
+    v.s.output_interval = 0.1;
+    fa_layout l;
+    double *y = initial(&v, 0, 0, &l);
+    double V = 1000, a0 = 2 * FA_DEG;
+    y[FA_Y_VX] = V * cos(a0);
+    y[FA_Y_VY] = -V * sin(a0);
+    y[FA_Y_THETA] = FA_PI / 2 + a0;
+    fa_result *r = NULL;
+    fa_error err;
+    assert_int_equal(fa_flight_run(&v.s, NULL, &r, &err), FA_REACHED_END);
+    fa_atmos at;
+    fa_atmosphere(0, FA_UNITS_US, &at);
+    double S = FA_PI * 25, w0 = 0.5 * at.density * V * V * S * a0 * 2.0 / 50;
+    double M = M_LIN * L_BEAM, Ib = M * L_BEAM * L_BEAM / 12;
+    double ny = w0 * 50 / M, thdd = w0 * 1250 / Ib;
+    double peak = 0, mb[3], sh[3];
+    for (int i = 0; i < 3; i++) {
+        double xs = stn[i], sm = 0, ss = 0;
+        /* Simpson on [xs, 50] and [50, 100] separately (the load jumps at 50) */
+        double seg[3] = {xs, fmax(xs, 50), 100};
+        for (int g = 0; g < 2; g++) {
+            double a = seg[g], b = seg[g + 1];
+            if (b <= a) continue;
+            int N = 20000;
+            double hh = (b - a) / N;
+            for (int k = 0; k <= N; k++) {
+                double x = a + k * hh, wgt = (k == 0 || k == N) ? 1 : (k % 2 ? 4 : 2);
+                double p = (g == 1 ? w0 : 0) - M_LIN * (ny + (x - 50) * thdd);
+                sm += wgt * hh / 3 * (x - xs) * p;
+                ss += wgt * hh / 3 * p;
+            }
+        }
+        mb[i] = sm;
+        sh[i] = ss;
+        peak = fmax(peak, fabs(sm));
+    }
+    for (int i = 0; i < 3; i++) {
+        assert_close(r->bending[i * r->cap_out], mb[i], 1e-9 * peak);
+        assert_close(r->shear[i * r->cap_out], sh[i], 1e-9 * peak / 10);
+    }
+    assert_true(fabs(r->closure_moment[0]) < 1e-9 * peak);
+    fa_result_free(&r);
+}
+
+/* Closure of the flexible example with frozen tables: with every table constant, the load
+ * sum and the equations of motion use identical coefficients, so the aft-end bending moment
+ * and shear vanish to round-off (1e-9 of the peak; MODEL.md §13 test 11 asks 1e-6). */
+static void test_closure_frozen_example(void **st)
+{
+    (void)st;
+    char *txt = api_example_spec("paper");
+    api_issues is;
+    api_issues_init(&is);
+    api_job *job = NULL;
+    assert_int_equal(api_job_parse(txt, strlen(txt), &job, &is), FA_OK);
+    free(txt);
+    fa_spec s = *api_job_spec(job);
+    s.frozen = 1;
+    s.t_final = 40;
+    s.compare_rigid = 0;
+    fa_result *r = NULL;
+    fa_error err;
+    assert_int_equal(fa_flight_run(&s, NULL, &r, &err), FA_REACHED_END);
+    double peak = 0, res = 0, resh = 0;
+    for (size_t k = 0; k < r->n_out; k++) {
+        for (size_t i = 0; i < r->n_stations; i++)
+            peak = fmax(peak, fabs(r->bending[i * r->cap_out + k]));
+        res = fmax(res, fabs(r->closure_moment[k]));
+        resh = fmax(resh, fabs(r->closure_shear[k]));
+    }
+    assert_true(peak > 1e5);
+    if (!(res < 1e-9 * peak && resh < 1e-10 * peak))
+        fail_msg("closure %g ft lb, %g lb vs peak %g", res, resh, peak);
+    fa_result_free(&r);
+    api_job_free(&job);
+    api_issues_free(&is);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_beam_uniform),
         cmocka_unit_test(test_beam_convergence),
         cmocka_unit_test(test_free_vibration),
+        cmocka_unit_test(test_slosh_table),
+        cmocka_unit_test(test_slosh_constant_acceleration),
+        cmocka_unit_test(test_normalization_invariance),
+        cmocka_unit_test(test_quasi_static_moment),
+        cmocka_unit_test(test_closure_frozen_example),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
