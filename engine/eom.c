@@ -93,6 +93,83 @@ static void mass_matrix(const fa_model *m, const double *row, double M, double x
     }
 }
 
+/* Full ("Lagrangian-consistent") equations, MODEL.md §6.2: the accelerations
+ * [Vx', Vy', theta'', q'', zeta''] from the (3+n+m) kinetic-energy matrix, which depends on the
+ * state through S_y = sum m_k y_k and the q_i.  No caching (state-dependent).  The slosh
+ * stiffness uses a_x = F_x/M (the §6.3 value) to avoid an algebraic loop.
+ * In: forces fx, fy, mcg, generalized Q[n], slosh k, c per tank.  Out: acc[3+n+m]. */
+static int full_equations(const fa_model *m, const double *row, const double *y, double M,
+                          double xcg, double inertia, double g, double fx, double fy,
+                          double mcg, const double *Q, const double *kk, const double *ck,
+                          double *acc)
+{
+    const fa_layout *L = &m->lay;
+    const fa_row_layout *rl = &m->rl;
+    const size_t n = m->n_modes, ns = m->n_slosh, na = 3 + n + ns;
+    const size_t ix = 0, iy = 1, it = 2, iq = 3, iz = 3 + n;
+    const double *q = y + L->q, *qd = y + L->qdot, *z = y + L->zeta, *zd = y + L->zetadot;
+    double th = y[FA_Y_THETA], thd = y[FA_Y_THETADOT], vx = y[FA_Y_VX], vy = y[FA_Y_VY];
+    double cth = cos(th), sth = sin(th), n0 = thd * vx + g * cth;
+    double A[(FA_MAX_ACC + 1) * (FA_MAX_ACC + 1)];
+    memset(A, 0, na * na * sizeof *A);
+    double Sy = 0, Syd = 0, Syy = 0, Syyd = 0, Mqq = 0, Mqqd = 0;
+    double yk[FA_MAX_SLOSH], ykd[FA_MAX_SLOSH];
+    for (size_t k = 0; k < ns; k++) {
+        const double *ph = row + rl->sl_phi + k * n;
+        double mk = row[rl->sl_mass + k];
+        yk[k] = z[k];
+        ykd[k] = zd[k];
+        for (size_t i = 0; i < n; i++) {
+            yk[k] += ph[i] * q[i];
+            ykd[k] += ph[i] * qd[i];
+        }
+        Sy += mk * yk[k];
+        Syd += mk * ykd[k];
+        Syy += mk * yk[k] * yk[k];
+        Syyd += mk * yk[k] * ykd[k];
+    }
+    for (size_t i = 0; i < n; i++) {
+        double Mi = row[rl->gmass + i];
+        Mqq += Mi * q[i] * q[i];
+        Mqqd += Mi * q[i] * qd[i];
+    }
+    A[ix * na + ix] = M;
+    A[ix * na + it] = A[it * na + ix] = -Sy;
+    A[iy * na + iy] = M;
+    A[it * na + it] = inertia + Syy + Mqq;
+    acc[ix] = fx - M * g * sth + M * thd * vy + 2 * thd * Syd;
+    acc[iy] = fy - M * g * cth - M * thd * vx + thd * thd * Sy;
+    acc[it] = mcg + (g * sth - thd * vy) * Sy - 2 * thd * (Syyd + Mqqd);
+    for (size_t i = 0; i < n; i++) {
+        double Mi = row[rl->gmass + i], om = row[rl->omega + i], zt = row[rl->zeta + i];
+        A[(iq + i) * na + iq + i] = Mi;
+        acc[iq + i] = Q[i] - Mi * (2 * zt * om * qd[i] + om * om * q[i]) + thd * thd * Mi * q[i];
+    }
+    for (size_t k = 0; k < ns; k++) {
+        double mk = row[rl->sl_mass + k], xik = row[rl->sl_x + k] - xcg;
+        const double *ph = row + rl->sl_phi + k * n;
+        size_t r = iz + k;
+        A[r * na + r] = mk;
+        A[r * na + iy] = A[iy * na + r] = mk;
+        A[r * na + it] = A[it * na + r] = mk * xik;
+        acc[r] = -ck[k] * zd[k] - kk[k] * z[k] - mk * n0 + thd * thd * mk * yk[k];
+        for (size_t i = 0; i < n; i++) {
+            A[(iq + i) * na + iy] += mk * ph[i];
+            A[(iq + i) * na + it] += mk * xik * ph[i];
+            A[r * na + iq + i] = A[(iq + i) * na + r] = mk * ph[i];
+            for (size_t j = 0; j < n; j++) A[(iq + i) * na + iq + j] += mk * ph[i] * ph[j];
+            acc[iq + i] += -mk * ph[i] * n0 + thd * thd * mk * ph[i] * yk[k];
+        }
+    }
+    for (size_t i = 0; i < n; i++) {
+        A[iy * na + iq + i] = A[(iq + i) * na + iy];
+        A[it * na + iq + i] = A[(iq + i) * na + it];
+    }
+    if (cholesky_factor(A, na)) return FA_ELINALG;
+    cholesky_solve(A, acc, na);
+    return 0;
+}
+
 int fa_eom_rhs(double t, const double *y, double *dydt, void *params)
 {
     return fa_eom_eval((fa_eom *)params, t, y, dydt, NULL);
@@ -242,12 +319,31 @@ int fa_eom_eval(fa_eom *w, double t, const double *y, double *dydt, fa_aux *auxp
         f[iz + k] = -ck * zd[k] - kk * z[k] - mk * n0;
         for (size_t i = 0; i < n; i++) f[iq + i] += dph[i] * Ck - mk * ph[i] * n0;
     }
-    cholesky_solve(w->chol, f, na);
+    double vxdot = thd * vy - g * sth + ax;
+    if (s->equations == FA_EQ_FULL) {
+        double kk[FA_MAX_SLOSH], ck[FA_MAX_SLOSH], Qf[FA_MAX_MODES], full[FA_MAX_ACC + 1];
+        for (size_t k = 0; k < ns; k++) {
+            double mk = row[rl->sl_mass + k];
+            double w2 = m->slosh_scaled[k] ? row[rl->sl_k + k] * fmax(ax, 0.0) : row[rl->sl_k + k];
+            kk[k] = mk * w2;
+            ck[k] = 2 * row[rl->sl_zeta + k] * mk * sqrt(w2);
+        }
+        for (size_t i = 0; i < n; i++) {
+            Qf[i] = QA[i] + row[rl->phi_g + i] * (fyT + fyE);
+            if (s->tail_wags_dog) Qf[i] += m->ig * row[rl->dphi_g + i] * dldd;
+        }
+        if (full_equations(m, row, y, M, xcg, w->inertia, g, fx, fy, mcg, Qf, kk, ck, full))
+            return FA_ELINALG;
+        vxdot = full[0];
+        memcpy(f, full + 1, na * sizeof *f);
+    } else {
+        cholesky_solve(w->chol, f, na);
+    }
 
     /* rigid-body kinematics */
     dydt[FA_Y_R] = vx * cth - vy * sth;
     dydt[FA_Y_H] = vx * sth + vy * cth;
-    dydt[FA_Y_VX] = thd * vy - g * sth + ax;
+    dydt[FA_Y_VX] = vxdot;
     dydt[FA_Y_VY] = f[iy];
     dydt[FA_Y_THETA] = thd;
     dydt[FA_Y_THETADOT] = f[it];

@@ -617,6 +617,83 @@ static void test_closure_frozen_example(void **st)
     api_issues_free(&is);
 }
 
+/* Full equations (MODEL.md §6.2, §13 test 1): free flight with g = 0, no aero, thrust or
+ * damping, frozen tables, random initial q, q', zeta, zeta', theta', Vx, Vy.  The energy
+ * T + U, the inertial linear momentum (p_R, p_H) and the angular momentum about the launch
+ * point are constant within 1e-9 relative over 30 s (rtol 1e-12; the baseline equations
+ * drift at second order in the amplitudes: 7e-6 here). */
+static void test_full_equations_conservation(void **st)
+{
+    (void)st;
+    static beam_vehicle v;
+    double c[2] = {1, 1};
+    uniform(&v, 40, 0);
+    given_modes(&v, 2, c, 0.25);
+    double ms = 60, xs = 30, fs = 0.7;
+    slosh_given(&v, ms, xs, fs, 0);
+    v.s.equations = FA_EQ_FULL;
+    v.s.ode.rtol = 1e-12;
+    v.s.ode.atol = 1e-14;
+    v.s.t_final = 30;
+    v.s.output_interval = 0.5;
+    fa_layout l;
+    double *y = initial(&v, 2, 1, &l);
+    y[FA_Y_VX] = 800;
+    y[FA_Y_VY] = 15;
+    y[FA_Y_THETA] = 1.1;
+    y[FA_Y_THETADOT] = 0.02;
+    y[l.q] = 0.05;
+    y[l.q + 1] = -0.02;
+    y[l.qdot] = 0.3;
+    y[l.qdot + 1] = 0.1;
+    y[l.zeta] = 0.4;
+    y[l.zetadot] = -0.2;
+    fa_result *r = NULL;
+    fa_error err;
+    assert_int_equal(fa_flight_run(&v.s, NULL, &r, &err), FA_REACHED_END);
+    double Mb = M_LIN * L_BEAM, M = Mb + ms, xcg = (Mb * L_BEAM / 2 + ms * xs) / M;
+    double Ip = Mb * L_BEAM * L_BEAM / 12 + Mb * pow(L_BEAM / 2 - xcg, 2) + ms * pow(xs - xcg, 2);
+    double xi = xs - xcg, ks = ms * pow(2 * FA_PI * fs, 2);
+    double ph[2], w[2], Mi = M_LIN * L_BEAM / 4;
+    for (int k = 0; k < 2; k++) {
+        ph[k] = analytic_phi(k, xs, NULL) / 2;
+        w[k] = analytic_omega(k) * 0.25;
+    }
+    double ref[4] = {0}, dev[4] = {0}, scale[4] = {0};
+    for (size_t k = 0; k < r->n_out; k++) {
+        size_t C = r->cap_out;
+        double vx = r->hist[FA_H_VX][k], vy = r->hist[FA_H_VY][k];
+        double th = r->hist[FA_H_THETA][k] * FA_DEG, thd = r->hist[FA_H_THETADOT][k] * FA_DEG;
+        double q1 = r->mode_q[k], q2 = r->mode_q[C + k];
+        double q1d = r->mode_qdot[k], q2d = r->mode_qdot[C + k];
+        double z = r->slosh[k], zd = r->slosh_dot[k];
+        double yk = ph[0] * q1 + ph[1] * q2 + z, ykd = ph[0] * q1d + ph[1] * q2d + zd;
+        double T = 0.5 * M * (vx * vx + vy * vy) + 0.5 * Ip * thd * thd +
+                   0.5 * Mi * (q1d * q1d + q2d * q2d) + 0.5 * thd * thd * Mi * (q1 * q1 + q2 * q2) +
+                   ms * (0.5 * ykd * ykd + vy * ykd + thd * xi * ykd - vx * thd * yk +
+                         0.5 * thd * thd * yk * yk);
+        double U = 0.5 * Mi * (w[0] * w[0] * q1 * q1 + w[1] * w[1] * q2 * q2) + 0.5 * ks * z * z;
+        double Px = M * vx - thd * ms * yk, Py = M * vy + ms * ykd;
+        double pR = Px * cos(th) - Py * sin(th), pH = Px * sin(th) + Py * cos(th);
+        double ptheta = Ip * thd + thd * Mi * (q1 * q1 + q2 * q2) +
+                        ms * (xi * ykd - vx * yk + thd * yk * yk);
+        double R0 = r->hist[FA_H_RANGE][k], H0 = r->hist[FA_H_ALTITUDE][k];
+        double LO = ptheta + R0 * pH - H0 * pR;
+        double q4[4] = {T + U, pR, pH, LO};
+        double sc[4] = {T + U, M * 800, M * 800, fabs(LO) + M * 800 * (fabs(R0) + fabs(H0))};
+        for (int i = 0; i < 4; i++) {
+            if (k == 0) ref[i] = q4[i];
+            dev[i] = fmax(dev[i], fabs(q4[i] - ref[i]));
+            scale[i] = fmax(scale[i], sc[i]);
+        }
+    }
+    const char *names[4] = {"energy", "p_R", "p_H", "angular momentum"};
+    for (int i = 0; i < 4; i++)
+        if (!(dev[i] <= 1e-9 * scale[i]))
+            fail_msg("%s drifts by %g relative", names[i], dev[i] / scale[i]);
+    fa_result_free(&r);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -628,6 +705,7 @@ int main(void)
         cmocka_unit_test(test_normalization_invariance),
         cmocka_unit_test(test_quasi_static_moment),
         cmocka_unit_test(test_closure_frozen_example),
+        cmocka_unit_test(test_full_equations_conservation),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
