@@ -694,6 +694,71 @@ static void test_full_equations_conservation(void **st)
     fa_result_free(&r);
 }
 
+/* Force summation and mode displacement agree when the modes respond statically and the
+ * load is smooth (MODEL.md §13 test 11): a uniform free-free beam under an exponentially
+ * decaying normal-force distribution from the nose (lambda = 40 ft, no discontinuity on the
+ * body), slowly diverging in pitch at 0.5/s, far below its first bending frequency
+ * (22 rad/s).  Damping 5 %: the quasi-static lag 2 zeta/w times the growth rate is 0.2 %,
+ * and by 4 s the start-up transient has decayed to e^-4.4 of a load that has since grown
+ * 7-fold.  With 8 modes the two methods agree within 1 % of the peak moment at 30 and 50 ft
+ * over 4-6 s; with 2 modes the
+ * difference is several times larger (MODEL.md §8.3: mode displacement truncates the
+ * quasi-static response, force summation only the elastic inertia). */
+static double fs_md_difference(size_t modes)
+{
+    static beam_vehicle v;
+    uniform(&v, 80, modes);
+    v.s.modal_damping = 0.05;
+    v.s.aero_on = 1;
+    v.s.aero_pitch_damping = 0;
+    v.cn_y[0] = 2.0;
+    v.aero[0] = (fa_aero_component){.kind = FA_AERO_EXP_DECAY, .x1 = 100, .decay_length = 40};
+    tab(&v.aero[0].cn_alpha, 1, v.zero, v.cn_y);
+    v.s.aero = v.aero;
+    v.s.n_aero = 1;
+    static double stn[2] = {30, 50};
+    v.s.stations = stn;
+    v.s.n_stations = 2;
+    v.s.compare_rigid = 0;
+    v.s.t_final = 6;
+    v.s.output_interval = 0.02;
+    v.s.ode.rtol = 1e-8;
+    v.s.ode.atol = 1e-10;
+    fa_layout l;
+    double *y = initial(&v, modes, 0, &l);
+    double V = 300, a0 = 0.1 * FA_DEG;
+    y[FA_Y_VX] = V * cos(a0);
+    y[FA_Y_VY] = -V * sin(a0);
+    y[FA_Y_THETA] = FA_PI / 2 + a0;
+    fa_result *r = NULL;
+    fa_error err;
+    int rc = fa_flight_run(&v.s, NULL, &r, &err);
+    if (rc != FA_REACHED_END) fail_msg("rc %d %s", rc, err.message);
+    double worst = 0;
+    for (size_t i = 0; i < 2; i++) {
+        double peak = 0, diff = 0;
+        for (size_t k = 0; k < r->n_out; k++) {
+            if (r->hist[FA_H_T][k] < 4) continue;
+            double fs = r->bending[i * r->cap_out + k], md = r->bending_md[i * r->cap_out + k];
+            peak = fmax(peak, fabs(fs));
+            diff = fmax(diff, fabs(fs - md));
+        }
+        if (!(peak > 100)) fail_msg("peak bending moment %g too small for the test", peak);
+        worst = fmax(worst, diff / peak);
+    }
+    fa_result_free(&r);
+    return worst;
+}
+
+static void test_force_summation_vs_mode_displacement(void **st)
+{
+    (void)st;
+    double d8 = fs_md_difference(8), d2 = fs_md_difference(2);
+    printf("force summation vs mode displacement: 8 modes %.3g, 2 modes %.3g\n", d8, d2);
+    assert_true(d8 < 0.01);
+    assert_true(d2 > 2 * d8);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -706,6 +771,7 @@ int main(void)
         cmocka_unit_test(test_quasi_static_moment),
         cmocka_unit_test(test_closure_frozen_example),
         cmocka_unit_test(test_full_equations_conservation),
+        cmocka_unit_test(test_force_summation_vs_mode_displacement),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
