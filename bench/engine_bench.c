@@ -1,0 +1,200 @@
+/* Engine benchmark (figures, not assertions): flies the built-in example, rigid (issue 2)
+ * and flexible (issue 3), per integrator, and prints wall time per flight, steps, RHS
+ * evaluations, ns per RHS evaluation (measured by itself on a mid-flight state), the
+ * eigen-solve time per table time, and a work-precision table against a 1e-11 reference.
+ *   build/bench/engine_bench [--quick]                                                    */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "api/api.h"
+#include "engine/internal.h"
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static int cmp(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+typedef struct {
+    double qmax, h_end, mb[2], wall;
+    fa_ode_stats st;
+} outcome;
+
+static int fly(const fa_spec *s, outcome *o)
+{
+    fa_result *r = NULL;
+    fa_error err;
+    double t0 = now();
+    int rc = fa_flight_run(s, NULL, &r, &err);
+    o->wall = now() - t0;
+    if (rc != FA_REACHED_END) {
+        fprintf(stderr, "flight failed: %d %s %s\n", rc, err.message, r ? r->reason : "");
+        fa_result_free(&r);
+        return -1;
+    }
+    o->qmax = r->max_q.value;
+    o->h_end = r->hist[FA_H_ALTITUDE][r->n_out - 1];
+    for (size_t i = 0; i < 2 && i < r->n_stations; i++)
+        o->mb[i] = fmax(fabs(r->peaks[i].max), fabs(r->peaks[i].min));
+    o->st = r->stats;
+    fa_result_free(&r);
+    return 0;
+}
+
+/* ns per RHS evaluation on the state of the flight at t_mid, table time moving (no cache
+ * hits: the worst case), and with the stage-time cache hit (same t). */
+static void rhs_cost(const fa_spec *s, double t_mid, double *ns_moving, double *ns_same)
+{
+    fa_spec sp = *s;
+    sp.t_final = t_mid;
+    sp.compare_rigid = 0;
+    fa_model m;
+    fa_error err;
+    if (sp.ref_area <= 0) sp.ref_area = FA_PI * sp.diameter * sp.diameter / 4;
+    if (fa_model_build(&m, &sp, NULL, &err)) return;
+    fa_eom w = {0};
+    w.m = &m;
+    double y[64] = {0}, dy[64];
+    y[FA_Y_H] = 36000;
+    y[FA_Y_VX] = 1600;
+    y[FA_Y_VY] = -50;
+    y[FA_Y_THETA] = 0.95;
+    for (size_t i = 0; i < m.n_modes; i++) y[m.lay.q + i] = 0.05 / (double)(i + 1);
+    int n = 200000;
+    double t0 = now();
+    for (int k = 0; k < n; k++) fa_eom_rhs(t_mid + 1e-6 * k, y, dy, &w);
+    *ns_moving = (now() - t0) / n * 1e9;
+    t0 = now();
+    for (int k = 0; k < n; k++) fa_eom_rhs(t_mid, y, dy, &w);
+    *ns_same = (now() - t0) / n * 1e9;
+    fa_model_free(&m);
+}
+
+static void eigen_cost(const fa_spec *s)
+{
+    fa_spec sp = *s;
+    sp.compare_rigid = 0;
+    if (sp.ref_area <= 0) sp.ref_area = FA_PI * sp.diameter * sp.diameter / 4;
+    sp.pitch_kind = FA_PITCH_TABLE; /* model only: skip the pitch reference */
+    static double zx[1] = {0}, zy[1] = {1.5};
+    sp.pitch_table = (fa_table){1, zx, zy};
+    fa_model m;
+    fa_error err;
+    sp.n_modes = 0;
+    double t0 = now();
+    for (int k = 0; k < 20; k++) {
+        fa_model_build(&m, &sp, NULL, &err);
+        fa_model_free(&m);
+    }
+    double rigid = (now() - t0) / 20;
+    sp.n_modes = s->n_modes;
+    t0 = now();
+    for (int k = 0; k < 20; k++) {
+        fa_model_build(&m, &sp, NULL, &err);
+        fa_model_free(&m);
+    }
+    double flex = (now() - t0) / 20;
+    printf("  model build: %.2f ms rigid, %.2f ms with %zu modes at %zu table times -> "
+           "eigen-solve %.3f ms per table time\n",
+           rigid * 1e3, flex * 1e3, s->n_modes, s->n_table_times,
+           (flex - rigid) / (double)s->n_table_times * 1e3);
+}
+
+static void bench_case(const char *title, const fa_spec *base, double t_final, int quick)
+{
+    const char *methods[2] = {"rk4-richardson", "dopri5"};
+    printf("\n== %s (to %.0f s, rtol 1e-6)\n", title, t_final);
+    printf("  %-15s %10s %8s %8s %10s %10s\n", "method", "ms/flight", "steps", "rejected",
+           "rhs evals", "ns/rhs*");
+    for (int mi = 0; mi < 2; mi++) {
+        fa_spec s = *base;
+        s.method = methods[mi];
+        s.t_final = t_final;
+        s.ode.rtol = 1e-6;
+        s.compare_rigid = 0;
+        int reps = quick ? 3 : 9;
+        double w[16];
+        outcome o;
+        for (int k = 0; k < reps; k++) {
+            if (fly(&s, &o)) return;
+            w[k] = o.wall;
+        }
+        qsort(w, (size_t)reps, sizeof *w, cmp);
+        printf("  %-15s %10.2f %8lu %8lu %10lu %10.0f\n", methods[mi], w[reps / 2] * 1e3,
+               o.st.steps, o.st.rejected_steps, o.st.rhs_evaluations,
+               w[reps / 2] / (double)o.st.rhs_evaluations * 1e9);
+    }
+    double nm = NAN, nsame = NAN;
+    rhs_cost(base, 60.0, &nm, &nsame);
+    printf("  RHS alone: %.0f ns per evaluation (table time moving), %.0f ns (same stage "
+           "time, cached factor)\n  (* ns/rhs above = whole flight / evaluations: includes "
+           "model build, output sampling, loads)\n",
+           nm, nsame);
+    if (base->n_modes) eigen_cost(base);
+
+    /* work-precision against a 1e-11 reference (rk4-richardson) */
+    fa_spec ref = *base;
+    ref.t_final = t_final;
+    ref.ode.rtol = 1e-11;
+    ref.ode.atol = 1e-13;
+    ref.ode.dt_max = 0.01;
+    ref.compare_rigid = 0;
+    outcome R;
+    if (fly(&ref, &R)) return;
+    int nmb = base->n_stations >= 2 && base->n_modes ? 2 : 0;
+    printf("  work-precision (relative error vs rtol 1e-11 reference):\n");
+    printf("  %-15s %7s %8s %10s %10s%s\n", "method", "rtol", "rhs", "peak q", "final h",
+           nmb ? "     Mb(st1)    Mb(st2)" : "");
+    for (int mi = 0; mi < 2; mi++) {
+        for (int e = 3; e <= 9; e += quick ? 3 : 1) {
+            fa_spec s = *base;
+            s.method = methods[mi];
+            s.t_final = t_final;
+            s.ode.rtol = pow(10, -e);
+            s.ode.atol = 1e-2 * s.ode.rtol;
+            s.compare_rigid = 0;
+            outcome o;
+            if (fly(&s, &o)) continue;
+            printf("  %-15s %7.0e %8lu %10.2e %10.2e", methods[mi], s.ode.rtol,
+                   o.st.rhs_evaluations, fabs(o.qmax - R.qmax) / R.qmax,
+                   fabs(o.h_end - R.h_end) / R.h_end);
+            for (int i = 0; i < nmb; i++) printf(" %10.2e", fabs(o.mb[i] - R.mb[i]) / R.mb[i]);
+            printf("\n");
+        }
+    }
+}
+
+int main(int argc, char **argv)
+{
+    int quick = argc > 1 && !strcmp(argv[1], "--quick");
+    const char *names[2] = {"rigid", "paper"};
+    const char *titles[2] = {"rigid example (issue 2)",
+                             "flexible example: 3 modes, 2 slosh, loads at 2 stations + "
+                             "envelope (issue 3)"};
+    double tf[2] = {90, 90};
+    for (int c = 0; c < 2; c++) {
+        char *txt = api_example_spec(names[c]);
+        api_issues is;
+        api_issues_init(&is);
+        api_job *job = NULL;
+        if (api_job_parse(txt, strlen(txt), &job, &is)) {
+            fprintf(stderr, "example does not parse\n");
+            return 1;
+        }
+        free(txt);
+        bench_case(titles[c], api_job_spec(job), tf[c], quick);
+        api_job_free(&job);
+        api_issues_free(&is);
+    }
+    return 0;
+}
