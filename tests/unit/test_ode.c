@@ -415,6 +415,74 @@ static void test_richardson_ratio_32(void **state)
     ASSERT_IN(e1 / e2, 26.0, 39.4);
 }
 
+/* The MODEL §11 rule, exactly, on y' = -y from y = 1 with h = 0.2.  RK4 there is the
+ * polynomial R(z) = 1 + z + z^2/2 + z^3/6 + z^4/24: y1 = R(-h), y2 = R(-h/2)^2, estimate
+ * (y2 - y1)/15, accepted y+ = y2 + (y2 - y1)/15.  With rtol negligible the weighted error is
+ * |est| / atol, so choosing atol = |est| / target sets err = target: 1.1 rejects and halves,
+ * 0.9 accepts and keeps h, 0.9/32 accepts and doubles, 1.1/32 accepts and keeps.  (The 10 %
+ * margins are far above the ~1e-14 rounding of est.) */
+static int neg_rhs(double t, const double *y, double *f, void *p)
+{
+    (void)t, (void)p;
+    f[0] = -y[0];
+    return 0;
+}
+
+static double rk4_poly(double z) { return 1 + z + z * z / 2 + z * z * z / 6 + z * z * z * z / 24; }
+
+static void test_richardson_rule(void **state)
+{
+    (void)state;
+    const double h = 0.2, y1 = rk4_poly(-h), y2 = rk4_poly(-h / 2) * rk4_poly(-h / 2);
+    const double est = (y2 - y1) / 15.0, yplus = y2 + est;
+    const struct {
+        double target;
+        unsigned long rejected;
+        double dt_taken, next_dt;
+    } cases[] = {
+        {1.1, 1, h / 2, h / 2},           /* reject, halve; the retry's err ~1.1/32: keep */
+        {0.9, 0, h, h},                   /* accept, keep */
+        {0.9 / 32, 0, h, 2 * h},          /* accept, double */
+        {1.1 / 32, 0, h, h},              /* accept, keep */
+    };
+    const fa_ode_system sys = {neg_rhs, 1, NULL};
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+        fa_ode_opts o = adaptive_opts(1e-15, fabs(est) / cases[c].target);
+        o.dt_initial = h;
+        fa_evolve *e = make(fa_stepper_rk4_richardson, 1, &o);
+        double t = 0.0, y[1] = {1.0};
+        assert_int_equal(fa_evolve_step(e, &sys, &t, 10.0, y), FA_OK);
+        const fa_ode_stats *st = fa_evolve_stats(e);
+        assert_int_equal(st->steps, 1);
+        assert_int_equal(st->rejected_steps, cases[c].rejected);
+        assert_true(st->last_dt == cases[c].dt_taken && t == cases[c].dt_taken);
+        assert_true(fa_evolve_next_dt(e) == cases[c].next_dt);
+        assert_int_equal(st->rhs_evaluations, 1 + 11 + 10 * cases[c].rejected);
+        if (cases[c].rejected == 0) ASSERT_LE(fabs(y[0] - yplus), 1e-15); /* y+ is kept */
+        fa_evolve_free(&e);
+    }
+}
+
+/* The standard controller of dopri5: after an accepted step the next one is
+ * h * clamp(0.9 err^(-1/5), 0.2, 5).  Two checks that need no access to err: a step far
+ * below the tolerance grows the next one by the full factor 5, and growth never exceeds
+ * dt_max. */
+static void test_dopri5_growth(void **state)
+{
+    (void)state;
+    const fa_ode_system sys = {neg_rhs, 1, NULL};
+    fa_ode_opts o = adaptive_opts(1e-3, 1e-3);
+    o.dt_initial = 1e-4; /* local error ~1e-22: err ~1e-19, fac = 5 */
+    fa_evolve *e = make(fa_stepper_dopri5, 1, &o);
+    double t = 0.0, y[1] = {1.0};
+    assert_int_equal(fa_evolve_step(e, &sys, &t, 10.0, y), FA_OK);
+    assert_true(fa_evolve_next_dt(e) == 5e-4);
+    for (int i = 0; i < 20; i++) assert_int_equal(fa_evolve_step(e, &sys, &t, 10.0, y), FA_OK);
+    ASSERT_LE(fa_evolve_stats(e)->max_dt_used, 1.0);
+    ASSERT_LE(fa_evolve_next_dt(e), 1.0);
+    fa_evolve_free(&e);
+}
+
 /* ---------------------------------------------------------------------------------------- */
 /* Tolerance proportionality                                                                 */
 /* ---------------------------------------------------------------------------------------- */
@@ -783,6 +851,58 @@ static void test_dense_adaptive(void **state)
     }
 }
 
+/* The caller may change the state (an event), the system's params, or t between calls: the
+ * derivative kept from the last step must then be recomputed.  E.g. restarting x'' = -x at
+ * t = 1 from (1, 0) must follow cos(t - 1) (1e-7 as in the landing test); a stale
+ * derivative would make the first step O(h) wrong. */
+static int harm_scaled_rhs(double t, const double *y, double *f, void *p)
+{
+    (void)t;
+    const double w2 = *(const double *)p;
+    f[0] = y[1];
+    f[1] = -w2 * y[0];
+    return 0;
+}
+
+static void test_caller_changes_state(void **state)
+{
+    (void)state;
+    for (int k = 0; k < N_TYPES; k++) {
+        const fa_stepper_type *type = types()[k];
+        fa_ode_opts o = type == fa_stepper_rk4 ? fixed_opts(0.01) : adaptive_opts(1e-9, 1e-9);
+        fa_evolve *e = make(type, 2, &o);
+        double w2a = 1.0, w2b = 1.0;
+        fa_ode_system sys = {harm_scaled_rhs, 2, &w2a};
+        double t = 0.0, y[2] = {1.0, 0.0};
+        assert_int_equal(fa_evolve_apply(e, &sys, &t, 1.0, y, NULL), FA_OK);
+        y[0] = 1.0; /* event: new state at the same t */
+        y[1] = 0.0;
+        assert_int_equal(fa_evolve_apply(e, &sys, &t, 1.5, y, NULL), FA_OK);
+        ASSERT_LE(fabs(y[0] - cos(0.5)), 1e-7);
+        ASSERT_LE(fabs(y[1] + sin(0.5)), 1e-7);
+        /* new params (another object with omega^2 = 4), same state: from (c, v) at 1.5,
+         * x(2) = c cos(1) + v/2 sin(1) */
+        const double c = y[0], v = y[1];
+        w2b = 4.0;
+        sys.params = &w2b;
+        assert_int_equal(fa_evolve_apply(e, &sys, &t, 2.0, y, NULL), FA_OK);
+        ASSERT_LE(fabs(y[0] - (c * cos(1.0) + 0.5 * v * sin(1.0))), 1e-7);
+        fa_evolve_free(&e);
+
+        /* same state, time moved by the caller, on y' = cos(t) y: from y(1) at t = 3,
+         * y(3.5) = y(1) exp(sin 3.5 - sin 3) */
+        e = make(type, 1, &o);
+        fa_ode_system sc = sys_of(&bank[2], NULL);
+        double tc = 0.0, yc[1] = {1.0};
+        assert_int_equal(fa_evolve_apply(e, &sc, &tc, 1.0, yc, NULL), FA_OK);
+        const double y1 = yc[0];
+        tc = 3.0;
+        assert_int_equal(fa_evolve_apply(e, &sc, &tc, 3.5, yc, NULL), FA_OK);
+        ASSERT_LE(fabs(yc[0] - y1 * exp(sin(3.5) - sin(3.0))), 1e-7);
+        fa_evolve_free(&e);
+    }
+}
+
 /* ---------------------------------------------------------------------------------------- */
 /* Failure paths                                                                             */
 /* ---------------------------------------------------------------------------------------- */
@@ -958,6 +1078,13 @@ static void test_step_min(void **state)
         assert_true(t == 0.0 && y[0] == 1.0 && y[1] == 0.0);
         assert_int_equal(fa_evolve_stats(e)->steps, 0);
         assert_int_equal(fa_evolve_stats(e)->rejected_steps, 1);
+        /* a rejected step just above dt_min is retried at dt_min before giving up */
+        fa_evolve_free(&e);
+        o.dt_initial = 0.75;
+        e = make(adaptive[k], 2, &o);
+        assert_int_equal(fa_evolve_apply(e, &sys, &t, 5.0, y, NULL), FA_ESTEP_MIN);
+        assert_int_equal(fa_evolve_stats(e)->rejected_steps, 2); /* 0.75, then 0.5 */
+        assert_true(t == 0.0);
         /* a looser dt_min lets the same run through, and dt_min is respected */
         fa_evolve_free(&e);
         o.dt_min = 1e-3;
@@ -1150,6 +1277,8 @@ int main(void)
         cmocka_unit_test(test_order_rk4_richardson),
         cmocka_unit_test(test_order_dopri5),
         cmocka_unit_test(test_richardson_ratio_32),
+        cmocka_unit_test(test_richardson_rule),
+        cmocka_unit_test(test_dopri5_growth),
         cmocka_unit_test(test_tolerance_rk4_richardson),
         cmocka_unit_test(test_tolerance_dopri5),
         cmocka_unit_test(test_exact_landing),
@@ -1159,6 +1288,7 @@ int main(void)
         cmocka_unit_test(test_reference_reproduced),
         cmocka_unit_test(test_dense_order),
         cmocka_unit_test(test_dense_adaptive),
+        cmocka_unit_test(test_caller_changes_state),
         cmocka_unit_test(test_nonfinite),
         cmocka_unit_test(test_rhs_abort),
         cmocka_unit_test(test_rhs_recoverable),
