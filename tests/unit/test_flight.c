@@ -313,6 +313,76 @@ static void test_failure_keeps_history(void **st)
     assert_string_equal(err.path, "vehicle.propulsion.thrust");
 }
 
+/* Allocation failures through the allocator hook: with the n-th allocation failing, for every
+ * n up to the number the flight makes, the flight returns FA_ENOMEM with no result and no
+ * leak (the sanitizer builds check the leaks); with no failure it succeeds. */
+typedef struct {
+    long count, fail_at;
+} alloc_ctl;
+
+static void *failing_alloc(void *ud, void *ptr, size_t size)
+{
+    alloc_ctl *c = ud;
+    if (size == 0) {
+        free(ptr);
+        return NULL;
+    }
+    if (c->fail_at >= 0 && c->count++ == c->fail_at) return NULL;
+    return realloc(ptr, size);
+}
+
+static void test_allocation_failures(void **st)
+{
+    (void)st;
+    vehicle v;
+    cylinder(&v);
+    v.thrust_y[0] = 2 * 1000 * FA_G0_US;
+    v.s.t_final = 2;
+    alloc_ctl c = {0, -1};
+    fa_alloc a = {failing_alloc, &c};
+    fa_run_opts o = {&a, NULL, NULL, NULL};
+    fa_result *r = NULL;
+    fa_error err;
+    c.fail_at = 1 << 30; /* count only */
+    assert_int_equal(fa_flight_run(&v.s, &o, &r, &err), FA_REACHED_END);
+    fa_result_free(&r);
+    long total = c.count;
+    assert_true(total > 10);
+    for (long n = 0; n < total; n++) {
+        c.count = 0;
+        c.fail_at = n;
+        int rc = fa_flight_run(&v.s, &o, &r, &err);
+        if (rc != FA_ENOMEM) fail_msg("allocation %ld of %ld failing gave %d", n, total, rc);
+        assert_null(r);
+    }
+}
+
+/* A step-size floor the flight cannot respect fails with FA_ESTEP_MIN and keeps the history
+ * up to the last accepted step, with the reason. */
+static void test_step_floor_keeps_history(void **st)
+{
+    (void)st;
+    vehicle v;
+    cylinder(&v);
+    nose_aero(&v);
+    v.thrust_y[0] = 2 * 1000 * FA_G0_US;
+    v.ca_y[0] = 0.3;
+    set_table(&v.s.axial_coeff, 1, v.ca_x, v.ca_y);
+    /* a 500 rad/s actuator: RK4 is unstable above h = 2.8/500 s, far below the floor */
+    v.s.actuator_tau = 0.002;
+    v.s.actuator_omega = 500;
+    v.s.ode.dt_min = 0.02;
+    v.s.ode.dt_initial = 0.05;
+    v.s.t_final = 30;
+    fa_result *r = fly(&v.s, FA_ESTEP_MIN);
+    assert_non_null(r);
+    assert_true(r->n_out >= 1);
+    assert_int_equal(r->status, FA_ESTEP_MIN);
+    assert_non_null(strstr(r->reason, "dt_min"));
+    for (size_t k = 0; k < r->n_out; k++) assert_true(isfinite(r->hist[FA_H_ALTITUDE][k]));
+    fa_result_free(&r);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -321,6 +391,8 @@ int main(void)
         cmocka_unit_test(test_unstable_divergence),
         cmocka_unit_test(test_constant_wind_trim),
         cmocka_unit_test(test_failure_keeps_history),
+        cmocka_unit_test(test_allocation_failures),
+        cmocka_unit_test(test_step_floor_keeps_history),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
