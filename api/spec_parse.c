@@ -815,7 +815,7 @@ static void parse_slosh_given(P *p, const cJSON *v, cJSON *ev, fa_spec *s)
                 double *t = NULL, *y[4] = {NULL, NULL, NULL, NULL};
                 size_t nt = 0, ny[4] = {0, 0, 0, 0};
                 static const char *const yk[4] = {"mass", "station", "frequency", "damping"};
-                const rule ry[4] = {R_NONNEG, R_STATION, R_POS, R_DAMP};
+                const rule ry[4] = {R_POS, R_STATION, R_POS, R_DAMP};
                 int ok = num_array_member(p, c, ec, "time", REQ, 1, API_MAX_TABLE, R_ANY, 1, 1,
                                           &t, &nt);
                 for (int j = 0; j < 4; j++) {

@@ -27,6 +27,9 @@ double fa_propellant_used(const fa_spec *s, double t)
     return pre + fa_table_integral(&s->mass_flow, t);
 }
 
+/* Diagonal floor of a slosh mass relative to the vehicle mass (only for a drained tank). */
+#define SLOSH_MASS_FLOOR 1e-12
+
 /* Cholesky factor of the SPD matrix A (n x n row-major, lower triangle overwritten).
  * Returns 0, or -1 when A is not positive definite. */
 static int cholesky_factor(double *A, size_t n)
@@ -77,7 +80,9 @@ static void mass_matrix(const fa_model *m, const double *row, double M, double x
         double mk = row[rl->sl_mass + k], xik = row[rl->sl_x + k] - xcg;
         const double *ph = row + rl->sl_phi + k * n;
         size_t r = iz + k;
-        Mm[r * na + r] = mk;
+        /* a drained tank has no slosh mass: keep the matrix definite, the DOF then decouples
+           and stays at rest (its forcing is zero too) */
+        Mm[r * na + r] = fmax(mk, SLOSH_MASS_FLOOR * M);
         Mm[r * na + iy] = Mm[iy * na + r] = mk;
         Mm[r * na + it] = Mm[it * na + r] = mk * xik;
         for (size_t i = 0; i < n; i++) {
@@ -149,7 +154,7 @@ static int full_equations(const fa_model *m, const double *row, const double *y,
         double mk = row[rl->sl_mass + k], xik = row[rl->sl_x + k] - xcg;
         const double *ph = row + rl->sl_phi + k * n;
         size_t r = iz + k;
-        A[r * na + r] = mk;
+        A[r * na + r] = fmax(mk, SLOSH_MASS_FLOOR * M);
         A[r * na + iy] = A[iy * na + r] = mk;
         A[r * na + it] = A[it * na + r] = mk * xik;
         acc[r] = -ck[k] * zd[k] - kk[k] * z[k] - mk * n0 + thd * thd * mk * yk[k];

@@ -191,6 +191,35 @@ static const bad_case bad_cases[] = {
                                "\"generalized_mass\":[[100],[100]],\"shape\":[[[1,1]],[[1,1]]],"
                                "\"slope\":[[[0,0]],[[0,0]]]}"},
      {"vehicle.modes.frequency[1][0]"}, "> 0"},
+    /* bending-mode and slosh data (issue 3) */
+    {"slosh mass not positive", {"vehicle.slosh=[{\"name\":\"x\",\"time\":[0,10],\"mass\":[5,0],"
+                                 "\"station\":[30,30],\"frequency\":[0.5,0.5],\"damping\":[0.05,0.05]}]"},
+     {"vehicle.slosh[0].mass[1]"}, "> 0"},
+    {"slosh frequency not positive", {"vehicle.slosh=[{\"name\":\"x\",\"time\":[0],\"mass\":[5],"
+                                      "\"station\":[30],\"frequency\":[-1],\"damping\":[0.05]}]"},
+     {"vehicle.slosh[0].frequency[0]"}, "> 0"},
+    {"slosh station off the vehicle", {"vehicle.slosh=[{\"name\":\"x\",\"time\":[0],\"mass\":[5],"
+                                       "\"station\":[300],\"frequency\":[0.5],\"damping\":[0.05]}]"},
+     {"vehicle.slosh[0].station[0]"}, "on the vehicle"},
+    {"slosh arrays of different lengths", {"vehicle.slosh=[{\"name\":\"x\",\"time\":[0,10],\"mass\":[5],"
+                                           "\"station\":[30,30],\"frequency\":[0.5,0.5],\"damping\":[0.05,0.05]}]"},
+     {"vehicle.slosh[0].mass"}, "same length"},
+    {"tank slosh damping out of range", {"vehicle.tanks[0].slosh_damping=1.5"},
+     {"vehicle.tanks[0].slosh_damping"}, "1.5"},
+    {"stiffness not positive", {"vehicle.structure.stiffness.EI[1]=0"},
+     {"vehicle.structure.stiffness.EI[1]"}, "> 0"},
+    {"given modes generalized mass", {"vehicle.modes={\"time\":[0],\"station\":[0,180],\"frequency\":[[2]],"
+                                      "\"damping\":[[0.01]],\"generalized_mass\":[[-1]],"
+                                      "\"shape\":[[[1,1]]],\"slope\":[[[0,0]]]}"},
+     {"vehicle.modes.generalized_mass[0][0]"}, "> 0"},
+    {"given modes times", {"vehicle.modes={\"time\":[0,10],\"station\":[0,180],\"frequency\":[[2]],"
+                           "\"damping\":[[0.01]],\"generalized_mass\":[[100]],"
+                           "\"shape\":[[[1,1]]],\"slope\":[[[0,0]]]}"},
+     {"vehicle.modes.frequency"}, NULL},
+    {"given modes station off the vehicle", {"vehicle.modes={\"time\":[0],\"station\":[0,181],\"frequency\":[[2]],"
+                                             "\"damping\":[[0.01]],\"generalized_mass\":[[100]],"
+                                             "\"shape\":[[[1,1]]],\"slope\":[[[0,0]]]}"},
+     {"vehicle.modes.station[1]"}, NULL},
     {"engine check (liquid past the nose)", {"vehicle.tanks[1].propellant_mass=1e7"},
      {"vehicle.tanks"}, "nose"},
     {"several problems at once",
