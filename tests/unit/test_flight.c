@@ -13,6 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "api/api.h"
 #include "engine/flexascent.h"
 #include "testutil.h"
 
@@ -383,6 +384,38 @@ static void test_step_floor_keeps_history(void **st)
     fa_result_free(&r);
 }
 
+/* The example, rigid, without wind: the zero-lift attitude program (the engine's own
+ * point-mass gravity turn) keeps |alpha| below 0.5 deg after 30 s with the command-rate
+ * feed-forward on (MODEL.md §13 test 7; 0.39 deg measured: the point-mass reference has no
+ * normal force or control dynamics), and below 1 deg without it (0.48 deg measured: the
+ * K_R theta_c' lag adds to it).  A program that is not zero-lift (e.g. a sign error in the gravity turn or
+ * in the thrust/drag of the reference run) gives several degrees. */
+static void test_zero_lift_no_wind(void **st)
+{
+    (void)st;
+    char *txt = api_example_spec("rigid");
+    api_issues is;
+    api_issues_init(&is);
+    api_job *job = NULL;
+    assert_int_equal(api_job_parse(txt, strlen(txt), &job, &is), FA_OK);
+    free(txt);
+    for (int ff = 1; ff >= 0; ff--) {
+        fa_spec s = *api_job_spec(job);
+        s.wind.n = 0;
+        s.command_rate_feedforward = ff;
+        fa_result *r = fly(&s, FA_REACHED_END);
+        double amax = 0;
+        for (size_t k = 0; k < r->n_out; k++)
+            if (r->hist[FA_H_T][k] >= 30) amax = fmax(amax, fabs(r->hist[FA_H_ALPHA][k]));
+        double bound = ff ? 0.5 : 1.0;
+        if (!(amax < bound)) fail_msg("max |alpha| after 30 s = %g deg (feed-forward %d)", amax, ff);
+        assert_true(r->max_q.value > 500); /* it really flew through max q */
+        fa_result_free(&r);
+    }
+    api_job_free(&job);
+    api_issues_free(&is);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -393,6 +426,7 @@ int main(void)
         cmocka_unit_test(test_failure_keeps_history),
         cmocka_unit_test(test_allocation_failures),
         cmocka_unit_test(test_step_floor_keeps_history),
+        cmocka_unit_test(test_zero_lift_no_wind),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
