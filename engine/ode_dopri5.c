@@ -37,27 +37,33 @@ static int dopri5_attempt(fa_evolve *e, const fa_ode_system *sys, double t, doub
 {
     const size_t n = e->dim;
     const int set = 1 - e->stage_set;
-    const double *y = e->pt[e->cur].y, *k1 = e->pt[e->cur].f;
-    double *k2 = stage(e, set, 2), *k3 = stage(e, set, 3), *k4 = stage(e, set, 4);
-    double *k5 = stage(e, set, 5), *k6 = stage(e, set, 6);
-    double *y5 = e->pt[e->nxt].y, *k7 = e->pt[e->nxt].f, *tmp = fa_ode_work(e, W_TMP);
+    /* distinct work vectors: restrict lets the compiler keep loads and vectorize */
+    const double *restrict y = e->pt[e->cur].y, *restrict k1 = e->pt[e->cur].f;
+    double *restrict k2 = stage(e, set, 2), *restrict k3 = stage(e, set, 3);
+    double *restrict k4 = stage(e, set, 4), *restrict k5 = stage(e, set, 5);
+    double *restrict k6 = stage(e, set, 6);
+    double *restrict y5 = e->pt[e->nxt].y, *restrict k7 = e->pt[e->nxt].f;
+    double *restrict tmp = fa_ode_work(e, W_TMP);
     int rc;
 
-    for (size_t j = 0; j < n; j++) tmp[j] = y[j] + h * A21 * k1[j];
+    const double a21 = h * A21, a31 = h * A31, a32 = h * A32, a41 = h * A41, a42 = h * A42,
+                 a43 = h * A43, a51 = h * A51, a52 = h * A52, a53 = h * A53, a54 = h * A54,
+                 a61 = h * A61, a62 = h * A62, a63 = h * A63, a64 = h * A64, a65 = h * A65,
+                 b1 = h * B1, b3 = h * B3, b4 = h * B4, b5 = h * B5, b6 = h * B6;
+    for (size_t j = 0; j < n; j++) tmp[j] = y[j] + a21 * k1[j];
     if ((rc = fa_ode_eval(e, sys, t + C2 * h, tmp, k2)) != 0) return rc;
-    for (size_t j = 0; j < n; j++) tmp[j] = y[j] + h * (A31 * k1[j] + A32 * k2[j]);
+    for (size_t j = 0; j < n; j++) tmp[j] = y[j] + a31 * k1[j] + a32 * k2[j];
     if ((rc = fa_ode_eval(e, sys, t + C3 * h, tmp, k3)) != 0) return rc;
-    for (size_t j = 0; j < n; j++) tmp[j] = y[j] + h * (A41 * k1[j] + A42 * k2[j] + A43 * k3[j]);
+    for (size_t j = 0; j < n; j++) tmp[j] = y[j] + a41 * k1[j] + a42 * k2[j] + a43 * k3[j];
     if ((rc = fa_ode_eval(e, sys, t + C4 * h, tmp, k4)) != 0) return rc;
     for (size_t j = 0; j < n; j++)
-        tmp[j] = y[j] + h * (A51 * k1[j] + A52 * k2[j] + A53 * k3[j] + A54 * k4[j]);
+        tmp[j] = y[j] + a51 * k1[j] + a52 * k2[j] + a53 * k3[j] + a54 * k4[j];
     if ((rc = fa_ode_eval(e, sys, t + C5 * h, tmp, k5)) != 0) return rc;
     for (size_t j = 0; j < n; j++)
-        tmp[j] = y[j] + h * (A61 * k1[j] + A62 * k2[j] + A63 * k3[j] + A64 * k4[j] +
-                             A65 * k5[j]);
+        tmp[j] = y[j] + a61 * k1[j] + a62 * k2[j] + a63 * k3[j] + a64 * k4[j] + a65 * k5[j];
     if ((rc = fa_ode_eval(e, sys, t + h, tmp, k6)) != 0) return rc;
     for (size_t j = 0; j < n; j++)
-        y5[j] = y[j] + h * (B1 * k1[j] + B3 * k3[j] + B4 * k4[j] + B5 * k5[j] + B6 * k6[j]);
+        y5[j] = y[j] + b1 * k1[j] + b3 * k3[j] + b4 * k4[j] + b5 * k5[j] + b6 * k6[j];
     if (!fa_ode_all_finite(y5, n)) { /* no point evaluating k7 */
         *err = NAN;
         return 0;
@@ -71,10 +77,11 @@ static int dopri5_attempt(fa_evolve *e, const fa_ode_system *sys, double t, doub
     /* Hairer's norm: RMS over components of e_j / (atol_j + rtol max(|y_j|, |y5_j|)). */
     const double rtol = e->opts.rtol;
     const double *atol = e->atol;
+    const double e1 = h * E1, e3 = h * E3, e4 = h * E4, e5 = h * E5, e6 = h * E6, e7 = h * E7;
     double s = 0.0;
     for (size_t j = 0; j < n; j++) {
-        const double ej = h * (E1 * k1[j] + E3 * k3[j] + E4 * k4[j] + E5 * k5[j] + E6 * k6[j] +
-                               E7 * k7[j]);
+        const double ej = e1 * k1[j] + e3 * k3[j] + e4 * k4[j] + e5 * k5[j] + e6 * k6[j] +
+                          e7 * k7[j];
         const double ay = fabs(y[j]), ay5 = fabs(y5[j]);
         const double r = ej / (atol[j] + rtol * (ay > ay5 ? ay : ay5));
         s += r * r;
