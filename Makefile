@@ -34,7 +34,7 @@ ALL_CFLAGS = $(BASE_CFLAGS) $(PKG_CFLAGS) $(CFLAGS)
 ALL_LDFLAGS = $(SANFLAGS) $(LDFLAGS)
 
 # Libraries (pkg-config where the package ships a .pc file)
-LAPACK_LIBS := $(shell $(PKG_CONFIG) --libs lapacke 2>/dev/null || echo -llapacke) -llapack -lblas
+LAPACK_LIBS := $(shell $(PKG_CONFIG) --libs lapacke lapack blas 2>/dev/null || echo -llapacke -llapack -lblas)
 CJSON_LIBS := $(shell $(PKG_CONFIG) --libs libcjson 2>/dev/null || echo -lcjson)
 MHD_LIBS := $(shell $(PKG_CONFIG) --libs libmicrohttpd 2>/dev/null)
 SQLITE_LIBS := $(shell $(PKG_CONFIG) --libs sqlite3 2>/dev/null)
@@ -88,6 +88,14 @@ $(LIB_API): $(call obj,$(API_SRC))
 $(LIB_RENDER): $(call obj,$(RENDER_SRC))
 	@mkdir -p $(dir $@)
 	$(AR) rcs $@ $^
+
+# Browser UI (issue 6): ui/* embedded as byte arrays by scripts/embed.sh into a generated
+# header that server/ui_assets.c includes; editing a file under ui/ rebuilds that one object.
+UI_FILES := $(sort $(wildcard ui/*.html ui/*.js ui/*.css))
+$(BUILD)/gen/ui_assets.gen.h: scripts/embed.sh $(UI_FILES)
+	scripts/embed.sh $@ $(UI_FILES)
+$(BUILD)/obj/server/ui_assets.o: $(BUILD)/gen/ui_assets.gen.h
+$(BUILD)/obj/server/ui_assets.o: PKG_CFLAGS += -I$(BUILD)/gen
 
 $(CLI_BIN): $(call obj,$(CLI_SRC)) $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE)
 	$(CC) $(ALL_LDFLAGS) -o $@ $(call obj,$(CLI_SRC)) $(LINK_ALL)

@@ -86,11 +86,14 @@ int fa_beam_modes(const fa_model *m, const double *em, const double *ei, size_t 
     double *gb = fa_calloc(al, (3 * KD + 1) * nd, sizeof(double));
     double *tmp = fa_calloc(al, nd, sizeof(double));
     lapack_int *ipiv = fa_calloc(al, nd, sizeof(lapack_int));
+    double *lwork = fa_calloc(al, 7 * nd, sizeof(double));
+    lapack_int *liwork = fa_calloc(al, 5 * nd, sizeof(lapack_int));
     double *z = fa_calloc(al, nd * want, sizeof(double));
     double *w = fa_calloc(al, nd, sizeof(double));
     lapack_int *ifail = fa_calloc(al, nd, sizeof(lapack_int));
     int rc = FA_OK;
-    if (!ka || !mb || !mb_copy || !ka_copy || !gb || !tmp || !ipiv || !z || !w || !ifail) {
+    if (!ka || !mb || !mb_copy || !ka_copy || !gb || !tmp || !ipiv || !lwork || !liwork || !z || !w ||
+        !ifail) {
         rc = FA_ENOMEM;
         fa_error_set(err, rc, "", "out of memory in the beam eigen-solve");
         goto done;
@@ -123,9 +126,11 @@ int fa_beam_modes(const fa_model *m, const double *em, const double *ei, size_t 
     memcpy(mb_copy, mb, ld * nd * sizeof(double));
     memcpy(ka_copy, ka, ld * nd * sizeof(double));
     lapack_int found = 0;
-    lapack_int info = LAPACKE_dsbgvx(LAPACK_COL_MAJOR, 'N', 'I', 'U', (lapack_int)nd, KD, KD, ka,
-                                     (lapack_int)ld, mb, (lapack_int)ld, NULL, 1, 0.0, 0.0, 1,
-                                     (lapack_int)want, 0.0, &found, w, NULL, 1, ifail);
+    /* the _work entry points take our work arrays: every allocation goes through the hook */
+    lapack_int info = LAPACKE_dsbgvx_work(LAPACK_COL_MAJOR, 'N', 'I', 'U', (lapack_int)nd, KD,
+                                          KD, ka, (lapack_int)ld, mb, (lapack_int)ld, NULL, 1,
+                                          0.0, 0.0, 1, (lapack_int)want, 0.0, &found, w, NULL,
+                                          1, lwork, liwork, ifail);
     if (info != 0 || (size_t)found < want) {
         rc = FA_EEIGEN;
         fa_error_set(err, rc, "vehicle.structure",
@@ -154,7 +159,7 @@ int fa_beam_modes(const fa_model *m, const double *em, const double *ei, size_t 
                 gb[(2 * KD + j - i) + i * lg] = v; /* (j, i) */
             }
         }
-        info = LAPACKE_dgbtrf(LAPACK_COL_MAJOR, (lapack_int)nd, (lapack_int)nd, KD, KD, gb,
+        info = LAPACKE_dgbtrf_work(LAPACK_COL_MAJOR, (lapack_int)nd, (lapack_int)nd, KD, KD, gb,
                               (lapack_int)lg, ipiv);
         if (info < 0) {
             rc = FA_EEIGEN;
@@ -166,7 +171,7 @@ int fa_beam_modes(const fa_model *m, const double *em, const double *ei, size_t 
         for (size_t d = 0; d < nd; d++) x[d] = 1.0 + 0.37 * sin(0.61 * (double)d + 0.2 * (double)c);
         for (int it = 0; it < INVIT_ITERATIONS; it++) {
             band_mul(mb_copy, ld, nd, x, tmp);
-            info = LAPACKE_dgbtrs(LAPACK_COL_MAJOR, 'N', (lapack_int)nd, KD, KD, 1, gb,
+            info = LAPACKE_dgbtrs_work(LAPACK_COL_MAJOR, 'N', (lapack_int)nd, KD, KD, 1, gb,
                                   (lapack_int)lg, ipiv, tmp, (lapack_int)nd);
             double nrm = sqrt(band_quad(mb_copy, ld, nd, tmp, tmp));
             if (info != 0 || !(nrm > 0) || !isfinite(nrm)) {
@@ -230,6 +235,8 @@ done:
     fa_free(al, gb);
     fa_free(al, tmp);
     fa_free(al, ipiv);
+    fa_free(al, lwork);
+    fa_free(al, liwork);
     fa_free(al, z);
     fa_free(al, w);
     fa_free(al, ifail);
