@@ -1,0 +1,989 @@
+/* flexascent browser UI: plain JavaScript, no libraries, nothing fetched but the daemon's own
+ * API (shared/API.md).  Three views behind the URL hash:
+ *   #/            job list (filter by status, live progress)
+ *   #/new         new job: JSON editor, example, spec/wind uploads, field-path errors
+ *   #/jobs/{id}   job page: status, summary, figures, time slider, downloads, cancel
+ * With --token-file the first 401 asks for the token once; it is kept in sessionStorage and
+ * sent as "Authorization: Bearer" on every fetch (figures are fetched as blobs for that). */
+'use strict';
+(function () {
+  const FIGURES = [
+    ['wind', 'Wind profile'],
+    ['trajectory', 'Trajectory'],
+    ['attitude', 'Attitude and gimbal'],
+    ['modes', 'Bending-mode response'],
+    ['slosh', 'Propellant slosh'],
+    ['bending', 'Bending moment at the output stations'],
+    ['bending-envelope', 'Bending-moment envelope along the vehicle'],
+    ['deformed', 'Deformed vehicle'],
+  ];
+  const STATUSES = ['accepted', 'running', 'successful', 'failed', 'dismissed'];
+  const TOKEN_KEY = 'flexascent.token';
+  const NAMES_KEY = 'flexascent.names';
+  const DRAFT_KEY = 'flexascent.draft';
+  const POLL_JOB_MS = 400, POLL_LIST_MS = 1000, POLL_HEALTH_MS = 5000;
+
+  const main = document.getElementById('main');
+  let viewGen = 0;            /* bumped on every navigation: stale polls and replies stop */
+  const objectUrls = new Set();
+
+  /* ---------------------------------------------------------------- small DOM helpers */
+  function h(tag, attrs, ...kids) {
+    const e = document.createElement(tag);
+    if (attrs) {
+      for (const [k, v] of Object.entries(attrs)) {
+        if (v === undefined || v === null || v === false) continue;
+        if (k === 'class') e.className = v;
+        else if (k === 'text') e.textContent = v;
+        else if (k.startsWith('on')) e.addEventListener(k.slice(2), v);
+        else e.setAttribute(k, v === true ? '' : v);
+      }
+    }
+    for (const c of kids.flat()) {
+      if (c === null || c === undefined || c === false) continue;
+      e.append(c instanceof Node ? c : document.createTextNode(String(c)));
+    }
+    return e;
+  }
+  function toast(msg) {
+    const t = document.getElementById('toast');
+    t.textContent = msg;
+    t.classList.add('show');
+    clearTimeout(toast.timer);
+    toast.timer = setTimeout(() => t.classList.remove('show'), 3500);
+  }
+  const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+
+  /* ---------------------------------------------------------------- formatting */
+  const SUP = { '-': '⁻', 0: '⁰', 1: '¹', 2: '²', 3: '³', 4: '⁴', 5: '⁵', 6: '⁶', 7: '⁷', 8: '⁸', 9: '⁹' };
+  function num(v, digits) {
+    if (v === null || v === undefined || typeof v !== 'number' || !isFinite(v)) return '—';
+    const d = digits || 5;
+    const a = Math.abs(v);
+    if (a !== 0 && (a >= 1e6 || a < 1e-3)) {
+      let e = Math.floor(Math.log10(a));
+      let m = v / Math.pow(10, e);
+      if (Math.abs(Number(m.toFixed(d - 1))) >= 10) { m /= 10; e += 1; }
+      return m.toFixed(d - 1) + '×10' + String(e).split('').map((c) => SUP[c]).join('');
+    }
+    return v.toLocaleString('en-US', { maximumSignificantDigits: d });
+  }
+  function unit(u) {
+    if (!u || u === '1') return '';
+    return u.replace(/\*/g, '·').replace(/\^2/g, '²').replace(/\^3/g, '³');
+  }
+  function when(iso) {
+    if (!iso) return '—';
+    const d = new Date(iso);
+    if (isNaN(d)) return iso;
+    const p = (n) => String(n).padStart(2, '0');
+    return `${d.getFullYear()}-${p(d.getMonth() + 1)}-${p(d.getDate())} ` +
+      `${p(d.getHours())}:${p(d.getMinutes())}:${p(d.getSeconds())}`;
+  }
+  function timeEl(iso) {
+    return iso ? h('time', { datetime: iso, title: iso }, when(iso)) : h('span', { class: 'muted' }, '—');
+  }
+  function duration(a, b) {
+    if (!a || !b) return '';
+    const s = (new Date(b) - new Date(a)) / 1000;
+    return isFinite(s) ? `${s < 10 ? s.toFixed(2) : s.toFixed(1)} s` : '';
+  }
+
+  /* ---------------------------------------------------------------- job names */
+  /* The status info has no name member (yet): names the UI learnt (at submission, or from a
+   * result's spec echo) are kept per browser in localStorage. */
+  function names() {
+    try { return JSON.parse(localStorage.getItem(NAMES_KEY) || '{}') || {}; } catch (e) { return {}; }
+  }
+  function rememberName(id, name) {
+    if (!id || !name) return;
+    const n = names();
+    if (n[id] === name) return;
+    n[id] = name;
+    const keys = Object.keys(n);
+    if (keys.length > 500) delete n[keys[0]];
+    try { localStorage.setItem(NAMES_KEY, JSON.stringify(n)); } catch (e) { /* quota: names are a nicety */ }
+  }
+  function jobName(job) {
+    return job.name || names()[job.jobID] || '';
+  }
+
+  /* ---------------------------------------------------------------- HTTP with the token */
+  let tokenWaiter = null;
+  function askToken(wrong) {
+    if (tokenWaiter) return tokenWaiter;
+    const dlg = document.getElementById('token-dialog');
+    const form = document.getElementById('token-form');
+    const input = document.getElementById('token-input');
+    const err = document.getElementById('token-error');
+    err.textContent = wrong ? 'That token was not accepted. Try again.' : '';
+    input.value = '';
+    tokenWaiter = new Promise((resolve) => {
+      const done = (ev) => {
+        ev.preventDefault();
+        const t = input.value.trim();
+        if (!t) { err.textContent = 'Enter the token.'; input.focus(); return; }
+        sessionStorage.setItem(TOKEN_KEY, t);
+        form.removeEventListener('submit', done);
+        dlg.close();
+        tokenWaiter = null;
+        updateTokenButton();
+        resolve();
+      };
+      form.addEventListener('submit', done);
+    });
+    if (!dlg.open) dlg.showModal();
+    input.focus();
+    return tokenWaiter;
+  }
+  document.getElementById('token-dialog').addEventListener('cancel', (ev) => ev.preventDefault());
+  function updateTokenButton() {
+    document.getElementById('forget-token').hidden = !sessionStorage.getItem(TOKEN_KEY);
+  }
+  document.getElementById('forget-token').addEventListener('click', () => {
+    sessionStorage.removeItem(TOKEN_KEY);
+    updateTokenButton();
+    toast('Token forgotten for this session.');
+  });
+
+  /* fetch with the bearer token; a 401 asks for the token and retries; a 503 (queue or task
+   * lane full) is retried a few times after Retry-After (capped). */
+  async function api(path, opts) {
+    const o = opts || {};
+    let wrong = false;
+    for (let busy = 0; ;) {
+      const headers = new Headers(o.headers || {});
+      const t = sessionStorage.getItem(TOKEN_KEY);
+      if (t) headers.set('Authorization', 'Bearer ' + t);
+      const res = await fetch(path, { method: o.method || 'GET', headers, body: o.body });
+      if (res.status === 401) {
+        const had = !!t;
+        sessionStorage.removeItem(TOKEN_KEY);
+        updateTokenButton();
+        await askToken(wrong || had);
+        wrong = true;
+        continue;
+      }
+      if (res.status === 503 && busy < 4) {
+        busy++;
+        const ra = Number(res.headers.get('Retry-After')) || 1;
+        await sleep(Math.min(ra, 3) * 1000);
+        continue;
+      }
+      return res;
+    }
+  }
+  async function apiJson(path, opts) {
+    const res = await api(path, opts);
+    let body = null;
+    const ct = res.headers.get('Content-Type') || '';
+    if (ct.includes('json')) body = await res.json();
+    else body = { detail: await res.text() };
+    return { res, body };
+  }
+  function problemText(body, res) {
+    if (!body) return `HTTP ${res.status}`;
+    return [body.title, body.detail].filter(Boolean).join(': ') || `HTTP ${res.status}`;
+  }
+  function objectUrl(blob) {
+    const u = URL.createObjectURL(blob);
+    objectUrls.add(u);
+    return u;
+  }
+  function revoke(u) {
+    if (u && objectUrls.has(u)) { URL.revokeObjectURL(u); objectUrls.delete(u); }
+  }
+  async function download(path, filename) {
+    const res = await api(path);
+    if (!res.ok) {
+      let b = null;
+      try { b = await res.json(); } catch (e) { /* not JSON */ }
+      throw new Error(problemText(b, res));
+    }
+    const blob = await res.blob();
+    const u = URL.createObjectURL(blob);
+    const a = h('a', { href: u, download: filename, class: 'visually-hidden' });
+    document.body.append(a);
+    a.click();
+    a.remove();
+    setTimeout(() => URL.revokeObjectURL(u), 60000);
+  }
+
+  /* ---------------------------------------------------------------- shared widgets */
+  function progressBar(large) {
+    const fill = h('div', { class: 'fill', style: 'width:0%' });
+    const pct = h('span', { class: 'pct' }, '0 %');
+    const bar = h('div', {
+      class: 'progress' + (large ? ' large' : ''), role: 'progressbar', 'aria-valuemin': '0',
+      'aria-valuemax': '100', 'aria-valuenow': '0', 'aria-label': 'Progress',
+    }, h('div', { class: 'track' }, fill), pct);
+    bar.set = (p, status) => {
+      const v = Math.max(0, Math.min(100, Math.floor(Number(p) || 0)));
+      fill.style.width = v + '%';
+      pct.textContent = v + ' %';
+      bar.setAttribute('aria-valuenow', String(v));
+      bar.setAttribute('aria-valuetext', `${v} %${status ? ', ' + status : ''}`);
+      bar.className = 'progress' + (large ? ' large' : '') + (status ? ' ' + status : '');
+    };
+    return bar;
+  }
+  function badge(status) {
+    return h('span', { class: 'status ' + status, 'data-status': status }, status);
+  }
+  function setBadge(el, status) {
+    el.className = 'status ' + status;
+    el.dataset.status = status;
+    el.textContent = status;
+  }
+
+  /* ---------------------------------------------------------------- header: health, nav */
+  async function pollHealth() {
+    for (;;) {
+      try {
+        const res = await fetch('/health');
+        if (res.ok) {
+          const b = await res.json();
+          document.getElementById('health').textContent =
+            `${b.workers} workers · ${b.busy} busy · queue ${b.queue_depth}/${b.queue_max} · v${b.version}`;
+        }
+      } catch (e) { /* daemon restarting: try again later */ }
+      await sleep(POLL_HEALTH_MS);
+    }
+  }
+  function markNav(which) {
+    for (const a of document.querySelectorAll('[data-nav]')) {
+      if (a.dataset.nav === which) a.setAttribute('aria-current', 'page');
+      else a.removeAttribute('aria-current');
+    }
+  }
+
+  /* ================================================================= view: job list */
+  function viewList(gen) {
+    markNav('jobs');
+    document.title = 'Jobs — flexascent';
+    let filter = sessionStorage.getItem('flexascent.filter') || '';
+    const sel = h('select', { id: 'filter' },
+      h('option', { value: '' }, 'all'),
+      STATUSES.map((s) => h('option', { value: s }, s)));
+    sel.value = filter;
+    const tbody = h('tbody');
+    const table = h('table', { class: 'jobs stack', id: 'jobs' },
+      h('caption', { class: 'visually-hidden' }, 'Jobs, newest first'),
+      h('thead', null, h('tr', null,
+        h('th', { scope: 'col' }, 'Name'), h('th', { scope: 'col' }, 'Status'),
+        h('th', { scope: 'col' }, 'Progress'), h('th', { scope: 'col' }, 'Created'),
+        h('th', { scope: 'col' }, 'Finished'), h('th', { scope: 'col' }, 'Message'))),
+      tbody);
+    const empty = h('p', { class: 'empty', hidden: true });
+    const note = h('p', { class: 'small muted', 'aria-live': 'polite' });
+    main.replaceChildren(h('div', { class: 'sheet' },
+      h('div', { class: 'titlebar' }, h('h1', null, 'Jobs'),
+        h('label', { for: 'filter' }, 'Status'), sel,
+        h('a', { class: 'button primary', href: '#/new' }, 'New job')),
+      table, empty, note));
+    const rows = new Map();
+    sel.addEventListener('change', () => {
+      filter = sel.value;
+      sessionStorage.setItem('flexascent.filter', filter);
+      refresh();
+    });
+    function row(job) {
+      let r = rows.get(job.jobID);
+      if (!r) {
+        const link = h('a', { href: '#/jobs/' + job.jobID });
+        const bar = progressBar(false);
+        const st = badge(job.status);
+        const created = h('td', { 'data-label': 'Created' });
+        const finished = h('td', { 'data-label': 'Finished' });
+        const msg = h('td', { 'data-label': 'Message', class: 'small' });
+        const tr = h('tr', { 'data-job': job.jobID },
+          h('td', { class: 'name', 'data-label': 'Name' }, link, h('br'),
+            h('span', { class: 'id' }, job.jobID)),
+          h('td', { 'data-label': 'Status' }, st),
+          h('td', { 'data-label': 'Progress' }, bar), created, finished, msg);
+        r = { tr, link, bar, st, created, finished, msg };
+        rows.set(job.jobID, r);
+      }
+      r.link.textContent = jobName(job) || 'job ' + job.jobID.slice(0, 8);
+      if (!jobName(job) && job.status === 'successful') learnName(job.jobID);
+      setBadge(r.st, job.status);
+      r.bar.set(job.progress, job.status);
+      r.created.replaceChildren(timeEl(job.created));
+      r.finished.replaceChildren(timeEl(job.finished));
+      r.msg.textContent = job.message || '';
+      return r.tr;
+    }
+    /* A successful job submitted elsewhere: its name is in the result's spec echo (one small
+     * selection per job, one at a time, remembered). */
+    const asked = new Set();
+    let learning = Promise.resolve();
+    function learnName(id) {
+      if (asked.has(id) || asked.size >= 50) return;
+      asked.add(id);
+      learning = learning.then(async () => {
+        if (gen !== viewGen) return;
+        const { res, body } = await apiJson(`/jobs/${id}/results?variables=t&stride=1000000000`);
+        const name = res.ok && body && body.spec && body.spec.name;
+        if (name && gen === viewGen) {
+          rememberName(id, name);
+          const r = rows.get(id);
+          if (r) r.link.textContent = name;
+        }
+      }).catch(() => {});
+    }
+    async function refresh() {
+      const q = '/jobs?limit=200' + (filter ? '&status=' + encodeURIComponent(filter) : '');
+      const { res, body } = await apiJson(q);
+      if (gen !== viewGen) return;
+      if (!res.ok) { note.textContent = problemText(body, res); return; }
+      const jobs = body.jobs || [];
+      const keep = new Set(jobs.map((j) => j.jobID));
+      for (const [id, r] of rows) if (!keep.has(id)) { r.tr.remove(); rows.delete(id); }
+      jobs.forEach((j, i) => {
+        const tr = row(j);
+        if (tbody.children[i] !== tr) tbody.insertBefore(tr, tbody.children[i] || null);
+      });
+      empty.hidden = jobs.length > 0;
+      empty.textContent = filter ? `No ${filter} jobs.` : 'No jobs yet. Start one from the built-in example: ';
+      if (!filter && !jobs.length) empty.append(h('a', { href: '#/new' }, 'New job'));
+      table.hidden = jobs.length === 0;
+      note.textContent = `${jobs.length} job${jobs.length === 1 ? '' : 's'} · updated ${when(new Date().toISOString())}`;
+    }
+    (async () => {
+      while (gen === viewGen) {
+        try { await refresh(); } catch (e) { if (gen === viewGen) note.textContent = 'cannot reach the daemon: ' + e.message; }
+        await sleep(POLL_LIST_MS);
+      }
+    })();
+  }
+
+  /* ================================================================= view: new job */
+  /* Pretty-print with arrays of numbers on one line (wind tables stay readable). */
+  function pretty(v, ind) {
+    ind = ind || '';
+    const inner = ind + '  ';
+    if (Array.isArray(v)) {
+      if (!v.length) return '[]';
+      if (v.every((x) => x === null || typeof x !== 'object')) return '[' + v.map((x) => JSON.stringify(x)).join(', ') + ']';
+      const flat = JSON.stringify(v);
+      if (flat.length <= 80) return flat.replace(/,/g, ', ');
+      return '[\n' + v.map((x) => inner + pretty(x, inner)).join(',\n') + '\n' + ind + ']';
+    }
+    if (v && typeof v === 'object') {
+      const keys = Object.keys(v);
+      if (!keys.length) return '{}';
+      const flat = JSON.stringify(v);
+      if (ind && flat.length <= 72 && !flat.includes('[{')) return flat.replace(/,"/g, ', "').replace(/":/g, '": ');
+      return '{\n' + keys.map((k) => inner + JSON.stringify(k) + ': ' + pretty(v[k], inner)).join(',\n') + '\n' + ind + '}';
+    }
+    return JSON.stringify(v);
+  }
+  /* Offsets of every value (and key) of valid JSON text by field path, in the server's
+   * notation: "vehicle.modes[1].frequency". */
+  function locatePaths(text) {
+    const map = new Map();
+    let i = 0;
+    const ws = () => { while (i < text.length && ' \t\r\n'.indexOf(text[i]) >= 0) i++; };
+    const str = () => {
+      const s = i++;
+      while (i < text.length && text[i] !== '"') i += text[i] === '\\' ? 2 : 1;
+      i++;
+      return JSON.parse(text.slice(s, i));
+    };
+    const value = (path, depth) => {
+      if (depth > 200) throw new Error('too deep');
+      ws();
+      const start = i, c = text[i];
+      if (c === '{') {
+        i++; ws();
+        if (text[i] === '}') i++;
+        else for (;;) {
+          ws();
+          const ks = i, k = str(), ke = i;
+          const p = path ? path + '.' + k : k;
+          map.set(p + '#key', [ks, ke]);
+          ws(); i++; value(p, depth + 1); ws();
+          if (text[i++] !== ',') break;
+        }
+      } else if (c === '[') {
+        i++; ws();
+        if (text[i] === ']') i++;
+        else for (let n = 0; ; n++) {
+          value(path + '[' + n + ']', depth + 1); ws();
+          if (text[i++] !== ',') break;
+        }
+      } else if (c === '"') str();
+      else while (i < text.length && ',]} \t\r\n'.indexOf(text[i]) < 0) i++;
+      map.set(path, [start, i]);
+    };
+    try { value('', 0); } catch (e) { /* partial map is still useful */ }
+    return map;
+  }
+  function lineOf(text, off) {
+    let line = 1;
+    for (let k = 0; k < off && k < text.length; k++) if (text.charCodeAt(k) === 10) line++;
+    return line;
+  }
+  /* "wind.csv", "vehicle.segments[2].mass" -> the text range of that value, or of its key
+   * when preferKey (an unknown member); falls back to the nearest parent that exists. */
+  function findPath(text, path, preferKey) {
+    const map = locatePaths(text);
+    for (let p = path; p;) {
+      if (preferKey && map.has(p + '#key')) return map.get(p + '#key');
+      if (map.has(p)) return map.get(p);
+      const cut = Math.max(p.lastIndexOf('.'), p.lastIndexOf('['));
+      p = cut > 0 ? p.slice(0, cut) : '';
+    }
+    return null;
+  }
+  /* Offset of the first syntax error in JSON text (-1 when none): JSON.parse's messages do
+   * not always say where. */
+  function jsonErrorOffset(text) {
+    let i = 0;
+    const n = text.length;
+    const ws = () => { while (i < n && ' \t\r\n'.indexOf(text[i]) >= 0) i++; };
+    const fail = () => { throw i; };
+    const lit = (w) => { if (text.startsWith(w, i)) i += w.length; else fail(); };
+    const str = () => {
+      i++;
+      while (i < n && text[i] !== '"') {
+        if (text.charCodeAt(i) < 32) fail();
+        if (text[i] === '\\') {
+          i++;
+          if (text[i] === 'u') { if (!/^[0-9a-fA-F]{4}$/.test(text.substr(i + 1, 4))) fail(); i += 4; }
+          else if ('"\\/bfnrt'.indexOf(text[i]) < 0) fail();
+        }
+        i++;
+      }
+      if (i >= n) fail();
+      i++;
+    };
+    const value = (depth) => {
+      if (depth > 500) fail();
+      ws();
+      const c = text[i];
+      if (c === '{') {
+        i++; ws();
+        if (text[i] === '}') { i++; return; }
+        for (;;) {
+          ws(); if (text[i] !== '"') fail(); str(); ws();
+          if (text[i] !== ':') fail(); i++;
+          value(depth + 1); ws();
+          if (text[i] === ',') { i++; continue; }
+          if (text[i] === '}') { i++; return; }
+          fail();
+        }
+      } else if (c === '[') {
+        i++; ws();
+        if (text[i] === ']') { i++; return; }
+        for (;;) {
+          value(depth + 1); ws();
+          if (text[i] === ',') { i++; continue; }
+          if (text[i] === ']') { i++; return; }
+          fail();
+        }
+      } else if (c === '"') str();
+      else if (c === 't') lit('true');
+      else if (c === 'f') lit('false');
+      else if (c === 'n') lit('null');
+      else {
+        const m = /^-?(0|[1-9][0-9]*)(\.[0-9]+)?([eE][-+]?[0-9]+)?/.exec(text.slice(i, i + 400));
+        if (!m) fail();
+        i += m[0].length;
+      }
+    };
+    try { value(0); ws(); if (i < n) fail(); return -1; } catch (off) { return typeof off === 'number' ? off : 0; }
+  }
+  function jsonErrorAt(text) {
+    const off = jsonErrorOffset(text);
+    if (off < 0) return '';
+    const line = lineOf(text, off);
+    const col = off - text.lastIndexOf('\n', off - 1);
+    return `line ${line}, column ${col}`;
+  }
+  /* Header of a wind CSV: columns and units (docs/spec.md: altitude, headwind or speed +
+   * direction, optional unit suffix _ft _m _fps _mps _kt _deg). */
+  const WIND_UNITS = { ft: 'ft', m: 'm', fps: 'ft/s', mps: 'm/s', kt: 'kt', deg: 'deg' };
+  function windCsvInfo(text) {
+    const lines = text.split(/\r?\n/).filter((l) => l.trim() !== '' && !l.trim().startsWith('#'));
+    if (!lines.length) return { problems: ['the file is empty'], cols: [], levels: 0 };
+    const cols = lines[0].split(',').map((c) => c.trim());
+    const problems = [];
+    const parsed = cols.map((c) => {
+      const m = /^([a-z]+)(?:_([a-z]+))?$/i.exec(c);
+      const name = m ? m[1].toLowerCase() : c;
+      const u = m && m[2] ? m[2].toLowerCase() : '';
+      if (u && !WIND_UNITS[u]) problems.push(`column "${c}": unknown unit suffix "_${u}"`);
+      return { name, unit: u ? (WIND_UNITS[u] || u) : '(spec units)' };
+    });
+    const has = (n) => parsed.some((p) => p.name === n);
+    if (!has('altitude')) problems.push('the header needs an altitude column');
+    if (!has('headwind') && !(has('speed') && has('direction'))) problems.push('the header needs a headwind column, or speed and direction columns');
+    if (/^[-+.0-9]/.test(cols[0])) problems.push('the first line must be a header naming the columns');
+    return { problems, cols: parsed, levels: lines.length - 1 };
+  }
+
+  function viewNew(gen) {
+    markNav('new');
+    document.title = 'New job — flexascent';
+    const ta = h('textarea', {
+      id: 'spec', spellcheck: 'false', autocomplete: 'off', wrap: 'off',
+      'aria-describedby': 'spec-status', 'aria-invalid': 'false',
+    });
+    const status = h('p', { id: 'spec-status', class: 'small', 'aria-live': 'polite' });
+    const errList = h('ul', { class: 'errors', id: 'errors' });
+    const errHead = h('p', { class: 'small muted', id: 'errors-summary' }, 'Submit to validate the spec on the server; problems are listed here by field path.');
+    const windInfo = h('div', { class: 'winfo', id: 'wind-info' });
+    const specFile = h('input', { type: 'file', id: 'spec-file', accept: '.json,application/json' });
+    const windFile = h('input', { type: 'file', id: 'wind-file', accept: '.csv,text/csv,text/plain' });
+    const submit = h('button', { type: 'button', class: 'primary', id: 'submit' }, 'Submit job');
+    const exampleBtn = h('button', { type: 'button', id: 'load-example' }, 'Load built-in example');
+    const formatBtn = h('button', { type: 'button', id: 'format' }, 'Format');
+    main.replaceChildren(h('div', { class: 'sheet' },
+      h('div', { class: 'crumbs' }, h('a', { href: '#/' }, 'Jobs'), ' / new job'),
+      h('div', { class: 'titlebar' }, h('h1', null, 'New job')),
+      h('div', { class: 'new-grid' },
+        h('div', { class: 'editor' },
+          h('div', { class: 'toolbar', style: 'margin-bottom:.5rem' }, exampleBtn,
+            h('label', { class: 'file', for: 'spec-file' }, 'Open spec file…', specFile),
+            h('label', { class: 'file', for: 'wind-file' }, 'Wind profile CSV…', windFile),
+            formatBtn),
+          h('label', { for: 'spec' }, 'Job spec (JSON, ', h('a', { href: '#/help/spec', onclick: (e) => { e.preventDefault(); toast('Reference: docs/spec.md in the repository; every member appears in the built-in example.'); } }, 'reference'), ')'),
+          ta,
+          h('div', { class: 'below' }, status, submit)),
+        h('aside', { class: 'side', 'aria-labelledby': 'val-title' },
+          h('h2', { id: 'val-title' }, 'Validation'), errHead, errList,
+          h('h2', null, 'Wind profile'), windInfo))));
+
+    function saveDraft() { try { sessionStorage.setItem(DRAFT_KEY, ta.value); } catch (e) { /* large draft */ } }
+    function setText(text) { ta.value = text; saveDraft(); checkSyntax(); describeWind(); }
+    function parse() {
+      try { return { spec: JSON.parse(ta.value) }; } catch (e) { return { error: e }; }
+    }
+    function checkSyntax() {
+      const p = parse();
+      if (p.error) {
+        ta.setAttribute('aria-invalid', 'true');
+        const at = jsonErrorAt(ta.value);
+        status.className = 'small error';
+        status.textContent = `Not valid JSON${at ? ' at ' + at : ''}: ${p.error.message}`;
+        return null;
+      }
+      ta.setAttribute('aria-invalid', errList.children.length && !errList.dataset.stale ? 'true' : 'false');
+      status.className = 'small muted';
+      const s = p.spec;
+      status.textContent = (s && typeof s === 'object' && !Array.isArray(s))
+        ? `JSON ok · ${s.name ? '“' + s.name + '” · ' : ''}${ta.value.length.toLocaleString('en-US')} characters`
+        : 'JSON ok, but a job spec is an object';
+      return p.spec;
+    }
+    function describeWind() {
+      const p = parse();
+      const w = p.spec && p.spec.wind;
+      if (!w) { windInfo.replaceChildren(h('p', { class: 'muted' }, p.error ? 'fix the JSON first' : 'none: calm air')); return; }
+      let kind, levels;
+      if (typeof w.csv === 'string') { const inf = windCsvInfo(w.csv); kind = 'CSV: ' + inf.cols.map((c) => c.name + ' [' + c.unit + ']').join(', '); levels = inf.levels; }
+      else if (Array.isArray(w.headwind)) { kind = 'altitude / headwind table'; levels = (w.altitude || []).length; }
+      else if (Array.isArray(w.speed)) { kind = `altitude / speed / direction table, flight azimuth ${w.flight_azimuth ?? '—'}°`; levels = (w.altitude || []).length; }
+      else { kind = 'unrecognised form'; levels = 0; }
+      const alt = Array.isArray(w.altitude) ? w.altitude : null;
+      windInfo.replaceChildren(h('p', null, kind, h('br'),
+        `${levels.toLocaleString('en-US')} levels`,
+        alt && alt.length ? ` · ${num(alt[0])} to ${num(alt[alt.length - 1])} ${p.spec.units === 'SI' ? 'm' : 'ft'}` : ''),
+      h('p', { class: 'small muted' }, 'Upload a CSV whose header names the columns with units, e.g. ', h('code', null, 'altitude_ft,speed_fps,direction_deg'), ' or ', h('code', null, 'altitude_m,headwind_mps'), '; it replaces the spec’s ', h('code', null, 'wind'), '.'));
+    }
+    function showErrors(errors, detail) {
+      errList.replaceChildren();
+      delete errList.dataset.stale;
+      errHead.className = 'small error';
+      errHead.textContent = detail;
+      const text = ta.value;
+      for (const er of errors) {
+        const key = /unknown member/.test(er.message || '');
+        const range = findPath(text, er.path || '', key);
+        const line = range ? lineOf(text, range[0]) : null;
+        const btn = h('button', { type: 'button', class: 'link path', title: 'Show in the editor' }, er.path || '(spec)');
+        btn.addEventListener('click', () => {
+          const r = findPath(ta.value, er.path || '', key);
+          if (!r) return;
+          ta.focus();
+          ta.setSelectionRange(r[0], r[1]);
+          const lh = parseFloat(getComputedStyle(ta).lineHeight) || 16;
+          ta.scrollTop = Math.max(0, (lineOf(ta.value, r[0]) - 4) * lh);
+        });
+        errList.append(h('li', { 'data-path': er.path || '' }, btn,
+          line ? h('span', { class: 'small muted' }, ` line ${line}`) : null,
+          h('span', { class: 'msg' }, er.message)));
+      }
+      ta.setAttribute('aria-invalid', errors.length ? 'true' : 'false');
+    }
+    async function loadExample() {
+      const { res, body } = await apiJson('/processes/flight');
+      if (gen !== viewGen) return;
+      if (!res.ok || !body.example || !body.example.inputs) { status.textContent = 'the server has no example: ' + problemText(body, res); return; }
+      setText(pretty(body.example.inputs));
+      errList.replaceChildren();
+      errHead.className = 'small muted';
+      errHead.textContent = 'Built-in example loaded. Submit to validate and run it.';
+    }
+    let synTimer = 0;
+    ta.addEventListener('input', () => {
+      clearTimeout(synTimer);
+      if (errList.children.length) { errList.dataset.stale = '1'; errHead.textContent = 'Edited since the last check: submit again to re-validate.'; errHead.className = 'small muted'; }
+      synTimer = setTimeout(() => { saveDraft(); checkSyntax(); describeWind(); }, 250);
+    });
+    ta.addEventListener('keydown', (e) => {
+      /* Tab indents inside the editor; Escape then Tab leaves it (keyboard users). */
+      if (e.key === 'Escape') { ta.dataset.tabOut = '1'; return; }
+      if (e.key === 'Tab' && !e.shiftKey && !ta.dataset.tabOut) {
+        e.preventDefault();
+        ta.setRangeText('  ', ta.selectionStart, ta.selectionEnd, 'end');
+        ta.dispatchEvent(new Event('input'));
+      }
+    });
+    ta.addEventListener('blur', () => { delete ta.dataset.tabOut; });
+    exampleBtn.addEventListener('click', () => loadExample().catch((e) => { status.textContent = e.message; }));
+    formatBtn.addEventListener('click', () => {
+      const s = checkSyntax();
+      if (s !== null) setText(pretty(s));
+    });
+    specFile.addEventListener('change', async () => {
+      const f = specFile.files[0];
+      if (!f) return;
+      const text = await f.text();
+      let out = text;
+      try {
+        const v = JSON.parse(text);
+        /* accept an execute body {"inputs": spec} too */
+        out = pretty(v && v.inputs && !v.vehicle ? v.inputs : v);
+      } catch (e) { /* keep the text as is: the syntax error is shown */ }
+      setText(out);
+      toast(`Loaded ${f.name}`);
+      specFile.value = '';
+    });
+    windFile.addEventListener('change', async () => {
+      const f = windFile.files[0];
+      if (!f) return;
+      const text = await f.text();
+      windFile.value = '';
+      const inf = windCsvInfo(text);
+      const p = parse();
+      if (p.error || !p.spec || typeof p.spec !== 'object') { toast('Fix the spec JSON first: the CSV goes into its wind member.'); return; }
+      p.spec.wind = { csv: text };
+      setText(pretty(p.spec));
+      const tableRows = inf.cols.map((c) => h('tr', null, h('td', null, h('code', null, c.name)), h('td', null, c.unit)));
+      windInfo.prepend(h('div', null,
+        h('p', null, h('strong', null, f.name), ` · ${inf.levels.toLocaleString('en-US')} levels`),
+        h('table', null, h('thead', null, h('tr', null, h('th', null, 'Column'), h('th', null, 'Unit'))), h('tbody', null, tableRows)),
+        inf.problems.length ? h('ul', { class: 'errors' }, inf.problems.map((m) => h('li', null, h('span', { class: 'path' }, 'wind.csv'), h('span', { class: 'msg' }, m)))) : null));
+      toast(`Wind profile ${f.name}: ${inf.levels} levels`);
+    });
+    submit.addEventListener('click', async () => {
+      const spec = checkSyntax();
+      if (spec === null) { ta.focus(); return; }
+      submit.disabled = true;
+      const old = submit.textContent;
+      submit.textContent = 'Submitting…';
+      try {
+        const { res, body } = await apiJson('/processes/flight/execution', {
+          method: 'POST',
+          headers: { 'Content-Type': 'application/json', 'Prefer': 'respond-async', 'Accept': 'application/json' },
+          body: JSON.stringify({ inputs: spec }),
+        });
+        if (gen !== viewGen) return;
+        if (res.status === 201 && body && body.jobID) {
+          rememberName(body.jobID, spec.name);
+          location.hash = '#/jobs/' + body.jobID;
+          return;
+        }
+        const errors = (body && Array.isArray(body.errors)) ? body.errors : [];
+        showErrors(errors, problemText(body, res));
+        const first = errList.querySelector('button');
+        if (first) first.focus();
+      } catch (e) {
+        showErrors([], 'cannot reach the daemon: ' + e.message);
+      } finally {
+        submit.disabled = false;
+        submit.textContent = old;
+      }
+    });
+
+    const draft = sessionStorage.getItem(DRAFT_KEY);
+    if (draft && draft.trim()) setText(draft);
+    else loadExample().catch((e) => { status.textContent = e.message; });
+  }
+
+  /* ================================================================= view: job page */
+  function viewJob(gen, id) {
+    markNav('');
+    document.title = 'Job — flexascent';
+    const title = h('h1', { id: 'job-name' }, 'job ' + id.slice(0, 8));
+    const st = badge('accepted');
+    const cancel = h('button', { type: 'button', class: 'danger', id: 'cancel', hidden: true }, 'Cancel job');
+    const bar = progressBar(true);
+    bar.id = 'job-progress';
+    const dd = {};
+    const meta = h('dl', { class: 'meta' }, ['Job ID', 'Status message', 'Created', 'Started', 'Finished'].map((k) => {
+      dd[k] = h('dd', null, '—');
+      return [h('dt', null, k), dd[k]];
+    }));
+    dd['Job ID'].replaceChildren(h('code', null, id));
+    const alertBox = h('div', { id: 'job-alert', hidden: true });
+    const results = h('section', { id: 'results', hidden: true, 'aria-label': 'Results' });
+    main.replaceChildren(h('div', { class: 'sheet' },
+      h('div', { class: 'crumbs' }, h('a', { href: '#/' }, 'Jobs'), ' / job'),
+      h('div', { class: 'titlebar' }, title, st, cancel),
+      bar, meta, alertBox, results));
+
+    let info = null, loaded = false, figuresGen = 0;
+    function show(j) {
+      info = j;
+      const name = jobName(j);
+      title.textContent = name || 'job ' + id.slice(0, 8);
+      document.title = `${name || 'job ' + id.slice(0, 8)} (${j.status}) — flexascent`;
+      setBadge(st, j.status);
+      bar.set(j.progress, j.status);
+      dd['Status message'].textContent = j.message || '—';
+      dd.Created.replaceChildren(timeEl(j.created));
+      dd.Started.replaceChildren(timeEl(j.started));
+      dd.Finished.replaceChildren(timeEl(j.finished), j.finished && j.started ? h('span', { class: 'muted' }, ` (ran ${duration(j.started, j.finished)})`) : '');
+      const active = j.status === 'accepted' || j.status === 'running';
+      if (cancel.hidden === active) cancel.hidden = !active;
+      if (j.status === 'failed') {
+        alertBox.hidden = false;
+        alertBox.className = 'alert';
+        alertBox.setAttribute('role', 'alert');
+        alertBox.replaceChildren(h('h3', null, 'The flight failed'), h('p', { id: 'fail-reason' }, j.message || 'no reason given'));
+      } else if (j.status === 'dismissed') {
+        alertBox.hidden = false;
+        alertBox.className = 'alert info';
+        alertBox.setAttribute('role', 'status');
+        alertBox.replaceChildren(h('h3', null, 'Dismissed'), h('p', null, j.message || 'the job was dismissed; its results are gone'));
+        results.hidden = true;
+      } else {
+        alertBox.hidden = true;
+      }
+      if (j.status === 'successful' && !loaded) {
+        loaded = true;
+        loadResults().catch((e) => {
+          loaded = false;
+          results.hidden = false;
+          results.replaceChildren(h('p', { class: 'error' }, 'cannot load the results: ' + e.message));
+        });
+      }
+    }
+    cancel.addEventListener('click', async () => {
+      cancel.disabled = true;
+      try {
+        const { res, body } = await apiJson('/jobs/' + id, { method: 'DELETE' });
+        if (gen !== viewGen) return;
+        if (res.ok) { show(body); toast('Job dismissed.'); title.focus && main.focus(); }
+        else toast(problemText(body, res));
+      } catch (e) { toast('cannot reach the daemon: ' + e.message); }
+      finally { cancel.disabled = false; }
+    });
+
+    async function loadResults() {
+      /* Summary, units, spec echo and warnings without the full histories (they can be
+       * large): a few histories for their units, one sample each. */
+      const { res, body } = await apiJson(`/jobs/${id}/results?variables=t,altitude,mach,dynamic_pressure,alpha,delta,bending_moment&stride=1000000000`);
+      if (gen !== viewGen) return;
+      if (!res.ok) throw new Error(problemText(body, res));
+      const doc = body;
+      const spec = doc.spec || {};
+      if (spec.name) { rememberName(id, spec.name); title.textContent = spec.name; document.title = `${spec.name} (successful) — flexascent`; }
+      const U = doc.units || {};
+      const S = doc.summary || {};
+      const L = (doc.unit_system === 'SI') ? 'm' : 'ft';
+      const uAlt = unit(U.altitude || L), uQ = unit(U.dynamic_pressure), uM = unit(U.bending_moment);
+      const integ = spec.integration || {};
+      const dt = Number(integ.output_interval) || 0.1;
+      const tEnd = Math.min(Number(integ.t_final) || (S.samples - 1) * dt, (S.samples - 1) * dt);
+
+      const base = id.slice(0, 8);
+      const fname = (spec.name || 'job').replace(/[^A-Za-z0-9._-]+/g, '_').slice(0, 60) + '-' + base;
+      const dlJson = h('button', { type: 'button', id: 'dl-json' }, 'Download result JSON');
+      const dlCsv = h('button', { type: 'button', id: 'dl-csv' }, 'Download histories CSV');
+      const dlRun = (btn, path, file) => btn.addEventListener('click', async () => {
+        btn.disabled = true;
+        try { await download(path, file); } catch (e) { toast('download failed: ' + e.message); }
+        finally { btn.disabled = false; }
+      });
+      dlRun(dlJson, `/jobs/${id}/results`, fname + '.json');
+      dlRun(dlCsv, `/jobs/${id}/results?format=csv`, fname + '.csv');
+
+      const peak = (label, key, p, u) => p ? h('tr', { 'data-peak': key },
+        h('th', { scope: 'row' }, label),
+        h('td', { class: 'num' }, num(p.value), ' ', h('span', { class: 'unit' }, u)),
+        h('td', { class: 'num' }, num(p.time, 4)),
+        h('td', { class: 'num' }, num(p.mach, 4)),
+        h('td', { class: 'num' }, num(p.altitude))) : null;
+      const peaks = h('table', { id: 'peaks' },
+        h('caption', null, 'Peaks'),
+        h('thead', null, h('tr', null, h('th', { scope: 'col' }, 'Quantity'), h('th', { class: 'num', scope: 'col' }, 'Value'),
+          h('th', { class: 'num', scope: 'col' }, 'Time [s]'), h('th', { class: 'num', scope: 'col' }, 'Mach'),
+          h('th', { class: 'num', scope: 'col' }, `Altitude [${uAlt}]`))),
+        h('tbody', null,
+          peak('Max dynamic pressure q', 'max_q', S.max_q, uQ),
+          peak('Max angle of attack α', 'max_alpha', S.max_alpha, 'deg'),
+          peak('Max total angle of attack', 'max_alpha_total', S.max_alpha_total, 'deg'),
+          peak('Max rigid angle of attack', 'max_alpha_rigid', S.max_alpha_rigid, 'deg'),
+          peak('Max gimbal angle δ', 'max_gimbal', S.max_gimbal, 'deg')));
+      const stations = h('table', { id: 'stations' },
+        h('caption', null, `Peak bending moment at the output stations [${uM}]`),
+        h('thead', null, h('tr', null, h('th', { class: 'num', scope: 'col' }, `Station [${L}]`),
+          h('th', { class: 'num', scope: 'col' }, 'Max'), h('th', { class: 'num', scope: 'col' }, 'at t [s]'),
+          h('th', { class: 'num', scope: 'col' }, 'Min'), h('th', { class: 'num', scope: 'col' }, 'at t [s]'))),
+        h('tbody', null, (S.stations || []).map((s) => h('tr', null,
+          h('td', { class: 'num' }, num(s.station)), h('td', { class: 'num' }, num(s.max)),
+          h('td', { class: 'num' }, num(s.time_of_max, 4)), h('td', { class: 'num' }, num(s.min)),
+          h('td', { class: 'num' }, num(s.time_of_min, 4))))));
+      const sv = S.solver || {};
+      const kv = (k, v) => h('tr', null, h('th', { scope: 'row' }, k), h('td', { class: 'num' }, v));
+      const solver = h('table', { id: 'solver' }, h('caption', null, 'Solver'),
+        h('tbody', null,
+          kv('Method', sv.method || '—'),
+          kv('Accepted steps', num(sv.steps, 9)),
+          kv('Rejected steps', num(sv.rejected_steps, 9)),
+          kv('RHS evaluations', num(sv.rhs_evaluations, 9)),
+          kv('Smallest step [s]', num(sv.min_dt, 4)),
+          kv('Largest step [s]', num(sv.max_dt, 4)),
+          kv('Wall time [s]', num(sv.wall_seconds, 3)),
+          kv('Samples', `${num(S.samples, 9)} every ${num(dt, 4)} s to ${num(tEnd, 5)} s`)));
+      const extra = [];
+      if (Array.isArray(S.max_mode_q) && S.max_mode_q.length) {
+        extra.push(h('table', { id: 'modes-peaks' }, h('caption', null, 'Largest responses'),
+          h('tbody', null,
+            S.max_mode_q.map((v, i) => kv(`Mode ${i + 1} |q| [${L}]`, num(v, 4))),
+            (S.max_slosh || []).map((v, i) => kv(`Slosh ${((doc.layout || {}).slosh_names || [])[i] || i + 1} |ζ| [${L}]`, num(v, 4))))));
+      }
+      const warns = Array.isArray(doc.warnings) ? doc.warnings : [];
+      const figs = h('div', { class: 'figures', id: 'figures' });
+      results.replaceChildren(
+        h('div', { class: 'downloads' }, dlJson, dlCsv),
+        h('h2', null, 'Summary'),
+        h('div', { class: 'summary', id: 'summary' }, [peaks, stations, solver, ...extra].map((t) => h('div', { class: 'scroll' }, t))),
+        warns.length ? h('div', null, h('h3', null, 'Warnings'), h('ul', { class: 'warnings' }, warns.map((w) => h('li', null, h('code', null, w.path || ''), ' ', w.message)))) : null,
+        h('h2', null, 'Figures'), figs);
+      results.hidden = false;
+      buildFigures(figs, tEnd, dt, S.max_q ? S.max_q.time : tEnd / 2);
+    }
+
+    /* Figures: fetched as blobs (so the bearer token is sent), two at a time. */
+    function buildFigures(figs, tEnd, dt, tStart) {
+      const fg = ++figuresGen;
+      const jobs = [];
+      for (const [name, label] of FIGURES) {
+        const img = h('img', { alt: `${label} (figure “${name}”)`, 'data-figure': name, width: '1200', height: '800' });
+        const cap = h('figcaption', null, h('span', { class: 'title' }, label));
+        const fig = h('figure', { id: 'fig-' + name, class: name === 'deformed' ? 'wide' : '', 'aria-busy': 'true' }, img, cap);
+        const dl = h('button', { type: 'button', class: 'link small' }, 'PNG');
+        dl.addEventListener('click', () => download(`/jobs/${id}/figures/${name}.png${img.dataset.query || ''}`,
+          `${name}${img.dataset.time ? '-t' + img.dataset.time : ''}-${id.slice(0, 8)}.png`).catch((e) => toast(e.message)));
+        cap.append(dl);
+        if (name === 'deformed') {
+          const decimals = Math.max(0, Math.min(4, Math.ceil(-Math.log10(dt) - 1e-9)));
+          const snap = (t) => Math.min(tEnd, Math.max(0, Math.round(t / dt) * dt));
+          const t0 = snap(tStart);
+          const range = h('input', { type: 'range', id: 'time', min: '0', max: String(tEnd), step: String(dt), value: String(t0), 'aria-describedby': 'time-out' });
+          const out = h('output', { id: 'time-out', for: 'time' }, `t = ${t0.toFixed(decimals)} s`);
+          const slider = h('div', { class: 'slider' }, h('label', { for: 'time' }, 'Time'), range, out);
+          cap.append(slider);
+          let timer = 0, seq = 0;
+          const render = (t) => {
+            const mine = ++seq;
+            fig.setAttribute('aria-busy', 'true');
+            loadFigure(img, name, t.toFixed(decimals), () => mine === seq && fg === figuresGen)
+              .finally(() => { if (mine === seq) fig.setAttribute('aria-busy', 'false'); });
+          };
+          range.addEventListener('input', () => {
+            const t = snap(Number(range.value));
+            out.textContent = `t = ${t.toFixed(decimals)} s`;
+            clearTimeout(timer);
+            timer = setTimeout(() => render(t), 120);
+          });
+          jobs.push(() => loadFigure(img, name, t0.toFixed(decimals), () => fg === figuresGen).finally(() => fig.setAttribute('aria-busy', 'false')));
+        } else {
+          jobs.push(() => loadFigure(img, name, null, () => fg === figuresGen).finally(() => fig.setAttribute('aria-busy', 'false')));
+        }
+        figs.append(fig);
+      }
+      /* deformed first (it is the one the slider drives), then the rest, 2 in flight */
+      jobs.unshift(jobs.pop());
+      let next = 0;
+      const lane = async () => { while (next < jobs.length && gen === viewGen) await jobs[next++](); };
+      lane(); lane();
+    }
+    async function loadFigure(img, name, time, current) {
+      const q = time !== null ? `?time=${encodeURIComponent(time)}` : '';
+      try {
+        const res = await api(`/jobs/${id}/figures/${name}.png${q}`);
+        if (!res.ok) {
+          let b = null;
+          try { b = await res.json(); } catch (e) { /* not JSON */ }
+          if (current()) { img.alt = `${name}: ${problemText(b, res)}`; img.dataset.error = '1'; }
+          return;
+        }
+        const blob = await res.blob();
+        if (!current() || gen !== viewGen) return;
+        const u = objectUrl(blob);
+        await new Promise((resolve) => {
+          img.onload = img.onerror = () => resolve();
+          const old = img.src;
+          img.src = u;
+          img.dataset.query = q;
+          img.dataset.time = time || '';
+          delete img.dataset.error;
+          if (old) revoke(old);
+        });
+        img.dataset.loaded = String(Number(img.dataset.loaded || 0) + 1);
+      } catch (e) {
+        if (current()) { img.alt = `${name}: ${e.message}`; img.dataset.error = '1'; }
+      }
+    }
+
+    (async () => {
+      let errors = 0;
+      while (gen === viewGen) {
+        try {
+          const { res, body } = await apiJson('/jobs/' + id);
+          if (gen !== viewGen) return;
+          if (res.status === 404) {
+            main.replaceChildren(h('div', { class: 'sheet' }, h('div', { class: 'crumbs' }, h('a', { href: '#/' }, 'Jobs'), ' / job'),
+              h('h1', null, 'No such job'), h('p', null, problemText(body, res))));
+            return;
+          }
+          if (res.ok) { errors = 0; show(body); }
+          if (info && !['accepted', 'running'].includes(info.status)) return;
+        } catch (e) {
+          if (++errors === 3) toast('cannot reach the daemon; still trying');
+        }
+        await sleep(POLL_JOB_MS);
+      }
+    })();
+  }
+
+  /* ---------------------------------------------------------------- router */
+  function route() {
+    const gen = ++viewGen;
+    for (const u of [...objectUrls]) revoke(u);
+    const hash = location.hash || '#/';
+    const m = /^#\/jobs\/([0-9a-fA-F-]{36})$/.exec(hash);
+    if (m) viewJob(gen, m[1].toLowerCase());
+    else if (hash === '#/new') viewNew(gen);
+    else viewList(gen);
+    if (document.activeElement && document.activeElement !== document.body && !main.contains(document.activeElement)
+        && document.activeElement.closest && document.activeElement.closest('nav')) {
+      main.focus({ preventScroll: true });
+    }
+  }
+  window.addEventListener('hashchange', route);
+  window.addEventListener('unhandledrejection', (e) => {
+    /* keep the console clean but tell the user */
+    e.preventDefault();
+    toast('error: ' + (e.reason && e.reason.message ? e.reason.message : String(e.reason)));
+  });
+  updateTokenButton();
+  route();
+  pollHealth();
+})();
