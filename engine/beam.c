@@ -20,19 +20,6 @@
 #define INVIT_SHIFT 1e-9
 #define INVIT_ITERATIONS 3
 
-static void hermite_at(double s, double l, double N[4], double dN[4])
-{
-    double r = s / l, r2 = r * r, r3 = r2 * r;
-    N[0] = 1 - 3 * r2 + 2 * r3;
-    N[1] = l * (r - 2 * r2 + r3);
-    N[2] = 3 * r2 - 2 * r3;
-    N[3] = l * (-r2 + r3);
-    dN[0] = (-6 * r + 6 * r2) / l;
-    dN[1] = 1 - 4 * r + 3 * r2;
-    dN[2] = (6 * r - 6 * r2) / l;
-    dN[3] = -2 * r + 3 * r2;
-}
-
 /* Add a 4x4 element matrix at DOF offset d into upper band storage (column major). */
 static void add_band(double *ab, size_t ld, size_t d, const double k[4][4])
 {
@@ -117,7 +104,7 @@ int fa_beam_modes(const fa_model *m, const double *em, const double *ei, size_t 
         size_t e = fa_mesh_element(m, m->pts[p].x);
         double l = m->x[e + 1] - m->x[e];
         double N[4], dN[4], P[4][4];
-        hermite_at(m->pts[p].x - m->x[e], l, N, dN);
+        fa_hermite(m->pts[p].x - m->x[e], l, N, dN);
         for (int r = 0; r < 4; r++)
             for (int c = 0; c < 4; c++)
                 P[r][c] = m->pts[p].mass * N[r] * N[c] + m->pts[p].inertia * dN[r] * dN[c];

@@ -82,6 +82,9 @@ int fa_beam_modes(const fa_model *m, const double *elem_mass, const double *ei_e
                   size_t n_modes, const double *prev, double *modes_out, double *omega2,
                   double *gmass, fa_error *err);
 
+/* Hermite cubic shape functions of a beam element of length l at s in [0, l]: N1..N4 for
+ * (w_a, slope_a, w_b, slope_b) and their derivatives. */
+void fa_hermite(double s, double l, double N[4], double dN[4]);
 /* Hermite interpolation of a nodal (w, slope) field at station xq: value and slope. */
 void fa_field_eval(const fa_model *m, const double *field, double xq, double *w, double *dw);
 /* Element index containing xq. */

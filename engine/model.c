@@ -28,8 +28,7 @@ size_t fa_mesh_element(const fa_model *m, double xq)
     return fa_bracket(m->x, m->nn, xq, &h);
 }
 
-/* Hermite cubic shape functions on [0, l] at s (0..l): N1..N4 and derivatives. */
-static void hermite(double s, double l, double N[4], double dN[4])
+void fa_hermite(double s, double l, double N[4], double dN[4])
 {
     double r = s / l, r2 = r * r, r3 = r2 * r;
     N[0] = 1 - 3 * r2 + 2 * r3;
@@ -49,7 +48,7 @@ void fa_field_eval(const fa_model *m, const double *f, double xq, double *w, dou
     if (s < 0) s = 0;
     if (s > l) s = l;
     double N[4], dN[4];
-    hermite(s, l, N, dN);
+    fa_hermite(s, l, N, dN);
     const double *v = f + 2 * e;
     if (w) *w = N[0] * v[0] + N[1] * v[1] + N[2] * v[2] + N[3] * v[3];
     if (dw) *dw = dN[0] * v[0] + dN[1] * v[1] + dN[2] * v[2] + dN[3] * v[3];
