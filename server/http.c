@@ -69,6 +69,7 @@ struct srv_request {
     size_t body_len, body_cap, body_limit, discarded;
     int too_big;
     int phase;
+    int was_suspended;       /* counted in srv_http.suspended until completed */
     _Atomic int ready;       /* set by the worker before it resumes the connection */
     srv_reply reply;
     unsigned sent_status;
@@ -79,7 +80,7 @@ struct srv_request {
 struct srv_http {
     struct MHD_Daemon *d;
     const srv_config *cfg;
-    _Atomic size_t suspended;
+    _Atomic size_t suspended; /* requests suspended at some point and not yet completed */
 };
 
 /* ------------------------------------------------------------------------------------------ */
@@ -213,7 +214,8 @@ void srv_req_suspend(srv_request *rq)
 {
     rq->phase = PH_WAIT;
     atomic_store(&rq->ready, 0);
-    atomic_fetch_add(&rq->http->suspended, 1);
+    if (!rq->was_suspended) atomic_fetch_add(&rq->http->suspended, 1);
+    rq->was_suspended = 1;
     MHD_suspend_connection(rq->conn);
 }
 
@@ -428,7 +430,6 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *conn, const 
     }
     if (rq->phase == PH_WAIT) {
         if (!atomic_load(&rq->ready)) return MHD_YES; /* spurious call */
-        atomic_fetch_sub(&h->suspended, 1);
         return send_reply(rq);
     }
     return MHD_YES;
@@ -442,7 +443,7 @@ static void on_completed(void *cls, struct MHD_Connection *conn, void **req_cls,
     if (!rq) return;
     *req_cls = NULL;
     double ms = (srv_mono() - rq->t0) * 1e3;
-    if (rq->phase == PH_WAIT) atomic_fetch_sub(&h->suspended, 1);
+    if (rq->was_suspended) atomic_fetch_sub(&h->suspended, 1);
     if (rq->phase == PH_SENT) {
         srv_metrics_http(rq->sent_status);
         srv_log("http %s %s %u %zu %.2fms%s", rq->method, rq->path, rq->sent_status,

@@ -422,10 +422,10 @@ static void log_state(const job *j, const char *extra)
             extra ? extra : "");
 }
 
-static void run_flight(worker *w, job *j)
+/* Fly job j; aj is its parsed spec taken from the record (owned; NULL: read the store). */
+static void run_flight(worker *w, job *j, api_job *aj)
 {
     srv_queue *q = w->q;
-    api_job *aj = j->spec; /* taken from the record by the caller */
     char id[37];
     memcpy(id, j->info.id, sizeof id);
     srv_store_running(q->store, id, j->info.started);
@@ -610,8 +610,10 @@ static void *worker_main(void *arg)
         char extra[32];
         snprintf(extra, sizeof extra, "(worker %u)", w->index);
         log_state(j, extra);
+        api_job *spec = j->spec;
+        j->spec = NULL;
         pthread_mutex_unlock(&q->mu);
-        run_flight(w, j);
+        run_flight(w, j, spec);
         pthread_mutex_lock(&q->mu);
         w->current = NULL;
         q->busy--;

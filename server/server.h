@@ -203,7 +203,8 @@ typedef struct srv_http srv_http;
 int srv_http_start(const srv_config *cfg, srv_http **out);
 /* Stop accepting new connections (keeps the existing ones). */
 void srv_http_quiesce(srv_http *h);
-/* Number of connections currently suspended (waiting for a worker). */
+/* Requests that were suspended (waiting for a worker) and are not completed yet: shutdown
+ * waits for their replies to leave. */
 size_t srv_http_suspended(const srv_http *h);
 void srv_http_stop(srv_http **pp);
 

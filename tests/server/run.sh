@@ -1,0 +1,416 @@
+#!/usr/bin/env bash
+# flexascentd tests: real daemons on free 127.0.0.1 ports, driven by curl.
+#   tests/server/run.sh            (BUILD=build by default; make test-server)
+# Data-driven cases: tests/server/cases/*.case (see cases/README); the scenarios below cover
+# what one request cannot: async/sync runs compared with `flexascent run`, progress,
+# cancellation, the full queue, 50 concurrent clients, kill -9 and SIGTERM restarts, a failing
+# store.  Every wait is bounded; every daemon started is stopped by the EXIT trap.
+set -u
+here=$(cd "$(dirname "$0")" && pwd)
+. "$here/../lib.sh"
+
+DAEMON="$FA_BIN/flexascentd"
+CLI="$FA_BIN/flexascent"
+for b in "$DAEMON" "$CLI"; do
+  [ -x "$b" ] || { fail "binaries" "$b is missing (make first)"; summary; exit 1; }
+done
+for t in curl jq python3; do
+  command -v $t >/dev/null || { fail "tools" "$t is missing"; summary; exit 1; }
+done
+
+T=$(mktemp -d "${TMPDIR:-/tmp}/fa-server-test.XXXXXX")
+PIDS=()
+cleanup() {
+  local p
+  for p in "${PIDS[@]}"; do kill -9 "$p" 2>/dev/null; done
+  for p in "${PIDS[@]}"; do wait "$p" 2>/dev/null; done
+  rm -rf "$T"
+}
+trap cleanup EXIT
+trap 'exit 130' INT TERM
+
+# ---------------------------------------------------------------------------------------------
+# Helpers
+# ---------------------------------------------------------------------------------------------
+# start_daemon NAME DATA_DIR [flags...]: sets PID_<NAME>, URL_<NAME>; log in $T/NAME.log
+start_daemon() {
+  local name=$1 data=$2; shift 2
+  local port i
+  for i in 1 2 3; do
+    port=$(free_port)
+    "$DAEMON" --listen "127.0.0.1:$port" --data "$data" "$@" >>"$T/$name.log" 2>&1 &
+    local pid=$!
+    PIDS+=("$pid")
+    local k
+    for k in $(seq 1 100); do     # up to 5 s for /health
+      if curl -s -m 1 -o /dev/null "http://127.0.0.1:$port/health"; then
+        printf -v "PID_$name" '%s' "$pid"; printf -v "URL_$name" '%s' "http://127.0.0.1:$port"
+        return 0
+      fi
+      kill -0 "$pid" 2>/dev/null || break
+      sleep 0.05
+    done
+    kill -9 "$pid" 2>/dev/null; wait "$pid" 2>/dev/null
+  done
+  echo "daemon $name did not start; log:"; tail -20 "$T/$name.log"
+  return 1
+}
+
+# stop_daemon PID [SIGNAL]: signal (TERM), wait up to 5 s, then kill -9; the exit status is
+# left in STOP_RC (not echoed: `wait` must run in this shell, the daemon's parent)
+stop_daemon() {
+  local pid=$1 sig=${2:-TERM} i
+  kill -"$sig" "$pid" 2>/dev/null
+  for i in $(seq 1 100); do
+    kill -0 "$pid" 2>/dev/null || break
+    sleep 0.05
+  done
+  if kill -0 "$pid" 2>/dev/null; then kill -9 "$pid"; wait "$pid" 2>/dev/null; STOP_RC=137; return; fi
+  wait "$pid" 2>/dev/null; STOP_RC=$?
+}
+
+# submit URL BODYFILE: async submission; prints the job ID (empty on failure)
+submit() {
+  curl -s -m 10 -X POST -H 'Content-Type: application/json' -H 'Prefer: respond-async' \
+    --data-binary @"$2" "$1/processes/flight/execution" | jq -r '.jobID // empty'
+}
+
+job_status() { curl -s -m 5 "$1/jobs/$2" | jq -r '.status // empty'; }
+
+# wait_status URL ID STATUS SECONDS: poll every 50 ms; 0 when reached
+wait_status() {
+  local url=$1 id=$2 want=$3 secs=$4 i s
+  local n=$((secs * 20))
+  for i in $(seq 1 "$n"); do
+    s=$(job_status "$url" "$id")
+    [ "$s" = "$want" ] && return 0
+    case "$s" in successful|failed|dismissed) [ "$s" != "$want" ] && return 1 ;; esac
+    sleep 0.05
+  done
+  return 1
+}
+
+# normalize FILE: canonical JSON without the wall-clock time
+normalize() { jq -S 'del(.summary.solver.wall_seconds)' "$1"; }
+same_result() { cmp -s <(normalize "$1") <(normalize "$2"); }
+
+wrap() { jq -c '{inputs: .}' "$1" > "$2"; }
+
+now_ms() { date +%s%3N; }
+
+# ---------------------------------------------------------------------------------------------
+# Specs
+# ---------------------------------------------------------------------------------------------
+mkdir -p "$T/bodies"
+"$CLI" example > "$T/example.json" || { fail "example" "flexascent example failed"; summary; exit 1; }
+wrap "$T/example.json" "$T/bodies/example"
+# short: a few seconds of flight; medium: ~2-4 s of wall time; long: far longer than any test
+jq '.integration.t_final = 2' "$T/example.json" > "$T/short.json"
+jq '.integration.dt_max = 0.0004' "$T/example.json" > "$T/medium.json"
+jq '.integration.dt_max = 0.00002' "$T/example.json" > "$T/long.json"
+# fails in flight (the step size falls below dt_min a few seconds after lift-off) and before
+# it (thrust below weight)
+jq '.integration.dt_min = 0.0009 | .integration.rtol = 1e-13 | .integration.atol = 1e-14' \
+  "$T/example.json" > "$T/failing.json"
+jq '.vehicle.propulsion.thrust.value |= map(. * 0.2)' "$T/example.json" > "$T/noliftoff.json"
+for s in short medium long failing noliftoff; do wrap "$T/$s.json" "$T/bodies/$s"; done
+jq -c '{inputs: (.units = "XX" | .vehicle.length = -1 | .integration.rtol = -1 | .bogus = 1)}' \
+  "$T/example.json" > "$T/bodies/bad-spec"
+# 16 MiB + 1 byte: one past the default limit
+python3 -c 'import sys; sys.stdout.write("{\"inputs\": \"" + "x" * (16*1024*1024 - 13) + "\"}")' > "$T/bodies/big"
+[ "$(stat -c %s "$T/bodies/big")" -eq $((16 * 1024 * 1024 + 1)) ] || echo "note: big body size $(stat -c %s "$T/bodies/big")"
+
+"$CLI" run "$T/example.json" -o "$T/cli-example.json" 2>/dev/null
+"$CLI" run "$T/short.json" -o "$T/cli-short.json" 2>/dev/null
+"$CLI" run "$T/medium.json" -o "$T/cli-medium.json" 2>/dev/null
+check "cli reference runs" test -s "$T/cli-example.json" -a -s "$T/cli-short.json" -a -s "$T/cli-medium.json"
+
+# ---------------------------------------------------------------------------------------------
+# Daemon A: the main one (2 workers)
+# ---------------------------------------------------------------------------------------------
+start_daemon A "$T/a" --workers 2 || { fail "start A"; summary; exit 1; }
+A=$URL_A
+
+echo "== example, async"
+hdr="$T/async.hdr"
+curl -s -D "$hdr" -o "$T/async.json" -X POST -H 'Content-Type: application/json' \
+  -H 'Prefer: respond-async' --data-binary @"$T/bodies/example" "$A/processes/flight/execution"
+check "async: 201 Created" grep -q '^HTTP/1.1 201' "$hdr"
+OK=$(jq -r .jobID "$T/async.json")
+check "async: Location /jobs/{id}" grep -qi "^Location: /jobs/$OK" "$hdr"
+check_jq "async: status info accepted" "$T/async.json" '.status == "accepted" and .type == "process" and .processID == "flight"'
+check "async: polled to successful" wait_status "$A" "$OK" successful 60
+curl -s -D "$T/res.hdr" -o "$T/async-result.json" "$A/jobs/$OK/results"
+check "async: results are application/json" grep -qi '^Content-Type: application/json' "$T/res.hdr"
+check "async: results equal flexascent run (value for value)" same_result "$T/async-result.json" "$T/cli-example.json"
+
+echo "== example, sync"
+code=$(curl -s -m 60 -o "$T/sync.json" -w '%{http_code}' -X POST -H 'Content-Type: application/json' \
+  --data-binary @"$T/bodies/example" "$A/processes/flight/execution")
+check "sync: 200" test "$code" = 200
+check "sync: result equals flexascent run" same_result "$T/sync.json" "$T/cli-example.json"
+check "sync: went through the queue (a job is listed)" \
+  test "$(curl -s "$A/jobs?status=successful" | jq '.jobs | length')" -ge 2
+
+echo "== results as CSV and selections"
+curl -s -o "$T/r.csv" "$A/jobs/$OK/results?format=csv"
+n=$(jq '.histories.t | length' "$T/cli-example.json")
+check "csv: one header row + one row per sample" test "$(wc -l < "$T/r.csv")" -eq $((n + 1))
+check "csv: header names t with its unit" grep -q '^t \[s\],' "$T/r.csv"
+curl -s -o "$T/r2.csv" "$A/jobs/$OK/results?format=csv&variables=t,altitude&stride=10"
+check "csv: variables and stride" test "$(head -1 "$T/r2.csv")" = 't [s],altitude [ft]' -a \
+  "$(wc -l < "$T/r2.csv")" -eq $(( (n + 9) / 10 + 1 ))
+alt_cli=$(jq '.histories.altitude[10]' "$T/cli-example.json")
+alt_csv=$(sed -n 3p "$T/r2.csv" | cut -d, -f2)
+check "csv: values equal the JSON result" python3 -c "import sys; a,b=float('$alt_cli'),float('$alt_csv'); sys.exit(0 if abs(a-b) <= 1e-12*max(1,abs(a)) else 1)"
+curl -s -o "$T/sel.json" "$A/jobs/$OK/results?variables=t,altitude&stride=10"
+check_jq "select: only the chosen histories, decimated" "$T/sel.json" \
+  "(.histories | keys) == [\"altitude\",\"t\"] and (.histories.t | length) == $(( (n + 9) / 10 ))"
+
+echo "== data-driven cases (daemon A)"
+MISSING=$(python3 -c 'import uuid; print(uuid.uuid4())')
+run_case() {
+  local file=$1 base=$2 name method=GET path="" body="" status="" line key val
+  local -a hdrs=() jqs=() hexp=()
+  name=$(basename "$(dirname "$file")")/$(basename "$file" .case)
+  name=${name#cases/}
+  while IFS= read -r line || [ -n "$line" ]; do
+    case "$line" in ''|'#'*) continue ;; esac
+    key=${line%%:*}; val=${line#*:}; val=${val# }
+    val=${val//\{ok\}/$OK}; val=${val//\{missing\}/$MISSING}; val=${val//\{token\}/${TOKEN:-}}
+    case "$key" in
+      method) method=$val ;;
+      path) path=$val ;;
+      header) hdrs+=(-H "$val") ;;
+      body) body=$val ;;
+      status) status=$val ;;
+      jq) jqs+=("$val") ;;
+      expect-header) hexp+=("$val") ;;
+      *) fail "case $name" "unknown key '$key'"; return ;;
+    esac
+  done < "$file"
+  local out="$T/case.out" hdr="$T/case.hdr"
+  local -a data=()
+  if [ -n "$body" ]; then
+    if [ "${body:0:1}" = @ ]; then data=(--data-binary @"$T/bodies/${body:1}")
+    else printf '%s' "$body" > "$T/case.body"; data=(--data-binary @"$T/case.body"); fi
+    data+=(-H 'Content-Type: application/json')
+  fi
+  local code
+  code=$(curl -s -m 30 -o "$out" -D "$hdr" -w '%{http_code}' -X "$method" "${hdrs[@]}" "${data[@]}" "$base$path")
+  local bad=""
+  [ "$code" = "$status" ] || bad="status $code, expected $status; body: $(head -c 300 "$out")"
+  local e hname hre
+  for e in "${hexp[@]}"; do
+    [ -n "$bad" ] && break
+    hname=${e%%:*}; hre=${e#*:}; hre=${hre# }
+    grep -i "^$hname:" "$hdr" | sed 's/^[^:]*: *//' | tr -d '\r' | grep -Eq "$hre" \
+      || bad="header $hname !~ /$hre/ (got: $(grep -i "^$hname:" "$hdr" | tr -d '\r'))"
+  done
+  for e in "${jqs[@]}"; do
+    [ -n "$bad" ] && break
+    jq -e "$e" "$out" >/dev/null 2>&1 || bad="jq '$e' is false on $(head -c 300 "$out")"
+  done
+  if [ -z "$bad" ]; then ok "case $name"; else fail "case $name" "$bad"; fi
+}
+for f in "$here"/cases/*.case; do run_case "$f" "$A"; done
+check "cases: the daemon survived the 413s" curl -s -f -o /dev/null "$A/health"
+
+echo "== progress, result-not-ready, cancellation"
+L=$(submit "$A" "$T/bodies/long")
+check "long: accepted" test -n "$L"
+wait_status "$A" "$L" running 10
+code=$(curl -s -o "$T/nr.json" -w '%{http_code}' "$A/jobs/$L/results")
+check "result-not-ready while running: 404" test "$code" = 404
+check_jq "result-not-ready: type" "$T/nr.json" '.type | endswith("/result-not-ready")'
+sleep 1.2
+p1=$(curl -s "$A/jobs/$L" | jq '.progress'); u1=$(curl -s "$A/jobs/$L" | jq -r '.updated')
+sleep 1.2
+p2=$(curl -s "$A/jobs/$L" | jq '.progress'); u2=$(curl -s "$A/jobs/$L" | jq -r '.updated')
+check "progress follows simulated time ($p1 -> $p2)" test "$p2" -gt "$p1" -o "$p2" -ge 1
+check "updated moves at least every second" test "$u1" != "$u2"
+t0=$(now_ms)
+code=$(curl -s -o "$T/del.json" -w '%{http_code}' -X DELETE "$A/jobs/$L")
+check "DELETE running: 200" test "$code" = 200
+check_jq "DELETE running: status dismissed" "$T/del.json" '.status == "dismissed"'
+stopped=""
+for i in $(seq 1 40); do
+  [ "$(curl -s "$A/health" | jq .busy)" = 0 ] && { stopped=$(( $(now_ms) - t0 )); break; }
+  sleep 0.025
+done
+check "DELETE running: the flight stops within 1 s (${stopped:-never} ms)" test -n "$stopped" -a "${stopped:-9999}" -lt 1000
+check "DELETE running: status stays dismissed" test "$(job_status "$A" "$L")" = dismissed
+code=$(curl -s -o "$T/gone.json" -w '%{http_code}' "$A/jobs/$L/results")
+check "results of a dismissed job: 410" test "$code" = 410
+code=$(curl -s -o /dev/null -w '%{http_code}' -X DELETE "$A/jobs/$L")
+check "DELETE again: 200 (idempotent)" test "$code" = 200
+
+echo "== a failing flight"
+F=$(submit "$A" "$T/bodies/failing")
+check "failing flight: ends failed" wait_status "$A" "$F" failed 60
+check_jq "failing flight: message gives the reason" <(curl -s "$A/jobs/$F") '.message | test("dt_min")'
+F2=$(submit "$A" "$T/bodies/noliftoff")
+check "no lift-off: ends failed" wait_status "$A" "$F2" failed 60
+check_jq "no lift-off: message gives the reason" <(curl -s "$A/jobs/$F2") '.message | test("weight")'
+code=$(curl -s -o /dev/null -w '%{http_code}' "$A/jobs/$F/results")
+check "results of a failed job: 422" test "$code" = 422
+code=$(curl -s -m 60 -o "$T/syncfail.json" -w '%{http_code}' -X POST --data-binary @"$T/bodies/failing" "$A/processes/flight/execution")
+check "sync failing flight: 422 problem with the reason" test "$code" = 422
+check_jq "sync failing flight: problem type" "$T/syncfail.json" '.type | endswith("/flight-failed")'
+
+echo "== 50 concurrent submissions"
+mkdir -p "$T/c50"
+cpids=()
+for i in $(seq 1 50); do
+  curl -s -m 30 -o "$T/c50/$i.json" -w '%{http_code}' -X POST -H 'Prefer: respond-async' \
+    --data-binary @"$T/bodies/short" "$A/processes/flight/execution" > "$T/c50/$i.code" &
+  cpids+=($!)
+done
+wait "${cpids[@]}"   # bounded by curl -m 30
+check "50 concurrent: all answered 201" test "$(cat "$T"/c50/*.code | tr -d '\n' | sed 's/201//g')" = ""
+ids=$(cat "$T"/c50/*.json | jq -r .jobID | sort -u)
+check "50 concurrent: 50 distinct job IDs" test "$(echo "$ids" | grep -c .)" -eq 50
+allok=1
+for id in $ids; do wait_status "$A" "$id" successful 120 || { allok=0; echo "job $id: $(job_status "$A" "$id")"; }; done
+check "50 concurrent: all successful" test $allok = 1
+allsame=1
+for id in $ids; do
+  curl -s -o "$T/c50/r.json" "$A/jobs/$id/results"
+  same_result "$T/c50/r.json" "$T/cli-short.json" || { allsame=0; echo "job $id differs"; }
+done
+check "50 concurrent: every result equals flexascent run" test $allsame = 1
+
+echo "== metrics"
+curl -s -o "$T/metrics.txt" "$A/metrics"
+check "metrics: jobs by status" grep -q '^flexascent_jobs{status="successful"} [0-9]' "$T/metrics.txt"
+check "metrics: queue depth" grep -q '^flexascent_queue_depth [0-9]' "$T/metrics.txt"
+check "metrics: duration histogram" grep -q '^flexascent_job_duration_seconds_bucket{le="+Inf"} [0-9]' "$T/metrics.txt"
+check "metrics: requests by code" grep -q '^flexascent_http_requests_total{code="201"} [0-9]' "$T/metrics.txt"
+check "metrics: TYPE lines" test "$(grep -c '^# TYPE' "$T/metrics.txt")" -ge 5
+check "log: one line per request (method path status bytes ms)" \
+  grep -Eq 'http GET /jobs/[0-9a-f-]+ 200 [0-9]+ [0-9.]+ms' "$T/A.log"
+check "log: job state changes" grep -Eq "job $OK successful" "$T/A.log"
+check "log: no MHD complaints" bash -c "! grep -q 'mhd:' '$T/A.log'"
+
+stop_daemon "$PID_A"; rc=$STOP_RC
+check "daemon A: SIGTERM exits 0" test "$rc" = 0
+
+# ---------------------------------------------------------------------------------------------
+echo "== token (daemon B)"
+TOKEN=$(python3 -c 'import secrets; print(secrets.token_hex(24))')
+printf '%s\n' "$TOKEN" > "$T/token"
+start_daemon B "$T/b" --workers 1 --token-file "$T/token" || fail "start B"
+for f in "$here"/cases/token/*.case; do run_case "$f" "$URL_B"; done
+code=$(curl -s -o /dev/null -w '%{http_code}' -X POST -H "Authorization: Bearer $TOKEN" \
+  -H 'Prefer: respond-async' --data-binary @"$T/bodies/short" "$URL_B/processes/flight/execution")
+check "token: submission with the token: 201" test "$code" = 201
+stop_daemon "$PID_B"
+
+# ---------------------------------------------------------------------------------------------
+echo "== full queue and dismissed queued job (daemon C: --workers 1 --queue-max 1)"
+start_daemon C "$T/c" --workers 1 --queue-max 1 || fail "start C"
+C=$URL_C
+L1=$(submit "$C" "$T/bodies/long")
+wait_status "$C" "$L1" running 10
+Q1=$(submit "$C" "$T/bodies/short")
+check "queue: second job queued" test "$(job_status "$C" "$Q1")" = accepted
+code=$(curl -s -D "$T/503.hdr" -o "$T/503.json" -w '%{http_code}' -X POST -H 'Prefer: respond-async' \
+  --data-binary @"$T/bodies/short" "$C/processes/flight/execution")
+check "queue full: 503" test "$code" = 503
+check "queue full: Retry-After" grep -qi '^Retry-After: [0-9]' "$T/503.hdr"
+check_jq "queue full: problem type" "$T/503.json" '.type | endswith("/queue-full")'
+code=$(curl -s -m 10 -o /dev/null -w '%{http_code}' -X POST --data-binary @"$T/bodies/short" "$C/processes/flight/execution")
+check "queue full: a sync request also gets 503" test "$code" = 503
+code=$(curl -s -o "$T/dq.json" -w '%{http_code}' -X DELETE "$C/jobs/$Q1")
+check "DELETE queued: 200 dismissed" test "$code" = 200 -a "$(jq -r .status "$T/dq.json")" = dismissed
+curl -s -o /dev/null -X DELETE "$C/jobs/$L1"
+Q2=$(submit "$C" "$T/bodies/short")
+check "after the dismissals a new job runs" wait_status "$C" "$Q2" successful 60
+check_jq "dismissed queued job never ran (no start time)" <(curl -s "$C/jobs/$Q1") '.status == "dismissed" and (has("started") | not)'
+check "dismissed queued job never ran (log)" bash -c "! grep -q 'job $Q1 running' '$T/C.log'"
+stop_daemon "$PID_C"
+
+# ---------------------------------------------------------------------------------------------
+echo "== kill -9 with jobs queued and running, restart on the same data (daemon D)"
+start_daemon D "$T/d" --workers 1 || fail "start D"
+E1=$(submit "$URL_D" "$T/bodies/example")
+wait_status "$URL_D" "$E1" successful 60
+curl -s -o "$T/d-e1-before.json" "$URL_D/jobs/$E1/results"
+M1=$(submit "$URL_D" "$T/bodies/medium")
+S1=$(submit "$URL_D" "$T/bodies/short"); S2=$(submit "$URL_D" "$T/bodies/short"); S3=$(submit "$URL_D" "$T/bodies/example")
+wait_status "$URL_D" "$M1" running 10
+check "kill -9: one running, three queued" test "$(job_status "$URL_D" "$M1")" = running -a \
+  "$(curl -s "$URL_D/jobs?status=accepted" | jq '.jobs | length')" = 3
+kill -9 "$PID_D"; wait "$PID_D" 2>/dev/null
+start_daemon D2 "$T/d" --workers 1 || fail "restart D"
+check "restart: the requeued jobs are logged" grep -q '4 jobs requeued' "$T/D2.log"
+allok=1
+for id in $M1 $S1 $S2 $S3; do wait_status "$URL_D2" "$id" successful 120 || { allok=0; echo "$id: $(job_status "$URL_D2" "$id")"; }; done
+check "restart: every job ends successful" test $allok = 1
+curl -s -o "$T/d-e1-after.json" "$URL_D2/jobs/$E1/results"
+check "restart: the earlier result is intact (byte for byte)" cmp -s "$T/d-e1-before.json" "$T/d-e1-after.json"
+curl -s -o "$T/d-m1.json" "$URL_D2/jobs/$M1/results"
+check "restart: the re-run job's result equals flexascent run" same_result "$T/d-m1.json" "$T/cli-medium.json"
+curl -s -o "$T/d-s3.json" "$URL_D2/jobs/$S3/results"
+check "restart: the queued example's result equals flexascent run" same_result "$T/d-s3.json" "$T/cli-example.json"
+
+echo "== SIGTERM with a job running (daemon D2), restart"
+M2=$(submit "$URL_D2" "$T/bodies/medium")
+wait_status "$URL_D2" "$M2" running 10
+t0=$(now_ms)
+stop_daemon "$PID_D2" TERM; rc=$STOP_RC
+el=$(( $(now_ms) - t0 ))
+check "SIGTERM: exit status 0" test "$rc" = 0
+check "SIGTERM: exits within 5 s ($el ms)" test "$el" -lt 5000
+check "SIGTERM: the running job was requeued" grep -q "job $M2 accepted (requeued at shutdown)" "$T/D2.log"
+start_daemon D3 "$T/d" --workers 1 || fail "restart D3"
+check "SIGTERM: the job runs after the restart" wait_status "$URL_D3" "$M2" successful 60
+curl -s -o "$T/d-m2.json" "$URL_D3/jobs/$M2/results"
+check "SIGTERM: its result equals flexascent run" same_result "$T/d-m2.json" "$T/cli-medium.json"
+echo "== SIGTERM with a sync client waiting"
+curl -s -m 20 -o "$T/sync-term.json" -w '%{http_code}' -X POST --data-binary @"$T/bodies/long" \
+  "$URL_D3/processes/flight/execution" > "$T/sync-term.code" &
+cpid=$!
+sleep 1
+stop_daemon "$PID_D3" TERM; rc=$STOP_RC
+wait $cpid
+check "SIGTERM: exits 0 with a sync client waiting" test "$rc" = 0
+check "SIGTERM: the waiting sync client gets 503" test "$(cat "$T/sync-term.code")" = 503
+
+# ---------------------------------------------------------------------------------------------
+echo "== a failing store (daemon E: --store-max-pages)"
+# 120 pages of 4 KiB: the schema and a few specs fit, a result (MBs) never does, and
+# submissions fail once the specs fill it.
+start_daemon E "$T/e" --workers 1 --store-max-pages 120 || fail "start E"
+E=$URL_E
+first=$(submit "$E" "$T/bodies/example")
+check "store: a job is accepted while there is room" test -n "$first"
+wait_status "$E" "$first" failed 60
+check_jq "store: a result that cannot be stored fails the job with the reason" <(curl -s "$E/jobs/$first") \
+  '.status == "failed" and (.message | test("store|full"; "i"))'
+got=""
+for i in $(seq 1 200); do
+  code=$(curl -s -o "$T/full.json" -w '%{http_code}' -X POST -H 'Prefer: respond-async' \
+    --data-binary @"$T/bodies/example" "$E/processes/flight/execution")
+  case $code in 201) continue ;; *) got=$code; break ;; esac
+done
+check "store full: submission answered 5xx ($got)" test "${got:-0}" -ge 500 -a "${got:-0}" -lt 600
+check_jq "store full: problem+json names the store" "$T/full.json" '.type | endswith("/store-unavailable")'
+check "store full: the daemon keeps serving /health" curl -s -f -o "$T/h.json" "$E/health"
+check_jq "store full: /health reports the store" "$T/h.json" '.status == "ok" and .store == "failing"'
+check "store full: job status still served" test "$(job_status "$E" "$first")" = failed
+check "store full: the daemon is alive" kill -0 "$PID_E"
+stop_daemon "$PID_E"; rc=$STOP_RC
+check "store full: SIGTERM still exits 0" test "$rc" = 0
+
+# ---------------------------------------------------------------------------------------------
+echo "== Dockerfile packages = deps/debian-packages.txt"
+check "docker: package lists agree" "$here/check-docker.sh"
+sed 's/^ARG RUNTIME_PACKAGES="/&vim /' "$FA_ROOT/docker/Dockerfile" > "$T/Dockerfile.extra"
+check "docker: the check refuses a runtime package outside the rule" \
+  bash -c "! DOCKERFILE='$T/Dockerfile.extra' '$here/check-docker.sh' >/dev/null"
+sed 's|^RUN scripts/deps.sh|RUN apt-get update \&\& apt-get install -y vim \&\& scripts/deps.sh|' "$FA_ROOT/docker/Dockerfile" > "$T/Dockerfile.vim"
+check "docker: the check refuses an extra build package" \
+  bash -c "! DOCKERFILE='$T/Dockerfile.vim' '$here/check-docker.sh' >/dev/null"
+
+summary
