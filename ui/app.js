@@ -8,6 +8,7 @@
 'use strict';
 (function () {
   const FIGURES = [
+    ['deformed', 'Deformed vehicle'],
     ['wind', 'Wind profile'],
     ['trajectory', 'Trajectory'],
     ['attitude', 'Attitude and gimbal'],
@@ -15,7 +16,6 @@
     ['slosh', 'Propellant slosh'],
     ['bending', 'Bending moment at the output stations'],
     ['bending-envelope', 'Bending-moment envelope along the vehicle'],
-    ['deformed', 'Deformed vehicle'],
   ];
   const STATUSES = ['accepted', 'running', 'successful', 'failed', 'dismissed'];
   const TOKEN_KEY = 'flexascent.token';
@@ -39,7 +39,7 @@
         else e.setAttribute(k, v === true ? '' : v);
       }
     }
-    for (const c of kids.flat()) {
+    for (const c of kids.flat(Infinity)) {
       if (c === null || c === undefined || c === false) continue;
       e.append(c instanceof Node ? c : document.createTextNode(String(c)));
     }
@@ -297,8 +297,8 @@
         const finished = h('td', { 'data-label': 'Finished' });
         const msg = h('td', { 'data-label': 'Message', class: 'small' });
         const tr = h('tr', { 'data-job': job.jobID },
-          h('td', { class: 'name', 'data-label': 'Name' }, link, h('br'),
-            h('span', { class: 'id' }, job.jobID)),
+          h('td', { class: 'name', 'data-label': 'Name' }, h('div', null, link, h('br'),
+            h('span', { class: 'id' }, job.jobID))),
           h('td', { 'data-label': 'Status' }, st),
           h('td', { 'data-label': 'Progress' }, bar), created, finished, msg);
         r = { tr, link, bar, st, created, finished, msg };
@@ -359,21 +359,25 @@
 
   /* ================================================================= view: new job */
   /* Pretty-print with arrays of numbers on one line (wind tables stay readable). */
+  function inline(v) {
+    if (Array.isArray(v)) return '[' + v.map(inline).join(', ') + ']';
+    if (v && typeof v === 'object') return '{' + Object.keys(v).map((k) => JSON.stringify(k) + ': ' + inline(v[k])).join(', ') + '}';
+    return JSON.stringify(v);
+  }
   function pretty(v, ind) {
     ind = ind || '';
     const inner = ind + '  ';
     if (Array.isArray(v)) {
-      if (!v.length) return '[]';
-      if (v.every((x) => x === null || typeof x !== 'object')) return '[' + v.map((x) => JSON.stringify(x)).join(', ') + ']';
-      const flat = JSON.stringify(v);
-      if (flat.length <= 80) return flat.replace(/,/g, ', ');
+      if (v.every((x) => x === null || typeof x !== 'object')) return inline(v);
+      const flat = inline(v);
+      if (flat.length <= 80) return flat;
       return '[\n' + v.map((x) => inner + pretty(x, inner)).join(',\n') + '\n' + ind + ']';
     }
     if (v && typeof v === 'object') {
       const keys = Object.keys(v);
       if (!keys.length) return '{}';
-      const flat = JSON.stringify(v);
-      if (ind && flat.length <= 72 && !flat.includes('[{')) return flat.replace(/,"/g, ', "').replace(/":/g, '": ');
+      const flat = inline(v);
+      if (ind && flat.length <= 76 && !/[[{]/.test(flat.slice(1))) return flat;
       return '{\n' + keys.map((k) => inner + JSON.stringify(k) + ': ' + pretty(v[k], inner)).join(',\n') + '\n' + ind + '}';
     }
     return JSON.stringify(v);
@@ -548,7 +552,7 @@
             h('label', { class: 'file', for: 'spec-file' }, 'Open spec file…', specFile),
             h('label', { class: 'file', for: 'wind-file' }, 'Wind profile CSV…', windFile),
             formatBtn),
-          h('label', { for: 'spec' }, 'Job spec (JSON, ', h('a', { href: '#/help/spec', onclick: (e) => { e.preventDefault(); toast('Reference: docs/spec.md in the repository; every member appears in the built-in example.'); } }, 'reference'), ')'),
+          h('label', { for: 'spec' }, 'Job spec ', h('span', { class: 'muted small' }, '(JSON; members: docs/spec.md; Tab indents, Esc then Tab leaves the editor)')),
           ta,
           h('div', { class: 'below' }, status, submit)),
         h('aside', { class: 'side', 'aria-labelledby': 'val-title' },
@@ -814,11 +818,11 @@
 
       const peak = (label, key, p, u) => p ? h('tr', { 'data-peak': key },
         h('th', { scope: 'row' }, label),
-        h('td', { class: 'num' }, num(p.value), ' ', h('span', { class: 'unit' }, u)),
-        h('td', { class: 'num' }, num(p.time, 4)),
-        h('td', { class: 'num' }, num(p.mach, 4)),
-        h('td', { class: 'num' }, num(p.altitude))) : null;
-      const peaks = h('table', { id: 'peaks' },
+        h('td', { class: 'num', 'data-label': 'Value' }, num(p.value), ' ', h('span', { class: 'unit' }, u)),
+        h('td', { class: 'num', 'data-label': 'Time [s]' }, num(p.time, 4)),
+        h('td', { class: 'num', 'data-label': 'Mach' }, num(p.mach, 4)),
+        h('td', { class: 'num', 'data-label': `Altitude [${uAlt}]` }, num(p.altitude))) : null;
+      const peaks = h('table', { id: 'peaks', class: 'stack' },
         h('caption', null, 'Peaks'),
         h('thead', null, h('tr', null, h('th', { scope: 'col' }, 'Quantity'), h('th', { class: 'num', scope: 'col' }, 'Value'),
           h('th', { class: 'num', scope: 'col' }, 'Time [s]'), h('th', { class: 'num', scope: 'col' }, 'Mach'),
@@ -827,17 +831,19 @@
           peak('Max dynamic pressure q', 'max_q', S.max_q, uQ),
           peak('Max angle of attack α', 'max_alpha', S.max_alpha, 'deg'),
           peak('Max total angle of attack', 'max_alpha_total', S.max_alpha_total, 'deg'),
-          peak('Max rigid angle of attack', 'max_alpha_rigid', S.max_alpha_rigid, 'deg'),
+          peak('Max rigid-body angle of attack', 'max_alpha_rigid', S.max_alpha_rigid, 'deg'),
           peak('Max gimbal angle δ', 'max_gimbal', S.max_gimbal, 'deg')));
-      const stations = h('table', { id: 'stations' },
+      const stations = h('table', { id: 'stations', class: 'stack' },
         h('caption', null, `Peak bending moment at the output stations [${uM}]`),
         h('thead', null, h('tr', null, h('th', { class: 'num', scope: 'col' }, `Station [${L}]`),
           h('th', { class: 'num', scope: 'col' }, 'Max'), h('th', { class: 'num', scope: 'col' }, 'at t [s]'),
           h('th', { class: 'num', scope: 'col' }, 'Min'), h('th', { class: 'num', scope: 'col' }, 'at t [s]'))),
         h('tbody', null, (S.stations || []).map((s) => h('tr', null,
-          h('td', { class: 'num' }, num(s.station)), h('td', { class: 'num' }, num(s.max)),
-          h('td', { class: 'num' }, num(s.time_of_max, 4)), h('td', { class: 'num' }, num(s.min)),
-          h('td', { class: 'num' }, num(s.time_of_min, 4))))));
+          h('td', { class: 'num', 'data-label': `Station [${L}]` }, num(s.station)),
+          h('td', { class: 'num', 'data-label': 'Max' }, num(s.max)),
+          h('td', { class: 'num', 'data-label': 'at t [s]' }, num(s.time_of_max, 4)),
+          h('td', { class: 'num', 'data-label': 'Min' }, num(s.min)),
+          h('td', { class: 'num', 'data-label': 'at t [s]' }, num(s.time_of_min, 4))))));
       const sv = S.solver || {};
       const kv = (k, v) => h('tr', null, h('th', { scope: 'row' }, k), h('td', { class: 'num' }, v));
       const solver = h('table', { id: 'solver' }, h('caption', null, 'Solver'),
@@ -859,12 +865,13 @@
       }
       const warns = Array.isArray(doc.warnings) ? doc.warnings : [];
       const figs = h('div', { class: 'figures', id: 'figures' });
-      results.replaceChildren(
+      results.replaceChildren(...[
         h('div', { class: 'downloads' }, dlJson, dlCsv),
         h('h2', null, 'Summary'),
-        h('div', { class: 'summary', id: 'summary' }, [peaks, stations, solver, ...extra].map((t) => h('div', { class: 'scroll' }, t))),
-        warns.length ? h('div', null, h('h3', null, 'Warnings'), h('ul', { class: 'warnings' }, warns.map((w) => h('li', null, h('code', null, w.path || ''), ' ', w.message)))) : null,
-        h('h2', null, 'Figures'), figs);
+        h('div', { class: 'summary', id: 'summary' },
+          [peaks, stations, solver, ...extra].map((t) => h('div', { class: 'scroll' }, t))),
+        warns.length ? h('div', { id: 'warnings' }, h('h3', null, 'Warnings'), h('ul', { class: 'warnings' }, warns.map((w) => h('li', null, h('code', null, w.path || ''), ' ', w.message)))) : null,
+        h('h2', null, 'Figures'), figs].filter(Boolean));
       results.hidden = false;
       buildFigures(figs, tEnd, dt, S.max_q ? S.max_q.time : tEnd / 2);
     }
@@ -887,8 +894,9 @@
           const t0 = snap(tStart);
           const range = h('input', { type: 'range', id: 'time', min: '0', max: String(tEnd), step: String(dt), value: String(t0), 'aria-describedby': 'time-out' });
           const out = h('output', { id: 'time-out', for: 'time' }, `t = ${t0.toFixed(decimals)} s`);
-          const slider = h('div', { class: 'slider' }, h('label', { for: 'time' }, 'Time'), range, out);
-          cap.append(slider);
+          const slider = h('div', { class: 'slider' }, h('label', { for: 'time' }, 'Time'), range, out,
+            h('span', { class: 'small muted' }, 'arrow keys step one output interval'));
+          fig.prepend(slider);
           let timer = 0, seq = 0;
           const render = (t) => {
             const mine = ++seq;
@@ -908,8 +916,7 @@
         }
         figs.append(fig);
       }
-      /* deformed first (it is the one the slider drives), then the rest, 2 in flight */
-      jobs.unshift(jobs.pop());
+      /* in page order (deformed, the one the slider drives, first), 2 in flight */
       let next = 0;
       const lane = async () => { while (next < jobs.length && gen === viewGen) await jobs[next++](); };
       lane(); lane();

@@ -170,6 +170,13 @@ async function main() {
     for (const w of want) if (!names.some((n) => n.startsWith(w + ':'))) return 'missing ' + w;
   });
   await page.screenshot({ path: join(ART, 'job-wide.png'), fullPage: true });
+  // the README picture (copied by hand to docs/ui.png): the job page at 80 % zoom
+  await page.setViewportSize({ width: 1280, height: 1000 });
+  await page.evaluate(() => { document.body.style.zoom = '0.8'; window.scrollTo(0, 0); });
+  await page.waitForTimeout(200);
+  await page.screenshot({ path: join(ART, 'readme.png') });
+  await page.evaluate(() => { document.body.style.zoom = ''; });
+  await page.setViewportSize({ width: 1360, height: 900 });
   await page.screenshot({ path: join(ART, 'job-top.png') });
 
   await check('time slider re-renders the deformed figure (keyboard)', async () => {
@@ -373,6 +380,7 @@ async function main() {
     const w = await page.evaluate(() => document.documentElement.scrollWidth);
     if (w > 392) return 'page is ' + w + ' px wide';
     await page.screenshot({ path: join(ART, 'job-narrow.png'), fullPage: true });
+    await page.screenshot({ path: join(ART, 'job-narrow-top.png') });
     await page.goto(BASE + '/#/');
     await page.waitForSelector('#jobs tbody tr');
     const w2 = await page.evaluate(() => document.documentElement.scrollWidth);
