@@ -21,6 +21,10 @@
   const TOKEN_KEY = 'flexascent.token';
   const NAMES_KEY = 'flexascent.names';
   const DRAFT_KEY = 'flexascent.draft';
+  /* A wind CSV larger than this stays out of the editor (a 10^6-level table would make the
+   * textarea crawl): the spec holds a placeholder that is replaced at submission. */
+  const CSV_INLINE_MAX = 256 * 1024;
+  const CSV_PLACEHOLDER = '@attached:';
   const POLL_JOB_MS = 400, POLL_LIST_MS = 1000, POLL_HEALTH_MS = 5000;
 
   const main = document.getElementById('main');
@@ -352,7 +356,7 @@
     (async () => {
       while (gen === viewGen) {
         try { await refresh(); } catch (e) { if (gen === viewGen) note.textContent = 'cannot reach the daemon: ' + e.message; }
-        await sleep(POLL_LIST_MS);
+        await sleep(document.hidden ? 5 * POLL_LIST_MS : POLL_LIST_MS);
       }
     })();
   }
@@ -559,6 +563,7 @@
           h('h2', { id: 'val-title' }, 'Validation'), errHead, errList,
           h('h2', null, 'Wind profile'), windInfo))));
 
+    let attached = null; /* {name, text}: a large wind CSV kept out of the editor */
     function saveDraft() { try { sessionStorage.setItem(DRAFT_KEY, ta.value); } catch (e) { /* large draft */ } }
     function setText(text) { ta.value = text; saveDraft(); checkSyntax(); describeWind(); }
     function parse() {
@@ -586,7 +591,12 @@
       const w = p.spec && p.spec.wind;
       if (!w) { windInfo.replaceChildren(h('p', { class: 'muted' }, p.error ? 'fix the JSON first' : 'none: calm air')); return; }
       let kind, levels;
-      if (typeof w.csv === 'string') { const inf = windCsvInfo(w.csv); kind = 'CSV: ' + inf.cols.map((c) => c.name + ' [' + c.unit + ']').join(', '); levels = inf.levels; }
+      if (typeof w.csv === 'string' && w.csv.startsWith(CSV_PLACEHOLDER)) {
+        const nm = w.csv.slice(CSV_PLACEHOLDER.length);
+        const inf = attached && attached.name === nm ? windCsvInfo(attached.text) : null;
+        kind = `CSV file ${nm} (attached, ${inf ? 'sent at submission' : 'missing: choose it again'})` + (inf ? ': ' + inf.cols.map((c) => c.name + ' [' + c.unit + ']').join(', ') : '');
+        levels = inf ? inf.levels : 0;
+      } else if (typeof w.csv === 'string') { const inf = windCsvInfo(w.csv); kind = 'CSV: ' + inf.cols.map((c) => c.name + ' [' + c.unit + ']').join(', '); levels = inf.levels; }
       else if (Array.isArray(w.headwind)) { kind = 'altitude / headwind table'; levels = (w.altitude || []).length; }
       else if (Array.isArray(w.speed)) { kind = `altitude / speed / direction table, flight azimuth ${w.flight_azimuth ?? '—'}°`; levels = (w.altitude || []).length; }
       else { kind = 'unrecognised form'; levels = 0; }
@@ -673,18 +683,39 @@
       const inf = windCsvInfo(text);
       const p = parse();
       if (p.error || !p.spec || typeof p.spec !== 'object') { toast('Fix the spec JSON first: the CSV goes into its wind member.'); return; }
-      p.spec.wind = { csv: text };
+      const old = p.spec.wind || {};
+      if (text.length > CSV_INLINE_MAX) {
+        attached = { name: f.name, text };
+        p.spec.wind = { csv: CSV_PLACEHOLDER + f.name };
+      } else {
+        attached = null;
+        p.spec.wind = { csv: text };
+      }
+      /* speed + direction need the flight azimuth: keep the one the spec had, else say so */
+      let note = '';
+      if (inf.cols.some((c) => c.name === 'direction')) {
+        if (typeof old.flight_azimuth === 'number') p.spec.wind.flight_azimuth = old.flight_azimuth;
+        else { p.spec.wind.flight_azimuth = 90; note = ' · flight_azimuth set to 90°: edit it to the launch azimuth'; }
+      }
       setText(pretty(p.spec));
       const tableRows = inf.cols.map((c) => h('tr', null, h('td', null, h('code', null, c.name)), h('td', null, c.unit)));
       windInfo.prepend(h('div', null,
         h('p', null, h('strong', null, f.name), ` · ${inf.levels.toLocaleString('en-US')} levels`),
         h('table', null, h('thead', null, h('tr', null, h('th', null, 'Column'), h('th', null, 'Unit'))), h('tbody', null, tableRows)),
         inf.problems.length ? h('ul', { class: 'errors' }, inf.problems.map((m) => h('li', null, h('span', { class: 'path' }, 'wind.csv'), h('span', { class: 'msg' }, m)))) : null));
-      toast(`Wind profile ${f.name}: ${inf.levels} levels`);
+      toast(`Wind profile ${f.name}: ${inf.levels} levels${note}`);
     });
     submit.addEventListener('click', async () => {
       const spec = checkSyntax();
       if (spec === null) { ta.focus(); return; }
+      const w = spec && spec.wind;
+      if (w && typeof w.csv === 'string' && w.csv.startsWith(CSV_PLACEHOLDER)) {
+        if (!attached || attached.name !== w.csv.slice(CSV_PLACEHOLDER.length)) {
+          showErrors([{ path: 'wind.csv', message: `the attached file ${w.csv.slice(CSV_PLACEHOLDER.length)} is gone (page reloaded?): choose it again with Wind profile CSV…` }], 'Not submitted');
+          return;
+        }
+        w.csv = attached.text;
+      }
       submit.disabled = true;
       const old = submit.textContent;
       submit.textContent = 'Submitting…';
@@ -965,7 +996,7 @@
         } catch (e) {
           if (++errors === 3) toast('cannot reach the daemon; still trying');
         }
-        await sleep(POLL_JOB_MS);
+        await sleep(document.hidden ? 5 * POLL_JOB_MS : POLL_JOB_MS);
       }
     })();
   }
@@ -986,8 +1017,7 @@
   }
   window.addEventListener('hashchange', route);
   window.addEventListener('unhandledrejection', (e) => {
-    /* keep the console clean but tell the user */
-    e.preventDefault();
+    /* a bug: tell the user too (the console still shows it, and the tests count it) */
     toast('error: ' + (e.reason && e.reason.message ? e.reason.message : String(e.reason)));
   });
   updateTokenButton();

@@ -322,9 +322,7 @@ async function main() {
     if (!/41 levels/.test(info) || !/speed \[m\/s\]/.test(info) || !/direction \[deg\]/.test(info)) return 'wind info: ' + info;
     const v = JSON.parse(await page.inputValue('#spec'));
     if (v.name !== 'uploaded spec' || typeof v.wind.csv !== 'string' || !v.wind.csv.startsWith('altitude_m')) return 'editor spec not updated';
-    // the CSV wind has no flight azimuth: the server decides; with speed/direction it needs one
-    v.wind.flight_azimuth = 90;
-    await setSpec(page, v);
+    if (v.wind.flight_azimuth !== 90) return 'speed/direction CSV without flight_azimuth';
     await page.click('#submit');
     const t0 = Date.now();
     while (!UUID.test(page.url()) && Date.now() - t0 < 10_000) {
@@ -334,6 +332,20 @@ async function main() {
     if (!UUID.test(page.url())) return 'did not land on the job page';
     await page.waitForSelector('.titlebar .status[data-status="successful"]', { timeout: 60_000 });
     await page.waitForSelector('#fig-wind img[data-loaded]', { timeout: 60_000 });
+  });
+
+  await check('a large wind CSV (20,000 levels) stays attached, not in the editor, and runs', async () => {
+    await page.goto(BASE + '/#/new');
+    await page.waitForFunction(() => document.querySelector('#spec').value.includes('"vehicle"'));
+    let csv = 'altitude_ft,headwind_fps\n';
+    for (let i = 0; i < 20000; i++) csv += `${i * 5},${(100 * Math.sin(i / 700) + 30 * Math.sin(i / 37)).toFixed(3)}\n`;
+    await page.setInputFiles('#wind-file', { name: 'dense.csv', mimeType: 'text/csv', buffer: Buffer.from(csv) });
+    await page.waitForFunction(() => document.querySelector('#spec').value.includes('@attached:dense.csv'));
+    if ((await page.inputValue('#spec')).length > 100_000) return 'the CSV went into the editor';
+    if (!/20,000 levels/.test(await page.textContent('#wind-info'))) return 'wind info: ' + (await page.textContent('#wind-info'));
+    await page.click('#submit');
+    await page.waitForURL(UUID, { timeout: 15_000 });
+    await page.waitForSelector('.titlebar .status[data-status="successful"]', { timeout: 60_000 });
   });
 
   phase = 'failed';
