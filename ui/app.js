@@ -763,7 +763,7 @@
       return [h('dt', null, k), dd[k]];
     }));
     dd['Job ID'].replaceChildren(h('code', null, id));
-    const alertBox = h('div', { id: 'job-alert', hidden: true });
+    const alertBox = h('div', { id: 'job-alert', hidden: true, tabindex: '-1' });
     const results = h('section', { id: 'results', hidden: true, 'aria-label': 'Results' });
     main.replaceChildren(h('div', { class: 'sheet' },
       h('div', { class: 'crumbs' }, h('a', { href: '#/' }, 'Jobs'), ' / job'),
@@ -812,7 +812,7 @@
       try {
         const { res, body } = await apiJson('/jobs/' + id, { method: 'DELETE' });
         if (gen !== viewGen) return;
-        if (res.ok) { show(body); toast('Job dismissed.'); title.focus && main.focus(); }
+        if (res.ok) { show(body); toast('Job dismissed.'); alertBox.focus(); }
         else toast(problemText(body, res));
       } catch (e) { toast('cannot reach the daemon: ' + e.message); }
       finally { cancel.disabled = false; }
@@ -1002,6 +1002,7 @@
   }
 
   /* ---------------------------------------------------------------- router */
+  let firstRoute = true;
   function route() {
     const gen = ++viewGen;
     for (const u of [...objectUrls]) revoke(u);
@@ -1010,10 +1011,13 @@
     if (m) viewJob(gen, m[1].toLowerCase());
     else if (hash === '#/new') viewNew(gen);
     else viewList(gen);
-    if (document.activeElement && document.activeElement !== document.body && !main.contains(document.activeElement)
-        && document.activeElement.closest && document.activeElement.closest('nav')) {
+    /* after a navigation the old view's focused control is gone: start from the new view
+     * (not on the first load, where Tab should reach the skip link first) */
+    if (!firstRoute) {
+      window.scrollTo(0, 0);
       main.focus({ preventScroll: true });
     }
+    firstRoute = false;
   }
   window.addEventListener('hashchange', route);
   window.addEventListener('unhandledrejection', (e) => {
