@@ -40,6 +40,7 @@ void srv_config_init(srv_config *c)
     c->max_connections = 1000;
     c->conn_timeout = 60;
     c->figure_cache_bytes = (size_t)32 << 20;
+    c->worker_nice = 10;
 }
 
 static void usage(FILE *f)
@@ -59,6 +60,8 @@ static void usage(FILE *f)
             "  --max-connections N  simultaneous connections (default 1000)\n"
             "  --timeout SECONDS    idle connection timeout (default 60)\n"
             "  --figure-cache MB    PNG cache budget (default 32)\n"
+            "  --worker-nice N      nice of the worker threads, 0..19 (default 10: requests are\n"
+            "                       answered first, flights use the rest of the CPU)\n"
             "  --store-max-pages N  testing: cap the SQLite database at N pages\n"
             "  --help, --version\n"
             "\n"
@@ -137,7 +140,7 @@ int main(int argc, char **argv)
     srv_config cfg;
     srv_config_init(&cfg);
     enum { O_LISTEN = 1000, O_WORKERS, O_DATA, O_QMAX, O_TOKEN, O_BODY, O_HTHREADS, O_MAXCONN,
-           O_TIMEOUT, O_FIGCACHE, O_MAXPAGES, O_HELP, O_VERSION };
+           O_TIMEOUT, O_FIGCACHE, O_MAXPAGES, O_NICE, O_HELP, O_VERSION };
     static const struct option opts[] = {
         {"listen", required_argument, NULL, O_LISTEN},
         {"workers", required_argument, NULL, O_WORKERS},
@@ -150,6 +153,7 @@ int main(int argc, char **argv)
         {"timeout", required_argument, NULL, O_TIMEOUT},
         {"figure-cache", required_argument, NULL, O_FIGCACHE},
         {"store-max-pages", required_argument, NULL, O_MAXPAGES},
+        {"worker-nice", required_argument, NULL, O_NICE},
         {"help", no_argument, NULL, O_HELP},
         {"version", no_argument, NULL, O_VERSION},
         {NULL, 0, NULL, 0},
@@ -200,6 +204,10 @@ int main(int argc, char **argv)
         case O_MAXPAGES:
             bad = parse_uint(optarg, 1, 1ull << 31, &v);
             cfg.store_max_pages = (long)v;
+            break;
+        case O_NICE:
+            bad = parse_uint(optarg, 0, 19, &v);
+            cfg.worker_nice = (int)v;
             break;
         case 'h':
         case O_HELP: usage(stdout); return 0;

@@ -17,6 +17,9 @@
 
 #include <malloc.h>
 #include <pthread.h>
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -33,7 +36,6 @@ enum { WHY_NONE = 0, WHY_DISMISS = 1, WHY_SHUTDOWN = 2 };
 
 typedef struct job {
     srv_job_info info;
-    api_job *spec;           /* parsed spec while queued (NULL: re-read from the store) */
     volatile int cancel;     /* read by the engine every step */
     int cancel_why;
     srv_request *waiter;     /* sync execution: the suspended request */
@@ -422,16 +424,19 @@ static void log_state(const job *j, const char *extra)
             extra ? extra : "");
 }
 
-/* Fly job j; aj is its parsed spec taken from the record (owned; NULL: read the store). */
-static void run_flight(worker *w, job *j, api_job *aj)
+/* Fly job j: its spec is read back from the store and parsed here, on the worker, so a
+ * queued job costs no memory beyond its status record (and a restored job runs exactly like
+ * a fresh one). */
+static void run_flight(worker *w, job *j)
 {
     srv_queue *q = w->q;
+    api_job *aj = NULL;
     char id[37];
     memcpy(id, j->info.id, sizeof id);
     srv_store_running(q->store, id, j->info.started);
 
     char failure[512] = "";
-    if (!aj) { /* restored from the store: parse its spec again */
+    {
         char *text = NULL;
         size_t len = 0;
         if (srv_store_spec(q->store, id, &text, &len) != 0) {
@@ -496,13 +501,16 @@ static void run_flight(worker *w, job *j, api_job *aj)
         pthread_mutex_unlock(&q->mu);
         if (wt) answer_shutdown(wt);
     } else if (!failure[0] && (rc == FA_OK || rc == FA_REACHED_END) && res) {
+        double tj = srv_mono();
         char *json = api_result_json(aj, res);
-        double fin = srv_now();
+        double ts = srv_mono();
         char msg[256];
         snprintf(msg, sizeof msg, "successful in %.3f s, %zu samples%s", wall, res->n_out,
                  res->n_warnings ? ", with warnings" : "");
         int gone = 0;
+        double fin = srv_now();
         int st = json ? srv_store_succeed(q->store, id, fin, msg, json, strlen(json), &gone) : -1;
+        double te = srv_mono();
         pthread_mutex_lock(&q->mu);
         srv_request *wt = NULL;
         if (j->info.status == SRV_DISMISSED || gone) {
@@ -513,8 +521,9 @@ static void run_flight(worker *w, job *j, api_job *aj)
             j->info.updated = fin;
             j->info.progress = 100;
             snprintf(j->info.message, sizeof j->info.message, "%s", msg);
-            char extra[64];
-            snprintf(extra, sizeof extra, "(%.3f s)", wall);
+            char extra[128];
+            snprintf(extra, sizeof extra, "(flight %.3f s, result %.3f s, store %.3f s)", wall,
+                     ts - tj, te - ts);
             log_state(j, extra);
             wt = j->waiter;
             j->waiter = NULL;
@@ -578,6 +587,13 @@ static void *worker_main(void *arg)
 {
     worker *w = arg;
     srv_queue *q = w->q;
+    /* Flights are batch work (--worker-nice, Linux: per thread): an MHD thread with a request
+     * to answer gets the core at once (nice 10: weight 110 against 1024), so submission latency
+     * does not depend on how busy the workers are; idle cores still go to the flights. */
+    if (q->cfg->worker_nice &&
+        setpriority(PRIO_PROCESS, (id_t)syscall(SYS_gettid), q->cfg->worker_nice) != 0)
+        srv_log("worker %u: cannot set nice %d (running at the daemon's priority)", w->index,
+                q->cfg->worker_nice);
     pthread_mutex_lock(&q->mu);
     for (;;) {
         while (!q->stopping && !q->task_head && !q->head) pthread_cond_wait(&q->cv, &q->mu);
@@ -610,10 +626,8 @@ static void *worker_main(void *arg)
         char extra[32];
         snprintf(extra, sizeof extra, "(worker %u)", w->index);
         log_state(j, extra);
-        api_job *spec = j->spec;
-        j->spec = NULL;
         pthread_mutex_unlock(&q->mu);
-        run_flight(w, j, spec);
+        run_flight(w, j);
         pthread_mutex_lock(&q->mu);
         w->current = NULL;
         q->busy--;
@@ -772,10 +786,7 @@ void srv_queue_free(srv_queue **pp)
 {
     if (!pp || !*pp) return;
     srv_queue *q = *pp;
-    for (size_t i = 0; i < q->n_all; i++) {
-        api_job_free(&q->all[i]->spec);
-        free(q->all[i]);
-    }
+    for (size_t i = 0; i < q->n_all; i++) free(q->all[i]);
     free(q->all);
     free(q->buckets);
     free(q->workers);
@@ -786,32 +797,21 @@ void srv_queue_free(srv_queue **pp)
     *pp = NULL;
 }
 
-srv_submit_result srv_queue_submit(srv_queue *q, api_job *aj, const char *spec_text,
-                                   srv_request *waiter, srv_job_info *info)
+srv_submit_result srv_queue_submit(srv_queue *q, const char *spec_text, srv_request *waiter,
+                                   srv_job_info *info)
 {
     char id[37];
-    if (srv_uuid_v4(id) != 0) {
-        api_job_free(&aj);
-        return SRV_SUBMIT_NOMEM;
-    }
+    if (srv_uuid_v4(id) != 0) return SRV_SUBMIT_NOMEM;
     /* A cheap early refusal before touching the store (rechecked below). */
     pthread_mutex_lock(&q->mu);
     int closed = q->stopping, full = q->n_queued >= q->cfg->queue_max;
     pthread_mutex_unlock(&q->mu);
-    if (closed || full) {
-        api_job_free(&aj);
-        return closed ? SRV_SUBMIT_CLOSED : SRV_SUBMIT_FULL;
-    }
+    if (closed || full) return closed ? SRV_SUBMIT_CLOSED : SRV_SUBMIT_FULL;
     double created = srv_now();
     job *j = job_new(id, created);
-    if (!j) {
-        api_job_free(&aj);
-        return SRV_SUBMIT_NOMEM;
-    }
-    j->spec = aj;
+    if (!j) return SRV_SUBMIT_NOMEM;
     j->waiter = waiter;
     if (srv_store_insert(q->store, id, spec_text, created) != 0) {
-        api_job_free(&j->spec);
         free(j);
         return SRV_SUBMIT_STORE;
     }
@@ -819,7 +819,6 @@ srv_submit_result srv_queue_submit(srv_queue *q, api_job *aj, const char *spec_t
     if (index_add(q, j) != 0) {
         pthread_mutex_unlock(&q->mu);
         srv_store_dismiss(q->store, id, srv_now(), "out of memory at submission");
-        api_job_free(&j->spec);
         free(j);
         return SRV_SUBMIT_NOMEM;
     }
@@ -875,15 +874,12 @@ int srv_queue_dismiss(srv_queue *q, const char *id, srv_job_info *info)
         return 0;
     }
     double now = srv_now();
-    api_job *spec = NULL;
     srv_request *wt = j->waiter;
     j->waiter = NULL;
     const char *msg;
     switch (was) {
     case SRV_ACCEPTED:
         fifo_remove(q, j);
-        spec = j->spec;
-        j->spec = NULL;
         msg = "dismissed before it ran";
         break;
     case SRV_RUNNING:
@@ -902,7 +898,6 @@ int srv_queue_dismiss(srv_queue *q, const char *id, srv_job_info *info)
     *info = j->info;
     log_state(j, msg);
     pthread_mutex_unlock(&q->mu);
-    api_job_free(&spec);
     if (wt) {
         srv_reply *r = srv_req_reply(wt);
         srv_reply_clear(r);

@@ -313,6 +313,175 @@ static int prefer_async(const char *prefer)
     return 0;
 }
 
+/* A strict JSON syntax check of the request body that also finds the top-level members'
+ * value spans, so the job spec ("inputs") is handed to api_job_parse and stored as the very
+ * text the client sent: no DOM is built and no number is converted or printed here (the api
+ * layer parses the spec once). */
+#define SCAN_DEPTH_MAX 512
+typedef struct {
+    const char *p, *end, *start;
+} scanner;
+
+static void scan_ws(scanner *s)
+{
+    while (s->p < s->end && (*s->p == ' ' || *s->p == '\t' || *s->p == '\n' || *s->p == '\r'))
+        s->p++;
+}
+
+static int scan_string(scanner *s)
+{
+    if (s->p >= s->end || *s->p != '"') return -1;
+    s->p++;
+    while (s->p < s->end) {
+        unsigned char c = (unsigned char)*s->p;
+        if (c == '"') { s->p++; return 0; }
+        if (c < 0x20) return -1;
+        if (c == '\\') {
+            if (++s->p >= s->end) return -1;
+            c = (unsigned char)*s->p;
+            if (c == 'u') {
+                for (int i = 1; i <= 4; i++)
+                    if (s->p + i >= s->end || !isxdigit((unsigned char)s->p[i])) return -1;
+                s->p += 4;
+            } else if (!strchr("\"\\/bfnrt", c)) {
+                return -1;
+            }
+        }
+        s->p++;
+    }
+    return -1;
+}
+
+static int scan_digits(scanner *s)
+{
+    const char *b = s->p;
+    while (s->p < s->end && *s->p >= '0' && *s->p <= '9') s->p++;
+    return s->p > b ? 0 : -1;
+}
+
+static int scan_number(scanner *s)
+{
+    if (s->p < s->end && *s->p == '-') s->p++;
+    if (s->p < s->end && *s->p == '0') s->p++;
+    else if (scan_digits(s)) return -1;
+    if (s->p < s->end && *s->p == '.') {
+        s->p++;
+        if (scan_digits(s)) return -1;
+    }
+    if (s->p < s->end && (*s->p == 'e' || *s->p == 'E')) {
+        s->p++;
+        if (s->p < s->end && (*s->p == '+' || *s->p == '-')) s->p++;
+        if (scan_digits(s)) return -1;
+    }
+    return 0;
+}
+
+static int scan_literal(scanner *s, const char *lit)
+{
+    size_t n = strlen(lit);
+    if ((size_t)(s->end - s->p) < n || memcmp(s->p, lit, n) != 0) return -1;
+    s->p += n;
+    return 0;
+}
+
+static int scan_value(scanner *s, int depth)
+{
+    if (depth > SCAN_DEPTH_MAX) return -1;
+    scan_ws(s);
+    if (s->p >= s->end) return -1;
+    char c = *s->p;
+    if (c == '{' || c == '[') {
+        char close = c == '{' ? '}' : ']';
+        s->p++;
+        scan_ws(s);
+        if (s->p < s->end && *s->p == close) { s->p++; return 0; }
+        for (;;) {
+            if (c == '{') {
+                scan_ws(s);
+                if (scan_string(s)) return -1;
+                scan_ws(s);
+                if (s->p >= s->end || *s->p != ':') return -1;
+                s->p++;
+            }
+            if (scan_value(s, depth + 1)) return -1;
+            scan_ws(s);
+            if (s->p >= s->end) return -1;
+            if (*s->p == ',') { s->p++; continue; }
+            if (*s->p == close) { s->p++; return 0; }
+            return -1;
+        }
+    }
+    if (c == '"') return scan_string(s);
+    if (c == 't') return scan_literal(s, "true");
+    if (c == 'f') return scan_literal(s, "false");
+    if (c == 'n') return scan_literal(s, "null");
+    if (c == '-' || (c >= '0' && c <= '9')) return scan_number(s);
+    return -1;
+}
+
+typedef struct {
+    const char *key;  /* raw key text (between the quotes) */
+    size_t key_len;
+    const char *val;  /* raw value text */
+    size_t val_len;
+} member;
+
+/* Validate body as JSON.  When it is an object, fills up to max members (n gets the count
+ * found, possibly more than max).  Returns 0 ok (*is_object set), or -1 with *err_off. */
+static int scan_body(const char *body, size_t len, member *m, size_t max, size_t *n,
+                     int *is_object, size_t *err_off)
+{
+    scanner s = {body, body + len, body};
+    *n = 0;
+    *is_object = 0;
+    scan_ws(&s);
+    if (s.p < s.end && *s.p == '{') {
+        *is_object = 1;
+        s.p++;
+        scan_ws(&s);
+        if (s.p < s.end && *s.p == '}') {
+            s.p++;
+        } else {
+            for (;;) {
+                scan_ws(&s);
+                const char *k = s.p;
+                if (scan_string(&s)) goto bad;
+                const char *ke = s.p;
+                scan_ws(&s);
+                if (s.p >= s.end || *s.p != ':') goto bad;
+                s.p++;
+                scan_ws(&s);
+                const char *v = s.p;
+                if (scan_value(&s, 1)) goto bad;
+                if (*n < max) {
+                    m[*n].key = k + 1;
+                    m[*n].key_len = (size_t)(ke - k - 2);
+                    m[*n].val = v;
+                    m[*n].val_len = (size_t)(s.p - v);
+                }
+                (*n)++;
+                scan_ws(&s);
+                if (s.p < s.end && *s.p == ',') { s.p++; continue; }
+                if (s.p < s.end && *s.p == '}') { s.p++; break; }
+                goto bad;
+            }
+        }
+    } else if (scan_value(&s, 0)) {
+        goto bad;
+    }
+    scan_ws(&s);
+    if (s.p != s.end) goto bad;
+    return 0;
+bad:
+    *err_off = (size_t)(s.p - body);
+    return -1;
+}
+
+static int key_is(const member *m, const char *name)
+{
+    return strlen(name) == m->key_len && memcmp(m->key, name, m->key_len) == 0;
+}
+
 /* Line and column of byte offset off in text (for bad JSON). */
 static void line_col(const char *text, size_t len, size_t off, int *line, int *col)
 {
@@ -360,12 +529,12 @@ srv_handled srv_route_execute(srv_request *rq)
     if (strcmp(srv_req_param(rq, 0), SRV_PROCESS_ID) != 0) return srv_route_process(rq);
     size_t len;
     const char *body = srv_req_body(rq, &len);
-    const char *end = NULL;
-    cJSON *doc = cJSON_ParseWithLengthOpts(body, len, &end, 0);
-    if (!doc) {
-        size_t off = end && end >= body ? (size_t)(end - body) : 0;
+    member m[16];
+    size_t nm = 0, err_off = 0;
+    int is_object = 0;
+    if (len == 0 || scan_body(body, len, m, 16, &nm, &is_object, &err_off) != 0) {
         int line, col;
-        line_col(body, len, off, &line, &col);
+        line_col(body, len, err_off, &line, &col);
         char detail[200];
         if (len == 0)
             snprintf(detail, sizeof detail, "the request body is empty; send {\"inputs\": <job spec>}");
@@ -376,37 +545,45 @@ srv_handled srv_route_execute(srv_request *rq)
     }
     api_issues is;
     api_issues_init(&is);
-    cJSON *inputs = NULL;
-    if (!cJSON_IsObject(doc)) {
+    const member *inputs = NULL;
+    if (!is_object) {
         api_issues_add(&is, "", "the body must be a JSON object {\"inputs\": <job spec>}");
     } else {
-        for (cJSON *m = doc->child; m; m = m->next) {
-            if (strcmp(m->string, "inputs") == 0) inputs = m;
-            else if (strcmp(m->string, "outputs") != 0 && strcmp(m->string, "response") != 0 &&
-                     strcmp(m->string, "subscriber") != 0)
-                api_issues_add(&is, m->string, "unknown member '%.100s' of the execute request "
-                               "(allowed: inputs, outputs, response, subscriber)", m->string);
+        if (nm > 16) api_issues_add(&is, "", "too many members (%zu) in the execute request", nm);
+        for (size_t i = 0; i < nm && i < 16; i++) {
+            if (key_is(&m[i], "inputs")) {
+                if (inputs) api_issues_add(&is, "inputs", "given twice");
+                inputs = &m[i];
+            } else if (!key_is(&m[i], "outputs") && !key_is(&m[i], "response") &&
+                       !key_is(&m[i], "subscriber")) {
+                char path[64];
+                snprintf(path, sizeof path, "%.*s", (int)(m[i].key_len > 60 ? 60 : m[i].key_len),
+                         m[i].key);
+                api_issues_add(&is, path, "unknown member '%s' of the execute request "
+                               "(allowed: inputs, outputs, response, subscriber)", path);
+            }
         }
-        if (!inputs) api_issues_add(&is, "inputs", "required: the job spec");
-        else if (!cJSON_IsObject(inputs)) {
+        if (!inputs) {
+            api_issues_add(&is, "inputs", "required: the job spec");
+        } else if (inputs->val[0] != '{') {
             api_issues_add(&is, "inputs", "must be an object (the job spec)");
             inputs = NULL;
         }
     }
-    char *spec_text = inputs ? cJSON_PrintUnformatted(inputs) : NULL;
-    cJSON_Delete(doc);
     if (is.n) {
-        free(spec_text);
         srv_reply_issues(srv_req_reply(rq), 400, "bad-request", "Bad execute request", &is);
         api_issues_free(&is);
         return SRV_DONE;
     }
+    char *spec_text = malloc(inputs->val_len + 1);
     if (!spec_text) {
         api_issues_free(&is);
         return problem(rq, 500, "no-memory", "Out of memory", "the request could not be read");
     }
+    memcpy(spec_text, inputs->val, inputs->val_len);
+    spec_text[inputs->val_len] = '\0';
     api_job *job = NULL;
-    int rc = api_job_parse(spec_text, strlen(spec_text), &job, &is);
+    int rc = api_job_parse(spec_text, inputs->val_len, &job, &is);
     if (rc != FA_OK || !job) {
         if (is.n)
             srv_reply_issues(srv_req_reply(rq), 400, "invalid-spec", "Invalid job spec", &is);
@@ -420,10 +597,11 @@ srv_handled srv_route_execute(srv_request *rq)
         return SRV_DONE;
     }
     api_issues_free(&is);
+    api_job_free(&job); /* validated; the worker parses the stored text when the job runs */
 
     srv_job_info info;
     if (prefer_async(srv_req_header(rq, "Prefer"))) {
-        srv_submit_result sr = srv_queue_submit(srv_g.queue, job, spec_text, NULL, &info);
+        srv_submit_result sr = srv_queue_submit(srv_g.queue, spec_text, NULL, &info);
         free(spec_text);
         if (sr != SRV_SUBMIT_OK) {
             submit_failed(srv_req_reply(rq), sr);
@@ -438,7 +616,7 @@ srv_handled srv_route_execute(srv_request *rq)
     }
     /* Synchronous: same queue; the connection waits suspended until the job ends. */
     srv_req_suspend(rq);
-    srv_submit_result sr = srv_queue_submit(srv_g.queue, job, spec_text, rq, &info);
+    srv_submit_result sr = srv_queue_submit(srv_g.queue, spec_text, rq, &info);
     free(spec_text);
     if (sr != SRV_SUBMIT_OK) {
         submit_failed(srv_req_reply(rq), sr);

@@ -50,6 +50,7 @@ typedef struct {
     char *token;               /* bearer token (malloc'd) or NULL: no auth */
     long store_max_pages;      /* testing: PRAGMA max_page_count (0 = unlimited) */
     size_t figure_cache_bytes; /* PNG cache budget */
+    int worker_nice;           /* nice of the worker threads relative to the MHD threads */
 } srv_config;
 
 void srv_config_init(srv_config *c);
@@ -261,11 +262,11 @@ void srv_queue_free(srv_queue **pp);
 typedef enum {
     SRV_SUBMIT_OK = 0, SRV_SUBMIT_FULL, SRV_SUBMIT_STORE, SRV_SUBMIT_NOMEM, SRV_SUBMIT_CLOSED
 } srv_submit_result;
-/* Create a job for a validated spec (ownership of job taken in every case).  spec_text is the
- * "inputs" text stored for re-runs.  waiter: a suspended request answered when the job ends
- * (sync execution) or NULL.  info receives the new job's status info. */
-srv_submit_result srv_queue_submit(srv_queue *q, api_job *job, const char *spec_text,
-                                   srv_request *waiter, srv_job_info *info);
+/* Create a job for a validated spec: spec_text (the "inputs" text as sent) is stored, and the
+ * worker parses it again when the job runs.  waiter: a suspended request answered when the
+ * job ends (sync execution) or NULL.  info receives the new job's status info. */
+srv_submit_result srv_queue_submit(srv_queue *q, const char *spec_text, srv_request *waiter,
+                                   srv_job_info *info);
 /* 0 and info filled, or -1 for an unknown job. */
 int srv_queue_info(srv_queue *q, const char *id, srv_job_info *info);
 /* Newest first, filtered by a status bit mask (bit i = srv_status i); returns the count. */
