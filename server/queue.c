@@ -747,7 +747,7 @@ void srv_queue_shutdown(srv_queue *q)
         job *j = q->workers[i].current;
         if (j && j->info.status == SRV_RUNNING) {
             j->cancel_why = WHY_SHUTDOWN;
-            j->cancel = 1;
+            __atomic_store_n(&j->cancel, 1, __ATOMIC_RELEASE);
         }
     }
     pthread_cond_broadcast(&q->cv);
@@ -884,7 +884,7 @@ int srv_queue_dismiss(srv_queue *q, const char *id, srv_job_info *info)
         break;
     case SRV_RUNNING:
         j->cancel_why = WHY_DISMISS;
-        j->cancel = 1; /* the engine stops at its next step */
+        __atomic_store_n(&j->cancel, 1, __ATOMIC_RELEASE); /* the engine stops at its next step */
         msg = "dismissed while running";
         break;
     default:

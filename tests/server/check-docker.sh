@@ -68,6 +68,7 @@ for bin in "$root/$BUILD/flexascentd" "$root/$BUILD/flexascent"; do
     done
     [ -n "$owner" ] || { no "$lib: owning package unknown"; continue; }
     [ "$owner" = libc6 ] && continue
+    case $owner in libasan*|libubsan*|libtsan*) continue ;; esac  # a SANITIZER= build
     echo " $rt " | grep -q " $owner " || no "$(basename "$bin") needs $lib from $owner, not in RUNTIME_PACKAGES"
   done
 done
