@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # flexascentd benchmark (figures, not assertions).  Standalone:
 #   BUILD=build bench/server_bench.sh [--quick]
+#   DAEMON_FLAGS="--worker-nice 0" bench/server_bench.sh    (extra flexascentd flags)
 # 1. submission latency (async POST, short flights, keep-alive connections) with 1 and 50
 #    concurrent clients: p50/p99 from build/bench/server_bench (goal: p99 < 5 ms at 50);
 # 2. throughput: the built-in example through --workers 2, jobs/s from the first submission
@@ -29,8 +30,9 @@ calc() { awk "BEGIN { printf \"%.6f\", $1 }"; }
 
 start() { # start DATA WORKERS: sets DPID, PORT, URL
   PORT=$(port)
+  # shellcheck disable=SC2086
   "$B/flexascentd" --listen "127.0.0.1:$PORT" --data "$1" --workers "$2" --queue-max 100000 \
-    2>"$T/daemon.log" &
+    ${DAEMON_FLAGS:-} 2>"$T/daemon.log" &
   DPID=$!
   URL="http://127.0.0.1:$PORT"
   local i
@@ -44,7 +46,7 @@ wait_done() { "$B/bench/server_bench" "$PORT" wait "$1" "$2" >/dev/null || echo 
 "$B/flexascent" example > "$T/example.json"
 jq -c '{inputs: .}' "$T/example.json" > "$T/example.body"
 jq -c '{inputs: (.integration.t_final = 2)}' "$T/example.json" > "$T/short.body"
-echo "load: $(cut -d' ' -f1-3 /proc/loadavg), $(nproc) cores; $("$B/flexascentd" --version)"
+echo "load: $(cut -d' ' -f1-3 /proc/loadavg), $(nproc) cores; $("$B/flexascentd" --version)${DAEMON_FLAGS:+; flags $DAEMON_FLAGS}"
 
 echo "### submission latency (async POST of a short flight, keep-alive; --workers 2)"
 start "$T/lat" 2
