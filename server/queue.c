@@ -327,7 +327,12 @@ static int load_result(worker *w, const char *id, srv_reply *r)
     w->cached_id[0] = '\0';
     char *text = NULL;
     size_t len = 0;
-    if (srv_store_result(w->q->store, id, &text, &len) != 0) {
+    int got = srv_store_result(w->q->store, id, &text, &len);
+    if (got == -2) { /* dismissed (results deleted) since the request was accepted */
+        problem_job(r, 410, "job-dismissed", "Job dismissed", "the job's results were deleted");
+        return -1;
+    }
+    if (got != 0) {
         problem_job(r, 503, "store-unavailable", "Job store unavailable", srv_store_error());
         return -1;
     }

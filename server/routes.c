@@ -767,7 +767,11 @@ srv_handled srv_route_results(srv_request *rq)
         /* The stored document, exactly as written by api_result_json. */
         char *text = NULL;
         size_t len = 0;
-        if (srv_store_result(srv_g.store, info.id, &text, &len) != 0) {
+        int got = srv_store_result(srv_g.store, info.id, &text, &len);
+        if (got == -2)
+            return problem(rq, 410, "job-dismissed", "Job dismissed",
+                           "the job's results were deleted");
+        if (got != 0) {
             char detail[600];
             snprintf(detail, sizeof detail, "%s", srv_store_error());
             return problem(rq, 503, "store-unavailable", "Job store unavailable", detail);

@@ -127,9 +127,10 @@ int srv_store_fail(srv_store *s, const char *id, double finished, const char *me
 int srv_store_dismiss(srv_store *s, const char *id, double finished, const char *message);
 /* running -> accepted (shutdown or a failed start: it will run again). */
 int srv_store_requeue(srv_store *s, const char *id, double updated);
-/* The result text of a job (malloc'd, free()); -1 with *text NULL when none or on error. */
+/* The result text of a job (malloc'd, free()); *text NULL and -2 when there is none (not
+ * finished, dismissed), -1 on a store error. */
 int srv_store_result(srv_store *s, const char *id, char **text, size_t *len);
-/* Spec text (malloc'd) of a job. */
+/* Spec text (malloc'd) of a job; -2 unknown job, -1 store error. */
 int srv_store_spec(srv_store *s, const char *id, char **text, size_t *len);
 /* Calls fn for every job, oldest first; stops at a nonzero return. */
 int srv_store_load(srv_store *s, int (*fn)(const srv_job_row *row, void *ud), void *ud);

@@ -343,6 +343,7 @@ static int get_text(srv_store *s, int which, const char *id, char **text, size_t
         }
     } else if (rc == SQLITE_DONE) {
         snprintf(last_error, sizeof last_error, "job store: no such row");
+        ret = -2;
     } else {
         fail_db(s, "read");
     }
