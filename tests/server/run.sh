@@ -14,7 +14,7 @@ CLI="$FA_BIN/flexascent"
 for b in "$DAEMON" "$CLI"; do
   [ -x "$b" ] || { fail "binaries" "$b is missing (make first)"; summary; exit 1; }
 done
-for t in curl jq python3; do
+for t in curl jq awk; do
   command -v $t >/dev/null || { fail "tools" "$t is missing"; summary; exit 1; }
 done
 
@@ -114,10 +114,11 @@ jq '.integration.dt_min = 0.0009 | .integration.rtol = 1e-13 | .integration.atol
   "$T/example.json" > "$T/failing.json"
 jq '.vehicle.propulsion.thrust.value |= map(. * 0.2)' "$T/example.json" > "$T/noliftoff.json"
 for s in short medium long failing noliftoff; do wrap "$T/$s.json" "$T/bodies/$s"; done
+jq -c '{inputs: ., outputs: {}, response: "document"}' "$T/short.json" > "$T/bodies/short-ogc"
 jq -c '{inputs: (.units = "XX" | .vehicle.length = -1 | .integration.rtol = -1 | .bogus = 1)}' \
   "$T/example.json" > "$T/bodies/bad-spec"
 # 16 MiB + 1 byte: one past the default limit
-python3 -c 'import sys; sys.stdout.write("{\"inputs\": \"" + "x" * (16*1024*1024 - 13) + "\"}")' > "$T/bodies/big"
+{ printf '{"inputs": "'; head -c $((16 * 1024 * 1024 - 13)) /dev/zero | tr '\0' x; printf '"}'; } > "$T/bodies/big"
 [ "$(stat -c %s "$T/bodies/big")" -eq $((16 * 1024 * 1024 + 1)) ] || echo "note: big body size $(stat -c %s "$T/bodies/big")"
 
 "$CLI" run "$T/example.json" -o "$T/cli-example.json" 2>/dev/null
@@ -162,13 +163,14 @@ check "csv: variables and stride" test "$(head -1 "$T/r2.csv")" = 't [s],altitud
   "$(wc -l < "$T/r2.csv")" -eq $(( (n + 9) / 10 + 1 ))
 alt_cli=$(jq '.histories.altitude[10]' "$T/cli-example.json")
 alt_csv=$(sed -n 3p "$T/r2.csv" | cut -d, -f2)
-check "csv: values equal the JSON result" python3 -c "import sys; a,b=float('$alt_cli'),float('$alt_csv'); sys.exit(0 if abs(a-b) <= 1e-12*max(1,abs(a)) else 1)"
+# CSV numbers are printed to round-trip: equal to the JSON value to the last digit
+check "csv: values equal the JSON result ($alt_csv)" awk -v a="$alt_cli" -v b="$alt_csv" 'BEGIN { d = a - b; if (d < 0) d = -d; m = a < 0 ? -a : a; exit !(d <= 1e-12 * (m > 1 ? m : 1)) }'
 curl -s -o "$T/sel.json" "$A/jobs/$OK/results?variables=t,altitude&stride=10"
 check_jq "select: only the chosen histories, decimated" "$T/sel.json" \
   "(.histories | keys) == [\"altitude\",\"t\"] and (.histories.t | length) == $(( (n + 9) / 10 ))"
 
 echo "== data-driven cases (daemon A)"
-MISSING=$(python3 -c 'import uuid; print(uuid.uuid4())')
+MISSING=$(cat /proc/sys/kernel/random/uuid)
 run_case() {
   local file=$1 base=$2 name method=GET path="" body="" status="" line key val
   local -a hdrs=() jqs=() hexp=()
@@ -297,7 +299,7 @@ check "daemon A: SIGTERM exits 0" test "$rc" = 0
 
 # ---------------------------------------------------------------------------------------------
 echo "== token (daemon B)"
-TOKEN=$(python3 -c 'import secrets; print(secrets.token_hex(24))')
+TOKEN=$(od -An -tx1 -N24 /dev/urandom | tr -d ' \n')
 printf '%s\n' "$TOKEN" > "$T/token"
 start_daemon B "$T/b" --workers 1 --token-file "$T/token" || fail "start B"
 for f in "$here"/cases/token/*.case; do run_case "$f" "$URL_B"; done
