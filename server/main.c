@@ -18,6 +18,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <microhttpd.h>
@@ -239,6 +240,7 @@ int main(int argc, char **argv)
     signal(SIGPIPE, SIG_IGN);
     MHD_set_panic_func(on_panic, NULL);
 
+    umask(077); /* the store holds every user's specs and results */
     srv_g.cfg = &cfg;
     srv_g.started = srv_now();
     char err[600];

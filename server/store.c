@@ -140,6 +140,8 @@ int srv_store_open(const char *dir, long max_pages, srv_store **out, char *err, 
     sqlite3_busy_timeout(s->db, 5000);
     if (exec_sql(s->db, "PRAGMA journal_mode=WAL", err, errlen) ||
         exec_sql(s->db, "PRAGMA synchronous=NORMAL", err, errlen) ||
+        /* results are MBs: without a limit the WAL file keeps its largest size forever */
+        exec_sql(s->db, "PRAGMA journal_size_limit=67108864", err, errlen) ||
         exec_sql(s->db,
                  "CREATE TABLE IF NOT EXISTS jobs("
                  " id TEXT PRIMARY KEY, spec TEXT NOT NULL, status TEXT NOT NULL,"

@@ -225,12 +225,18 @@ wait_status "$A" "$L" running 10
 code=$(curl -s -o "$T/nr.json" -w '%{http_code}' "$A/jobs/$L/results")
 check "result-not-ready while running: 404" test "$code" = 404
 check_jq "result-not-ready: type" "$T/nr.json" '.type | endswith("/result-not-ready")'
-sleep 1.2
-p1=$(curl -s "$A/jobs/$L" | jq '.progress'); u1=$(curl -s "$A/jobs/$L" | jq -r '.updated')
-sleep 1.2
-p2=$(curl -s "$A/jobs/$L" | jq '.progress'); u2=$(curl -s "$A/jobs/$L" | jq -r '.updated')
-check "progress follows simulated time ($p1 -> $p2)" test "$p2" -gt "$p1" -o "$p2" -ge 1
+u1=$(curl -s "$A/jobs/$L" | jq -r '.updated')
+sleep 1.1
+u2=$(curl -s "$A/jobs/$L" | jq -r '.updated')
 check "updated moves at least every second" test "$u1" != "$u2"
+p1=""; p2=""
+for i in $(seq 1 200); do   # up to 10 s: progress is an integer percentage of t_final
+  p=$(curl -s "$A/jobs/$L" | jq '.progress')
+  [ -z "$p1" ] && p1=$p
+  [ "$p" -gt "$p1" ] && { p2=$p; break; }
+  sleep 0.05
+done
+check "progress follows simulated time ($p1 -> ${p2:-no change in 10 s})" test -n "$p2"
 t0=$(now_ms)
 code=$(curl -s -o "$T/del.json" -w '%{http_code}' -X DELETE "$A/jobs/$L")
 check "DELETE running: 200" test "$code" = 200
