@@ -145,6 +145,33 @@ static void problem_type(const char *slug, char *out, size_t len)
     snprintf(out, len, "/problems/%s", slug);
 }
 
+/* Append text before the closing brace of the JSON object in obj (malloc'd, consumed):
+ * splices already-serialized JSON without parsing it again (cJSON's parser writes a global
+ * error position, so the daemon never parses JSON itself: the api layer owns parsing). */
+char *srv_json_splice(char *obj, const char *name, const char *json)
+{
+    if (!obj || !json) return obj;
+    size_t lo = strlen(obj), ln = strlen(name), lj = strlen(json);
+    if (lo < 2 || obj[lo - 1] != '}') return obj;
+    char *out = malloc(lo + ln + lj + 8);
+    if (!out) { free(obj); return NULL; }
+    int empty = lo == 2; /* "{}" */
+    memcpy(out, obj, lo - 1);
+    size_t k = lo - 1;
+    if (!empty) out[k++] = ',';
+    out[k++] = '"';
+    memcpy(out + k, name, ln);
+    k += ln;
+    out[k++] = '"';
+    out[k++] = ':';
+    memcpy(out + k, json, lj);
+    k += lj;
+    out[k++] = '}';
+    out[k] = '\0';
+    free(obj);
+    return out;
+}
+
 void srv_reply_problem(srv_reply *r, unsigned status, const char *type, const char *title,
                        const char *detail, const char *errors_json)
 {
@@ -155,12 +182,9 @@ void srv_reply_problem(srv_reply *r, unsigned status, const char *type, const ch
     cJSON_AddStringToObject(o, "title", title);
     cJSON_AddNumberToObject(o, "status", status);
     cJSON_AddStringToObject(o, "detail", detail ? detail : "");
-    if (errors_json) {
-        cJSON *e = cJSON_Parse(errors_json);
-        if (e) cJSON_AddItemToObject(o, "errors", e);
-    }
     char *text = cJSON_PrintUnformatted(o);
     cJSON_Delete(o);
+    if (text && errors_json) text = srv_json_splice(text, "errors", errors_json);
     if (!text) {
         static const char fallback[] = "{\"type\":\"/problems/no-memory\",\"title\":\"Out of "
                                        "memory\",\"status\":500}";

@@ -277,14 +277,19 @@ srv_handled srv_route_process(srv_request *rq)
     cJSON *schema = cJSON_AddObjectToObject(res, "schema");
     cJSON_AddStringToObject(schema, "type", "object");
     cJSON_AddStringToObject(schema, "contentMediaType", JSON_TYPE);
+    /* the example spec is spliced in as text: the daemon never parses JSON (see http.c) */
+    char *text = cJSON_PrintUnformatted(o);
+    cJSON_Delete(o);
     char *example = api_example_spec(NULL);
-    cJSON *ex = example ? cJSON_Parse(example) : NULL;
-    free(example);
-    if (ex) {
-        cJSON *wrap = cJSON_AddObjectToObject(o, "example");
-        cJSON_AddItemToObject(wrap, "inputs", ex);
+    if (text && example) {
+        char *wrap = srv_json_splice(strdup("{}"), "inputs", example);
+        text = srv_json_splice(text, "example", wrap);
+        free(wrap);
     }
-    return reply_json(rq, 200, o);
+    free(example);
+    if (!text) return problem(rq, 500, "no-memory", "Out of memory", "process description");
+    srv_reply_set(srv_req_reply(rq), 200, JSON_TYPE, text, strlen(text));
+    return SRV_DONE;
 }
 
 /* ------------------------------------------------------------------------------------------ */

@@ -163,6 +163,9 @@ void srv_reply_header(srv_reply *r, const char *name, const char *value);
  * merged in (e.g. {"jobID": ...}). */
 void srv_reply_problem(srv_reply *r, unsigned status, const char *type, const char *title,
                        const char *detail, const char *errors_json);
+/* Add member name = json (serialized JSON, borrowed) to the serialized object obj (malloc'd,
+ * consumed); returns the new text (malloc'd) or NULL on no memory. */
+char *srv_json_splice(char *obj, const char *name, const char *json);
 /* Spec issues -> 400 problem with errors[]. */
 void srv_reply_issues(srv_reply *r, unsigned status, const char *type, const char *title,
                       const api_issues *is);
