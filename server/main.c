@@ -1,8 +1,8 @@
 /* flexascentd: flags, signals, start-up and the shutdown order.
  *
  * Start: parse flags; block SIGTERM/SIGINT/SIGHUP (before any thread exists, so every thread
- * inherits the mask and only main's sigwait sees them); take the data directory's lock; open
- * the store; restore its jobs into the queue; start the workers; start MHD.
+ * inherits the mask and only main's sigwait sees them); open the store (which takes the data
+ * directory's lock); restore its jobs into the queue; start the workers; start MHD.
  * Stop (first SIGTERM/SIGINT): stop accepting; cancel running flights and put them back to
  * "accepted" in the store; join the workers; answer still-suspended requests; stop MHD; close
  * the store; exit 0.  The whole sequence is bounded by the engine's cancel latency (one step).
@@ -10,14 +10,12 @@
 #include "server.h"
 
 #include <errno.h>
-#include <fcntl.h>
 #include <getopt.h>
 #include <pthread.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -243,19 +241,9 @@ int main(int argc, char **argv)
     umask(077); /* the store holds every user's specs and results */
     srv_g.cfg = &cfg;
     srv_g.started = srv_now();
-    char err[600];
+    char err[1200];
     if (srv_store_open(cfg.data_dir, cfg.store_max_pages, &srv_g.store, err, sizeof err) != 0) {
         srv_log("cannot open the job store in %s: %s", cfg.data_dir, err);
-        return 1;
-    }
-    /* One daemon per data directory. */
-    char lockpath[1100];
-    snprintf(lockpath, sizeof lockpath, "%s/lock", cfg.data_dir);
-    int lockfd = open(lockpath, O_RDWR | O_CREAT | O_CLOEXEC, 0600);
-    if (lockfd < 0 || flock(lockfd, LOCK_EX | LOCK_NB) != 0) {
-        srv_log("%s is in use by another " SRV_NAME " (or cannot be locked: %s)", cfg.data_dir,
-                strerror(errno));
-        srv_store_close(&srv_g.store);
         return 1;
     }
     if (srv_queue_create(&cfg, srv_g.store, &srv_g.queue) != 0) {
@@ -303,7 +291,6 @@ int main(int argc, char **argv)
     srv_queue_free(&srv_g.queue);
     srv_store_close(&srv_g.store);          /* 5. close the store (checkpoints the WAL) */
     srv_log("stopped in %.3f s", srv_mono() - t0);
-    close(lockfd);
     free(cfg.token);
     return 0;
 }

@@ -105,8 +105,9 @@ typedef struct {
     double created, started, finished, updated, progress;
 } srv_job_row;
 
-/* Open (creating when needed) dir/jobs.db; dir is created (0700) when missing.  max_pages
- * > 0 caps the database (testing the disk-full path).  err gets a message on failure. */
+/* Open (creating when needed) dir/jobs.db; dir is created (0700) when missing and locked
+ * (flock on dir/lock, held until close: one daemon per data directory).  max_pages > 0 caps
+ * the database (testing the disk-full path).  err gets a message on failure. */
 int srv_store_open(const char *dir, long max_pages, srv_store **out, char *err, size_t errlen);
 void srv_store_close(srv_store **pp);
 /* Last error of this thread's call, or "" (thread-local copy). */

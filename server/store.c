@@ -12,12 +12,15 @@
 #include "server.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <pthread.h>
 #include <sqlite3.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/file.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 enum {
     ST_INSERT, ST_RUNNING, ST_PROGRESS, ST_SUCCEED, ST_RESULT_PUT, ST_FAIL, ST_DISMISS,
@@ -50,6 +53,7 @@ static const char *const sql_text[ST_COUNT] = {
 };
 
 struct srv_store {
+    int lockfd;              /* flock on dir/lock: one daemon per data directory */
     sqlite3 *db;
     pthread_mutex_t mu;
     sqlite3_stmt *st[ST_COUNT];
@@ -129,7 +133,16 @@ int srv_store_open(const char *dir, long max_pages, srv_store **out, char *err, 
         snprintf(err, errlen, "out of memory");
         return -1;
     }
+    s->lockfd = -1;
     pthread_mutex_init(&s->mu, NULL);
+    char lockpath[1100];
+    snprintf(lockpath, sizeof lockpath, "%s/lock", dir);
+    s->lockfd = open(lockpath, O_RDWR | O_CREAT | O_CLOEXEC, 0600);
+    if (s->lockfd < 0 || flock(s->lockfd, LOCK_EX | LOCK_NB) != 0) {
+        snprintf(err, errlen, "%s is in use by another " SRV_NAME " (or cannot be locked: %s)",
+                 dir, strerror(errno));
+        goto fail;
+    }
     if (sqlite3_open_v2(path, &s->db,
                         SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX,
                         NULL) != SQLITE_OK) {
@@ -177,6 +190,7 @@ void srv_store_close(srv_store **pp)
     srv_store *s = *pp;
     for (int i = 0; i < ST_COUNT; i++) sqlite3_finalize(s->st[i]);
     if (s->db) sqlite3_close(s->db); /* checkpoints the WAL */
+    if (s->lockfd >= 0) close(s->lockfd);
     pthread_mutex_destroy(&s->mu);
     free(s);
     *pp = NULL;

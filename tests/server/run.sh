@@ -318,6 +318,8 @@ stop_daemon "$PID_B"
 echo "== full queue and dismissed queued job (daemon C: --workers 1 --queue-max 1)"
 start_daemon C "$T/c" --workers 1 --queue-max 1 || fail "start C"
 C=$URL_C
+timeout 5 "$DAEMON" --listen "127.0.0.1:$(free_port)" --data "$T/c" >"$T/second.log" 2>&1
+check "a second daemon on the same --data is refused (exit 1)" test $? = 1 -a -n "$(grep 'in use' "$T/second.log")"
 L1=$(submit "$C" "$T/bodies/long")
 wait_status "$C" "$L1" running 10
 Q1=$(submit "$C" "$T/bodies/short")
