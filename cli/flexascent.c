@@ -169,11 +169,11 @@ static void progress(double t, double t_final, void *ud)
     fflush(stderr);
 }
 
-static volatile int cancel_flag;
+static atomic_int cancel_flag; /* lock-free: safe to store from the signal handler */
 static void on_sigint(int sig)
 {
     (void)sig;
-    cancel_flag = 1;
+    atomic_store_explicit(&cancel_flag, 1, memory_order_relaxed);
 }
 
 static double now(void)

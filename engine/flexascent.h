@@ -9,6 +9,7 @@
 #ifndef FLEXASCENT_H
 #define FLEXASCENT_H
 
+#include <stdatomic.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -187,7 +188,7 @@ int fa_evolve_step(fa_evolve *e, const fa_ode_system *sys, double *t, double t1,
 /* Integrate from *t to t1 exactly (many steps).  cancel (may be NULL) is checked every step;
  * when it becomes nonzero the function returns FA_CANCELLED at the last accepted point. */
 int fa_evolve_apply(fa_evolve *e, const fa_ode_system *sys, double *t, double t1, double *y,
-                    const volatile int *cancel);
+                    const atomic_int *cancel);
 
 /* Dense output inside the last accepted step [t_prev, t]: fills y_out at tq.  Supported by
  * dopri5 (4th-order continuous extension) and by the RK4 family (cubic Hermite).
@@ -510,7 +511,9 @@ typedef struct {
     const fa_alloc *alloc;         /* NULL = default */
     fa_progress_fn progress;       /* may be NULL */
     void *progress_ud;
-    const volatile int *cancel;    /* may be NULL; nonzero stops the flight (FA_CANCELLED) */
+    const atomic_int *cancel;      /* may be NULL; nonzero stops the flight within one step
+                                      (FA_CANCELLED); written by another thread or a signal
+                                      handler, read relaxed */
 } fa_run_opts;
 
 /* Fly the spec.  On success or numerical failure *out holds the result (partial history up to

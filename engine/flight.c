@@ -8,6 +8,11 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* Progress is reported at every output sample and, between samples, every this many steps
+ * (about a millisecond of computing), so a caller sees it move even when output samples are
+ * far apart in wall time. */
+#define PROGRESS_STEPS 256
+
 /* Below this altitude under the launch point (after lift-off) the vehicle has crashed. */
 #define GROUND_MARGIN_FRACTION 1e-6
 
@@ -358,6 +363,7 @@ int fa_flight_run(const fa_spec *spec, const fa_run_opts *opts, fa_result **out,
     sample(&F, r, t, y, dydt);
     size_t nbp = breakpoints(&s, bp, s.n_table_times + s.thrust.n + s.mass_flow.n + s.pitch_table.n + 8);
     size_t ib = 0;
+    unsigned long n_steps = 0;
     int status = FA_OK;
     double h_ground = s.launch_altitude - GROUND_MARGIN_FRACTION * s.length;
     for (size_t k = 1; k < n_samples + 1 && status == FA_OK; k++) {
@@ -367,7 +373,16 @@ int fa_flight_run(const fa_spec *spec, const fa_run_opts *opts, fa_result **out,
             double t1 = t_out;
             while (ib < nbp && bp[ib] <= t) ib++;
             if (ib < nbp && bp[ib] < t_out) t1 = bp[ib];
-            status = fa_evolve_apply(ev, &sys, &t, t1, y, opts ? opts->cancel : NULL);
+            while (status == FA_OK && t < t1) {
+                if (opts && opts->cancel &&
+                    atomic_load_explicit(opts->cancel, memory_order_relaxed)) {
+                    status = FA_CANCELLED;
+                    break;
+                }
+                status = fa_evolve_step(ev, &sys, &t, t1, y);
+                if (opts && opts->progress && ++n_steps % PROGRESS_STEPS == 0)
+                    opts->progress(t, s.t_final, opts->progress_ud);
+            }
             if (status == FA_OK && y[FA_Y_H] < h_ground && t > 0) status = FA_EGROUND;
         }
         if (status == FA_OK) {

@@ -333,11 +333,11 @@ int fa_evolve_step(fa_evolve *e, const fa_ode_system *sys, double *t, double t1,
 }
 
 int fa_evolve_apply(fa_evolve *e, const fa_ode_system *sys, double *t, double t1, double *y,
-                    const volatile int *cancel)
+                    const atomic_int *cancel)
 {
     if (!e || !t || !isfinite(*t) || !isfinite(t1) || t1 < *t) return FA_EINVAL;
     while (*t != t1) {
-        if (cancel && *cancel) return FA_CANCELLED;
+        if (cancel && atomic_load_explicit(cancel, memory_order_relaxed)) return FA_CANCELLED;
         const int rc = fa_evolve_step(e, sys, t, t1, y);
         if (rc != FA_OK) return rc;
     }

@@ -36,7 +36,7 @@ enum { WHY_NONE = 0, WHY_DISMISS = 1, WHY_SHUTDOWN = 2 };
 
 typedef struct job {
     srv_job_info info;
-    volatile int cancel;     /* read by the engine every step */
+    atomic_int cancel;       /* read by the engine every step */
     int cancel_why;
     srv_request *waiter;     /* sync execution: the suspended request */
     struct job *qnext, *qprev;
@@ -624,7 +624,7 @@ static void *worker_main(void *arg)
         j->info.progress = 0;
         j->store_progress_at = j->info.started;
         snprintf(j->info.message, sizeof j->info.message, "running");
-        j->cancel = 0;
+        atomic_store_explicit(&j->cancel, 0, memory_order_relaxed);
         j->cancel_why = WHY_NONE;
         w->current = j;
         q->busy++;
@@ -752,7 +752,7 @@ void srv_queue_shutdown(srv_queue *q)
         job *j = q->workers[i].current;
         if (j && j->info.status == SRV_RUNNING) {
             j->cancel_why = WHY_SHUTDOWN;
-            __atomic_store_n(&j->cancel, 1, __ATOMIC_RELEASE);
+            atomic_store_explicit(&j->cancel, 1, memory_order_release);
         }
     }
     pthread_cond_broadcast(&q->cv);
@@ -889,7 +889,7 @@ int srv_queue_dismiss(srv_queue *q, const char *id, srv_job_info *info)
         break;
     case SRV_RUNNING:
         j->cancel_why = WHY_DISMISS;
-        __atomic_store_n(&j->cancel, 1, __ATOMIC_RELEASE); /* the engine stops at its next step */
+        atomic_store_explicit(&j->cancel, 1, memory_order_release); /* the engine stops at its next step */
         msg = "dismissed while running";
         break;
     default:

@@ -917,7 +917,7 @@ typedef struct {
     int code;              /* BAD_NEG: the status returned */
     unsigned long calls;
     unsigned long every;   /* nonzero: every n-th call returns +1 (transient) */
-    volatile int *cancel;  /* set to 1 at call number cancel_at */
+    atomic_int *cancel;    /* set to 1 at call number cancel_at */
     unsigned long cancel_at;
     const fa_evolve *ev;
     unsigned long steps_at_cancel;
@@ -1131,7 +1131,7 @@ static void test_cancel(void **state)
     for (int k = 0; k < N_TYPES; k++) {
         const fa_stepper_type *type = types()[k];
         fa_ode_opts o = opts_for(type);
-        volatile int cancel = 0;
+        atomic_int cancel = 0;
         fault q = {.p = &bank[0], .t_bad = INFINITY, .cancel = &cancel, .cancel_at = 50};
         const fa_ode_system sys = {fault_rhs, 2, &q};
         fa_evolve *e = make(type, 2, &o);
