@@ -37,7 +37,8 @@ typedef struct api_job api_job;
 
 /* Parse and validate a job spec.  Every problem found is appended to issues (all of them, not
  * only the first).  Returns FA_OK and *out on success; FA_ESPEC (issues non-empty) on a bad
- * spec; FA_ENOMEM.  *out is NULL on failure.  Free with api_job_free. */
+ * spec; FA_ENOMEM.  *out is NULL on failure.  Free with api_job_free.  out may be NULL to
+ * validate only (then the spec-as-run text and its hash are not produced: cheaper). */
 int api_job_parse(const char *json, size_t len, api_job **out, api_issues *issues);
 void api_job_free(api_job **pp);
 

@@ -1518,7 +1518,7 @@ int api_job_parse(const char *json, size_t len, api_job **out, api_issues *issue
     }
     if (p.oom) rc = FA_ENOMEM;
     else if (is->n > n0) rc = FA_ESPEC;
-    if (rc == FA_OK) {
+    if (rc == FA_OK && out) { /* out == NULL: validation only, no echo text or hash */
         api_sb b;
         api_sb_init(&b);
         api_sb_cjson(&b, echo);

@@ -562,10 +562,20 @@ static void run_flight(worker *w, job *j)
     } else {
         double fin = srv_now();
         if (!failure[0]) snprintf(failure, sizeof failure, "%s", fa_strerror(rc));
-        srv_store_fail(q->store, id, fin, failure);
+        /* A flight that failed numerically keeps its partial history (up to the last
+         * accepted step) as its result document, like the CLI writes it. */
+        int partial = 0;
+        if (res && res->n_out > 0 && aj) {
+            char *json = api_result_json(aj, res);
+            if (json && srv_store_fail_result(q->store, id, fin, failure, json, strlen(json)) == 0)
+                partial = 1;
+            free(json);
+        }
+        if (!partial) srv_store_fail(q->store, id, fin, failure);
         pthread_mutex_lock(&q->mu);
         srv_request *wt = NULL;
         if (j->info.status != SRV_DISMISSED) {
+            j->info.has_result = partial;
             set_status(q, j, SRV_FAILED);
             j->info.finished = fin;
             j->info.updated = fin;
@@ -579,7 +589,11 @@ static void run_flight(worker *w, job *j)
         if (wt) {
             srv_reply *r = srv_req_reply(wt);
             srv_reply_clear(r);
-            problem_job(r, 422, "flight-failed", "The flight failed", failure);
+            char detail[700];
+            snprintf(detail, sizeof detail, "%s%s", failure,
+                     partial ? "; the partial history up to the failure is at /jobs/{id}/results"
+                             : "");
+            problem_job(r, 422, "flight-failed", "The flight failed", detail);
             answer(wt);
         }
     }
@@ -686,6 +700,8 @@ static int restore_row(const srv_job_row *row, void *ud)
     j->info.updated = row->updated;
     j->info.progress = row->progress;
     snprintf(j->info.message, sizeof j->info.message, "%s", row->message);
+    snprintf(j->info.name, sizeof j->info.name, "%s", row->name);
+    j->info.has_result = row->has_result;
     srv_status st = row->status;
     if (st == SRV_RUNNING) {
         if (rc->n_running == rc->cap_running) {
@@ -802,8 +818,8 @@ void srv_queue_free(srv_queue **pp)
     *pp = NULL;
 }
 
-srv_submit_result srv_queue_submit(srv_queue *q, const char *spec_text, srv_request *waiter,
-                                   srv_job_info *info)
+srv_submit_result srv_queue_submit(srv_queue *q, const char *spec_text, const char *name,
+                                   srv_request *waiter, srv_job_info *info)
 {
     char id[37];
     if (srv_uuid_v4(id) != 0) return SRV_SUBMIT_NOMEM;
@@ -816,7 +832,8 @@ srv_submit_result srv_queue_submit(srv_queue *q, const char *spec_text, srv_requ
     job *j = job_new(id, created);
     if (!j) return SRV_SUBMIT_NOMEM;
     j->waiter = waiter;
-    if (srv_store_insert(q->store, id, spec_text, created) != 0) {
+    snprintf(j->info.name, sizeof j->info.name, "%s", name ? name : "");
+    if (srv_store_insert(q->store, id, spec_text, j->info.name, created) != 0) {
         free(j);
         return SRV_SUBMIT_STORE;
     }

@@ -62,6 +62,7 @@ static cJSON *status_info(const srv_job_info *in)
     cJSON_AddStringToObject(o, "processID", SRV_PROCESS_ID);
     cJSON_AddStringToObject(o, "type", "process");
     cJSON_AddStringToObject(o, "status", srv_status_name(in->status));
+    if (in->name[0]) cJSON_AddStringToObject(o, "name", in->name);
     cJSON_AddStringToObject(o, "message", in->message);
     srv_rfc3339(in->created, buf, sizeof buf);
     if (buf[0]) cJSON_AddStringToObject(o, "created", buf);
@@ -76,9 +77,11 @@ static cJSON *status_info(const srv_job_info *in)
     cJSON *links = cJSON_AddArrayToObject(o, "links");
     snprintf(href, sizeof href, "/jobs/%s", in->id);
     add_link(links, href, "self", JSON_TYPE, "job status");
-    if (in->status == SRV_SUCCESSFUL) {
+    if (in->status == SRV_SUCCESSFUL || (in->status == SRV_FAILED && in->has_result)) {
         snprintf(href, sizeof href, "/jobs/%s/results", in->id);
-        add_link(links, href, REL_OGC "results", JSON_TYPE, "job results");
+        add_link(links, href, REL_OGC "results", JSON_TYPE,
+                 in->status == SRV_SUCCESSFUL ? "job results"
+                                              : "partial results up to the failure");
     }
     return o;
 }
@@ -96,7 +99,8 @@ static int lookup_job(srv_request *rq, srv_job_info *info)
     return 0;
 }
 
-/* For results and figures: the job must be successful. */
+/* For results and figures: the job must be successful, or a failed flight with its partial
+ * history stored (its document says "failed" and why). */
 static int require_result(srv_request *rq, const srv_job_info *info)
 {
     char detail[400];
@@ -114,6 +118,7 @@ static int require_result(srv_request *rq, const srv_job_info *info)
         problem(rq, 410, "job-dismissed", "Job dismissed", detail);
         return -1;
     default:
+        if (info->has_result) return 0;
         snprintf(detail, sizeof detail, "job %s failed: %s", info->id, info->message);
         problem(rq, 422, "flight-failed", "The flight failed", detail);
         return -1;
@@ -487,6 +492,31 @@ static int key_is(const member *m, const char *name)
     return strlen(name) == m->key_len && memcmp(m->key, name, m->key_len) == 0;
 }
 
+/* The spec's top-level "name" string (the spec is already validated: "name" is a string if
+ * present), unescaped for the common escapes; other escapes are kept as written. */
+static void spec_name(const char *spec, size_t len, char *out, size_t cap)
+{
+    member m[16];
+    size_t n = 0, off = 0;
+    int obj = 0;
+    out[0] = '\0';
+    if (scan_body(spec, len, m, 16, &n, &obj, &off) != 0 || !obj) return;
+    for (size_t i = 0; i < n && i < 16; i++) {
+        if (!key_is(&m[i], "name") || m[i].val_len < 2 || m[i].val[0] != '"') continue;
+        size_t k = 0;
+        for (size_t j = 1; j + 1 < m[i].val_len && k + 1 < cap; j++) {
+            char c = m[i].val[j];
+            if (c == '\\' && j + 2 < m[i].val_len) {
+                char e = m[i].val[++j];
+                c = e == 'n' ? ' ' : e == 't' ? ' ' : e; /* \" \\ \/ and friends */
+            }
+            out[k++] = c;
+        }
+        out[k] = '\0';
+        return;
+    }
+}
+
 /* Line and column of byte offset off in text (for bad JSON). */
 static void line_col(const char *text, size_t len, size_t off, int *line, int *col)
 {
@@ -587,9 +617,9 @@ srv_handled srv_route_execute(srv_request *rq)
     }
     memcpy(spec_text, inputs->val, inputs->val_len);
     spec_text[inputs->val_len] = '\0';
-    api_job *job = NULL;
-    int rc = api_job_parse(spec_text, inputs->val_len, &job, &is);
-    if (rc != FA_OK || !job) {
+    /* validate only: the worker parses the stored text again when the job runs */
+    int rc = api_job_parse(spec_text, inputs->val_len, NULL, &is);
+    if (rc != FA_OK) {
         if (is.n)
             srv_reply_issues(srv_req_reply(rq), 400, "invalid-spec", "Invalid job spec", &is);
         else
@@ -597,16 +627,16 @@ srv_handled srv_route_execute(srv_request *rq)
                               rc == FA_ENOMEM ? "no-memory" : "invalid-spec", "Invalid job spec",
                               fa_strerror(rc), NULL);
         api_issues_free(&is);
-        api_job_free(&job);
         free(spec_text);
         return SRV_DONE;
     }
     api_issues_free(&is);
-    api_job_free(&job); /* validated; the worker parses the stored text when the job runs */
+    char name[128];
+    spec_name(spec_text, inputs->val_len, name, sizeof name);
 
     srv_job_info info;
     if (prefer_async(srv_req_header(rq, "Prefer"))) {
-        srv_submit_result sr = srv_queue_submit(srv_g.queue, spec_text, NULL, &info);
+        srv_submit_result sr = srv_queue_submit(srv_g.queue, spec_text, name, NULL, &info);
         free(spec_text);
         if (sr != SRV_SUBMIT_OK) {
             submit_failed(srv_req_reply(rq), sr);
@@ -621,7 +651,7 @@ srv_handled srv_route_execute(srv_request *rq)
     }
     /* Synchronous: same queue; the connection waits suspended until the job ends. */
     srv_req_suspend(rq);
-    srv_submit_result sr = srv_queue_submit(srv_g.queue, spec_text, rq, &info);
+    srv_submit_result sr = srv_queue_submit(srv_g.queue, spec_text, name, rq, &info);
     free(spec_text);
     if (sr != SRV_SUBMIT_OK) {
         submit_failed(srv_req_reply(rq), sr);

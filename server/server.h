@@ -100,9 +100,11 @@ int srv_status_parse(const char *name, size_t len); /* -1 when unknown */
 
 /* A job row as loaded at start-up (strings borrowed for the callback's duration). */
 typedef struct {
-    const char *id, *spec, *message;
+    const char *id, *spec, *message, *name;
     srv_status status;
     double created, started, finished, updated, progress;
+    int has_result; /* a result document is stored (successful, or a failed flight's partial
+                       history) */
 } srv_job_row;
 
 /* Open (creating when needed) dir/jobs.db; dir is created (0700) when missing and locked
@@ -115,7 +117,8 @@ const char *srv_store_error(void);
 /* 1 when the last write failed (for /health); cleared by the next good write. */
 int srv_store_failing(const srv_store *s);
 
-int srv_store_insert(srv_store *s, const char *id, const char *spec, double created);
+int srv_store_insert(srv_store *s, const char *id, const char *spec, const char *name,
+                     double created);
 /* accepted -> running. */
 int srv_store_running(srv_store *s, const char *id, double started);
 int srv_store_progress(srv_store *s, const char *id, double progress, double updated);
@@ -124,6 +127,9 @@ int srv_store_progress(srv_store *s, const char *id, double progress, double upd
 int srv_store_succeed(srv_store *s, const char *id, double finished, const char *message,
                       const char *result, size_t result_len, int *gone);
 int srv_store_fail(srv_store *s, const char *id, double finished, const char *message);
+/* running -> failed with the flight's partial result document, in one transaction. */
+int srv_store_fail_result(srv_store *s, const char *id, double finished, const char *message,
+                          const char *result, size_t result_len);
 /* Any status -> dismissed; its result (if any) is deleted in the same transaction. */
 int srv_store_dismiss(srv_store *s, const char *id, double finished, const char *message);
 /* running -> accepted (shutdown or a failed start: it will run again). */
@@ -239,6 +245,9 @@ typedef struct {
     srv_status status;
     double created, started, finished, updated, progress;
     char message[256];
+    char name[128];  /* the spec's "name" (may be empty) */
+    int has_result;  /* a result document is stored: successful, or a failed flight's partial
+                        history up to the failure */
 } srv_job_info;
 
 /* Work other than a flight, run on a worker ahead of queued flights. */
@@ -270,7 +279,8 @@ typedef enum {
 /* Create a job for a validated spec: spec_text (the "inputs" text as sent) is stored, and the
  * worker parses it again when the job runs.  waiter: a suspended request answered when the
  * job ends (sync execution) or NULL.  info receives the new job's status info. */
-srv_submit_result srv_queue_submit(srv_queue *q, const char *spec_text, srv_request *waiter,
+srv_submit_result srv_queue_submit(srv_queue *q, const char *spec_text, const char *name,
+                                   srv_request *waiter,
                                    srv_job_info *info);
 /* 0 and info filled, or -1 for an unknown job. */
 int srv_queue_info(srv_queue *q, const char *id, srv_job_info *info);

@@ -29,8 +29,8 @@ enum {
 };
 
 static const char *const sql_text[ST_COUNT] = {
-    [ST_INSERT] = "INSERT INTO jobs(id, spec, status, created, updated, message, progress) "
-                  "VALUES(?1, ?2, 'accepted', ?3, ?3, 'queued', 0)",
+    [ST_INSERT] = "INSERT INTO jobs(id, spec, status, created, updated, message, progress, name) "
+                  "VALUES(?1, ?2, 'accepted', ?3, ?3, 'queued', 0, ?4)",
     [ST_RUNNING] = "UPDATE jobs SET status='running', started=?2, updated=?2, "
                    "message='running', progress=0 WHERE id=?1 AND status IN "
                    "('accepted','running')",
@@ -159,12 +159,16 @@ int srv_store_open(const char *dir, long max_pages, srv_store **out, char *err, 
                  "CREATE TABLE IF NOT EXISTS jobs("
                  " id TEXT PRIMARY KEY, spec TEXT NOT NULL, status TEXT NOT NULL,"
                  " created REAL NOT NULL, started REAL, finished REAL, updated REAL NOT NULL,"
-                 " message TEXT NOT NULL DEFAULT '', progress REAL NOT NULL DEFAULT 0);"
+                 " message TEXT NOT NULL DEFAULT '', progress REAL NOT NULL DEFAULT 0,"
+                 " name TEXT NOT NULL DEFAULT '');"
                  "CREATE INDEX IF NOT EXISTS jobs_created ON jobs(created);"
                  "CREATE TABLE IF NOT EXISTS results(id TEXT PRIMARY KEY, json TEXT NOT NULL);"
                  "PRAGMA user_version=1;",
                  err, errlen))
         goto fail;
+    /* stores made before jobs had a name column get it (an error means it is there) */
+    sqlite3_exec(s->db, "ALTER TABLE jobs ADD COLUMN name TEXT NOT NULL DEFAULT ''", NULL, NULL,
+                 NULL);
     if (max_pages > 0) {
         char sql[64];
         snprintf(sql, sizeof sql, "PRAGMA max_page_count=%ld", max_pages);
@@ -218,13 +222,15 @@ static void bind_str(sqlite3_stmt *st, int i, const char *t)
     bind_text(st, i, t, t ? strlen(t) : 0);
 }
 
-int srv_store_insert(srv_store *s, const char *id, const char *spec, double created)
+int srv_store_insert(srv_store *s, const char *id, const char *spec, const char *name,
+                     double created)
 {
     pthread_mutex_lock(&s->mu);
     sqlite3_stmt *st = s->st[ST_INSERT];
     bind_str(st, 1, id);
     bind_str(st, 2, spec);
     sqlite3_bind_double(st, 3, created);
+    bind_str(st, 4, name ? name : "");
     int rc = step_done(s, ST_INSERT, "insert job");
     if (rc > 0) s->failing = 0;
     pthread_mutex_unlock(&s->mu);
@@ -302,6 +308,28 @@ int srv_store_fail(srv_store *s, const char *id, double finished, const char *me
     int rc = step_done(s, ST_FAIL, "mark failed");
     pthread_mutex_unlock(&s->mu);
     return rc >= 0 ? 0 : -1;
+}
+
+int srv_store_fail_result(srv_store *s, const char *id, double finished, const char *message,
+                          const char *result, size_t result_len)
+{
+    int ret = -1;
+    pthread_mutex_lock(&s->mu);
+    if (step_done(s, ST_BEGIN, "begin") < 0) goto out;
+    sqlite3_stmt *st = s->st[ST_FAIL];
+    bind_str(st, 1, id);
+    sqlite3_bind_double(st, 2, finished);
+    bind_str(st, 3, message);
+    if (step_done(s, ST_FAIL, "mark failed") < 0) { rollback(s); goto out; }
+    st = s->st[ST_RESULT_PUT];
+    bind_str(st, 1, id);
+    bind_text(st, 2, result, result_len);
+    if (step_done(s, ST_RESULT_PUT, "store partial result") < 0) { rollback(s); goto out; }
+    if (step_done(s, ST_COMMIT, "commit failed job") < 0) { rollback(s); goto out; }
+    ret = 0;
+out:
+    pthread_mutex_unlock(&s->mu);
+    return ret;
 }
 
 int srv_store_dismiss(srv_store *s, const char *id, double finished, const char *message)
@@ -386,7 +414,9 @@ int srv_store_load(srv_store *s, int (*fn)(const srv_job_row *row, void *ud), vo
     int ret = -1;
     if (sqlite3_prepare_v2(s->db,
                            "SELECT id, spec, status, created, started, finished, updated, "
-                           "message, progress FROM jobs ORDER BY created, rowid",
+                           "message, progress, name, "
+                           "EXISTS(SELECT 1 FROM results r WHERE r.id = jobs.id) "
+                           "FROM jobs ORDER BY created, rowid",
                            -1, &st, NULL) != SQLITE_OK) {
         fail_db(s, "load");
         goto out;
@@ -405,6 +435,9 @@ int srv_store_load(srv_store *s, int (*fn)(const srv_job_row *row, void *ud), vo
         row.updated = sqlite3_column_double(st, 6);
         row.message = (const char *)sqlite3_column_text(st, 7);
         row.progress = sqlite3_column_double(st, 8);
+        row.name = (const char *)sqlite3_column_text(st, 9);
+        row.has_result = sqlite3_column_int(st, 10);
+        if (!row.name) row.name = "";
         if (!row.id || !row.spec) continue;
         if (!row.message) row.message = "";
         if (fn(&row, ud) != 0) break;

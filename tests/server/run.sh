@@ -140,6 +140,7 @@ check "async: 201 Created" grep -q '^HTTP/1.1 201' "$hdr"
 OK=$(jq -r .jobID "$T/async.json")
 check "async: Location /jobs/{id}" grep -qi "^Location: /jobs/$OK" "$hdr"
 check_jq "async: status info accepted" "$T/async.json" '.status == "accepted" and .type == "process" and .processID == "flight"'
+check_jq "async: status info carries the spec's name" "$T/async.json" ".name == $(jq .name "$T/example.json")"
 check "async: polled to successful" wait_status "$A" "$OK" successful 60
 curl -s -D "$T/res.hdr" -o "$T/async-result.json" "$A/jobs/$OK/results"
 check "async: results are application/json" grep -qi '^Content-Type: application/json' "$T/res.hdr"
@@ -260,8 +261,16 @@ check_jq "failing flight: message gives the reason" <(curl -s "$A/jobs/$F") '.me
 F2=$(submit "$A" "$T/bodies/noliftoff")
 check "no lift-off: ends failed" wait_status "$A" "$F2" failed 60
 check_jq "no lift-off: message gives the reason" <(curl -s "$A/jobs/$F2") '.message | test("weight")'
-code=$(curl -s -o /dev/null -w '%{http_code}' "$A/jobs/$F/results")
-check "results of a failed job: 422" test "$code" = 422
+# a flight that fails numerically keeps its partial history (as the CLI writes it)
+code=$(curl -s -o "$T/partial.json" -w '%{http_code}' "$A/jobs/$F/results")
+check "results of a failed flight: 200 with the partial history" test "$code" = 200
+check_jq "partial history: status failed, reason, samples up to the failure" "$T/partial.json" \
+  '.summary.status == "failed" and (.summary.reason | test("dt_min")) and (.histories.t | length) > 1 and (.histories.t[-1] < .spec.integration.t_final)'
+check_jq "failed flight: status links to the partial results" <(curl -s "$A/jobs/$F") \
+  '[.links[].href] | any(endswith("/results"))'
+code=$(curl -s -o "$T/nolift.json" -w '%{http_code}' "$A/jobs/$F2/results")
+check "results of a job that never flew: 422" test "$code" = 422
+check_jq "never flew: problem names the reason" "$T/nolift.json" '.type | endswith("/flight-failed")'
 code=$(curl -s -m 60 -o "$T/syncfail.json" -w '%{http_code}' -X POST --data-binary @"$T/bodies/failing" "$A/processes/flight/execution")
 check "sync failing flight: 422 problem with the reason" test "$code" = 422
 check_jq "sync failing flight: problem type" "$T/syncfail.json" '.type | endswith("/flight-failed")'
@@ -359,6 +368,7 @@ for id in $M1 $S1 $S2 $S3; do wait_status "$URL_D2" "$id" successful 120 || { al
 check "restart: every job ends successful" test $allok = 1
 curl -s -o "$T/d-e1-after.json" "$URL_D2/jobs/$E1/results"
 check "restart: the earlier result is intact (byte for byte)" cmp -s "$T/d-e1-before.json" "$T/d-e1-after.json"
+check_jq "restart: the job keeps its name" <(curl -s "$URL_D2/jobs/$E1") '.name | length > 0'
 curl -s -o "$T/d-m1.json" "$URL_D2/jobs/$M1/results"
 check "restart: the re-run job's result equals flexascent run" same_result "$T/d-m1.json" "$T/cli-medium.json"
 curl -s -o "$T/d-s3.json" "$URL_D2/jobs/$S3/results"
