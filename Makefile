@@ -63,6 +63,9 @@ BENCH_BINS := $(patsubst bench/%.c,$(BUILD)/bench/%,$(BENCH_SRC))
 # Link order: server/cli -> render -> api -> engine -> system libraries
 LINK_ALL = $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE) $(RENDER_LIBS) $(CJSON_LIBS) $(LAPACK_LIBS) -lpthread -lm
 
+# keep the object files of the test and bench programs (pattern-rule intermediates)
+.SECONDARY:
+
 .PHONY: all deps run test check test-unit test-cli test-server test-render test-ui bench \
         install uninstall clean golden asan ubsan
 

@@ -99,7 +99,7 @@ static int result_alloc(fa_result *r, const fa_model *m, size_t cap)
     r->n_env = nn;
     r->n_shape_stations = nn;
     r->n_mode_times = m->nt;
-    memcpy(r->stations, m->spec->stations, nst * sizeof(double));
+    if (nst) memcpy(r->stations, m->spec->stations, nst * sizeof(double));
     memcpy(r->env_station, m->x, nn * sizeof(double));
     memcpy(r->shape_stations, m->x, nn * sizeof(double));
     for (size_t k = 0; k < ns; k++) memcpy(r->slosh_names[k], m->slosh_names[k], 32);

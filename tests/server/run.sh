@@ -172,6 +172,11 @@ check_jq "select: only the chosen histories, decimated" "$T/sel.json" \
 
 echo "== data-driven cases (daemon A)"
 MISSING=$(cat /proc/sys/kernel/random/uuid)
+# a rigid job (no modes, no slosh): figures that need modes must be refused for it
+"$CLI" example rigid | jq '.integration.t_final = 2' > "$T/rigid.json"
+wrap "$T/rigid.json" "$T/bodies/rigid"
+RIGID=$(submit "$A" "$T/bodies/rigid")
+check "rigid job for the cases: successful" wait_status "$A" "$RIGID" successful 60
 run_case() {
   local file=$1 base=$2 name method=GET path="" body="" status="" line key val
   local -a hdrs=() jqs=() hexp=()
@@ -180,7 +185,7 @@ run_case() {
   while IFS= read -r line || [ -n "$line" ]; do
     case "$line" in ''|'#'*) continue ;; esac
     key=${line%%:*}; val=${line#*:}; val=${val# }
-    val=${val//\{ok\}/$OK}; val=${val//\{missing\}/$MISSING}; val=${val//\{token\}/${TOKEN:-}}
+    val=${val//\{ok\}/$OK}; val=${val//\{rigid\}/${RIGID:-}}; val=${val//\{missing\}/$MISSING}; val=${val//\{token\}/${TOKEN:-}}
     case "$key" in
       method) method=$val ;;
       path) path=$val ;;
