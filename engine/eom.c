@@ -280,8 +280,14 @@ int fa_eom_eval(fa_eom *w, double t, const double *y, double *dydt, fa_aux *auxp
     double ug = 0;
     if (s->thrust_follower)
         for (size_t i = 0; i < n; i++) ug += row[rl->dphi_g + i] * q[i];
-    double fxT = Tc * cos(ug - dl) + (T - Tc) * cos(ug);
-    double fyT = Tc * sin(ug - dl) + (T - Tc) * sin(ug);
+    double fxT, fyT;
+    if (ug == 0) { /* rigid, or the follower term off: one sincos */
+        fxT = Tc * cos(dl) + (T - Tc);
+        fyT = -Tc * sin(dl);
+    } else {
+        fxT = Tc * cos(ug - dl) + (T - Tc) * cos(ug);
+        fyT = Tc * sin(ug - dl) + (T - Tc) * sin(ug);
+    }
     double MT = -lc * fyT;
     double fyE = 0, ME = 0;
     if (s->tail_wags_dog) {

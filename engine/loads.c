@@ -123,6 +123,10 @@ void fa_loads_nodes(const fa_model *m, const double *y, const fa_aux *aux,
 
     double S = 0, P = 0, Smd = 0, Pmd = 0;
     mb[nn - 1] = sh[nn - 1] = 0;
+    if (mb_md && n == 0) { /* no modes: the mode-displacement moment is zero everywhere */
+        memset(mb_md, 0, nn * sizeof *mb_md);
+        mb_md = NULL;
+    }
     if (mb_md) mb_md[nn - 1] = 0;
     for (size_t e = ne; e-- > 0;) {
         double xa = m->x[e], xb = m->x[e + 1], l = xb - xa, l2 = l * l;
