@@ -864,17 +864,28 @@
           peak('Max total angle of attack', 'max_alpha_total', S.max_alpha_total, 'deg'),
           peak('Max rigid-body angle of attack', 'max_alpha_rigid', S.max_alpha_rigid, 'deg'),
           peak('Max gimbal angle δ', 'max_gimbal', S.max_gimbal, 'deg')));
+      // the rigid comparison flight (same flight without modes and slosh), when flown
+      const rc = S.rigid_comparison && Array.isArray(S.rigid_comparison.stations) ? S.rigid_comparison : null;
+      const rigidPeak = (i) => {
+        const r = rc && rc.stations[i];
+        return r ? Math.max(Math.abs(r.max), Math.abs(r.min)) : null;
+      };
       const stations = h('table', { id: 'stations', class: 'stack' },
         h('caption', null, `Peak bending moment at the output stations [${uM}]`),
         h('thead', null, h('tr', null, h('th', { class: 'num', scope: 'col' }, `Station [${L}]`),
           h('th', { class: 'num', scope: 'col' }, 'Max'), h('th', { class: 'num', scope: 'col' }, 'at t [s]'),
-          h('th', { class: 'num', scope: 'col' }, 'Min'), h('th', { class: 'num', scope: 'col' }, 'at t [s]'))),
-        h('tbody', null, (S.stations || []).map((s) => h('tr', null,
+          h('th', { class: 'num', scope: 'col' }, 'Min'), h('th', { class: 'num', scope: 'col' }, 'at t [s]'),
+          rc ? h('th', { class: 'num', scope: 'col', title: 'largest |moment| of the same flight rigid (no modes, no slosh)' }, 'Rigid peak') : null,
+          rc ? h('th', { class: 'num', scope: 'col' }, 'Flexible / rigid') : null)),
+        h('tbody', null, (S.stations || []).map((s, i) => h('tr', null,
           h('td', { class: 'num', 'data-label': `Station [${L}]` }, num(s.station)),
           h('td', { class: 'num', 'data-label': 'Max' }, num(s.max)),
           h('td', { class: 'num', 'data-label': 'at t [s]' }, num(s.time_of_max, 4)),
           h('td', { class: 'num', 'data-label': 'Min' }, num(s.min)),
-          h('td', { class: 'num', 'data-label': 'at t [s]' }, num(s.time_of_min, 4))))));
+          h('td', { class: 'num', 'data-label': 'at t [s]' }, num(s.time_of_min, 4)),
+          rc ? h('td', { class: 'num', 'data-label': 'Rigid peak' }, rigidPeak(i) === null ? '—' : num(rigidPeak(i))) : null,
+          rc ? h('td', { class: 'num', 'data-label': 'Flexible / rigid', 'data-ratio': '' },
+            Array.isArray(rc.peak_ratio) && rc.peak_ratio[i] !== undefined ? num(rc.peak_ratio[i], 4) : '—') : null))));
       const sv = S.solver || {};
       const kv = (k, v) => h('tr', null, h('th', { scope: 'row' }, k), h('td', { class: 'num' }, v));
       const solver = h('table', { id: 'solver' }, h('caption', null, 'Solver'),

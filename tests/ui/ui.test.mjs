@@ -156,6 +156,10 @@ async function main() {
       if (!(await page.$(`#peaks tr[data-peak="${k}"]`))) return k + ' missing';
     const st = await page.$$eval('#stations tbody tr', (r) => r.length);
     if (st !== EXAMPLE.outputs.stations.length) return `${st} station rows`;
+    // the rigid comparison: a flexible/rigid ratio per station, a number a little above 1
+    const ratios = await page.$$eval('#stations td[data-ratio]', (tds) => tds.map((t) => parseFloat(t.textContent)));
+    if (ratios.length !== EXAMPLE.outputs.stations.length || ratios.some((r) => !(r > 1 && r < 1.5)))
+      return 'flexible/rigid ratios: ' + ratios.join(', ');
     const solver = await page.textContent('#solver');
     if (!solver.includes(EXAMPLE.integration.method || 'rk4-richardson') || !/RHS evaluations/.test(solver)) return 'solver table: ' + solver;
   });
