@@ -1473,8 +1473,9 @@ int api_job_parse(const char *json, size_t len, api_job **out, api_issues *issue
         return FA_ESPEC;
     }
     api_job *job = calloc(1, sizeof *job);
-    cJSON *echo = cJSON_CreateObject();
-    if (!job || !echo) {
+    /* validation only (out == NULL): no spec-as-run echo is built */
+    cJSON *echo = out ? cJSON_CreateObject() : NULL;
+    if (!job || (out && !echo)) {
         free(job);
         cJSON_Delete(echo);
         cJSON_Delete(root);
