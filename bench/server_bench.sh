@@ -64,12 +64,12 @@ stop
 echo "### throughput: the example, --workers 2, vs the CLI single-thread rate"
 nj=20; [ $QUICK = 1 ] && nj=6
 t0=$(now)
-# the CLI runs at the workers' nice (10, the daemon's default) so both meet the machine's
+# the CLI runs at the workers' nice (19, the daemon's default) so both meet the machine's
 # other load on equal terms
-for i in $(seq 1 $nj); do nice -n 10 "$B/flexascent" run "$T/example.json" -o "$T/cli.json" 2>/dev/null; done
+for i in $(seq 1 $nj); do nice -n 19 "$B/flexascent" run "$T/example.json" -o "$T/cli.json" 2>/dev/null; done
 t1=$(now)
 cli_rate=$(calc "$nj / ($t1 - $t0)")
-printf 'CLI:     %d flights in %.2f s = %.3f jobs/s (one process each: start, flight, JSON file; nice 10)\n' $nj "$(calc "$t1 - $t0")" "$cli_rate"
+printf 'CLI:     %d flights in %.2f s = %.3f jobs/s (one process each: start, flight, JSON file; nice 19)\n' $nj "$(calc "$t1 - $t0")" "$cli_rate"
 start "$T/thr" 2
 nd=$((nj * 2))
 t0=$(now)

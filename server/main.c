@@ -39,7 +39,7 @@ void srv_config_init(srv_config *c)
     c->max_connections = 1000;
     c->conn_timeout = 60;
     c->figure_cache_bytes = (size_t)32 << 20;
-    c->worker_nice = 10;
+    c->worker_nice = 19;
 }
 
 static void usage(FILE *f)
@@ -59,7 +59,7 @@ static void usage(FILE *f)
             "  --max-connections N  simultaneous connections (default 1000)\n"
             "  --timeout SECONDS    idle connection timeout (default 60)\n"
             "  --figure-cache MB    PNG cache budget (default 32)\n"
-            "  --worker-nice N      nice of the worker threads, 0..19 (default 10: requests are\n"
+            "  --worker-nice N      nice of the worker threads, 0..19 (default 19: requests are\n"
             "                       answered first, flights use the rest of the CPU)\n"
             "  --store-max-pages N  testing: cap the SQLite database at N pages\n"
             "  --help, --version\n"

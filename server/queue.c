@@ -600,6 +600,7 @@ static void run_flight(worker *w, job *j)
     fa_result_free(&res);
     api_job_free(&aj);
     malloc_trim(0); /* give the flight's arrays back: RSS stays flat across many jobs */
+    srv_store_checkpoint(q->store);
 }
 
 static void *worker_main(void *arg)
@@ -607,7 +608,7 @@ static void *worker_main(void *arg)
     worker *w = arg;
     srv_queue *q = w->q;
     /* Flights are batch work (--worker-nice, Linux: per thread): an MHD thread with a request
-     * to answer gets the core at once (nice 10: weight 110 against 1024), so submission latency
+     * to answer gets the core at once (nice 19: weight 15 against 1024), so submission latency
      * does not depend on how busy the workers are; idle cores still go to the flights. */
     if (q->cfg->worker_nice &&
         setpriority(PRIO_PROCESS, (id_t)syscall(SYS_gettid), q->cfg->worker_nice) != 0)

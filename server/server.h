@@ -112,6 +112,9 @@ typedef struct {
  * the database (testing the disk-full path).  err gets a message on failure. */
 int srv_store_open(const char *dir, long max_pages, srv_store **out, char *err, size_t errlen);
 void srv_store_close(srv_store **pp);
+/* Copy the write-ahead logs back into the database files (passive: never blocks a writer);
+ * called by the workers between jobs, so no request thread pays for it. */
+void srv_store_checkpoint(srv_store *s);
 /* Last error of this thread's call, or "" (thread-local copy). */
 const char *srv_store_error(void);
 /* 1 when the last write failed (for /health); cleared by the next good write. */

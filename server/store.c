@@ -1,13 +1,15 @@
 /* The job store: SQLite in WAL mode under --data (jobs.db).
  *
- * Two tables: jobs (id, spec, status, timestamps, message, progress) and results (id, json),
- * so a result is stored exactly once and status listings never read result pages.  A job
- * reaches "successful" only in the transaction that writes its result: after a crash a job
- * is either finished with its result or still accepted/running (and is run again).
+ * Two database files: jobs.db (id, spec, status, timestamps, message, progress, name) and
+ * results.db (id, json), so a result is stored exactly once, status listings never read
+ * result pages, and writing a multi-MB result (milliseconds) never holds the write lock that
+ * a submission needs.  A result is committed before its job is marked finished: after a crash
+ * a job is either finished with its result or still accepted/running (it is then run again
+ * and its result replaced).
  * synchronous=NORMAL: in WAL mode a commit survives a crash of the process (kill -9); only a
  * power loss can roll back the last transactions, which are then simply run again.
  *
- * One connection guarded by one mutex; statements prepared once.
+ * One connection per file, each guarded by its own mutex; statements prepared once.
  */
 #include "server.h"
 
@@ -24,7 +26,7 @@
 
 enum {
     ST_INSERT, ST_RUNNING, ST_PROGRESS, ST_SUCCEED, ST_RESULT_PUT, ST_FAIL, ST_DISMISS,
-    ST_RESULT_DEL, ST_REQUEUE, ST_RESULT_GET, ST_SPEC_GET, ST_BEGIN, ST_COMMIT, ST_ROLLBACK,
+    ST_RESULT_DEL, ST_REQUEUE, ST_RESULT_GET, ST_SPEC_GET,
     ST_COUNT
 };
 
@@ -47,18 +49,28 @@ static const char *const sql_text[ST_COUNT] = {
                    "message='queued (requeued)', progress=0 WHERE id=?1 AND status='running'",
     [ST_RESULT_GET] = "SELECT json FROM results WHERE id=?1",
     [ST_SPEC_GET] = "SELECT spec FROM jobs WHERE id=?1",
-    [ST_BEGIN] = "BEGIN IMMEDIATE",
-    [ST_COMMIT] = "COMMIT",
-    [ST_ROLLBACK] = "ROLLBACK",
 };
 
 struct srv_store {
     int lockfd;              /* flock on dir/lock: one daemon per data directory */
-    sqlite3 *db;
-    pthread_mutex_t mu;
+    sqlite3 *db;             /* jobs.db */
+    sqlite3 *rdb;            /* results.db */
+    pthread_mutex_t mu;      /* guards db */
+    pthread_mutex_t rmu;     /* guards rdb */
+    sqlite3 *ck[2];          /* checkpoint-only connections to jobs.db and results.db */
+    pthread_mutex_t ckmu;    /* one checkpoint at a time */
     sqlite3_stmt *st[ST_COUNT];
     int failing;
+    char results_path[1100];
 };
+
+/* The results statements run on results.db, every other one on jobs.db. */
+static int on_results(int which)
+{
+    return which == ST_RESULT_PUT || which == ST_RESULT_DEL || which == ST_RESULT_GET;
+}
+
+static sqlite3 *conn(const srv_store *s, int which) { return on_results(which) ? s->rdb : s->db; }
 
 static _Thread_local char last_error[512];
 
@@ -80,14 +92,16 @@ int srv_status_parse(const char *name, size_t len)
     return -1;
 }
 
-static int fail_db(srv_store *s, const char *what)
+static int fail_conn(srv_store *s, sqlite3 *c, const char *what)
 {
     snprintf(last_error, sizeof last_error, "job store: %s: %s", what,
-             s && s->db ? sqlite3_errmsg(s->db) : "not open");
+             c ? sqlite3_errmsg(c) : "not open");
     if (s) s->failing = 1;
     srv_metrics_store_error();
     return -1;
 }
+
+static int fail_db(srv_store *s, const char *what) { return fail_conn(s, s ? s->db : NULL, what); }
 
 static int exec_sql(sqlite3 *db, const char *sql, char *err, size_t errlen)
 {
@@ -135,6 +149,9 @@ int srv_store_open(const char *dir, long max_pages, srv_store **out, char *err, 
     }
     s->lockfd = -1;
     pthread_mutex_init(&s->mu, NULL);
+    pthread_mutex_init(&s->rmu, NULL);
+    pthread_mutex_init(&s->ckmu, NULL);
+    snprintf(s->results_path, sizeof s->results_path, "%s/results.db", dir);
     char lockpath[1100];
     snprintf(lockpath, sizeof lockpath, "%s/lock", dir);
     s->lockfd = open(lockpath, O_RDWR | O_CREAT | O_CLOEXEC, 0600);
@@ -162,22 +179,70 @@ int srv_store_open(const char *dir, long max_pages, srv_store **out, char *err, 
                  " message TEXT NOT NULL DEFAULT '', progress REAL NOT NULL DEFAULT 0,"
                  " name TEXT NOT NULL DEFAULT '');"
                  "CREATE INDEX IF NOT EXISTS jobs_created ON jobs(created);"
-                 "CREATE TABLE IF NOT EXISTS results(id TEXT PRIMARY KEY, json TEXT NOT NULL);"
-                 "PRAGMA user_version=1;",
+                 "PRAGMA user_version=2;",
                  err, errlen))
         goto fail;
+    if (sqlite3_open_v2(s->results_path, &s->rdb,
+                        SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX,
+                        NULL) != SQLITE_OK) {
+        snprintf(err, errlen, "cannot open %s: %s", s->results_path,
+                 s->rdb ? sqlite3_errmsg(s->rdb) : "out of memory");
+        goto fail;
+    }
+    sqlite3_busy_timeout(s->rdb, 5000);
+    if (exec_sql(s->rdb, "PRAGMA journal_mode=WAL", err, errlen) ||
+        exec_sql(s->rdb, "PRAGMA synchronous=NORMAL", err, errlen) ||
+        exec_sql(s->rdb, "PRAGMA journal_size_limit=67108864", err, errlen) ||
+        exec_sql(s->rdb, "CREATE TABLE IF NOT EXISTS results(id TEXT PRIMARY KEY, json TEXT NOT NULL);",
+                 err, errlen))
+        goto fail;
+    {
+        /* a store written before results had their own file: move them over */
+        sqlite3_stmt *q = NULL;
+        int old = sqlite3_prepare_v2(s->db, "SELECT 1 FROM sqlite_master WHERE type='table' "
+                                            "AND name='results'", -1, &q, NULL) == SQLITE_OK &&
+                  sqlite3_step(q) == SQLITE_ROW;
+        sqlite3_finalize(q);
+        if (old) {
+            char *sql = sqlite3_mprintf("ATTACH DATABASE %Q AS r;"
+                                        "INSERT OR IGNORE INTO r.results SELECT id, json FROM main.results;"
+                                        "DROP TABLE main.results; DETACH DATABASE r;",
+                                        s->results_path);
+            int bad = !sql || exec_sql(s->db, sql, err, errlen);
+            sqlite3_free(sql);
+            if (bad) goto fail;
+        }
+    }
     /* stores made before jobs had a name column get it (an error means it is there) */
     sqlite3_exec(s->db, "ALTER TABLE jobs ADD COLUMN name TEXT NOT NULL DEFAULT ''", NULL, NULL,
                  NULL);
+    /* No automatic checkpoints in the committing thread (a submission would pay for copying
+     * the WAL and the fsync, about 1 in 140): the workers checkpoint after each job through
+     * connections of their own (srv_store_checkpoint), without taking the write mutexes. */
+    if (exec_sql(s->db, "PRAGMA wal_autocheckpoint=0", err, errlen) ||
+        exec_sql(s->rdb, "PRAGMA wal_autocheckpoint=0", err, errlen))
+        goto fail;
+    {
+        const char *paths[2] = {path, s->results_path};
+        for (int i = 0; i < 2; i++) {
+            if (sqlite3_open_v2(paths[i], &s->ck[i], SQLITE_OPEN_READWRITE | SQLITE_OPEN_FULLMUTEX,
+                                NULL) != SQLITE_OK) {
+                snprintf(err, errlen, "cannot open %s: %s", paths[i],
+                         s->ck[i] ? sqlite3_errmsg(s->ck[i]) : "out of memory");
+                goto fail;
+            }
+            sqlite3_busy_timeout(s->ck[i], 100);
+        }
+    }
     if (max_pages > 0) {
         char sql[64];
         snprintf(sql, sizeof sql, "PRAGMA max_page_count=%ld", max_pages);
-        if (exec_sql(s->db, sql, err, errlen)) goto fail;
+        if (exec_sql(s->db, sql, err, errlen) || exec_sql(s->rdb, sql, err, errlen)) goto fail;
     }
     for (int i = 0; i < ST_COUNT; i++) {
-        if (sqlite3_prepare_v3(s->db, sql_text[i], -1, SQLITE_PREPARE_PERSISTENT, &s->st[i],
+        if (sqlite3_prepare_v3(conn(s, i), sql_text[i], -1, SQLITE_PREPARE_PERSISTENT, &s->st[i],
                                NULL) != SQLITE_OK) {
-            snprintf(err, errlen, "prepare %s: %s", sql_text[i], sqlite3_errmsg(s->db));
+            snprintf(err, errlen, "prepare %s: %s", sql_text[i], sqlite3_errmsg(conn(s, i)));
             goto fail;
         }
     }
@@ -194,6 +259,11 @@ void srv_store_close(srv_store **pp)
     srv_store *s = *pp;
     for (int i = 0; i < ST_COUNT; i++) sqlite3_finalize(s->st[i]);
     if (s->db) sqlite3_close(s->db); /* checkpoints the WAL */
+    if (s->rdb) sqlite3_close(s->rdb);
+    for (int i = 0; i < 2; i++)
+        if (s->ck[i]) sqlite3_close(s->ck[i]);
+    pthread_mutex_destroy(&s->rmu);
+    pthread_mutex_destroy(&s->ckmu);
     if (s->lockfd >= 0) close(s->lockfd);
     pthread_mutex_destroy(&s->mu);
     free(s);
@@ -205,8 +275,8 @@ static int step_done(srv_store *s, int which, const char *what)
 {
     sqlite3_stmt *st = s->st[which];
     int rc = sqlite3_step(st);
-    int changes = rc == SQLITE_DONE ? sqlite3_changes(s->db) : -1;
-    if (rc != SQLITE_DONE) fail_db(s, what);
+    int changes = rc == SQLITE_DONE ? sqlite3_changes(conn(s, which)) : -1;
+    if (rc != SQLITE_DONE) fail_conn(s, conn(s, which), what);
     sqlite3_reset(st);
     sqlite3_clear_bindings(st);
     return changes;
@@ -260,42 +330,47 @@ int srv_store_progress(srv_store *s, const char *id, double progress, double upd
     return rc >= 0 ? 0 : -1;
 }
 
-static void rollback(srv_store *s)
+/* Store a result (results.db, its own lock), then move the job to its final status with
+ * statement `mark` (jobs.db).  A job dismissed meanwhile keeps its status and loses the result
+ * (*gone = 1). */
+static int finish_with_result(srv_store *s, int mark, const char *what, const char *id,
+                              double finished, const char *message, const char *result,
+                              size_t result_len, int *gone)
 {
-    sqlite3_stmt *st = s->st[ST_ROLLBACK];
-    sqlite3_step(st);
-    sqlite3_reset(st);
+    *gone = 0;
+    pthread_mutex_lock(&s->rmu);
+    sqlite3_stmt *st = s->st[ST_RESULT_PUT];
+    bind_str(st, 1, id);
+    bind_text(st, 2, result, result_len);
+    int put = step_done(s, ST_RESULT_PUT, "store result");
+    pthread_mutex_unlock(&s->rmu);
+    if (put < 0) return -1; /* the job stays unfinished: it runs again after a restart */
+    pthread_mutex_lock(&s->mu);
+    st = s->st[mark];
+    bind_str(st, 1, id);
+    sqlite3_bind_double(st, 2, finished);
+    bind_str(st, 3, message);
+    int changed = step_done(s, mark, what);
+    pthread_mutex_unlock(&s->mu);
+    if (changed < 0) return -1; /* still unfinished in the store: runs again, result replaced */
+    if (changed == 0) {         /* dismissed meanwhile */
+        pthread_mutex_lock(&s->rmu);
+        st = s->st[ST_RESULT_DEL];
+        bind_str(st, 1, id);
+        step_done(s, ST_RESULT_DEL, "delete result");
+        pthread_mutex_unlock(&s->rmu);
+        *gone = 1;
+        return 0;
+    }
+    s->failing = 0;
+    return 0;
 }
 
 int srv_store_succeed(srv_store *s, const char *id, double finished, const char *message,
                       const char *result, size_t result_len, int *gone)
 {
-    int ret = -1;
-    *gone = 0;
-    pthread_mutex_lock(&s->mu);
-    if (step_done(s, ST_BEGIN, "begin") < 0) goto out;
-    sqlite3_stmt *st = s->st[ST_SUCCEED];
-    bind_str(st, 1, id);
-    sqlite3_bind_double(st, 2, finished);
-    bind_str(st, 3, message);
-    int changed = step_done(s, ST_SUCCEED, "mark successful");
-    if (changed < 0) { rollback(s); goto out; }
-    if (changed == 0) { /* dismissed meanwhile: keep its status, store nothing */
-        rollback(s);
-        *gone = 1;
-        ret = 0;
-        goto out;
-    }
-    st = s->st[ST_RESULT_PUT];
-    bind_str(st, 1, id);
-    bind_text(st, 2, result, result_len);
-    if (step_done(s, ST_RESULT_PUT, "store result") < 0) { rollback(s); goto out; }
-    if (step_done(s, ST_COMMIT, "commit result") < 0) { rollback(s); goto out; }
-    s->failing = 0;
-    ret = 0;
-out:
-    pthread_mutex_unlock(&s->mu);
-    return ret;
+    return finish_with_result(s, ST_SUCCEED, "mark successful", id, finished, message, result,
+                              result_len, gone);
 }
 
 int srv_store_fail(srv_store *s, const char *id, double finished, const char *message)
@@ -313,43 +388,35 @@ int srv_store_fail(srv_store *s, const char *id, double finished, const char *me
 int srv_store_fail_result(srv_store *s, const char *id, double finished, const char *message,
                           const char *result, size_t result_len)
 {
-    int ret = -1;
-    pthread_mutex_lock(&s->mu);
-    if (step_done(s, ST_BEGIN, "begin") < 0) goto out;
-    sqlite3_stmt *st = s->st[ST_FAIL];
-    bind_str(st, 1, id);
-    sqlite3_bind_double(st, 2, finished);
-    bind_str(st, 3, message);
-    if (step_done(s, ST_FAIL, "mark failed") < 0) { rollback(s); goto out; }
-    st = s->st[ST_RESULT_PUT];
-    bind_str(st, 1, id);
-    bind_text(st, 2, result, result_len);
-    if (step_done(s, ST_RESULT_PUT, "store partial result") < 0) { rollback(s); goto out; }
-    if (step_done(s, ST_COMMIT, "commit failed job") < 0) { rollback(s); goto out; }
-    ret = 0;
-out:
-    pthread_mutex_unlock(&s->mu);
-    return ret;
+    int gone;
+    return finish_with_result(s, ST_FAIL, "mark failed", id, finished, message, result,
+                              result_len, &gone);
 }
 
 int srv_store_dismiss(srv_store *s, const char *id, double finished, const char *message)
 {
-    int ret = -1;
     pthread_mutex_lock(&s->mu);
-    if (step_done(s, ST_BEGIN, "begin") < 0) goto out;
     sqlite3_stmt *st = s->st[ST_DISMISS];
     bind_str(st, 1, id);
     sqlite3_bind_double(st, 2, finished);
     bind_str(st, 3, message);
-    if (step_done(s, ST_DISMISS, "mark dismissed") < 0) { rollback(s); goto out; }
+    int rc = step_done(s, ST_DISMISS, "mark dismissed");
+    pthread_mutex_unlock(&s->mu);
+    if (rc < 0) return -1;
+    pthread_mutex_lock(&s->rmu);
     st = s->st[ST_RESULT_DEL];
     bind_str(st, 1, id);
-    if (step_done(s, ST_RESULT_DEL, "delete result") < 0) { rollback(s); goto out; }
-    if (step_done(s, ST_COMMIT, "commit dismiss") < 0) { rollback(s); goto out; }
-    ret = 0;
-out:
-    pthread_mutex_unlock(&s->mu);
-    return ret;
+    rc = step_done(s, ST_RESULT_DEL, "delete result");
+    pthread_mutex_unlock(&s->rmu);
+    return rc < 0 ? -1 : 0;
+}
+
+void srv_store_checkpoint(srv_store *s)
+{
+    if (!s || pthread_mutex_trylock(&s->ckmu) != 0) return; /* another worker is at it */
+    for (int i = 0; i < 2; i++)
+        if (s->ck[i]) sqlite3_wal_checkpoint_v2(s->ck[i], NULL, SQLITE_CHECKPOINT_PASSIVE, NULL, NULL);
+    pthread_mutex_unlock(&s->ckmu);
 }
 
 int srv_store_requeue(srv_store *s, const char *id, double updated)
@@ -368,7 +435,8 @@ static int get_text(srv_store *s, int which, const char *id, char **text, size_t
     *text = NULL;
     if (len) *len = 0;
     int ret = -1;
-    pthread_mutex_lock(&s->mu);
+    pthread_mutex_t *mu = on_results(which) ? &s->rmu : &s->mu;
+    pthread_mutex_lock(mu);
     sqlite3_stmt *st = s->st[which];
     bind_str(st, 1, id);
     int rc = sqlite3_step(st);
@@ -389,11 +457,11 @@ static int get_text(srv_store *s, int which, const char *id, char **text, size_t
         snprintf(last_error, sizeof last_error, "job store: no such row");
         ret = -2;
     } else {
-        fail_db(s, "read");
+        fail_conn(s, conn(s, which), "read");
     }
     sqlite3_reset(st);
     sqlite3_clear_bindings(st);
-    pthread_mutex_unlock(&s->mu);
+    pthread_mutex_unlock(mu);
     return ret;
 }
 
@@ -410,12 +478,20 @@ int srv_store_spec(srv_store *s, const char *id, char **text, size_t *len)
 int srv_store_load(srv_store *s, int (*fn)(const srv_job_row *row, void *ud), void *ud)
 {
     pthread_mutex_lock(&s->mu);
+    pthread_mutex_lock(&s->rmu);
     sqlite3_stmt *st = NULL;
     int ret = -1;
+    char *attach = sqlite3_mprintf("ATTACH DATABASE %Q AS r", s->results_path);
+    int attached = attach && sqlite3_exec(s->db, attach, NULL, NULL, NULL) == SQLITE_OK;
+    sqlite3_free(attach);
+    if (!attached) {
+        fail_db(s, "attach results");
+        goto out;
+    }
     if (sqlite3_prepare_v2(s->db,
                            "SELECT id, spec, status, created, started, finished, updated, "
                            "message, progress, name, "
-                           "EXISTS(SELECT 1 FROM results r WHERE r.id = jobs.id) "
+                           "EXISTS(SELECT 1 FROM r.results rr WHERE rr.id = jobs.id) "
                            "FROM jobs ORDER BY created, rowid",
                            -1, &st, NULL) != SQLITE_OK) {
         fail_db(s, "load");
@@ -445,6 +521,8 @@ int srv_store_load(srv_store *s, int (*fn)(const srv_job_row *row, void *ud), vo
     ret = (rc == SQLITE_ROW || rc == SQLITE_DONE) ? 0 : fail_db(s, "load");
 out:
     sqlite3_finalize(st);
+    if (attached) sqlite3_exec(s->db, "DETACH DATABASE r", NULL, NULL, NULL);
+    pthread_mutex_unlock(&s->rmu);
     pthread_mutex_unlock(&s->mu);
     return ret;
 }
