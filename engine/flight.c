@@ -332,6 +332,16 @@ int fa_flight_run(const fa_spec *spec, const fa_run_opts *opts, fa_result **out,
     for (size_t i = 0; i < dim; i++) scale[i] = 1.0;
     scale[m->lay.xf1] = 1.0 / s.filter_den[0];
     scale[m->lay.xf2] = 1.0 / sqrt(s.filter_den[0]);
+    /* the actuator's rate and acceleration states by its bandwidth: an error of atol in the
+       deflection itself weighs as much as atol w_a in its rate and atol w_a^2 in its
+       acceleration (the deflection an error there causes over one actuator time constant) */
+    scale[m->lay.deltadot] = s.actuator_omega;
+    scale[m->lay.deltaddot] = s.actuator_omega * s.actuator_omega;
+    /* likewise each bending mode's rate by its frequency (at lift-off) */
+    for (size_t i = 0; i < m->n_modes; i++) {
+        double w = m->rows[m->rl.omega + i];
+        if (w > 0) scale[m->lay.qdot + i] = w;
+    }
     fa_ode_opts o = s.ode;
     o.atol_scale = scale;
     const fa_stepper_type *st = fa_stepper_lookup(s.method);
