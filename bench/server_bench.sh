@@ -81,6 +81,20 @@ printf 'ratio:   %.1f %% of workers x CLI rate (goal >= 90 %%)\n' "$(calc "100 *
 echo "         results in the store: $(du -sh "$T/thr" | cut -f1)"
 stop
 
+echo "### figure endpoint latency (the example, 1200x800, --workers 2, idle daemon)"
+start "$T/fig" 2
+fid=$(curl -s -H 'Prefer: respond-async' --data-binary @"$T/example.body" "$URL/processes/flight/execution" | jq -r .jobID)
+for i in $(seq 1 200); do [ "$(curl -s "$URL/jobs/$fid" | jq -r .status)" = successful ] && break; sleep 0.05; done
+for f in trajectory deformed bending; do
+  first=$(curl -s -o /dev/null -w '%{time_total}' "$URL/jobs/$fid/figures/$f.png?width=1200&height=800")
+  cached=$(curl -s -o /dev/null -w '%{time_total}' "$URL/jobs/$fid/figures/$f.png?width=1200&height=800")
+  printf '%-18s first %.1f ms (load result, render on a worker), cached %.2f ms\n' "$f" \
+    "$(calc "$first * 1000")" "$(calc "$cached * 1000")"
+done
+t_other=$(curl -s -o /dev/null -w '%{time_total}' "$URL/jobs/$fid/figures/deformed.png?width=1200&height=800&time=50")
+printf '%-18s another time, result already loaded: %.1f ms\n' "deformed t=50" "$(calc "$t_other * 1000")"
+stop
+
 echo "### RSS with 1,000 finished jobs (short flights)"
 start "$T/rss" 2
 rss0=$(awk '/VmRSS/{print $2}' /proc/$DPID/status)
