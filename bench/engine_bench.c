@@ -88,6 +88,7 @@ static void eigen_cost(const fa_spec *s)
     sp.pitch_kind = FA_PITCH_TABLE; /* model only: skip the pitch reference */
     static double zx[1] = {0}, zy[1] = {1.5};
     sp.pitch_table = (fa_table){1, zx, zy};
+    sp.t_final = 1e9; /* every table time (a flight computes only those it reaches) */
     fa_model m;
     fa_error err;
     sp.n_modes = 0;

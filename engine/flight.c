@@ -337,10 +337,22 @@ int fa_flight_run(const fa_spec *spec, const fa_run_opts *opts, fa_result **out,
        acceleration (the deflection an error there causes over one actuator time constant) */
     scale[m->lay.deltadot] = s.actuator_omega;
     scale[m->lay.deltaddot] = s.actuator_omega * s.actuator_omega;
-    /* likewise each bending mode's rate by its frequency (at lift-off) */
+    /* likewise each bending mode's and slosh mass's rate by its frequency (at lift-off; a
+       tank's slosh frequency from the lift-off thrust-to-mass ratio) */
     for (size_t i = 0; i < m->n_modes; i++) {
         double w = m->rows[m->rl.omega + i];
         if (w > 0) scale[m->lay.qdot + i] = w;
+    }
+    {
+        double M0, x0;
+        fa_row_totals(m, m->rows, &M0, &x0, NULL);
+        fa_atmos a0;
+        fa_atmosphere(s.launch_altitude, s.units, &a0);
+        double ax0 = fa_thrust(&s, 0, a0.pressure, NULL) / M0;
+        for (size_t k = 0; k < m->n_slosh; k++) {
+            double w2 = m->rows[m->rl.sl_k + k] * (m->slosh_scaled[k] ? ax0 : 1.0);
+            if (w2 > 0) scale[m->lay.zetadot + k] = sqrt(w2);
+        }
     }
     fa_ode_opts o = s.ode;
     o.atol_scale = scale;

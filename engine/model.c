@@ -337,7 +337,15 @@ int fa_model_build(fa_model *m, const fa_spec *s, const fa_alloc *a, fa_error *e
     m->np = s->n_points;
     m->pts = s->points;
     m->ig = s->engine_inertia + s->engine_mass * s->engine_cg_offset * s->engine_cg_offset;
-    m->nt = s->frozen ? 1 : s->n_table_times;
+    /* tables past the end of the flight are never read: stop at the first time beyond
+       t_final (it is still needed to interpolate up to t_final) */
+    m->nt = s->n_table_times;
+    for (size_t j = 0; j < s->n_table_times; j++)
+        if (s->table_times[j] > s->t_final) {
+            m->nt = j + 1;
+            break;
+        }
+    if (s->frozen) m->nt = 1;
     m->tt = s->table_times;
 
     if ((rc = build_mesh(m, s))) goto nomem;

@@ -89,8 +89,9 @@ check_jq "slosh: one history per sloshing tank" $res \
   '(.histories.slosh | length) == ([.spec.vehicle.tanks[] | select(.slosh)] | length) + (.spec.vehicle.slosh | length)'
 check_jq "bending_moment and shear: one per station" $res \
   '(.histories.bending_moment | length) == (.spec.outputs.stations | length) and (.histories.shear | length) == (.spec.outputs.stations | length) and (.histories.bending_moment_md | length) == (.spec.outputs.stations | length)'
-check_jq "modes at every table time" $res \
-  '(.modes.time == .spec.vehicle.table_times) and (.modes.frequency | length) == (.spec.vehicle.table_times | length)'
+# modes as flown: every table time up to the first one past t_final (later ones are never used)
+check_jq "modes at every table time flown" $res \
+  '.spec.integration.t_final as $tf | .spec.vehicle.table_times as $tt | ([$tt[] | select(. <= $tf)] + [[$tt[] | select(. > $tf)][0] // empty]) as $flown | (.modes.time == $flown) and (.modes.frequency | length) == ($flown | length)'
 check_jq "modes: frequency, damping, generalized_mass per mode" $res \
   '.spec.vehicle.structure.modes as $m | [.modes.frequency[], .modes.damping[], .modes.generalized_mass[] | length] | all(. == $m)'
 check_jq "mode frequencies positive" $res '[.modes.frequency[][]] | all(. > 0)'
