@@ -589,12 +589,7 @@ static void test_quasi_static_moment(void **st)
 static void test_closure_frozen_example(void **st)
 {
     (void)st;
-    char *txt = api_example_spec("paper");
-    api_issues is;
-    api_issues_init(&is);
-    api_job *job = NULL;
-    assert_int_equal(api_job_parse(txt, strlen(txt), &job, &is), FA_OK);
-    free(txt);
+    api_job *job = example_job("paper");
     fa_spec s = *api_job_spec(job);
     s.frozen = 1;
     s.t_final = 40;
@@ -614,7 +609,6 @@ static void test_closure_frozen_example(void **st)
         fail_msg("closure %g ft lb, %g lb vs peak %g", res, resh, peak);
     fa_result_free(&r);
     api_job_free(&job);
-    api_issues_free(&is);
 }
 
 /* Full equations (MODEL.md §6.2, §13 test 1): free flight with g = 0, no aero, thrust or

@@ -388,17 +388,12 @@ static void test_step_floor_keeps_history(void **st)
  * point-mass gravity turn) keeps |alpha| below 0.5 deg after 30 s with the command-rate
  * feed-forward on (MODEL.md §13 test 7; 0.39 deg measured: the point-mass reference has no
  * normal force or control dynamics), and below 1 deg without it (0.48 deg measured: the
- * K_R theta_c' lag adds to it).  A program that is not zero-lift (e.g. a sign error in the gravity turn or
- * in the thrust/drag of the reference run) gives several degrees. */
+ * K_R theta_c' lag adds to it).  A program that is not zero-lift (e.g. a sign error in the
+ * gravity turn or in the thrust/drag of the reference run) gives several degrees. */
 static void test_zero_lift_no_wind(void **st)
 {
     (void)st;
-    char *txt = api_example_spec("rigid");
-    api_issues is;
-    api_issues_init(&is);
-    api_job *job = NULL;
-    assert_int_equal(api_job_parse(txt, strlen(txt), &job, &is), FA_OK);
-    free(txt);
+    api_job *job = example_job("rigid");
     for (int ff = 1; ff >= 0; ff--) {
         fa_spec s = *api_job_spec(job);
         s.wind.n = 0;
@@ -413,7 +408,6 @@ static void test_zero_lift_no_wind(void **st)
         fa_result_free(&r);
     }
     api_job_free(&job);
-    api_issues_free(&is);
 }
 
 int main(void)
