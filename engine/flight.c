@@ -360,23 +360,19 @@ int fa_flight_run(const fa_spec *spec, const fa_run_opts *opts, fa_result **out,
     if (st == fa_stepper_rk4) o.fixed_step = 1;
     if ((rc = fa_evolve_create(a, st, dim, &o, &ev))) goto nomem;
 
-    /* lift-off check */
+    /* lift-off check (the first table row is the vehicle at t = 0) */
     {
         fa_atmos at;
         fa_atmosphere(s.launch_altitude, s.units, &at);
-        double row0[4096];
-        if (m->rl.len <= 4096) {
-            fa_model_row(m, 0, NULL, row0, NULL, NULL);
-            double T0 = fa_thrust(&s, 0, at.pressure, NULL);
-            double M0, x0;
-            fa_row_totals(m, row0, &M0, &x0, NULL);
-            double W0 = M0 * m->g0;
-            if (s.thrust_on && s.gravity_on && !s.initial_state && T0 <= W0) {
-                rc = FA_ENOLIFTOFF;
-                fa_error_set(err, rc, "vehicle.propulsion.thrust",
-                             "lift-off thrust %g is below the weight %g", T0, W0);
-                goto fail;
-            }
+        double T0 = fa_thrust(&s, 0, at.pressure, NULL);
+        double M0, x0;
+        fa_row_totals(m, m->rows, &M0, &x0, NULL);
+        double W0 = M0 * m->g0;
+        if (s.thrust_on && s.gravity_on && !s.initial_state && T0 <= W0) {
+            rc = FA_ENOLIFTOFF;
+            fa_error_set(err, rc, "vehicle.propulsion.thrust",
+                         "lift-off thrust %g is below the weight %g", T0, W0);
+            goto fail;
         }
     }
 

@@ -4,8 +4,6 @@
 #include <math.h>
 #include <string.h>
 
-void fa_ode_opts_init(fa_ode_opts *o);
-
 void fa_spec_init(fa_spec *s)
 {
     memset(s, 0, sizeof *s);
