@@ -43,7 +43,11 @@ void api_sb_cjson(api_sb *b, const cJSON *item);
 int api_fmt_num(char *buf, size_t cap, double v);
 
 /* ---- issues ---------------------------------------------------------------------------- */
-void api_issues_vadd(api_issues *is, const char *path, const char *fmt, va_list ap);
+void api_issues_vadd(api_issues *is, const char *path, const char *fmt, va_list ap)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 0)))
+#endif
+    ;
 
 /* ---- SHA-256 (FIPS 180-4) -------------------------------------------------------------- */
 typedef struct {

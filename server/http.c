@@ -481,6 +481,9 @@ static void on_completed(void *cls, struct MHD_Connection *conn, void **req_cls,
     free(rq);
 }
 
+#if defined(__GNUC__)
+__attribute__((format(printf, 2, 0)))
+#endif
 static void on_mhd_log(void *cls, const char *fmt, va_list ap)
 {
     char msg[512];
