@@ -2,8 +2,14 @@
 #ifndef FLEXASCENT_CLI_H
 #define FLEXASCENT_CLI_H
 
+#include <stddef.h>
+
 /* `flexascent plot ...` (cli/plot.c).  argv[0] is "plot", argv[1..argc-1] the arguments
  * after it.  Returns the process exit code: 0 ok, 1 rendering failed, 2 bad usage or input. */
 int cli_plot(int argc, char **argv);
+
+/* Whole file (or stdin for "-") into a malloc'd, NUL-terminated buffer of *len bytes; NULL
+ * with a message on stderr on failure (cli/flexascent.c). */
+char *cli_read_all(const char *path, size_t *len);
 
 #endif

@@ -45,8 +45,7 @@ static int usage(const char *msg)
     return EXIT_USAGE;
 }
 
-/* Whole file (or stdin for "-") into a malloc'd buffer; NULL with a message on failure. */
-static char *read_all(const char *path, size_t *len)
+char *cli_read_all(const char *path, size_t *len)
 {
     FILE *f = strcmp(path, "-") == 0 ? stdin : fopen(path, "rb");
     if (!f) {
@@ -56,13 +55,17 @@ static char *read_all(const char *path, size_t *len)
     size_t cap = 1 << 16, n = 0;
     char *buf = malloc(cap);
     while (buf) {
-        if (n == cap) {
+        if (n + 1 >= cap) { /* room for the data and the terminating NUL */
             char *p = cap > ((size_t)-1) / 2 ? NULL : realloc(buf, cap * 2);
-            if (!p) { free(buf); buf = NULL; break; }
+            if (!p) {
+                free(buf);
+                buf = NULL;
+                break;
+            }
             buf = p;
             cap *= 2;
         }
-        size_t k = fread(buf + n, 1, cap - n, f);
+        size_t k = fread(buf + n, 1, cap - n - 1, f);
         n += k;
         if (k == 0) break;
     }
@@ -77,6 +80,7 @@ static char *read_all(const char *path, size_t *len)
         free(buf);
         return NULL;
     }
+    buf[n] = '\0';
     *len = n;
     return buf;
 }
@@ -108,7 +112,7 @@ static void print_issues(FILE *f, const api_issues *is)
 static int load_spec(const char *path, api_job **job, FILE *report)
 {
     size_t len = 0;
-    char *text = read_all(path, &len);
+    char *text = cli_read_all(path, &len);
     if (!text) return FA_EINVAL;
     api_issues is;
     api_issues_init(&is);

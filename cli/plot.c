@@ -45,28 +45,6 @@ static int num(const char *opt, const char *s, double *out)
     return 1;
 }
 
-static char *read_all(const char *path, size_t *len)
-{
-    FILE *fp = strcmp(path, "-") ? fopen(path, "rb") : stdin;
-    if (!fp) return NULL;
-    size_t cap = 1 << 16, n = 0;
-    char *buf = malloc(cap);
-    while (buf) {
-        if (n + 4096 > cap) {
-            char *nb = realloc(buf, cap *= 2);
-            if (!nb) { free(buf); buf = NULL; break; }
-            buf = nb;
-        }
-        size_t got = fread(buf + n, 1, cap - n - 1, fp);
-        n += got;
-        if (got == 0) break;
-    }
-    if (fp != stdin) fclose(fp);
-    if (buf) buf[n] = 0;
-    *len = n;
-    return buf;
-}
-
 int cli_plot(int argc, char **argv)
 {
     const char *in = NULL, *out = NULL, *figure = NULL;
@@ -112,11 +90,8 @@ int cli_plot(int argc, char **argv)
     if (!out) return bad("missing -o FILE.png");
 
     size_t len = 0;
-    char *json = read_all(in, &len);
-    if (!json) {
-        fprintf(stderr, "flexascent plot: cannot read %s: %s\n", in, strerror(errno));
-        return 2;
-    }
+    char *json = cli_read_all(in, &len); /* says why on failure */
+    if (!json) return 2;
     api_issues is;
     api_issues_init(&is);
     fa_result *r = NULL;
