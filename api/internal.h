@@ -33,6 +33,9 @@ void api_sb_printf(api_sb *b, const char *fmt, ...)
     ;
 /* JSON number, shortest text that reads back to exactly v; non-finite -> null. */
 void api_sb_num(api_sb *b, double v);
+/* 17 significant digits (exact, one printf: 4x faster than the shortest form); null when not
+ * finite.  For the long number arrays of results, which machines read. */
+void api_sb_num_exact(api_sb *b, double v);
 /* JSON string literal with escapes. */
 void api_sb_str(api_sb *b, const char *s);
 /* Compact JSON of a cJSON tree (numbers through api_sb_num, so they round-trip). */

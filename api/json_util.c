@@ -96,6 +96,13 @@ int api_fmt_num(char *buf, size_t cap, double v)
     return k;
 }
 
+void api_sb_num_exact(api_sb *b, double v)
+{
+    char tmp[40];
+    int k = isfinite(v) ? snprintf(tmp, sizeof tmp, "%.17g", v) : snprintf(tmp, sizeof tmp, "null");
+    api_sb_putn(b, tmp, (size_t)k);
+}
+
 void api_sb_num(api_sb *b, double v)
 {
     char tmp[40];

@@ -117,7 +117,7 @@ static void nums(api_sb *b, const double *v, size_t n, size_t stride)
     api_sb_putc(b, '[');
     for (size_t k = 0; k < n; k += stride) {
         if (k) api_sb_putc(b, ',');
-        api_sb_num(b, v[k]);
+        api_sb_num_exact(b, v[k]);
     }
     api_sb_putc(b, ']');
 }
