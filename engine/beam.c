@@ -168,6 +168,9 @@ int fa_beam_modes(const fa_model *m, const double *em, const double *ei, size_t 
             }
             for (size_t d = 0; d < nd; d++) x[d] = tmp[d] / nrm;
         }
+        /* the Rayleigh quotient of the converged vector: accurate to round-off, where the
+           bisection eigenvalue is only good to eps times the norm of the whole spectrum */
+        w[c] = band_quad(ka_copy, ld, nd, x, x) / band_quad(mb_copy, ld, nd, x, x);
     }
     int used[FA_MAX_MODES] = {0};
     for (size_t k = 0; k < n_modes; k++) {
