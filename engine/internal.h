@@ -68,8 +68,6 @@ typedef struct {
     size_t n_ref;
     double *ref_t, *ref_gamma;
 
-    /* per-mode data as flown, for the result */
-    double max_first_rigid_ratio;
 } fa_model;
 
 /* Build every table from the spec (mass distribution, slosh, modes, aero). */
@@ -127,7 +125,7 @@ typedef struct {
  * stages share times: 3 of 4 in RK4, 5 of 11 evaluations in a Richardson attempt). */
 typedef struct {
     const fa_model *m;
-    size_t hint_t, hint_mach, hint_wind, hint_thrust, hint_flow, hint_pitch, hint_ref;
+    size_t hint_t, hint_mach, hint_wind, hint_thrust, hint_pitch;
     int cache_valid;
     double cache_tw;
     double row[4 + 16 * FA_MAX_MODES + 4 * FA_MAX_SLOSH * (FA_MAX_MODES + 2)];
