@@ -120,7 +120,7 @@ size_t fa_bracket(const double *x, size_t n, double xq, size_t *hint);
 double fa_table_eval(const fa_table *t, double xq, size_t *hint);
 /* Derivative dy/dx of the piece containing xq (0 outside the table). */
 double fa_table_slope(const fa_table *t, double xq, size_t *hint);
-/* Integral of the table from x[0] (held value before) to xq. */
+/* Integral of the table from x[0] to xq: 0 for xq <= x[0], the last value held past the end. */
 double fa_table_integral(const fa_table *t, double xq);
 
 /* ---------------------------------------------------------------------------------------- */
