@@ -363,8 +363,12 @@ int fa_eom_eval(fa_eom *w, double t, const double *y, double *dydt, fa_aux *auxp
         dydt[L->qdot + i] = f[iq + i];
     }
     for (size_t k = 0; k < ns; k++) {
-        dydt[L->zeta + k] = zd[k];
-        dydt[L->zetadot + k] = f[iz + k];
+        /* a drained tank has no slosh mass, and a tank slosh analogue needs the liquid settled
+           by a positive axial acceleration (not so in a coast): the coordinate then stays
+           where it was (the result carries a warning) */
+        int frozen = !(row[rl->sl_mass + k] > 0) || (m->slosh_scaled[k] && !(ax > 0));
+        dydt[L->zeta + k] = frozen ? 0.0 : zd[k];
+        dydt[L->zetadot + k] = frozen ? 0.0 : f[iz + k];
     }
 
     /* sensors, autopilot (MODEL.md §7) */

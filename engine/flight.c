@@ -427,6 +427,19 @@ int fa_flight_run(const fa_spec *spec, const fa_run_opts *opts, fa_result **out,
                                      "value was held");
     }
     if (!s.wind.n) warn(r, "wind", "no wind given: calm air");
+    for (size_t k = 0; k < r->n_out && m->n_slosh; k++)
+        if (!(r->hist[FA_H_AXIAL_ACCEL][k] > 0)) {
+            int tank = 0;
+            for (size_t i = 0; i < m->n_slosh; i++) tank |= m->slosh_scaled[i];
+            if (tank) {
+                char msg[224];
+                snprintf(msg, sizeof msg, "axial acceleration <= 0 from t = %.4g s (coast): the "
+                         "tank slosh analogues do not apply there; their coordinates are held",
+                         r->hist[FA_H_T][k]);
+                warn(r, "vehicle.tanks", msg);
+            }
+            break;
+        }
     if (s.compare_rigid && status == FA_REACHED_END && s.n_stations > 0 &&
         (m->n_modes > 0 || m->n_slosh > 0)) {
         /* the same flight with every elastic and slosh degree of freedom removed (the slosh

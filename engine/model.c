@@ -8,6 +8,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* Remaining propellant below this fraction of the load counts as a drained tank. */
+#define DRAINED_FRACTION 1e-9
 /* First root of J1' (MODEL.md §10.1). */
 #define SLOSH_XI1 1.841184
 /* A node closer than this fraction of an element to an inserted station is reused. */
@@ -107,7 +109,9 @@ typedef struct {
 static void tank_at(const fa_spec *s, const fa_tank *k, double used_total, tank_state *ts)
 {
     double w = k->mass0 - k->flow_fraction * used_total;
-    if (w < 0) w = 0;
+    /* a drained tank: the integral of the flow leaves a round-off residue, which would be a
+       vanishing slosh mass floating free after burnout */
+    if (w <= DRAINED_FRACTION * k->mass0) w = 0;
     double R = k->radius, area = FA_PI * R * R;
     double h = w / (k->density * area);
     memset(ts, 0, sizeof *ts);

@@ -798,7 +798,9 @@
       } else {
         alertBox.hidden = true;
       }
-      if (j.status === 'successful' && !loaded) {
+      // a flight that failed numerically keeps its partial history: show it like a result
+      const partial = j.status === 'failed' && (j.links || []).some((l) => /\/results$/.test(l.href || ''));
+      if ((j.status === 'successful' || partial) && !loaded) {
         loaded = true;
         loadResults().catch((e) => {
           loaded = false;
@@ -826,7 +828,7 @@
       if (!res.ok) throw new Error(problemText(body, res));
       const doc = body;
       const spec = doc.spec || {};
-      if (spec.name) { rememberName(id, spec.name); title.textContent = spec.name; document.title = `${spec.name} (successful) — flexascent`; }
+      if (spec.name) { rememberName(id, spec.name); title.textContent = spec.name; document.title = `${spec.name} (${info ? info.status : 'successful'}) — flexascent`; }
       const U = doc.units || {};
       const S = doc.summary || {};
       const L = (doc.unit_system === 'SI') ? 'm' : 'ft';

@@ -86,3 +86,13 @@ pj "flex: elastic response raises the peak by a small percentage over the rigid 
 # 65.5 s); MODEL.md §8.4 quotes 7e-4 for its reference.  Shear: per 10 ft of arm.
 pj "flex: aft-end closure of bending moment and shear" \
    $res '(.summary.stations | map([.max, -.min] | max) | max) as $p | (.histories.closure_moment | absmax) < 5e-4 * $p and (.histories.closure_shear | absmax) < 5e-4 * $p / 10'
+
+# past burnout (150 s) the liquid is not settled: the tank slosh analogues stop, the
+# coordinates are held and the result says so
+jq '.integration.t_final = 200 | .outputs.compare_rigid = false' ex.json > coast.json
+"$FA" run coast.json -o coast_res.json 2>"$work/err"
+check "coast past burnout flies" test $? -eq 0
+check_jq "coast: a warning names the tanks and the time" coast_res.json \
+  '[.warnings[] | select(.path == "vehicle.tanks" and (.message | test("150")))] | length == 1'
+check_jq "coast: slosh coordinates held after burnout" coast_res.json \
+  '[range(0; .histories.t | length) as $i | select(.histories.t[$i] >= 151) | .histories.slosh[][$i]] as $z | ($z | length) > 0 and ([range(0; .histories.t | length) as $i | select(.histories.t[$i] >= 151) | [.histories.slosh[0][$i], .histories.slosh[1][$i]]] | unique | length) == 1'

@@ -363,6 +363,12 @@ async function main() {
     if (!reason || reason.length < 10) return 'reason: ' + reason;
     console.log('  reason:', reason);
     if (await page.isVisible('#cancel')) return 'cancel still shown';
+    // its partial history up to the failure is shown like a result (summary and figures)
+    await page.waitForSelector('#summary', { timeout: 30_000 });
+    await page.waitForFunction(() => {
+      const imgs = [...document.querySelectorAll('#figures img')];
+      return imgs.length > 0 && imgs.every((i) => i.complete && i.naturalWidth > 0);
+    }, null, { timeout: 90_000 });
   });
   await page.screenshot({ path: join(ART, 'failed.png') });
 
