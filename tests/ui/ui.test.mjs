@@ -354,9 +354,10 @@ async function main() {
 
   phase = 'failed';
   await check('a failed flight shows the reason', async () => {
+    // a step-size floor the flight cannot keep: it fails a few seconds after lift-off
     const spec = clone(EXAMPLE);
-    spec.name = 'coasts to failure';
-    spec.integration.t_final = 400;
+    spec.name = 'fails at its step-size floor';
+    Object.assign(spec.integration, { dt_min: 0.0009, rtol: 1e-13, atol: 1e-14 });
     await submitSpec(page, spec);
     await page.waitForSelector('.titlebar .status[data-status="failed"]', { timeout: 60_000 });
     const reason = await page.textContent('#fail-reason');
