@@ -195,9 +195,11 @@ int fa_eom_eval(fa_eom *w, double t, const double *y, double *dydt, fa_aux *auxp
     if (!w->cache_valid || w->cache_tw != tw) {
         fa_model_row(m, tw, &w->hint_t, w->row, NULL, NULL);
         fa_row_totals(m, w->row, &w->mass, &w->xcg, &w->inertia);
-        mass_matrix(m, w->row, w->mass, w->xcg, w->inertia, w->chol);
         w->cache_valid = 0;
-        if (cholesky_factor(w->chol, na)) return FA_ELINALG;
+        if (s->equations != FA_EQ_FULL) { /* the full equations factor their own matrix */
+            mass_matrix(m, w->row, w->mass, w->xcg, w->inertia, w->chol);
+            if (cholesky_factor(w->chol, na)) return FA_ELINALG;
+        }
         w->cache_valid = 1;
         w->cache_tw = tw;
     }

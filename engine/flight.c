@@ -206,7 +206,7 @@ static void peak_abs(const double *v, const double *t, size_t n, fa_peak *p)
         }
 }
 
-static void summarize(const flight *F, fa_result *r)
+static void summarize(fa_result *r)
 {
     const double *t = r->hist[FA_H_T];
     size_t n = r->n_out;
@@ -239,7 +239,6 @@ static void summarize(const flight *F, fa_result *r)
     for (size_t i = 0; i < r->n_slosh && i < 8; i++)
         for (size_t k = 0; k < n; k++)
             r->max_slosh[i] = fmax(r->max_slosh[i], fabs(r->slosh[i * r->cap_out + k]));
-    (void)F;
 }
 
 static size_t breakpoints(const fa_spec *s, double *bp, size_t cap)
@@ -418,7 +417,7 @@ int fa_flight_run(const fa_spec *spec, const fa_run_opts *opts, fa_result **out,
     }
     r->status = status;
     r->stats = *fa_evolve_stats(ev);
-    summarize(&F, r);
+    summarize(r);
     if (s.wind.n) {
         double hmax = 0;
         for (size_t k = 0; k < r->n_out; k++) hmax = fmax(hmax, r->hist[FA_H_ALTITUDE][k]);

@@ -152,7 +152,8 @@ typedef struct {
     double *em;      /* [ne] structure mass per length at tw */
     double *modes;   /* [n * 2 nn] mode shapes at tw */
     double *item_f, *item_p, *item_md, *item_mdf; /* [ne] point items per element */
-    double *acc_w, *acc_th;            /* [nn] acceleration field DOFs */
+    double *acc_w;     /* [2 nn] acceleration field (w, slope DOFs) */
+    double *md_field;  /* [2 nn] mode-displacement field sum_i w_i^2 q_i phi_i */
 } fa_loads_scratch;
 int fa_loads_scratch_alloc(const fa_model *m, fa_loads_scratch *ws);
 void fa_loads_scratch_free(const fa_model *m, fa_loads_scratch *ws);

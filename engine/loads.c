@@ -19,9 +19,9 @@ int fa_loads_scratch_alloc(const fa_model *m, fa_loads_scratch *ws)
     ws->item_md = fa_calloc(m->alloc, m->ne, sizeof(double));
     ws->item_mdf = fa_calloc(m->alloc, m->ne, sizeof(double));
     ws->acc_w = fa_calloc(m->alloc, 2 * m->nn, sizeof(double));
-    ws->acc_th = fa_calloc(m->alloc, 2 * m->nn, sizeof(double));
+    ws->md_field = fa_calloc(m->alloc, 2 * m->nn, sizeof(double));
     if (!ws->em || !ws->modes || !ws->item_f || !ws->item_p || !ws->item_md || !ws->item_mdf || !ws->acc_w ||
-        !ws->acc_th) {
+        !ws->md_field) {
         fa_loads_scratch_free(m, ws);
         return FA_ENOMEM;
     }
@@ -37,7 +37,7 @@ void fa_loads_scratch_free(const fa_model *m, fa_loads_scratch *ws)
     fa_free(m->alloc, ws->item_md);
     fa_free(m->alloc, ws->item_mdf);
     fa_free(m->alloc, ws->acc_w);
-    fa_free(m->alloc, ws->acc_th);
+    fa_free(m->alloc, ws->md_field);
     memset(ws, 0, sizeof *ws);
 }
 
@@ -68,7 +68,7 @@ void fa_loads_nodes(const fa_model *m, const double *y, const fa_aux *aux,
 
     /* acceleration field (w, slope DOFs), elastic velocity/deflection and the
        mode-displacement field, per node */
-    double *aw = ws->acc_w, *md = ws->acc_th; /* aw: [2 nn] accel DOFs; md: [2 nn] */
+    double *aw = ws->acc_w, *md = ws->md_field;
     for (size_t k = 0; k < nn; k++) {
         double a_w = ny + (m->x[k] - xcg) * thdd, a_t = thdd, m_w = 0, m_t = 0;
         for (size_t i = 0; i < n; i++) {
