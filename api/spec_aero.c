@@ -1,0 +1,75 @@
+/* Spec section `vehicle.aerodynamics`: axial coefficient table and normal-force components. */
+#include "spec_parse.h"
+
+
+void aps_parse_aero(aps_ctx *p, const cJSON *v, cJSON *ev, fa_spec *s)
+{
+    static const char *const keys[] = {"axial", "normal", NULL};
+    static const char *const kinds[] = {"nose", "afterbody", "band", NULL};
+    static const char *const kn[] = {"kind", "tip", "length", "cn_alpha", NULL};
+    static const char *const ka[] = {"kind", "start", "decay_length", "cn_alpha", NULL};
+    static const char *const kb[] = {"kind", "from", "to", "cn_alpha", NULL};
+    static const char *const *const kk[] = {kn, ka, kb};
+    static const fa_aero_kind kind_of[] = {FA_AERO_NOSE_LINEAR, FA_AERO_EXP_DECAY,
+                                           FA_AERO_UNIFORM};
+    size_t m;
+    const cJSON *o = aps_obj_member(p, v, "aerodynamics", REQ, keys, &m);
+    if (o) {
+        cJSON *eo = aps_echo_obj(p, ev, "aerodynamics");
+        aps_table_member(p, o, eo, "axial", REQ, "mach", "ca", 1, API_MAX_TABLE, R_NONNEG, R_ANY, 1,
+                         1, &s->axial_coeff);
+        size_t n, ma;
+        const cJSON *a = aps_arr_member(p, o, "normal", REQ, 1, 64, &n, &ma);
+        if (a) {
+            cJSON *ea = aps_echo_arr(p, eo, "normal");
+            fa_aero_component *g = aps_alloc(p, n, sizeof *g);
+            size_t i = 0;
+            for (const cJSON *c = a->child; c && g && !p->capped; c = c->next, i++) {
+                size_t mi = aps_pushi(p, i);
+                fa_aero_component *k = &g[i];
+                int kind;
+                if (!cJSON_IsObject(c)) {
+                    aps_issue(p, "must be a component object, got %s", aps_tname(c));
+                } else {
+                    cJSON *ec = aps_echo_obj_in_array(p, ea);
+                    if (aps_enum_member(p, c, ec, "kind", kinds, -1, &kind)) {
+                        aps_check_keys(p, c, kk[kind]);
+                        k->kind = kind_of[kind];
+                        if (kind == 0) {
+                            double tip = 0, len = 0;
+                            int ok = aps_num_member(p, c, ec, "tip", REQ, 0, R_STATION, 1, &tip);
+                            ok &= aps_num_member(p, c, ec, "length", REQ, 0, R_POS, 1, &len);
+                            if (ok && len > tip) {
+                                size_t ml = aps_push(p, "length");
+                                aps_issue(p, "must be <= tip (%g), got %g", tip, len);
+                                aps_pop(p, ml);
+                            }
+                            k->x1 = tip;
+                            k->x0 = tip - len;
+                        } else if (kind == 1) {
+                            aps_num_member(p, c, ec, "start", REQ, 0, R_STATION, 1, &k->x1);
+                            aps_num_member(p, c, ec, "decay_length", REQ, 0, R_POS, 1,
+                                           &k->decay_length);
+                        } else {
+                            int ok = aps_num_member(p, c, ec, "from", REQ, 0, R_STATION, 1, &k->x0);
+                            ok &= aps_num_member(p, c, ec, "to", REQ, 0, R_STATION, 1, &k->x1);
+                            if (ok && !(k->x1 > k->x0)) {
+                                size_t mt = aps_push(p, "to");
+                                aps_issue(p, "must be > from (%g), got %g", k->x0, k->x1);
+                                aps_pop(p, mt);
+                            }
+                        }
+                        aps_sched_member(p, c, ec, "cn_alpha", REQ, 0, "mach", "value", R_NONNEG,
+                                         R_ANY, &k->cn_alpha);
+                    }
+                }
+                aps_pop(p, mi);
+            }
+            s->aero = g;
+            s->n_aero = n;
+        }
+        aps_pop(p, ma);
+    }
+    aps_pop(p, m);
+}
+

@@ -1,0 +1,164 @@
+/* Job spec JSON (docs/spec.md) -> fa_spec, reporting every problem with its JSON path.
+ *
+ * One pass over the document does three things per member: validate it (type, range, shape;
+ * every problem is an issue, parsing continues), store it in the fa_spec (degrees -> radians),
+ * and add it -- or its default -- to the "spec as run" echo, built in schema order so the echo
+ * (and its hash) does not depend on the order of the input's members.  Large arrays are echoed
+ * by reference to the input tree, which lives until the echo is printed.
+ *
+ * The parser's files (api/spec_*.c only; the rest of api uses api/internal.h):
+ *   spec_parse.c       the job and the document's top level (api_job_parse)
+ *   spec_members.c     the parse context, the echo and the member readers every section uses
+ *   spec_vehicle.c     vehicle: geometry, mass segments, point masses, tanks, slosh, propulsion
+ *   spec_structure.c   vehicle.structure (beam) and vehicle.modes (given modes)
+ *   spec_aero.c        vehicle.aerodynamics
+ *   spec_control.c     control (gains, filter, actuator, sensors)
+ *   spec_trajectory.c  trajectory (pitch program)
+ *   spec_wind.c        wind (tables or csv)
+ *   spec_run.c         integration, outputs, model (how the flight is run and reported)
+ */
+#ifndef FA_API_SPEC_PARSE_H
+#define FA_API_SPEC_PARSE_H
+
+#include "internal.h"
+
+#include <math.h>
+
+/* Structure defaults that fa_spec_init cannot hold (it has no vehicle); docs/spec.md. */
+#define API_DEFAULT_BEAM_MODES 3     /* structure.modes when a structure is given */
+#define API_DEFAULT_SLOSH_DAMPING 0.05 /* tank slosh damping ratio */
+#define API_MAX_STATIONS 64
+#define API_MAX_MODES 8
+#define API_MAX_TABLE 10000000       /* any other table: a sanity bound on memory */
+#define API_MAX_SAMPLES 1e6          /* t_final / output_interval */
+#define API_ARRAY_ISSUES 10          /* problems listed per array before "and N more" */
+
+/* ---- the job ----------------------------------------------------------------------------- */
+typedef struct blk {
+    struct blk *next;
+    void *mem;
+} blk;
+
+struct api_job {
+    fa_spec spec;
+    fa_modes_given modes;
+    blk *blocks;
+    char *spec_json;
+    char hash[65];
+};
+
+/* Hand mem (malloc'd) to the job, which frees it with itself; NULL (mem freed) on no memory. */
+void *aps_job_adopt(api_job *j, void *mem);
+
+/* ---- parse context: the current JSON path, the issue list, the vehicle length ------------ */
+typedef struct {
+    api_job *job;
+    api_issues *is;
+    size_t n_issues; /* issues added by this parse */
+    int capped;
+    int oom;
+    char path[512];
+    size_t plen;
+    fa_units units;
+    double length; /* NaN until vehicle.length is known valid (station checks skipped) */
+} aps_ctx;
+
+enum { OPT = 0, REQ = 1 };
+
+/* An issue at the current path (at most API_MAX_ISSUES per parse, then one "too many"). */
+void aps_issue(aps_ctx *p, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+/* An issue at an explicit path (a sub-parser's issue), the current path kept. */
+void aps_issue_at(aps_ctx *p, const char *path, const char *msg);
+/* Append ".key" or "[i]" to the path; return the mark that aps_pop restores. */
+size_t aps_push(aps_ctx *p, const char *key);
+size_t aps_pushi(aps_ctx *p, size_t i);
+void aps_pop(aps_ctx *p, size_t old);
+/* Zeroed job memory (n may be 0); NULL sets p->oom. */
+void *aps_alloc(aps_ctx *p, size_t n, size_t size);
+/* "a number", "an array", ... for messages. */
+const char *aps_tname(const cJSON *it);
+/* Member key of object o (NULL when o is NULL or has none). */
+const cJSON *aps_get(const cJSON *o, const char *key);
+size_t aps_count(const cJSON *arr);
+
+/* ---- the echo (NULL echo object: nothing is added) --------------------------------------- */
+void aps_echo_add(aps_ctx *p, cJSON *e, const char *key, cJSON *item); /* takes item */
+void aps_echo_ref(aps_ctx *p, cJSON *e, const char *key, const cJSON *item);
+cJSON *aps_echo_obj(aps_ctx *p, cJSON *e, const char *key);
+cJSON *aps_echo_arr(aps_ctx *p, cJSON *e, const char *key);
+cJSON *aps_echo_obj_in_array(aps_ctx *p, cJSON *arr);
+void aps_echo_num(aps_ctx *p, cJSON *e, const char *key, double v);
+/* A default held in engine units (e.g. radians) shown in JSON units (degrees): the shortest
+ * decimal that converts back to exactly the engine's value, so 8 deg echoes as 8. */
+double aps_unscale(double v, double scale);
+
+/* ---- rules and member readers ------------------------------------------------------------ */
+typedef struct {
+    double lo, hi;
+    char lo_in, hi_in; /* bounds included */
+    char station;      /* 0 <= x <= vehicle length */
+} aps_rule;
+
+#define R_ANY ((aps_rule){-INFINITY, INFINITY, 0, 0, 0})
+#define R_POS ((aps_rule){0, INFINITY, 0, 0, 0})
+#define R_NONNEG ((aps_rule){0, INFINITY, 1, 0, 0})
+#define R_FRAC ((aps_rule){0, 1, 1, 1, 0})
+#define R_DAMP ((aps_rule){0, 1, 1, 0, 0})
+#define R_STATION ((aps_rule){0, 0, 1, 1, 1})
+
+/* Each reader validates member key of object o at the current path (an issue per problem),
+ * stores it and echoes it (or its default) into e; returns 1 when *out was set.  req: REQ or
+ * OPT; def and stored values are in engine units (JSON value * scale). */
+int aps_num_val(aps_ctx *p, const cJSON *it, aps_rule r, double *out);
+void aps_check_keys(aps_ctx *p, const cJSON *o, const char *const keys[]);
+int aps_num_member(aps_ctx *p, const cJSON *o, cJSON *e, const char *key, int req, double def,
+                   aps_rule r, double scale, double *out);
+int aps_int_member(aps_ctx *p, const cJSON *o, cJSON *e, const char *key, int req, double def,
+                   double lo, double hi, double *out);
+int aps_bool_member(aps_ctx *p, const cJSON *o, cJSON *e, const char *key, int def, int *out);
+int aps_str_member(aps_ctx *p, const cJSON *o, cJSON *e, const char *key, const char *def,
+                   char *buf, size_t cap);
+/* String enum: *out = index into names (NULL-terminated); def < 0: required. */
+int aps_enum_member(aps_ctx *p, const cJSON *o, cJSON *e, const char *key,
+                    const char *const names[], int def, int *out);
+/* Object / array member: returned with the path left pushed at key (the caller pops *mark),
+ * or NULL; keys (may be NULL) lists the known members. */
+const cJSON *aps_obj_member(aps_ctx *p, const cJSON *o, const char *key, int req,
+                            const char *const keys[], size_t *mark);
+const cJSON *aps_arr_member(aps_ctx *p, const cJSON *o, const char *key, int req, size_t minlen,
+                            size_t maxlen, size_t *n, size_t *mark);
+/* Array of numbers into job memory (values * scale); incr: strictly increasing. */
+int aps_num_array_member(aps_ctx *p, const cJSON *o, cJSON *e, const char *key, int req,
+                         size_t minlen, size_t maxlen, aps_rule r, double scale, int incr,
+                         double **out, size_t *n);
+/* Length mismatch of a parallel array (path at the object holding them). */
+int aps_same_len(aps_ctx *p, const char *key, size_t n, const char *ref, size_t nref);
+/* Table object {xk: [...], yk: [...]}: x strictly increasing. */
+int aps_table_member(aps_ctx *p, const cJSON *o, cJSON *e, const char *key, int req,
+                     const char *xk, const char *yk, size_t minlen, size_t maxlen, aps_rule rx,
+                     aps_rule ry, double sx, double sy, fa_table *out);
+/* Schedule: a number or {xk: [...], yk: [...]}; def (engine units) when absent and !req. */
+int aps_sched_member(aps_ctx *p, const cJSON *o, cJSON *e, const char *key, int req, double def,
+                     const char *xk, const char *yk, aps_rule rx, aps_rule ry, fa_sched *out);
+/* N-d array of numbers with known dims (row-major; names of the dimensions for messages). */
+int aps_nd_member(aps_ctx *p, const cJSON *o, cJSON *e, const char *key, int nd,
+                  const size_t dims[], const char *const names[], aps_rule r, double **out);
+
+/* ---- sections: each parses root.<section> into s and its echo ---------------------------- */
+void aps_parse_vehicle(aps_ctx *p, const cJSON *root, cJSON *echo, fa_spec *s);
+/* vehicle.modes; *n_given = its number of modes, or -1 when absent or bad */
+void aps_parse_modes_given(aps_ctx *p, const cJSON *v, cJSON *ev, fa_spec *s, double *n_given);
+void aps_parse_structure(aps_ctx *p, const cJSON *v, cJSON *ev, fa_spec *s, double n_given);
+void aps_parse_aero(aps_ctx *p, const cJSON *v, cJSON *ev, fa_spec *s);
+void aps_parse_control(aps_ctx *p, const cJSON *root, cJSON *echo, fa_spec *s);
+void aps_parse_trajectory(aps_ctx *p, const cJSON *root, cJSON *echo, fa_spec *s);
+void aps_parse_wind(aps_ctx *p, const cJSON *root, cJSON *echo, fa_spec *s);
+void aps_parse_integration(aps_ctx *p, const cJSON *root, cJSON *echo, fa_spec *s);
+void aps_parse_outputs(aps_ctx *p, const cJSON *root, cJSON *echo, fa_spec *s);
+void aps_parse_model(aps_ctx *p, const cJSON *root, cJSON *echo, fa_spec *s);
+
+#endif
