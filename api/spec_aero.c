@@ -1,5 +1,5 @@
 /* Spec section `vehicle.aerodynamics`: axial coefficient table and normal-force components. */
-#include "spec_parse.h"
+#include "spec_sections.h"
 
 
 void aps_parse_aero(aps_ctx *p, const cJSON *v, cJSON *ev, fa_spec *s)

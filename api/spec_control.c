@@ -1,5 +1,5 @@
 /* Spec section `control`: gains, filter, actuator, limits, sensors. */
-#include "spec_parse.h"
+#include "spec_sections.h"
 
 #include <string.h>
 /* Filter: {frequency, damping} or {numerator: [n0,n1,n2], denominator: [d0,d1]}. */

@@ -1,7 +1,7 @@
 /* The spec parser's context (JSON path, issues), the spec-as-run echo, and the member readers
  * (numbers, integers, booleans, strings, enums, objects, arrays, tables, schedules, N-d arrays)
  * that every section uses. */
-#include "spec_parse.h"
+#include "spec_members.h"
 
 #include <stdio.h>
 #include <stdlib.h>

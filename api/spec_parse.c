@@ -1,41 +1,29 @@
-/* The job spec parser's entry: the job object and the document's top level (name, units,
- * then each section in schema order).  How the parser works: api/spec_parse.h. */
-#include "spec_parse.h"
+/* Job spec JSON (docs/spec.md) -> fa_spec, reporting every problem with its JSON path.
+ *
+ * One pass over the document does three things per member: validate it (type, range, shape;
+ * every problem is an issue, parsing continues), store it in the fa_spec (degrees -> radians),
+ * and add it -- or its default -- to the "spec as run" echo, built in schema order so the echo
+ * (and its hash) does not depend on the order of the input's members.  Large arrays are echoed
+ * by reference to the input tree, which lives until the echo is printed.
+ *
+ * The parser's files (private headers spec_job.h, spec_members.h, spec_sections.h; the rest of
+ * api sees only api/internal.h):
+ *   spec_parse.c       the document's top level (api_job_parse): name, units, the sections
+ *   spec_job.c         the job: the fa_spec and the arrays it borrows
+ *   spec_members.c     the parse context, the echo and the member readers every section uses
+ *   spec_vehicle.c     vehicle: geometry, mass segments, point masses, tanks, slosh, propulsion
+ *   spec_structure.c   vehicle.structure (beam) and vehicle.modes (given modes)
+ *   spec_aero.c        vehicle.aerodynamics
+ *   spec_control.c     control (gains, filter, actuator, sensors)
+ *   spec_trajectory.c  trajectory (pitch program)
+ *   spec_wind.c        wind (tables or csv)
+ *   spec_run.c         integration, outputs, model (how the flight is run and reported)
+ */
+#include "spec_sections.h"
 
 #include <stdlib.h>
 #include <string.h>
-/* ---- the job: an fa_spec and everything it borrows ------------------------------------- */
-void *aps_job_adopt(api_job *j, void *mem)
-{
-    if (!mem) return NULL;
-    blk *b = malloc(sizeof *b);
-    if (!b) { free(mem); return NULL; }
-    b->mem = mem;
-    b->next = j->blocks;
-    j->blocks = b;
-    return mem;
-}
 
-void api_job_free(api_job **pp)
-{
-    if (!pp || !*pp) return;
-    api_job *j = *pp;
-    for (blk *b = j->blocks, *nx; b; b = nx) {
-        nx = b->next;
-        free(b->mem);
-        free(b);
-    }
-    free(j->spec_json);
-    free(j);
-    *pp = NULL;
-}
-
-const fa_spec *api_job_spec(const api_job *job) { return job ? &job->spec : NULL; }
-const char *api_job_spec_json(const api_job *job) { return job ? job->spec_json : NULL; }
-const char *api_job_spec_hash(const api_job *job) { return job ? job->hash : NULL; }
-
-
-/* ---- the document ---------------------------------------------------------------------- */
 int api_job_parse(const char *json, size_t len, api_job **out, api_issues *issues)
 {
     static const char *const keys[] = {"name", "units", "vehicle", "control", "trajectory",

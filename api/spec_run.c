@@ -1,6 +1,6 @@
 /* Spec sections `integration`, `outputs` and `model`: how the flight is integrated, what it
  * reports, and which terms of the equations are on. */
-#include "spec_parse.h"
+#include "spec_sections.h"
 
 #include <string.h>
 void aps_parse_integration(aps_ctx *p, const cJSON *root, cJSON *echo, fa_spec *s)

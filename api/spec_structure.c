@@ -1,6 +1,6 @@
 /* Spec sections `vehicle.structure` (beam: stiffness, elements, modes) and `vehicle.modes`
  * (given mode tables). */
-#include "spec_parse.h"
+#include "spec_sections.h"
 
 
 void aps_parse_modes_given(aps_ctx *p, const cJSON *v, cJSON *ev, fa_spec *s, double *n_given)

@@ -1,5 +1,5 @@
 /* Spec section `trajectory`: launch altitude, vertical rise, pitch program. */
-#include "spec_parse.h"
+#include "spec_sections.h"
 
 
 void aps_parse_trajectory(aps_ctx *p, const cJSON *root, cJSON *echo, fa_spec *s)

@@ -1,6 +1,6 @@
 /* Spec section `vehicle` (docs/spec.md): geometry, table times, mass segments, point masses,
  * tanks, given slosh masses, propulsion; structure and aerodynamics in their own files. */
-#include "spec_parse.h"
+#include "spec_sections.h"
 
 #include <stdio.h>
 static void parse_segments(aps_ctx *p, const cJSON *v, cJSON *ev, fa_spec *s)

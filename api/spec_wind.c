@@ -1,5 +1,5 @@
 /* Spec section `wind`: altitude tables (headwind, or speed + direction) or csv text. */
-#include "spec_parse.h"
+#include "spec_sections.h"
 
 #include <stdlib.h>
 static double head_of(double speed, double dir_rad, double az_rad)

@@ -1,15 +1,19 @@
-/* flexascent command line: subcommands implemented outside cli/flexascent.c. */
+/* flexascent command line: what cli/main.c (the commands example, run, validate) shares with
+ * the other commands' files. */
 #ifndef FLEXASCENT_CLI_H
 #define FLEXASCENT_CLI_H
 
 #include <stddef.h>
 
-/* `flexascent plot ...` (cli/plot.c).  argv[0] is "plot", argv[1..argc-1] the arguments
+/* `flexascent plot ...` (cli/cmd_plot.c).  argv[0] is "plot", argv[1..argc-1] the arguments
  * after it.  Returns the process exit code: 0 ok, 1 rendering failed, 2 bad usage or input. */
 int cli_plot(int argc, char **argv);
 
 /* Whole file (or stdin for "-") into a malloc'd, NUL-terminated buffer of *len bytes; NULL
- * with a message on stderr on failure (cli/flexascent.c). */
+ * with a message on stderr on failure (cli/io.c). */
 char *cli_read_all(const char *path, size_t *len);
+
+/* Write text to path ("-": stdout, flushed); 0, or -1 with a message on stderr. */
+int cli_write_text(const char *path, const char *text);
 
 #endif

@@ -8,7 +8,6 @@
 #include "cli/cli.h"
 #include "engine/flexascent.h"
 
-#include <errno.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -43,60 +42,6 @@ static int usage(const char *msg)
     if (msg) fprintf(stderr, "flexascent: %s\n", msg);
     fputs("try 'flexascent --help'\n", stderr);
     return EXIT_USAGE;
-}
-
-char *cli_read_all(const char *path, size_t *len)
-{
-    FILE *f = strcmp(path, "-") == 0 ? stdin : fopen(path, "rb");
-    if (!f) {
-        fprintf(stderr, "flexascent: cannot open %s: %s\n", path, strerror(errno));
-        return NULL;
-    }
-    size_t cap = 1 << 16, n = 0;
-    char *buf = malloc(cap);
-    while (buf) {
-        if (n + 1 >= cap) { /* room for the data and the terminating NUL */
-            char *p = cap > ((size_t)-1) / 2 ? NULL : realloc(buf, cap * 2);
-            if (!p) {
-                free(buf);
-                buf = NULL;
-                break;
-            }
-            buf = p;
-            cap *= 2;
-        }
-        size_t k = fread(buf + n, 1, cap - n - 1, f);
-        n += k;
-        if (k == 0) break;
-    }
-    int err = ferror(f);
-    if (f != stdin) fclose(f);
-    if (!buf) {
-        fprintf(stderr, "flexascent: %s: out of memory\n", path);
-        return NULL;
-    }
-    if (err) {
-        fprintf(stderr, "flexascent: error reading %s\n", path);
-        free(buf);
-        return NULL;
-    }
-    buf[n] = '\0';
-    *len = n;
-    return buf;
-}
-
-static int write_file(const char *path, const char *text)
-{
-    FILE *f = strcmp(path, "-") == 0 ? stdout : fopen(path, "wb");
-    if (!f) {
-        fprintf(stderr, "flexascent: cannot write %s: %s\n", path, strerror(errno));
-        return -1;
-    }
-    size_t n = strlen(text);
-    int bad = fwrite(text, 1, n, f) != n;
-    bad |= f == stdout ? fflush(f) != 0 : fclose(f) != 0;
-    if (bad) fprintf(stderr, "flexascent: error writing %s\n", path);
-    return bad ? -1 : 0;
 }
 
 static void print_issues(FILE *f, const api_issues *is)
@@ -240,7 +185,7 @@ static int cmd_run(int argc, char **argv)
     if (!doc) {
         fprintf(stderr, "flexascent: out of memory writing the result\n");
         code = EXIT_FLIGHT;
-    } else if (write_file(out_path ? out_path : "-", doc)) {
+    } else if (cli_write_text(out_path ? out_path : "-", doc)) {
         code = EXIT_FLIGHT;
     }
     free(doc);
@@ -248,7 +193,7 @@ static int cmd_run(int argc, char **argv)
         api_issues is;
         api_issues_init(&is);
         char *csv = api_result_csv(r, NULL, 1, &is);
-        if (!csv || write_file(csv_path, csv)) code = EXIT_FLIGHT;
+        if (!csv || cli_write_text(csv_path, csv)) code = EXIT_FLIGHT;
         print_issues(stderr, &is);
         api_issues_free(&is);
         free(csv);

@@ -1,26 +1,9 @@
-/* Job spec JSON (docs/spec.md) -> fa_spec, reporting every problem with its JSON path.
- *
- * One pass over the document does three things per member: validate it (type, range, shape;
- * every problem is an issue, parsing continues), store it in the fa_spec (degrees -> radians),
- * and add it -- or its default -- to the "spec as run" echo, built in schema order so the echo
- * (and its hash) does not depend on the order of the input's members.  Large arrays are echoed
- * by reference to the input tree, which lives until the echo is printed.
- *
- * The parser's files (api/spec_*.c only; the rest of api uses api/internal.h):
- *   spec_parse.c       the job and the document's top level (api_job_parse)
- *   spec_members.c     the parse context, the echo and the member readers every section uses
- *   spec_vehicle.c     vehicle: geometry, mass segments, point masses, tanks, slosh, propulsion
- *   spec_structure.c   vehicle.structure (beam) and vehicle.modes (given modes)
- *   spec_aero.c        vehicle.aerodynamics
- *   spec_control.c     control (gains, filter, actuator, sensors)
- *   spec_trajectory.c  trajectory (pitch program)
- *   spec_wind.c        wind (tables or csv)
- *   spec_run.c         integration, outputs, model (how the flight is run and reported)
- */
-#ifndef FA_API_SPEC_PARSE_H
-#define FA_API_SPEC_PARSE_H
+/* The spec parser's context (JSON path, issues), the spec-as-run echo and the member readers
+ * every section uses (api/spec_*.c only; how the parser works: api/spec_parse.c). */
+#ifndef FA_API_SPEC_MEMBERS_H
+#define FA_API_SPEC_MEMBERS_H
 
-#include "internal.h"
+#include "spec_job.h"
 
 #include <math.h>
 
@@ -32,23 +15,6 @@
 #define API_MAX_TABLE 10000000       /* any other table: a sanity bound on memory */
 #define API_MAX_SAMPLES 1e6          /* t_final / output_interval */
 #define API_ARRAY_ISSUES 10          /* problems listed per array before "and N more" */
-
-/* ---- the job ----------------------------------------------------------------------------- */
-typedef struct blk {
-    struct blk *next;
-    void *mem;
-} blk;
-
-struct api_job {
-    fa_spec spec;
-    fa_modes_given modes;
-    blk *blocks;
-    char *spec_json;
-    char hash[65];
-};
-
-/* Hand mem (malloc'd) to the job, which frees it with itself; NULL (mem freed) on no memory. */
-void *aps_job_adopt(api_job *j, void *mem);
 
 /* ---- parse context: the current JSON path, the issue list, the vehicle length ------------ */
 typedef struct {
@@ -147,18 +113,5 @@ int aps_sched_member(aps_ctx *p, const cJSON *o, cJSON *e, const char *key, int 
 /* N-d array of numbers with known dims (row-major; names of the dimensions for messages). */
 int aps_nd_member(aps_ctx *p, const cJSON *o, cJSON *e, const char *key, int nd,
                   const size_t dims[], const char *const names[], aps_rule r, double **out);
-
-/* ---- sections: each parses root.<section> into s and its echo ---------------------------- */
-void aps_parse_vehicle(aps_ctx *p, const cJSON *root, cJSON *echo, fa_spec *s);
-/* vehicle.modes; *n_given = its number of modes, or -1 when absent or bad */
-void aps_parse_modes_given(aps_ctx *p, const cJSON *v, cJSON *ev, fa_spec *s, double *n_given);
-void aps_parse_structure(aps_ctx *p, const cJSON *v, cJSON *ev, fa_spec *s, double n_given);
-void aps_parse_aero(aps_ctx *p, const cJSON *v, cJSON *ev, fa_spec *s);
-void aps_parse_control(aps_ctx *p, const cJSON *root, cJSON *echo, fa_spec *s);
-void aps_parse_trajectory(aps_ctx *p, const cJSON *root, cJSON *echo, fa_spec *s);
-void aps_parse_wind(aps_ctx *p, const cJSON *root, cJSON *echo, fa_spec *s);
-void aps_parse_integration(aps_ctx *p, const cJSON *root, cJSON *echo, fa_spec *s);
-void aps_parse_outputs(aps_ctx *p, const cJSON *root, cJSON *echo, fa_spec *s);
-void aps_parse_model(aps_ctx *p, const cJSON *root, cJSON *echo, fa_spec *s);
 
 #endif

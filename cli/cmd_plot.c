@@ -3,7 +3,7 @@
  * Reads a result document (api_result_parse), renders one figure off-screen (render/) and
  * writes the PNG.  RESULT.json may be "-" for standard input.
  * Exit status: 0 ok, 1 rendering failed, 2 bad usage or bad input. */
-#include "cli.h"
+#include "cli/cli.h"
 
 #include <errno.h>
 #include <math.h>
