@@ -87,6 +87,8 @@ void fa_hermite(double s, double l, double N[4], double dN[4]);
 void fa_field_eval(const fa_model *m, const double *field, double xq, double *w, double *dw);
 /* Element index containing xq. */
 size_t fa_mesh_element(const fa_model *m, double xq);
+/* Mesh nodes m->x [m->nn] (malloc'd through m->alloc), m->ne elements; FA_OK or FA_ENOMEM. */
+int fa_mesh_build(fa_model *m, const fa_spec *s);
 
 /* Totals including the slosh masses at their interpolated stations: mass, c.g. station and
  * pitch inertia about the c.g. */

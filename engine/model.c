@@ -1,4 +1,4 @@
-/* Model building: mesh, time-tabulated mass distribution (MODEL.md §4), tank slosh
+/* Model building: mesh (mesh.c), time-tabulated mass distribution (MODEL.md §4), tank slosh
  * parameters (§10.1), bending modes (§9, beam.c), distributed aerodynamics (§5.1).
  * Everything the equations of motion need per table time goes into one row vector, so the
  * right-hand side interpolates one contiguous array. */
@@ -12,8 +12,6 @@
 #define DRAINED_FRACTION 1e-9
 /* First root of J1' (MODEL.md §10.1). */
 #define SLOSH_XI1 1.841184
-/* A node closer than this fraction of an element to an inserted station is reused. */
-#define MESH_MERGE_FRACTION 1e-6
 /* Floor on the structure's mass per length, as a fraction of the mean: the consistent mass
  * matrix must stay positive definite where the spec leaves a gap between segments. */
 #define MASS_FLOOR_FRACTION 1e-6
@@ -24,70 +22,7 @@ static int cmp_double(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-size_t fa_mesh_element(const fa_model *m, double xq)
-{
-    size_t h = 0;
-    return fa_bracket(m->x, m->nn, xq, &h);
-}
-
-void fa_hermite(double s, double l, double N[4], double dN[4])
-{
-    double r = s / l, r2 = r * r, r3 = r2 * r;
-    N[0] = 1 - 3 * r2 + 2 * r3;
-    N[1] = l * (r - 2 * r2 + r3);
-    N[2] = 3 * r2 - 2 * r3;
-    N[3] = l * (-r2 + r3);
-    dN[0] = (-6 * r + 6 * r2) / l;
-    dN[1] = 1 - 4 * r + 3 * r2;
-    dN[2] = (6 * r - 6 * r2) / l;
-    dN[3] = -2 * r + 3 * r2;
-}
-
-void fa_field_eval(const fa_model *m, const double *f, double xq, double *w, double *dw)
-{
-    size_t e = fa_mesh_element(m, xq);
-    double l = m->x[e + 1] - m->x[e], s = xq - m->x[e];
-    if (s < 0) s = 0;
-    if (s > l) s = l;
-    double N[4], dN[4];
-    fa_hermite(s, l, N, dN);
-    const double *v = f + 2 * e;
-    if (w) *w = N[0] * v[0] + N[1] * v[1] + N[2] * v[2] + N[3] * v[3];
-    if (dw) *dw = dN[0] * v[0] + dN[1] * v[1] + dN[2] * v[2] + dN[3] * v[3];
-}
-
 /* ---- mesh ------------------------------------------------------------------------------ */
-
-static int build_mesh(fa_model *m, const fa_spec *s)
-{
-    size_t nu = s->n_elements + 1;
-    size_t extra = s->n_stations + 3 + 2 * s->n_segments;
-    double *xs = fa_malloc(m->alloc, (nu + extra) * sizeof *xs);
-    if (!xs) return FA_ENOMEM;
-    size_t n = 0;
-    for (size_t i = 0; i < nu; i++) xs[n++] = s->length * (double)i / (double)s->n_elements;
-    /* exact nodes at output stations, the gimbal and the sensors, so loads and slopes there
-       need no interpolation across an element */
-    for (size_t i = 0; i < s->n_stations; i++) xs[n++] = s->stations[i];
-    xs[n++] = s->gimbal_station;
-    xs[n++] = s->sensor_attitude_station;
-    xs[n++] = s->sensor_rate_station;
-    qsort(xs, n, sizeof *xs, cmp_double);
-    double tol = MESH_MERGE_FRACTION * s->length / (double)s->n_elements;
-    size_t k = 0;
-    for (size_t i = 0; i < n; i++) {
-        if (xs[i] < 0 || xs[i] > s->length) continue;
-        if (k > 0 && xs[i] - xs[k - 1] <= tol) continue;
-        xs[k++] = xs[i];
-    }
-    /* ensure the ends are exact */
-    xs[0] = 0.0;
-    xs[k - 1] = s->length;
-    m->x = xs;
-    m->nn = k;
-    m->ne = k - 1;
-    return FA_OK;
-}
 
 /* Add mass `mass` spread uniformly over [a, b] to per-length element masses. */
 static void spread(const fa_model *m, double *em, double a, double b, double mass)
@@ -233,50 +168,6 @@ static void layouts(fa_model *m)
     a->len = o;
 }
 
-void fa_model_row(const fa_model *m, double tw, size_t *hint, double *out, size_t *j0,
-                  double *wt)
-{
-    size_t L = m->rl.len;
-    if (m->nt == 1) {
-        memcpy(out, m->rows, L * sizeof *out);
-        if (j0) *j0 = 0;
-        if (wt) *wt = 0;
-        return;
-    }
-    size_t j = fa_bracket(m->tt, m->nt, tw, hint);
-    double w = (tw - m->tt[j]) / (m->tt[j + 1] - m->tt[j]);
-    if (w < 0) w = 0;
-    if (w > 1) w = 1;
-    const double *a = m->rows + j * L, *b = a + L;
-    for (size_t i = 0; i < L; i++) out[i] = a[i] + w * (b[i] - a[i]);
-    if (j0) *j0 = j;
-    if (wt) *wt = w;
-}
-
-static void lerp_block(const fa_model *m, const double *base, size_t len, double tw, double *out)
-{
-    if (m->nt == 1) {
-        memcpy(out, base, len * sizeof *out);
-        return;
-    }
-    size_t h = 0, j = fa_bracket(m->tt, m->nt, tw, &h);
-    double w = (tw - m->tt[j]) / (m->tt[j + 1] - m->tt[j]);
-    if (w < 0) w = 0;
-    if (w > 1) w = 1;
-    const double *a = base + j * len, *b = a + len;
-    for (size_t i = 0; i < len; i++) out[i] = a[i] + w * (b[i] - a[i]);
-}
-
-void fa_model_modes_at(const fa_model *m, double tw, double *out)
-{
-    lerp_block(m, m->modes, m->n_modes * 2 * m->nn, tw, out);
-}
-
-void fa_model_elem_mass_at(const fa_model *m, double tw, double *out)
-{
-    lerp_block(m, m->elem_mass, m->ne, tw, out);
-}
-
 /* Totals of structure (elements + points) at one table time: mass, first and second moment
  * about station 0.  Piecewise-constant mass per element: exact integrals. */
 static void structure_totals(const fa_model *m, const double *em, double *M0, double *M1,
@@ -352,7 +243,7 @@ int fa_model_build(fa_model *m, const fa_spec *s, const fa_alloc *a, fa_error *e
     if (s->frozen) m->nt = 1;
     m->tt = s->table_times;
 
-    if ((rc = build_mesh(m, s))) goto nomem;
+    if ((rc = fa_mesh_build(m, s))) goto nomem;
     if ((rc = build_mach_grid(m, s))) goto nomem;
     size_t n = m->n_modes, nn = m->nn, ne = m->ne, nt = m->nt;
     m->rows = fa_calloc(m->alloc, nt * m->rl.len, sizeof(double));
