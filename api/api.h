@@ -49,6 +49,17 @@ const char *api_job_spec_json(const api_job *job);
 /* Hex SHA-256 of the canonical spec-as-run JSON (borrowed, 64 chars). */
 const char *api_job_spec_hash(const api_job *job);
 
+/* Fly the job's spec (fa_flight_run) and name the failing field, if any, by its JSON path in
+ * err->path (err may be NULL).  Ownership and return value as fa_flight_run; FA_EINVAL when
+ * job or out is NULL. */
+int api_job_run(const api_job *job, const fa_run_opts *opts, fa_result **out, fa_error *err);
+
+/* The JSON path (docs/spec.md) of a field the engine names in its own terms (fa_error.path,
+ * fa_result warnings: an fa_spec member such as "ode.rtol" or "tanks[1]"), written to buf
+ * (cap bytes) and returned; a name it does not know, JSON paths included, is copied as it
+ * is. */
+const char *api_spec_path(const char *field, char *buf, size_t cap);
+
 /* Result document (docs/results.md).  Returns a malloc'd NUL-terminated string (free()) or
  * NULL on no memory.  job may be NULL (then "spec" is omitted). */
 char *api_result_json(const api_job *job, const fa_result *r);

@@ -78,9 +78,11 @@ static void read_summary(R *x, const cJSON *s, fa_result *r)
     const cJSON *mq = cJSON_GetObjectItemCaseSensitive(s, "max_mode_q");
     const cJSON *ms = cJSON_GetObjectItemCaseSensitive(s, "max_slosh");
     size_t i = 0;
-    for (const cJSON *c = mq ? mq->child : NULL; c && i < 8; c = c->next) r->max_mode_q[i++] = num(c);
+    for (const cJSON *c = mq ? mq->child : NULL; c && i < FA_MAX_MODES; c = c->next)
+        r->max_mode_q[i++] = num(c);
     i = 0;
-    for (const cJSON *c = ms ? ms->child : NULL; c && i < 8; c = c->next) r->max_slosh[i++] = num(c);
+    for (const cJSON *c = ms ? ms->child : NULL; c && i < FA_MAX_SLOSH; c = c->next)
+        r->max_slosh[i++] = num(c);
     const cJSON *sol = cJSON_GetObjectItemCaseSensitive(s, "solver");
     const cJSON *m = cJSON_GetObjectItemCaseSensitive(sol, "method");
     r->method = cJSON_IsString(m) ? fa_stepper_name(fa_stepper_lookup(m->valuestring)) : NULL;
@@ -133,7 +135,7 @@ static void read_layout(R *x, const cJSON *doc, fa_result *r)
                                     : count(cJSON_GetObjectItemCaseSensitive(hist, "mode_q"));
     r->n_slosh = cJSON_IsNumber(ns) ? (size_t)ns->valuedouble
                                     : count(cJSON_GetObjectItemCaseSensitive(hist, "slosh"));
-    if (r->n_modes > 64 || r->n_slosh > 64) {
+    if (r->n_modes > FA_MAX_MODES || r->n_slosh > FA_MAX_SLOSH) {
         api_issues_add(x->is, "layout", "implausible number of modes or slosh masses");
         x->bad = 1;
         r->n_modes = r->n_slosh = 0;

@@ -193,7 +193,8 @@ static void summary(api_sb *b, const fa_result *r)
         }
         api_sb_puts(b, "]},");
     }
-    size_t nm = r->n_modes < 8 ? r->n_modes : 8, ns = r->n_slosh < 8 ? r->n_slosh : 8;
+    size_t nm = r->n_modes < FA_MAX_MODES ? r->n_modes : FA_MAX_MODES;
+    size_t ns = r->n_slosh < FA_MAX_SLOSH ? r->n_slosh : FA_MAX_SLOSH;
     key(b, "max_mode_q");
     nums(b, r->max_mode_q, nm, 1);
     api_sb_putc(b, ',');
@@ -387,8 +388,9 @@ static void warnings(api_sb *b, const fa_result *r)
     if (n > sizeof r->warnings / sizeof r->warnings[0]) n = sizeof r->warnings / sizeof r->warnings[0];
     for (size_t i = 0; i < n; i++) {
         if (i) api_sb_putc(b, ',');
+        char path[sizeof r->warnings[0].path + 64];
         api_sb_puts(b, "{\"path\":");
-        api_sb_str(b, r->warnings[i].path);
+        api_sb_str(b, api_spec_path(r->warnings[i].path, path, sizeof path));
         api_sb_puts(b, ",\"message\":");
         api_sb_str(b, r->warnings[i].message);
         api_sb_putc(b, '}');

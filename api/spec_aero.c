@@ -19,7 +19,7 @@ void aps_parse_aero(aps_ctx *p, const cJSON *v, cJSON *ev, fa_spec *s)
         aps_table_member(p, o, eo, "axial", REQ, "mach", "ca", 1, API_MAX_TABLE, R_NONNEG, R_ANY, 1,
                          1, &s->axial_coeff);
         size_t n, ma;
-        const cJSON *a = aps_arr_member(p, o, "normal", REQ, 1, 64, &n, &ma);
+        const cJSON *a = aps_arr_member(p, o, "normal", REQ, 1, FA_MAX_AERO, &n, &ma);
         if (a) {
             cJSON *ea = aps_echo_arr(p, eo, "normal");
             fa_aero_component *g = aps_alloc(p, n, sizeof *g);

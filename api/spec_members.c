@@ -34,6 +34,16 @@ void aps_issue_at(aps_ctx *p, const char *path, const char *msg)
     p->plen = plen;
 }
 
+void aps_engine_problem(void *ud, const char *field, const char *message)
+{
+    aps_ctx *p = ud;
+    char path[sizeof p->is->items[0].path];
+    api_spec_path(field, path, sizeof path);
+    for (size_t i = 0; i < p->is->n; i++)
+        if (strcmp(p->is->items[i].path, path) == 0) return;
+    aps_issue_at(p, path, message);
+}
+
 size_t aps_push(aps_ctx *p, const char *key)
 {
     size_t old = p->plen;

@@ -7,13 +7,9 @@
 
 #include <math.h>
 
-/* Structure defaults that fa_spec_init cannot hold (it has no vehicle); docs/spec.md. */
-#define API_DEFAULT_BEAM_MODES 3     /* structure.modes when a structure is given */
-#define API_DEFAULT_SLOSH_DAMPING 0.05 /* tank slosh damping ratio */
-#define API_MAX_STATIONS 64
-#define API_MAX_MODES 8
-#define API_MAX_TABLE 10000000       /* any other table: a sanity bound on memory */
-#define API_MAX_SAMPLES 1e6          /* t_final / output_interval */
+/* The engine's limits and defaults (FA_MAX_*, FA_DEFAULT_*) live in engine/flexascent.h;
+ * these are the parser's own. */
+#define API_MAX_TABLE 10000000       /* any table without an engine limit: a bound on memory */
 #define API_ARRAY_ISSUES 10          /* problems listed per array before "and N more" */
 
 /* ---- parse context: the current JSON path, the issue list, the vehicle length ------------ */
@@ -39,6 +35,9 @@ void aps_issue(aps_ctx *p, const char *fmt, ...)
     ;
 /* An issue at an explicit path (a sub-parser's issue), the current path kept. */
 void aps_issue_at(aps_ctx *p, const char *path, const char *msg);
+/* fa_problem_fn (ud: the aps_ctx) for the engine's validators: the problem as an issue at
+ * the field's JSON path (api_spec_path), unless the parse already reported that path. */
+void aps_engine_problem(void *ud, const char *field, const char *message);
 /* Append ".key" or "[i]" to the path; return the mark that aps_pop restores. */
 size_t aps_push(aps_ctx *p, const char *key);
 size_t aps_pushi(aps_ctx *p, size_t i);

@@ -82,8 +82,8 @@ int api_job_parse(const char *json, size_t len, api_job **out, api_issues *issue
         fa_error err;
         memset(&err, 0, sizeof err);
         if (fa_spec_check(s, &err) != FA_OK)
-            api_issues_add(is, err.path, "%s", err.message[0] ? err.message
-                                                              : fa_strerror(err.status));
+            aps_engine_problem(&p, err.path, err.message[0] ? err.message
+                                                            : fa_strerror(err.status));
     }
     if (p.oom) rc = FA_ENOMEM;
     else if (is->n > n0) rc = FA_ESPEC;

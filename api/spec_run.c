@@ -3,49 +3,37 @@
 #include "spec_sections.h"
 
 #include <string.h>
+
 void aps_parse_integration(aps_ctx *p, const cJSON *root, cJSON *echo, fa_spec *s)
 {
     static const char *const keys[] = {"method", "rtol", "atol", "dt_initial", "dt_min",
                                        "dt_max", "max_steps", "t_final", "output_interval",
                                        NULL};
-    static const char *const methods[] = {"rk4-richardson", "dopri5", "rk4", NULL};
-    static const aps_rule R_RTOL = {0, 0.1, 0, 1, 0};
+    /* the engine's steppers, by name (the first is the default) */
+    const char *methods[8] = {NULL};
+    int meth = 0;
+    for (size_t i = 0; i + 1 < sizeof methods / sizeof methods[0] && fa_stepper_at(i); i++) {
+        methods[i] = fa_stepper_name(fa_stepper_at(i));
+        if (s->method && strcmp(s->method, methods[i]) == 0) meth = (int)i;
+    }
     size_t m;
     const cJSON *o = aps_obj_member(p, root, "integration", OPT, keys, &m);
     cJSON *eo = aps_echo_obj(p, echo, "integration");
-    int meth = 0;
-    for (int i = 0; methods[i]; i++)
-        if (s->method && strcmp(s->method, methods[i]) == 0) meth = i;
-    if (aps_enum_member(p, o, eo, "method", methods, meth, &meth)) {
-        s->method = methods[meth];
-        s->ode.fixed_step = strcmp(methods[meth], "rk4") == 0;
-    }
+    if (aps_enum_member(p, o, eo, "method", methods, meth, &meth)) s->method = methods[meth];
+    /* numbers here; their ranges and cross-field rules are the engine's (below) */
     fa_ode_opts *ode = &s->ode;
-    aps_num_member(p, o, eo, "rtol", OPT, ode->rtol, R_RTOL, 1, &ode->rtol);
-    aps_num_member(p, o, eo, "atol", OPT, ode->atol, R_POS, 1, &ode->atol);
-    aps_num_member(p, o, eo, "dt_initial", OPT, ode->dt_initial, R_POS, 1, &ode->dt_initial);
-    int okmin = aps_num_member(p, o, eo, "dt_min", OPT, ode->dt_min, R_POS, 1, &ode->dt_min);
-    int okmax = aps_num_member(p, o, eo, "dt_max", OPT, ode->dt_max, R_POS, 1, &ode->dt_max);
-    if (okmin && okmax && ode->dt_min > ode->dt_max) {
-        size_t mm = aps_push(p, "dt_min");
-        aps_issue(p, "must be <= dt_max (%g), got %g", ode->dt_max, ode->dt_min);
-        aps_pop(p, mm);
-    }
+    aps_num_member(p, o, eo, "rtol", OPT, ode->rtol, R_ANY, 1, &ode->rtol);
+    aps_num_member(p, o, eo, "atol", OPT, ode->atol, R_ANY, 1, &ode->atol);
+    aps_num_member(p, o, eo, "dt_initial", OPT, ode->dt_initial, R_ANY, 1, &ode->dt_initial);
+    aps_num_member(p, o, eo, "dt_min", OPT, ode->dt_min, R_ANY, 1, &ode->dt_min);
+    aps_num_member(p, o, eo, "dt_max", OPT, ode->dt_max, R_ANY, 1, &ode->dt_max);
     double ms;
     if (aps_int_member(p, o, eo, "max_steps", OPT, (double)ode->max_steps, 1, 1e15, &ms))
         ode->max_steps = (unsigned long)ms;
-    int okt = aps_num_member(p, o, eo, "t_final", OPT, s->t_final, R_POS, 1, &s->t_final);
-    int oko = aps_num_member(p, o, eo, "output_interval", OPT, s->output_interval, R_POS, 1,
-                             &s->output_interval);
-    if (okt && oko) {
-        size_t mm = aps_push(p, "output_interval");
-        if (s->output_interval > s->t_final)
-            aps_issue(p, "must be <= t_final (%g), got %g", s->t_final, s->output_interval);
-        else if (s->t_final / s->output_interval > API_MAX_SAMPLES)
-            aps_issue(p, "gives %.0f samples over t_final = %g, at most %.0f", s->t_final /
-                      s->output_interval, s->t_final, API_MAX_SAMPLES);
-        aps_pop(p, mm);
-    }
+    aps_num_member(p, o, eo, "t_final", OPT, s->t_final, R_ANY, 1, &s->t_final);
+    aps_num_member(p, o, eo, "output_interval", OPT, s->output_interval, R_ANY, 1,
+                   &s->output_interval);
+    fa_spec_check_integration(s, aps_engine_problem, p);
     aps_pop(p, m);
 }
 
@@ -58,7 +46,7 @@ void aps_parse_outputs(aps_ctx *p, const cJSON *root, cJSON *echo, fa_spec *s)
     double *x = NULL;
     size_t n = 0;
     if (o && aps_get(o, "stations")) {
-        if (aps_num_array_member(p, o, eo, "stations", REQ, 0, API_MAX_STATIONS, R_STATION, 1, 0,
+        if (aps_num_array_member(p, o, eo, "stations", REQ, 0, FA_MAX_STATIONS, R_STATION, 1, 0,
                                  &x, &n)) {
             s->stations = x;
             s->n_stations = n;

@@ -24,10 +24,10 @@ void aps_parse_modes_given(aps_ctx *p, const cJSON *v, cJSON *ev, fa_spec *s, do
         size_t nm = 0;
         if (f && cJSON_IsArray(f) && f->child && cJSON_IsArray(f->child)) nm = aps_count(f->child);
         if (ok && f && cJSON_IsArray(f) && f->child && cJSON_IsArray(f->child) &&
-            (nm < 1 || nm > API_MAX_MODES)) {
+            (nm < 1 || nm > FA_MAX_MODES)) {
             size_t mf = aps_push(p, "frequency");
             aps_pushi(p, 0);
-            aps_issue(p, "needs 1 to %d modes, got %zu", API_MAX_MODES, nm);
+            aps_issue(p, "needs 1 to %d modes, got %zu", FA_MAX_MODES, nm);
             aps_pop(p, mf);
             ok = 0;
         }
@@ -71,12 +71,13 @@ void aps_parse_structure(aps_ctx *p, const cJSON *v, cJSON *ev, fa_spec *s, doub
     if (st)
         aps_table_member(p, o, eo, "stiffness", REQ, "station", "EI", 1, API_MAX_TABLE, R_STATION,
                          R_POS, 1, 1, &s->stiffness);
-    if (aps_int_member(p, o, eo, "elements", OPT, (double)s->n_elements, 4, 2000, &d))
+    if (aps_int_member(p, o, eo, "elements", OPT, (double)s->n_elements, FA_MIN_ELEMENTS,
+                       FA_MAX_ELEMENTS, &d))
         s->n_elements = (size_t)d;
     /* modes: given modes -> all of them (or the first structure.modes); beam -> 3; no
      * structure and no given modes -> rigid */
-    double def_modes = n_given >= 0 ? n_given : present ? API_DEFAULT_BEAM_MODES : 0;
-    double hi = n_given >= 0 ? n_given : API_MAX_MODES;
+    double def_modes = n_given >= 0 ? n_given : present ? FA_DEFAULT_BEAM_MODES : 0;
+    double hi = n_given >= 0 ? n_given : FA_MAX_MODES;
     if (aps_int_member(p, o, eo, "modes", OPT, def_modes, 0, hi, &d)) s->n_modes = (size_t)d;
     aps_num_member(p, o, eo, "damping", OPT, s->modal_damping, R_DAMP, 1, &s->modal_damping);
     if (o && !st && s->n_modes > 0 && n_given < 0 && !aps_get(v, "modes")) {

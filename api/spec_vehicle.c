@@ -75,7 +75,7 @@ static void parse_tanks(aps_ctx *p, const cJSON *v, cJSON *ev, fa_spec *s)
     static const char *const keys[] = {"name", "bottom", "radius", "density", "propellant_mass",
                                        "flow_fraction", "slosh", "slosh_damping", NULL};
     size_t n, m;
-    const cJSON *a = aps_arr_member(p, v, "tanks", OPT, 0, API_MAX_MODES, &n, &m);
+    const cJSON *a = aps_arr_member(p, v, "tanks", OPT, 0, FA_MAX_SLOSH, &n, &m);
     cJSON *ea = aps_echo_arr(p, ev, "tanks");
     if (a && n) {
         fa_tank *g = aps_alloc(p, n, sizeof *g);
@@ -102,7 +102,7 @@ static void parse_tanks(aps_ctx *p, const cJSON *v, cJSON *ev, fa_spec *s)
                                           &k->flow_fraction);
                 frac += k->flow_fraction;
                 aps_bool_member(p, c, ec, "slosh", 1, &k->slosh);
-                aps_num_member(p, c, ec, "slosh_damping", OPT, API_DEFAULT_SLOSH_DAMPING, R_DAMP, 1,
+                aps_num_member(p, c, ec, "slosh_damping", OPT, FA_DEFAULT_SLOSH_DAMPING, R_DAMP, 1,
                                &k->slosh_damping);
             }
             aps_pop(p, mi);
@@ -120,7 +120,7 @@ static void parse_slosh_given(aps_ctx *p, const cJSON *v, cJSON *ev, fa_spec *s)
     static const char *const keys[] = {"name", "time", "mass", "station", "frequency",
                                        "damping", NULL};
     size_t n, m;
-    const cJSON *a = aps_arr_member(p, v, "slosh", OPT, 0, API_MAX_MODES, &n, &m);
+    const cJSON *a = aps_arr_member(p, v, "slosh", OPT, 0, FA_MAX_SLOSH, &n, &m);
     cJSON *ea = aps_echo_arr(p, ev, "slosh");
     if (a && n) {
         fa_slosh_given *g = aps_alloc(p, n, sizeof *g);

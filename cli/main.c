@@ -169,7 +169,7 @@ static int cmd_run(int argc, char **argv)
     fa_error err;
     memset(&err, 0, sizeof err);
     double t0 = now();
-    int st = fa_flight_run(api_job_spec(job), &opts, &r, &err);
+    int st = api_job_run(job, &opts, &r, &err);
     double wall = now() - t0;
     if (tty && ps.shown) fputc('\n', stderr);
     if (!r) {

@@ -24,7 +24,7 @@
 
 #include <math.h>
 
-#define R0_M 6356766.0              /* effective Earth radius for geopotential, m */
+#define R0_M FA_EARTH_RADIUS_M       /* effective Earth radius for geopotential, m */
 #define RSTAR 8314.32               /* universal gas constant of the standard, J/(kmol K) */
 #define M0 28.9644                  /* sea-level mean molecular weight, kg/kmol */
 #define R_AIR (RSTAR / M0)          /* 287.0531 J/(kg K) */

@@ -63,7 +63,7 @@ int fa_beam_modes(const fa_model *m, const double *em, const double *ei, size_t 
     size_t nn = m->nn, nd = 2 * nn, ld = KD + 1;
     size_t want = n_modes + 2;
     if (want > nd) {
-        fa_error_set(err, FA_ESPEC, "vehicle.structure.modes", "more modes than the mesh has");
+        fa_error_set(err, FA_ESPEC, "n_modes", "more modes than the mesh has");
         return FA_ESPEC;
     }
     double *ka = fa_calloc(al, ld * nd, sizeof(double));
@@ -120,7 +120,7 @@ int fa_beam_modes(const fa_model *m, const double *em, const double *ei, size_t 
                                           1, lwork, liwork, ifail);
     if (info != 0 || (size_t)found < want) {
         rc = FA_EEIGEN;
-        fa_error_set(err, rc, "vehicle.structure",
+        fa_error_set(err, rc, "stiffness",
                      "beam eigen-solve failed (LAPACK dsbgvx info %d, %d of %zu modes)", (int)info,
                      (int)found, want);
         goto done;
@@ -128,7 +128,7 @@ int fa_beam_modes(const fa_model *m, const double *em, const double *ei, size_t 
     /* free-free check: the two lowest eigenvalues are the rigid modes */
     if (!(fabs(w[1]) < 1e-6 * w[2])) {
         rc = FA_EEIGEN;
-        fa_error_set(err, rc, "vehicle.structure",
+        fa_error_set(err, rc, "stiffness",
                      "beam is not free-free: rigid-mode eigenvalue %g vs first elastic %g", w[1],
                      w[2]);
         goto done;
@@ -150,7 +150,7 @@ int fa_beam_modes(const fa_model *m, const double *em, const double *ei, size_t 
                               (lapack_int)lg, ipiv);
         if (info < 0) {
             rc = FA_EEIGEN;
-            fa_error_set(err, rc, "vehicle.structure", "inverse iteration failed (dgbtrf %d)",
+            fa_error_set(err, rc, "stiffness", "inverse iteration failed (dgbtrf %d)",
                          (int)info);
             goto done;
         }
@@ -163,7 +163,7 @@ int fa_beam_modes(const fa_model *m, const double *em, const double *ei, size_t 
             double nrm = sqrt(band_quad(mb_copy, ld, nd, tmp, tmp));
             if (info != 0 || !(nrm > 0) || !isfinite(nrm)) {
                 rc = FA_EEIGEN;
-                fa_error_set(err, rc, "vehicle.structure", "inverse iteration diverged");
+                fa_error_set(err, rc, "stiffness", "inverse iteration diverged");
                 goto done;
             }
             for (size_t d = 0; d < nd; d++) x[d] = tmp[d] / nrm;

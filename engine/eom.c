@@ -281,7 +281,7 @@ int fa_eom_eval(fa_eom *w, double t, const double *y, double *dydt, fa_aux *auxp
     double mcg = MA + MT + ME;
     double g = s->gravity_on ? m->g0 : 0.0;
     if (g > 0 && s->gravity_inverse_square) {
-        double r0 = s->units == FA_UNITS_SI ? 6356766.0 : 6356766.0 / FA_FT;
+        double r0 = s->units == FA_UNITS_SI ? FA_EARTH_RADIUS_M : FA_EARTH_RADIUS_M / FA_FT;
         double rr = r0 / (r0 + h);
         g *= rr * rr;
     }

@@ -47,18 +47,47 @@ typedef enum {
 /* Static message for a status code; never NULL. */
 const char *fa_strerror(int status);
 
-/* Caller-owned error detail: which spec path, which value, which rule. */
+/* Caller-owned error detail: which field, which value, which rule.  `path` names the field in
+ * the reporting layer's own terms: the engine names fa_spec members ("length", "ode.rtol",
+ * "tanks[1]", "thrust"), never the JSON schema (the api maps them to JSON paths:
+ * api_spec_path); render names its parameters ("t0", "figure").  Empty: no single field. */
 typedef struct {
     int status;
     char path[128];
     char message[384];
 } fa_error;
 
+/* A validator's report of one problem: the field as in fa_error.path, and a message stating
+ * the rule and the value ("must be in (0, 0.1], got 0.5").  The validators that list every
+ * problem (fa_ode_opts_check, fa_spec_check_integration) call it once per problem. */
+typedef void (*fa_problem_fn)(void *ud, const char *field, const char *message);
+/* Format one problem and hand it to fn (NULL: dropped); counts it in *count (may be NULL). */
+void fa_problem(fa_problem_fn fn, void *ud, int *count, const char *field, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 5, 6)))
+#endif
+    ;
+/* An fa_problem_fn keeping the first problem in the fa_error *ud (status FA_ESPEC); the
+ * caller sets its status to FA_OK before the check. */
+void fa_problem_keep_first(void *ud, const char *field, const char *message);
+
 void fa_error_set(fa_error *err, int status, const char *path, const char *fmt, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 4, 5)))
 #endif
     ;
+
+/* ---------------------------------------------------------------------------------------- */
+/* Limits: what one flight can hold.  Their one home; the api validates specs against them.  */
+/* ---------------------------------------------------------------------------------------- */
+#define FA_MAX_MODES 8            /* bending modes */
+#define FA_MAX_SLOSH 8            /* slosh masses (sloshing tanks and given slosh masses); also
+                                     the number of tanks */
+#define FA_MAX_STATIONS 64        /* bending-moment output stations */
+#define FA_MAX_SAMPLES 1000000    /* output samples: t_final / output_interval */
+#define FA_MAX_AERO 64            /* normal-force components */
+#define FA_MIN_ELEMENTS 4         /* beam elements over the length */
+#define FA_MAX_ELEMENTS 2000
 
 /* ---------------------------------------------------------------------------------------- */
 /* Allocator hook (Lua lua_Alloc style).  realloc semantics: ptr NULL = malloc, size 0 = free.*/
@@ -87,6 +116,9 @@ typedef enum { FA_UNITS_US = 0, FA_UNITS_SI = 1 } fa_units;
 #define FA_G0_US (FA_G0_SI / FA_FT) /* 32.17404855643 ft/s^2 */
 #define FA_PI 3.14159265358979323846
 #define FA_DEG (FA_PI / 180.0)
+/* Effective Earth radius of the US Standard Atmosphere 1976 (NOAA-S/T 76-1562): geopotential
+ * altitude, and the inverse-square gravity model. */
+#define FA_EARTH_RADIUS_M 6356766.0
 
 double fa_g0(fa_units u);
 
@@ -142,6 +174,8 @@ extern const fa_stepper_type *const fa_stepper_rk4_richardson; /* the paper's me
 extern const fa_stepper_type *const fa_stepper_dopri5;         /* Dormand-Prince 5(4) */
 extern const fa_stepper_type *const fa_stepper_rk4;            /* plain RK4, fixed step */
 
+/* The steppers in order (the first is the default), i = 0, 1, ...; NULL past the last. */
+const fa_stepper_type *fa_stepper_at(size_t i);
 /* NULL for an unknown name. Names: "rk4-richardson", "dopri5", "rk4". */
 const fa_stepper_type *fa_stepper_lookup(const char *name);
 const char *fa_stepper_name(const fa_stepper_type *t);
@@ -158,8 +192,24 @@ typedef struct {
     int fixed_step;    /* nonzero: never adapt, always dt_initial (still lands on stops) */
 } fa_ode_opts;
 
-void fa_ode_opts_init(fa_ode_opts *o); /* rtol 1e-6, atol 1e-8, dt 1e-3, dt_min 1e-9, dt_max 1 */
-/* Checks ranges and cross-field rules; fills err with the field name. */
+/* Defaults (fa_ode_opts_init) and the bound on rtol: above 10 % the error estimates of these
+ * explicit methods no longer mean anything (the asymptotic error expansion they rely on
+ * fails). */
+#define FA_ODE_RTOL_DEFAULT 1e-6
+#define FA_ODE_ATOL_DEFAULT 1e-8
+#define FA_ODE_DT_INITIAL_DEFAULT 1e-3
+#define FA_ODE_DT_MIN_DEFAULT 1e-9
+#define FA_ODE_DT_MAX_DEFAULT 1.0
+#define FA_ODE_RTOL_MAX 0.1
+
+/* Fill o with the defaults above (no atol_scale, max_steps unlimited, adaptive). */
+void fa_ode_opts_init(fa_ode_opts *o);
+/* Every problem of o's ranges and cross-field rules (rtol in (0, FA_ODE_RTOL_MAX], atol and
+ * the steps finite and > 0, dt_min <= dt_max, dt_min <= dt_initial), each through fn (may be
+ * NULL) with the fa_ode_opts member as field.  Returns FA_OK, FA_ESPEC (a problem) or
+ * FA_EINVAL (o NULL). */
+int fa_ode_opts_check(const fa_ode_opts *o, fa_problem_fn fn, void *ud);
+/* The same rules; the first problem into err (may be NULL).  FA_OK, FA_ESPEC or FA_EINVAL. */
 int fa_ode_opts_validate(const fa_ode_opts *o, fa_error *err);
 
 typedef struct {
@@ -355,8 +405,17 @@ typedef struct {
 
 /* Fill every field with the engine's defaults (no vehicle: arrays empty). */
 void fa_spec_init(fa_spec *s);
-/* Check ranges and cross-field rules; reports the first failure with its spec path.
- * (The api layer reports all JSON-level problems; this is the engine's own guard.) */
+/* Defaults that belong to parts of a vehicle, which fa_spec_init cannot hold (it has none):
+ * the number of beam modes when a structure is given, a tank's slosh damping ratio. */
+#define FA_DEFAULT_BEAM_MODES 3
+#define FA_DEFAULT_SLOSH_DAMPING 0.05
+/* Every problem of the integration settings: the method's name, the ODE options (fields
+ * "ode.<member>"), t_final > 0, output_interval in (0, t_final] and at most FA_MAX_SAMPLES
+ * samples.  Each through fn (may be NULL); FA_OK or FA_ESPEC. */
+int fa_spec_check_integration(const fa_spec *s, fa_problem_fn fn, void *ud);
+/* Check ranges and cross-field rules of the whole spec; the first failure into err (may be
+ * NULL), its field an fa_spec member.  The engine's own guard: fa_flight_run calls it; the
+ * api reports every JSON-level problem with its JSON path before.  FA_OK or FA_ESPEC. */
 int fa_spec_check(const fa_spec *s, fa_error *err);
 
 /* ---------------------------------------------------------------------------------------- */
@@ -478,13 +537,15 @@ typedef struct {
     fa_station_peak *rigid_peaks; /* [n_stations] peaks of the rigid comparison flight, or
                                      NULL when it was not flown */
     fa_peak rigid_max_q;
-    double max_mode_q[8];   /* per mode max |q| (first 8) */
-    double max_slosh[8];    /* per tank max |zeta| */
-    const char *method;
+    double max_mode_q[FA_MAX_MODES]; /* per mode max |q| */
+    double max_slosh[FA_MAX_SLOSH];  /* per slosh mass max |zeta| */
+    const char *method;     /* the stepper's name: static storage (fa_stepper_name), never
+                               freed, valid after the result is freed */
     fa_ode_stats stats;
     double wall_seconds;    /* filled by the caller (the engine has no clock) */
 
-    /* warnings: path + message */
+    /* warnings: the fa_spec member concerned (as fa_error.path: "wind.x", "tanks") and the
+       message; the result document names the JSON path (api_spec_path) */
     size_t n_warnings;
     struct { char path[96]; char message[224]; } warnings[16];
 } fa_result;

@@ -233,10 +233,10 @@ static void summarize(fa_result *r)
         }
         if (n == 0) pk->max = pk->min = 0;
     }
-    for (size_t i = 0; i < r->n_modes && i < 8; i++)
+    for (size_t i = 0; i < r->n_modes && i < FA_MAX_MODES; i++)
         for (size_t k = 0; k < n; k++)
             r->max_mode_q[i] = fmax(r->max_mode_q[i], fabs(r->mode_q[i * r->cap_out + k]));
-    for (size_t i = 0; i < r->n_slosh && i < 8; i++)
+    for (size_t i = 0; i < r->n_slosh && i < FA_MAX_SLOSH; i++)
         for (size_t k = 0; k < n; k++)
             r->max_slosh[i] = fmax(r->max_slosh[i], fabs(r->slosh[i * r->cap_out + k]));
 }
@@ -293,7 +293,6 @@ int fa_flight_run(const fa_spec *spec, const fa_run_opts *opts, fa_result **out,
     if (!r) { rc = FA_ENOMEM; goto nomem; }
     r->alloc = a;
     r->units = s.units;
-    r->method = s.method;
     r->length = s.length;
     r->diameter = s.diameter;
     r->nose_length = s.nose_length;
@@ -356,7 +355,7 @@ int fa_flight_run(const fa_spec *spec, const fa_run_opts *opts, fa_result **out,
     fa_ode_opts o = s.ode;
     o.atol_scale = scale;
     const fa_stepper_type *st = fa_stepper_lookup(s.method);
-    if (st == fa_stepper_rk4) o.fixed_step = 1;
+    r->method = fa_stepper_name(st);
     if ((rc = fa_evolve_create(a, st, dim, &o, &ev))) goto nomem;
 
     /* lift-off check (the first table row is the vehicle at t = 0) */
@@ -369,7 +368,7 @@ int fa_flight_run(const fa_spec *spec, const fa_run_opts *opts, fa_result **out,
         double W0 = M0 * m->g0;
         if (s.thrust_on && s.gravity_on && !s.initial_state && T0 <= W0) {
             rc = FA_ENOLIFTOFF;
-            fa_error_set(err, rc, "vehicle.propulsion.thrust",
+            fa_error_set(err, rc, "thrust",
                          "lift-off thrust %g is below the weight %g", T0, W0);
             goto fail;
         }
@@ -422,7 +421,7 @@ int fa_flight_run(const fa_spec *spec, const fa_run_opts *opts, fa_result **out,
         double hmax = 0;
         for (size_t k = 0; k < r->n_out; k++) hmax = fmax(hmax, r->hist[FA_H_ALTITUDE][k]);
         if (hmax > s.wind.x[s.wind.n - 1])
-            warn(r, "wind.altitude", "flight went above the top of the wind table; the top "
+            warn(r, "wind.x", "flight went above the top of the wind table; the top "
                                      "value was held");
     }
     if (!s.wind.n) warn(r, "wind", "no wind given: calm air");
@@ -435,7 +434,7 @@ int fa_flight_run(const fa_spec *spec, const fa_run_opts *opts, fa_result **out,
                 snprintf(msg, sizeof msg, "axial acceleration <= 0 from t = %.4g s (coast): the "
                          "tank slosh analogues do not apply there; their coordinates are held",
                          r->hist[FA_H_T][k]);
-                warn(r, "vehicle.tanks", msg);
+                warn(r, "tanks", msg);
             }
             break;
         }
@@ -469,7 +468,7 @@ int fa_flight_run(const fa_spec *spec, const fa_run_opts *opts, fa_result **out,
             char msg[224];
             snprintf(msg, sizeof msg, "rigid comparison flight failed: %.190s",
                      rr ? rr->reason : rerr.message);
-            warn(r, "outputs.compare_rigid", msg);
+            warn(r, "compare_rigid", msg);
         }
         fa_result_free(&rr);
     }

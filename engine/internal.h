@@ -5,9 +5,10 @@
 
 #include "flexascent.h"
 
-#define FA_MAX_MODES 8
-#define FA_MAX_SLOSH 8
+/* Accelerations solved for in the baseline equations: Vy', theta'', q''[n], zeta''[m]. */
 #define FA_MAX_ACC (2 + FA_MAX_MODES + FA_MAX_SLOSH)
+/* A bound on one time-table row's length (fa_row_layout.len, 3 + 7 n + 4 m + 2 m n). */
+#define FA_ROW_MAX (4 + 16 * FA_MAX_MODES + 4 * FA_MAX_SLOSH * (FA_MAX_MODES + 2))
 
 /* Offsets into one time-table row (all time-dependent scalars, linearly interpolated). */
 typedef struct {
@@ -117,7 +118,7 @@ typedef struct {
     double delta_c;
     double acc[FA_MAX_ACC];       /* solved [Vy', theta'', q''[n], zeta''[m]] */
     double ny;                    /* Vy' + thetadot Vx + g cos theta */
-    double row[4 + 16 * FA_MAX_MODES + 4 * FA_MAX_SLOSH * (FA_MAX_MODES + 2)];
+    double row[FA_ROW_MAX];
     double slosh_force[FA_MAX_SLOSH], slosh_couple[FA_MAX_SLOSH];
     double tw;                    /* time used for tables (t, or 0 when frozen) */
 } fa_aux;
@@ -130,7 +131,7 @@ typedef struct {
     size_t hint_t, hint_mach, hint_wind, hint_thrust, hint_pitch;
     int cache_valid;
     double cache_tw;
-    double row[4 + 16 * FA_MAX_MODES + 4 * FA_MAX_SLOSH * (FA_MAX_MODES + 2)];
+    double row[FA_ROW_MAX];
     double chol[FA_MAX_ACC * FA_MAX_ACC];
     double mass, xcg, inertia;
 } fa_eom;

@@ -94,12 +94,12 @@ static void aero_elements(const fa_model *m, const fa_spec *s, double mach, doub
                                  0.5384693101056831, 0.9061798459386640};
     static const double gw[5] = {0.2369268850561891, 0.4786286704993665, 0.5688888888888889,
                                  0.4786286704993665, 0.2369268850561891};
-    double cn[64];
-    size_t na = s->n_aero < 64 ? s->n_aero : 64;
+    double cn[FA_MAX_AERO];
+    size_t na = s->n_aero < FA_MAX_AERO ? s->n_aero : FA_MAX_AERO;
     for (size_t i = 0; i < na; i++) cn[i] = fa_table_eval(&s->aero[i].cn_alpha, mach, NULL);
     for (size_t e = 0; e < m->ne; e++) {
         double xa = m->x[e], xb = m->x[e + 1], l = xb - xa;
-        double brk[2 + 2 * 64];
+        double brk[2 + 2 * FA_MAX_AERO];
         size_t nb = 0;
         brk[nb++] = xa;
         for (size_t i = 0; i < na; i++) {
@@ -223,7 +223,7 @@ int fa_model_build(fa_model *m, const fa_spec *s, const fa_alloc *a, fa_error *e
     for (size_t i = 0; i < s->n_tanks; i++) ns += s->tanks[i].slosh ? 1 : 0;
     ns += s->n_slosh_given;
     if (ns > FA_MAX_SLOSH) {
-        fa_error_set(err, FA_ESPEC, "vehicle.tanks", "at most %d slosh masses", FA_MAX_SLOSH);
+        fa_error_set(err, FA_ESPEC, "tanks", "at most %d slosh masses", FA_MAX_SLOSH);
         return FA_ESPEC;
     }
     m->n_slosh = ns;

@@ -6,9 +6,6 @@
 #include <stdint.h>
 #include <string.h>
 
-/* Largest accepted rtol: above 10 % the error estimates of these explicit methods no longer
- * mean anything (the asymptotic error expansion they rely on fails). */
-#define RTOL_MAX 0.1
 /* When the interval left to t1 is less than SLIVER_FACTOR times the step, take it whole
  * (within dt_max) or split it into two equal steps, instead of leaving a sliver step. */
 #define SLIVER_FACTOR 1.01
@@ -25,13 +22,19 @@
 /* Stepper types and options                                                                 */
 /* ---------------------------------------------------------------------------------------- */
 
-const fa_stepper_type *fa_stepper_lookup(const char *name)
+const fa_stepper_type *fa_stepper_at(size_t i)
 {
     const fa_stepper_type *const all[] = {fa_stepper_rk4_richardson, fa_stepper_dopri5,
                                           fa_stepper_rk4};
+    return i < sizeof all / sizeof all[0] ? all[i] : NULL;
+}
+
+const fa_stepper_type *fa_stepper_lookup(const char *name)
+{
     if (!name) return NULL;
-    for (size_t i = 0; i < sizeof all / sizeof all[0]; i++)
-        if (strcmp(all[i]->name, name) == 0) return all[i];
+    const fa_stepper_type *t;
+    for (size_t i = 0; (t = fa_stepper_at(i)); i++)
+        if (strcmp(t->name, name) == 0) return t;
     return NULL;
 }
 
@@ -43,45 +46,52 @@ void fa_ode_opts_init(fa_ode_opts *o)
 {
     if (!o) return;
     *o = (fa_ode_opts){
-        .rtol = 1e-6,
-        .atol = 1e-8,
+        .rtol = FA_ODE_RTOL_DEFAULT,
+        .atol = FA_ODE_ATOL_DEFAULT,
         .atol_scale = NULL,
-        .dt_initial = 1e-3,
-        .dt_min = 1e-9,
-        .dt_max = 1.0,
+        .dt_initial = FA_ODE_DT_INITIAL_DEFAULT,
+        .dt_min = FA_ODE_DT_MIN_DEFAULT,
+        .dt_max = FA_ODE_DT_MAX_DEFAULT,
         .max_steps = 0,
         .fixed_step = 0,
     };
 }
 
+/* A step size or tolerance: finite and > 0 (the negated comparison also rejects NaN). */
+static int positive(fa_problem_fn fn, void *ud, int *n, const char *field, double v)
+{
+    if (!(v > 0.0)) fa_problem(fn, ud, n, field, "must be > 0, got %g", v);
+    else if (!isfinite(v)) fa_problem(fn, ud, n, field, "must be finite, got %g", v);
+    else return 1;
+    return 0;
+}
+
+int fa_ode_opts_check(const fa_ode_opts *o, fa_problem_fn fn, void *ud)
+{
+    if (!o) return FA_EINVAL;
+    int n = 0;
+    if (!(o->rtol > 0.0 && o->rtol <= FA_ODE_RTOL_MAX))
+        fa_problem(fn, ud, &n, "rtol", "must be in (0, %g], got %g", FA_ODE_RTOL_MAX, o->rtol);
+    positive(fn, ud, &n, "atol", o->atol);
+    int ok0 = positive(fn, ud, &n, "dt_initial", o->dt_initial);
+    int okmin = positive(fn, ud, &n, "dt_min", o->dt_min);
+    int okmax = positive(fn, ud, &n, "dt_max", o->dt_max);
+    if (okmin && okmax && o->dt_min > o->dt_max)
+        fa_problem(fn, ud, &n, "dt_min", "must be <= dt_max (%g), got %g", o->dt_max, o->dt_min);
+    else if (okmin && ok0 && o->dt_min > o->dt_initial)
+        fa_problem(fn, ud, &n, "dt_min", "must be <= dt_initial (%g), got %g", o->dt_initial,
+                o->dt_min);
+    return n ? FA_ESPEC : FA_OK;
+}
+
 int fa_ode_opts_validate(const fa_ode_opts *o, fa_error *err)
 {
-#define BAD(field, ...)                                                                        \
-    do {                                                                                       \
-        fa_error_set(err, FA_ESPEC, "integration." field, __VA_ARGS__);                        \
-        return FA_ESPEC;                                                                       \
-    } while (0)
     if (!o) {
-        fa_error_set(err, FA_EINVAL, "integration", "no integration options");
+        fa_error_set(err, FA_EINVAL, "", "no integration options");
         return FA_EINVAL;
     }
-    /* The negated comparisons also reject NaN. */
-    if (!(o->rtol > 0.0 && o->rtol <= RTOL_MAX))
-        BAD("rtol", "rtol must be in (0, %g] (got %g)", RTOL_MAX, o->rtol);
-    if (!(o->atol > 0.0 && isfinite(o->atol)))
-        BAD("atol", "atol must be finite and > 0 (got %g)", o->atol);
-    if (!(o->dt_initial > 0.0 && isfinite(o->dt_initial)))
-        BAD("dt_initial", "dt_initial must be finite and > 0 (got %g)", o->dt_initial);
-    if (!(o->dt_min > 0.0 && isfinite(o->dt_min)))
-        BAD("dt_min", "dt_min must be finite and > 0 (got %g)", o->dt_min);
-    if (!(o->dt_max > 0.0 && isfinite(o->dt_max)))
-        BAD("dt_max", "dt_max must be finite and > 0 (got %g)", o->dt_max);
-    if (o->dt_min > o->dt_max)
-        BAD("dt_min", "dt_min (%g) must not exceed dt_max (%g)", o->dt_min, o->dt_max);
-    if (o->dt_min > o->dt_initial)
-        BAD("dt_min", "dt_min (%g) must not exceed dt_initial (%g)", o->dt_min, o->dt_initial);
-    return FA_OK;
-#undef BAD
+    if (err) err->status = FA_OK;
+    return fa_ode_opts_check(o, err ? fa_problem_keep_first : NULL, err);
 }
 
 /* ---------------------------------------------------------------------------------------- */

@@ -32,7 +32,7 @@ static void ref_rhs(ref_ctx *c, double t, const double *y, double *dy)
 {
     const fa_model *m = c->m;
     const fa_spec *s = m->spec;
-    double row[4 + 16 * FA_MAX_MODES + 8 * FA_MAX_SLOSH * (FA_MAX_MODES + 2)];
+    double row[FA_ROW_MAX];
     fa_model_row(m, s->frozen ? 0.0 : t, &c->ht, row, NULL, NULL);
     double M, xcg;
     fa_row_totals(m, row, &M, &xcg, NULL);
@@ -88,7 +88,7 @@ int fa_pitch_reference(fa_model *m, fa_error *err)
         for (int i = 0; i < 3; i++) y[i] += h / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
         t += h;
         if (!isfinite(y[2])) {
-            fa_error_set(err, FA_ENONFINITE, "trajectory.pitch_program",
+            fa_error_set(err, FA_ENONFINITE, "pitch_kind",
                          "zero-lift reference diverged at t = %g s", t);
             return FA_ENONFINITE;
         }

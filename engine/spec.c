@@ -2,6 +2,7 @@
 #include "flexascent.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 void fa_spec_init(fa_spec *s)
@@ -73,94 +74,128 @@ static int table_ok(const fa_table *t, const char *path, fa_error *err)
         }                                                                                     \
     } while (0)
 
+/* fa_problem_fn prefixing the field with "ode." (the fa_spec member holding the options). */
+typedef struct {
+    fa_problem_fn fn;
+    void *ud;
+} prefixed;
+
+static void ode_problem(void *ud, const char *field, const char *message)
+{
+    const prefixed *p = ud;
+    char f[64];
+    snprintf(f, sizeof f, "ode.%s", field);
+    p->fn(p->ud, f, message);
+}
+
+int fa_spec_check_integration(const fa_spec *s, fa_problem_fn fn, void *ud)
+{
+    int n = 0;
+    if (!fa_stepper_lookup(s->method))
+        fa_problem(fn, ud, &n, "method", "unknown method '%s'", s->method ? s->method : "");
+    prefixed pre = {fn, ud};
+    if (fa_ode_opts_check(&s->ode, fn ? ode_problem : NULL, &pre)) n++;
+    if (!(s->t_final > 0 && isfinite(s->t_final)))
+        fa_problem(fn, ud, &n, "t_final", "must be > 0, got %g", s->t_final);
+    else if (!(s->output_interval > 0))
+        fa_problem(fn, ud, &n, "output_interval", "must be > 0, got %g", s->output_interval);
+    else if (s->output_interval > s->t_final)
+        fa_problem(fn, ud, &n, "output_interval", "must be <= t_final (%g), got %g", s->t_final,
+                   s->output_interval);
+    else if (s->t_final / s->output_interval > FA_MAX_SAMPLES)
+        fa_problem(fn, ud, &n, "output_interval",
+                   "gives %.0f samples over t_final = %g, at most %d",
+                   s->t_final / s->output_interval, s->t_final, FA_MAX_SAMPLES);
+    return n ? FA_ESPEC : FA_OK;
+}
+
 int fa_spec_check(const fa_spec *s, fa_error *err)
 {
     int rc;
-    REQUIRE(s->length > 0 && isfinite(s->length), "vehicle.length", "must be > 0, got %g", s->length);
-    REQUIRE(s->diameter > 0 && isfinite(s->diameter), "vehicle.diameter", "must be > 0, got %g",
+    REQUIRE(s->length > 0 && isfinite(s->length), "length", "must be > 0, got %g", s->length);
+    REQUIRE(s->diameter > 0 && isfinite(s->diameter), "diameter", "must be > 0, got %g",
             s->diameter);
-    REQUIRE(s->nose_length > 0 && s->nose_length < s->length, "vehicle.nose_length",
+    REQUIRE(s->nose_length > 0 && s->nose_length < s->length, "nose_length",
             "must be in (0, length), got %g", s->nose_length);
-    REQUIRE(s->n_table_times >= 1 && s->table_times, "vehicle.table_times", "needs at least 1 time");
-    REQUIRE(s->table_times[0] == 0.0, "vehicle.table_times[0]", "must be 0, got %g", s->table_times[0]);
+    REQUIRE(s->n_table_times >= 1 && s->table_times, "table_times", "needs at least 1 time");
+    REQUIRE(s->table_times[0] == 0.0, "table_times[0]", "must be 0, got %g", s->table_times[0]);
     for (size_t i = 1; i < s->n_table_times; i++)
-        REQUIRE(s->table_times[i] > s->table_times[i - 1], "vehicle.table_times",
+        REQUIRE(s->table_times[i] > s->table_times[i - 1], "table_times",
                 "must be strictly increasing at index %zu", i);
-    REQUIRE(s->n_segments >= 1, "vehicle.segments", "needs at least one mass segment");
+    REQUIRE(s->n_segments >= 1, "segments", "needs at least one mass segment");
     for (size_t i = 0; i < s->n_segments; i++) {
         const fa_mass_segment *g = &s->segments[i];
         REQUIRE(g->x0 >= 0 && g->x1 <= s->length && g->x0 < g->x1 && g->mass >= 0,
-                "vehicle.segments", "segment %zu must satisfy 0 <= from < to <= length, mass >= 0",
+                "segments", "segment %zu must satisfy 0 <= from < to <= length, mass >= 0",
                 i);
     }
     for (size_t i = 0; i < s->n_points; i++)
         REQUIRE(s->points[i].x >= 0 && s->points[i].x <= s->length && s->points[i].mass > 0 &&
                     s->points[i].inertia >= 0,
-                "vehicle.point_masses", "point mass %zu must be on the vehicle with mass > 0", i);
+                "points", "point mass %zu must be on the vehicle with mass > 0", i);
     double frac = 0;
     for (size_t i = 0; i < s->n_tanks; i++) {
         const fa_tank *k = &s->tanks[i];
         REQUIRE(k->radius > 0 && k->density > 0 && k->mass0 >= 0 && k->x_bottom >= 0 &&
                     k->x_bottom < s->length && k->flow_fraction >= 0 && k->flow_fraction <= 1 &&
                     k->slosh_damping >= 0 && k->slosh_damping < 1,
-                "vehicle.tanks", "tank %zu has a value out of range", i);
+                "tanks", "tank %zu has a value out of range", i);
         double h = k->mass0 / (k->density * FA_PI * k->radius * k->radius);
-        REQUIRE(k->x_bottom + h <= s->length, "vehicle.tanks",
+        REQUIRE(k->x_bottom + h <= s->length, "tanks",
                 "tank %zu: liquid column (%g) runs past the nose", i, h);
         frac += k->flow_fraction;
     }
-    REQUIRE(frac <= 1.0 + 1e-12, "vehicle.tanks", "flow fractions sum to %g > 1", frac);
-    if ((rc = table_ok(&s->stiffness, "vehicle.structure.stiffness", err))) return rc;
+    REQUIRE(frac <= 1.0 + 1e-12, "tanks", "flow fractions sum to %g > 1", frac);
+    if ((rc = table_ok(&s->stiffness, "stiffness", err))) return rc;
     if (s->n_modes > 0 && !s->modes_given) {
-        REQUIRE(s->stiffness.n >= 1, "vehicle.structure.stiffness", "needed to compute modes");
+        REQUIRE(s->stiffness.n >= 1, "stiffness", "needed to compute modes");
         for (size_t i = 0; i < s->stiffness.n; i++)
-            REQUIRE(s->stiffness.y[i] > 0, "vehicle.structure.stiffness.EI",
+            REQUIRE(s->stiffness.y[i] > 0, "stiffness.y",
                     "must be > 0 at index %zu", i);
     }
-    REQUIRE(s->n_elements >= 4 && s->n_elements <= 2000, "vehicle.structure.elements",
-            "must be in [4, 2000], got %zu", s->n_elements);
-    REQUIRE(s->n_modes <= 8, "vehicle.structure.modes", "at most 8, got %zu", s->n_modes);
-    REQUIRE(s->thrust.n >= 1, "vehicle.propulsion.thrust", "required");
-    if ((rc = table_ok(&s->thrust, "vehicle.propulsion.thrust", err))) return rc;
-    REQUIRE(s->mass_flow.n >= 1, "vehicle.propulsion.mass_flow", "required");
-    if ((rc = table_ok(&s->mass_flow, "vehicle.propulsion.mass_flow", err))) return rc;
+    REQUIRE(s->n_elements >= FA_MIN_ELEMENTS && s->n_elements <= FA_MAX_ELEMENTS, "n_elements",
+            "must be in [%d, %d], got %zu", FA_MIN_ELEMENTS, FA_MAX_ELEMENTS, s->n_elements);
+    REQUIRE(s->n_modes <= FA_MAX_MODES, "n_modes", "at most %d, got %zu", FA_MAX_MODES,
+            s->n_modes);
+    REQUIRE(s->thrust.n >= 1, "thrust", "required");
+    if ((rc = table_ok(&s->thrust, "thrust", err))) return rc;
+    REQUIRE(s->mass_flow.n >= 1, "mass_flow", "required");
+    if ((rc = table_ok(&s->mass_flow, "mass_flow", err))) return rc;
     REQUIRE(s->gimbal_station >= 0 && s->gimbal_station <= s->length,
-            "vehicle.propulsion.gimbal_station", "must be on the vehicle, got %g", s->gimbal_station);
+            "gimbal_station", "must be on the vehicle, got %g", s->gimbal_station);
     REQUIRE(s->gimbaled_fraction >= 0 && s->gimbaled_fraction <= 1,
-            "vehicle.propulsion.gimbaled_fraction", "must be in [0, 1]");
-    REQUIRE(s->engine_mass >= 0 && s->engine_inertia >= 0, "vehicle.propulsion.engine_mass",
-            "must be >= 0");
+            "gimbaled_fraction", "must be in [0, 1]");
+    REQUIRE(s->engine_mass >= 0, "engine_mass", "must be >= 0");
+    REQUIRE(s->engine_inertia >= 0, "engine_inertia", "must be >= 0");
+    REQUIRE(s->n_aero <= FA_MAX_AERO, "aero", "at most %d components, got %zu", FA_MAX_AERO,
+            s->n_aero);
     for (size_t i = 0; i < s->n_aero; i++)
-        if ((rc = table_ok(&s->aero[i].cn_alpha, "vehicle.aerodynamics.normal", err))) return rc;
-    if ((rc = table_ok(&s->axial_coeff, "vehicle.aerodynamics.axial", err))) return rc;
-    REQUIRE(s->actuator_tau > 0 && s->actuator_omega > 0 && s->actuator_zeta >= 0,
-            "control.actuator", "tau and omega must be > 0, damping >= 0");
-    REQUIRE(s->delta_max > 0, "control.delta_max", "must be > 0");
-    REQUIRE(s->filter_den[0] > 0 && s->filter_den[1] >= 0, "control.filter",
+        if ((rc = table_ok(&s->aero[i].cn_alpha, "aero", err))) return rc;
+    if ((rc = table_ok(&s->axial_coeff, "axial_coeff", err))) return rc;
+    REQUIRE(s->actuator_tau > 0, "actuator_tau", "must be > 0");
+    REQUIRE(s->actuator_omega > 0, "actuator_omega", "must be > 0");
+    REQUIRE(s->actuator_zeta >= 0, "actuator_zeta", "must be >= 0");
+    REQUIRE(s->delta_max > 0, "delta_max", "must be > 0");
+    REQUIRE(s->filter_den[0] > 0 && s->filter_den[1] >= 0, "filter_den",
             "denominator d0 must be > 0 and d1 >= 0 (stable filter)");
     REQUIRE(s->sensor_attitude_station >= 0 && s->sensor_attitude_station <= s->length,
-            "control.attitude_sensor_station", "must be on the vehicle");
+            "sensor_attitude_station", "must be on the vehicle");
     REQUIRE(s->sensor_rate_station >= 0 && s->sensor_rate_station <= s->length,
-            "control.rate_sensor_station", "must be on the vehicle");
-    REQUIRE(s->vertical_rise_time >= 0, "trajectory.vertical_rise", "must be >= 0");
+            "sensor_rate_station", "must be on the vehicle");
+    REQUIRE(s->vertical_rise_time >= 0, "vertical_rise_time", "must be >= 0");
     if (s->pitch_kind == FA_PITCH_TABLE) {
-        REQUIRE(s->pitch_table.n >= 1, "trajectory.pitch_program", "table needs points");
-        if ((rc = table_ok(&s->pitch_table, "trajectory.pitch_program", err))) return rc;
+        REQUIRE(s->pitch_table.n >= 1, "pitch_table", "table needs points");
+        if ((rc = table_ok(&s->pitch_table, "pitch_table", err))) return rc;
     } else {
-        REQUIRE(s->kick_duration > 0, "trajectory.pitch_program.kick_duration", "must be > 0");
+        REQUIRE(s->kick_duration > 0, "kick_duration", "must be > 0");
     }
     if ((rc = table_ok(&s->wind, "wind", err))) return rc;
-    REQUIRE(fa_stepper_lookup(s->method ? s->method : ""), "integration.method",
-            "unknown method '%s'", s->method ? s->method : "");
-    if ((rc = fa_ode_opts_validate(&s->ode, err))) return rc;
-    REQUIRE(s->t_final > 0, "integration.t_final", "must be > 0");
-    REQUIRE(s->output_interval > 0 && s->output_interval <= s->t_final,
-            "integration.output_interval", "must be in (0, t_final]");
-    REQUIRE(s->t_final / s->output_interval <= 1e6, "integration.output_interval",
-            "at most 1,000,000 samples");
-    REQUIRE(s->n_stations <= 64, "outputs.stations", "at most 64 stations");
+    if (err) err->status = FA_OK;
+    if ((rc = fa_spec_check_integration(s, err ? fa_problem_keep_first : NULL, err))) return rc;
+    REQUIRE(s->n_stations <= FA_MAX_STATIONS, "stations", "at most %d stations, got %zu",
+            FA_MAX_STATIONS, s->n_stations);
     for (size_t i = 0; i < s->n_stations; i++)
-        REQUIRE(s->stations[i] >= 0 && s->stations[i] <= s->length, "outputs.stations",
+        REQUIRE(s->stations[i] >= 0 && s->stations[i] <= s->length, "stations",
                 "station %zu (%g) is off the vehicle", i, s->stations[i]);
     return FA_OK;
 }

@@ -27,6 +27,24 @@ void fa_error_set(fa_error *err, int status, const char *path, const char *fmt, 
     va_end(ap);
 }
 
+void fa_problem(fa_problem_fn fn, void *ud, int *count, const char *field, const char *fmt, ...)
+{
+    if (count) (*count)++;
+    if (!fn) return;
+    char msg[sizeof ((fa_error *)0)->message];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    fn(ud, field, msg);
+}
+
+void fa_problem_keep_first(void *ud, const char *field, const char *message)
+{
+    fa_error *err = ud;
+    if (err && err->status == FA_OK) fa_error_set(err, FA_ESPEC, field, "%s", message);
+}
+
 static void *default_alloc(void *ud, void *ptr, size_t size)
 {
     (void)ud;

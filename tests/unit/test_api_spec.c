@@ -162,6 +162,15 @@ static const bad_case bad_cases[] = {
     {"schedule type", {"control.gain_rate=\"fast\""}, {"control.gain_rate"},
      "number or {\"time\""},
     {"dt_min above dt_max", {"integration.dt_min=1"}, {"integration.dt_min"}, "<= dt_max"},
+    /* the integration rules are the engine's (fa_spec_check_integration), its fields mapped
+       to JSON paths; every problem of the section is listed, a type problem once */
+    {"dt_min above dt_initial", {"integration.dt_min=0.01"}, {"integration.dt_min"},
+     "<= dt_initial (0.001), got 0.01"},
+    {"engine rules, all listed", {"integration.rtol=0.5", "integration.atol=-1",
+                                  "integration.t_final=-1"},
+     {"integration.rtol", "integration.atol", "integration.t_final"}, "(0, 0.1], got 0.5"},
+    {"type problem beside an engine rule", {"integration.rtol=\"tight\"", "integration.dt_max=0"},
+     {"integration.rtol", "integration.dt_max"}, "must be a number"},
     {"too many samples", {"integration.output_interval=1e-5"}, {"integration.output_interval"},
      "at most 1000000"},
     {"wind forms mixed", {"wind.speed=[1,2]"}, {"wind"}, "one form"},
@@ -265,6 +274,41 @@ static void test_bad_specs(void **state)
         api_issues_free(&is);
     }
     assert_int_equal(failures, 0);
+}
+
+/* Engine fields (fa_spec members) -> JSON paths; JSON paths and unknown names unchanged. */
+static void test_engine_paths(void **state)
+{
+    (void)state;
+    static const char *const cases[][2] = {
+        {"ode.rtol", "integration.rtol"},         {"tanks[1]", "vehicle.tanks[1]"},
+        {"table_times[0]", "vehicle.table_times[0]"}, {"stiffness.y", "vehicle.structure.stiffness.EI"},
+        {"wind.x", "wind.altitude"},              {"wind.altitude", "wind.altitude"},
+        {"vehicle.tanks", "vehicle.tanks"},       {"thrust", "vehicle.propulsion.thrust"},
+        {"thrust_x", "thrust_x"},                 {"", ""},
+    };
+    char buf[160];
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++)
+        assert_string_equal(api_spec_path(cases[i][0], buf, sizeof buf), cases[i][1]);
+
+    /* a flight that cannot lift off: the engine names "thrust", api_job_run the JSON path */
+    cJSON *t = example_tree();
+    edit(t, "vehicle.propulsion.thrust.value=[10,10]");
+    char *text = print(t);
+    cJSON_Delete(t);
+    api_job *job = NULL;
+    api_issues is;
+    assert_int_equal(parse_text(text, &job, &is), FA_OK);
+    free(text);
+    fa_result *r = NULL;
+    fa_error err;
+    assert_int_equal(api_job_run(job, NULL, &r, &err), FA_ENOLIFTOFF);
+    assert_null(r);
+    assert_string_equal(err.path, "vehicle.propulsion.thrust");
+    assert_non_null(strstr(err.message, "below the weight"));
+    assert_int_equal(api_job_run(NULL, NULL, &r, &err), FA_EINVAL);
+    api_job_free(&job);
+    api_issues_free(&is);
 }
 
 static void test_example_parses(void **state)
@@ -724,6 +768,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_example_parses),
         cmocka_unit_test(test_bad_specs),
+        cmocka_unit_test(test_engine_paths),
         cmocka_unit_test(test_angles),
         cmocka_unit_test(test_non_finite_and_syntax),
         cmocka_unit_test(test_units),

@@ -311,7 +311,7 @@ static void test_failure_keeps_history(void **st)
     int rc = fa_flight_run(&v.s, NULL, &r, &err);
     assert_int_equal(rc, FA_ENOLIFTOFF);
     assert_null(r);
-    assert_string_equal(err.path, "vehicle.propulsion.thrust");
+    assert_string_equal(err.path, "thrust"); /* the fa_spec member: the engine's terms */
 }
 
 /* Allocation failures through the allocator hook: with the n-th allocation failing, for every

@@ -223,8 +223,9 @@ static void test_opts_defaults(void **state)
     assert_int_equal(fa_ode_opts_validate(&o, &err), FA_OK);
 }
 
-/* Each bad option is reported with its spec path.  A case table: which field to break, the
- * bad value, and the path fa_ode_opts_validate must name. */
+/* Each bad option is reported with its field, in the engine's terms (the fa_ode_opts member;
+ * the api maps it to a JSON path).  A case table: which field to break, the bad value, and the
+ * field fa_ode_opts_validate must name. */
 enum { F_RTOL, F_ATOL, F_DT0, F_DTMIN, F_DTMAX };
 static void test_opts_validate_names_field(void **state)
 {
@@ -234,29 +235,29 @@ static void test_opts_validate_names_field(void **state)
         double value;
         const char *path;
     } cases[] = {
-        {F_RTOL, 0.0, "integration.rtol"},
-        {F_RTOL, -1e-6, "integration.rtol"},
-        {F_RTOL, 0.2, "integration.rtol"},
-        {F_RTOL, NAN, "integration.rtol"},
-        {F_RTOL, INFINITY, "integration.rtol"},
-        {F_ATOL, 0.0, "integration.atol"},
-        {F_ATOL, -1.0, "integration.atol"},
-        {F_ATOL, INFINITY, "integration.atol"},
-        {F_ATOL, NAN, "integration.atol"},
-        {F_DT0, 0.0, "integration.dt_initial"},
-        {F_DT0, -1e-3, "integration.dt_initial"},
-        {F_DT0, NAN, "integration.dt_initial"},
-        {F_DT0, INFINITY, "integration.dt_initial"},
-        {F_DTMIN, 0.0, "integration.dt_min"},
-        {F_DTMIN, NAN, "integration.dt_min"},
-        {F_DTMIN, -1.0, "integration.dt_min"},
-        {F_DTMAX, 0.0, "integration.dt_max"},
-        {F_DTMAX, INFINITY, "integration.dt_max"},
-        {F_DTMAX, NAN, "integration.dt_max"},
+        {F_RTOL, 0.0, "rtol"},
+        {F_RTOL, -1e-6, "rtol"},
+        {F_RTOL, 0.2, "rtol"},
+        {F_RTOL, NAN, "rtol"},
+        {F_RTOL, INFINITY, "rtol"},
+        {F_ATOL, 0.0, "atol"},
+        {F_ATOL, -1.0, "atol"},
+        {F_ATOL, INFINITY, "atol"},
+        {F_ATOL, NAN, "atol"},
+        {F_DT0, 0.0, "dt_initial"},
+        {F_DT0, -1e-3, "dt_initial"},
+        {F_DT0, NAN, "dt_initial"},
+        {F_DT0, INFINITY, "dt_initial"},
+        {F_DTMIN, 0.0, "dt_min"},
+        {F_DTMIN, NAN, "dt_min"},
+        {F_DTMIN, -1.0, "dt_min"},
+        {F_DTMAX, 0.0, "dt_max"},
+        {F_DTMAX, INFINITY, "dt_max"},
+        {F_DTMAX, NAN, "dt_max"},
         /* cross-field rules (defaults: dt_initial 1e-3, dt_min 1e-9, dt_max 1) */
-        {F_DTMIN, 2.0, "integration.dt_min"},   /* dt_min > dt_max (and > dt_initial) */
-        {F_DTMIN, 2e-3, "integration.dt_min"},  /* dt_min > dt_initial only */
-        {F_DTMAX, 1e-10, "integration.dt_min"}, /* dt_max < dt_min */
+        {F_DTMIN, 2.0, "dt_min"},   /* dt_min > dt_max (and > dt_initial) */
+        {F_DTMIN, 2e-3, "dt_min"},  /* dt_min > dt_initial only */
+        {F_DTMAX, 1e-10, "dt_min"}, /* dt_max < dt_min */
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         fa_ode_opts o;
