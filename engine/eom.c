@@ -1,6 +1,18 @@
-/* Equations of motion: MODEL.md §6.3 (baseline).  One evaluation: interpolate the time
- * tables -> atmosphere and wind -> aerodynamics -> thrust, gimbal and engine inertia ->
- * mass matrix and right-hand side -> Cholesky solve -> sensors, autopilot, actuator. */
+/* Equations of motion: MODEL.md §6.3 (baseline) and §6.2 (full).  One evaluation is a
+ * sequence of named steps, each a static function below, in this order:
+ *   table time  -> the time row, mass totals and (baseline) the factored mass matrix, cached
+ *                  per table time (tables_at)
+ *   state       -> the state vector unpacked (unpack)
+ *   air data    -> atmosphere, wind, airspeed, dynamic pressure, Mach, angle of attack
+ *   forces      -> aerodynamics (§5.1), thrust, gimbal and engine inertia (§5.3), gravity,
+ *                  the generalized forces of the modes and the slosh masses
+ *   solve       -> the accelerations: the baseline right-hand side with the cached factor,
+ *                  or the full equations with their state-dependent matrix
+ *   derivatives -> kinematics, elastic and slosh rates, sensors, autopilot, actuator (§7)
+ * The mass matrix is assembled in one place (mass_block) for both equation sets.  Forces are
+ * grouped per plane (eom_plane: the pitch plane today), so a second plane is a second
+ * instance of the same steps.  Everything is static inline: one evaluation is one function
+ * after compilation, as fast as the single long function it replaces. */
 #include "internal.h"
 
 #include <math.h>
@@ -8,6 +20,11 @@
 
 /* Diagonal floor of a slosh mass relative to the vehicle mass (only for a drained tank). */
 #define SLOSH_MASS_FLOOR 1e-12
+
+/* Aerodynamic integrals of one (table time, Mach) record: fa_aero_layout.len at most. */
+#define AERO_MAX (3 + 4 * FA_MAX_MODES + 2 * FA_MAX_MODES * FA_MAX_MODES)
+
+/* ---- linear algebra --------------------------------------------------------------------- */
 
 /* Cholesky factor of the SPD matrix A (n x n row-major, lower triangle overwritten).
  * Returns 0, or -1 when A is not positive definite. */
@@ -44,58 +61,325 @@ static void cholesky_solve(const double *L, double *b, size_t n)
     }
 }
 
-/* Mass matrix of MODEL.md §6.3 at the cached row (symmetric, row-major na x na). */
-static void mass_matrix(const fa_model *m, const double *row, double M, double xcg, double I,
-                        double *Mm)
+/* ---- the mass matrix -------------------------------------------------------------------- */
+
+/* The pitch-plane block of the mass matrix (MODEL.md §6.3) into A (na x na, row-major,
+ * zeroed here), its rows and columns [Vy, theta, q[n], zeta[m]] starting at index off: the
+ * baseline matrix is this block alone (off 0), the full equations' matrix has the axial
+ * velocity before it (off 1) and adds their state-dependent terms. */
+static inline void mass_block(const fa_model *m, const double *row, double M, double xcg,
+                              double I, size_t off, size_t na, double *A)
 {
     const fa_row_layout *rl = &m->rl;
-    const size_t n = m->n_modes, ns = m->n_slosh, na = 2 + n + ns;
-    const size_t iy = 0, it = 1, iq = 2, iz = 2 + n;
-    memset(Mm, 0, na * na * sizeof *Mm);
-    Mm[iy * na + iy] = M;
-    Mm[it * na + it] = I;
-    for (size_t i = 0; i < n; i++) Mm[(iq + i) * na + iq + i] = row[rl->gmass + i];
+    const size_t n = m->n_modes, ns = m->n_slosh;
+    const size_t iy = off, it = off + 1, iq = off + 2, iz = off + 2 + n;
+    memset(A, 0, na * na * sizeof *A);
+    A[iy * na + iy] = M;
+    A[it * na + it] = I;
+    for (size_t i = 0; i < n; i++) A[(iq + i) * na + iq + i] = row[rl->gmass + i];
     for (size_t k = 0; k < ns; k++) {
         double mk = row[rl->sl_mass + k], xik = row[rl->sl_x + k] - xcg;
         const double *ph = row + rl->sl_phi + k * n;
         size_t r = iz + k;
         /* a drained tank has no slosh mass: keep the matrix definite, the DOF then decouples
            and stays at rest (its forcing is zero too) */
-        Mm[r * na + r] = fmax(mk, SLOSH_MASS_FLOOR * M);
-        Mm[r * na + iy] = Mm[iy * na + r] = mk;
-        Mm[r * na + it] = Mm[it * na + r] = mk * xik;
+        A[r * na + r] = fmax(mk, SLOSH_MASS_FLOOR * M);
+        A[r * na + iy] = A[iy * na + r] = mk;
+        A[r * na + it] = A[it * na + r] = mk * xik;
         for (size_t i = 0; i < n; i++) {
-            Mm[(iq + i) * na + iy] += mk * ph[i];
-            Mm[(iq + i) * na + it] += mk * xik * ph[i];
-            Mm[r * na + iq + i] = Mm[(iq + i) * na + r] = mk * ph[i];
-            for (size_t j = 0; j < n; j++) Mm[(iq + i) * na + iq + j] += mk * ph[i] * ph[j];
+            A[(iq + i) * na + iy] += mk * ph[i];
+            A[(iq + i) * na + it] += mk * xik * ph[i];
+            A[r * na + iq + i] = A[(iq + i) * na + r] = mk * ph[i];
+            for (size_t j = 0; j < n; j++) A[(iq + i) * na + iq + j] += mk * ph[i] * ph[j];
         }
     }
     for (size_t i = 0; i < n; i++) {
-        Mm[iy * na + iq + i] = Mm[(iq + i) * na + iy];
-        Mm[it * na + iq + i] = Mm[(iq + i) * na + it];
+        A[iy * na + iq + i] = A[(iq + i) * na + iy];
+        A[it * na + iq + i] = A[(iq + i) * na + it];
     }
+}
+
+/* ---- step: table time ------------------------------------------------------------------- */
+
+/* The time row at tw, the mass totals and, for the baseline equations, the factored mass
+ * matrix, cached until the table time changes (the RK stages share times). */
+static inline int tables_at(fa_eom *w, double tw)
+{
+    if (w->cache_valid && w->cache_tw == tw) return 0;
+    const fa_model *m = w->m;
+    fa_model_row(m, tw, &w->hint_t, w->row, NULL, NULL);
+    fa_row_totals(m, w->row, &w->mass, &w->xcg, &w->inertia);
+    w->cache_valid = 0;
+    if (m->spec->equations != FA_EQ_FULL) { /* the full equations factor their own matrix */
+        size_t na = 2 + m->n_modes + m->n_slosh;
+        mass_block(m, w->row, w->mass, w->xcg, w->inertia, 0, na, w->chol);
+        if (cholesky_factor(w->chol, na)) return FA_ELINALG;
+    }
+    w->cache_valid = 1;
+    w->cache_tw = tw;
+    return 0;
+}
+
+/* ---- step: state ------------------------------------------------------------------------ */
+
+typedef struct {
+    double h, vx, vy, th, thd;  /* altitude, body-axis velocities, attitude and its rate */
+    double cth, sth;
+    const double *q, *qd;       /* [n] modal coordinates and rates */
+    const double *z, *zd;       /* [m] slosh coordinates and rates */
+    double dl, dld, dldd;       /* gimbal angle and its first two rates */
+} eom_state;
+
+static inline void unpack(const fa_layout *L, const double *y, eom_state *st)
+{
+    st->th = y[FA_Y_THETA];
+    st->thd = y[FA_Y_THETADOT];
+    st->vx = y[FA_Y_VX];
+    st->vy = y[FA_Y_VY];
+    st->h = y[FA_Y_H];
+    st->cth = cos(st->th);
+    st->sth = sin(st->th);
+    st->q = y + L->q;
+    st->qd = y + L->qdot;
+    st->z = y + L->zeta;
+    st->zd = y + L->zetadot;
+    st->dl = y[L->delta];
+    st->dld = y[L->deltadot];
+    st->dldd = y[L->deltaddot];
+}
+
+/* ---- step: air data --------------------------------------------------------------------- */
+
+typedef struct {
+    fa_atmos at;
+    double wind;       /* headwind at the altitude */
+    double vmw;        /* airspeed (velocity minus wind) */
+    double rho;        /* density acting on the vehicle (0 with aerodynamics off) */
+    double qbar, mach;
+    double alpha_r;    /* air-relative angle of attack of the rigid body */
+} eom_air;
+
+static inline void air_data(fa_eom *w, double t, const eom_state *st, eom_air *air)
+{
+    const fa_model *m = w->m;
+    const fa_spec *s = m->spec;
+    fa_atmosphere(s->frozen ? s->launch_altitude : st->h, m->units, &air->at);
+    double vw = s->wind.n ? fa_table_eval(&s->wind, st->h, &w->hint_wind) : 0.0;
+    double ux = st->vx + vw * st->cth, uy = st->vy - vw * st->sth;
+    air->wind = vw;
+    air->vmw = sqrt(ux * ux + uy * uy);
+    air->rho = s->aero_on ? air->at.density : 0.0;
+    air->qbar = 0.5 * air->rho * air->vmw * air->vmw;
+    air->mach = s->nominal_mach ? fa_table_eval(&s->nominal_mach_table, t, NULL)
+                                : air->vmw / air->at.speed_of_sound;
+    air->alpha_r = air->vmw > 0 ? atan2(-uy, ux) : 0.0;
+}
+
+/* ---- step: forces ----------------------------------------------------------------------- */
+
+/* Forces and moments of one plane (the pitch plane), moments about the c.g. */
+typedef struct {
+    double normal, moment;         /* aerodynamic normal force N and moment M_A */
+    double Q[FA_MAX_MODES];        /* generalized forces of the modes (all sources) */
+    double fy_thrust, m_thrust;    /* thrust side force at the gimbal and its moment */
+    double fy_engine, m_engine;    /* engine inertia (tail wags dog) */
+    double fy, mcg;                /* totals */
+} eom_plane;
+
+typedef struct {
+    double axial;                  /* aerodynamic axial force */
+    double thrust, tc;             /* total and gimbaled thrust */
+    double fx_thrust;              /* thrust along the body axis */
+    double fx, ax;                 /* axial force and acceleration */
+    double g;                      /* gravity at the altitude */
+    eom_plane pitch;
+} eom_forces;
+
+/* The aerodynamic integrals at (tw, mach): bilinear in table time and Mach. */
+static inline void aero_integrals(fa_eom *w, double tw, double mach, double *ar)
+{
+    const fa_model *m = w->m;
+    size_t al = m->al.len, im = 0;
+    double wm = 0;
+    if (m->nm > 1) {
+        im = fa_bracket(m->mach, m->nm, mach, &w->hint_mach);
+        wm = (mach - m->mach[im]) / (m->mach[im + 1] - m->mach[im]);
+        if (wm < 0) wm = 0;
+        if (wm > 1) wm = 1;
+    }
+    size_t jt = 0;
+    double wt = 0;
+    if (m->nt > 1) {
+        size_t hh = w->hint_t;
+        jt = fa_bracket(m->tt, m->nt, tw, &hh);
+        wt = (tw - m->tt[jt]) / (m->tt[jt + 1] - m->tt[jt]);
+        if (wt < 0) wt = 0;
+        if (wt > 1) wt = 1;
+    }
+    const double *a00 = m->aero + (jt * m->nm + im) * al;
+    const double *a01 = m->nm > 1 ? a00 + al : a00;
+    const double *a10 = m->nt > 1 ? a00 + m->nm * al : a00;
+    const double *a11 = m->nm > 1 ? a10 + al : a10;
+    double c00 = (1 - wt) * (1 - wm), c01 = (1 - wt) * wm, c10 = wt * (1 - wm), c11 = wt * wm;
+    for (size_t i = 0; i < al; i++)
+        ar[i] = c00 * a00[i] + c01 * a01[i] + c10 * a10[i] + c11 * a11[i];
+}
+
+/* Aerodynamic normal force, moment and modal forces (MODEL.md §5.1) from the integrals ar;
+ * the axial force from the axial coefficient. */
+static inline void aero_forces(const fa_model *m, const double *ar, const eom_air *air,
+                               const eom_state *st, double xcg, eom_forces *F)
+{
+    const fa_spec *s = m->spec;
+    const fa_aero_layout *A = &m->al;
+    const size_t n = m->n_modes;
+    const double *q = st->q, *qd = st->qd;
+    double thd = st->thd, alpha_r = air->alpha_r, Sref = s->ref_area;
+    double qs = air->qbar * Sref;
+    double hrv = s->aero_pitch_damping ? 0.5 * air->rho * air->vmw * Sref : 0.0; /* q S / V */
+    double hrv_el = 0.5 * air->rho * air->vmw * Sref;
+    double a0 = ar[A->a0], a1c = ar[A->a1] - xcg * a0;
+    double a2c = ar[A->a2] - 2 * xcg * ar[A->a1] + xcg * xcg * a0;
+    double N = qs * alpha_r * a0 - hrv * thd * a1c;
+    double MA = qs * alpha_r * a1c - hrv * thd * a2c;
+    for (size_t i = 0; i < n; i++) {
+        double bi = ar[A->b + i], bxc = ar[A->bx + i] - xcg * bi;
+        double cj = ar[A->c + i], cxc = ar[A->cx + i] - xcg * cj;
+        N += qs * cj * q[i] - hrv_el * bi * qd[i];
+        MA += qs * cxc * q[i] - hrv_el * bxc * qd[i];
+        double Qi = qs * alpha_r * bi - hrv * thd * bxc;
+        for (size_t j = 0; j < n; j++)
+            Qi += qs * ar[A->d + i * n + j] * q[j] - hrv_el * ar[A->e + i * n + j] * qd[j];
+        F->pitch.Q[i] = Qi;
+    }
+    F->pitch.normal = N;
+    F->pitch.moment = MA;
+    F->axial = qs * (s->axial_coeff.n ? fa_table_eval(&s->axial_coeff, air->mach, NULL) : 0.0);
+}
+
+/* Thrust, gimbal and engine inertia (MODEL.md §5.3); the totals, the axial acceleration,
+ * gravity at the altitude, and the modal forces of the gimbal loads. */
+static inline void thrust_forces(fa_eom *w, double t, const eom_state *st, const eom_air *air,
+                                 const double *row, double M, double xcg, eom_forces *F)
+{
+    const fa_model *m = w->m;
+    const fa_spec *s = m->spec;
+    const fa_row_layout *rl = &m->rl;
+    const size_t n = m->n_modes;
+    const double *q = st->q;
+    double dl = st->dl, dldd = st->dldd;
+    double T = fa_thrust(s, t, air->at.pressure, &w->hint_thrust);
+    double Tc = s->gimbaled_fraction * T;
+    double lc = xcg - s->gimbal_station;
+    double ug = 0;
+    if (s->thrust_follower)
+        for (size_t i = 0; i < n; i++) ug += row[rl->dphi_g + i] * q[i];
+    double fxT, fyT;
+    if (ug == 0) { /* rigid, or the follower term off: one sincos */
+        fxT = Tc * cos(dl) + (T - Tc);
+        fyT = -Tc * sin(dl);
+    } else {
+        fxT = Tc * cos(ug - dl) + (T - Tc) * cos(ug);
+        fyT = Tc * sin(ug - dl) + (T - Tc) * sin(ug);
+    }
+    double MT = -lc * fyT;
+    double fyE = 0, ME = 0;
+    if (s->tail_wags_dog) {
+        fyE = -s->engine_mass * s->engine_cg_offset * dldd;
+        ME = (m->ig + s->engine_mass * s->engine_cg_offset * lc) * dldd;
+    }
+    eom_plane *P = &F->pitch;
+    F->thrust = T;
+    F->tc = Tc;
+    F->fx_thrust = fxT;
+    F->fx = fxT - F->axial;
+    F->ax = F->fx / M;
+    P->fy_thrust = fyT;
+    P->m_thrust = MT;
+    P->fy_engine = fyE;
+    P->m_engine = ME;
+    P->fy = P->normal + fyT + fyE;
+    P->mcg = P->moment + MT + ME;
+    for (size_t i = 0; i < n; i++) {
+        double Qi = P->Q[i] + row[rl->phi_g + i] * (fyT + fyE);
+        if (s->tail_wags_dog) Qi += m->ig * row[rl->dphi_g + i] * dldd;
+        P->Q[i] = Qi;
+    }
+    double g = s->gravity_on ? m->g0 : 0.0;
+    if (g > 0 && s->gravity_inverse_square) {
+        double r0 = s->units == FA_UNITS_SI ? FA_EARTH_RADIUS_M : FA_EARTH_RADIUS_M / FA_FT;
+        double rr = r0 / (r0 + st->h);
+        g *= rr * rr;
+    }
+    F->g = g;
+}
+
+/* Slosh mass k's spring and damper at the axial acceleration ax (a tank's frequency scales
+ * with ax, MODEL.md §10.1; a given slosh mass has its own). */
+static inline void slosh_spring(const fa_model *m, const double *row, size_t k, double ax,
+                                double *kk, double *ck)
+{
+    const fa_row_layout *rl = &m->rl;
+    double mk = row[rl->sl_mass + k];
+    double w2 = m->slosh_scaled[k] ? row[rl->sl_k + k] * fmax(ax, 0.0) : row[rl->sl_k + k];
+    *kk = mk * w2;
+    *ck = 2 * row[rl->sl_zeta + k] * mk * sqrt(w2);
+}
+
+/* ---- step: solve ------------------------------------------------------------------------ */
+
+/* Baseline equations (MODEL.md §6.3): the right-hand side [Vy', theta'', q''[n], zeta''[m]]
+ * solved with the cached factor into acc; the slosh forces and couples into aux. */
+static inline void solve_baseline(const fa_eom *w, const double *row, const eom_state *st,
+                                  const eom_forces *F, double *acc, fa_aux *aux)
+{
+    const fa_model *m = w->m;
+    const fa_spec *s = m->spec;
+    const fa_row_layout *rl = &m->rl;
+    const size_t n = m->n_modes, ns = m->n_slosh;
+    const size_t iy = 0, it = 1, iq = 2, iz = 2 + n;
+    const double *q = st->q, *qd = st->qd, *z = st->z, *zd = st->zd;
+    double M = w->mass, g = F->g, ax = F->ax;
+    double n0 = st->thd * st->vx + g * st->cth;
+    acc[iy] = F->pitch.fy - M * g * st->cth - M * st->thd * st->vx;
+    acc[it] = F->pitch.mcg;
+    for (size_t i = 0; i < n; i++) {
+        double om = row[rl->omega + i], zt = row[rl->zeta + i], Mi = row[rl->gmass + i];
+        acc[iq + i] = F->pitch.Q[i] - Mi * (2 * zt * om * qd[i] + om * om * q[i]);
+    }
+    for (size_t k = 0; k < ns; k++) {
+        double mk = row[rl->sl_mass + k], kk, ck;
+        slosh_spring(m, row, k, ax, &kk, &ck);
+        double Ck = s->slosh_couple ? ax * mk * z[k] : 0.0;
+        aux->slosh_force[k] = kk * z[k] + ck * zd[k];
+        aux->slosh_couple[k] = Ck;
+        const double *ph = row + rl->sl_phi + k * n, *dph = row + rl->sl_dphi + k * n;
+        acc[it] += Ck;
+        acc[iz + k] = -ck * zd[k] - kk * z[k] - mk * n0;
+        for (size_t i = 0; i < n; i++) acc[iq + i] += dph[i] * Ck - mk * ph[i] * n0;
+    }
+    cholesky_solve(w->chol, acc, 2 + n + ns);
 }
 
 /* Full ("Lagrangian-consistent") equations, MODEL.md §6.2: the accelerations
  * [Vx', Vy', theta'', q'', zeta''] from the (3+n+m) kinetic-energy matrix, which depends on the
  * state through S_y = sum m_k y_k and the q_i.  No caching (state-dependent).  The slosh
- * stiffness uses a_x = F_x/M (the §6.3 value) to avoid an algebraic loop.
- * In: forces fx, fy, mcg, generalized Q[n], slosh k, c per tank.  Out: acc[3+n+m]. */
-static int full_equations(const fa_model *m, const double *row, const double *y, double M,
-                          double xcg, double inertia, double g, double fx, double fy,
-                          double mcg, const double *Q, const double *kk, const double *ck,
-                          double *acc)
+ * stiffness uses a_x = F_x/M (the §6.3 value) to avoid an algebraic loop.  Writes Vx' to
+ * *vxdot and the rest to acc [2+n+m]; the slosh forces and couples into aux (as baseline). */
+static inline int solve_full(const fa_eom *w, const double *row, const eom_state *st,
+                             const eom_forces *F, double *vxdot, double *acc, fa_aux *aux)
 {
-    const fa_layout *L = &m->lay;
+    const fa_model *m = w->m;
+    const fa_spec *s = m->spec;
     const fa_row_layout *rl = &m->rl;
     const size_t n = m->n_modes, ns = m->n_slosh, na = 3 + n + ns;
     const size_t ix = 0, iy = 1, it = 2, iq = 3, iz = 3 + n;
-    const double *q = y + L->q, *qd = y + L->qdot, *z = y + L->zeta, *zd = y + L->zetadot;
-    double th = y[FA_Y_THETA], thd = y[FA_Y_THETADOT], vx = y[FA_Y_VX], vy = y[FA_Y_VY];
-    double cth = cos(th), sth = sin(th), n0 = thd * vx + g * cth;
-    double A[(FA_MAX_ACC + 1) * (FA_MAX_ACC + 1)];
-    memset(A, 0, na * na * sizeof *A);
+    const double *q = st->q, *qd = st->qd, *z = st->z, *zd = st->zd;
+    double M = w->mass, g = F->g, ax = F->ax;
+    double thd = st->thd, vx = st->vx, vy = st->vy;
+    double cth = st->cth, sth = st->sth, n0 = thd * vx + g * cth;
+    double A[(FA_MAX_ACC + 1) * (FA_MAX_ACC + 1)], b[FA_MAX_ACC + 1];
+    mass_block(m, row, M, w->xcg, w->inertia, 1, na, A);
     double Sy = 0, Syd = 0, Syy = 0, Syyd = 0, Mqq = 0, Mqqd = 0;
     double yk[FA_MAX_SLOSH], ykd[FA_MAX_SLOSH];
     for (size_t k = 0; k < ns; k++) {
@@ -119,246 +403,80 @@ static int full_equations(const fa_model *m, const double *row, const double *y,
     }
     A[ix * na + ix] = M;
     A[ix * na + it] = A[it * na + ix] = -Sy;
-    A[iy * na + iy] = M;
-    A[it * na + it] = inertia + Syy + Mqq;
-    acc[ix] = fx - M * g * sth + M * thd * vy + 2 * thd * Syd;
-    acc[iy] = fy - M * g * cth - M * thd * vx + thd * thd * Sy;
-    acc[it] = mcg + (g * sth - thd * vy) * Sy - 2 * thd * (Syyd + Mqqd);
+    A[it * na + it] += Syy;
+    A[it * na + it] += Mqq;
+    b[ix] = F->fx - M * g * sth + M * thd * vy + 2 * thd * Syd;
+    b[iy] = F->pitch.fy - M * g * cth - M * thd * vx + thd * thd * Sy;
+    b[it] = F->pitch.mcg + (g * sth - thd * vy) * Sy - 2 * thd * (Syyd + Mqqd);
     for (size_t i = 0; i < n; i++) {
         double Mi = row[rl->gmass + i], om = row[rl->omega + i], zt = row[rl->zeta + i];
-        A[(iq + i) * na + iq + i] = Mi;
-        acc[iq + i] = Q[i] - Mi * (2 * zt * om * qd[i] + om * om * q[i]) + thd * thd * Mi * q[i];
+        b[iq + i] = F->pitch.Q[i] - Mi * (2 * zt * om * qd[i] + om * om * q[i]) +
+                    thd * thd * Mi * q[i];
     }
     for (size_t k = 0; k < ns; k++) {
-        double mk = row[rl->sl_mass + k], xik = row[rl->sl_x + k] - xcg;
+        double mk = row[rl->sl_mass + k], kk, ck;
+        slosh_spring(m, row, k, ax, &kk, &ck);
+        aux->slosh_force[k] = kk * z[k] + ck * zd[k];
+        aux->slosh_couple[k] = s->slosh_couple ? ax * mk * z[k] : 0.0;
         const double *ph = row + rl->sl_phi + k * n;
-        size_t r = iz + k;
-        A[r * na + r] = fmax(mk, SLOSH_MASS_FLOOR * M);
-        A[r * na + iy] = A[iy * na + r] = mk;
-        A[r * na + it] = A[it * na + r] = mk * xik;
-        acc[r] = -ck[k] * zd[k] - kk[k] * z[k] - mk * n0 + thd * thd * mk * yk[k];
-        for (size_t i = 0; i < n; i++) {
-            A[(iq + i) * na + iy] += mk * ph[i];
-            A[(iq + i) * na + it] += mk * xik * ph[i];
-            A[r * na + iq + i] = A[(iq + i) * na + r] = mk * ph[i];
-            for (size_t j = 0; j < n; j++) A[(iq + i) * na + iq + j] += mk * ph[i] * ph[j];
-            acc[iq + i] += -mk * ph[i] * n0 + thd * thd * mk * ph[i] * yk[k];
-        }
-    }
-    for (size_t i = 0; i < n; i++) {
-        A[iy * na + iq + i] = A[(iq + i) * na + iy];
-        A[it * na + iq + i] = A[(iq + i) * na + it];
+        b[iz + k] = -ck * zd[k] - kk * z[k] - mk * n0 + thd * thd * mk * yk[k];
+        for (size_t i = 0; i < n; i++)
+            b[iq + i] += -mk * ph[i] * n0 + thd * thd * mk * ph[i] * yk[k];
     }
     if (cholesky_factor(A, na)) return FA_ELINALG;
-    cholesky_solve(A, acc, na);
+    cholesky_solve(A, b, na);
+    *vxdot = b[0];
+    memcpy(acc, b + 1, (na - 1) * sizeof *acc);
     return 0;
 }
 
-int fa_eom_rhs(double t, const double *y, double *dydt, void *params)
-{
-    return fa_eom_eval((fa_eom *)params, t, y, dydt, NULL);
-}
+/* ---- step: derivatives ------------------------------------------------------------------ */
 
-int fa_eom_eval(fa_eom *w, double t, const double *y, double *dydt, fa_aux *auxp)
+/* Kinematics, the elastic and slosh rates from the accelerations acc. */
+static inline void rates(const fa_model *m, const double *row, const eom_state *st,
+                         double vxdot, const double *acc, double ax, double *dydt)
 {
-    const fa_model *m = w->m;
-    const fa_spec *s = m->spec;
     const fa_layout *L = &m->lay;
     const fa_row_layout *rl = &m->rl;
     const size_t n = m->n_modes, ns = m->n_slosh;
-    fa_aux local;
-    fa_aux *aux = auxp ? auxp : &local;
-
-    double tw = s->frozen ? 0.0 : t;
-    size_t na = 2 + n + ns;
-    if (!w->cache_valid || w->cache_tw != tw) {
-        fa_model_row(m, tw, &w->hint_t, w->row, NULL, NULL);
-        fa_row_totals(m, w->row, &w->mass, &w->xcg, &w->inertia);
-        w->cache_valid = 0;
-        if (s->equations != FA_EQ_FULL) { /* the full equations factor their own matrix */
-            mass_matrix(m, w->row, w->mass, w->xcg, w->inertia, w->chol);
-            if (cholesky_factor(w->chol, na)) return FA_ELINALG;
-        }
-        w->cache_valid = 1;
-        w->cache_tw = tw;
-    }
-    const double *row = w->row;
-    if (auxp) memcpy(aux->row, row, rl->len * sizeof *row);
-    double M = w->mass, xcg = w->xcg;
-
-    double th = y[FA_Y_THETA], thd = y[FA_Y_THETADOT];
-    double vx = y[FA_Y_VX], vy = y[FA_Y_VY], h = y[FA_Y_H];
-    double cth = cos(th), sth = sin(th);
-    const double *q = y + L->q, *qd = y + L->qdot, *z = y + L->zeta, *zd = y + L->zetadot;
-    double dl = y[L->delta], dld = y[L->deltadot], dldd = y[L->deltaddot];
-
-    /* atmosphere and wind */
-    fa_atmos at;
-    fa_atmosphere(s->frozen ? s->launch_altitude : h, m->units, &at);
-    double vw = s->wind.n ? fa_table_eval(&s->wind, h, &w->hint_wind) : 0.0;
-    double ux = vx + vw * cth, uy = vy - vw * sth;
-    double vmw = sqrt(ux * ux + uy * uy);
-    double rho = s->aero_on ? at.density : 0.0;
-    double qbar = 0.5 * rho * vmw * vmw;
-    double mach = s->nominal_mach ? fa_table_eval(&s->nominal_mach_table, t, NULL)
-                                  : vmw / at.speed_of_sound;
-    double alpha_r = vmw > 0 ? atan2(-uy, ux) : 0.0;
-    double Sref = s->ref_area;
-
-    /* aerodynamic integrals at (tw, mach): bilinear in table time and Mach */
-    double ar[3 + 4 * FA_MAX_MODES + 2 * FA_MAX_MODES * FA_MAX_MODES];
-    {
-        size_t al = m->al.len, im = 0;
-        double wm = 0;
-        if (m->nm > 1) {
-            im = fa_bracket(m->mach, m->nm, mach, &w->hint_mach);
-            wm = (mach - m->mach[im]) / (m->mach[im + 1] - m->mach[im]);
-            if (wm < 0) wm = 0;
-            if (wm > 1) wm = 1;
-        }
-        size_t jt = 0;
-        double wt = 0;
-        if (m->nt > 1) {
-            size_t hh = w->hint_t;
-            jt = fa_bracket(m->tt, m->nt, tw, &hh);
-            wt = (tw - m->tt[jt]) / (m->tt[jt + 1] - m->tt[jt]);
-            if (wt < 0) wt = 0;
-            if (wt > 1) wt = 1;
-        }
-        const double *a00 = m->aero + (jt * m->nm + im) * al;
-        const double *a01 = m->nm > 1 ? a00 + al : a00;
-        const double *a10 = m->nt > 1 ? a00 + m->nm * al : a00;
-        const double *a11 = m->nm > 1 ? a10 + al : a10;
-        double c00 = (1 - wt) * (1 - wm), c01 = (1 - wt) * wm, c10 = wt * (1 - wm), c11 = wt * wm;
-        for (size_t i = 0; i < al; i++)
-            ar[i] = c00 * a00[i] + c01 * a01[i] + c10 * a10[i] + c11 * a11[i];
-    }
-    const fa_aero_layout *A = &m->al;
-    double qs = qbar * Sref;
-    double hrv = s->aero_pitch_damping ? 0.5 * rho * vmw * Sref : 0.0; /* q S / V */
-    double hrv_el = 0.5 * rho * vmw * Sref;
-    double a0 = ar[A->a0], a1c = ar[A->a1] - xcg * a0;
-    double a2c = ar[A->a2] - 2 * xcg * ar[A->a1] + xcg * xcg * a0;
-    double N = qs * alpha_r * a0 - hrv * thd * a1c;
-    double MA = qs * alpha_r * a1c - hrv * thd * a2c;
-    double QA[FA_MAX_MODES];
-    for (size_t i = 0; i < n; i++) {
-        double bi = ar[A->b + i], bxc = ar[A->bx + i] - xcg * bi;
-        double cj = ar[A->c + i], cxc = ar[A->cx + i] - xcg * cj;
-        N += qs * cj * q[i] - hrv_el * bi * qd[i];
-        MA += qs * cxc * q[i] - hrv_el * bxc * qd[i];
-        double Qi = qs * alpha_r * bi - hrv * thd * bxc;
-        for (size_t j = 0; j < n; j++)
-            Qi += qs * ar[A->d + i * n + j] * q[j] - hrv_el * ar[A->e + i * n + j] * qd[j];
-        QA[i] = Qi;
-    }
-    double axial = qs * (s->axial_coeff.n ? fa_table_eval(&s->axial_coeff, mach, NULL) : 0.0);
-
-    /* thrust, gimbal, engine inertia (MODEL.md §5.3) */
-    double T = fa_thrust(s, t, at.pressure, &w->hint_thrust);
-    double Tc = s->gimbaled_fraction * T;
-    double lc = xcg - s->gimbal_station;
-    double ug = 0;
-    if (s->thrust_follower)
-        for (size_t i = 0; i < n; i++) ug += row[rl->dphi_g + i] * q[i];
-    double fxT, fyT;
-    if (ug == 0) { /* rigid, or the follower term off: one sincos */
-        fxT = Tc * cos(dl) + (T - Tc);
-        fyT = -Tc * sin(dl);
-    } else {
-        fxT = Tc * cos(ug - dl) + (T - Tc) * cos(ug);
-        fyT = Tc * sin(ug - dl) + (T - Tc) * sin(ug);
-    }
-    double MT = -lc * fyT;
-    double fyE = 0, ME = 0;
-    if (s->tail_wags_dog) {
-        fyE = -s->engine_mass * s->engine_cg_offset * dldd;
-        ME = (m->ig + s->engine_mass * s->engine_cg_offset * lc) * dldd;
-    }
-    double fx = fxT - axial;
-    double ax = fx / M;
-    double fy = N + fyT + fyE;
-    double mcg = MA + MT + ME;
-    double g = s->gravity_on ? m->g0 : 0.0;
-    if (g > 0 && s->gravity_inverse_square) {
-        double r0 = s->units == FA_UNITS_SI ? FA_EARTH_RADIUS_M : FA_EARTH_RADIUS_M / FA_FT;
-        double rr = r0 / (r0 + h);
-        g *= rr * rr;
-    }
-    double n0 = thd * vx + g * cth;
-
-    /* right-hand side of the mass-matrix system (MODEL.md §6.3), solved with the cached
-       factor */
-    double *f = aux->acc;
     const size_t iy = 0, it = 1, iq = 2, iz = 2 + n;
-    f[iy] = fy - M * g * cth - M * thd * vx;
-    f[it] = mcg;
-    for (size_t i = 0; i < n; i++) {
-        double om = row[rl->omega + i], zt = row[rl->zeta + i], Mi = row[rl->gmass + i];
-        double Qi = QA[i] + row[rl->phi_g + i] * (fyT + fyE);
-        if (s->tail_wags_dog) Qi += m->ig * row[rl->dphi_g + i] * dldd;
-        f[iq + i] = Qi - Mi * (2 * zt * om * qd[i] + om * om * q[i]);
-    }
-    for (size_t k = 0; k < ns; k++) {
-        double mk = row[rl->sl_mass + k];
-        double w2 = m->slosh_scaled[k] ? row[rl->sl_k + k] * fmax(ax, 0.0) : row[rl->sl_k + k];
-        double kk = mk * w2, ck = 2 * row[rl->sl_zeta + k] * mk * sqrt(w2);
-        double Ck = s->slosh_couple ? ax * mk * z[k] : 0.0;
-        aux->slosh_force[k] = kk * z[k] + ck * zd[k];
-        aux->slosh_couple[k] = Ck;
-        const double *ph = row + rl->sl_phi + k * n, *dph = row + rl->sl_dphi + k * n;
-        f[it] += Ck;
-        f[iz + k] = -ck * zd[k] - kk * z[k] - mk * n0;
-        for (size_t i = 0; i < n; i++) f[iq + i] += dph[i] * Ck - mk * ph[i] * n0;
-    }
-    double vxdot = thd * vy - g * sth + ax;
-    if (s->equations == FA_EQ_FULL) {
-        double kk[FA_MAX_SLOSH], ck[FA_MAX_SLOSH], Qf[FA_MAX_MODES], full[FA_MAX_ACC + 1];
-        for (size_t k = 0; k < ns; k++) {
-            double mk = row[rl->sl_mass + k];
-            double w2 = m->slosh_scaled[k] ? row[rl->sl_k + k] * fmax(ax, 0.0) : row[rl->sl_k + k];
-            kk[k] = mk * w2;
-            ck[k] = 2 * row[rl->sl_zeta + k] * mk * sqrt(w2);
-        }
-        for (size_t i = 0; i < n; i++) {
-            Qf[i] = QA[i] + row[rl->phi_g + i] * (fyT + fyE);
-            if (s->tail_wags_dog) Qf[i] += m->ig * row[rl->dphi_g + i] * dldd;
-        }
-        if (full_equations(m, row, y, M, xcg, w->inertia, g, fx, fy, mcg, Qf, kk, ck, full))
-            return FA_ELINALG;
-        vxdot = full[0];
-        memcpy(f, full + 1, na * sizeof *f);
-    } else {
-        cholesky_solve(w->chol, f, na);
-    }
-
-    /* rigid-body kinematics */
-    dydt[FA_Y_R] = vx * cth - vy * sth;
-    dydt[FA_Y_H] = vx * sth + vy * cth;
+    dydt[FA_Y_R] = st->vx * st->cth - st->vy * st->sth;
+    dydt[FA_Y_H] = st->vx * st->sth + st->vy * st->cth;
     dydt[FA_Y_VX] = vxdot;
-    dydt[FA_Y_VY] = f[iy];
-    dydt[FA_Y_THETA] = thd;
-    dydt[FA_Y_THETADOT] = f[it];
+    dydt[FA_Y_VY] = acc[iy];
+    dydt[FA_Y_THETA] = st->thd;
+    dydt[FA_Y_THETADOT] = acc[it];
     for (size_t i = 0; i < n; i++) {
-        dydt[L->q + i] = qd[i];
-        dydt[L->qdot + i] = f[iq + i];
+        dydt[L->q + i] = st->qd[i];
+        dydt[L->qdot + i] = acc[iq + i];
     }
     for (size_t k = 0; k < ns; k++) {
         /* a drained tank has no slosh mass, and a tank slosh analogue needs the liquid settled
            by a positive axial acceleration (not so in a coast): the coordinate then stays
            where it was (the result carries a warning) */
         int frozen = !(row[rl->sl_mass + k] > 0) || (m->slosh_scaled[k] && !(ax > 0));
-        dydt[L->zeta + k] = frozen ? 0.0 : zd[k];
-        dydt[L->zetadot + k] = frozen ? 0.0 : f[iz + k];
+        dydt[L->zeta + k] = frozen ? 0.0 : st->zd[k];
+        dydt[L->zetadot + k] = frozen ? 0.0 : acc[iz + k];
     }
+}
 
-    /* sensors, autopilot (MODEL.md §7) */
+/* Sensors, autopilot (MODEL.md §7) and the third-order actuator (§7.3): their state rates;
+ * returns the gimbal command, *thc and *thc_rate the attitude command. */
+static inline double control(fa_eom *w, double t, const double *y, const double *row,
+                             const eom_state *st, double *thc_out, double *thc_rate_out,
+                             double *dydt)
+{
+    const fa_model *m = w->m;
+    const fa_spec *s = m->spec;
+    const fa_layout *L = &m->lay;
+    const fa_row_layout *rl = &m->rl;
+    const size_t n = m->n_modes;
     double thc_rate = 0;
     double thc = fa_theta_command(m, t, &thc_rate, &w->hint_pitch);
-    double ths = th, thds = thd;
+    double ths = st->th, thds = st->thd;
     for (size_t i = 0; i < n; i++) {
-        ths += row[rl->dphi_att + i] * q[i];
-        thds += row[rl->dphi_rate + i] * qd[i];
+        ths += row[rl->dphi_att + i] * st->q[i];
+        thds += row[rl->dphi_rate + i] * st->qd[i];
     }
     double KA = fa_table_eval(&s->gain_a, t, NULL), KR = fa_table_eval(&s->gain_r, t, NULL);
     double KI = s->gain_i.n ? fa_table_eval(&s->gain_i, t, NULL) : 0.0;
@@ -382,6 +500,7 @@ int fa_eom_eval(fa_eom *w, double t, const double *y, double *dydt, fa_aux *auxp
         dydt[L->xf1] = dydt[L->xf2] = dydt[L->xi] = 0;
     }
     /* third-order actuator (MODEL.md §7.3) */
+    double dl = st->dl, dld = st->dld, dldd = st->dldd;
     double ta = s->actuator_tau, wa = s->actuator_omega, za = s->actuator_zeta;
     double rate = dld;
     if (s->delta_rate_max > 0) {
@@ -390,43 +509,94 @@ int fa_eom_eval(fa_eom *w, double t, const double *y, double *dydt, fa_aux *auxp
     }
     dydt[L->delta] = rate;
     dydt[L->deltadot] = dldd;
-    dydt[L->deltaddot] =
-        (wa * wa * (dc - dl) - (2 * za * wa + wa * wa * ta) * dld - (1 + 2 * za * wa * ta) * dldd) / ta;
+    dydt[L->deltaddot] = (wa * wa * (dc - dl) - (2 * za * wa + wa * wa * ta) * dld -
+                          (1 + 2 * za * wa * ta) * dldd) / ta;
+    *thc_out = thc;
+    *thc_rate_out = thc_rate;
+    return dc;
+}
 
-    if (auxp) {
-        double vel = sqrt(vx * vx + vy * vy);
-        /* on the pad the flight path is undefined: take it along the body (alpha = 0) */
-        double gam = vel > 0 ? atan2(dydt[FA_Y_H], dydt[FA_Y_R]) : th;
-        aux->tw = tw;
-        aux->mass = M;
-        aux->xcg = xcg;
-        aux->inertia = w->inertia;
-        aux->rho = at.density;
-        aux->sound = at.speed_of_sound;
-        aux->pressure = at.pressure;
-        aux->wind = vw;
-        aux->vmw = vmw;
-        aux->q = qbar;
-        aux->mach = mach;
-        aux->velocity = vel;
-        aux->gamma = gam;
-        aux->alpha = th - gam;
-        aux->alpha_r = alpha_r;
-        aux->alpha_w = alpha_r - (th - gam);
-        aux->theta_c = thc;
-        aux->thetadot_c = thc_rate;
-        aux->thrust = T;
-        aux->tc = Tc;
-        aux->fx = fx;
-        aux->fy = fy;
-        aux->mcg = mcg;
-        aux->ax = ax;
-        aux->normal = N;
-        aux->axial = axial;
-        aux->fy_thrust = fyT;
-        aux->fy_engine = fyE;
-        aux->delta_c = dc;
-        aux->ny = f[iy] + thd * vx + g * cth;
+/* The evaluation's diagnostics (flight.c samples them, loads.c uses them). */
+static inline void diagnostics(const fa_eom *w, double tw, const eom_state *st,
+                               const eom_air *air, const eom_forces *F, double thc,
+                               double thc_rate, double dc, const double *dydt, fa_aux *aux)
+{
+    double vx = st->vx, vy = st->vy, th = st->th;
+    double vel = sqrt(vx * vx + vy * vy);
+    /* on the pad the flight path is undefined: take it along the body (alpha = 0) */
+    double gam = vel > 0 ? atan2(dydt[FA_Y_H], dydt[FA_Y_R]) : th;
+    aux->tw = tw;
+    aux->mass = w->mass;
+    aux->xcg = w->xcg;
+    aux->inertia = w->inertia;
+    aux->rho = air->at.density;
+    aux->sound = air->at.speed_of_sound;
+    aux->pressure = air->at.pressure;
+    aux->wind = air->wind;
+    aux->vmw = air->vmw;
+    aux->q = air->qbar;
+    aux->mach = air->mach;
+    aux->velocity = vel;
+    aux->gamma = gam;
+    aux->alpha = th - gam;
+    aux->alpha_r = air->alpha_r;
+    aux->alpha_w = air->alpha_r - (th - gam);
+    aux->theta_c = thc;
+    aux->thetadot_c = thc_rate;
+    aux->thrust = F->thrust;
+    aux->tc = F->tc;
+    aux->fx = F->fx;
+    aux->fy = F->pitch.fy;
+    aux->mcg = F->pitch.mcg;
+    aux->ax = F->ax;
+    aux->normal = F->pitch.normal;
+    aux->axial = F->axial;
+    aux->fy_thrust = F->pitch.fy_thrust;
+    aux->fy_engine = F->pitch.fy_engine;
+    aux->delta_c = dc;
+    aux->ny = aux->acc[0] + st->thd * vx + F->g * st->cth;
+}
+
+/* ---- one evaluation --------------------------------------------------------------------- */
+
+int fa_eom_rhs(double t, const double *y, double *dydt, void *params)
+{
+    return fa_eom_eval((fa_eom *)params, t, y, dydt, NULL);
+}
+
+int fa_eom_eval(fa_eom *w, double t, const double *y, double *dydt, fa_aux *auxp)
+{
+    const fa_model *m = w->m;
+    const fa_spec *s = m->spec;
+    fa_aux local;
+    fa_aux *aux = auxp ? auxp : &local;
+
+    double tw = s->frozen ? 0.0 : t;
+    if (tables_at(w, tw)) return FA_ELINALG;
+    const double *row = w->row;
+    if (auxp) memcpy(aux->row, row, m->rl.len * sizeof *row);
+
+    eom_state st;
+    unpack(&m->lay, y, &st);
+    eom_air air;
+    air_data(w, t, &st, &air);
+
+    eom_forces F;
+    double ar[AERO_MAX];
+    aero_integrals(w, tw, air.mach, ar);
+    aero_forces(m, ar, &air, &st, w->xcg, &F);
+    thrust_forces(w, t, &st, &air, row, w->mass, w->xcg, &F);
+
+    double vxdot = st.thd * st.vy - F.g * st.sth + F.ax;
+    if (s->equations == FA_EQ_FULL) {
+        if (solve_full(w, row, &st, &F, &vxdot, aux->acc, aux)) return FA_ELINALG;
+    } else {
+        solve_baseline(w, row, &st, &F, aux->acc, aux);
     }
+    rates(m, row, &st, vxdot, aux->acc, F.ax, dydt);
+
+    double thc, thc_rate;
+    double dc = control(w, t, y, row, &st, &thc, &thc_rate, dydt);
+    if (auxp) diagnostics(w, tw, &st, &air, &F, thc, thc_rate, dc, dydt, aux);
     return 0;
 }
