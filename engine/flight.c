@@ -121,12 +121,17 @@ static int result_alloc(fa_result *r, const fa_model *m, size_t cap)
     return FA_OK;
 }
 
+/* One flight's model, equations of motion, loads scratch and work vectors. */
 typedef struct {
     fa_model m;
     fa_eom eom;
     fa_loads_scratch ls;
-    double *mb, *sh, *mbmd;
-    size_t *station_node;
+    double *mb, *sh, *mbmd;   /* [nn] loads at the nodes of one sample */
+    size_t *station_node;     /* [n_stations] mesh node of each output station */
+    double *y, *dydt, *scale; /* [dim] state, derivative, atol scale per component */
+    double *bp;               /* [n_bp] breakpoints: times the steps land on */
+    size_t n_bp;
+    fa_evolve *ev;
 } flight;
 
 static void sample(flight *F, fa_result *r, double t, const double *y, double *dydt)
@@ -266,6 +271,222 @@ static size_t breakpoints(const fa_spec *s, double *bp, size_t cap)
     return u;
 }
 
+/* Room for the breakpoints of s (see breakpoints). */
+static size_t breakpoints_cap(const fa_spec *s)
+{
+    return s->n_table_times + s->thrust.n + s->mass_flow.n + s->pitch_table.n + 8;
+}
+
+/* The work vectors of a flight on the built model F->m; FA_OK or FA_ENOMEM. */
+static int flight_alloc(flight *F, const fa_spec *s, const fa_alloc *a)
+{
+    const fa_model *m = &F->m;
+    size_t dim = m->lay.dim;
+    F->y = fa_calloc(a, dim, sizeof *F->y);
+    F->dydt = fa_calloc(a, dim, sizeof *F->dydt);
+    F->scale = fa_calloc(a, dim, sizeof *F->scale);
+    F->bp = fa_calloc(a, breakpoints_cap(s), sizeof *F->bp);
+    F->mb = fa_calloc(a, m->nn, sizeof(double));
+    F->sh = fa_calloc(a, m->nn, sizeof(double));
+    F->mbmd = fa_calloc(a, m->nn, sizeof(double));
+    F->station_node = fa_calloc(a, s->n_stations ? s->n_stations : 1, sizeof(size_t));
+    if (!F->y || !F->dydt || !F->scale || !F->bp || !F->mb || !F->sh || !F->mbmd ||
+        !F->station_node)
+        return FA_ENOMEM;
+    if (fa_loads_scratch_alloc(m, &F->ls)) return FA_ENOMEM;
+    for (size_t i = 0; i < s->n_stations; i++) {
+        size_t best = 0;
+        for (size_t k = 1; k < m->nn; k++)
+            if (fabs(m->x[k] - s->stations[i]) < fabs(m->x[best] - s->stations[i])) best = k;
+        F->station_node[i] = best;
+    }
+    return FA_OK;
+}
+
+static void flight_free(flight *F, const fa_alloc *a)
+{
+    fa_evolve_free(&F->ev);
+    fa_loads_scratch_free(&F->m, &F->ls);
+    fa_free(a, F->y);
+    fa_free(a, F->dydt);
+    fa_free(a, F->scale);
+    fa_free(a, F->bp);
+    fa_free(a, F->mb);
+    fa_free(a, F->sh);
+    fa_free(a, F->mbmd);
+    fa_free(a, F->station_node);
+    fa_model_free(&F->m);
+}
+
+/* On the pad, vertical (or the spec's initial state, for tests). */
+static void initial_state(const fa_model *m, const fa_spec *s, double *y)
+{
+    size_t dim = m->lay.dim;
+    y[FA_Y_H] = s->launch_altitude;
+    y[FA_Y_THETA] = FA_PI / 2;
+    if (s->initial_state && s->initial_state_len == dim)
+        memcpy(y, s->initial_state, dim * sizeof *y);
+}
+
+/* Per-component multipliers of atol: each state weighed by what an error in it does. */
+static void tolerance_scales(const fa_model *m, const fa_spec *s, double *scale)
+{
+    size_t dim = m->lay.dim;
+    /* filter states are scaled by their steady gains (MODEL.md §11 step 3) */
+    for (size_t i = 0; i < dim; i++) scale[i] = 1.0;
+    scale[m->lay.xf1] = 1.0 / s->filter_den[0];
+    scale[m->lay.xf2] = 1.0 / sqrt(s->filter_den[0]);
+    /* the actuator's rate and acceleration states by its bandwidth: an error of atol in the
+       deflection itself weighs as much as atol w_a in its rate and atol w_a^2 in its
+       acceleration (the deflection an error there causes over one actuator time constant) */
+    scale[m->lay.deltadot] = s->actuator_omega;
+    scale[m->lay.deltaddot] = s->actuator_omega * s->actuator_omega;
+    /* likewise each bending mode's and slosh mass's rate by its frequency (at lift-off; a
+       tank's slosh frequency from the lift-off thrust-to-mass ratio) */
+    for (size_t i = 0; i < m->n_modes; i++) {
+        double w = m->rows[m->rl.omega + i];
+        if (w > 0) scale[m->lay.qdot + i] = w;
+    }
+    double M0, x0;
+    fa_row_totals(m, m->rows, &M0, &x0, NULL);
+    fa_atmos a0;
+    fa_atmosphere(s->launch_altitude, s->units, &a0);
+    double ax0 = fa_thrust(s, 0, a0.pressure, NULL) / M0;
+    for (size_t k = 0; k < m->n_slosh; k++) {
+        double w2 = m->rows[m->rl.sl_k + k] * (m->slosh_scaled[k] ? ax0 : 1.0);
+        if (w2 > 0) scale[m->lay.zetadot + k] = sqrt(w2);
+    }
+}
+
+/* The vehicle lifts off: thrust above weight at t = 0 (the first table row); FA_OK or
+ * FA_ENOLIFTOFF with err. */
+static int liftoff_check(const fa_model *m, const fa_spec *s, fa_error *err)
+{
+    fa_atmos at;
+    fa_atmosphere(s->launch_altitude, s->units, &at);
+    double T0 = fa_thrust(s, 0, at.pressure, NULL);
+    double M0, x0;
+    fa_row_totals(m, m->rows, &M0, &x0, NULL);
+    double W0 = M0 * m->g0;
+    if (s->thrust_on && s->gravity_on && !s->initial_state && T0 <= W0) {
+        fa_error_set(err, FA_ENOLIFTOFF, "thrust", "lift-off thrust %g is below the weight %g",
+                     T0, W0);
+        return FA_ENOLIFTOFF;
+    }
+    return FA_OK;
+}
+
+/* From the pad to t_final: steps land on every output time and breakpoint, each output time
+ * is sampled.  Returns FA_REACHED_END, or the failure (the last accepted point is sampled
+ * and r->reason says why). */
+static int integrate(flight *F, fa_result *r, const fa_spec *s, size_t n_samples,
+                     const fa_run_opts *opts)
+{
+    fa_ode_system sys = {fa_eom_rhs, F->m.lay.dim, &F->eom};
+    double *y = F->y, *dydt = F->dydt;
+    double t = 0;
+    sample(F, r, t, y, dydt);
+    size_t ib = 0;
+    unsigned long n_steps = 0;
+    int status = FA_OK;
+    double h_ground = s->launch_altitude - GROUND_MARGIN_FRACTION * s->length;
+    for (size_t k = 1; k < n_samples + 1 && status == FA_OK; k++) {
+        double t_out = k < n_samples ? (double)k * s->output_interval : s->t_final;
+        if (k == n_samples && t_out <= r->hist[FA_H_T][r->n_out - 1]) break;
+        while (status == FA_OK && t < t_out) {
+            double t1 = t_out;
+            while (ib < F->n_bp && F->bp[ib] <= t) ib++;
+            if (ib < F->n_bp && F->bp[ib] < t_out) t1 = F->bp[ib];
+            while (status == FA_OK && t < t1) {
+                if (opts && opts->cancel &&
+                    atomic_load_explicit(opts->cancel, memory_order_relaxed)) {
+                    status = FA_CANCELLED;
+                    break;
+                }
+                status = fa_evolve_step(F->ev, &sys, &t, t1, y);
+                if (opts && opts->progress && ++n_steps % PROGRESS_STEPS == 0)
+                    opts->progress(t, s->t_final, opts->progress_ud);
+            }
+            if (status == FA_OK && y[FA_Y_H] < h_ground && t > 0) status = FA_EGROUND;
+        }
+        if (status == FA_OK) {
+            sample(F, r, t, y, dydt);
+            if (opts && opts->progress) opts->progress(t, s->t_final, opts->progress_ud);
+        }
+    }
+    if (status != FA_OK) {
+        if (t > r->hist[FA_H_T][r->n_out - 1]) sample(F, r, t, y, dydt);
+        snprintf(r->reason, sizeof r->reason, "%s at t = %.6g s (altitude %.6g)",
+                 fa_strerror(status), t, y[FA_Y_H]);
+        if (opts && opts->progress) opts->progress(t, s->t_final, opts->progress_ud);
+        return status;
+    }
+    return FA_REACHED_END;
+}
+
+/* Warnings about the flown flight: above the wind table, calm air, slosh in a coast. */
+static void flight_warnings(fa_result *r, const fa_model *m, const fa_spec *s)
+{
+    if (s->wind.n) {
+        double hmax = 0;
+        for (size_t k = 0; k < r->n_out; k++) hmax = fmax(hmax, r->hist[FA_H_ALTITUDE][k]);
+        if (hmax > s->wind.x[s->wind.n - 1])
+            warn(r, "wind.x", "flight went above the top of the wind table; the top "
+                              "value was held");
+    }
+    if (!s->wind.n) warn(r, "wind", "no wind given: calm air");
+    for (size_t k = 0; k < r->n_out && m->n_slosh; k++)
+        if (!(r->hist[FA_H_AXIAL_ACCEL][k] > 0)) {
+            int tank = 0;
+            for (size_t i = 0; i < m->n_slosh; i++) tank |= m->slosh_scaled[i];
+            if (tank) {
+                char msg[224];
+                snprintf(msg, sizeof msg, "axial acceleration <= 0 from t = %.4g s (coast): the "
+                         "tank slosh analogues do not apply there; their coordinates are held",
+                         r->hist[FA_H_T][k]);
+                warn(r, "tanks", msg);
+            }
+            break;
+        }
+}
+
+/* The same flight with every elastic and slosh degree of freedom removed (the slosh liquid
+ * then moves with its tank): its station peaks and max q beside the flexible ones, or a
+ * warning when it fails. */
+static void rigid_comparison(fa_result *r, const fa_spec *s, const fa_alloc *a,
+                             const fa_run_opts *opts)
+{
+    fa_spec rs = *s;
+    fa_tank tk[FA_MAX_SLOSH * 4];
+    size_t nt = s->n_tanks < sizeof tk / sizeof tk[0] ? s->n_tanks : sizeof tk / sizeof tk[0];
+    for (size_t i = 0; i < nt; i++) {
+        tk[i] = s->tanks[i];
+        tk[i].slosh = 0;
+    }
+    rs.tanks = tk;
+    rs.n_tanks = nt;
+    rs.n_slosh_given = 0;
+    rs.n_modes = 0;
+    rs.modes_given = NULL;
+    rs.compare_rigid = 0;
+    rs.envelope = 0;
+    fa_run_opts ro = {a, NULL, NULL, opts ? opts->cancel : NULL};
+    fa_result *rr = NULL;
+    fa_error rerr;
+    int rrc = fa_flight_run(&rs, &ro, &rr, &rerr);
+    if (rrc == FA_REACHED_END && rr) {
+        r->rigid_peaks = fa_calloc(a, s->n_stations, sizeof *r->rigid_peaks);
+        if (r->rigid_peaks) memcpy(r->rigid_peaks, rr->peaks, s->n_stations * sizeof *rr->peaks);
+        r->rigid_max_q = rr->max_q;
+    } else {
+        char msg[224];
+        snprintf(msg, sizeof msg, "rigid comparison flight failed: %.190s",
+                 rr ? rr->reason : rerr.message);
+        warn(r, "compare_rigid", msg);
+    }
+    fa_result_free(&rr);
+}
+
 int fa_flight_run(const fa_spec *spec, const fa_run_opts *opts, fa_result **out,
                   fa_error *err)
 {
@@ -282,12 +503,9 @@ int fa_flight_run(const fa_spec *spec, const fa_run_opts *opts, fa_result **out,
     flight F;
     memset(&F, 0, sizeof F);
     fa_result *r = NULL;
-    fa_evolve *ev = NULL;
-    double *y = NULL, *dydt = NULL, *scale = NULL, *bp = NULL;
     if ((rc = fa_model_build(&F.m, &s, a, err))) goto fail;
     F.eom.m = &F.m;
     const fa_model *m = &F.m;
-    size_t dim = m->lay.dim;
 
     r = fa_calloc(a, 1, sizeof *r);
     if (!r) { rc = FA_ENOMEM; goto nomem; }
@@ -299,179 +517,26 @@ int fa_flight_run(const fa_spec *spec, const fa_run_opts *opts, fa_result **out,
     r->gimbal_station = s.gimbal_station;
     size_t n_samples = (size_t)floor(s.t_final / s.output_interval + 1e-9) + 1;
     if ((rc = result_alloc(r, m, n_samples + 2))) goto nomem;
+    if ((rc = flight_alloc(&F, &s, a))) goto nomem;
 
-    y = fa_calloc(a, dim, sizeof *y);
-    dydt = fa_calloc(a, dim, sizeof *dydt);
-    scale = fa_calloc(a, dim, sizeof *scale);
-    bp = fa_calloc(a, s.n_table_times + s.thrust.n + s.mass_flow.n + s.pitch_table.n + 8,
-                   sizeof *bp);
-    F.mb = fa_calloc(a, m->nn, sizeof(double));
-    F.sh = fa_calloc(a, m->nn, sizeof(double));
-    F.mbmd = fa_calloc(a, m->nn, sizeof(double));
-    F.station_node = fa_calloc(a, s.n_stations ? s.n_stations : 1, sizeof(size_t));
-    if (!y || !dydt || !scale || !bp || !F.mb || !F.sh || !F.mbmd || !F.station_node) {
-        rc = FA_ENOMEM;
-        goto nomem;
-    }
-    if ((rc = fa_loads_scratch_alloc(m, &F.ls))) goto nomem;
-    for (size_t i = 0; i < s.n_stations; i++) {
-        size_t best = 0;
-        for (size_t k = 1; k < m->nn; k++)
-            if (fabs(m->x[k] - s.stations[i]) < fabs(m->x[best] - s.stations[i])) best = k;
-        F.station_node[i] = best;
-    }
-
-    /* initial state: on the pad, vertical */
-    y[FA_Y_H] = s.launch_altitude;
-    y[FA_Y_THETA] = FA_PI / 2;
-    if (s.initial_state && s.initial_state_len == dim)
-        memcpy(y, s.initial_state, dim * sizeof *y);
-    /* filter states are scaled by their steady gains (MODEL.md §11 step 3) */
-    for (size_t i = 0; i < dim; i++) scale[i] = 1.0;
-    scale[m->lay.xf1] = 1.0 / s.filter_den[0];
-    scale[m->lay.xf2] = 1.0 / sqrt(s.filter_den[0]);
-    /* the actuator's rate and acceleration states by its bandwidth: an error of atol in the
-       deflection itself weighs as much as atol w_a in its rate and atol w_a^2 in its
-       acceleration (the deflection an error there causes over one actuator time constant) */
-    scale[m->lay.deltadot] = s.actuator_omega;
-    scale[m->lay.deltaddot] = s.actuator_omega * s.actuator_omega;
-    /* likewise each bending mode's and slosh mass's rate by its frequency (at lift-off; a
-       tank's slosh frequency from the lift-off thrust-to-mass ratio) */
-    for (size_t i = 0; i < m->n_modes; i++) {
-        double w = m->rows[m->rl.omega + i];
-        if (w > 0) scale[m->lay.qdot + i] = w;
-    }
-    {
-        double M0, x0;
-        fa_row_totals(m, m->rows, &M0, &x0, NULL);
-        fa_atmos a0;
-        fa_atmosphere(s.launch_altitude, s.units, &a0);
-        double ax0 = fa_thrust(&s, 0, a0.pressure, NULL) / M0;
-        for (size_t k = 0; k < m->n_slosh; k++) {
-            double w2 = m->rows[m->rl.sl_k + k] * (m->slosh_scaled[k] ? ax0 : 1.0);
-            if (w2 > 0) scale[m->lay.zetadot + k] = sqrt(w2);
-        }
-    }
+    initial_state(m, &s, F.y);
+    tolerance_scales(m, &s, F.scale);
     fa_ode_opts o = s.ode;
-    o.atol_scale = scale;
+    o.atol_scale = F.scale;
     const fa_stepper_type *st = fa_stepper_lookup(s.method);
     r->method = fa_stepper_name(st);
-    if ((rc = fa_evolve_create(a, st, dim, &o, &ev))) goto nomem;
+    if ((rc = fa_evolve_create(a, st, m->lay.dim, &o, &F.ev))) goto nomem;
+    if ((rc = liftoff_check(m, &s, err))) goto fail;
 
-    /* lift-off check (the first table row is the vehicle at t = 0) */
-    {
-        fa_atmos at;
-        fa_atmosphere(s.launch_altitude, s.units, &at);
-        double T0 = fa_thrust(&s, 0, at.pressure, NULL);
-        double M0, x0;
-        fa_row_totals(m, m->rows, &M0, &x0, NULL);
-        double W0 = M0 * m->g0;
-        if (s.thrust_on && s.gravity_on && !s.initial_state && T0 <= W0) {
-            rc = FA_ENOLIFTOFF;
-            fa_error_set(err, rc, "thrust",
-                         "lift-off thrust %g is below the weight %g", T0, W0);
-            goto fail;
-        }
-    }
-
-    fa_ode_system sys = {fa_eom_rhs, dim, &F.eom};
-    double t = 0;
-    sample(&F, r, t, y, dydt);
-    size_t nbp = breakpoints(&s, bp, s.n_table_times + s.thrust.n + s.mass_flow.n + s.pitch_table.n + 8);
-    size_t ib = 0;
-    unsigned long n_steps = 0;
-    int status = FA_OK;
-    double h_ground = s.launch_altitude - GROUND_MARGIN_FRACTION * s.length;
-    for (size_t k = 1; k < n_samples + 1 && status == FA_OK; k++) {
-        double t_out = k < n_samples ? (double)k * s.output_interval : s.t_final;
-        if (k == n_samples && t_out <= r->hist[FA_H_T][r->n_out - 1]) break;
-        while (status == FA_OK && t < t_out) {
-            double t1 = t_out;
-            while (ib < nbp && bp[ib] <= t) ib++;
-            if (ib < nbp && bp[ib] < t_out) t1 = bp[ib];
-            while (status == FA_OK && t < t1) {
-                if (opts && opts->cancel &&
-                    atomic_load_explicit(opts->cancel, memory_order_relaxed)) {
-                    status = FA_CANCELLED;
-                    break;
-                }
-                status = fa_evolve_step(ev, &sys, &t, t1, y);
-                if (opts && opts->progress && ++n_steps % PROGRESS_STEPS == 0)
-                    opts->progress(t, s.t_final, opts->progress_ud);
-            }
-            if (status == FA_OK && y[FA_Y_H] < h_ground && t > 0) status = FA_EGROUND;
-        }
-        if (status == FA_OK) {
-            sample(&F, r, t, y, dydt);
-            if (opts && opts->progress) opts->progress(t, s.t_final, opts->progress_ud);
-        }
-    }
-    if (status != FA_OK) {
-        if (t > r->hist[FA_H_T][r->n_out - 1]) sample(&F, r, t, y, dydt);
-        snprintf(r->reason, sizeof r->reason, "%s at t = %.6g s (altitude %.6g)",
-                 fa_strerror(status), t, y[FA_Y_H]);
-        if (opts && opts->progress) opts->progress(t, s.t_final, opts->progress_ud);
-    } else {
-        status = FA_REACHED_END;
-    }
+    F.n_bp = breakpoints(&s, F.bp, breakpoints_cap(&s));
+    int status = integrate(&F, r, &s, n_samples, opts);
     r->status = status;
-    r->stats = *fa_evolve_stats(ev);
+    r->stats = *fa_evolve_stats(F.ev);
     summarize(r);
-    if (s.wind.n) {
-        double hmax = 0;
-        for (size_t k = 0; k < r->n_out; k++) hmax = fmax(hmax, r->hist[FA_H_ALTITUDE][k]);
-        if (hmax > s.wind.x[s.wind.n - 1])
-            warn(r, "wind.x", "flight went above the top of the wind table; the top "
-                                     "value was held");
-    }
-    if (!s.wind.n) warn(r, "wind", "no wind given: calm air");
-    for (size_t k = 0; k < r->n_out && m->n_slosh; k++)
-        if (!(r->hist[FA_H_AXIAL_ACCEL][k] > 0)) {
-            int tank = 0;
-            for (size_t i = 0; i < m->n_slosh; i++) tank |= m->slosh_scaled[i];
-            if (tank) {
-                char msg[224];
-                snprintf(msg, sizeof msg, "axial acceleration <= 0 from t = %.4g s (coast): the "
-                         "tank slosh analogues do not apply there; their coordinates are held",
-                         r->hist[FA_H_T][k]);
-                warn(r, "tanks", msg);
-            }
-            break;
-        }
+    flight_warnings(r, m, &s);
     if (s.compare_rigid && status == FA_REACHED_END && s.n_stations > 0 &&
-        (m->n_modes > 0 || m->n_slosh > 0)) {
-        /* the same flight with every elastic and slosh degree of freedom removed (the slosh
-           liquid then moves with its tank) */
-        fa_spec rs = s;
-        fa_tank tk[FA_MAX_SLOSH * 4];
-        size_t nt = s.n_tanks < sizeof tk / sizeof tk[0] ? s.n_tanks : sizeof tk / sizeof tk[0];
-        for (size_t i = 0; i < nt; i++) {
-            tk[i] = s.tanks[i];
-            tk[i].slosh = 0;
-        }
-        rs.tanks = tk;
-        rs.n_tanks = nt;
-        rs.n_slosh_given = 0;
-        rs.n_modes = 0;
-        rs.modes_given = NULL;
-        rs.compare_rigid = 0;
-        rs.envelope = 0;
-        fa_run_opts ro = {a, NULL, NULL, opts ? opts->cancel : NULL};
-        fa_result *rr = NULL;
-        fa_error rerr;
-        int rrc = fa_flight_run(&rs, &ro, &rr, &rerr);
-        if (rrc == FA_REACHED_END && rr) {
-            r->rigid_peaks = fa_calloc(a, s.n_stations, sizeof *r->rigid_peaks);
-            if (r->rigid_peaks) memcpy(r->rigid_peaks, rr->peaks, s.n_stations * sizeof *rr->peaks);
-            r->rigid_max_q = rr->max_q;
-        } else {
-            char msg[224];
-            snprintf(msg, sizeof msg, "rigid comparison flight failed: %.190s",
-                     rr ? rr->reason : rerr.message);
-            warn(r, "compare_rigid", msg);
-        }
-        fa_result_free(&rr);
-    }
+        (m->n_modes > 0 || m->n_slosh > 0))
+        rigid_comparison(r, &s, a, opts);
     rc = status;
     *out = r;
     r = NULL;
@@ -481,16 +546,6 @@ nomem:
 fail:
     fa_result_free(&r);
 done:
-    fa_evolve_free(&ev);
-    fa_loads_scratch_free(&F.m, &F.ls);
-    fa_free(a, y);
-    fa_free(a, dydt);
-    fa_free(a, scale);
-    fa_free(a, bp);
-    fa_free(a, F.mb);
-    fa_free(a, F.sh);
-    fa_free(a, F.mbmd);
-    fa_free(a, F.station_node);
-    fa_model_free(&F.m);
+    flight_free(&F, a);
     return rc;
 }

@@ -209,14 +209,9 @@ static void given_modes_at(const fa_model *m, const fa_modes_given *g, size_t j,
     }
 }
 
-int fa_model_build(fa_model *m, const fa_spec *s, const fa_alloc *a, fa_error *err)
+/* Sizes and layouts: modes, slosh masses, state and row layouts, table times used. */
+static int dimensions(fa_model *m, const fa_spec *s, fa_error *err)
 {
-    int rc;
-    memset(m, 0, sizeof *m);
-    m->spec = s;
-    m->alloc = a ? a : fa_alloc_default();
-    m->units = s->units;
-    m->g0 = fa_g0(s->units);
     m->n_modes = s->modes_given ? s->modes_given->n_modes : s->n_modes;
     if (m->n_modes > FA_MAX_MODES) m->n_modes = FA_MAX_MODES;
     size_t ns = 0;
@@ -242,10 +237,158 @@ int fa_model_build(fa_model *m, const fa_spec *s, const fa_alloc *a, fa_error *e
         }
     if (s->frozen) m->nt = 1;
     m->tt = s->table_times;
+    return FA_OK;
+}
 
+/* Slosh masses: tanks first, then the given ones; which scale with the axial acceleration. */
+static void slosh_names(fa_model *m, const fa_spec *s)
+{
+    size_t k = 0;
+    for (size_t i = 0; i < s->n_tanks; i++)
+        if (s->tanks[i].slosh) {
+            m->slosh_scaled[k] = 1;
+            memcpy(m->slosh_names[k++], s->tanks[i].name, 32);
+        }
+    for (size_t i = 0; i < s->n_slosh_given; i++)
+        memcpy(m->slosh_names[k++], s->slosh_given[i].name, 32);
+}
+
+/* Mass at table time j (MODEL.md §4): the structure and liquid per element into em, the
+ * totals and the slosh masses (their stations into sx) into row. */
+static void mass_at(const fa_model *m, const fa_spec *s, size_t j, double *em, double *row,
+                    double *sx)
+{
+    size_t ne = m->ne;
+    double t = s->table_times[j];
+    double used = fa_propellant_used(s, t);
+    for (size_t g = 0; g < s->n_segments; g++)
+        spread(m, em, s->segments[g].x0, s->segments[g].x1, s->segments[g].mass);
+    double sm[FA_MAX_SLOSH];
+    size_t k = 0;
+    for (size_t i = 0; i < s->n_tanks; i++) {
+        tank_state ts;
+        tank_at(s, &s->tanks[i], used, &ts);
+        spread(m, em, ts.x0a, ts.x0b, ts.m0);
+        if (s->tanks[i].slosh) {
+            sm[k] = ts.m1;
+            sx[k] = ts.x1;
+            row[m->rl.sl_k + k] = ts.kappa;
+            row[m->rl.sl_zeta + k] = s->tanks[i].slosh_damping;
+            k++;
+        }
+    }
+    for (size_t i = 0; i < s->n_slosh_given; i++) {
+        const fa_slosh_given *g = &s->slosh_given[i];
+        double w = 2 * FA_PI * fa_table_eval(&g->frequency_hz, t, NULL);
+        sm[k] = fa_table_eval(&g->mass, t, NULL);
+        sx[k] = fa_table_eval(&g->station, t, NULL);
+        row[m->rl.sl_k + k] = w * w;
+        row[m->rl.sl_zeta + k] = fa_table_eval(&g->damping, t, NULL);
+        k++;
+    }
+    /* floor for gaps (keeps the consistent mass matrix positive definite) */
+    double mean = 0;
+    for (size_t e = 0; e < ne; e++) mean += em[e] * (m->x[e + 1] - m->x[e]);
+    mean /= s->length;
+    for (size_t e = 0; e < ne; e++)
+        if (em[e] < MASS_FLOOR_FRACTION * mean) em[e] = MASS_FLOOR_FRACTION * mean;
+
+    double M0, M1, M2;
+    structure_totals(m, em, &M0, &M1, &M2);
+    row[m->rl.ms0] = M0;
+    row[m->rl.ms1] = M1;
+    row[m->rl.ms2] = M2;
+    for (size_t i = 0; i < m->n_slosh; i++) {
+        row[m->rl.sl_mass + i] = sm[i];
+        row[m->rl.sl_x + i] = sx[i];
+    }
+}
+
+/* Bending modes at table time j (MODEL.md §9): given, or of the beam (mass em, stiffness
+ * ei per element; tracked from the previous time's), into md; their frequencies, damping,
+ * generalized masses and the shape values the equations read (gimbal, sensors, slosh
+ * stations sx) into row. */
+static int modes_at(const fa_model *m, const fa_spec *s, size_t j, const double *em,
+                    const double *ei, const double *sx, double *md, double *row, fa_error *err)
+{
+    size_t n = m->n_modes, nn = m->nn, ns = m->n_slosh;
+    if (n == 0) return FA_OK;
+    double om2[FA_MAX_MODES], gm[FA_MAX_MODES], zt[FA_MAX_MODES];
+    if (s->modes_given) {
+        size_t jg = j < s->modes_given->n_times ? j : s->modes_given->n_times - 1;
+        given_modes_at(m, s->modes_given, jg, md, om2, gm, zt);
+    } else {
+        const double *prev = j > 0 ? md - n * 2 * nn : NULL;
+        int rc = fa_beam_modes(m, em, ei, n, prev, md, om2, gm, err);
+        if (rc) return rc;
+        for (size_t i = 0; i < n; i++) zt[i] = s->modal_damping;
+    }
+    for (size_t i = 0; i < n; i++) {
+        const double *f = md + i * 2 * nn;
+        double w, dw;
+        row[m->rl.omega + i] = sqrt(fmax(om2[i], 0));
+        row[m->rl.zeta + i] = zt[i];
+        row[m->rl.gmass + i] = gm[i];
+        fa_field_eval(m, f, s->gimbal_station, &w, &dw);
+        row[m->rl.phi_g + i] = w;
+        row[m->rl.dphi_g + i] = dw;
+        fa_field_eval(m, f, s->sensor_attitude_station, NULL, &dw);
+        row[m->rl.dphi_att + i] = dw;
+        fa_field_eval(m, f, s->sensor_rate_station, NULL, &dw);
+        row[m->rl.dphi_rate + i] = dw;
+        for (size_t k2 = 0; k2 < ns; k2++) {
+            fa_field_eval(m, f, sx[k2], &w, &dw);
+            row[m->rl.sl_phi + k2 * n + i] = w;
+            row[m->rl.sl_dphi + k2 * n + i] = dw;
+        }
+    }
+    return FA_OK;
+}
+
+/* Aerodynamic integrals at table time j, per Mach point, with the modes md of that time. */
+static void aero_at(fa_model *m, size_t j, const double *md)
+{
+    size_t n = m->n_modes, nn = m->nn, ne = m->ne;
+    for (size_t im = 0; im < m->nm; im++) {
+        const double *ae = m->aero_elem + im * ne * 2;
+        double *ar = m->aero + (j * m->nm + im) * m->al.len;
+        for (size_t e = 0; e < ne; e++) {
+            for (int side = 0; side < 2; side++) {
+                size_t node = e + (size_t)side;
+                double c = ae[2 * e + (size_t)side], xs = m->x[node];
+                ar[m->al.a0] += c;
+                ar[m->al.a1] += c * xs;
+                ar[m->al.a2] += c * xs * xs;
+                for (size_t i = 0; i < n; i++) {
+                    double pi = md[i * 2 * nn + 2 * node], dpi = md[i * 2 * nn + 2 * node + 1];
+                    ar[m->al.b + i] += c * pi;
+                    ar[m->al.bx + i] += c * xs * pi;
+                    ar[m->al.c + i] += c * dpi;
+                    ar[m->al.cx + i] += c * xs * dpi;
+                    for (size_t q = 0; q < n; q++) {
+                        double pq = md[q * 2 * nn + 2 * node];
+                        double dpq = md[q * 2 * nn + 2 * node + 1];
+                        ar[m->al.d + i * n + q] += c * pi * dpq;
+                        ar[m->al.e + i * n + q] += c * pi * pq;
+                    }
+                }
+            }
+        }
+    }
+}
+
+int fa_model_build(fa_model *m, const fa_spec *s, const fa_alloc *a, fa_error *err)
+{
+    int rc;
+    memset(m, 0, sizeof *m);
+    m->spec = s;
+    m->alloc = a ? a : fa_alloc_default();
+    m->units = s->units;
+    m->g0 = fa_g0(s->units);
+    if ((rc = dimensions(m, s, err))) return rc;
     if ((rc = fa_mesh_build(m, s))) goto nomem;
     if ((rc = build_mach_grid(m, s))) goto nomem;
-    size_t n = m->n_modes, nn = m->nn, ne = m->ne, nt = m->nt;
+    size_t n = m->n_modes, nn = m->nn, ne = m->ne, nt = m->nt, ns = m->n_slosh;
     m->rows = fa_calloc(m->alloc, nt * m->rl.len, sizeof(double));
     m->elem_mass = fa_calloc(m->alloc, nt * ne, sizeof(double));
     m->modes = fa_calloc(m->alloc, nt * (n ? n : 1) * 2 * nn, sizeof(double));
@@ -260,134 +403,25 @@ int fa_model_build(fa_model *m, const fa_spec *s, const fa_alloc *a, fa_error *e
         rc = FA_ENOMEM;
         goto nomem;
     }
-    for (size_t e = 0; e < ne; e++) {
+    for (size_t e = 0; e < ne; e++) { /* stiffness per element, at its middle */
         double xm = 0.5 * (m->x[e] + m->x[e + 1]);
         ei[e] = s->stiffness.n ? fa_table_eval(&s->stiffness, xm, NULL) : 1.0;
     }
     for (size_t im = 0; im < m->nm; im++)
         aero_elements(m, s, m->mach[im], m->aero_elem + im * ne * 2);
-
-    {
-        size_t k = 0;
-        for (size_t i = 0; i < s->n_tanks; i++)
-            if (s->tanks[i].slosh) {
-                m->slosh_scaled[k] = 1;
-                memcpy(m->slosh_names[k++], s->tanks[i].name, 32);
-            }
-        for (size_t i = 0; i < s->n_slosh_given; i++)
-            memcpy(m->slosh_names[k++], s->slosh_given[i].name, 32);
-    }
+    slosh_names(m, s);
 
     for (size_t j = 0; j < nt; j++) {
-        double t = s->table_times[j];
-        double used = fa_propellant_used(s, t);
         double *em = m->elem_mass + j * ne;
         double *row = m->rows + j * m->rl.len;
-        for (size_t g = 0; g < s->n_segments; g++)
-            spread(m, em, s->segments[g].x0, s->segments[g].x1, s->segments[g].mass);
-        double sx[FA_MAX_SLOSH], sm[FA_MAX_SLOSH];
-        size_t k = 0;
-        for (size_t i = 0; i < s->n_tanks; i++) {
-            tank_state ts;
-            tank_at(s, &s->tanks[i], used, &ts);
-            spread(m, em, ts.x0a, ts.x0b, ts.m0);
-            if (s->tanks[i].slosh) {
-                sm[k] = ts.m1;
-                sx[k] = ts.x1;
-                row[m->rl.sl_k + k] = ts.kappa;
-                row[m->rl.sl_zeta + k] = s->tanks[i].slosh_damping;
-                k++;
-            }
-        }
-        for (size_t i = 0; i < s->n_slosh_given; i++) {
-            const fa_slosh_given *g = &s->slosh_given[i];
-            double w = 2 * FA_PI * fa_table_eval(&g->frequency_hz, t, NULL);
-            sm[k] = fa_table_eval(&g->mass, t, NULL);
-            sx[k] = fa_table_eval(&g->station, t, NULL);
-            row[m->rl.sl_k + k] = w * w;
-            row[m->rl.sl_zeta + k] = fa_table_eval(&g->damping, t, NULL);
-            k++;
-        }
-        /* floor for gaps (keeps the consistent mass matrix positive definite) */
-        double mean = 0;
-        for (size_t e = 0; e < ne; e++) mean += em[e] * (m->x[e + 1] - m->x[e]);
-        mean /= s->length;
-        for (size_t e = 0; e < ne; e++)
-            if (em[e] < MASS_FLOOR_FRACTION * mean) em[e] = MASS_FLOOR_FRACTION * mean;
-
-        double M0, M1, M2;
-        structure_totals(m, em, &M0, &M1, &M2);
-        row[m->rl.ms0] = M0;
-        row[m->rl.ms1] = M1;
-        row[m->rl.ms2] = M2;
-        for (size_t i = 0; i < ns; i++) {
-            row[m->rl.sl_mass + i] = sm[i];
-            row[m->rl.sl_x + i] = sx[i];
-        }
-
-        /* modes */
         double *md = m->modes + j * (n ? n : 1) * 2 * nn;
-        if (n > 0) {
-            double om2[FA_MAX_MODES], gm[FA_MAX_MODES], zt[FA_MAX_MODES];
-            if (s->modes_given) {
-                size_t jg = j < s->modes_given->n_times ? j : s->modes_given->n_times - 1;
-                given_modes_at(m, s->modes_given, jg, md, om2, gm, zt);
-            } else {
-                const double *prev = j > 0 ? md - n * 2 * nn : NULL;
-                rc = fa_beam_modes(m, em, ei, n, prev, md, om2, gm, err);
-                if (rc) {
-                    fa_free(m->alloc, ei);
-                    return rc;
-                }
-                for (size_t i = 0; i < n; i++) zt[i] = s->modal_damping;
-            }
-            for (size_t i = 0; i < n; i++) {
-                const double *f = md + i * 2 * nn;
-                double w, dw;
-                row[m->rl.omega + i] = sqrt(fmax(om2[i], 0));
-                row[m->rl.zeta + i] = zt[i];
-                row[m->rl.gmass + i] = gm[i];
-                fa_field_eval(m, f, s->gimbal_station, &w, &dw);
-                row[m->rl.phi_g + i] = w;
-                row[m->rl.dphi_g + i] = dw;
-                fa_field_eval(m, f, s->sensor_attitude_station, NULL, &dw);
-                row[m->rl.dphi_att + i] = dw;
-                fa_field_eval(m, f, s->sensor_rate_station, NULL, &dw);
-                row[m->rl.dphi_rate + i] = dw;
-                for (size_t k2 = 0; k2 < ns; k2++) {
-                    fa_field_eval(m, f, sx[k2], &w, &dw);
-                    row[m->rl.sl_phi + k2 * n + i] = w;
-                    row[m->rl.sl_dphi + k2 * n + i] = dw;
-                }
-            }
+        double sx[FA_MAX_SLOSH];
+        mass_at(m, s, j, em, row, sx);
+        if ((rc = modes_at(m, s, j, em, ei, sx, md, row, err))) {
+            fa_free(m->alloc, ei);
+            return rc;
         }
-
-        /* aero integrals per Mach point, with the modes of this time */
-        for (size_t im = 0; im < m->nm; im++) {
-            const double *ae = m->aero_elem + im * ne * 2;
-            double *ar = m->aero + (j * m->nm + im) * m->al.len;
-            for (size_t e = 0; e < ne; e++) {
-                for (int side = 0; side < 2; side++) {
-                    size_t node = e + (size_t)side;
-                    double c = ae[2 * e + (size_t)side], xs = m->x[node];
-                    ar[m->al.a0] += c;
-                    ar[m->al.a1] += c * xs;
-                    ar[m->al.a2] += c * xs * xs;
-                    for (size_t i = 0; i < n; i++) {
-                        double pi = md[i * 2 * nn + 2 * node], dpi = md[i * 2 * nn + 2 * node + 1];
-                        ar[m->al.b + i] += c * pi;
-                        ar[m->al.bx + i] += c * xs * pi;
-                        ar[m->al.c + i] += c * dpi;
-                        ar[m->al.cx + i] += c * xs * dpi;
-                        for (size_t q = 0; q < n; q++) {
-                            double pq = md[q * 2 * nn + 2 * node], dpq = md[q * 2 * nn + 2 * node + 1];
-                            ar[m->al.d + i * n + q] += c * pi * dpq;
-                            ar[m->al.e + i * n + q] += c * pi * pq;
-                        }
-                    }
-                }
-            }
-        }
+        aero_at(m, j, md);
     }
     fa_free(m->alloc, ei);
     if (s->pitch_kind == FA_PITCH_ZERO_LIFT) {
