@@ -445,16 +445,38 @@ static double u_at(const fa_result *r, size_t nm, const double *qk, double t, do
     return u * fac;
 }
 
-static int fig_deformed(fig *f, figctx *c, fa_error *err)
+/* The deformed-vehicle figure: what its drawing steps share. */
+typedef struct {
+    fig *f;
+    const fa_result *r;
+    double t, w;          /* the figure's time, between samples k and k + 1 (weight w) */
+    size_t k, n;          /* sample index, number of samples */
+    double L, D, R, nose; /* length, diameter, radius, nose-cone length (0: none) */
+    size_t nm;            /* modes drawn */
+    double qk[16];        /* their coordinates at t */
+    double fac, sfac;     /* exaggeration of the deflection and of the slosh displacement */
+    double delta;         /* gimbal angle at t, degrees */
+    int has_bd;           /* the result has the bending distribution */
+    double *bd, mref;     /* bending moment at t along r->env_station; colour scale */
+    char mu[48];          /* moment unit */
+    panel scene, side;    /* the vehicle above, the bending distribution below */
+    double ppu;           /* scene pixels per length unit */
+} deformed;
+
+static double def_u(const deformed *d, double x)
 {
-    const fa_result *r = c->r;
-    const render_params *p = c->p;
-    if (!(r->length > 0) || !(r->diameter > 0)) {
-        fa_error_set(err, FA_EINVAL, "figure", "figure 'deformed': the result has no vehicle geometry (length, diameter)");
-        return FA_EINVAL;
-    }
+    return u_at(d->r, d->nm, d->qk, d->t, d->fac, x);
+}
+
+#define SX(x) panel_px(&d->scene, (x))
+#define SY(y) panel_py(&d->scene, (y))
+
+/* The time drawn (params.time, else the time of max q) and its sample bracket. */
+static void deformed_time(deformed *d, const render_params *p)
+{
+    const fa_result *r = d->r;
     const double *T = r->hist[FA_H_T];
-    size_t n = r->n_out;
+    size_t n = d->n;
     double t = p->time;
     if (!isfinite(t)) {
         t = r->max_q.time;
@@ -469,11 +491,18 @@ static int fig_deformed(fig *f, figctx *c, fa_error *err)
     double w = (k + 1 < n && T[k + 1] > T[k]) ? (t - T[k]) / (T[k + 1] - T[k]) : 0.0;
     if (w < 0) w = 0;
     if (w > 1) w = 1;
-    const double L = r->length, D = r->diameter, R = 0.5 * D;
-    double nose = r->nose_length > 0 && r->nose_length < L ? r->nose_length : 0.0;
-    size_t nm = (r->mode_q && have_shapes(r)) ? r->n_modes : 0;
+    d->t = t;
+    d->k = k;
+    d->w = w;
+}
 
-    /* exaggeration: flight-wide max deflection to 5 % of the length */
+/* Exaggeration factors: flight-wide max deflection to 5 % of the length (unless given), max
+ * slosh displacement to 30 % of the diameter; the modal coordinates at t. */
+static void deformed_scales(deformed *d, const render_params *p)
+{
+    const fa_result *r = d->r;
+    const double *T = r->hist[FA_H_T];
+    size_t n = d->n, nm = d->nm;
     double fac = p->exaggeration;
     if (!(fac > 0)) {
         double umax = 0;
@@ -491,16 +520,14 @@ static int fig_deformed(fig *f, figctx *c, fa_error *err)
                 }
             }
         }
-        fac = umax > 0 ? nice_floor(0.05 * L / umax) : 1.0;
+        fac = umax > 0 ? nice_floor(0.05 * d->L / umax) : 1.0;
         if (fac < 1) fac = 1;
     }
-    double qk[16] = {0};
+    d->fac = fac;
     for (size_t i = 0; i < nm && i < 16; i++)
-        qk[i] = arr_at(r->mode_q + i * r->cap_out, k, w, n);
-    if (nm > 16) nm = 16;
-#define U_AT(x) u_at(r, nm, qk, t, fac, (x))
+        d->qk[i] = arr_at(r->mode_q + i * r->cap_out, d->k, d->w, n);
+    if (d->nm > 16) d->nm = 16;
 
-    /* slosh factor */
     double sfac = 1.0;
     if (r->n_slosh && r->slosh) {
         double zmax = 0;
@@ -509,96 +536,117 @@ static int fig_deformed(fig *f, figctx *c, fa_error *err)
                 double z = fabs(fa_result_slosh(r, i, kk));
                 if (z > zmax) zmax = z;
             }
-        sfac = zmax > 0 ? nice_floor(0.3 * D / zmax) : 1.0;
+        sfac = zmax > 0 ? nice_floor(0.3 * d->D / zmax) : 1.0;
         if (sfac < 1) sfac = 1;
     }
+    d->sfac = sfac;
+}
 
-    /* bending distribution at t */
-    int has_bd = r->bend_dist && r->n_env >= 2 && r->env_station;
-    double mref = 0;
-    double *bd = NULL;
-    if (has_bd) {
-        bd = c->tmp = malloc(r->n_env * sizeof(double));
-        if (!bd) { fa_error_set(err, FA_ENOMEM, "render", "out of memory"); return FA_ENOMEM; }
-        for (size_t s = 0; s < r->n_env; s++) {
-            double a = r->bend_dist[k * r->n_env + s];
-            double b = k + 1 < n ? r->bend_dist[(k + 1) * r->n_env + s] : a;
-            bd[s] = (1 - w) * a + w * b;
-        }
-        for (size_t i = 0; i < n * r->n_env; i++)
-            if (fabs(r->bend_dist[i]) > mref) mref = fabs(r->bend_dist[i]);
-        if (!(mref > 0)) mref = 1;
+/* The bending distribution at t (into scratch the caller frees) and its colour scale. */
+static int deformed_bending(deformed *d, figctx *c, fa_error *err)
+{
+    const fa_result *r = d->r;
+    size_t k = d->k, n = d->n;
+    double w = d->w;
+    d->has_bd = r->bend_dist && r->n_env >= 2 && r->env_station;
+    d->mref = 0;
+    d->bd = NULL;
+    if (!d->has_bd) return FA_OK;
+    double *bd = d->bd = c->tmp = malloc(r->n_env * sizeof(double));
+    if (!bd) { fa_error_set(err, FA_ENOMEM, "render", "out of memory"); return FA_ENOMEM; }
+    for (size_t s = 0; s < r->n_env; s++) {
+        double a = r->bend_dist[k * r->n_env + s];
+        double b = k + 1 < n ? r->bend_dist[(k + 1) * r->n_env + s] : a;
+        bd[s] = (1 - w) * a + w * b;
     }
+    for (size_t i = 0; i < n * r->n_env; i++)
+        if (fabs(r->bend_dist[i]) > d->mref) d->mref = fabs(r->bend_dist[i]);
+    if (!(d->mref > 0)) d->mref = 1;
+    return FA_OK;
+}
 
-    /* text */
-    char title[96], sub[320], uh[32], uq[48], mu[48], mu2[48], lu[32];
+/* Title and the flight condition at t. */
+static void deformed_title(deformed *d)
+{
+    const fa_result *r = d->r;
+    size_t k = d->k;
+    double w = d->w;
+    char title[96], sub[320], uh[32], uq[48];
     unit_pretty(uh, sizeof uh, ulabel(r, FA_H_ALTITUDE));
     unit_pretty(uq, sizeof uq, ulabel(r, FA_H_Q));
-    unit_pretty(lu, sizeof lu, len_unit(r));
-    moment_unit(r, mu, sizeof mu);
-    unit_pretty(mu2, sizeof mu2, mu);
-    double alpha = hist_at(r, FA_H_ALPHA, k, w), delta = hist_at(r, FA_H_DELTA, k, w);
-    snprintf(title, sizeof title, "Deformed vehicle at t = %.2f s", t);
+    moment_unit(r, d->mu, sizeof d->mu);
+    double alpha = hist_at(r, FA_H_ALPHA, k, w);
+    d->delta = hist_at(r, FA_H_DELTA, k, w);
+    snprintf(title, sizeof title, "Deformed vehicle at t = %.2f s", d->t);
     int o = snprintf(sub, sizeof sub,
              "h = %.0f %s    Mach %.2f    q = %.0f %s    \xce\xb1 = %.2f\xc2\xb0    \xce\xb4 = %.2f\xc2\xb0    deflection \xc3\x97%g",
              hist_at(r, FA_H_ALTITUDE, k, w), uh, hist_at(r, FA_H_MACH, k, w),
-             hist_at(r, FA_H_Q, k, w), uq, alpha, delta, fac);
+             hist_at(r, FA_H_Q, k, w), uq, alpha, d->delta, d->fac);
     if (r->n_slosh && o > 0 && (size_t)o < sizeof sub)
-        snprintf(sub + o, sizeof sub - (size_t)o, ", slosh \xc3\x97%g", sfac);
-    fig_title(f, title, sub);
+        snprintf(sub + o, sizeof sub - (size_t)o, ", slosh \xc3\x97%g", d->sfac);
+    fig_title(d->f, title, sub);
+}
 
-    /* layout: scene on top, bending distribution below, sharing the station axis */
+/* Layout: the scene on top, the bending distribution below, sharing the station axis; the
+ * scene's y scale equals its x scale. */
+static void deformed_layout(deformed *d)
+{
+    fig *f = d->f;
+    const fa_result *r = d->r;
+    double L = d->L;
     float top = top_of(f, 1);
-    panel side;
-    memset(&side, 0, sizeof side);
+    panel *side = &d->side, *scene = &d->scene;
+    memset(side, 0, sizeof *side);
     double xlo = -0.14 * L, xhi = 1.04 * L;
-    axis_nice(&side.xa, xlo, xhi, targets((float)f->W * 0.7f, f->fs * 6.5f), 1);
-    if (has_bd) {
+    axis_nice(&side->xa, xlo, xhi, targets((float)f->W * 0.7f, f->fs * 6.5f), 1);
+    if (d->has_bd) {
         double lo = INFINITY, hi = -INFINITY;
-        minmax(bd, r->n_env, &lo, &hi);
+        minmax(d->bd, r->n_env, &lo, &hi);
         if (r->env_max) minmax(r->env_max, r->n_env, &lo, &hi);
         if (r->env_min) minmax(r->env_min, r->n_env, &lo, &hi);
-        axis_nice(&side.ya, lo, hi, targets((float)f->H * 0.3f, f->fs * 2.6f), 0);
-        axis_title(side.ytitle, sizeof side.ytitle, "Bending moment", mu, side.ya.exp10);
+        axis_nice(&side->ya, lo, hi, targets((float)f->H * 0.3f, f->fs * 2.6f), 0);
+        axis_title(side->ytitle, sizeof side->ytitle, "Bending moment", d->mu, side->ya.exp10);
     }
-    axis_title(side.xtitle, sizeof side.xtitle, "Station from the aft end", len_unit(r), side.xa.exp10);
-    float left = has_bd ? fig_left_margin(f, &side, 1) : f->fs * 2.0f;
+    axis_title(side->xtitle, sizeof side->xtitle, "Station from the aft end", len_unit(r), side->xa.exp10);
+    float left = d->has_bd ? fig_left_margin(f, side, 1) : f->fs * 2.0f;
     float right = f->fs * 7.5f;
     float bottom = (float)f->H - f->fs * 0.4f;
-    panel scene;
-    memset(&scene, 0, sizeof scene);
-    scene.x0 = floorf(left) + 0.5f;
-    scene.x1 = floorf(f->W - right) + 0.5f;
-    scene.y0 = floorf(top) + 0.5f;
-    float scene_h = has_bd ? 0.52f * (bottom - top - f->fs * 3.2f) : bottom - top - f->fs * 3.2f;
-    scene.y1 = floorf(top + scene_h) + 0.5f;
-    scene.xa = side.xa;
-    double ppu = (scene.x1 - scene.x0) / (xhi - xlo);
-    scene.xa.lo = xlo; scene.xa.hi = xhi;
-    double half = 0.5 * (scene.y1 - scene.y0) / ppu;
-    scene.ya.lo = -half; scene.ya.hi = half; scene.ya.step = half; scene.ya.exp10 = 0;
-    side.xa.lo = xlo; side.xa.hi = xhi;
-    side.x0 = scene.x0; side.x1 = scene.x1;
-    side.y0 = floorf(scene.y1 + f->fs * 1.2f) + 0.5f;
-    side.y1 = floorf(bottom - f->fs * 3.2f) + 0.5f;
-    side.xlabels = 1;
+    memset(scene, 0, sizeof *scene);
+    scene->x0 = floorf(left) + 0.5f;
+    scene->x1 = floorf(f->W - right) + 0.5f;
+    scene->y0 = floorf(top) + 0.5f;
+    float scene_h = d->has_bd ? 0.52f * (bottom - top - f->fs * 3.2f) : bottom - top - f->fs * 3.2f;
+    scene->y1 = floorf(top + scene_h) + 0.5f;
+    scene->xa = side->xa;
+    double ppu = (scene->x1 - scene->x0) / (xhi - xlo);
+    scene->xa.lo = xlo; scene->xa.hi = xhi;
+    double half = 0.5 * (scene->y1 - scene->y0) / ppu;
+    scene->ya.lo = -half; scene->ya.hi = half; scene->ya.step = half; scene->ya.exp10 = 0;
+    side->xa.lo = xlo; side->xa.hi = xhi;
+    side->x0 = scene->x0; side->x1 = scene->x1;
+    side->y0 = floorf(scene->y1 + f->fs * 1.2f) + 0.5f;
+    side->y1 = floorf(bottom - f->fs * 3.2f) + 0.5f;
+    side->xlabels = 1;
+    d->ppu = ppu;
+}
 
+/* The body: the deformed centerline at NB stations, the radius around it, coloured by the
+ * bending moment; the undeformed axis dashed, the deformed one dash-dot, the outline. */
+static void deformed_body(deformed *d)
+{
+    fig *f = d->f;
+    const fa_result *r = d->r;
     canvas *cv = &f->ctx->cv;
-    rgba sky = {247, 249, 252, 255};
-    cv_rect(cv, scene.x0, scene.y0, scene.x1, scene.y1, sky);
-#define SX(x) panel_px(&scene, (x))
-#define SY(y) panel_py(&scene, (y))
-
-    /* body: N stations, deformed centerline, radius, colour from the bending moment */
+    double L = d->L, R = d->R, nose = d->nose;
     enum { NB = 161 };
     float ux[NB], uy[NB], ox[2][NB], oy[2][NB];
     rgba col[NB];
     for (int i = 0; i < NB; i++) {
         double x = L * i / (NB - 1);
         ux[i] = (float)x;
-        uy[i] = (float)U_AT(x);
-        double m = has_bd ? interp_x(r->env_station, bd, r->n_env, x) : 0;
-        col[i] = has_bd ? coolwarm(m / mref) : (rgba){205, 210, 218, 255};
+        uy[i] = (float)def_u(d, x);
+        double m = d->has_bd ? interp_x(r->env_station, d->bd, r->n_env, x) : 0;
+        col[i] = d->has_bd ? coolwarm(m / d->mref) : (rgba){205, 210, 218, 255};
     }
     for (int i = 0; i < NB; i++) {
         int a = i > 0 ? i - 1 : 0, b = i < NB - 1 ? i + 1 : NB - 1;
@@ -621,157 +669,228 @@ static int fig_deformed(fig *f, figctx *c, fa_error *err)
     }
     /* undeformed axis, dashed */
     {
-        float xs[2] = {SX(-0.02 * L), SX(1.02 * L)}, ys[2] = {SY(0), SY(0)}, d[4];
-        int nd = dash_pattern(1, f->lw, d);
-        cv_polyline(cv, xs, ys, 2, f->lw * 0.8f, (rgba){60, 60, 60, 255}, d, nd, NULL);
+        float xs[2] = {SX(-0.02 * L), SX(1.02 * L)}, ys[2] = {SY(0), SY(0)}, dp[4];
+        int nd = dash_pattern(1, f->lw, dp);
+        cv_polyline(cv, xs, ys, 2, f->lw * 0.8f, (rgba){60, 60, 60, 255}, dp, nd, NULL);
     }
     /* deformed centerline, thin dash-dot */
     {
-        float xs[NB], ys[NB], d[4];
+        float xs[NB], ys[NB], dp[4];
         for (int i = 0; i < NB; i++) { xs[i] = SX(ux[i]); ys[i] = SY(uy[i]); }
-        int nd = dash_pattern(2, f->lw * 0.7f, d);
-        cv_polyline(cv, xs, ys, NB, f->lw * 0.6f, (rgba){90, 90, 90, 255}, d, nd, NULL);
+        int nd = dash_pattern(2, f->lw * 0.7f, dp);
+        cv_polyline(cv, xs, ys, NB, f->lw * 0.6f, (rgba){90, 90, 90, 255}, dp, nd, NULL);
     }
     /* outline */
     cv_polyline(cv, ox[0], oy[0], NB, f->lw, C_BLACK, NULL, 0, NULL);
     cv_polyline(cv, ox[1], oy[1], NB, f->lw, C_BLACK, NULL, 0, NULL);
     cv_seg(cv, ox[0][0], oy[0][0], ox[1][0], oy[1][0], f->lw, C_BLACK);
+}
 
-    /* engine at the gimbal, at its angle delta (relative to the local deformed axis) */
-    {
-        double xg = r->gimbal_station, yg = U_AT(xg);
-        double slope = (U_AT(xg + 0.01 * L) - U_AT(xg - 0.01 * L)) / (0.02 * L);
-        double ang = atan(slope) + (isfinite(delta) ? delta * FA_DEG : 0.0);
-        double dx = -cos(ang), dy = -sin(ang), nx = -dy, ny = dx;
-        double ln = 0.09 * L, w0 = 0.10 * D, w1 = 0.28 * D;
-        double P[4][2] = {{xg + nx * w0, yg + ny * w0}, {xg - nx * w0, yg - ny * w0},
-                          {xg + dx * ln - nx * w1, yg + dy * ln - ny * w1},
-                          {xg + dx * ln + nx * w1, yg + dy * ln + ny * w1}};
-        rgba ec = {70, 70, 78, 255};
-        cv_tri(cv, SX(P[0][0]), SY(P[0][1]), SX(P[1][0]), SY(P[1][1]), SX(P[2][0]), SY(P[2][1]), ec);
-        cv_tri(cv, SX(P[0][0]), SY(P[0][1]), SX(P[2][0]), SY(P[2][1]), SX(P[3][0]), SY(P[3][1]), ec);
-        cv_circle(cv, SX(xg), SY(yg), f->lw * 2.0f, C_BLACK);
-        char lab[64];
-        snprintf(lab, sizeof lab, "engine \xce\xb4 = %.2f\xc2\xb0", delta);
-        fig_text(f, SX(xg + dx * ln - 0.02 * L), SY(-R) + f->fs * 1.7f, lab, 0.85f,
-                 FONT_REGULAR, C_TEXT, 0.0f, 0.0f);
-    }
-    /* slosh masses */
+/* The engine at the gimbal, at its angle delta (relative to the local deformed axis). */
+static void deformed_engine(deformed *d)
+{
+    fig *f = d->f;
+    canvas *cv = &f->ctx->cv;
+    double L = d->L, D = d->D, R = d->R, delta = d->delta;
+    double xg = d->r->gimbal_station, yg = def_u(d, xg);
+    double slope = (def_u(d, xg + 0.01 * L) - def_u(d, xg - 0.01 * L)) / (0.02 * L);
+    double ang = atan(slope) + (isfinite(delta) ? delta * FA_DEG : 0.0);
+    double dx = -cos(ang), dy = -sin(ang), nx = -dy, ny = dx;
+    double ln = 0.09 * L, w0 = 0.10 * D, w1 = 0.28 * D;
+    double P[4][2] = {{xg + nx * w0, yg + ny * w0}, {xg - nx * w0, yg - ny * w0},
+                      {xg + dx * ln - nx * w1, yg + dy * ln - ny * w1},
+                      {xg + dx * ln + nx * w1, yg + dy * ln + ny * w1}};
+    rgba ec = {70, 70, 78, 255};
+    cv_tri(cv, SX(P[0][0]), SY(P[0][1]), SX(P[1][0]), SY(P[1][1]), SX(P[2][0]), SY(P[2][1]), ec);
+    cv_tri(cv, SX(P[0][0]), SY(P[0][1]), SX(P[2][0]), SY(P[2][1]), SX(P[3][0]), SY(P[3][1]), ec);
+    cv_circle(cv, SX(xg), SY(yg), f->lw * 2.0f, C_BLACK);
+    char lab[64];
+    snprintf(lab, sizeof lab, "engine \xce\xb4 = %.2f\xc2\xb0", delta);
+    fig_text(f, SX(xg + dx * ln - 0.02 * L), SY(-R) + f->fs * 1.7f, lab, 0.85f,
+             FONT_REGULAR, C_TEXT, 0.0f, 0.0f);
+}
+
+/* The slosh masses at their stations, displaced (exaggerated) from the deformed axis. */
+static void deformed_slosh(deformed *d)
+{
+    fig *f = d->f;
+    const fa_result *r = d->r;
+    canvas *cv = &f->ctx->cv;
+    double D = d->D, R = d->R;
     for (size_t i = 0; r->slosh && r->slosh_station && i < r->n_slosh; i++) {
-        double xs = arr_at(r->slosh_station + i * r->cap_out, k, w, n);
-        double z = arr_at(r->slosh + i * r->cap_out, k, w, n);
+        double xs = arr_at(r->slosh_station + i * r->cap_out, d->k, d->w, d->n);
+        double z = arr_at(r->slosh + i * r->cap_out, d->k, d->w, d->n);
         if (!isfinite(xs)) continue;
-        double y = U_AT(xs) + sfac * z;
+        double y = def_u(d, xs) + d->sfac * z;
         rgba sc = series_rgba(4 + (int)i);
-        cv_circle(cv, SX(xs), SY(y), (float)(0.16 * D * ppu) + 1.0f, C_BLACK);
-        cv_circle(cv, SX(xs), SY(y), (float)(0.16 * D * ppu), sc);
+        cv_circle(cv, SX(xs), SY(y), (float)(0.16 * D * d->ppu) + 1.0f, C_BLACK);
+        cv_circle(cv, SX(xs), SY(y), (float)(0.16 * D * d->ppu), sc);
         char lab[48];
         if (r->slosh_names && r->slosh_names[i][0]) snprintf(lab, sizeof lab, "%.32s", r->slosh_names[i]);
         else snprintf(lab, sizeof lab, "slosh %zu", i + 1);
-        fig_text(f, SX(xs), SY(U_AT(xs) - R) + f->fs * 0.3f, lab, 0.85f, FONT_REGULAR, C_TEXT, 0.5f, 0.0f);
+        fig_text(f, SX(xs), SY(def_u(d, xs) - R) + f->fs * 0.3f, lab, 0.85f, FONT_REGULAR, C_TEXT, 0.5f, 0.0f);
     }
-    /* velocity, wind and air-relative velocity (body axes: rotate inertial vectors by -theta) */
-    {
-        double V = hist_at(r, FA_H_VELOCITY, k, w), gam = hist_at(r, FA_H_GAMMA, k, w) * FA_DEG;
-        double th = hist_at(r, FA_H_THETA, k, w) * FA_DEG, Vw = hist_at(r, FA_H_WIND, k, w);
-        if (isfinite(V) && V > 0 && isfinite(gam) && isfinite(th)) {
-            if (!isfinite(Vw)) Vw = 0;
-            double vi[2] = {V * cos(gam), V * sin(gam)}, wi[2] = {-Vw, 0.0};
-            double ai[2] = {vi[0] - wi[0], vi[1] - wi[1]};
-            double c0 = cos(-th), s0 = sin(-th);
-            double vb[2] = {c0 * vi[0] - s0 * vi[1], s0 * vi[0] + c0 * vi[1]};
-            double ab[2] = {c0 * ai[0] - s0 * ai[1], s0 * ai[0] + c0 * ai[1]};
-            double sc = 0.42 * L / fmax(V, sqrt(ab[0] * ab[0] + ab[1] * ab[1]));
-            double x0 = r->hist[FA_H_XCG] ? hist_at(r, FA_H_XCG, k, w) : 0.5 * L;
-            if (!isfinite(x0)) x0 = 0.5 * L;
-            double y0 = U_AT(x0);
-            float head = f->fs * 0.9f, lw2 = f->lw * 1.4f;
-            float X0 = SX(x0), Y0 = SY(y0);
-            float XV = SX(x0 + vb[0] * sc), YV = SY(y0 + vb[1] * sc);
-            float XA = SX(x0 + ab[0] * sc), YA = SY(y0 + ab[1] * sc);
-            cv_arrow(cv, X0, Y0, XV, YV, lw2, head, series_rgba(0));
-            cv_arrow(cv, X0, Y0, XA, YA, lw2, head, series_rgba(1));
-            cv_arrow(cv, XA, YA, XV, YV, lw2, head * 0.8f, series_rgba(2));
-            legend_item it[3] = {{"velocity (inertial)", 0, 0, 0},
-                                 {"air-relative velocity", 1, 0, 0},
-                                 {"wind", 2, 0, 0}};
-            char l0[80], l1[80], l2[80], uv[32];
-            unit_pretty(uv, sizeof uv, ulabel(r, FA_H_VELOCITY));
-            snprintf(l0, sizeof l0, "velocity %.0f %s", V, uv);
-            snprintf(l1, sizeof l1, "air-relative %.0f %s", sqrt(ai[0] * ai[0] + ai[1] * ai[1]), uv);
-            snprintf(l2, sizeof l2, "wind %.0f %s", Vw, uv);
-            it[0].label = l0; it[1].label = l1; it[2].label = l2;
-            plot_legend(f, &scene, it, 3, 2);
-        }
-    }
-    /* scene frame and notes */
-    {
-        float fw = fmaxf(1.0f, f->lw * 0.6f);
-        rgba e = {170, 170, 170, 255};
-        cv_seg(cv, scene.x0, scene.y0, scene.x1, scene.y0, fw, e);
-        cv_seg(cv, scene.x0, scene.y1, scene.x1, scene.y1, fw, e);
-        cv_seg(cv, scene.x0, scene.y0, scene.x0, scene.y1, fw, e);
-        cv_seg(cv, scene.x1, scene.y0, scene.x1, scene.y1, fw, e);
-        char note[160];
-        snprintf(note, sizeof note, "body axes, nose to the right; lateral deflection \xc3\x97%g; undeformed axis dashed", fac);
-        fig_text(f, scene.x0 + f->fs * 0.5f, scene.y0 + f->fs * 0.5f, note, 0.85f, FONT_REGULAR,
-                 C_TEXT, 0.0f, 0.0f);
-        panel_record(f, &scene);
-    }
-    /* colour bar */
-    if (has_bd) {
-        float bx0 = scene.x1 + f->fs * 1.2f, bx1 = bx0 + f->fs * 1.1f;
-        float by0 = scene.y0 + f->fs * 1.5f, by1 = scene.y1 - f->fs * 0.5f;
-        enum { NCB = 32 };
-        for (int i = 0; i < NCB; i++) {
-            float ya = by1 - (by1 - by0) * i / NCB, yb = by1 - (by1 - by0) * (i + 1) / NCB;
-            rgba ca = coolwarm(-1.0 + 2.0 * i / NCB), cb = coolwarm(-1.0 + 2.0 * (i + 1) / NCB);
-            float q1[6] = {bx0, ya, bx1, ya, bx1, yb};
-            rgba c1[3] = {ca, ca, cb};
-            cv_tri3(cv, q1, c1);
-            float q2[6] = {bx0, ya, bx1, yb, bx0, yb};
-            rgba c2[3] = {ca, cb, cb};
-            cv_tri3(cv, q2, c2);
-        }
-        axis cb;
-        axis_nice(&cb, -mref, mref, 2, 1);
-        char b[64];
-        double vals[3] = {-mref, 0, mref};
-        for (int i = 0; i < 3; i++) {
-            axis_label(&cb, vals[i], b, sizeof b);
-            float y = by1 - (by1 - by0) * (float)(i * 0.5);
-            cv_seg(cv, bx1, y, bx1 + f->fs * 0.3f, y, f->lw * 0.7f, C_AXIS);
-            fig_text(f, bx1 + f->fs * 0.45f, y, b, 0.85f, FONT_REGULAR, C_TEXT, 0.0f, 0.5f);
-        }
-        char ct[96];
-        axis_title(ct, sizeof ct, "M", mu, cb.exp10);
-        {   /* centred on the bar, but kept inside the figure */
-            float tw = text_width(f->ctx, ct, (int)lroundf(f->fs * 0.85f), FONT_REGULAR);
-            float cx = 0.5f * (bx0 + bx1);
-            if (cx + 0.5f * tw > f->W - f->fs * 0.3f) cx = f->W - f->fs * 0.3f - 0.5f * tw;
-            fig_text(f, cx, scene.y0 + f->fs * 0.3f, ct, 0.85f, FONT_REGULAR, C_TEXT, 0.5f, 0.0f);
-        }
+}
 
-        /* side plot: distribution now, envelope dashed */
-        panel_grid(f, &side);
-        if (r->env_max) plot_series(f, &side, r->env_station, r->env_max, r->n_env, 7, 1, 0.8f);
-        if (r->env_min) plot_series(f, &side, r->env_station, r->env_min, r->n_env, 7, 1, 0.8f);
-        plot_series(f, &side, r->env_station, bd, r->n_env, 1, 0, 1.2f);
-        panel_frame(f, &side);
-        char l0[64];
-        snprintf(l0, sizeof l0, "at t = %.2f s", t);
-        legend_item it[2] = {{l0, 1, 0, 0}, {"flight envelope", 7, 1, 0}};
-        plot_legend(f, &side, it, r->env_max ? 2 : 1, 0);
+/* Velocity, wind and air-relative velocity at the c.g. (body axes: inertial vectors rotated
+ * by -theta), with their legend. */
+static void deformed_velocities(deformed *d)
+{
+    fig *f = d->f;
+    const fa_result *r = d->r;
+    canvas *cv = &f->ctx->cv;
+    size_t k = d->k;
+    double w = d->w, L = d->L;
+    double V = hist_at(r, FA_H_VELOCITY, k, w), gam = hist_at(r, FA_H_GAMMA, k, w) * FA_DEG;
+    double th = hist_at(r, FA_H_THETA, k, w) * FA_DEG, Vw = hist_at(r, FA_H_WIND, k, w);
+    if (!(isfinite(V) && V > 0 && isfinite(gam) && isfinite(th))) return;
+    if (!isfinite(Vw)) Vw = 0;
+    double vi[2] = {V * cos(gam), V * sin(gam)}, wi[2] = {-Vw, 0.0};
+    double ai[2] = {vi[0] - wi[0], vi[1] - wi[1]};
+    double c0 = cos(-th), s0 = sin(-th);
+    double vb[2] = {c0 * vi[0] - s0 * vi[1], s0 * vi[0] + c0 * vi[1]};
+    double ab[2] = {c0 * ai[0] - s0 * ai[1], s0 * ai[0] + c0 * ai[1]};
+    double sc = 0.42 * L / fmax(V, sqrt(ab[0] * ab[0] + ab[1] * ab[1]));
+    double x0 = r->hist[FA_H_XCG] ? hist_at(r, FA_H_XCG, k, w) : 0.5 * L;
+    if (!isfinite(x0)) x0 = 0.5 * L;
+    double y0 = def_u(d, x0);
+    float head = f->fs * 0.9f, lw2 = f->lw * 1.4f;
+    float X0 = SX(x0), Y0 = SY(y0);
+    float XV = SX(x0 + vb[0] * sc), YV = SY(y0 + vb[1] * sc);
+    float XA = SX(x0 + ab[0] * sc), YA = SY(y0 + ab[1] * sc);
+    cv_arrow(cv, X0, Y0, XV, YV, lw2, head, series_rgba(0));
+    cv_arrow(cv, X0, Y0, XA, YA, lw2, head, series_rgba(1));
+    cv_arrow(cv, XA, YA, XV, YV, lw2, head * 0.8f, series_rgba(2));
+    legend_item it[3] = {{"velocity (inertial)", 0, 0, 0},
+                         {"air-relative velocity", 1, 0, 0},
+                         {"wind", 2, 0, 0}};
+    char l0[80], l1[80], l2[80], uv[32];
+    unit_pretty(uv, sizeof uv, ulabel(r, FA_H_VELOCITY));
+    snprintf(l0, sizeof l0, "velocity %.0f %s", V, uv);
+    snprintf(l1, sizeof l1, "air-relative %.0f %s", sqrt(ai[0] * ai[0] + ai[1] * ai[1]), uv);
+    snprintf(l2, sizeof l2, "wind %.0f %s", Vw, uv);
+    it[0].label = l0; it[1].label = l1; it[2].label = l2;
+    plot_legend(f, &d->scene, it, 3, 2);
+}
+
+/* The scene's frame and its note. */
+static void deformed_frame(deformed *d)
+{
+    fig *f = d->f;
+    canvas *cv = &f->ctx->cv;
+    const panel *scene = &d->scene;
+    float fw = fmaxf(1.0f, f->lw * 0.6f);
+    rgba e = {170, 170, 170, 255};
+    cv_seg(cv, scene->x0, scene->y0, scene->x1, scene->y0, fw, e);
+    cv_seg(cv, scene->x0, scene->y1, scene->x1, scene->y1, fw, e);
+    cv_seg(cv, scene->x0, scene->y0, scene->x0, scene->y1, fw, e);
+    cv_seg(cv, scene->x1, scene->y0, scene->x1, scene->y1, fw, e);
+    char note[160];
+    snprintf(note, sizeof note, "body axes, nose to the right; lateral deflection \xc3\x97%g; undeformed axis dashed", d->fac);
+    fig_text(f, scene->x0 + f->fs * 0.5f, scene->y0 + f->fs * 0.5f, note, 0.85f, FONT_REGULAR,
+             C_TEXT, 0.0f, 0.0f);
+    panel_record(f, &d->scene);
+}
+
+/* The colour bar of the bending moment, right of the scene. */
+static void deformed_colour_bar(deformed *d)
+{
+    fig *f = d->f;
+    canvas *cv = &f->ctx->cv;
+    const panel *scene = &d->scene;
+    double mref = d->mref;
+    float bx0 = scene->x1 + f->fs * 1.2f, bx1 = bx0 + f->fs * 1.1f;
+    float by0 = scene->y0 + f->fs * 1.5f, by1 = scene->y1 - f->fs * 0.5f;
+    enum { NCB = 32 };
+    for (int i = 0; i < NCB; i++) {
+        float ya = by1 - (by1 - by0) * i / NCB, yb = by1 - (by1 - by0) * (i + 1) / NCB;
+        rgba ca = coolwarm(-1.0 + 2.0 * i / NCB), cb = coolwarm(-1.0 + 2.0 * (i + 1) / NCB);
+        float q1[6] = {bx0, ya, bx1, ya, bx1, yb};
+        rgba c1[3] = {ca, ca, cb};
+        cv_tri3(cv, q1, c1);
+        float q2[6] = {bx0, ya, bx1, yb, bx0, yb};
+        rgba c2[3] = {ca, cb, cb};
+        cv_tri3(cv, q2, c2);
+    }
+    axis cb;
+    axis_nice(&cb, -mref, mref, 2, 1);
+    char b[64];
+    double vals[3] = {-mref, 0, mref};
+    for (int i = 0; i < 3; i++) {
+        axis_label(&cb, vals[i], b, sizeof b);
+        float y = by1 - (by1 - by0) * (float)(i * 0.5);
+        cv_seg(cv, bx1, y, bx1 + f->fs * 0.3f, y, f->lw * 0.7f, C_AXIS);
+        fig_text(f, bx1 + f->fs * 0.45f, y, b, 0.85f, FONT_REGULAR, C_TEXT, 0.0f, 0.5f);
+    }
+    char ct[96];
+    axis_title(ct, sizeof ct, "M", d->mu, cb.exp10);
+    /* centred on the bar, but kept inside the figure */
+    float tw = text_width(f->ctx, ct, (int)lroundf(f->fs * 0.85f), FONT_REGULAR);
+    float cx = 0.5f * (bx0 + bx1);
+    if (cx + 0.5f * tw > f->W - f->fs * 0.3f) cx = f->W - f->fs * 0.3f - 0.5f * tw;
+    fig_text(f, cx, scene->y0 + f->fs * 0.3f, ct, 0.85f, FONT_REGULAR, C_TEXT, 0.5f, 0.0f);
+}
+
+/* The side plot: the distribution at t, the flight envelope dashed. */
+static void deformed_side(deformed *d)
+{
+    fig *f = d->f;
+    const fa_result *r = d->r;
+    panel *side = &d->side;
+    panel_grid(f, side);
+    if (r->env_max) plot_series(f, side, r->env_station, r->env_max, r->n_env, 7, 1, 0.8f);
+    if (r->env_min) plot_series(f, side, r->env_station, r->env_min, r->n_env, 7, 1, 0.8f);
+    plot_series(f, side, r->env_station, d->bd, r->n_env, 1, 0, 1.2f);
+    panel_frame(f, side);
+    char l0[64];
+    snprintf(l0, sizeof l0, "at t = %.2f s", d->t);
+    legend_item it[2] = {{l0, 1, 0, 0}, {"flight envelope", 7, 1, 0}};
+    plot_legend(f, side, it, r->env_max ? 2 : 1, 0);
+}
+
+static int fig_deformed(fig *f, figctx *c, fa_error *err)
+{
+    const fa_result *r = c->r;
+    if (!(r->length > 0) || !(r->diameter > 0)) {
+        fa_error_set(err, FA_EINVAL, "figure", "figure 'deformed': the result has no vehicle geometry (length, diameter)");
+        return FA_EINVAL;
+    }
+    deformed dd, *d = &dd;
+    memset(d, 0, sizeof *d);
+    d->f = f;
+    d->r = r;
+    d->n = r->n_out;
+    d->L = r->length;
+    d->D = r->diameter;
+    d->R = 0.5 * d->D;
+    d->nose = r->nose_length > 0 && r->nose_length < d->L ? r->nose_length : 0.0;
+    d->nm = (r->mode_q && have_shapes(r)) ? r->n_modes : 0;
+    deformed_time(d, c->p);
+    deformed_scales(d, c->p);
+    int rc = deformed_bending(d, c, err);
+    if (rc) return rc;
+    deformed_title(d);
+    deformed_layout(d);
+    canvas *cv = &f->ctx->cv;
+    rgba sky = {247, 249, 252, 255};
+    cv_rect(cv, d->scene.x0, d->scene.y0, d->scene.x1, d->scene.y1, sky);
+    deformed_body(d);
+    deformed_engine(d);
+    deformed_slosh(d);
+    deformed_velocities(d);
+    deformed_frame(d);
+    if (d->has_bd) {
+        deformed_colour_bar(d);
+        deformed_side(d);
     } else {
-        fig_text(f, 0.5f * (scene.x0 + scene.x1), scene.y1 + f->fs * 1.0f,
+        fig_text(f, 0.5f * (d->scene.x0 + d->scene.x1), d->scene.y1 + f->fs * 1.0f,
                  "(no bending-moment distribution in the result)", 0.9f, FONT_REGULAR, C_TEXT, 0.5f, 0.0f);
     }
-#undef U_AT
-#undef SX
-#undef SY
-    (void)mu2;
     return FA_OK;
 }
+
+#undef SX
+#undef SY
 
 /* -------------------------------------------------------------------------------------- */
 
