@@ -14,21 +14,29 @@
 #include "api/api.h"
 #include "render/render.h"
 
-static const char plot_usage[] =
-    "usage: flexascent plot RESULT.json --figure NAME -o FILE.png\n"
-    "         [--width W] [--height H] [--time T] [--t0 T0] [--t1 T1] [--normalize]\n"
-    "         [--exaggeration X]\n"
-    "figures: wind trajectory attitude modes slosh bending bending-envelope deformed\n"
-    "  --width/--height  pixels, 16..8192 (default 1200x800)\n"
-    "  --time T          deformed: flight time in s (default: time of max q)\n"
-    "  --t0/--t1         bending: time window in s (expanded view)\n"
-    "  --normalize       bending: each station divided by its peak\n"
-    "  --exaggeration X  deformed: deflection scale (default automatic)\n";
+#define STR_(x) #x
+#define STR(x) STR_(x)
+
+static void usage(FILE *f)
+{
+    fputs("usage: flexascent plot RESULT.json --figure NAME -o FILE.png\n"
+          "         [--width W] [--height H] [--time T] [--t0 T0] [--t1 T1] [--normalize]\n"
+          "         [--exaggeration X]\n"
+          "figures:", f);
+    for (const char *const *n = render_figure_names; *n; n++) fprintf(f, " %s", *n);
+    fputs("\n"
+          "  --width/--height  pixels, " STR(RENDER_SIZE_MIN) ".." STR(RENDER_SIZE_MAX)
+          " (default " STR(RENDER_DEFAULT_WIDTH) "x" STR(RENDER_DEFAULT_HEIGHT) ")\n"
+          "  --time T          deformed: flight time in s (default: time of max q)\n"
+          "  --t0/--t1         bending: time window in s (expanded view)\n"
+          "  --normalize       bending: each station divided by its peak\n"
+          "  --exaggeration X  deformed: deflection scale (default automatic)\n", f);
+}
 
 static int bad(const char *msg)
 {
     if (msg) fprintf(stderr, "flexascent plot: %s\n", msg);
-    fputs(plot_usage, stderr);
+    usage(stderr);
     return 2;
 }
 
@@ -53,7 +61,7 @@ int cli_plot(int argc, char **argv)
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         double v;
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) { fputs(plot_usage, stdout); return 0; }
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) { usage(stdout); return 0; }
         else if (!strcmp(a, "--normalize")) p.normalize = 1;
         else if (!strcmp(a, "--figure") || !strcmp(a, "-f") || !strcmp(a, "-o") ||
                  !strcmp(a, "--output") || !strcmp(a, "--width") || !strcmp(a, "--height") ||

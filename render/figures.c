@@ -1,4 +1,5 @@
-/* Figures from an fa_result (names in render_figure_names). */
+/* Figures from an fa_result: one builder per figure, listed once in FIGURES (which also gives
+ * render_figure_names). */
 #include "plot.h"
 
 #include <math.h>
@@ -894,6 +895,45 @@ static int fig_deformed(fig *f, figctx *c, fa_error *err)
 
 /* -------------------------------------------------------------------------------------- */
 
+/* The figures, in the order the documentation lists them: name, builder. */
+#define FIGURES(X)                                                                            \
+    X("wind", fig_wind)                                                                       \
+    X("trajectory", fig_trajectory)                                                           \
+    X("attitude", fig_attitude)                                                               \
+    X("modes", fig_modes)                                                                     \
+    X("slosh", fig_slosh)                                                                     \
+    X("bending", fig_bending)                                                                 \
+    X("bending-envelope", fig_envelope)                                                       \
+    X("deformed", fig_deformed)
+
+const char *const render_figure_names[] = {
+#define FIG_NAME(name, build) name,
+    FIGURES(FIG_NAME)
+#undef FIG_NAME
+    NULL};
+
+static const struct {
+    const char *name;
+    int (*build)(fig *f, figctx *c, fa_error *err);
+} figures[] = {
+#define FIG_ENTRY(name, build) {name, build},
+    FIGURES(FIG_ENTRY)
+#undef FIG_ENTRY
+};
+
+int fig_index(const char *name, fa_error *err)
+{
+    for (size_t i = 0; name && i < sizeof figures / sizeof figures[0]; i++)
+        if (!strcmp(figures[i].name, name)) return (int)i;
+    char known[256] = "";
+    size_t o = 0;
+    for (size_t i = 0; i < sizeof figures / sizeof figures[0] && o < sizeof known; i++)
+        o += (size_t)snprintf(known + o, sizeof known - o, "%s%s", i ? ", " : "", figures[i].name);
+    fa_error_set(err, FA_EINVAL, "figure", "unknown figure '%s' (known: %s)",
+                 name ? name : "(null)", known);
+    return -1;
+}
+
 int fig_build(render_ctx *ctx, const fa_result *r, const char *figure, const render_params *p,
               fa_error *err)
 {
@@ -920,21 +960,11 @@ int fig_build(render_ctx *ctx, const fa_result *r, const char *figure, const ren
         c.k0 = k0;
         c.k1 = k1;
     }
+    int i = fig_index(figure, err);
+    if (i < 0) return FA_EINVAL;
     fig f;
     fig_begin(&f, ctx, p->width, p->height);
-    int rc;
-    if (!strcmp(figure, "wind")) rc = fig_wind(&f, &c, err);
-    else if (!strcmp(figure, "trajectory")) rc = fig_trajectory(&f, &c, err);
-    else if (!strcmp(figure, "attitude")) rc = fig_attitude(&f, &c, err);
-    else if (!strcmp(figure, "modes")) rc = fig_modes(&f, &c, err);
-    else if (!strcmp(figure, "slosh")) rc = fig_slosh(&f, &c, err);
-    else if (!strcmp(figure, "bending")) rc = fig_bending(&f, &c, err);
-    else if (!strcmp(figure, "bending-envelope")) rc = fig_envelope(&f, &c, err);
-    else if (!strcmp(figure, "deformed")) rc = fig_deformed(&f, &c, err);
-    else {
-        fa_error_set(err, FA_EINVAL, "figure", "unknown figure '%s'", figure);
-        rc = FA_EINVAL;
-    }
+    int rc = figures[i].build(&f, &c, err);
     free(c.tmp);
     if (rc == FA_OK && ctx->cv.oom) {
         fa_error_set(err, FA_ENOMEM, "render", "out of memory building the figure");

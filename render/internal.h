@@ -170,6 +170,8 @@ int png_encode_rgb(const unsigned char *rgb_bottom_up, int w, int h, unsigned ch
                    size_t *len, fa_error *err);
 
 /* figures.c */
+/* Index of the figure called name in the figure list; -1 with err (naming the known ones). */
+int fig_index(const char *name, fa_error *err);
 int fig_build(render_ctx *ctx, const fa_result *r, const char *figure, const render_params *p,
               fa_error *err);
 

@@ -8,15 +8,11 @@
 #include <string.h>
 #include <time.h>
 
-const char *const render_figure_names[] = {
-    "wind", "trajectory", "attitude", "modes", "slosh", "bending", "bending-envelope",
-    "deformed", NULL};
-
 void render_params_init(render_params *p)
 {
     memset(p, 0, sizeof *p);
-    p->width = 1200;
-    p->height = 800;
+    p->width = RENDER_DEFAULT_WIDTH;
+    p->height = RENDER_DEFAULT_HEIGHT;
     p->time = NAN;
     p->t0 = NAN;
     p->t1 = NAN;
@@ -66,13 +62,6 @@ int render_last_layout(const render_ctx *ctx, render_panel_info *panels, int max
     return ctx->n_panels;
 }
 
-static int known_figure(const char *name)
-{
-    for (int i = 0; render_figure_names[i]; i++)
-        if (!strcmp(render_figure_names[i], name)) return 1;
-    return 0;
-}
-
 int render_figure_png(render_ctx *ctx, const fa_result *r, const char *figure,
                       const render_params *p, unsigned char **png, size_t *png_len,
                       fa_error *err)
@@ -81,19 +70,17 @@ int render_figure_png(render_ctx *ctx, const fa_result *r, const char *figure,
     if (png_len) *png_len = 0;
     if (!ctx) { fa_error_set(err, FA_EINVAL, "ctx", "no render context"); return FA_EINVAL; }
     if (!png || !png_len) { fa_error_set(err, FA_EINVAL, "png", "NULL output pointer"); return FA_EINVAL; }
-    if (!figure || !known_figure(figure)) {
-        fa_error_set(err, FA_EINVAL, "figure", "unknown figure '%s' (known: wind, trajectory, attitude, modes, slosh, bending, bending-envelope, deformed)",
-                     figure ? figure : "(null)");
-        return FA_EINVAL;
-    }
+    if (fig_index(figure, err) < 0) return FA_EINVAL;
     render_params def;
     if (!p) { render_params_init(&def); p = &def; }
-    if (p->width < 16 || p->width > 8192) {
-        fa_error_set(err, FA_EINVAL, "width", "width %d is outside 16..8192", p->width);
+    if (p->width < RENDER_SIZE_MIN || p->width > RENDER_SIZE_MAX) {
+        fa_error_set(err, FA_EINVAL, "width", "width %d is outside %d..%d", p->width,
+                     RENDER_SIZE_MIN, RENDER_SIZE_MAX);
         return FA_EINVAL;
     }
-    if (p->height < 16 || p->height > 8192) {
-        fa_error_set(err, FA_EINVAL, "height", "height %d is outside 16..8192", p->height);
+    if (p->height < RENDER_SIZE_MIN || p->height > RENDER_SIZE_MAX) {
+        fa_error_set(err, FA_EINVAL, "height", "height %d is outside %d..%d", p->height,
+                     RENDER_SIZE_MIN, RENDER_SIZE_MAX);
         return FA_EINVAL;
     }
     if (!r) { fa_error_set(err, FA_EINVAL, "result", "no result"); return FA_EINVAL; }

@@ -13,18 +13,25 @@ extern "C" {
 
 typedef struct render_ctx render_ctx;   /* GL context + FreeType library; one per thread */
 
+/* Figure size in pixels: the bounds (render_figure_png refuses others) and the default. */
+#define RENDER_SIZE_MIN 16
+#define RENDER_SIZE_MAX 8192
+#define RENDER_DEFAULT_WIDTH 1200
+#define RENDER_DEFAULT_HEIGHT 800
+
 typedef struct {
-    int width, height;      /* pixels; 16..8192 */
+    int width, height;      /* pixels; RENDER_SIZE_MIN..RENDER_SIZE_MAX */
     double time;            /* `deformed`: flight time (NaN = time of max q) */
     double t0, t1;          /* `bending`: time window (NaN = whole flight) */
     int normalize;          /* `bending`: divide by the peak */
     double exaggeration;    /* `deformed`: deflection scale (0 = automatic) */
 } render_params;
 
-void render_params_init(render_params *p); /* 1200x800, NaN times, automatic scale */
+/* The defaults: RENDER_DEFAULT_WIDTH x _HEIGHT, NaN times, automatic scale. */
+void render_params_init(render_params *p);
 
-/* Figure names: wind, trajectory, attitude, modes, slosh, bending, bending-envelope, deformed.
- * NULL-terminated list. */
+/* The figures' names, NULL-terminated, in documentation order (docs/render.md): the one list
+ * (the CLI and the daemon take theirs from here). */
 extern const char *const render_figure_names[];
 
 /* Create a context for the calling thread (it is made current there only). */
