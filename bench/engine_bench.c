@@ -10,7 +10,7 @@
 #include <time.h>
 
 #include "api/api.h"
-#include "engine/internal.h"
+#include "engine/flexascent.h"
 
 static double now(void)
 {
@@ -58,51 +58,50 @@ static void rhs_cost(const fa_spec *s, double t_mid, double *ns_moving, double *
     fa_spec sp = *s;
     sp.t_final = t_mid;
     sp.compare_rigid = 0;
-    fa_model m;
+    fa_system *sys = NULL;
     fa_error err;
-    if (sp.ref_area <= 0) sp.ref_area = FA_PI * sp.diameter * sp.diameter / 4;
-    if (fa_model_build(&m, &sp, NULL, &err)) return;
-    fa_eom w = {0};
-    w.m = &m;
+    if (fa_system_create(&sp, NULL, &sys, &err)) return;
+    const fa_ode_system *ode = fa_system_ode(sys);
+    const fa_layout *lay = fa_system_layout(sys);
     double y[64] = {0}, dy[64];
     y[FA_Y_H] = 36000;
     y[FA_Y_VX] = 1600;
     y[FA_Y_VY] = -50;
     y[FA_Y_THETA] = 0.95;
-    for (size_t i = 0; i < m.n_modes; i++) y[m.lay.q + i] = 0.05 / (double)(i + 1);
+    for (size_t i = 0; i < lay->n_modes; i++) y[lay->q + i] = 0.05 / (double)(i + 1);
     int n = 200000;
     double t0 = now();
-    for (int k = 0; k < n; k++) fa_eom_rhs(t_mid + 1e-6 * k, y, dy, &w);
+    for (int k = 0; k < n; k++) ode->rhs(t_mid + 1e-6 * k, y, dy, ode->params);
     *ns_moving = (now() - t0) / n * 1e9;
     t0 = now();
-    for (int k = 0; k < n; k++) fa_eom_rhs(t_mid, y, dy, &w);
+    for (int k = 0; k < n; k++) ode->rhs(t_mid, y, dy, ode->params);
     *ns_same = (now() - t0) / n * 1e9;
-    fa_model_free(&m);
+    fa_system_free(&sys);
 }
 
 static void eigen_cost(const fa_spec *s)
 {
     fa_spec sp = *s;
     sp.compare_rigid = 0;
-    if (sp.ref_area <= 0) sp.ref_area = FA_PI * sp.diameter * sp.diameter / 4;
     sp.pitch_kind = FA_PITCH_TABLE; /* model only: skip the pitch reference */
     static double zx[1] = {0}, zy[1] = {1.5};
     sp.pitch_table = (fa_table){1, zx, zy};
     sp.t_final = 1e9; /* every table time (a flight computes only those it reaches) */
-    fa_model m;
+    sp.output_interval = 1e6; /* within FA_MAX_SAMPLES of that t_final (the spec is checked) */
+    fa_system *sys = NULL;
     fa_error err;
     sp.n_modes = 0;
     double t0 = now();
     for (int k = 0; k < 20; k++) {
-        fa_model_build(&m, &sp, NULL, &err);
-        fa_model_free(&m);
+        fa_system_create(&sp, NULL, &sys, &err);
+        fa_system_free(&sys);
     }
     double rigid = (now() - t0) / 20;
     sp.n_modes = s->n_modes;
     t0 = now();
     for (int k = 0; k < 20; k++) {
-        fa_model_build(&m, &sp, NULL, &err);
-        fa_model_free(&m);
+        fa_system_create(&sp, NULL, &sys, &err);
+        fa_system_free(&sys);
     }
     double flex = (now() - t0) / 20;
     printf("  model build: %.2f ms rigid, %.2f ms with %zu modes at %zu table times -> "

@@ -111,7 +111,7 @@ static int work_alloc(beam_work *b, const fa_alloc *al, size_t nd, size_t want)
 
 /* Stiffness and consistent mass of the Hermite elements (mass em, stiffness ei per
  * element), the point masses and inertias through the shape functions; copies kept. */
-static void assemble(const fa_model *m, const double *em, const double *ei, beam_work *b)
+static void assemble(const eng_model *m, const double *em, const double *ei, beam_work *b)
 {
     size_t ld = b->ld, nd = b->nd;
     for (size_t e = 0; e < m->ne; e++) {
@@ -130,10 +130,10 @@ static void assemble(const fa_model *m, const double *em, const double *ei, beam
         add_band(b->mb, ld, 2 * e, M);
     }
     for (size_t p = 0; p < m->np; p++) {
-        size_t e = fa_mesh_element(m, m->pts[p].x);
+        size_t e = eng_mesh_element(m, m->pts[p].x);
         double l = m->x[e + 1] - m->x[e];
         double N[4], dN[4], P[4][4];
-        fa_hermite(m->pts[p].x - m->x[e], l, N, dN);
+        eng_hermite(m->pts[p].x - m->x[e], l, N, dN);
         for (int r = 0; r < 4; r++)
             for (int c = 0; c < 4; c++)
                 P[r][c] = m->pts[p].mass * N[r] * N[c] + m->pts[p].inertia * dN[r] * dN[c];
@@ -244,12 +244,12 @@ static size_t pick_mode(const beam_work *b, size_t nn, size_t k, const double *p
 
 /* Mode zc scaled to unit deflection at the gimbal (or, near a node there, to unit peak with
  * the sign of the previous time's mode k) into o. */
-static void normalize(const fa_model *m, const double *zc, size_t k, const double *prev,
+static void normalize(const eng_model *m, const double *zc, size_t k, const double *prev,
                       double *o)
 {
     size_t nn = m->nn, nd = 2 * nn;
     double wg, peak = 0;
-    fa_field_eval(m, zc, m->spec->gimbal_station, &wg, NULL);
+    eng_field_eval(m, zc, m->spec->gimbal_station, &wg, NULL);
     for (size_t s = 0; s < nn; s++) peak = fmax(peak, fabs(zc[2 * s]));
     double scale;
     if (fabs(wg) >= GIMBAL_NODE_FRACTION * peak) {
@@ -266,8 +266,8 @@ static void normalize(const fa_model *m, const double *zc, size_t k, const doubl
     for (size_t d = 0; d < nd; d++) o[d] = zc[d] * scale;
 }
 
-int fa_beam_modes(const fa_model *m, const double *em, const double *ei, size_t n_modes,
-                  const double *prev, double *out, double *omega2, double *gmass, fa_error *err)
+int eng_beam_modes(const eng_model *m, const double *em, const double *ei, size_t n_modes,
+                   const double *prev, double *out, double *omega2, double *gmass, fa_error *err)
 {
     size_t nn = m->nn, nd = 2 * nn;
     size_t want = n_modes + 2;

@@ -21,7 +21,7 @@
 /* Diagonal floor of a slosh mass relative to the vehicle mass (only for a drained tank). */
 #define SLOSH_MASS_FLOOR 1e-12
 
-/* Aerodynamic integrals of one (table time, Mach) record: fa_aero_layout.len at most. */
+/* Aerodynamic integrals of one (table time, Mach) record: eng_aero_layout.len at most. */
 #define AERO_MAX (3 + 4 * FA_MAX_MODES + 2 * FA_MAX_MODES * FA_MAX_MODES)
 
 /* ---- linear algebra --------------------------------------------------------------------- */
@@ -67,10 +67,10 @@ static void cholesky_solve(const double *L, double *b, size_t n)
  * zeroed here), its rows and columns [Vy, theta, q[n], zeta[m]] starting at index off: the
  * baseline matrix is this block alone (off 0), the full equations' matrix has the axial
  * velocity before it (off 1) and adds their state-dependent terms. */
-static inline void mass_block(const fa_model *m, const double *row, double M, double xcg,
+static inline void mass_block(const eng_model *m, const double *row, double M, double xcg,
                               double I, size_t off, size_t na, double *A)
 {
-    const fa_row_layout *rl = &m->rl;
+    const eng_row_layout *rl = &m->rl;
     const size_t n = m->n_modes, ns = m->n_slosh;
     const size_t iy = off, it = off + 1, iq = off + 2, iz = off + 2 + n;
     memset(A, 0, na * na * sizeof *A);
@@ -103,12 +103,12 @@ static inline void mass_block(const fa_model *m, const double *row, double M, do
 
 /* The time row at tw, the mass totals and, for the baseline equations, the factored mass
  * matrix, cached until the table time changes (the RK stages share times). */
-static inline int tables_at(fa_eom *w, double tw)
+static inline int tables_at(eng_eom *w, double tw)
 {
     if (w->cache_valid && w->cache_tw == tw) return 0;
-    const fa_model *m = w->m;
-    fa_model_row(m, tw, &w->hint_t, w->row, NULL, NULL);
-    fa_row_totals(m, w->row, &w->mass, &w->xcg, &w->inertia);
+    const eng_model *m = w->m;
+    eng_model_row(m, tw, &w->hint_t, w->row, NULL, NULL);
+    eng_row_totals(m, w->row, &w->mass, &w->xcg, &w->inertia);
     w->cache_valid = 0;
     if (m->spec->equations != FA_EQ_FULL) { /* the full equations factor their own matrix */
         size_t na = 2 + m->n_modes + m->n_slosh;
@@ -159,9 +159,9 @@ typedef struct {
     double alpha_r;    /* air-relative angle of attack of the rigid body */
 } eom_air;
 
-static inline void air_data(fa_eom *w, double t, const eom_state *st, eom_air *air)
+static inline void air_data(eng_eom *w, double t, const eom_state *st, eom_air *air)
 {
-    const fa_model *m = w->m;
+    const eng_model *m = w->m;
     const fa_spec *s = m->spec;
     fa_atmosphere(s->frozen ? s->launch_altitude : st->h, m->units, &air->at);
     double vw = s->wind.n ? fa_table_eval(&s->wind, st->h, &w->hint_wind) : 0.0;
@@ -196,9 +196,9 @@ typedef struct {
 } eom_forces;
 
 /* The aerodynamic integrals at (tw, mach): bilinear in table time and Mach. */
-static inline void aero_integrals(fa_eom *w, double tw, double mach, double *ar)
+static inline void aero_integrals(eng_eom *w, double tw, double mach, double *ar)
 {
-    const fa_model *m = w->m;
+    const eng_model *m = w->m;
     size_t al = m->al.len, im = 0;
     double wm = 0;
     if (m->nm > 1) {
@@ -227,11 +227,11 @@ static inline void aero_integrals(fa_eom *w, double tw, double mach, double *ar)
 
 /* Aerodynamic normal force, moment and modal forces (MODEL.md §5.1) from the integrals ar;
  * the axial force from the axial coefficient. */
-static inline void aero_forces(const fa_model *m, const double *ar, const eom_air *air,
+static inline void aero_forces(const eng_model *m, const double *ar, const eom_air *air,
                                const eom_state *st, double xcg, eom_forces *F)
 {
     const fa_spec *s = m->spec;
-    const fa_aero_layout *A = &m->al;
+    const eng_aero_layout *A = &m->al;
     const size_t n = m->n_modes;
     const double *q = st->q, *qd = st->qd;
     double thd = st->thd, alpha_r = air->alpha_r, Sref = s->ref_area;
@@ -259,16 +259,16 @@ static inline void aero_forces(const fa_model *m, const double *ar, const eom_ai
 
 /* Thrust, gimbal and engine inertia (MODEL.md §5.3); the totals, the axial acceleration,
  * gravity at the altitude, and the modal forces of the gimbal loads. */
-static inline void thrust_forces(fa_eom *w, double t, const eom_state *st, const eom_air *air,
+static inline void thrust_forces(eng_eom *w, double t, const eom_state *st, const eom_air *air,
                                  const double *row, double M, double xcg, eom_forces *F)
 {
-    const fa_model *m = w->m;
+    const eng_model *m = w->m;
     const fa_spec *s = m->spec;
-    const fa_row_layout *rl = &m->rl;
+    const eng_row_layout *rl = &m->rl;
     const size_t n = m->n_modes;
     const double *q = st->q;
     double dl = st->dl, dldd = st->dldd;
-    double T = fa_thrust(s, t, air->at.pressure, &w->hint_thrust);
+    double T = eng_thrust(s, t, air->at.pressure, &w->hint_thrust);
     double Tc = s->gimbaled_fraction * T;
     double lc = xcg - s->gimbal_station;
     double ug = 0;
@@ -316,10 +316,10 @@ static inline void thrust_forces(fa_eom *w, double t, const eom_state *st, const
 
 /* Slosh mass k's spring and damper at the axial acceleration ax (a tank's frequency scales
  * with ax, MODEL.md §10.1; a given slosh mass has its own). */
-static inline void slosh_spring(const fa_model *m, const double *row, size_t k, double ax,
+static inline void slosh_spring(const eng_model *m, const double *row, size_t k, double ax,
                                 double *kk, double *ck)
 {
-    const fa_row_layout *rl = &m->rl;
+    const eng_row_layout *rl = &m->rl;
     double mk = row[rl->sl_mass + k];
     double w2 = m->slosh_scaled[k] ? row[rl->sl_k + k] * fmax(ax, 0.0) : row[rl->sl_k + k];
     *kk = mk * w2;
@@ -330,12 +330,12 @@ static inline void slosh_spring(const fa_model *m, const double *row, size_t k, 
 
 /* Baseline equations (MODEL.md §6.3): the right-hand side [Vy', theta'', q''[n], zeta''[m]]
  * solved with the cached factor into acc; the slosh forces and couples into aux. */
-static inline void solve_baseline(const fa_eom *w, const double *row, const eom_state *st,
-                                  const eom_forces *F, double *acc, fa_aux *aux)
+static inline void solve_baseline(const eng_eom *w, const double *row, const eom_state *st,
+                                  const eom_forces *F, double *acc, eng_aux *aux)
 {
-    const fa_model *m = w->m;
+    const eng_model *m = w->m;
     const fa_spec *s = m->spec;
-    const fa_row_layout *rl = &m->rl;
+    const eng_row_layout *rl = &m->rl;
     const size_t n = m->n_modes, ns = m->n_slosh;
     const size_t iy = 0, it = 1, iq = 2, iz = 2 + n;
     const double *q = st->q, *qd = st->qd, *z = st->z, *zd = st->zd;
@@ -366,19 +366,19 @@ static inline void solve_baseline(const fa_eom *w, const double *row, const eom_
  * state through S_y = sum m_k y_k and the q_i.  No caching (state-dependent).  The slosh
  * stiffness uses a_x = F_x/M (the §6.3 value) to avoid an algebraic loop.  Writes Vx' to
  * *vxdot and the rest to acc [2+n+m]; the slosh forces and couples into aux (as baseline). */
-static inline int solve_full(const fa_eom *w, const double *row, const eom_state *st,
-                             const eom_forces *F, double *vxdot, double *acc, fa_aux *aux)
+static inline int solve_full(const eng_eom *w, const double *row, const eom_state *st,
+                             const eom_forces *F, double *vxdot, double *acc, eng_aux *aux)
 {
-    const fa_model *m = w->m;
+    const eng_model *m = w->m;
     const fa_spec *s = m->spec;
-    const fa_row_layout *rl = &m->rl;
+    const eng_row_layout *rl = &m->rl;
     const size_t n = m->n_modes, ns = m->n_slosh, na = 3 + n + ns;
     const size_t ix = 0, iy = 1, it = 2, iq = 3, iz = 3 + n;
     const double *q = st->q, *qd = st->qd, *z = st->z, *zd = st->zd;
     double M = w->mass, g = F->g, ax = F->ax;
     double thd = st->thd, vx = st->vx, vy = st->vy;
     double cth = st->cth, sth = st->sth, n0 = thd * vx + g * cth;
-    double A[(FA_MAX_ACC + 1) * (FA_MAX_ACC + 1)], b[FA_MAX_ACC + 1];
+    double A[(ENG_MAX_ACC + 1) * (ENG_MAX_ACC + 1)], b[ENG_MAX_ACC + 1];
     mass_block(m, row, M, w->xcg, w->inertia, 1, na, A);
     double Sy = 0, Syd = 0, Syy = 0, Syyd = 0, Mqq = 0, Mqqd = 0;
     double yk[FA_MAX_SLOSH], ykd[FA_MAX_SLOSH];
@@ -433,11 +433,11 @@ static inline int solve_full(const fa_eom *w, const double *row, const eom_state
 /* ---- step: derivatives ------------------------------------------------------------------ */
 
 /* Kinematics, the elastic and slosh rates from the accelerations acc. */
-static inline void rates(const fa_model *m, const double *row, const eom_state *st,
+static inline void rates(const eng_model *m, const double *row, const eom_state *st,
                          double vxdot, const double *acc, double ax, double *dydt)
 {
     const fa_layout *L = &m->lay;
-    const fa_row_layout *rl = &m->rl;
+    const eng_row_layout *rl = &m->rl;
     const size_t n = m->n_modes, ns = m->n_slosh;
     const size_t iy = 0, it = 1, iq = 2, iz = 2 + n;
     dydt[FA_Y_R] = st->vx * st->cth - st->vy * st->sth;
@@ -462,17 +462,17 @@ static inline void rates(const fa_model *m, const double *row, const eom_state *
 
 /* Sensors, autopilot (MODEL.md §7) and the third-order actuator (§7.3): their state rates;
  * returns the gimbal command, *thc and *thc_rate the attitude command. */
-static inline double control(fa_eom *w, double t, const double *y, const double *row,
+static inline double control(eng_eom *w, double t, const double *y, const double *row,
                              const eom_state *st, double *thc_out, double *thc_rate_out,
                              double *dydt)
 {
-    const fa_model *m = w->m;
+    const eng_model *m = w->m;
     const fa_spec *s = m->spec;
     const fa_layout *L = &m->lay;
-    const fa_row_layout *rl = &m->rl;
+    const eng_row_layout *rl = &m->rl;
     const size_t n = m->n_modes;
     double thc_rate = 0;
-    double thc = fa_theta_command(m, t, &thc_rate, &w->hint_pitch);
+    double thc = eng_theta_command(m, t, &thc_rate, &w->hint_pitch);
     double ths = st->th, thds = st->thd;
     for (size_t i = 0; i < n; i++) {
         ths += row[rl->dphi_att + i] * st->q[i];
@@ -517,9 +517,9 @@ static inline double control(fa_eom *w, double t, const double *y, const double 
 }
 
 /* The evaluation's diagnostics (flight.c samples them, loads.c uses them). */
-static inline void diagnostics(const fa_eom *w, double tw, const eom_state *st,
+static inline void diagnostics(const eng_eom *w, double tw, const eom_state *st,
                                const eom_air *air, const eom_forces *F, double thc,
-                               double thc_rate, double dc, const double *dydt, fa_aux *aux)
+                               double thc_rate, double dc, const double *dydt, eng_aux *aux)
 {
     double vx = st->vx, vy = st->vy, th = st->th;
     double vel = sqrt(vx * vx + vy * vy);
@@ -559,17 +559,17 @@ static inline void diagnostics(const fa_eom *w, double tw, const eom_state *st,
 
 /* ---- one evaluation --------------------------------------------------------------------- */
 
-int fa_eom_rhs(double t, const double *y, double *dydt, void *params)
+int eng_eom_rhs(double t, const double *y, double *dydt, void *params)
 {
-    return fa_eom_eval((fa_eom *)params, t, y, dydt, NULL);
+    return eng_eom_eval((eng_eom *)params, t, y, dydt, NULL);
 }
 
-int fa_eom_eval(fa_eom *w, double t, const double *y, double *dydt, fa_aux *auxp)
+int eng_eom_eval(eng_eom *w, double t, const double *y, double *dydt, eng_aux *auxp)
 {
-    const fa_model *m = w->m;
+    const eng_model *m = w->m;
     const fa_spec *s = m->spec;
-    fa_aux local;
-    fa_aux *aux = auxp ? auxp : &local;
+    eng_aux local;
+    eng_aux *aux = auxp ? auxp : &local;
 
     double tw = s->frozen ? 0.0 : t;
     if (tables_at(w, tw)) return FA_ELINALG;

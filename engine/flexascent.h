@@ -583,6 +583,23 @@ typedef struct {
 int fa_flight_run(const fa_spec *spec, const fa_run_opts *opts, fa_result **out,
                   fa_error *err);
 
+/* ---------------------------------------------------------------------------------------- */
+/* The equations of motion as an ODE system (for callers that evaluate or integrate them     */
+/* themselves: benchmarks, tests, tools; fa_flight_run does all of this for a flight).       */
+/* ---------------------------------------------------------------------------------------- */
+typedef struct fa_system fa_system;
+
+/* Check the spec (fa_spec_check) and build its model: mass, modes and aerodynamic tables at
+ * every table time up to t_final, the zero-lift pitch reference.  s is borrowed (its arrays
+ * must outlive the system).  FA_OK and *out (free with fa_system_free), or the failure in
+ * err and *out NULL. */
+int fa_system_create(const fa_spec *s, const fa_alloc *a, fa_system **out, fa_error *err);
+void fa_system_free(fa_system **pp); /* accepts NULL, NULLs the pointer */
+/* The system {rhs, dim, params} (borrowed, valid until fa_system_free) and its state layout.
+ * The RHS caches per table time in the system: one evaluation at a time per system. */
+const fa_ode_system *fa_system_ode(const fa_system *sys);
+const fa_layout *fa_system_layout(const fa_system *sys);
+
 #ifdef __cplusplus
 }
 #endif

@@ -62,7 +62,7 @@ static void warn(fa_result *r, const char *path, const char *msg)
     r->n_warnings++;
 }
 
-static int result_alloc(fa_result *r, const fa_model *m, size_t cap)
+static int result_alloc(fa_result *r, const eng_model *m, size_t cap)
 {
     const fa_alloc *a = r->alloc;
     size_t n = m->n_modes, ns = m->n_slosh, nst = m->spec->n_stations, nn = m->nn;
@@ -123,9 +123,9 @@ static int result_alloc(fa_result *r, const fa_model *m, size_t cap)
 
 /* One flight's model, equations of motion, loads scratch and work vectors. */
 typedef struct {
-    fa_model m;
-    fa_eom eom;
-    fa_loads_scratch ls;
+    eng_model m;
+    eng_eom eom;
+    eng_loads_scratch ls;
     double *mb, *sh, *mbmd;   /* [nn] loads at the nodes of one sample */
     size_t *station_node;     /* [n_stations] mesh node of each output station */
     double *y, *dydt, *scale; /* [dim] state, derivative, atol scale per component */
@@ -136,9 +136,9 @@ typedef struct {
 
 static void sample(flight *F, fa_result *r, double t, const double *y, double *dydt)
 {
-    const fa_model *m = &F->m;
-    fa_aux aux;
-    if (fa_eom_eval(&F->eom, t, y, dydt, &aux) != 0) return;
+    const eng_model *m = &F->m;
+    eng_aux aux;
+    if (eng_eom_eval(&F->eom, t, y, dydt, &aux) != 0) return;
     size_t k = r->n_out;
     if (k >= r->cap_out) return;
     double **H = r->hist;
@@ -177,7 +177,7 @@ static void sample(flight *F, fa_result *r, double t, const double *y, double *d
         r->slosh_dot[i * r->cap_out + k] = y[m->lay.zetadot + i];
         r->slosh_station[i * r->cap_out + k] = aux.row[m->rl.sl_x + i];
     }
-    fa_loads_nodes(m, y, &aux, &F->ls, F->mb, F->sh, F->mbmd);
+    eng_loads_nodes(m, y, &aux, &F->ls, F->mb, F->sh, F->mbmd);
     for (size_t i = 0; i < r->n_stations; i++) {
         size_t nd = F->station_node[i];
         r->bending[i * r->cap_out + k] = F->mb[nd];
@@ -280,7 +280,7 @@ static size_t breakpoints_cap(const fa_spec *s)
 /* The work vectors of a flight on the built model F->m; FA_OK or FA_ENOMEM. */
 static int flight_alloc(flight *F, const fa_spec *s, const fa_alloc *a)
 {
-    const fa_model *m = &F->m;
+    const eng_model *m = &F->m;
     size_t dim = m->lay.dim;
     F->y = fa_calloc(a, dim, sizeof *F->y);
     F->dydt = fa_calloc(a, dim, sizeof *F->dydt);
@@ -293,7 +293,7 @@ static int flight_alloc(flight *F, const fa_spec *s, const fa_alloc *a)
     if (!F->y || !F->dydt || !F->scale || !F->bp || !F->mb || !F->sh || !F->mbmd ||
         !F->station_node)
         return FA_ENOMEM;
-    if (fa_loads_scratch_alloc(m, &F->ls)) return FA_ENOMEM;
+    if (eng_loads_scratch_alloc(m, &F->ls)) return FA_ENOMEM;
     for (size_t i = 0; i < s->n_stations; i++) {
         size_t best = 0;
         for (size_t k = 1; k < m->nn; k++)
@@ -306,7 +306,7 @@ static int flight_alloc(flight *F, const fa_spec *s, const fa_alloc *a)
 static void flight_free(flight *F, const fa_alloc *a)
 {
     fa_evolve_free(&F->ev);
-    fa_loads_scratch_free(&F->m, &F->ls);
+    eng_loads_scratch_free(&F->m, &F->ls);
     fa_free(a, F->y);
     fa_free(a, F->dydt);
     fa_free(a, F->scale);
@@ -315,11 +315,11 @@ static void flight_free(flight *F, const fa_alloc *a)
     fa_free(a, F->sh);
     fa_free(a, F->mbmd);
     fa_free(a, F->station_node);
-    fa_model_free(&F->m);
+    eng_model_free(&F->m);
 }
 
 /* On the pad, vertical (or the spec's initial state, for tests). */
-static void initial_state(const fa_model *m, const fa_spec *s, double *y)
+static void initial_state(const eng_model *m, const fa_spec *s, double *y)
 {
     size_t dim = m->lay.dim;
     y[FA_Y_H] = s->launch_altitude;
@@ -329,7 +329,7 @@ static void initial_state(const fa_model *m, const fa_spec *s, double *y)
 }
 
 /* Per-component multipliers of atol: each state weighed by what an error in it does. */
-static void tolerance_scales(const fa_model *m, const fa_spec *s, double *scale)
+static void tolerance_scales(const eng_model *m, const fa_spec *s, double *scale)
 {
     size_t dim = m->lay.dim;
     /* filter states are scaled by their steady gains (MODEL.md §11 step 3) */
@@ -348,10 +348,10 @@ static void tolerance_scales(const fa_model *m, const fa_spec *s, double *scale)
         if (w > 0) scale[m->lay.qdot + i] = w;
     }
     double M0, x0;
-    fa_row_totals(m, m->rows, &M0, &x0, NULL);
+    eng_row_totals(m, m->rows, &M0, &x0, NULL);
     fa_atmos a0;
     fa_atmosphere(s->launch_altitude, s->units, &a0);
-    double ax0 = fa_thrust(s, 0, a0.pressure, NULL) / M0;
+    double ax0 = eng_thrust(s, 0, a0.pressure, NULL) / M0;
     for (size_t k = 0; k < m->n_slosh; k++) {
         double w2 = m->rows[m->rl.sl_k + k] * (m->slosh_scaled[k] ? ax0 : 1.0);
         if (w2 > 0) scale[m->lay.zetadot + k] = sqrt(w2);
@@ -360,13 +360,13 @@ static void tolerance_scales(const fa_model *m, const fa_spec *s, double *scale)
 
 /* The vehicle lifts off: thrust above weight at t = 0 (the first table row); FA_OK or
  * FA_ENOLIFTOFF with err. */
-static int liftoff_check(const fa_model *m, const fa_spec *s, fa_error *err)
+static int liftoff_check(const eng_model *m, const fa_spec *s, fa_error *err)
 {
     fa_atmos at;
     fa_atmosphere(s->launch_altitude, s->units, &at);
-    double T0 = fa_thrust(s, 0, at.pressure, NULL);
+    double T0 = eng_thrust(s, 0, at.pressure, NULL);
     double M0, x0;
-    fa_row_totals(m, m->rows, &M0, &x0, NULL);
+    eng_row_totals(m, m->rows, &M0, &x0, NULL);
     double W0 = M0 * m->g0;
     if (s->thrust_on && s->gravity_on && !s->initial_state && T0 <= W0) {
         fa_error_set(err, FA_ENOLIFTOFF, "thrust", "lift-off thrust %g is below the weight %g",
@@ -382,7 +382,7 @@ static int liftoff_check(const fa_model *m, const fa_spec *s, fa_error *err)
 static int integrate(flight *F, fa_result *r, const fa_spec *s, size_t n_samples,
                      const fa_run_opts *opts)
 {
-    fa_ode_system sys = {fa_eom_rhs, F->m.lay.dim, &F->eom};
+    fa_ode_system sys = {eng_eom_rhs, F->m.lay.dim, &F->eom};
     double *y = F->y, *dydt = F->dydt;
     double t = 0;
     sample(F, r, t, y, dydt);
@@ -425,7 +425,7 @@ static int integrate(flight *F, fa_result *r, const fa_spec *s, size_t n_samples
 }
 
 /* Warnings about the flown flight: above the wind table, calm air, slosh in a coast. */
-static void flight_warnings(fa_result *r, const fa_model *m, const fa_spec *s)
+static void flight_warnings(fa_result *r, const eng_model *m, const fa_spec *s)
 {
     if (s->wind.n) {
         double hmax = 0;
@@ -503,9 +503,9 @@ int fa_flight_run(const fa_spec *spec, const fa_run_opts *opts, fa_result **out,
     flight F;
     memset(&F, 0, sizeof F);
     fa_result *r = NULL;
-    if ((rc = fa_model_build(&F.m, &s, a, err))) goto fail;
+    if ((rc = eng_model_build(&F.m, &s, a, err))) goto fail;
     F.eom.m = &F.m;
-    const fa_model *m = &F.m;
+    const eng_model *m = &F.m;
 
     r = fa_calloc(a, 1, sizeof *r);
     if (!r) { rc = FA_ENOMEM; goto nomem; }

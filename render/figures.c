@@ -57,14 +57,18 @@ static void minmax(const double *y, size_t n, double *lo, double *hi)
         }
 }
 
-static int targets(float pix, float per) { int t = (int)(pix / per); return t < 2 ? 2 : t > 10 ? 10 : t; }
+static int targets(float pix, float per)
+{
+    int t = (int)(pix / per);
+    return t < 2 ? 2 : t > 10 ? 10 : t;
+}
 
 /* Stacked panels sharing x.  xlo/xhi NaN: from the data (nice, not tight). */
-static void draw_stack(fig *f, const char *title, const char *sub, pdef *pd, int np,
+static void draw_stack(rnd_fig *f, const char *title, const char *sub, pdef *pd, int np,
                        const char *xname, const char *xunit, double xlo, double xhi, int xpad,
                        float top)
 {
-    panel ps[RENDER_MAX_PANELS];
+    rnd_panel ps[RENDER_MAX_PANELS];
     memset(ps, 0, sizeof ps);
     if (np > RENDER_MAX_PANELS) np = RENDER_MAX_PANELS;
     double dxlo = INFINITY, dxhi = -INFINITY;
@@ -80,36 +84,40 @@ static void draw_stack(fig *f, const char *title, const char *sub, pdef *pd, int
     for (int i = 0; i < np; i++) {
         double lo = INFINITY, hi = -INFINITY;
         for (int j = 0; j < pd[i].ns; j++) minmax(pd[i].s[j].y, pd[i].s[j].n, &lo, &hi);
-        if (pd[i].fn) { minmax(pd[i].flo, pd[i].fn, &lo, &hi); minmax(pd[i].fhi, pd[i].fn, &lo, &hi); }
+        if (pd[i].fn) {
+            minmax(pd[i].flo, pd[i].fn, &lo, &hi);
+            minmax(pd[i].fhi, pd[i].fn, &lo, &hi);
+        }
         if (!(lo <= hi)) { lo = 0; hi = 1; }
         double pad = 0.05 * (hi - lo);
         if (pad > 0) { lo -= pad; hi += pad; }
-        axis_nice(&ps[i].ya, lo, hi, targets(hp_guess, f->fs * 2.6f), pad > 0);
-        axis_nice(&ps[i].xa, xlo, xhi, targets((float)f->W * 0.8f, f->fs * 6.5f), tight);
-        axis_title(ps[i].ytitle, sizeof ps[i].ytitle, pd[i].yname, pd[i].yunit, ps[i].ya.exp10);
+        rnd_axis_nice(&ps[i].ya, lo, hi, targets(hp_guess, f->fs * 2.6f), pad > 0);
+        rnd_axis_nice(&ps[i].xa, xlo, xhi, targets((float)f->W * 0.8f, f->fs * 6.5f), tight);
+        rnd_axis_title(ps[i].ytitle, sizeof ps[i].ytitle, pd[i].yname, pd[i].yunit, ps[i].ya.exp10);
     }
-    axis_title(ps[np - 1].xtitle, sizeof ps[np - 1].xtitle, xname, xunit, ps[np - 1].xa.exp10);
+    rnd_axis_title(ps[np - 1].xtitle, sizeof ps[np - 1].xtitle, xname, xunit, ps[np - 1].xa.exp10);
     for (int i = 0; i < np - 1; i++) ps[i].xa.exp10 = ps[np - 1].xa.exp10;
-    fig_title(f, title, sub);
-    fig_stack(f, ps, np, top, (float)f->H - f->fs * 0.4f, f->fs * 1.5f);
+    rnd_fig_title(f, title, sub);
+    rnd_fig_stack(f, ps, np, top, (float)f->H - f->fs * 0.4f, f->fs * 1.5f);
     for (int i = 0; i < np; i++) {
-        panel_grid(f, &ps[i]);
+        rnd_panel_grid(f, &ps[i]);
         if (pd[i].fn) {
-            rgba c = rgba_mix(series_rgba(pd[i].fcolor), (rgba){255, 255, 255, 255}, 0.65f);
-            plot_fill(f, &ps[i], pd[i].fx, pd[i].flo, pd[i].fhi, pd[i].fn, c);
+            rnd_rgba c =
+                rnd_rgba_mix(rnd_series_rgba(pd[i].fcolor), (rnd_rgba){255, 255, 255, 255}, 0.65f);
+            rnd_plot_fill(f, &ps[i], pd[i].fx, pd[i].flo, pd[i].fhi, pd[i].fn, c);
         }
         for (int j = 0; j < pd[i].ns; j++)
-            plot_series(f, &ps[i], pd[i].s[j].x, pd[i].s[j].y, pd[i].s[j].n, pd[i].s[j].color,
-                        pd[i].s[j].dash, pd[i].s[j].w);
-        panel_frame(f, &ps[i]);
+            rnd_plot_series(f, &ps[i], pd[i].s[j].x, pd[i].s[j].y, pd[i].s[j].n, pd[i].s[j].color,
+                            pd[i].s[j].dash, pd[i].s[j].w);
+        rnd_panel_frame(f, &ps[i]);
         if (pd[i].ns > 1 || pd[i].legend) {
-            legend_item it[MAXSER + 1];
+            rnd_legend_item it[MAXSER + 1];
             int n = 0;
             if (pd[i].fn && pd[i].fill_legend)
-                it[n++] = (legend_item){pd[i].fill_label, pd[i].fcolor, 0, 1};
+                it[n++] = (rnd_legend_item){pd[i].fill_label, pd[i].fcolor, 0, 1};
             for (int j = 0; j < pd[i].ns; j++)
-                it[n++] = (legend_item){pd[i].s[j].label, pd[i].s[j].color, pd[i].s[j].dash, 0};
-            plot_legend(f, &ps[i], it, n, 0);
+                it[n++] = (rnd_legend_item){pd[i].s[j].label, pd[i].s[j].color, pd[i].s[j].dash, 0};
+            rnd_plot_legend(f, &ps[i], it, n, 0);
         }
     }
 }
@@ -123,7 +131,7 @@ static void add_ser(pdef *p, const double *x, const double *y, size_t n, const c
     snprintf(s->label, sizeof s->label, "%s", label ? label : "");
 }
 
-static float top_of(const fig *f, int has_sub) { return f->fs * (has_sub ? 4.4f : 3.0f); }
+static float top_of(const rnd_fig *f, int has_sub) { return f->fs * (has_sub ? 4.4f : 3.0f); }
 
 /* -------------------------------------------------------------------------------------- */
 
@@ -143,7 +151,7 @@ static int need_hist(const fa_result *r, int id, fa_error *err)
     return FA_OK;
 }
 
-static int fig_wind(fig *f, figctx *c, fa_error *err)
+static int fig_wind(rnd_fig *f, figctx *c, fa_error *err)
 {
     const fa_result *r = c->r;
     if (need_hist(r, FA_H_WIND, err) || need_hist(r, FA_H_ALTITUDE, err)) return FA_EINVAL;
@@ -155,17 +163,20 @@ static int fig_wind(fig *f, figctx *c, fa_error *err)
     char sub[160];
     double wmax = -INFINITY, hmax = 0;
     for (size_t k = 0; k < r->n_out; k++)
-        if (r->hist[FA_H_WIND][k] > wmax) { wmax = r->hist[FA_H_WIND][k]; hmax = r->hist[FA_H_ALTITUDE][k]; }
+        if (r->hist[FA_H_WIND][k] > wmax) {
+            wmax = r->hist[FA_H_WIND][k];
+            hmax = r->hist[FA_H_ALTITUDE][k];
+        }
     char u1[48], u2[48];
-    unit_pretty(u1, sizeof u1, ulabel(r, FA_H_WIND));
-    unit_pretty(u2, sizeof u2, ulabel(r, FA_H_ALTITUDE));
+    rnd_unit_pretty(u1, sizeof u1, ulabel(r, FA_H_WIND));
+    rnd_unit_pretty(u2, sizeof u2, ulabel(r, FA_H_ALTITUDE));
     snprintf(sub, sizeof sub, "Headwind as flown; peak %.0f %s at %.0f %s", wmax, u1, hmax, u2);
     draw_stack(f, "Wind speed vs altitude", sub, &pd, 1, "Wind speed (headwind)",
                ulabel(r, FA_H_WIND), NAN, NAN, 1, top_of(f, 1));
     return FA_OK;
 }
 
-static int fig_trajectory(fig *f, figctx *c, fa_error *err)
+static int fig_trajectory(rnd_fig *f, figctx *c, fa_error *err)
 {
     const fa_result *r = c->r;
     const int ids[3] = {FA_H_ALTITUDE, FA_H_MACH, FA_H_Q};
@@ -179,14 +190,14 @@ static int fig_trajectory(fig *f, figctx *c, fa_error *err)
         add_ser(&pd[i], r->hist[FA_H_T], r->hist[ids[i]], r->n_out, names[i], i, 0);
     }
     char sub[192], uq[48];
-    unit_pretty(uq, sizeof uq, ulabel(r, FA_H_Q));
+    rnd_unit_pretty(uq, sizeof uq, ulabel(r, FA_H_Q));
     snprintf(sub, sizeof sub, "max q %.0f %s at t = %.1f s (Mach %.2f)", r->max_q.value, uq,
              r->max_q.time, r->max_q.mach);
     draw_stack(f, "Trajectory", sub, pd, 3, "Time", "s", NAN, NAN, 0, top_of(f, 1));
     return FA_OK;
 }
 
-static int fig_attitude(fig *f, figctx *c, fa_error *err)
+static int fig_attitude(rnd_fig *f, figctx *c, fa_error *err)
 {
     const fa_result *r = c->r;
     pdef pd[3];
@@ -199,17 +210,22 @@ static int fig_attitude(fig *f, figctx *c, fa_error *err)
     snprintf(pd[0].yname, sizeof pd[0].yname, "Attitude \xce\xb8");
     snprintf(pd[0].yunit, sizeof pd[0].yunit, "deg");
     add_ser(&pd[0], t, r->hist[FA_H_THETA], n, "\xce\xb8", 0, 0);
-    if (r->hist[FA_H_THETA_CMD]) add_ser(&pd[0], t, r->hist[FA_H_THETA_CMD], n, "\xce\xb8 command", 7, 1);
+    if (r->hist[FA_H_THETA_CMD])
+        add_ser(&pd[0], t, r->hist[FA_H_THETA_CMD], n, "\xce\xb8 command", 7, 1);
     snprintf(pd[1].yname, sizeof pd[1].yname, "Angle of attack \xce\xb1");
     snprintf(pd[1].yunit, sizeof pd[1].yunit, "deg");
     add_ser(&pd[1], t, r->hist[FA_H_ALPHA], n, "\xce\xb1 (rigid)", 1, 0);
-    if (r->hist[FA_H_ALPHA_RIGID]) add_ser(&pd[1], t, r->hist[FA_H_ALPHA_RIGID], n, "\xce\xb1 rigid (\xce\xb8 \xe2\x88\x92 \xce\xb3)", 3, 1);
+    if (r->hist[FA_H_ALPHA_RIGID])
+        add_ser(&pd[1], t, r->hist[FA_H_ALPHA_RIGID], n,
+                "\xce\xb1 rigid (\xce\xb8 \xe2\x88\x92 \xce\xb3)", 3, 1);
     snprintf(pd[2].yname, sizeof pd[2].yname, "Gimbal angle \xce\xb4");
     snprintf(pd[2].yunit, sizeof pd[2].yunit, "deg");
     add_ser(&pd[2], t, r->hist[FA_H_DELTA], n, "\xce\xb4", 2, 0);
-    if (r->hist[FA_H_DELTA_CMD]) add_ser(&pd[2], t, r->hist[FA_H_DELTA_CMD], n, "\xce\xb4 command", 7, 1);
+    if (r->hist[FA_H_DELTA_CMD])
+        add_ser(&pd[2], t, r->hist[FA_H_DELTA_CMD], n, "\xce\xb4 command", 7, 1);
     char sub[192];
-    snprintf(sub, sizeof sub, "max |\xce\xb1| %.2f\xc2\xb0 at t = %.1f s; max |\xce\xb4| %.2f\xc2\xb0 at t = %.1f s",
+    snprintf(sub, sizeof sub,
+             "max |\xce\xb1| %.2f\xc2\xb0 at t = %.1f s; max |\xce\xb4| %.2f\xc2\xb0 at t = %.1f s",
              r->max_alpha.value, r->max_alpha.time, r->max_gimbal.value, r->max_gimbal.time);
     draw_stack(f, "Attitude, angle of attack and gimbal angle", sub, pd, 3, "Time", "s", NAN,
                NAN, 0, top_of(f, 1));
@@ -244,7 +260,8 @@ static double interp_x(const double *xs, const double *ys, size_t n, double x)
 
 static int have_shapes(const fa_result *r)
 {
-    return r->shapes && r->n_shape_stations >= 2 && r->shape_stations && r->n_mode_times >= 1 && r->modes;
+    return r->shapes && r->n_shape_stations >= 2 && r->shape_stations && r->n_mode_times >= 1 &&
+           r->modes;
 }
 
 /* phi_i at station x and time t */
@@ -259,11 +276,12 @@ static double shape_at(const fa_result *r, size_t i, double x, double t)
     return w * a + (1.0 - w) * b;
 }
 
-static int fig_modes(fig *f, figctx *c, fa_error *err)
+static int fig_modes(rnd_fig *f, figctx *c, fa_error *err)
 {
     const fa_result *r = c->r;
     if (r->n_modes == 0 || !r->mode_q) {
-        fa_error_set(err, FA_EINVAL, "figure", "figure 'modes': the result has no bending modes (n_modes = 0)");
+        fa_error_set(err, FA_EINVAL, "figure",
+                     "figure 'modes': the result has no bending modes (n_modes = 0)");
         return FA_EINVAL;
     }
     size_t n = r->n_out, nm = r->n_modes;
@@ -291,19 +309,26 @@ static int fig_modes(fig *f, figctx *c, fa_error *err)
         add_ser(p, r->hist[FA_H_T], c->tmp + i * n, n, lab, (int)i, per ? 0 : (int)i);
     }
     char sub[160], st[32];
-    unit_pretty(st, sizeof st, len_unit(r));
-    if (shp) snprintf(sub, sizeof sub, "Elastic deflection q\xe1\xb5\xa2(t) \xcf\x86\xe1\xb5\xa2(x\xe1\xb5\x8d) at the gimbal station x = %.4g %s", r->gimbal_station, st);
-    else snprintf(sub, sizeof sub, "Generalized coordinates q\xe1\xb5\xa2(t) (no mode shapes in the result)");
+    rnd_unit_pretty(st, sizeof st, len_unit(r));
+    if (shp)
+        snprintf(sub, sizeof sub,
+                 "Elastic deflection q\xe1\xb5\xa2(t) \xcf\x86\xe1\xb5\xa2(x\xe1\xb5\x8d) at the "
+                 "gimbal station x = %.4g %s",
+                 r->gimbal_station, st);
+    else
+        snprintf(sub, sizeof sub,
+                 "Generalized coordinates q\xe1\xb5\xa2(t) (no mode shapes in the result)");
     draw_stack(f, "Bending-mode deflection at the gimbal station", sub, pd, np, "Time", "s", NAN,
                NAN, 0, top_of(f, 1));
     return FA_OK;
 }
 
-static int fig_slosh(fig *f, figctx *c, fa_error *err)
+static int fig_slosh(rnd_fig *f, figctx *c, fa_error *err)
 {
     const fa_result *r = c->r;
     if (r->n_slosh == 0 || !r->slosh) {
-        fa_error_set(err, FA_EINVAL, "figure", "figure 'slosh': the result has no slosh masses (n_slosh = 0)");
+        fa_error_set(err, FA_EINVAL, "figure",
+                     "figure 'slosh': the result has no slosh masses (n_slosh = 0)");
         return FA_EINVAL;
     }
     size_t ns = r->n_slosh;
@@ -313,25 +338,29 @@ static int fig_slosh(fig *f, figctx *c, fa_error *err)
     for (size_t i = 0; i < ns && i < MAXSER; i++) {
         pdef *p = &pd[per ? i : 0];
         char lab[64];
-        if (r->slosh_names && r->slosh_names[i][0]) snprintf(lab, sizeof lab, "%.32s", r->slosh_names[i]);
+        if (r->slosh_names && r->slosh_names[i][0])
+            snprintf(lab, sizeof lab, "%.32s", r->slosh_names[i]);
         else snprintf(lab, sizeof lab, "tank %zu", i + 1);
         if (per || i == 0) {
             if (per) snprintf(p->yname, sizeof p->yname, "%s slosh", lab);
             else snprintf(p->yname, sizeof p->yname, "Slosh displacement");
             snprintf(p->yunit, sizeof p->yunit, "%s", len_unit(r));
         }
-        add_ser(p, r->hist[FA_H_T], r->slosh + i * r->cap_out, r->n_out, lab, (int)i, per ? 0 : (int)i);
+        add_ser(p, r->hist[FA_H_T], r->slosh + i * r->cap_out, r->n_out, lab, (int)i,
+                per ? 0 : (int)i);
     }
-    draw_stack(f, "Propellant slosh displacement", "Lateral displacement of each tank's first slosh mass",
-               pd, per ? (int)ns : 1, "Time", "s", NAN, NAN, 0, top_of(f, 1));
+    draw_stack(f, "Propellant slosh displacement",
+               "Lateral displacement of each tank's first slosh mass", pd, per ? (int)ns : 1,
+               "Time", "s", NAN, NAN, 0, top_of(f, 1));
     return FA_OK;
 }
 
-static int fig_bending(fig *f, figctx *c, fa_error *err)
+static int fig_bending(rnd_fig *f, figctx *c, fa_error *err)
 {
     const fa_result *r = c->r;
     if (r->n_stations == 0 || !r->bending) {
-        fa_error_set(err, FA_EINVAL, "figure", "figure 'bending': the result has no bending-moment stations");
+        fa_error_set(err, FA_EINVAL, "figure",
+                     "figure 'bending': the result has no bending-moment stations");
         return FA_EINVAL;
     }
     size_t k0 = c->k0, n = c->k1 - c->k0 + 1, nst = r->n_stations;
@@ -342,10 +371,11 @@ static int fig_bending(fig *f, figctx *c, fa_error *err)
     memset(&pd, 0, sizeof pd);
     char mu[48];
     moment_unit(r, mu, sizeof mu);
-    snprintf(pd.yname, sizeof pd.yname, c->p->normalize ? "Bending moment / peak" : "Bending moment");
+    snprintf(pd.yname, sizeof pd.yname,
+             c->p->normalize ? "Bending moment / peak" : "Bending moment");
     snprintf(pd.yunit, sizeof pd.yunit, "%s", c->p->normalize ? "" : mu);
     char lu[32];
-    unit_pretty(lu, sizeof lu, len_unit(r));
+    rnd_unit_pretty(lu, sizeof lu, len_unit(r));
     for (size_t i = 0; i < nst; i++) {
         double peak = 0;
         for (size_t k = 0; k < n; k++) {
@@ -364,7 +394,8 @@ static int fig_bending(fig *f, figctx *c, fa_error *err)
     int win = isfinite(c->p->t0) || isfinite(c->p->t1);
     double ta = r->hist[FA_H_T][c->k0], tb = r->hist[FA_H_T][c->k1];
     if (c->p->normalize)
-        snprintf(sub, sizeof sub, "Each station normalized to its peak |M| over %s%.1f\xe2\x80\x93%.1f s",
+        snprintf(sub, sizeof sub,
+                 "Each station normalized to its peak |M| over %s%.1f\xe2\x80\x93%.1f s",
                  win ? "the window " : "", ta, tb);
     else
         snprintf(sub, sizeof sub, "Force-summation bending moment%s, t = %.1f\xe2\x80\x93%.1f s",
@@ -374,11 +405,13 @@ static int fig_bending(fig *f, figctx *c, fa_error *err)
     return FA_OK;
 }
 
-static int fig_envelope(fig *f, figctx *c, fa_error *err)
+static int fig_envelope(rnd_fig *f, figctx *c, fa_error *err)
 {
     const fa_result *r = c->r;
     if (r->n_env < 2 || !r->env_station || !r->env_max || !r->env_min) {
-        fa_error_set(err, FA_EINVAL, "figure", "figure 'bending-envelope': the result has no envelope (outputs.envelope off)");
+        fa_error_set(
+            err, FA_EINVAL, "figure",
+            "figure 'bending-envelope': the result has no envelope (outputs.envelope off)");
         return FA_EINVAL;
     }
     pdef pd;
@@ -401,9 +434,11 @@ static int fig_envelope(fig *f, figctx *c, fa_error *err)
         if (fabs(r->env_min[s]) > mx) { mx = fabs(r->env_min[s]); xs = r->env_station[s]; }
     }
     char sub[192], mu2[48], lu[32];
-    unit_pretty(mu2, sizeof mu2, mu);
-    unit_pretty(lu, sizeof lu, len_unit(r));
-    snprintf(sub, sizeof sub, mx >= 1000 ? "Peak |M| %.0f %s at x = %.4g %s" : "Peak |M| %.4g %s at x = %.4g %s", mx, mu2, xs, lu);
+    rnd_unit_pretty(mu2, sizeof mu2, mu);
+    rnd_unit_pretty(lu, sizeof lu, len_unit(r));
+    snprintf(sub, sizeof sub,
+             mx >= 1000 ? "Peak |M| %.0f %s at x = %.4g %s" : "Peak |M| %.4g %s at x = %.4g %s", mx,
+             mu2, xs, lu);
     draw_stack(f, "Bending-moment envelope along the vehicle", sub, &pd, 1,
                "Station from the aft end", len_unit(r), NAN, NAN, 0, top_of(f, 1));
     return FA_OK;
@@ -418,12 +453,12 @@ static double nice_floor(double v)
     return (n >= 5 ? 5 : n >= 2 ? 2 : 1) * m;
 }
 
-static rgba coolwarm(double s) /* s in [-1, 1] */
+static rnd_rgba coolwarm(double s) /* s in [-1, 1] */
 {
     if (s < -1) s = -1;
     if (s > 1) s = 1;
-    const rgba lo = {59, 76, 192, 255}, mid = {232, 232, 232, 255}, hi = {180, 4, 38, 255};
-    return s < 0 ? rgba_mix(mid, lo, (float)-s) : rgba_mix(mid, hi, (float)s);
+    const rnd_rgba lo = {59, 76, 192, 255}, mid = {232, 232, 232, 255}, hi = {180, 4, 38, 255};
+    return s < 0 ? rnd_rgba_mix(mid, lo, (float)-s) : rnd_rgba_mix(mid, hi, (float)s);
 }
 
 static double hist_at(const fa_result *r, int id, size_t k, double w)
@@ -448,7 +483,7 @@ static double u_at(const fa_result *r, size_t nm, const double *qk, double t, do
 
 /* The deformed-vehicle figure: what its drawing steps share. */
 typedef struct {
-    fig *f;
+    rnd_fig *f;
     const fa_result *r;
     double t, w;          /* the figure's time, between samples k and k + 1 (weight w) */
     size_t k, n;          /* sample index, number of samples */
@@ -460,7 +495,7 @@ typedef struct {
     int has_bd;           /* the result has the bending distribution */
     double *bd, mref;     /* bending moment at t along r->env_station; colour scale */
     char mu[48];          /* moment unit */
-    panel scene, side;    /* the vehicle above, the bending distribution below */
+    rnd_panel scene, side;    /* the vehicle above, the bending distribution below */
     double ppu;           /* scene pixels per length unit */
 } deformed;
 
@@ -469,8 +504,8 @@ static double def_u(const deformed *d, double x)
     return u_at(d->r, d->nm, d->qk, d->t, d->fac, x);
 }
 
-#define SX(x) panel_px(&d->scene, (x))
-#define SY(y) panel_py(&d->scene, (y))
+#define SX(x) rnd_panel_px(&d->scene, (x))
+#define SY(y) rnd_panel_py(&d->scene, (y))
 
 /* The time drawn (params.time, else the time of max q) and its sample bracket. */
 static void deformed_time(deformed *d, const render_params *p)
@@ -483,7 +518,11 @@ static void deformed_time(deformed *d, const render_params *p)
         t = r->max_q.time;
         if (!(t >= T[0] && t <= T[n - 1]) && r->hist[FA_H_Q]) {
             double qm = -INFINITY;
-            for (size_t k = 0; k < n; k++) if (r->hist[FA_H_Q][k] > qm) { qm = r->hist[FA_H_Q][k]; t = T[k]; }
+            for (size_t k = 0; k < n; k++)
+                if (r->hist[FA_H_Q][k] > qm) {
+                    qm = r->hist[FA_H_Q][k];
+                    t = T[k];
+                }
         }
         if (!(t >= T[0] && t <= T[n - 1])) t = T[0];
     }
@@ -573,43 +612,45 @@ static void deformed_title(deformed *d)
     size_t k = d->k;
     double w = d->w;
     char title[96], sub[320], uh[32], uq[48];
-    unit_pretty(uh, sizeof uh, ulabel(r, FA_H_ALTITUDE));
-    unit_pretty(uq, sizeof uq, ulabel(r, FA_H_Q));
+    rnd_unit_pretty(uh, sizeof uh, ulabel(r, FA_H_ALTITUDE));
+    rnd_unit_pretty(uq, sizeof uq, ulabel(r, FA_H_Q));
     moment_unit(r, d->mu, sizeof d->mu);
     double alpha = hist_at(r, FA_H_ALPHA, k, w);
     d->delta = hist_at(r, FA_H_DELTA, k, w);
     snprintf(title, sizeof title, "Deformed vehicle at t = %.2f s", d->t);
     int o = snprintf(sub, sizeof sub,
-             "h = %.0f %s    Mach %.2f    q = %.0f %s    \xce\xb1 = %.2f\xc2\xb0    \xce\xb4 = %.2f\xc2\xb0    deflection \xc3\x97%g",
-             hist_at(r, FA_H_ALTITUDE, k, w), uh, hist_at(r, FA_H_MACH, k, w),
-             hist_at(r, FA_H_Q, k, w), uq, alpha, d->delta, d->fac);
+                     "h = %.0f %s    Mach %.2f    q = %.0f %s    \xce\xb1 = %.2f\xc2\xb0    "
+                     "\xce\xb4 = %.2f\xc2\xb0    deflection \xc3\x97%g",
+                     hist_at(r, FA_H_ALTITUDE, k, w), uh, hist_at(r, FA_H_MACH, k, w),
+                     hist_at(r, FA_H_Q, k, w), uq, alpha, d->delta, d->fac);
     if (r->n_slosh && o > 0 && (size_t)o < sizeof sub)
         snprintf(sub + o, sizeof sub - (size_t)o, ", slosh \xc3\x97%g", d->sfac);
-    fig_title(d->f, title, sub);
+    rnd_fig_title(d->f, title, sub);
 }
 
-/* Layout: the scene on top, the bending distribution below, sharing the station axis; the
+/* Layout: the scene on top, the bending distribution below, sharing the station rnd_axis; the
  * scene's y scale equals its x scale. */
 static void deformed_layout(deformed *d)
 {
-    fig *f = d->f;
+    rnd_fig *f = d->f;
     const fa_result *r = d->r;
     double L = d->L;
     float top = top_of(f, 1);
-    panel *side = &d->side, *scene = &d->scene;
+    rnd_panel *side = &d->side, *scene = &d->scene;
     memset(side, 0, sizeof *side);
     double xlo = -0.14 * L, xhi = 1.04 * L;
-    axis_nice(&side->xa, xlo, xhi, targets((float)f->W * 0.7f, f->fs * 6.5f), 1);
+    rnd_axis_nice(&side->xa, xlo, xhi, targets((float)f->W * 0.7f, f->fs * 6.5f), 1);
     if (d->has_bd) {
         double lo = INFINITY, hi = -INFINITY;
         minmax(d->bd, r->n_env, &lo, &hi);
         if (r->env_max) minmax(r->env_max, r->n_env, &lo, &hi);
         if (r->env_min) minmax(r->env_min, r->n_env, &lo, &hi);
-        axis_nice(&side->ya, lo, hi, targets((float)f->H * 0.3f, f->fs * 2.6f), 0);
-        axis_title(side->ytitle, sizeof side->ytitle, "Bending moment", d->mu, side->ya.exp10);
+        rnd_axis_nice(&side->ya, lo, hi, targets((float)f->H * 0.3f, f->fs * 2.6f), 0);
+        rnd_axis_title(side->ytitle, sizeof side->ytitle, "Bending moment", d->mu, side->ya.exp10);
     }
-    axis_title(side->xtitle, sizeof side->xtitle, "Station from the aft end", len_unit(r), side->xa.exp10);
-    float left = d->has_bd ? fig_left_margin(f, side, 1) : f->fs * 2.0f;
+    rnd_axis_title(side->xtitle, sizeof side->xtitle, "Station from the aft end", len_unit(r),
+                   side->xa.exp10);
+    float left = d->has_bd ? rnd_fig_left_margin(f, side, 1) : f->fs * 2.0f;
     float right = f->fs * 7.5f;
     float bottom = (float)f->H - f->fs * 0.4f;
     memset(scene, 0, sizeof *scene);
@@ -632,22 +673,22 @@ static void deformed_layout(deformed *d)
 }
 
 /* The body: the deformed centerline at NB stations, the radius around it, coloured by the
- * bending moment; the undeformed axis dashed, the deformed one dash-dot, the outline. */
+ * bending moment; the undeformed rnd_axis dashed, the deformed one dash-dot, the outline. */
 static void deformed_body(deformed *d)
 {
-    fig *f = d->f;
+    rnd_fig *f = d->f;
     const fa_result *r = d->r;
-    canvas *cv = &f->ctx->cv;
+    rnd_canvas *cv = &f->ctx->cv;
     double L = d->L, R = d->R, nose = d->nose;
     enum { NB = 161 };
     float ux[NB], uy[NB], ox[2][NB], oy[2][NB];
-    rgba col[NB];
+    rnd_rgba col[NB];
     for (int i = 0; i < NB; i++) {
         double x = L * i / (NB - 1);
         ux[i] = (float)x;
         uy[i] = (float)def_u(d, x);
         double m = d->has_bd ? interp_x(r->env_station, d->bd, r->n_env, x) : 0;
-        col[i] = d->has_bd ? coolwarm(m / d->mref) : (rgba){205, 210, 218, 255};
+        col[i] = d->has_bd ? coolwarm(m / d->mref) : (rnd_rgba){205, 210, 218, 255};
     }
     for (int i = 0; i < NB; i++) {
         int a = i > 0 ? i - 1 : 0, b = i < NB - 1 ? i + 1 : NB - 1;
@@ -662,36 +703,36 @@ static void deformed_body(deformed *d)
     }
     for (int i = 0; i + 1 < NB; i++) {
         float q1[6] = {ox[0][i], oy[0][i], ox[0][i + 1], oy[0][i + 1], ox[1][i + 1], oy[1][i + 1]};
-        rgba c1[3] = {col[i], col[i + 1], col[i + 1]};
-        cv_tri3(cv, q1, c1);
+        rnd_rgba c1[3] = {col[i], col[i + 1], col[i + 1]};
+        rnd_cv_tri3(cv, q1, c1);
         float q2[6] = {ox[0][i], oy[0][i], ox[1][i + 1], oy[1][i + 1], ox[1][i], oy[1][i]};
-        rgba c2[3] = {col[i], col[i + 1], col[i]};
-        cv_tri3(cv, q2, c2);
+        rnd_rgba c2[3] = {col[i], col[i + 1], col[i]};
+        rnd_cv_tri3(cv, q2, c2);
     }
-    /* undeformed axis, dashed */
+    /* undeformed rnd_axis, dashed */
     {
         float xs[2] = {SX(-0.02 * L), SX(1.02 * L)}, ys[2] = {SY(0), SY(0)}, dp[4];
-        int nd = dash_pattern(1, f->lw, dp);
-        cv_polyline(cv, xs, ys, 2, f->lw * 0.8f, (rgba){60, 60, 60, 255}, dp, nd, NULL);
+        int nd = rnd_dash_pattern(1, f->lw, dp);
+        rnd_cv_polyline(cv, xs, ys, 2, f->lw * 0.8f, (rnd_rgba){60, 60, 60, 255}, dp, nd, NULL);
     }
     /* deformed centerline, thin dash-dot */
     {
         float xs[NB], ys[NB], dp[4];
         for (int i = 0; i < NB; i++) { xs[i] = SX(ux[i]); ys[i] = SY(uy[i]); }
-        int nd = dash_pattern(2, f->lw * 0.7f, dp);
-        cv_polyline(cv, xs, ys, NB, f->lw * 0.6f, (rgba){90, 90, 90, 255}, dp, nd, NULL);
+        int nd = rnd_dash_pattern(2, f->lw * 0.7f, dp);
+        rnd_cv_polyline(cv, xs, ys, NB, f->lw * 0.6f, (rnd_rgba){90, 90, 90, 255}, dp, nd, NULL);
     }
     /* outline */
-    cv_polyline(cv, ox[0], oy[0], NB, f->lw, C_BLACK, NULL, 0, NULL);
-    cv_polyline(cv, ox[1], oy[1], NB, f->lw, C_BLACK, NULL, 0, NULL);
-    cv_seg(cv, ox[0][0], oy[0][0], ox[1][0], oy[1][0], f->lw, C_BLACK);
+    rnd_cv_polyline(cv, ox[0], oy[0], NB, f->lw, RND_C_BLACK, NULL, 0, NULL);
+    rnd_cv_polyline(cv, ox[1], oy[1], NB, f->lw, RND_C_BLACK, NULL, 0, NULL);
+    rnd_cv_seg(cv, ox[0][0], oy[0][0], ox[1][0], oy[1][0], f->lw, RND_C_BLACK);
 }
 
-/* The engine at the gimbal, at its angle delta (relative to the local deformed axis). */
+/* The engine at the gimbal, at its angle delta (relative to the local deformed rnd_axis). */
 static void deformed_engine(deformed *d)
 {
-    fig *f = d->f;
-    canvas *cv = &f->ctx->cv;
+    rnd_fig *f = d->f;
+    rnd_canvas *cv = &f->ctx->cv;
     double L = d->L, D = d->D, R = d->R, delta = d->delta;
     double xg = d->r->gimbal_station, yg = def_u(d, xg);
     double slope = (def_u(d, xg + 0.01 * L) - def_u(d, xg - 0.01 * L)) / (0.02 * L);
@@ -701,35 +742,39 @@ static void deformed_engine(deformed *d)
     double P[4][2] = {{xg + nx * w0, yg + ny * w0}, {xg - nx * w0, yg - ny * w0},
                       {xg + dx * ln - nx * w1, yg + dy * ln - ny * w1},
                       {xg + dx * ln + nx * w1, yg + dy * ln + ny * w1}};
-    rgba ec = {70, 70, 78, 255};
-    cv_tri(cv, SX(P[0][0]), SY(P[0][1]), SX(P[1][0]), SY(P[1][1]), SX(P[2][0]), SY(P[2][1]), ec);
-    cv_tri(cv, SX(P[0][0]), SY(P[0][1]), SX(P[2][0]), SY(P[2][1]), SX(P[3][0]), SY(P[3][1]), ec);
-    cv_circle(cv, SX(xg), SY(yg), f->lw * 2.0f, C_BLACK);
+    rnd_rgba ec = {70, 70, 78, 255};
+    rnd_cv_tri(cv, SX(P[0][0]), SY(P[0][1]), SX(P[1][0]), SY(P[1][1]), SX(P[2][0]), SY(P[2][1]),
+               ec);
+    rnd_cv_tri(cv, SX(P[0][0]), SY(P[0][1]), SX(P[2][0]), SY(P[2][1]), SX(P[3][0]), SY(P[3][1]),
+               ec);
+    rnd_cv_circle(cv, SX(xg), SY(yg), f->lw * 2.0f, RND_C_BLACK);
     char lab[64];
     snprintf(lab, sizeof lab, "engine \xce\xb4 = %.2f\xc2\xb0", delta);
-    fig_text(f, SX(xg + dx * ln - 0.02 * L), SY(-R) + f->fs * 1.7f, lab, 0.85f,
-             FONT_REGULAR, C_TEXT, 0.0f, 0.0f);
+    rnd_fig_text(f, SX(xg + dx * ln - 0.02 * L), SY(-R) + f->fs * 1.7f, lab, 0.85f,
+                 FONT_REGULAR, RND_C_TEXT, 0.0f, 0.0f);
 }
 
-/* The slosh masses at their stations, displaced (exaggerated) from the deformed axis. */
+/* The slosh masses at their stations, displaced (exaggerated) from the deformed rnd_axis. */
 static void deformed_slosh(deformed *d)
 {
-    fig *f = d->f;
+    rnd_fig *f = d->f;
     const fa_result *r = d->r;
-    canvas *cv = &f->ctx->cv;
+    rnd_canvas *cv = &f->ctx->cv;
     double D = d->D, R = d->R;
     for (size_t i = 0; r->slosh && r->slosh_station && i < r->n_slosh; i++) {
         double xs = arr_at(r->slosh_station + i * r->cap_out, d->k, d->w, d->n);
         double z = arr_at(r->slosh + i * r->cap_out, d->k, d->w, d->n);
         if (!isfinite(xs)) continue;
         double y = def_u(d, xs) + d->sfac * z;
-        rgba sc = series_rgba(4 + (int)i);
-        cv_circle(cv, SX(xs), SY(y), (float)(0.16 * D * d->ppu) + 1.0f, C_BLACK);
-        cv_circle(cv, SX(xs), SY(y), (float)(0.16 * D * d->ppu), sc);
+        rnd_rgba sc = rnd_series_rgba(4 + (int)i);
+        rnd_cv_circle(cv, SX(xs), SY(y), (float)(0.16 * D * d->ppu) + 1.0f, RND_C_BLACK);
+        rnd_cv_circle(cv, SX(xs), SY(y), (float)(0.16 * D * d->ppu), sc);
         char lab[48];
-        if (r->slosh_names && r->slosh_names[i][0]) snprintf(lab, sizeof lab, "%.32s", r->slosh_names[i]);
+        if (r->slosh_names && r->slosh_names[i][0])
+            snprintf(lab, sizeof lab, "%.32s", r->slosh_names[i]);
         else snprintf(lab, sizeof lab, "slosh %zu", i + 1);
-        fig_text(f, SX(xs), SY(def_u(d, xs) - R) + f->fs * 0.3f, lab, 0.85f, FONT_REGULAR, C_TEXT, 0.5f, 0.0f);
+        rnd_fig_text(f, SX(xs), SY(def_u(d, xs) - R) + f->fs * 0.3f, lab, 0.85f, FONT_REGULAR,
+                     RND_C_TEXT, 0.5f, 0.0f);
     }
 }
 
@@ -737,9 +782,9 @@ static void deformed_slosh(deformed *d)
  * by -theta), with their legend. */
 static void deformed_velocities(deformed *d)
 {
-    fig *f = d->f;
+    rnd_fig *f = d->f;
     const fa_result *r = d->r;
-    canvas *cv = &f->ctx->cv;
+    rnd_canvas *cv = &f->ctx->cv;
     size_t k = d->k;
     double w = d->w, L = d->L;
     double V = hist_at(r, FA_H_VELOCITY, k, w), gam = hist_at(r, FA_H_GAMMA, k, w) * FA_DEG;
@@ -759,101 +804,104 @@ static void deformed_velocities(deformed *d)
     float X0 = SX(x0), Y0 = SY(y0);
     float XV = SX(x0 + vb[0] * sc), YV = SY(y0 + vb[1] * sc);
     float XA = SX(x0 + ab[0] * sc), YA = SY(y0 + ab[1] * sc);
-    cv_arrow(cv, X0, Y0, XV, YV, lw2, head, series_rgba(0));
-    cv_arrow(cv, X0, Y0, XA, YA, lw2, head, series_rgba(1));
-    cv_arrow(cv, XA, YA, XV, YV, lw2, head * 0.8f, series_rgba(2));
-    legend_item it[3] = {{"velocity (inertial)", 0, 0, 0},
-                         {"air-relative velocity", 1, 0, 0},
-                         {"wind", 2, 0, 0}};
+    rnd_cv_arrow(cv, X0, Y0, XV, YV, lw2, head, rnd_series_rgba(0));
+    rnd_cv_arrow(cv, X0, Y0, XA, YA, lw2, head, rnd_series_rgba(1));
+    rnd_cv_arrow(cv, XA, YA, XV, YV, lw2, head * 0.8f, rnd_series_rgba(2));
+    rnd_legend_item it[3] = {{"velocity (inertial)", 0, 0, 0},
+                             {"air-relative velocity", 1, 0, 0},
+                             {"wind", 2, 0, 0}};
     char l0[80], l1[80], l2[80], uv[32];
-    unit_pretty(uv, sizeof uv, ulabel(r, FA_H_VELOCITY));
+    rnd_unit_pretty(uv, sizeof uv, ulabel(r, FA_H_VELOCITY));
     snprintf(l0, sizeof l0, "velocity %.0f %s", V, uv);
     snprintf(l1, sizeof l1, "air-relative %.0f %s", sqrt(ai[0] * ai[0] + ai[1] * ai[1]), uv);
     snprintf(l2, sizeof l2, "wind %.0f %s", Vw, uv);
     it[0].label = l0; it[1].label = l1; it[2].label = l2;
-    plot_legend(f, &d->scene, it, 3, 2);
+    rnd_plot_legend(f, &d->scene, it, 3, 2);
 }
 
 /* The scene's frame and its note. */
 static void deformed_frame(deformed *d)
 {
-    fig *f = d->f;
-    canvas *cv = &f->ctx->cv;
-    const panel *scene = &d->scene;
+    rnd_fig *f = d->f;
+    rnd_canvas *cv = &f->ctx->cv;
+    const rnd_panel *scene = &d->scene;
     float fw = fmaxf(1.0f, f->lw * 0.6f);
-    rgba e = {170, 170, 170, 255};
-    cv_seg(cv, scene->x0, scene->y0, scene->x1, scene->y0, fw, e);
-    cv_seg(cv, scene->x0, scene->y1, scene->x1, scene->y1, fw, e);
-    cv_seg(cv, scene->x0, scene->y0, scene->x0, scene->y1, fw, e);
-    cv_seg(cv, scene->x1, scene->y0, scene->x1, scene->y1, fw, e);
+    rnd_rgba e = {170, 170, 170, 255};
+    rnd_cv_seg(cv, scene->x0, scene->y0, scene->x1, scene->y0, fw, e);
+    rnd_cv_seg(cv, scene->x0, scene->y1, scene->x1, scene->y1, fw, e);
+    rnd_cv_seg(cv, scene->x0, scene->y0, scene->x0, scene->y1, fw, e);
+    rnd_cv_seg(cv, scene->x1, scene->y0, scene->x1, scene->y1, fw, e);
     char note[160];
-    snprintf(note, sizeof note, "body axes, nose to the right; lateral deflection \xc3\x97%g; undeformed axis dashed", d->fac);
-    fig_text(f, scene->x0 + f->fs * 0.5f, scene->y0 + f->fs * 0.5f, note, 0.85f, FONT_REGULAR,
-             C_TEXT, 0.0f, 0.0f);
-    panel_record(f, &d->scene);
+    snprintf(note, sizeof note,
+             "body axes, nose to the right; lateral deflection \xc3\x97%g; undeformed axis dashed",
+             d->fac);
+    rnd_fig_text(f, scene->x0 + f->fs * 0.5f, scene->y0 + f->fs * 0.5f, note, 0.85f, FONT_REGULAR,
+                 RND_C_TEXT, 0.0f, 0.0f);
+    rnd_panel_record(f, &d->scene);
 }
 
 /* The colour bar of the bending moment, right of the scene. */
 static void deformed_colour_bar(deformed *d)
 {
-    fig *f = d->f;
-    canvas *cv = &f->ctx->cv;
-    const panel *scene = &d->scene;
+    rnd_fig *f = d->f;
+    rnd_canvas *cv = &f->ctx->cv;
+    const rnd_panel *scene = &d->scene;
     double mref = d->mref;
     float bx0 = scene->x1 + f->fs * 1.2f, bx1 = bx0 + f->fs * 1.1f;
     float by0 = scene->y0 + f->fs * 1.5f, by1 = scene->y1 - f->fs * 0.5f;
     enum { NCB = 32 };
     for (int i = 0; i < NCB; i++) {
         float ya = by1 - (by1 - by0) * i / NCB, yb = by1 - (by1 - by0) * (i + 1) / NCB;
-        rgba ca = coolwarm(-1.0 + 2.0 * i / NCB), cb = coolwarm(-1.0 + 2.0 * (i + 1) / NCB);
+        rnd_rgba ca = coolwarm(-1.0 + 2.0 * i / NCB), cb = coolwarm(-1.0 + 2.0 * (i + 1) / NCB);
         float q1[6] = {bx0, ya, bx1, ya, bx1, yb};
-        rgba c1[3] = {ca, ca, cb};
-        cv_tri3(cv, q1, c1);
+        rnd_rgba c1[3] = {ca, ca, cb};
+        rnd_cv_tri3(cv, q1, c1);
         float q2[6] = {bx0, ya, bx1, yb, bx0, yb};
-        rgba c2[3] = {ca, cb, cb};
-        cv_tri3(cv, q2, c2);
+        rnd_rgba c2[3] = {ca, cb, cb};
+        rnd_cv_tri3(cv, q2, c2);
     }
-    axis cb;
-    axis_nice(&cb, -mref, mref, 2, 1);
+    rnd_axis cb;
+    rnd_axis_nice(&cb, -mref, mref, 2, 1);
     char b[64];
     double vals[3] = {-mref, 0, mref};
     for (int i = 0; i < 3; i++) {
-        axis_label(&cb, vals[i], b, sizeof b);
+        rnd_axis_label(&cb, vals[i], b, sizeof b);
         float y = by1 - (by1 - by0) * (float)(i * 0.5);
-        cv_seg(cv, bx1, y, bx1 + f->fs * 0.3f, y, f->lw * 0.7f, C_AXIS);
-        fig_text(f, bx1 + f->fs * 0.45f, y, b, 0.85f, FONT_REGULAR, C_TEXT, 0.0f, 0.5f);
+        rnd_cv_seg(cv, bx1, y, bx1 + f->fs * 0.3f, y, f->lw * 0.7f, RND_C_AXIS);
+        rnd_fig_text(f, bx1 + f->fs * 0.45f, y, b, 0.85f, FONT_REGULAR, RND_C_TEXT, 0.0f, 0.5f);
     }
     char ct[96];
-    axis_title(ct, sizeof ct, "M", d->mu, cb.exp10);
+    rnd_axis_title(ct, sizeof ct, "M", d->mu, cb.exp10);
     /* centred on the bar, but kept inside the figure */
-    float tw = text_width(f->ctx, ct, (int)lroundf(f->fs * 0.85f), FONT_REGULAR);
+    float tw = rnd_text_width(f->ctx, ct, (int)lroundf(f->fs * 0.85f), FONT_REGULAR);
     float cx = 0.5f * (bx0 + bx1);
     if (cx + 0.5f * tw > f->W - f->fs * 0.3f) cx = f->W - f->fs * 0.3f - 0.5f * tw;
-    fig_text(f, cx, scene->y0 + f->fs * 0.3f, ct, 0.85f, FONT_REGULAR, C_TEXT, 0.5f, 0.0f);
+    rnd_fig_text(f, cx, scene->y0 + f->fs * 0.3f, ct, 0.85f, FONT_REGULAR, RND_C_TEXT, 0.5f, 0.0f);
 }
 
 /* The side plot: the distribution at t, the flight envelope dashed. */
 static void deformed_side(deformed *d)
 {
-    fig *f = d->f;
+    rnd_fig *f = d->f;
     const fa_result *r = d->r;
-    panel *side = &d->side;
-    panel_grid(f, side);
-    if (r->env_max) plot_series(f, side, r->env_station, r->env_max, r->n_env, 7, 1, 0.8f);
-    if (r->env_min) plot_series(f, side, r->env_station, r->env_min, r->n_env, 7, 1, 0.8f);
-    plot_series(f, side, r->env_station, d->bd, r->n_env, 1, 0, 1.2f);
-    panel_frame(f, side);
+    rnd_panel *side = &d->side;
+    rnd_panel_grid(f, side);
+    if (r->env_max) rnd_plot_series(f, side, r->env_station, r->env_max, r->n_env, 7, 1, 0.8f);
+    if (r->env_min) rnd_plot_series(f, side, r->env_station, r->env_min, r->n_env, 7, 1, 0.8f);
+    rnd_plot_series(f, side, r->env_station, d->bd, r->n_env, 1, 0, 1.2f);
+    rnd_panel_frame(f, side);
     char l0[64];
     snprintf(l0, sizeof l0, "at t = %.2f s", d->t);
-    legend_item it[2] = {{l0, 1, 0, 0}, {"flight envelope", 7, 1, 0}};
-    plot_legend(f, side, it, r->env_max ? 2 : 1, 0);
+    rnd_legend_item it[2] = {{l0, 1, 0, 0}, {"flight envelope", 7, 1, 0}};
+    rnd_plot_legend(f, side, it, r->env_max ? 2 : 1, 0);
 }
 
-static int fig_deformed(fig *f, figctx *c, fa_error *err)
+static int fig_deformed(rnd_fig *f, figctx *c, fa_error *err)
 {
     const fa_result *r = c->r;
     if (!(r->length > 0) || !(r->diameter > 0)) {
-        fa_error_set(err, FA_EINVAL, "figure", "figure 'deformed': the result has no vehicle geometry (length, diameter)");
+        fa_error_set(err, FA_EINVAL, "figure",
+                     "figure 'deformed': the result has no vehicle geometry (length, diameter)");
         return FA_EINVAL;
     }
     deformed dd, *d = &dd;
@@ -872,9 +920,9 @@ static int fig_deformed(fig *f, figctx *c, fa_error *err)
     if (rc) return rc;
     deformed_title(d);
     deformed_layout(d);
-    canvas *cv = &f->ctx->cv;
-    rgba sky = {247, 249, 252, 255};
-    cv_rect(cv, d->scene.x0, d->scene.y0, d->scene.x1, d->scene.y1, sky);
+    rnd_canvas *cv = &f->ctx->cv;
+    rnd_rgba sky = {247, 249, 252, 255};
+    rnd_cv_rect(cv, d->scene.x0, d->scene.y0, d->scene.x1, d->scene.y1, sky);
     deformed_body(d);
     deformed_engine(d);
     deformed_slosh(d);
@@ -884,8 +932,9 @@ static int fig_deformed(fig *f, figctx *c, fa_error *err)
         deformed_colour_bar(d);
         deformed_side(d);
     } else {
-        fig_text(f, 0.5f * (d->scene.x0 + d->scene.x1), d->scene.y1 + f->fs * 1.0f,
-                 "(no bending-moment distribution in the result)", 0.9f, FONT_REGULAR, C_TEXT, 0.5f, 0.0f);
+        rnd_fig_text(f, 0.5f * (d->scene.x0 + d->scene.x1), d->scene.y1 + f->fs * 1.0f,
+                     "(no bending-moment distribution in the result)", 0.9f, FONT_REGULAR,
+                     RND_C_TEXT, 0.5f, 0.0f);
     }
     return FA_OK;
 }
@@ -914,14 +963,14 @@ const char *const render_figure_names[] = {
 
 static const struct {
     const char *name;
-    int (*build)(fig *f, figctx *c, fa_error *err);
+    int (*build)(rnd_fig *f, figctx *c, fa_error *err);
 } figures[] = {
 #define FIG_ENTRY(name, build) {name, build},
     FIGURES(FIG_ENTRY)
 #undef FIG_ENTRY
 };
 
-int fig_index(const char *name, fa_error *err)
+int rnd_fig_index(const char *name, fa_error *err)
 {
     for (size_t i = 0; name && i < sizeof figures / sizeof figures[0]; i++)
         if (!strcmp(figures[i].name, name)) return (int)i;
@@ -934,8 +983,8 @@ int fig_index(const char *name, fa_error *err)
     return -1;
 }
 
-int fig_build(render_ctx *ctx, const fa_result *r, const char *figure, const render_params *p,
-              fa_error *err)
+int rnd_fig_build(render_ctx *ctx, const fa_result *r, const char *figure, const render_params *p,
+                  fa_error *err)
 {
     figctx c = {r, p, 0, r->n_out - 1, NULL};
     const double *T = r->hist[FA_H_T];
@@ -943,27 +992,31 @@ int fig_build(render_ctx *ctx, const fa_result *r, const char *figure, const ren
     if (strcmp(figure, "bending") == 0 && (isfinite(p->t0) || isfinite(p->t1))) {
         double a = isfinite(p->t0) ? p->t0 : tf, b = isfinite(p->t1) ? p->t1 : tl;
         if (a < tf - eps || a > tl + eps) {
-            fa_error_set(err, FA_EINVAL, "t0", "t0 = %g s is outside the flight [%g, %g] s", a, tf, tl);
+            fa_error_set(err, FA_EINVAL, "t0", "t0 = %g s is outside the flight [%g, %g] s", a, tf,
+                         tl);
             return FA_EINVAL;
         }
         if (b < tf - eps || b > tl + eps || b <= a) {
-            fa_error_set(err, FA_EINVAL, "t1", "t1 = %g s must be after t0 = %g s and inside the flight [%g, %g] s", b, a, tf, tl);
+            fa_error_set(err, FA_EINVAL, "t1",
+                         "t1 = %g s must be after t0 = %g s and inside the flight [%g, %g] s", b, a,
+                         tf, tl);
             return FA_EINVAL;
         }
         size_t k0 = 0, k1 = r->n_out - 1;
         while (k0 < r->n_out && T[k0] < a - eps) k0++;
         while (k1 > 0 && T[k1] > b + eps) k1--;
         if (k0 >= r->n_out || k1 <= k0) {
-            fa_error_set(err, FA_EINVAL, "t1", "the window [%g, %g] s holds fewer than 2 samples", a, b);
+            fa_error_set(err, FA_EINVAL, "t1", "the window [%g, %g] s holds fewer than 2 samples",
+                         a, b);
             return FA_EINVAL;
         }
         c.k0 = k0;
         c.k1 = k1;
     }
-    int i = fig_index(figure, err);
+    int i = rnd_fig_index(figure, err);
     if (i < 0) return FA_EINVAL;
-    fig f;
-    fig_begin(&f, ctx, p->width, p->height);
+    rnd_fig f;
+    rnd_fig_begin(&f, ctx, p->width, p->height);
     int rc = figures[i].build(&f, &c, err);
     free(c.tmp);
     if (rc == FA_OK && ctx->cv.oom) {

@@ -37,7 +37,7 @@ static const char *const fs_src =
 
 static GLuint compile(render_ctx *ctx, GLenum type, const char *src, fa_error *err)
 {
-    rgl_funcs *f = &ctx->f;
+    rnd_gl_funcs *f = &ctx->f;
     GLuint s = f->CreateShader(type);
     f->ShaderSource(s, 1, &src, NULL);
     f->CompileShader(s);
@@ -53,11 +53,11 @@ static GLuint compile(render_ctx *ctx, GLenum type, const char *src, fa_error *e
     return s;
 }
 
-int rgl_init(render_ctx *ctx, fa_error *err)
+int rnd_gl_init(render_ctx *ctx, fa_error *err)
 {
-    rgl_funcs *f = &ctx->f;
+    rnd_gl_funcs *f = &ctx->f;
 #define RGL_LOAD(type, name)                                                                 \
-    f->name = (type)gl_backend_proc("gl" #name);                                             \
+    f->name = (type)rnd_backend_proc("gl" #name);                                             \
     if (!f->name) {                                                                          \
         fa_error_set(err, FA_EINVAL, "render.gl", "GL entry point gl" #name " missing");    \
         return FA_EINVAL;                                                                    \
@@ -98,10 +98,12 @@ int rgl_init(render_ctx *ctx, fa_error *err)
     f->BindVertexArray(ctx->vao);
     f->GenBuffers(1, &ctx->vbo);
     f->BindBuffer(GL_ARRAY_BUFFER, ctx->vbo);
-    f->VertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, sizeof(rvert), (void *)offsetof(rvert, x));
-    f->VertexAttribPointer(1, 2, GL_FLOAT, GL_FALSE, sizeof(rvert), (void *)offsetof(rvert, u));
-    f->VertexAttribPointer(2, 4, GL_UNSIGNED_BYTE, GL_TRUE, sizeof(rvert),
-                           (void *)offsetof(rvert, r));
+    f->VertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, sizeof(rnd_vert),
+                           (void *)offsetof(rnd_vert, x));
+    f->VertexAttribPointer(1, 2, GL_FLOAT, GL_FALSE, sizeof(rnd_vert),
+                           (void *)offsetof(rnd_vert, u));
+    f->VertexAttribPointer(2, 4, GL_UNSIGNED_BYTE, GL_TRUE, sizeof(rnd_vert),
+                           (void *)offsetof(rnd_vert, r));
     f->EnableVertexAttribArray(0);
     f->EnableVertexAttribArray(1);
     f->EnableVertexAttribArray(2);
@@ -128,7 +130,7 @@ int rgl_init(render_ctx *ctx, fa_error *err)
 
 static void fb_release(render_ctx *ctx)
 {
-    rgl_funcs *f = &ctx->f;
+    rnd_gl_funcs *f = &ctx->f;
     if (ctx->fbo_ms) f->DeleteFramebuffers(1, &ctx->fbo_ms);
     if (ctx->fbo_rs) f->DeleteFramebuffers(1, &ctx->fbo_rs);
     if (ctx->rb_ms) f->DeleteRenderbuffers(1, &ctx->rb_ms);
@@ -137,9 +139,9 @@ static void fb_release(render_ctx *ctx)
     ctx->fb_w = ctx->fb_h = 0;
 }
 
-void rgl_free(render_ctx *ctx)
+void rnd_gl_free(render_ctx *ctx)
 {
-    rgl_funcs *f = &ctx->f;
+    rnd_gl_funcs *f = &ctx->f;
     if (!f->DeleteProgram) return;
     fb_release(ctx);
     if (ctx->vbo) f->DeleteBuffers(1, &ctx->vbo);
@@ -151,7 +153,7 @@ void rgl_free(render_ctx *ctx)
 static int fb_ensure(render_ctx *ctx, int w, int h, fa_error *err)
 {
     if (ctx->fb_w == w && ctx->fb_h == h) return FA_OK;
-    rgl_funcs *f = &ctx->f;
+    rnd_gl_funcs *f = &ctx->f;
     fb_release(ctx);
     f->GenRenderbuffers(1, &ctx->rb_ms);
     f->BindRenderbuffer(GL_RENDERBUFFER, ctx->rb_ms);
@@ -179,9 +181,9 @@ static int fb_ensure(render_ctx *ctx, int w, int h, fa_error *err)
     return FA_OK;
 }
 
-int rgl_draw(render_ctx *ctx, int w, int h, unsigned char *rgb, fa_error *err)
+int rnd_gl_draw(render_ctx *ctx, int w, int h, unsigned char *rgb, fa_error *err)
 {
-    rgl_funcs *f = &ctx->f;
+    rnd_gl_funcs *f = &ctx->f;
     int tw = w < TILE_MAX ? w : TILE_MAX, th = h < TILE_MAX ? h : TILE_MAX;
     int rc = fb_ensure(ctx, tw, th, err);
     if (rc != FA_OK) return rc;
@@ -189,7 +191,7 @@ int rgl_draw(render_ctx *ctx, int w, int h, unsigned char *rgb, fa_error *err)
     f->UseProgram(ctx->prog);
     f->BindVertexArray(ctx->vao);
     f->BindBuffer(GL_ARRAY_BUFFER, ctx->vbo);
-    size_t bytes = ctx->cv.n * sizeof(rvert);
+    size_t bytes = ctx->cv.n * sizeof(rnd_vert);
     if (bytes > ctx->vbo_cap) {
         f->BufferData(GL_ARRAY_BUFFER, (GLsizeiptr)bytes, ctx->cv.v, GL_STREAM_DRAW);
         ctx->vbo_cap = bytes;
@@ -235,7 +237,8 @@ int rgl_draw(render_ctx *ctx, int w, int h, unsigned char *rgb, fa_error *err)
             f->ReadPixels(0, 0, cw, ch, GL_RGBA, GL_UNSIGNED_BYTE, rgba_buf);
             for (int row = 0; row < ch; row++) {
                 const unsigned char *s4 = rgba_buf + (size_t)row * (size_t)cw * 4;
-                unsigned char *d3 = rgb + ((size_t)(h - ty - ch + row) * (size_t)w + (size_t)tx) * 3;
+                unsigned char *d3 =
+                    rgb + ((size_t)(h - ty - ch + row) * (size_t)w + (size_t)tx) * 3;
                 for (int x = 0; x < cw; x++) {
                     d3[3 * x] = s4[4 * x];
                     d3[3 * x + 1] = s4[4 * x + 1];
@@ -254,8 +257,8 @@ int rgl_draw(render_ctx *ctx, int w, int h, unsigned char *rgb, fa_error *err)
     return FA_OK;
 }
 
-int png_encode_rgb(const unsigned char *rgb, int w, int h, unsigned char **png, size_t *len,
-                   fa_error *err)
+int rnd_png_encode_rgb(const unsigned char *rgb, int w, int h, unsigned char **png, size_t *len,
+                       fa_error *err)
 {
     png_image img;
     memset(&img, 0, sizeof img);

@@ -13,17 +13,17 @@
 
 #include "../engine/flexascent.h"
 
-typedef struct gl_backend gl_backend;
-typedef void (*gl_proc)(void);
+typedef struct rnd_backend rnd_backend;
+typedef void (*rnd_gl_proc)(void);
 
 /* Create a core-profile GL 3.3 context and make it current on the calling thread. */
-int gl_backend_create(gl_backend **out, fa_error *err);
+int rnd_backend_create(rnd_backend **out, fa_error *err);
 /* Make the context current on the calling thread (one thread at a time). */
-int gl_backend_make_current(gl_backend *b, fa_error *err);
-void gl_backend_destroy(gl_backend **pp);
+int rnd_backend_make_current(rnd_backend *b, fa_error *err);
+void rnd_backend_destroy(rnd_backend **pp);
 /* GL entry point by name (NULL if missing); valid while a context of this backend exists. */
-gl_proc gl_backend_proc(const char *name);
+rnd_gl_proc rnd_backend_proc(const char *name);
 /* Human-readable backend name ("OSMesa"). */
-const char *gl_backend_name(void);
+const char *rnd_backend_name(void);
 
 #endif

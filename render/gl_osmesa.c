@@ -1,4 +1,4 @@
-/* OSMesa implementation of the GL backend seam (render/gl_backend.h). */
+/* OSMesa implementation of the GL backend seam (render/rnd_backend.h). */
 #include "gl_backend.h"
 
 #include <GL/osmesa.h>
@@ -6,7 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-struct gl_backend {
+struct rnd_backend {
     OSMesaContext ctx;
     unsigned char buf[16 * 16 * 4]; /* token drawable: real rendering goes to FBOs */
 };
@@ -22,13 +22,13 @@ static void lp_threads_cap(void)
     if (!getenv("LP_NUM_THREADS")) setenv("LP_NUM_THREADS", "1", 0);
 }
 
-const char *gl_backend_name(void) { return "OSMesa"; }
+const char *rnd_backend_name(void) { return "OSMesa"; }
 
-int gl_backend_create(gl_backend **out, fa_error *err)
+int rnd_backend_create(rnd_backend **out, fa_error *err)
 {
     *out = NULL;
     pthread_once(&lp_once, lp_threads_cap);
-    gl_backend *b = calloc(1, sizeof *b);
+    rnd_backend *b = calloc(1, sizeof *b);
     if (!b) {
         fa_error_set(err, FA_ENOMEM, "render", "out of memory for the GL backend");
         return FA_ENOMEM;
@@ -48,7 +48,7 @@ int gl_backend_create(gl_backend **out, fa_error *err)
                      "OSMesaCreateContextAttribs failed (core profile GL 3.3 unavailable)");
         return FA_EINVAL;
     }
-    int rc = gl_backend_make_current(b, err);
+    int rc = rnd_backend_make_current(b, err);
     if (rc != FA_OK) {
         OSMesaDestroyContext(b->ctx);
         free(b);
@@ -58,7 +58,7 @@ int gl_backend_create(gl_backend **out, fa_error *err)
     return FA_OK;
 }
 
-int gl_backend_make_current(gl_backend *b, fa_error *err)
+int rnd_backend_make_current(rnd_backend *b, fa_error *err)
 {
     if (OSMesaGetCurrentContext() == b->ctx) return FA_OK;
     if (!OSMesaMakeCurrent(b->ctx, b->buf, GL_UNSIGNED_BYTE, 16, 16)) {
@@ -68,17 +68,17 @@ int gl_backend_make_current(gl_backend *b, fa_error *err)
     return FA_OK;
 }
 
-void gl_backend_destroy(gl_backend **pp)
+void rnd_backend_destroy(rnd_backend **pp)
 {
     if (!pp || !*pp) return;
-    gl_backend *b = *pp;
+    rnd_backend *b = *pp;
     if (OSMesaGetCurrentContext() == b->ctx) OSMesaMakeCurrent(NULL, NULL, 0, 0, 0);
     OSMesaDestroyContext(b->ctx);
     free(b);
     *pp = NULL;
 }
 
-gl_proc gl_backend_proc(const char *name)
+rnd_gl_proc rnd_backend_proc(const char *name)
 {
-    return (gl_proc)OSMesaGetProcAddress(name);
+    return (rnd_gl_proc)OSMesaGetProcAddress(name);
 }

@@ -1,4 +1,4 @@
-/* render internals: GL entry points, the vertex canvas, FreeType text, plot primitives. */
+/* render internals: GL entry points, the vertex rnd_canvas, FreeType text, plot primitives. */
 #ifndef FLEXASCENT_RENDER_INTERNAL_H
 #define FLEXASCENT_RENDER_INTERNAL_H
 
@@ -34,7 +34,7 @@ typedef void (APIENTRYP RPFN_TEXPARAMETERI)(GLenum, GLenum, GLint);
 typedef void (APIENTRYP RPFN_DELETETEXTURES)(GLsizei, const GLuint *);
 typedef void (APIENTRYP RPFN_FINISH)(void);
 
-/* Every GL function render uses, loaded through the backend (gl_backend_proc). */
+/* Every GL function render uses, loaded through the backend (rnd_backend_proc). */
 #define RGL_FUNCS(X)                                                                         \
     X(RPFN_GETERROR, GetError) X(RPFN_GETSTRING, GetString)                          \
     X(RPFN_GETINTEGERV, GetIntegerv) X(RPFN_VIEWPORT, Viewport)                      \
@@ -74,22 +74,22 @@ typedef struct {
 #define RGL_FIELD(type, name) type name;
     RGL_FUNCS(RGL_FIELD)
 #undef RGL_FIELD
-} rgl_funcs;
+} rnd_gl_funcs;
 
 /* One vertex: position in figure pixels (y down), texel coordinates in the glyph atlas
  * (u < 0: solid colour), colour. */
 typedef struct {
     float x, y, u, v;
     uint8_t r, g, b, a;
-} rvert;
+} rnd_vert;
 
-typedef struct { uint8_t r, g, b, a; } rgba;
+typedef struct { uint8_t r, g, b, a; } rnd_rgba;
 
 typedef struct {
-    rvert *v;
+    rnd_vert *v;
     size_t n, cap;
     int oom;
-} canvas;
+} rnd_canvas;
 
 /* Glyph cache entry: atlas placement of one rendered glyph at one pixel size. */
 typedef struct {
@@ -101,7 +101,7 @@ typedef struct {
     uint16_t w, h;
     uint16_t ax, ay;     /* atlas position */
     int32_t advance;     /* 26.6 */
-} glyph_slot;
+} rnd_glyph_slot;
 
 #define ATLAS_W 1024
 #define ATLAS_H 1024
@@ -112,8 +112,8 @@ typedef struct {
 #define RENDER_MAX_PANELS 16
 
 struct render_ctx {
-    gl_backend *gl;
-    rgl_funcs f;
+    rnd_backend *gl;
+    rnd_gl_funcs f;
     GLuint prog, vao, vbo, atlas_tex;
     GLint u_xform;
     GLuint fbo_ms, rb_ms, fbo_rs, rb_rs;
@@ -127,52 +127,54 @@ struct render_ctx {
     int shelf_x, shelf_y, shelf_h;
     int atlas_dirty_y0, atlas_dirty_y1;
     int atlas_full;         /* set when a glyph did not fit: the figure is rebuilt */
-    glyph_slot *slots;
+    rnd_glyph_slot *slots;
     unsigned long atlas_resets;
 
-    canvas cv;
+    rnd_canvas cv;
     render_panel_info panels[RENDER_MAX_PANELS];
     int n_panels;
 };
 
-/* canvas.c */
-void cv_reset(canvas *c);
-void cv_free(canvas *c);
-void cv_tri(canvas *c, float x0, float y0, float x1, float y1, float x2, float y2, rgba col);
-void cv_tri3(canvas *c, const float *xy, const rgba *cols); /* per-vertex colours */
-void cv_rect(canvas *c, float x0, float y0, float x1, float y1, rgba col);
-void cv_seg(canvas *c, float x0, float y0, float x1, float y1, float w, rgba col);
+/* rnd_canvas.c */
+void rnd_cv_reset(rnd_canvas *c);
+void rnd_cv_free(rnd_canvas *c);
+void rnd_cv_tri(rnd_canvas *c, float x0, float y0, float x1, float y1, float x2, float y2,
+                rnd_rgba col);
+void rnd_cv_tri3(rnd_canvas *c, const float *xy, const rnd_rgba *cols); /* per-vertex colours */
+void rnd_cv_rect(rnd_canvas *c, float x0, float y0, float x1, float y1, rnd_rgba col);
+void rnd_cv_seg(rnd_canvas *c, float x0, float y0, float x1, float y1, float w, rnd_rgba col);
 /* Polyline through n points (NaN breaks it) with a dash pattern (NULL/0 = solid) in pixels;
  * segments are clipped to the rectangle clip (x0, y0, x1, y1) when clip is non-NULL. */
-void cv_polyline(canvas *c, const float *xs, const float *ys, size_t n, float w, rgba col,
-                 const float *dash, int ndash, const float *clip);
-void cv_circle(canvas *c, float cx, float cy, float rad, rgba col);
-void cv_arrow(canvas *c, float x0, float y0, float x1, float y1, float w, float head, rgba col);
+void rnd_cv_polyline(rnd_canvas *c, const float *xs, const float *ys, size_t n, float w,
+                     rnd_rgba col, const float *dash, int ndash, const float *clip);
+void rnd_cv_circle(rnd_canvas *c, float cx, float cy, float rad, rnd_rgba col);
+void rnd_cv_arrow(rnd_canvas *c, float x0, float y0, float x1, float y1, float w, float head,
+                  rnd_rgba col);
 
 /* text.c */
-int text_init(render_ctx *ctx, fa_error *err);
-void text_free(render_ctx *ctx);
-void text_atlas_clear(render_ctx *ctx);
+int rnd_text_init(render_ctx *ctx, fa_error *err);
+void rnd_text_free(render_ctx *ctx);
+void rnd_text_atlas_clear(render_ctx *ctx);
 /* Width in pixels of UTF-8 text at pixel size px. */
-float text_width(render_ctx *ctx, const char *s, int px, int face);
+float rnd_text_width(render_ctx *ctx, const char *s, int px, int face);
 /* Draw text: anchor (x, y); ha 0 left, 0.5 centre, 1 right; va 0 baseline-top ... : va is the
  * vertical anchor: 0 = top of the em box, 0.5 = middle, 1 = bottom (baseline-descent).
  * rot90 != 0: rotated 90 deg counter-clockwise (reads bottom to top). */
-void text_draw(render_ctx *ctx, float x, float y, const char *s, int px, int face, rgba col,
-               float ha, float va, int rot90);
+void rnd_text_draw(render_ctx *ctx, float x, float y, const char *s, int px, int face, rnd_rgba col,
+                   float ha, float va, int rot90);
 
 /* gl.c */
-int rgl_init(render_ctx *ctx, fa_error *err);
-void rgl_free(render_ctx *ctx);
+int rnd_gl_init(render_ctx *ctx, fa_error *err);
+void rnd_gl_free(render_ctx *ctx);
 /* Draw ctx->cv into a w x h image (bottom-up RGB rows), tiled, MSAA 4x resolved by blit. */
-int rgl_draw(render_ctx *ctx, int w, int h, unsigned char *rgb_bottom_up, fa_error *err);
-int png_encode_rgb(const unsigned char *rgb_bottom_up, int w, int h, unsigned char **png,
-                   size_t *len, fa_error *err);
+int rnd_gl_draw(render_ctx *ctx, int w, int h, unsigned char *rgb_bottom_up, fa_error *err);
+int rnd_png_encode_rgb(const unsigned char *rgb_bottom_up, int w, int h, unsigned char **png,
+                       size_t *len, fa_error *err);
 
 /* figures.c */
 /* Index of the figure called name in the figure list; -1 with err (naming the known ones). */
-int fig_index(const char *name, fa_error *err);
-int fig_build(render_ctx *ctx, const fa_result *r, const char *figure, const render_params *p,
-              fa_error *err);
+int rnd_fig_index(const char *name, fa_error *err);
+int rnd_fig_build(render_ctx *ctx, const fa_result *r, const char *figure, const render_params *p,
+                  fa_error *err);
 
 #endif

@@ -1,5 +1,5 @@
 /* flexascent render: public entry points.  One render_ctx per thread: a GL 3.3 core context
- * (render/gl_backend.h), an FT_Library with the DejaVu faces and a glyph atlas. */
+ * (render/rnd_backend.h), an FT_Library with the DejaVu faces and a glyph atlas. */
 #include "internal.h"
 
 #include <math.h>
@@ -32,9 +32,9 @@ int render_ctx_create(render_ctx **out, fa_error *err)
         fa_error_set(err, FA_ENOMEM, "render", "out of memory");
         return FA_ENOMEM;
     }
-    int rc = gl_backend_create(&c->gl, err);
-    if (rc == FA_OK) rc = rgl_init(c, err);
-    if (rc == FA_OK) rc = text_init(c, err);
+    int rc = rnd_backend_create(&c->gl, err);
+    if (rc == FA_OK) rc = rnd_gl_init(c, err);
+    if (rc == FA_OK) rc = rnd_text_init(c, err);
     if (rc != FA_OK) {
         render_ctx_free(&c);
         return rc;
@@ -47,10 +47,10 @@ void render_ctx_free(render_ctx **pp)
 {
     if (!pp || !*pp) return;
     render_ctx *c = *pp;
-    if (c->gl && gl_backend_make_current(c->gl, NULL) == FA_OK) rgl_free(c);
-    gl_backend_destroy(&c->gl);
-    text_free(c);
-    cv_free(&c->cv);
+    if (c->gl && rnd_backend_make_current(c->gl, NULL) == FA_OK) rnd_gl_free(c);
+    rnd_backend_destroy(&c->gl);
+    rnd_text_free(c);
+    rnd_cv_free(&c->cv);
     free(c);
     *pp = NULL;
 }
@@ -69,8 +69,11 @@ int render_figure_png(render_ctx *ctx, const fa_result *r, const char *figure,
     if (png) *png = NULL;
     if (png_len) *png_len = 0;
     if (!ctx) { fa_error_set(err, FA_EINVAL, "ctx", "no render context"); return FA_EINVAL; }
-    if (!png || !png_len) { fa_error_set(err, FA_EINVAL, "png", "NULL output pointer"); return FA_EINVAL; }
-    if (fig_index(figure, err) < 0) return FA_EINVAL;
+    if (!png || !png_len) {
+        fa_error_set(err, FA_EINVAL, "png", "NULL output pointer");
+        return FA_EINVAL;
+    }
+    if (rnd_fig_index(figure, err) < 0) return FA_EINVAL;
     render_params def;
     if (!p) { render_params_init(&def); p = &def; }
     if (p->width < RENDER_SIZE_MIN || p->width > RENDER_SIZE_MAX) {
@@ -85,52 +88,63 @@ int render_figure_png(render_ctx *ctx, const fa_result *r, const char *figure,
     }
     if (!r) { fa_error_set(err, FA_EINVAL, "result", "no result"); return FA_EINVAL; }
     if (r->n_out < 2 || !r->hist[FA_H_T]) {
-        fa_error_set(err, FA_EINVAL, "result", "the result holds %zu samples (at least 2 needed)", r->n_out);
+        fa_error_set(err, FA_EINVAL, "result", "the result holds %zu samples (at least 2 needed)",
+                     r->n_out);
         return FA_EINVAL;
     }
     const double *T = r->hist[FA_H_T];
     double tf = T[0], tl = T[r->n_out - 1];
-    if (!(tl > tf)) { fa_error_set(err, FA_EINVAL, "result", "the result's time history is not increasing"); return FA_EINVAL; }
+    if (!(tl > tf)) {
+        fa_error_set(err, FA_EINVAL, "result", "the result's time history is not increasing");
+        return FA_EINVAL;
+    }
     if (!isnan(p->time) && !(p->time >= tf - 1e-9 && p->time <= tl + 1e-9)) {
-        fa_error_set(err, FA_EINVAL, "time", "time %g s is outside the flight [%g, %g] s", p->time, tf, tl);
+        fa_error_set(err, FA_EINVAL, "time", "time %g s is outside the flight [%g, %g] s", p->time,
+                     tf, tl);
         return FA_EINVAL;
     }
     if (!(p->exaggeration >= 0) || !isfinite(p->exaggeration)) {
-        fa_error_set(err, FA_EINVAL, "exaggeration", "exaggeration %g must be >= 0 (0 = automatic)", p->exaggeration);
+        fa_error_set(err, FA_EINVAL, "exaggeration", "exaggeration %g must be >= 0 (0 = automatic)",
+                     p->exaggeration);
         return FA_EINVAL;
     }
     if ((!isnan(p->t0) && !isfinite(p->t0)) || (!isnan(p->t1) && !isfinite(p->t1))) {
-        fa_error_set(err, FA_EINVAL, isfinite(p->t0) || isnan(p->t0) ? "t1" : "t0", "time window bounds must be finite");
+        fa_error_set(err, FA_EINVAL, isfinite(p->t0) || isnan(p->t0) ? "t1" : "t0",
+                     "time window bounds must be finite");
         return FA_EINVAL;
     }
-    int rc = gl_backend_make_current(ctx->gl, err);
+    int rc = rnd_backend_make_current(ctx->gl, err);
     if (rc != FA_OK) return rc;
 
     struct timespec ts0, ts1, ts2, ts3;
     clock_gettime(CLOCK_MONOTONIC, &ts0);
-    rc = fig_build(ctx, r, figure, p, err);
+    rc = rnd_fig_build(ctx, r, figure, p, err);
     if (rc == FA_OK && ctx->atlas_full) { /* the glyph atlas overflowed: start it afresh */
-        text_atlas_clear(ctx);
-        rc = fig_build(ctx, r, figure, p, err);
+        rnd_text_atlas_clear(ctx);
+        rc = rnd_fig_build(ctx, r, figure, p, err);
     }
     if (rc != FA_OK) return rc;
 
     size_t nbytes = (size_t)p->width * (size_t)p->height * 3;
     unsigned char *rgb = malloc(nbytes);
-    if (!rgb) { fa_error_set(err, FA_ENOMEM, "render", "out of memory for a %dx%d image", p->width, p->height); return FA_ENOMEM; }
+    if (!rgb) {
+        fa_error_set(err, FA_ENOMEM, "render", "out of memory for a %dx%d image", p->width,
+                     p->height);
+        return FA_ENOMEM;
+    }
     clock_gettime(CLOCK_MONOTONIC, &ts1);
-    rc = rgl_draw(ctx, p->width, p->height, rgb, err);
+    rc = rnd_gl_draw(ctx, p->width, p->height, rgb, err);
     clock_gettime(CLOCK_MONOTONIC, &ts2);
-    if (rc == FA_OK) rc = png_encode_rgb(rgb, p->width, p->height, png, png_len, err);
+    if (rc == FA_OK) rc = rnd_png_encode_rgb(rgb, p->width, p->height, png, png_len, err);
     clock_gettime(CLOCK_MONOTONIC, &ts3);
     if (getenv("FA_RENDER_PROFILE"))
-        fprintf(stderr, "render %s: build %.1f ms, draw %.1f ms (%zu vertices), png %.1f ms\n", figure,
-                1e3 * (ts1.tv_sec - ts0.tv_sec) + 1e-6 * (ts1.tv_nsec - ts0.tv_nsec),
+        fprintf(stderr, "render %s: build %.1f ms, draw %.1f ms (%zu vertices), png %.1f ms\n",
+                figure, 1e3 * (ts1.tv_sec - ts0.tv_sec) + 1e-6 * (ts1.tv_nsec - ts0.tv_nsec),
                 1e3 * (ts2.tv_sec - ts1.tv_sec) + 1e-6 * (ts2.tv_nsec - ts1.tv_nsec), ctx->cv.n,
                 1e3 * (ts3.tv_sec - ts2.tv_sec) + 1e-6 * (ts3.tv_nsec - ts2.tv_nsec));
     free(rgb);
     /* keep the vertex buffer's memory bounded across very different figures */
-    if (ctx->cv.cap > (size_t)1 << 22) cv_free(&ctx->cv);
+    if (ctx->cv.cap > (size_t)1 << 22) rnd_cv_free(&ctx->cv);
     return rc;
 }
 

@@ -9,9 +9,10 @@
 #include <string.h>
 
 #define FONT_DIR "/usr/share/fonts/truetype/dejavu/"
-static const char *const font_files[2] = {FONT_DIR "DejaVuSans.ttf", FONT_DIR "DejaVuSans-Bold.ttf"};
+static const char *const font_files[2] = {FONT_DIR "DejaVuSans.ttf",
+                                          FONT_DIR "DejaVuSans-Bold.ttf"};
 
-int text_init(render_ctx *ctx, fa_error *err)
+int rnd_text_init(render_ctx *ctx, fa_error *err)
 {
     if (FT_Init_FreeType(&ctx->ft)) {
         ctx->ft = NULL;
@@ -41,11 +42,11 @@ int text_init(render_ctx *ctx, fa_error *err)
         fa_error_set(err, FA_ENOMEM, "render", "out of memory for the glyph atlas");
         return FA_ENOMEM;
     }
-    text_atlas_clear(ctx);
+    rnd_text_atlas_clear(ctx);
     return FA_OK;
 }
 
-void text_free(render_ctx *ctx)
+void rnd_text_free(render_ctx *ctx)
 {
     for (int i = 0; i < 2; i++)
         if (ctx->face[i]) FT_Done_Face(ctx->face[i]);
@@ -56,7 +57,7 @@ void text_free(render_ctx *ctx)
     ctx->slots = NULL;
 }
 
-void text_atlas_clear(render_ctx *ctx)
+void rnd_text_atlas_clear(render_ctx *ctx)
 {
     if (ctx->slots) memset(ctx->slots, 0, GLYPH_SLOTS * sizeof *ctx->slots);
     if (ctx->atlas) memset(ctx->atlas, 0, (size_t)ATLAS_W * ATLAS_H);
@@ -87,14 +88,14 @@ static uint32_t utf8_next(const char **ps)
     return c;
 }
 
-static const glyph_slot *glyph_get(render_ctx *ctx, int face, int px, uint32_t cp)
+static const rnd_glyph_slot *glyph_get(render_ctx *ctx, int face, int px, uint32_t cp)
 {
-    static const glyph_slot empty = {0};
+    static const rnd_glyph_slot empty = {0};
     FT_Face f = ctx->face[face];
     FT_UInt gi = FT_Get_Char_Index(f, cp);
     uint32_t h = (gi * 2654435761u) ^ ((uint32_t)px * 40503u) ^ ((uint32_t)face * 977u);
     for (uint32_t probe = 0; probe < GLYPH_SLOTS; probe++) {
-        glyph_slot *s = &ctx->slots[(h + probe) & (GLYPH_SLOTS - 1)];
+        rnd_glyph_slot *s = &ctx->slots[(h + probe) & (GLYPH_SLOTS - 1)];
         if (s->used) {
             if (s->key_glyph == gi + 1 && s->key_size == px && s->key_face == face) return s;
             continue;
@@ -142,7 +143,7 @@ static const glyph_slot *glyph_get(render_ctx *ctx, int face, int px, uint32_t c
     return &empty;
 }
 
-float text_width(render_ctx *ctx, const char *s, int px, int face)
+float rnd_text_width(render_ctx *ctx, const char *s, int px, int face)
 {
     long pen = 0;
     while (s && *s) {
@@ -152,8 +153,8 @@ float text_width(render_ctx *ctx, const char *s, int px, int face)
     return (float)((pen + 32) >> 6);
 }
 
-static void glyph_quad(canvas *c, const glyph_slot *g, int ox, int oy, int penx, int rot,
-                       rgba col)
+static void glyph_quad(rnd_canvas *c, const rnd_glyph_slot *g, int ox, int oy, int penx, int rot,
+                       rnd_rgba col)
 {
     if (g->w == 0 || g->h == 0) return;
     /* text space: x right, y down, origin at the baseline start */
@@ -171,24 +172,24 @@ static void glyph_quad(canvas *c, const glyph_slot *g, int ox, int oy, int penx,
     if (need > c->cap) {
         size_t cap = c->cap ? c->cap : 4096;
         while (cap < need) cap *= 2;
-        rvert *nv = realloc(c->v, cap * sizeof *nv);
+        rnd_vert *nv = realloc(c->v, cap * sizeof *nv);
         if (!nv) { c->oom = 1; return; }
         c->v = nv;
         c->cap = cap;
     }
     for (int k = 0; k < 6; k++) {
-        rvert *v = &c->v[c->n++];
+        rnd_vert *v = &c->v[c->n++];
         int i = idx[k];
         v->x = X[i]; v->y = Y[i]; v->u = U[i]; v->v = V[i];
         v->r = col.r; v->g = col.g; v->b = col.b; v->a = col.a;
     }
 }
 
-void text_draw(render_ctx *ctx, float x, float y, const char *s, int px, int face, rgba col,
-               float ha, float va, int rot90)
+void rnd_text_draw(render_ctx *ctx, float x, float y, const char *s, int px, int face, rnd_rgba col,
+                   float ha, float va, int rot90)
 {
     if (!s || !*s) return;
-    float w = text_width(ctx, s, px, face);
+    float w = rnd_text_width(ctx, s, px, face);
     float cap = 0.73f * (float)px, desc = 0.24f * (float)px;
     float base_off = cap - va * (cap + desc); /* baseline offset from the anchor, along "down" */
     int ox, oy;
@@ -202,7 +203,7 @@ void text_draw(render_ctx *ctx, float x, float y, const char *s, int px, int fac
     long pen = 0;
     while (*s) {
         uint32_t cp = utf8_next(&s);
-        const glyph_slot *g = glyph_get(ctx, face, px, cp);
+        const rnd_glyph_slot *g = glyph_get(ctx, face, px, cp);
         glyph_quad(&ctx->cv, g, ox, oy, (int)((pen + 32) >> 6), rot90, col);
         pen += g->advance;
     }

@@ -177,6 +177,48 @@ static void test_rocket_equation(void **st)
     fa_result_free(&r);
 }
 
+/* The public seam (fa_system): the same vertical rise integrated by the caller with the
+ * system's RHS and an evolve object of its own reaches the rocket-equation altitude and
+ * speed (the tolerance as above); a bad spec is refused with no system. */
+static void test_system_seam(void **st)
+{
+    (void)st;
+    vehicle v;
+    cylinder(&v);
+    v.s.aero_on = 0;
+    v.tank = (fa_tank){.name = "prop", .x_bottom = 10, .radius = 4.5, .density = 2.0,
+                       .mass0 = 2000, .flow_fraction = 1.0, .slosh = 0};
+    v.s.tanks = &v.tank;
+    v.s.n_tanks = 1;
+    v.s.n_table_times = 2;
+    double M0 = 3000, mdot = 10, g = FA_G0_US, T = 1.5 * M0 * g;
+    v.thrust_y[0] = T;
+    v.flow_y[0] = mdot;
+    v.s.t_final = 20;
+    fa_system *sys = NULL;
+    fa_error err;
+    assert_int_equal(fa_system_create(&v.s, NULL, &sys, &err), FA_OK);
+    const fa_ode_system *ode = fa_system_ode(sys);
+    const fa_layout *lay = fa_system_layout(sys);
+    assert_int_equal(ode->dim, lay->dim);
+    double y[64] = {0};
+    assert_true(lay->dim <= 64);
+    y[FA_Y_THETA] = FA_PI / 2;
+    fa_evolve *e = NULL;
+    assert_int_equal(fa_evolve_create(NULL, fa_stepper_dopri5, ode->dim, &v.s.ode, &e), FA_OK);
+    double t = 0, c = T / mdot, M = M0 - mdot * 20;
+    assert_int_equal(fa_evolve_apply(e, ode, &t, 20, y, NULL), FA_OK);
+    assert_close(y[FA_Y_VX], c * log(M0 / M) - g * 20, 1e-8 * y[FA_Y_VX]);
+    assert_close(y[FA_Y_H], c * (20 + (M / mdot) * log(M / M0)) - 0.5 * g * 400, 1e-8 * y[FA_Y_H]);
+    fa_evolve_free(&e);
+    fa_system_free(&sys);
+    assert_null(sys);
+    v.s.length = -1;
+    assert_int_equal(fa_system_create(&v.s, NULL, &sys, &err), FA_ESPEC);
+    assert_null(sys);
+    assert_string_equal(err.path, "length");
+}
+
 /* Uncontrolled, statically unstable, rigid, frozen, g = 0, T = A = 0 (constant speed),
  * pitch damping off: s^2 + Z s - mu_a = 0 (MODEL.md §13 test 4).  The angle of attack must
  * grow at s+ = (-Z + sqrt(Z^2 + 4 mu_a)) / 2 within 0.5 % once the stable root (-3.3/s) has
@@ -415,6 +457,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_ballistic),
         cmocka_unit_test(test_rocket_equation),
+        cmocka_unit_test(test_system_seam),
         cmocka_unit_test(test_unstable_divergence),
         cmocka_unit_test(test_constant_wind_trim),
         cmocka_unit_test(test_failure_keeps_history),
