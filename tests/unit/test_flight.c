@@ -145,6 +145,20 @@ static void test_ballistic(void **st)
     fa_result_free(&r);
 }
 
+/* The cylinder with a 2000-slug tank drained at mdot by thrust T, drag off (3000 slug). */
+static void rocket(vehicle *v, double T, double mdot)
+{
+    cylinder(v);
+    v->s.aero_on = 0;
+    v->tank = (fa_tank){.name = "prop", .x_bottom = 10, .radius = 4.5, .density = 2.0,
+                        .mass0 = 2000, .flow_fraction = 1.0, .slosh = 0};
+    v->s.tanks = &v->tank;
+    v->s.n_tanks = 1;
+    v->s.n_table_times = 2;
+    v->thrust_y[0] = T;
+    v->flow_y[0] = mdot;
+}
+
 /* Vertical rise, drag off: V(t) = c ln(M0/M(t)) - g t and h(t) = c (t + (M/mdot) ln(M/M0))
  * - g t^2 / 2 with c = T/mdot (Tsiolkovsky with gravity loss).  The tank drains linearly,
  * so the tabulated mass is exact; 1e-8 relative leaves room for the adaptive error control
@@ -153,16 +167,8 @@ static void test_rocket_equation(void **st)
 {
     (void)st;
     vehicle v;
-    cylinder(&v);
-    v.s.aero_on = 0;
-    v.tank = (fa_tank){.name = "prop", .x_bottom = 10, .radius = 4.5, .density = 2.0,
-                       .mass0 = 2000, .flow_fraction = 1.0, .slosh = 0};
-    v.s.tanks = &v.tank;
-    v.s.n_tanks = 1;
-    v.s.n_table_times = 2;
     double M0 = 3000, mdot = 10, g = FA_G0_US, T = 1.5 * M0 * g;
-    v.thrust_y[0] = T;
-    v.flow_y[0] = mdot;
+    rocket(&v, T, mdot);
     v.s.t_final = 60;
     fa_result *r = fly(&v.s, FA_REACHED_END);
     double c = T / mdot;
@@ -184,16 +190,8 @@ static void test_system_seam(void **st)
 {
     (void)st;
     vehicle v;
-    cylinder(&v);
-    v.s.aero_on = 0;
-    v.tank = (fa_tank){.name = "prop", .x_bottom = 10, .radius = 4.5, .density = 2.0,
-                       .mass0 = 2000, .flow_fraction = 1.0, .slosh = 0};
-    v.s.tanks = &v.tank;
-    v.s.n_tanks = 1;
-    v.s.n_table_times = 2;
     double M0 = 3000, mdot = 10, g = FA_G0_US, T = 1.5 * M0 * g;
-    v.thrust_y[0] = T;
-    v.flow_y[0] = mdot;
+    rocket(&v, T, mdot);
     v.s.t_final = 20;
     fa_system *sys = NULL;
     fa_error err;
