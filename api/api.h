@@ -1,7 +1,15 @@
 /* flexascent api: JSON job specs in, JSON/CSV results out (cJSON).
  * Data flow: spec JSON --api_job_parse--> api_job (owns an fa_spec and its arrays)
+ *            api_job --api_job_run (fa_flight_run)--> fa_result
  *            fa_result --api_result_json / api_result_csv--> text.
  * Schema: docs/spec.md (job spec) and docs/results.md (result document).
+ *
+ * Threads: every function may be called from any thread on objects no other thread is
+ * changing; a parsed api_job is read-only and may be read by several threads at once.  The
+ * two functions that read JSON text (api_job_parse, api_result_parse) parse under one
+ * process-wide mutex: cJSON 1.7.15 writes a global error position on every parse, so all
+ * JSON parses of the process run one at a time (the parse itself; validation, the echo and
+ * everything else run in parallel).  No function keeps global state otherwise.
  */
 #ifndef FLEXASCENT_API_H
 #define FLEXASCENT_API_H

@@ -1,4 +1,5 @@
-/* JSON text -> cJSON tree, a syntax error reported as an issue naming line and column. */
+/* JSON text -> cJSON tree, a syntax error reported as an issue naming line and column.  The
+ * one process-wide lock of api (api/api.h, "Threads"). */
 #include "internal.h"
 
 #include <pthread.h>

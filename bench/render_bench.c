@@ -58,6 +58,7 @@ static void *cold_main(void *arg)
 
 int main(void)
 {
+    render_global_init();
     char *spec = api_example_spec(NULL);
     api_issues is;
     api_issues_init(&is);

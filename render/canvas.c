@@ -1,4 +1,4 @@
-/* The vertex rnd_canvas: every figure is one triangle list in figure pixels, drawn in order by
+/* The vertex canvas: every figure is one triangle list in figure pixels, drawn in order by
  * one draw call.  Lines are thickened on the CPU (dashes walked by arc length). */
 #include "internal.h"
 

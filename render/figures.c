@@ -628,7 +628,7 @@ static void deformed_title(deformed *d)
     rnd_fig_title(d->f, title, sub);
 }
 
-/* Layout: the scene on top, the bending distribution below, sharing the station rnd_axis; the
+/* Layout: the scene on top, the bending distribution below, sharing the station axis; the
  * scene's y scale equals its x scale. */
 static void deformed_layout(deformed *d)
 {
@@ -673,7 +673,7 @@ static void deformed_layout(deformed *d)
 }
 
 /* The body: the deformed centerline at NB stations, the radius around it, coloured by the
- * bending moment; the undeformed rnd_axis dashed, the deformed one dash-dot, the outline. */
+ * bending moment; the undeformed axis dashed, the deformed one dash-dot, the outline. */
 static void deformed_body(deformed *d)
 {
     rnd_fig *f = d->f;
@@ -709,7 +709,7 @@ static void deformed_body(deformed *d)
         rnd_rgba c2[3] = {col[i], col[i + 1], col[i]};
         rnd_cv_tri3(cv, q2, c2);
     }
-    /* undeformed rnd_axis, dashed */
+    /* undeformed axis, dashed */
     {
         float xs[2] = {SX(-0.02 * L), SX(1.02 * L)}, ys[2] = {SY(0), SY(0)}, dp[4];
         int nd = rnd_dash_pattern(1, f->lw, dp);
@@ -728,7 +728,7 @@ static void deformed_body(deformed *d)
     rnd_cv_seg(cv, ox[0][0], oy[0][0], ox[1][0], oy[1][0], f->lw, RND_C_BLACK);
 }
 
-/* The engine at the gimbal, at its angle delta (relative to the local deformed rnd_axis). */
+/* The engine at the gimbal, at its angle delta (relative to the local deformed axis). */
 static void deformed_engine(deformed *d)
 {
     rnd_fig *f = d->f;
@@ -754,7 +754,7 @@ static void deformed_engine(deformed *d)
                  FONT_REGULAR, RND_C_TEXT, 0.0f, 0.0f);
 }
 
-/* The slosh masses at their stations, displaced (exaggerated) from the deformed rnd_axis. */
+/* The slosh masses at their stations, displaced (exaggerated) from the deformed axis. */
 static void deformed_slosh(deformed *d)
 {
     rnd_fig *f = d->f;

@@ -16,6 +16,9 @@
 typedef struct rnd_backend rnd_backend;
 typedef void (*rnd_gl_proc)(void);
 
+/* Process-wide setup of the GL implementation (environment), once, before any thread starts
+ * (render_global_init calls it). */
+void rnd_backend_global_init(void);
 /* Create a core-profile GL 3.3 context and make it current on the calling thread. */
 int rnd_backend_create(rnd_backend **out, fa_error *err);
 /* Make the context current on the calling thread (one thread at a time). */

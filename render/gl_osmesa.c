@@ -1,8 +1,7 @@
-/* OSMesa implementation of the GL backend seam (render/rnd_backend.h). */
+/* OSMesa implementation of the GL backend seam (render/gl_backend.h). */
 #include "gl_backend.h"
 
 #include <GL/osmesa.h>
-#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -15,9 +14,10 @@ struct rnd_backend {
  * With one render context per worker thread, W workers x N rasterizer threads would
  * oversubscribe the 2 cores of the target machine, and threads fighting for cores make warm
  * renders slower, not faster.  Cap them to 1 per context unless the operator chose otherwise.
- * setenv is done once, before the first context, under pthread_once. */
-static pthread_once_t lp_once = PTHREAD_ONCE_INIT;
-static void lp_threads_cap(void)
+ * llvmpipe reads the variable when a context is created, and setenv races with every getenv
+ * of other threads, so this runs from main() before any thread starts (render_global_init),
+ * never from a worker. */
+void rnd_backend_global_init(void)
 {
     if (!getenv("LP_NUM_THREADS")) setenv("LP_NUM_THREADS", "1", 0);
 }
@@ -27,7 +27,6 @@ const char *rnd_backend_name(void) { return "OSMesa"; }
 int rnd_backend_create(rnd_backend **out, fa_error *err)
 {
     *out = NULL;
-    pthread_once(&lp_once, lp_threads_cap);
     rnd_backend *b = calloc(1, sizeof *b);
     if (!b) {
         fa_error_set(err, FA_ENOMEM, "render", "out of memory for the GL backend");

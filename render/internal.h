@@ -1,4 +1,4 @@
-/* render internals: GL entry points, the vertex rnd_canvas, FreeType text, plot primitives. */
+/* render internals: GL entry points, the vertex canvas, FreeType text, plot primitives. */
 #ifndef FLEXASCENT_RENDER_INTERNAL_H
 #define FLEXASCENT_RENDER_INTERNAL_H
 
@@ -135,7 +135,7 @@ struct render_ctx {
     int n_panels;
 };
 
-/* rnd_canvas.c */
+/* canvas.c */
 void rnd_cv_reset(rnd_canvas *c);
 void rnd_cv_free(rnd_canvas *c);
 void rnd_cv_tri(rnd_canvas *c, float x0, float y0, float x1, float y1, float x2, float y2,

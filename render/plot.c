@@ -197,7 +197,7 @@ float rnd_fig_left_margin(rnd_fig *f, const rnd_panel *ps, int n)
 void rnd_fig_stack(rnd_fig *f, rnd_panel *ps, int n, float top, float bottom, float right)
 {
     float left = rnd_fig_left_margin(f, ps, n);
-    float xlab = f->fs * 3.2f; /* tick labels + x title under the bottom rnd_panel */
+    float xlab = f->fs * 3.2f; /* tick labels + x title under the bottom panel */
     float gap = f->fs * 0.9f;
     float avail = (bottom - xlab) - top - gap * (n - 1);
     float hp = avail / n;

@@ -1,5 +1,5 @@
 /* flexascent render: public entry points.  One render_ctx per thread: a GL 3.3 core context
- * (render/rnd_backend.h), an FT_Library with the DejaVu faces and a glyph atlas. */
+ * (render/gl_backend.h), an FT_Library with the DejaVu faces and a glyph atlas. */
 #include "internal.h"
 
 #include <math.h>
@@ -7,6 +7,8 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+
+void render_global_init(void) { rnd_backend_global_init(); }
 
 void render_params_init(render_params *p)
 {

@@ -34,6 +34,13 @@ void render_params_init(render_params *p);
  * (the CLI and the daemon take theirs from here). */
 extern const char *const render_figure_names[];
 
+/* Process-wide setup: call once from main() before any thread starts (it sets environment
+ * variables, which races with other threads).  It caps llvmpipe's rasterizer threads at one
+ * per render context (LP_NUM_THREADS=1, unless the environment already sets it).  Without it
+ * rendering still works, with llvmpipe's default of one rasterizer thread per core for every
+ * context. */
+void render_global_init(void);
+
 /* Create a context for the calling thread (it is made current there only). */
 int render_ctx_create(render_ctx **out, fa_error *err);
 void render_ctx_free(render_ctx **pp);

@@ -136,6 +136,7 @@ static void on_panic(void *cls, const char *file, unsigned int line, const char 
 
 int main(int argc, char **argv)
 {
+    render_global_init(); /* before any thread: render's process-wide setup (LP_NUM_THREADS) */
     srv_config cfg;
     srv_config_init(&cfg);
     enum { O_LISTEN = 1000, O_WORKERS, O_DATA, O_QMAX, O_TOKEN, O_BODY, O_HTHREADS, O_MAXCONN,

@@ -596,10 +596,31 @@ static int regen_golden(const char *dir)
     return rc;
 }
 
+/* render_global_init caps llvmpipe at one rasterizer thread per context, unless the
+ * environment already chose a number (then it is left alone). */
+static void test_global_init(void **state)
+{
+    (void)state;
+    const char *was = getenv("LP_NUM_THREADS");
+    char saved[32] = "";
+    if (was) snprintf(saved, sizeof saved, "%s", was);
+    unsetenv("LP_NUM_THREADS");
+    render_global_init();
+    assert_non_null(getenv("LP_NUM_THREADS"));
+    assert_string_equal(getenv("LP_NUM_THREADS"), "1");
+    setenv("LP_NUM_THREADS", "3", 1);
+    render_global_init();
+    assert_string_equal(getenv("LP_NUM_THREADS"), "3");
+    if (was) setenv("LP_NUM_THREADS", saved, 1);
+    else setenv("LP_NUM_THREADS", "1", 1);
+}
+
 int main(int argc, char **argv)
 {
+    render_global_init();
     if (argc == 3 && strcmp(argv[1], "--regen-golden") == 0) return regen_golden(argv[2]);
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_global_init),
         cmocka_unit_test(test_every_figure_sizes),
         cmocka_unit_test(test_pixels_step_wind),
         cmocka_unit_test(test_pixels_sine_q),
