@@ -16,10 +16,10 @@ void aps_parse_aero(aps_ctx *p, const cJSON *v, cJSON *ev, fa_spec *s)
     const cJSON *o = aps_obj_member(p, v, "aerodynamics", REQ, keys, &m);
     if (o) {
         cJSON *eo = aps_echo_obj(p, ev, "aerodynamics");
-        aps_table_member(p, o, eo, "axial", REQ, "mach", "ca", 1, API_MAX_TABLE, R_NONNEG, R_ANY, 1,
-                         1, &s->axial_coeff);
+        aps_table_member(p, o, eo, "axial", REQ, "mach", "ca", 1, API_MAX_TABLE, R_ANY, R_ANY, 1, 1,
+                         &s->axial_coeff);
         size_t n, ma;
-        const cJSON *a = aps_arr_member(p, o, "normal", REQ, 1, FA_MAX_AERO, &n, &ma);
+        const cJSON *a = aps_arr_member(p, o, "normal", REQ, 1, API_MAX_TABLE, &n, &ma);
         if (a) {
             cJSON *ea = aps_echo_arr(p, eo, "normal");
             fa_aero_component *g = aps_alloc(p, n, sizeof *g);
@@ -35,31 +35,22 @@ void aps_parse_aero(aps_ctx *p, const cJSON *v, cJSON *ev, fa_spec *s)
                     if (aps_enum_member(p, c, ec, "kind", kinds, -1, &kind)) {
                         aps_check_keys(p, c, kk[kind]);
                         k->kind = kind_of[kind];
+                        /* the stations as the engine holds them (its rules: x0, x1) */
                         if (kind == 0) {
                             double tip = 0, len = 0;
-                            int ok = aps_num_member(p, c, ec, "tip", REQ, 0, R_STATION, 1, &tip);
-                            ok &= aps_num_member(p, c, ec, "length", REQ, 0, R_POS, 1, &len);
-                            if (ok && len > tip) {
-                                size_t ml = aps_push(p, "length");
-                                aps_issue(p, "must be <= tip (%g), got %g", tip, len);
-                                aps_pop(p, ml);
-                            }
+                            aps_num_member(p, c, ec, "tip", REQ, 0, R_ANY, 1, &tip);
+                            aps_num_member(p, c, ec, "length", REQ, 0, R_ANY, 1, &len);
                             k->x1 = tip;
                             k->x0 = tip - len;
                         } else if (kind == 1) {
-                            aps_num_member(p, c, ec, "start", REQ, 0, R_STATION, 1, &k->x1);
-                            aps_num_member(p, c, ec, "decay_length", REQ, 0, R_POS, 1,
+                            aps_num_member(p, c, ec, "start", REQ, 0, R_ANY, 1, &k->x1);
+                            aps_num_member(p, c, ec, "decay_length", REQ, 0, R_ANY, 1,
                                            &k->decay_length);
                         } else {
-                            int ok = aps_num_member(p, c, ec, "from", REQ, 0, R_STATION, 1, &k->x0);
-                            ok &= aps_num_member(p, c, ec, "to", REQ, 0, R_STATION, 1, &k->x1);
-                            if (ok && !(k->x1 > k->x0)) {
-                                size_t mt = aps_push(p, "to");
-                                aps_issue(p, "must be > from (%g), got %g", k->x0, k->x1);
-                                aps_pop(p, mt);
-                            }
+                            aps_num_member(p, c, ec, "from", REQ, 0, R_ANY, 1, &k->x0);
+                            aps_num_member(p, c, ec, "to", REQ, 0, R_ANY, 1, &k->x1);
                         }
-                        aps_sched_member(p, c, ec, "cn_alpha", REQ, 0, "mach", "value", R_NONNEG,
+                        aps_sched_member(p, c, ec, "cn_alpha", REQ, 0, "mach", "value", R_ANY,
                                          R_ANY, &k->cn_alpha);
                     }
                 }

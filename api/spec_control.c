@@ -58,8 +58,8 @@ static void parse_filter(aps_ctx *p, const cJSON *c, cJSON *ec, fa_spec *s)
         } else {
             double *num = NULL, *den = NULL;
             size_t nn = 0, nd2 = 0;
-            int ok = aps_num_array_member(p, o, eo, "numerator", REQ, 3, 3, R_ANY, 1, 0, &num, &nn);
-            ok &= aps_num_array_member(p, o, eo, "denominator", REQ, 2, 2, R_POS, 1, 0, &den, &nd2);
+            int ok = aps_num_array_member(p, o, eo, "numerator", REQ, 3, 3, R_ANY, 1, &num, &nn);
+            ok &= aps_num_array_member(p, o, eo, "denominator", REQ, 2, 2, R_ANY, 1, &den, &nd2);
             if (ok) {
                 memcpy(s->filter_num, num, 3 * sizeof *num);
                 memcpy(s->filter_den, den, 2 * sizeof *den);
@@ -81,26 +81,26 @@ void aps_parse_control(aps_ctx *p, const cJSON *root, cJSON *echo, fa_spec *s)
     if (c) {
         cJSON *ec = aps_echo_obj(p, echo, "control");
         aps_bool_member(p, c, ec, "enabled", s->control_on, &s->control_on);
-        aps_sched_member(p, c, ec, "gain_attitude", REQ, 0, "time", "value", R_ANY, R_NONNEG,
+        aps_sched_member(p, c, ec, "gain_attitude", REQ, 0, "time", "value", R_ANY, R_ANY,
                          &s->gain_a);
-        aps_sched_member(p, c, ec, "gain_rate", REQ, 0, "time", "value", R_ANY, R_NONNEG,
+        aps_sched_member(p, c, ec, "gain_rate", REQ, 0, "time", "value", R_ANY, R_ANY,
                          &s->gain_r);
-        aps_sched_member(p, c, ec, "gain_integral", OPT, 0, "time", "value", R_ANY, R_NONNEG,
+        aps_sched_member(p, c, ec, "gain_integral", OPT, 0, "time", "value", R_ANY, R_ANY,
                          &s->gain_i);
         parse_filter(p, c, ec, s);
         size_t ma;
         const cJSON *a = aps_obj_member(p, c, "actuator", OPT, akeys, &ma);
         cJSON *ea = aps_echo_obj(p, ec, "actuator");
-        aps_num_member(p, a, ea, "tau", OPT, s->actuator_tau, R_POS, 1, &s->actuator_tau);
-        aps_num_member(p, a, ea, "omega", OPT, s->actuator_omega, R_POS, 1, &s->actuator_omega);
-        aps_num_member(p, a, ea, "damping", OPT, s->actuator_zeta, R_POS, 1, &s->actuator_zeta);
+        aps_num_member(p, a, ea, "tau", OPT, s->actuator_tau, R_ANY, 1, &s->actuator_tau);
+        aps_num_member(p, a, ea, "omega", OPT, s->actuator_omega, R_ANY, 1, &s->actuator_omega);
+        aps_num_member(p, a, ea, "damping", OPT, s->actuator_zeta, R_ANY, 1, &s->actuator_zeta);
         aps_pop(p, ma);
-        aps_num_member(p, c, ec, "delta_max", OPT, s->delta_max, R_POS, FA_DEG, &s->delta_max);
-        aps_num_member(p, c, ec, "delta_rate_max", OPT, s->delta_rate_max, R_NONNEG, FA_DEG,
+        aps_num_member(p, c, ec, "delta_max", OPT, s->delta_max, R_ANY, FA_DEG, &s->delta_max);
+        aps_num_member(p, c, ec, "delta_rate_max", OPT, s->delta_rate_max, R_ANY, FA_DEG,
                        &s->delta_rate_max);
-        aps_num_member(p, c, ec, "attitude_sensor_station", REQ, 0, R_STATION, 1,
+        aps_num_member(p, c, ec, "attitude_sensor_station", REQ, 0, R_ANY, 1,
                        &s->sensor_attitude_station);
-        aps_num_member(p, c, ec, "rate_sensor_station", REQ, 0, R_STATION, 1,
+        aps_num_member(p, c, ec, "rate_sensor_station", REQ, 0, R_ANY, 1,
                        &s->sensor_rate_station);
         aps_bool_member(p, c, ec, "command_rate_feedforward", s->command_rate_feedforward,
                         &s->command_rate_feedforward);

@@ -34,13 +34,40 @@ void aps_issue_at(aps_ctx *p, const char *path, const char *msg)
     p->plen = plen;
 }
 
+/* a and b name the same member, or one is inside the other ("x", "x.y", "x[2]") */
+static int related(const char *a, const char *b)
+{
+    size_t n = 0;
+    while (a[n] && a[n] == b[n]) n++;
+    if (!a[n] && !b[n]) return 1;
+    if (!a[n]) return b[n] == '.' || b[n] == '[';
+    if (!b[n]) return a[n] == '.' || a[n] == '[';
+    return 0;
+}
+
+/* The engine names an aerodynamic component's stations x0, x1; the JSON names them by kind. */
+static const char *aero_field(const fa_spec *s, const char *field, char *buf, size_t cap)
+{
+    size_t i;
+    int k = 0;
+    char m[4] = "";
+    if (sscanf(field, "aero[%zu].%3[x01]%n", &i, m, &k) != 2 || field[k] || i >= s->n_aero ||
+        (strcmp(m, "x0") != 0 && strcmp(m, "x1") != 0))
+        return field;
+    static const char *const names[3][2] = {{"length", "tip"}, {"x0", "start"}, {"from", "to"}};
+    int kind = s->aero[i].kind == FA_AERO_NOSE_LINEAR ? 0
+               : s->aero[i].kind == FA_AERO_EXP_DECAY ? 1 : 2;
+    snprintf(buf, cap, "aero[%zu].%s", i, names[kind][strcmp(m, "x1") == 0]);
+    return buf;
+}
+
 void aps_engine_problem(void *ud, const char *field, const char *message)
 {
     aps_ctx *p = ud;
-    char path[sizeof p->is->items[0].path];
-    api_spec_path(field, path, sizeof path);
+    char path[sizeof p->is->items[0].path], f[96];
+    api_spec_path(aero_field(&p->job->spec, field, f, sizeof f), path, sizeof path);
     for (size_t i = 0; i < p->is->n; i++)
-        if (strcmp(p->is->items[i].path, path) == 0) return;
+        if (related(p->is->items[i].path, path)) return;
     aps_issue_at(p, path, message);
 }
 
@@ -163,29 +190,14 @@ double aps_unscale(double v, double scale)
 }
 
 /* ---- rules ------------------------------------------------------------------------------ */
-static int rule_ok(const aps_ctx *p, aps_rule r, double v)
+static int rule_ok(aps_rule r, double v)
 {
-    if (r.station) {
-        return v >= 0 && (!isfinite(p->length) || v <= p->length); /* length bad: >= 0 only */
-    }
-    if (r.lo_in ? !(v >= r.lo) : !(v > r.lo)) return 0;
-    if (r.hi_in ? !(v <= r.hi) : !(v < r.hi)) return 0;
-    return 1;
+    return r.lo_in ? v >= r.lo : v > r.lo;
 }
 
 static void rule_issue(aps_ctx *p, aps_rule r, double v)
 {
-    if (r.station && isfinite(p->length))
-        aps_issue(p, "must be on the vehicle (0 <= station <= %g), got %g", p->length, v);
-    else if (r.station)
-        aps_issue(p, "must be on the vehicle (station >= 0), got %g", v);
-    else if (isinf(r.hi))
-        aps_issue(p, "must be %s %g, got %g", r.lo_in ? ">=" : ">", r.lo, v);
-    else if (isinf(r.lo))
-        aps_issue(p, "must be %s %g, got %g", r.hi_in ? "<=" : "<", r.hi, v);
-    else
-        aps_issue(p, "must be in %c%g, %g%c, got %g", r.lo_in ? '[' : '(', r.lo, r.hi,
-                  r.hi_in ? ']' : ')', v);
+    aps_issue(p, "must be %s %g, got %g", r.lo_in ? ">=" : ">", r.lo, v);
 }
 
 /* A number at the current path. */
@@ -200,7 +212,7 @@ int aps_num_val(aps_ctx *p, const cJSON *it, aps_rule r, double *out)
         aps_issue(p, "must be a finite number");
         return 0;
     }
-    if (!rule_ok(p, r, v)) {
+    if (!rule_ok(r, v)) {
         rule_issue(p, r, v);
         return 0;
     }
@@ -252,7 +264,8 @@ int aps_num_member(aps_ctx *p, const cJSON *o, cJSON *e, const char *key, int re
     return ok;
 }
 
-/* Integer member in [lo, hi]. */
+/* Integer member in [lo, hi] (hi >= 1e15: no upper bound; the bounds make it representable,
+ * the engine holds the ranges). */
 int aps_int_member(aps_ctx *p, const cJSON *o, cJSON *e, const char *key, int req, double def,
                    double lo, double hi, double *out)
 {
@@ -270,8 +283,10 @@ int aps_int_member(aps_ctx *p, const cJSON *o, cJSON *e, const char *key, int re
     } else if (aps_num_val(p, it, R_ANY, &v)) {
         if (v != floor(v))
             aps_issue(p, "must be an integer, got %g", v);
-        else if (v < lo || v > hi)
-            aps_issue(p, "must be in [%.0f, %.0f], got %.0f", lo, hi, v);
+        else if (v < lo || v > hi) {
+            if (hi >= 1e15) aps_issue(p, "must be an integer >= %.0f, got %.0f", lo, v);
+            else aps_issue(p, "must be in [%.0f, %.0f], got %.0f", lo, hi, v);
+        }
         else {
             *out = v;
             aps_echo_num(p, e, key, v);
@@ -403,50 +418,40 @@ const cJSON *aps_arr_member(aps_ctx *p, const cJSON *o, const char *key, int req
     return it;
 }
 
-/* Numbers of array arr (path at the array) into a new job array (values * scale).
- * incr: the values must be strictly increasing. */
-static int num_array_val(aps_ctx *p, const cJSON *arr, aps_rule r, double scale, int incr,
-                         double **out, size_t n)
+/* Numbers of array arr (path at the array) into a new job array (values * scale). */
+static int num_array_val(aps_ctx *p, const cJSON *arr, aps_rule r, double scale, double **out,
+                         size_t n)
 {
     double *x = aps_alloc(p, n, sizeof *x);
     if (!x) return 0;
     size_t i = 0, bad = 0;
-    int have_prev = 0;
-    double prev = 0;
     for (const cJSON *c = arr->child; c; c = c->next, i++) {
-        if (!cJSON_IsNumber(c) || !isfinite(c->valuedouble) || !rule_ok(p, r, c->valuedouble) ||
-            (incr && have_prev && !(c->valuedouble > prev))) {
-            if (bad++ < API_ARRAY_ISSUES) {
+        if (!cJSON_IsNumber(c) || !isfinite(c->valuedouble) || !rule_ok(r, c->valuedouble)) {
+            if (bad++ < FA_ARRAY_PROBLEMS) {
                 size_t m = aps_pushi(p, i);
                 double v;
-                if (aps_num_val(p, c, r, &v))
-                    aps_issue(p, "must be strictly increasing: %g follows %g at index %zu", v, prev,
-                              i - 1);
+                aps_num_val(p, c, r, &v);
                 aps_pop(p, m);
             }
-            if (!cJSON_IsNumber(c) || !isfinite(c->valuedouble)) have_prev = 0;
-            else { prev = c->valuedouble; have_prev = 1; }
             continue;
         }
-        prev = c->valuedouble;
-        have_prev = 1;
         x[i] = c->valuedouble * scale;
     }
-    if (bad > API_ARRAY_ISSUES)
-        aps_issue(p, "%zu more problems in this array are not listed", bad - API_ARRAY_ISSUES);
+    if (bad > FA_ARRAY_PROBLEMS)
+        aps_issue(p, "%zu more problems in this array are not listed", bad - FA_ARRAY_PROBLEMS);
     *out = x;
     return bad == 0;
 }
 
 int aps_num_array_member(aps_ctx *p, const cJSON *o, cJSON *e, const char *key, int req,
-                         size_t minlen, size_t maxlen, aps_rule r, double scale, int incr,
-                         double **out, size_t *n)
+                         size_t minlen, size_t maxlen, aps_rule r, double scale, double **out,
+                         size_t *n)
 {
     size_t m;
     const cJSON *a = aps_arr_member(p, o, key, req, minlen, maxlen, n, &m);
     int ok = 0;
     if (a) {
-        ok = num_array_val(p, a, r, scale, incr, out, *n);
+        ok = num_array_val(p, a, r, scale, out, *n);
         if (ok) aps_echo_ref(p, e, key, a);
     } else if (!aps_get(o, key) && !req) {
         *out = NULL;
@@ -469,7 +474,7 @@ int aps_same_len(aps_ctx *p, const char *key, size_t n, const char *ref, size_t 
     return 0;
 }
 
-/* Table object {xk: [...], yk: [...]}: x strictly increasing. */
+/* Table object {xk: [...], yk: [...]} of parallel arrays. */
 int aps_table_member(aps_ctx *p, const cJSON *o, cJSON *e, const char *key, int req,
                      const char *xk, const char *yk, size_t minlen, size_t maxlen, aps_rule rx,
                      aps_rule ry, double sx, double sy, fa_table *out)
@@ -482,8 +487,8 @@ int aps_table_member(aps_ctx *p, const cJSON *o, cJSON *e, const char *key, int 
         cJSON *et = aps_echo_obj(p, e, key);
         double *x = NULL, *y = NULL;
         size_t nx = 0, ny = 0;
-        int okx = aps_num_array_member(p, t, et, xk, REQ, minlen, maxlen, rx, sx, 1, &x, &nx);
-        int oky = aps_num_array_member(p, t, et, yk, REQ, minlen, maxlen, ry, sy, 0, &y, &ny);
+        int okx = aps_num_array_member(p, t, et, xk, REQ, minlen, maxlen, rx, sx, &x, &nx);
+        int oky = aps_num_array_member(p, t, et, yk, REQ, minlen, maxlen, ry, sy, &y, &ny);
         if (okx && oky && aps_same_len(p, yk, ny, xk, nx)) {
             out->n = nx;
             out->x = x;
@@ -532,8 +537,8 @@ static int nd_val(aps_ctx *p, const cJSON *it, int depth, int nd, const size_t d
 {
     if (depth == nd) {
         double v;
-        if (!cJSON_IsNumber(it) || !isfinite(it->valuedouble) || !rule_ok(p, r, it->valuedouble)) {
-            if ((*bad)++ < API_ARRAY_ISSUES) aps_num_val(p, it, r, &v);
+        if (!cJSON_IsNumber(it) || !isfinite(it->valuedouble) || !rule_ok(r, it->valuedouble)) {
+            if ((*bad)++ < FA_ARRAY_PROBLEMS) aps_num_val(p, it, r, &v);
             (*pos)++;
             return 0;
         }
@@ -543,7 +548,7 @@ static int nd_val(aps_ctx *p, const cJSON *it, int depth, int nd, const size_t d
     size_t stride = 1;
     for (int k = depth + 1; k < nd; k++) stride *= dims[k];
     if (!cJSON_IsArray(it) || aps_count(it) != dims[depth]) {
-        if ((*bad)++ < API_ARRAY_ISSUES) {
+        if ((*bad)++ < FA_ARRAY_PROBLEMS) {
             if (!cJSON_IsArray(it))
                 aps_issue(p, "must be an array (one entry per %s), got %s", names[depth],
                           aps_tname(it));
@@ -578,9 +583,9 @@ int aps_nd_member(aps_ctx *p, const cJSON *o, cJSON *e, const char *key, int nd,
         double *x = aps_alloc(p, total, sizeof *x);
         if (x) {
             ok = nd_val(p, it, 0, nd, dims, names, r, x, &pos, &bad);
-            if (bad > API_ARRAY_ISSUES)
+            if (bad > FA_ARRAY_PROBLEMS)
                 aps_issue(p, "%zu more problems in this array are not listed",
-                          bad - API_ARRAY_ISSUES);
+                          bad - FA_ARRAY_PROBLEMS);
             *out = x;
             if (ok) aps_echo_ref(p, e, key, it);
         }

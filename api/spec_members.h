@@ -9,10 +9,9 @@
 
 /* The engine's limits and defaults (FA_MAX_*, FA_DEFAULT_*) live in engine/flexascent.h;
  * these are the parser's own. */
-#define API_MAX_TABLE 10000000       /* any table without an engine limit: a bound on memory */
-#define API_ARRAY_ISSUES 10          /* problems listed per array before "and N more" */
+#define API_MAX_TABLE 10000000       /* any array without an engine limit: a bound on memory */
 
-/* ---- parse context: the current JSON path, the issue list, the vehicle length ------------ */
+/* ---- parse context: the current JSON path, the issue list -------------------------------- */
 typedef struct {
     api_job *job;
     api_issues *is;
@@ -22,7 +21,6 @@ typedef struct {
     char path[512];
     size_t plen;
     fa_units units;
-    double length; /* NaN until vehicle.length is known valid (station checks skipped) */
 } aps_ctx;
 
 enum { OPT = 0, REQ = 1 };
@@ -35,8 +33,9 @@ void aps_issue(aps_ctx *p, const char *fmt, ...)
     ;
 /* An issue at an explicit path (a sub-parser's issue), the current path kept. */
 void aps_issue_at(aps_ctx *p, const char *path, const char *msg);
-/* fa_problem_fn (ud: the aps_ctx) for the engine's validators: the problem as an issue at
- * the field's JSON path (api_spec_path), unless the parse already reported that path. */
+/* fa_problem_fn (ud: the aps_ctx) for the engine's validator (fa_spec_check_all): the problem
+ * as an issue at the field's JSON path (api_spec_path), unless the parse already reported that
+ * path, a path inside it or one it is inside (the engine then sees a default in its place). */
 void aps_engine_problem(void *ud, const char *field, const char *message);
 /* Append ".key" or "[i]" to the path; return the mark that aps_pop restores. */
 size_t aps_push(aps_ctx *p, const char *key);
@@ -62,18 +61,16 @@ void aps_echo_num(aps_ctx *p, cJSON *e, const char *key, double v);
 double aps_unscale(double v, double scale);
 
 /* ---- rules and member readers ------------------------------------------------------------ */
+/* The ranges of the spec's members are the engine's (fa_spec_check_all); the parser's own
+ * rules are on numbers the engine never sees (a wind speed, a filter's frequency). */
 typedef struct {
-    double lo, hi;
-    char lo_in, hi_in; /* bounds included */
-    char station;      /* 0 <= x <= vehicle length */
+    double lo;
+    char lo_in; /* bound included; no upper bound */
 } aps_rule;
 
-#define R_ANY ((aps_rule){-INFINITY, INFINITY, 0, 0, 0})
-#define R_POS ((aps_rule){0, INFINITY, 0, 0, 0})
-#define R_NONNEG ((aps_rule){0, INFINITY, 1, 0, 0})
-#define R_FRAC ((aps_rule){0, 1, 1, 1, 0})
-#define R_DAMP ((aps_rule){0, 1, 1, 0, 0})
-#define R_STATION ((aps_rule){0, 0, 1, 1, 1})
+#define R_ANY ((aps_rule){-INFINITY, 0})
+#define R_POS ((aps_rule){0, 0})
+#define R_NONNEG ((aps_rule){0, 1})
 
 /* Each reader validates member key of object o at the current path (an issue per problem),
  * stores it and echoes it (or its default) into e; returns 1 when *out was set.  req: REQ or
@@ -96,13 +93,13 @@ const cJSON *aps_obj_member(aps_ctx *p, const cJSON *o, const char *key, int req
                             const char *const keys[], size_t *mark);
 const cJSON *aps_arr_member(aps_ctx *p, const cJSON *o, const char *key, int req, size_t minlen,
                             size_t maxlen, size_t *n, size_t *mark);
-/* Array of numbers into job memory (values * scale); incr: strictly increasing. */
+/* Array of numbers into job memory (values * scale). */
 int aps_num_array_member(aps_ctx *p, const cJSON *o, cJSON *e, const char *key, int req,
-                         size_t minlen, size_t maxlen, aps_rule r, double scale, int incr,
-                         double **out, size_t *n);
+                         size_t minlen, size_t maxlen, aps_rule r, double scale, double **out,
+                         size_t *n);
 /* Length mismatch of a parallel array (path at the object holding them). */
 int aps_same_len(aps_ctx *p, const char *key, size_t n, const char *ref, size_t nref);
-/* Table object {xk: [...], yk: [...]}: x strictly increasing. */
+/* Table object {xk: [...], yk: [...]} of parallel arrays. */
 int aps_table_member(aps_ctx *p, const cJSON *o, cJSON *e, const char *key, int req,
                      const char *xk, const char *yk, size_t minlen, size_t maxlen, aps_rule rx,
                      aps_rule ry, double sx, double sy, fa_table *out);

@@ -1,7 +1,8 @@
 /* Job spec JSON (docs/spec.md) -> fa_spec, reporting every problem with its JSON path.
  *
- * One pass over the document does three things per member: validate it (type, range, shape;
- * every problem is an issue, parsing continues), store it in the fa_spec (degrees -> radians),
+ * One pass over the document does three things per member: validate it as JSON (type, shape,
+ * required, unknown; every problem is an issue, parsing continues), store it in the fa_spec
+ * (degrees -> radians),
  * and add it -- or its default -- to the "spec as run" echo, built in schema order so the echo
  * (and its hash) does not depend on the order of the input's members.  Large arrays are echoed
  * by reference to the input tree, which lives until the echo is printed.
@@ -54,7 +55,6 @@ int api_job_parse(const char *json, size_t len, api_job **out, api_issues *issue
     memset(&p, 0, sizeof p);
     p.job = job;
     p.is = is;
-    p.length = NAN;
     fa_spec *s = &job->spec;
     fa_spec_init(s);
 
@@ -78,13 +78,8 @@ int api_job_parse(const char *json, size_t len, api_job **out, api_issues *issue
     }
 
     int rc = FA_OK;
-    if (!p.oom && p.n_issues == 0 && !p.capped) {
-        fa_error err;
-        memset(&err, 0, sizeof err);
-        if (fa_spec_check(s, &err) != FA_OK)
-            aps_engine_problem(&p, err.path, err.message[0] ? err.message
-                                                            : fa_strerror(err.status));
-    }
+    /* the engine's rules, every problem at its JSON path (beside the parser's) */
+    if (!p.oom && !p.capped) fa_spec_check_all(s, aps_engine_problem, &p);
     if (p.oom) rc = FA_ENOMEM;
     else if (is->n > n0) rc = FA_ESPEC;
     if (rc == FA_OK && out) { /* out == NULL: validation only, no echo text or hash */

@@ -6,8 +6,11 @@
 #include <stdio.h>
 #include <string.h>
 
-/* fa_spec member -> JSON path.  A member not listed keeps its name (the engine's fields are
- * all listed; a JSON path passes through unchanged, so mapping twice is harmless). */
+/* fa_spec member -> JSON path.  "[]" stands for an index, carried over in order ("tanks[2].mass0"
+ * -> "vehicle.tanks[2].propellant_mass"); what follows the longest listed member is kept
+ * ("stiffness.y[4]" -> "vehicle.structure.stiffness.EI[4]").  A member not listed keeps its name
+ * (the engine's fields are all listed; a JSON path passes through unchanged, so mapping twice is
+ * harmless). */
 static const struct {
     const char *field, *path;
 } paths[] = {
@@ -17,9 +20,20 @@ static const struct {
     {"nose_length", "vehicle.nose_length"},
     {"table_times", "vehicle.table_times"},
     {"segments", "vehicle.segments"},
+    {"segments[].x0", "vehicle.segments[].from"},
+    {"segments[].x1", "vehicle.segments[].to"},
     {"points", "vehicle.point_masses"},
+    {"points[].x", "vehicle.point_masses[].station"},
     {"tanks", "vehicle.tanks"},
+    {"tanks[].x_bottom", "vehicle.tanks[].bottom"},
+    {"tanks[].mass0", "vehicle.tanks[].propellant_mass"},
     {"slosh_given", "vehicle.slosh"},
+    {"slosh_given[].mass.x", "vehicle.slosh[].time"},
+    {"slosh_given[].mass.y", "vehicle.slosh[].mass"},
+    {"slosh_given[].station.y", "vehicle.slosh[].station"},
+    {"slosh_given[].frequency_hz", "vehicle.slosh[].frequency"},
+    {"slosh_given[].frequency_hz.y", "vehicle.slosh[].frequency"},
+    {"slosh_given[].damping.y", "vehicle.slosh[].damping"},
     {"stiffness", "vehicle.structure.stiffness"},
     {"stiffness.x", "vehicle.structure.stiffness.station"},
     {"stiffness.y", "vehicle.structure.stiffness.EI"},
@@ -27,9 +41,17 @@ static const struct {
     {"n_modes", "vehicle.structure.modes"},
     {"modal_damping", "vehicle.structure.damping"},
     {"modes_given", "vehicle.modes"},
+    {"modes_given.n_modes", "vehicle.modes.frequency[0]"},
+    {"modes_given.times", "vehicle.modes.time"},
+    {"modes_given.stations", "vehicle.modes.station"},
+    {"modes_given.frequency_hz", "vehicle.modes.frequency"},
     {"thrust", "vehicle.propulsion.thrust"},
+    {"thrust.x", "vehicle.propulsion.thrust.time"},
+    {"thrust.y", "vehicle.propulsion.thrust.value"},
     {"nozzle_exit_area", "vehicle.propulsion.nozzle_exit_area"},
     {"mass_flow", "vehicle.propulsion.mass_flow"},
+    {"mass_flow.x", "vehicle.propulsion.mass_flow.time"},
+    {"mass_flow.y", "vehicle.propulsion.mass_flow.value"},
     {"burnout_time", "vehicle.propulsion.burnout_time"},
     {"gimbal_station", "vehicle.propulsion.gimbal_station"},
     {"gimbaled_fraction", "vehicle.propulsion.gimbaled_fraction"},
@@ -37,13 +59,23 @@ static const struct {
     {"engine_cg_offset", "vehicle.propulsion.engine_cg_offset"},
     {"engine_inertia", "vehicle.propulsion.engine_inertia"},
     {"aero", "vehicle.aerodynamics.normal"},
+    {"aero[].cn_alpha.x", "vehicle.aerodynamics.normal[].cn_alpha.mach"},
+    {"aero[].cn_alpha.y", "vehicle.aerodynamics.normal[].cn_alpha.value"},
     {"axial_coeff", "vehicle.aerodynamics.axial"},
+    {"axial_coeff.x", "vehicle.aerodynamics.axial.mach"},
+    {"axial_coeff.y", "vehicle.aerodynamics.axial.ca"},
     {"control_on", "control.enabled"},
     {"gain_a", "control.gain_attitude"},
+    {"gain_a.x", "control.gain_attitude.time"},
+    {"gain_a.y", "control.gain_attitude.value"},
     {"gain_r", "control.gain_rate"},
+    {"gain_r.x", "control.gain_rate.time"},
+    {"gain_r.y", "control.gain_rate.value"},
     {"gain_i", "control.gain_integral"},
-    {"filter_num", "control.filter"},
-    {"filter_den", "control.filter"},
+    {"gain_i.x", "control.gain_integral.time"},
+    {"gain_i.y", "control.gain_integral.value"},
+    {"filter_num", "control.filter.numerator"},
+    {"filter_den", "control.filter.denominator"},
     {"actuator_tau", "control.actuator.tau"},
     {"actuator_omega", "control.actuator.omega"},
     {"actuator_zeta", "control.actuator.damping"},
@@ -56,6 +88,8 @@ static const struct {
     {"vertical_rise_time", "trajectory.vertical_rise"},
     {"pitch_kind", "trajectory.pitch_program"},
     {"pitch_table", "trajectory.pitch_program"},
+    {"pitch_table.x", "trajectory.pitch_program.time"},
+    {"pitch_table.y", "trajectory.pitch_program.theta"},
     {"kick_angle", "trajectory.pitch_program.kick_angle"},
     {"kick_duration", "trajectory.pitch_program.kick_duration"},
     {"wind", "wind"},
@@ -75,24 +109,73 @@ static const struct {
     {"compare_rigid", "outputs.compare_rigid"},
     {"equations", "model.equations"},
     {"nominal_mach_table", "model.nominal_mach"},
+    {"nominal_mach_table.x", "model.nominal_mach.time"},
+    {"nominal_mach_table.y", "model.nominal_mach.mach"},
 };
+
+#define MAX_IDX 4
+
+/* Length of the part of field that pattern matches (0: none), ending at '.', '[' or the end;
+ * the indices standing for "[]" into idx (as text spans). */
+static size_t match(const char *pat, const char *field, const char *idx[MAX_IDX],
+                    size_t idx_len[MAX_IDX], int *n_idx)
+{
+    const char *p = pat, *f = field;
+    *n_idx = 0;
+    while (*p) {
+        if (p[0] == '[' && p[1] == ']') {
+            if (*f != '[' || *n_idx >= MAX_IDX) return 0;
+            size_t k = strspn(f + 1, "0123456789");
+            if (!k || f[1 + k] != ']') return 0;
+            idx[*n_idx] = f + 1;
+            idx_len[(*n_idx)++] = k;
+            f += k + 2;
+            p += 2;
+        } else if (*p++ != *f++) {
+            return 0;
+        }
+    }
+    if (*f && *f != '.' && *f != '[') return 0;
+    return (size_t)(f - field);
+}
 
 const char *api_spec_path(const char *field, char *buf, size_t cap)
 {
     if (!buf || !cap) return "";
     if (!field) field = "";
-    /* the longest listed member that field starts with, ending at '.', '[' or the end */
+    /* the listed member matching the longest head of field */
     size_t best = 0, blen = 0;
+    const char *idx[MAX_IDX], *bidx[MAX_IDX];
+    size_t ilen[MAX_IDX], bilen[MAX_IDX];
+    int ni, bni = 0;
     for (size_t i = 0; i < sizeof paths / sizeof paths[0]; i++) {
-        size_t n = strlen(paths[i].field);
-        if (n > blen && strncmp(field, paths[i].field, n) == 0 &&
-            (field[n] == 0 || field[n] == '.' || field[n] == '[')) {
+        size_t n = match(paths[i].field, field, idx, ilen, &ni);
+        if (n > blen) {
             best = i;
             blen = n;
+            bni = ni;
+            memcpy(bidx, idx, sizeof idx);
+            memcpy(bilen, ilen, sizeof ilen);
         }
     }
-    if (blen) snprintf(buf, cap, "%s%s", paths[best].path, field + blen);
-    else snprintf(buf, cap, "%s", field);
+    if (!blen) {
+        snprintf(buf, cap, "%s", field);
+        return buf;
+    }
+    size_t k = 0;
+    int used = 0;
+    for (const char *p = paths[best].path; *p && k + 1 < cap; p++) {
+        if (p[0] == '[' && p[1] == ']' && used < bni) {
+            int w = snprintf(buf + k, cap - k, "[%.*s]", (int)bilen[used], bidx[used]);
+            used++;
+            p++;
+            k = w > 0 && k + (size_t)w < cap ? k + (size_t)w : cap - 1;
+        } else {
+            buf[k++] = *p;
+        }
+    }
+    buf[k] = 0;
+    snprintf(buf + k, cap - k, "%s", field + blen);
     return buf;
 }
 

@@ -20,7 +20,7 @@ void aps_parse_integration(aps_ctx *p, const cJSON *root, cJSON *echo, fa_spec *
     const cJSON *o = aps_obj_member(p, root, "integration", OPT, keys, &m);
     cJSON *eo = aps_echo_obj(p, echo, "integration");
     if (aps_enum_member(p, o, eo, "method", methods, meth, &meth)) s->method = methods[meth];
-    /* numbers here; their ranges and cross-field rules are the engine's (below) */
+    /* numbers here; their ranges and cross-field rules are the engine's (fa_spec_check_all) */
     fa_ode_opts *ode = &s->ode;
     aps_num_member(p, o, eo, "rtol", OPT, ode->rtol, R_ANY, 1, &ode->rtol);
     aps_num_member(p, o, eo, "atol", OPT, ode->atol, R_ANY, 1, &ode->atol);
@@ -33,7 +33,6 @@ void aps_parse_integration(aps_ctx *p, const cJSON *root, cJSON *echo, fa_spec *
     aps_num_member(p, o, eo, "t_final", OPT, s->t_final, R_ANY, 1, &s->t_final);
     aps_num_member(p, o, eo, "output_interval", OPT, s->output_interval, R_ANY, 1,
                    &s->output_interval);
-    fa_spec_check_integration(s, aps_engine_problem, p);
     aps_pop(p, m);
 }
 
@@ -46,8 +45,7 @@ void aps_parse_outputs(aps_ctx *p, const cJSON *root, cJSON *echo, fa_spec *s)
     double *x = NULL;
     size_t n = 0;
     if (o && aps_get(o, "stations")) {
-        if (aps_num_array_member(p, o, eo, "stations", REQ, 0, FA_MAX_STATIONS, R_STATION, 1, 0,
-                                 &x, &n)) {
+        if (aps_num_array_member(p, o, eo, "stations", REQ, 0, API_MAX_TABLE, R_ANY, 1, &x, &n)) {
             s->stations = x;
             s->n_stations = n;
         }
@@ -86,7 +84,7 @@ void aps_parse_model(aps_ctx *p, const cJSON *root, cJSON *echo, fa_spec *s)
     aps_bool_member(p, o, eo, "frozen", s->frozen, &s->frozen);
     if (o && aps_get(o, "nominal_mach")) {
         if (aps_table_member(p, o, eo, "nominal_mach", REQ, "time", "mach", 1, API_MAX_TABLE, R_ANY,
-                             R_NONNEG, 1, 1, &s->nominal_mach_table))
+                             R_ANY, 1, 1, &s->nominal_mach_table))
             s->nominal_mach = 1;
     }
     aps_pop(p, m);

@@ -15,29 +15,19 @@ void aps_parse_modes_given(aps_ctx *p, const cJSON *v, cJSON *ev, fa_spec *s, do
         fa_modes_given *g = &p->job->modes;
         double *t = NULL, *x = NULL;
         size_t nt = 0, ns = 0;
-        int ok =
-            aps_num_array_member(p, o, eo, "time", REQ, 1, API_MAX_TABLE, R_ANY, 1, 1, &t, &nt);
-        ok &= aps_num_array_member(p, o, eo, "station", REQ, 2, API_MAX_TABLE, R_STATION, 1, 1, &x,
-                                   &ns);
-        /* the number of modes is the length of frequency[0] */
+        int ok = aps_num_array_member(p, o, eo, "time", REQ, 1, API_MAX_TABLE, R_ANY, 1, &t, &nt);
+        ok &= aps_num_array_member(p, o, eo, "station", REQ, 2, API_MAX_TABLE, R_ANY, 1, &x, &ns);
+        /* the number of modes is the length of frequency[0] (its range: the engine's) */
         const cJSON *f = aps_get(o, "frequency");
         size_t nm = 0;
         if (f && cJSON_IsArray(f) && f->child && cJSON_IsArray(f->child)) nm = aps_count(f->child);
-        if (ok && f && cJSON_IsArray(f) && f->child && cJSON_IsArray(f->child) &&
-            (nm < 1 || nm > FA_MAX_MODES)) {
-            size_t mf = aps_push(p, "frequency");
-            aps_pushi(p, 0);
-            aps_issue(p, "needs 1 to %d modes, got %zu", FA_MAX_MODES, nm);
-            aps_pop(p, mf);
-            ok = 0;
-        }
         if (ok) {
             static const char *const names[] = {"time", "mode", "station"};
             size_t d2[2] = {nt, nm}, d3[3] = {nt, nm, ns};
             double *fr = NULL, *dm = NULL, *gm = NULL, *sh = NULL, *sl = NULL;
-            ok &= aps_nd_member(p, o, eo, "frequency", 2, d2, names, R_POS, &fr);
-            ok &= aps_nd_member(p, o, eo, "damping", 2, d2, names, R_DAMP, &dm);
-            ok &= aps_nd_member(p, o, eo, "generalized_mass", 2, d2, names, R_POS, &gm);
+            ok &= aps_nd_member(p, o, eo, "frequency", 2, d2, names, R_ANY, &fr);
+            ok &= aps_nd_member(p, o, eo, "damping", 2, d2, names, R_ANY, &dm);
+            ok &= aps_nd_member(p, o, eo, "generalized_mass", 2, d2, names, R_ANY, &gm);
             ok &= aps_nd_member(p, o, eo, "shape", 3, d3, names, R_ANY, &sh);
             ok &= aps_nd_member(p, o, eo, "slope", 3, d3, names, R_ANY, &sl);
             if (ok) {
@@ -69,23 +59,16 @@ void aps_parse_structure(aps_ctx *p, const cJSON *v, cJSON *ev, fa_spec *s, doub
     double d;
     const cJSON *st = o ? aps_get(o, "stiffness") : NULL;
     if (st)
-        aps_table_member(p, o, eo, "stiffness", REQ, "station", "EI", 1, API_MAX_TABLE, R_STATION,
-                         R_POS, 1, 1, &s->stiffness);
-    if (aps_int_member(p, o, eo, "elements", OPT, (double)s->n_elements, FA_MIN_ELEMENTS,
-                       FA_MAX_ELEMENTS, &d))
+        aps_table_member(p, o, eo, "stiffness", REQ, "station", "EI", 1, API_MAX_TABLE, R_ANY,
+                         R_ANY, 1, 1, &s->stiffness);
+    /* integers here; their ranges are the engine's */
+    if (aps_int_member(p, o, eo, "elements", OPT, (double)s->n_elements, 0, 1e15, &d))
         s->n_elements = (size_t)d;
     /* modes: given modes -> all of them (or the first structure.modes); beam -> 3; no
      * structure and no given modes -> rigid */
     double def_modes = n_given >= 0 ? n_given : present ? FA_DEFAULT_BEAM_MODES : 0;
-    double hi = n_given >= 0 ? n_given : FA_MAX_MODES;
-    if (aps_int_member(p, o, eo, "modes", OPT, def_modes, 0, hi, &d)) s->n_modes = (size_t)d;
-    aps_num_member(p, o, eo, "damping", OPT, s->modal_damping, R_DAMP, 1, &s->modal_damping);
-    if (o && !st && s->n_modes > 0 && n_given < 0 && !aps_get(v, "modes")) {
-        size_t ms = aps_push(p, "stiffness");
-        aps_issue(p, "required member missing (needed to compute %zu bending mode%s; or give "
-                 "vehicle.modes, or structure.modes = 0)", s->n_modes, s->n_modes == 1 ? "" : "s");
-        aps_pop(p, ms);
-    }
+    if (aps_int_member(p, o, eo, "modes", OPT, def_modes, 0, 1e15, &d)) s->n_modes = (size_t)d;
+    aps_num_member(p, o, eo, "damping", OPT, s->modal_damping, R_ANY, 1, &s->modal_damping);
     aps_pop(p, m);
 }
 

@@ -14,7 +14,7 @@ void aps_parse_trajectory(aps_ctx *p, const cJSON *root, cJSON *echo, fa_spec *s
         cJSON *et = aps_echo_obj(p, echo, "trajectory");
         aps_num_member(p, t, et, "launch_altitude", OPT, s->launch_altitude, R_ANY, 1,
                        &s->launch_altitude);
-        aps_num_member(p, t, et, "vertical_rise", OPT, s->vertical_rise_time, R_NONNEG, 1,
+        aps_num_member(p, t, et, "vertical_rise", OPT, s->vertical_rise_time, R_ANY, 1,
                        &s->vertical_rise_time);
         size_t mp;
         const cJSON *pp = aps_obj_member(p, t, "pitch_program", OPT, NULL, &mp);
@@ -27,16 +27,16 @@ void aps_parse_trajectory(aps_ctx *p, const cJSON *root, cJSON *echo, fa_spec *s
                     s->pitch_kind = FA_PITCH_ZERO_LIFT;
                     aps_num_member(p, pp, ep, "kick_angle", OPT, s->kick_angle, R_ANY, FA_DEG,
                                    &s->kick_angle);
-                    aps_num_member(p, pp, ep, "kick_duration", OPT, s->kick_duration, R_POS, 1,
+                    aps_num_member(p, pp, ep, "kick_duration", OPT, s->kick_duration, R_ANY, 1,
                                    &s->kick_duration);
                 } else {
                     s->pitch_kind = FA_PITCH_TABLE;
                     double *x = NULL, *y = NULL;
                     size_t nx = 0, ny = 0;
                     int ok = aps_num_array_member(p, pp, ep, "time", REQ, 1, API_MAX_TABLE, R_ANY,
-                                                  1, 1, &x, &nx);
+                                                  1, &x, &nx);
                     ok &= aps_num_array_member(p, pp, ep, "theta", REQ, 1, API_MAX_TABLE, R_ANY,
-                                               FA_DEG, 0, &y, &ny);
+                                               FA_DEG, &y, &ny);
                     if (ok && aps_same_len(p, "theta", ny, "time", nx)) {
                         s->pitch_table.n = nx;
                         s->pitch_table.x = x;

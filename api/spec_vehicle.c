@@ -22,14 +22,9 @@ static void parse_segments(aps_ctx *p, const cJSON *v, cJSON *ev, fa_spec *s)
             } else {
                 aps_check_keys(p, c, keys);
                 cJSON *ec = aps_echo_obj_in_array(p, ea);
-                int okf = aps_num_member(p, c, ec, "from", REQ, 0, R_STATION, 1, &g[i].x0);
-                int okt = aps_num_member(p, c, ec, "to", REQ, 0, R_STATION, 1, &g[i].x1);
-                ok &= okf & okt & aps_num_member(p, c, ec, "mass", REQ, 0, R_NONNEG, 1, &g[i].mass);
-                if (okf && okt && !(g[i].x1 > g[i].x0)) {
-                    size_t mt = aps_push(p, "to");
-                    aps_issue(p, "must be > from (%g), got %g", g[i].x0, g[i].x1);
-                    aps_pop(p, mt);
-                }
+                ok &= aps_num_member(p, c, ec, "from", REQ, 0, R_ANY, 1, &g[i].x0);
+                ok &= aps_num_member(p, c, ec, "to", REQ, 0, R_ANY, 1, &g[i].x1);
+                ok &= aps_num_member(p, c, ec, "mass", REQ, 0, R_ANY, 1, &g[i].mass);
             }
             aps_pop(p, mi);
         }
@@ -58,9 +53,9 @@ static void parse_points(aps_ctx *p, const cJSON *v, cJSON *ev, fa_spec *s)
             } else {
                 aps_check_keys(p, c, keys);
                 cJSON *ec = aps_echo_obj_in_array(p, ea);
-                aps_num_member(p, c, ec, "station", REQ, 0, R_STATION, 1, &g[i].x);
-                aps_num_member(p, c, ec, "mass", REQ, 0, R_POS, 1, &g[i].mass);
-                aps_num_member(p, c, ec, "inertia", OPT, 0, R_NONNEG, 1, &g[i].inertia);
+                aps_num_member(p, c, ec, "station", REQ, 0, R_ANY, 1, &g[i].x);
+                aps_num_member(p, c, ec, "mass", REQ, 0, R_ANY, 1, &g[i].mass);
+                aps_num_member(p, c, ec, "inertia", OPT, 0, R_ANY, 1, &g[i].inertia);
             }
             aps_pop(p, mi);
         }
@@ -75,18 +70,15 @@ static void parse_tanks(aps_ctx *p, const cJSON *v, cJSON *ev, fa_spec *s)
     static const char *const keys[] = {"name", "bottom", "radius", "density", "propellant_mass",
                                        "flow_fraction", "slosh", "slosh_damping", NULL};
     size_t n, m;
-    const cJSON *a = aps_arr_member(p, v, "tanks", OPT, 0, FA_MAX_SLOSH, &n, &m);
+    const cJSON *a = aps_arr_member(p, v, "tanks", OPT, 0, API_MAX_TABLE, &n, &m);
     cJSON *ea = aps_echo_arr(p, ev, "tanks");
     if (a && n) {
         fa_tank *g = aps_alloc(p, n, sizeof *g);
         size_t i = 0;
-        double frac = 0;
-        int frac_ok = 1;
         for (const cJSON *c = a->child; c && g && !p->capped; c = c->next, i++) {
             size_t mi = aps_pushi(p, i);
             if (!cJSON_IsObject(c)) {
                 aps_issue(p, "must be a tank object, got %s", aps_tname(c));
-                frac_ok = 0;
             } else {
                 fa_tank *k = &g[i];
                 char def[32];
@@ -94,21 +86,17 @@ static void parse_tanks(aps_ctx *p, const cJSON *v, cJSON *ev, fa_spec *s)
                 aps_check_keys(p, c, keys);
                 cJSON *ec = aps_echo_obj_in_array(p, ea);
                 aps_str_member(p, c, ec, "name", def, k->name, sizeof k->name);
-                aps_num_member(p, c, ec, "bottom", REQ, 0, R_STATION, 1, &k->x_bottom);
-                aps_num_member(p, c, ec, "radius", REQ, 0, R_POS, 1, &k->radius);
-                aps_num_member(p, c, ec, "density", REQ, 0, R_POS, 1, &k->density);
-                aps_num_member(p, c, ec, "propellant_mass", REQ, 0, R_NONNEG, 1, &k->mass0);
-                frac_ok &= aps_num_member(p, c, ec, "flow_fraction", REQ, 0, R_FRAC, 1,
-                                          &k->flow_fraction);
-                frac += k->flow_fraction;
+                aps_num_member(p, c, ec, "bottom", REQ, 0, R_ANY, 1, &k->x_bottom);
+                aps_num_member(p, c, ec, "radius", REQ, 0, R_ANY, 1, &k->radius);
+                aps_num_member(p, c, ec, "density", REQ, 0, R_ANY, 1, &k->density);
+                aps_num_member(p, c, ec, "propellant_mass", REQ, 0, R_ANY, 1, &k->mass0);
+                aps_num_member(p, c, ec, "flow_fraction", REQ, 0, R_ANY, 1, &k->flow_fraction);
                 aps_bool_member(p, c, ec, "slosh", 1, &k->slosh);
-                aps_num_member(p, c, ec, "slosh_damping", OPT, FA_DEFAULT_SLOSH_DAMPING, R_DAMP, 1,
+                aps_num_member(p, c, ec, "slosh_damping", OPT, FA_DEFAULT_SLOSH_DAMPING, R_ANY, 1,
                                &k->slosh_damping);
             }
             aps_pop(p, mi);
         }
-        if (frac_ok && frac > 1.0 + 1e-12) /* 1e-12: fractions such as 0.7 + 0.3 in binary */
-            aps_issue(p, "the tanks' flow_fraction values sum to %g, must be <= 1", frac);
         s->tanks = g;
         s->n_tanks = n;
     }
@@ -120,7 +108,7 @@ static void parse_slosh_given(aps_ctx *p, const cJSON *v, cJSON *ev, fa_spec *s)
     static const char *const keys[] = {"name", "time", "mass", "station", "frequency",
                                        "damping", NULL};
     size_t n, m;
-    const cJSON *a = aps_arr_member(p, v, "slosh", OPT, 0, FA_MAX_SLOSH, &n, &m);
+    const cJSON *a = aps_arr_member(p, v, "slosh", OPT, 0, API_MAX_TABLE, &n, &m);
     cJSON *ea = aps_echo_arr(p, ev, "slosh");
     if (a && n) {
         fa_slosh_given *g = aps_alloc(p, n, sizeof *g);
@@ -139,12 +127,11 @@ static void parse_slosh_given(aps_ctx *p, const cJSON *v, cJSON *ev, fa_spec *s)
                 double *t = NULL, *y[4] = {NULL, NULL, NULL, NULL};
                 size_t nt = 0, ny[4] = {0, 0, 0, 0};
                 static const char *const yk[4] = {"mass", "station", "frequency", "damping"};
-                const aps_rule ry[4] = {R_POS, R_STATION, R_POS, R_DAMP};
-                int ok = aps_num_array_member(p, c, ec, "time", REQ, 1, API_MAX_TABLE, R_ANY, 1, 1,
-                                              &t, &nt);
+                int ok = aps_num_array_member(p, c, ec, "time", REQ, 1, API_MAX_TABLE, R_ANY, 1, &t,
+                                              &nt);
                 for (int j = 0; j < 4; j++) {
-                    int okj = aps_num_array_member(p, c, ec, yk[j], REQ, 1, API_MAX_TABLE, ry[j], 1,
-                                                   0, &y[j], &ny[j]);
+                    int okj = aps_num_array_member(p, c, ec, yk[j], REQ, 1, API_MAX_TABLE, R_ANY, 1,
+                                                   &y[j], &ny[j]);
                     if (okj && ok) okj = aps_same_len(p, yk[j], ny[j], "time", nt);
                     ok &= okj;
                 }
@@ -175,21 +162,21 @@ static void parse_propulsion(aps_ctx *p, const cJSON *v, cJSON *ev, fa_spec *s)
     if (o) {
         cJSON *eo = aps_echo_obj(p, ev, "propulsion");
         int okt = aps_table_member(p, o, eo, "thrust", REQ, "time", "value", 1, API_MAX_TABLE,
-                                   R_ANY, R_NONNEG, 1, 1, &s->thrust);
-        aps_num_member(p, o, eo, "nozzle_exit_area", OPT, s->nozzle_exit_area, R_NONNEG, 1,
+                                   R_ANY, R_ANY, 1, 1, &s->thrust);
+        aps_num_member(p, o, eo, "nozzle_exit_area", OPT, s->nozzle_exit_area, R_ANY, 1,
                        &s->nozzle_exit_area);
-        aps_sched_member(p, o, eo, "mass_flow", REQ, 0, "time", "value", R_ANY, R_NONNEG,
+        aps_sched_member(p, o, eo, "mass_flow", REQ, 0, "time", "value", R_ANY, R_ANY,
                          &s->mass_flow);
         double end = okt ? s->thrust.x[s->thrust.n - 1] : 0;
         if (okt || aps_get(o, "burnout_time"))
-            aps_num_member(p, o, eo, "burnout_time", OPT, end, R_POS, 1, &s->burnout_time);
-        aps_num_member(p, o, eo, "gimbal_station", REQ, 0, R_STATION, 1, &s->gimbal_station);
-        aps_num_member(p, o, eo, "gimbaled_fraction", OPT, s->gimbaled_fraction, R_FRAC, 1,
+            aps_num_member(p, o, eo, "burnout_time", OPT, end, R_ANY, 1, &s->burnout_time);
+        aps_num_member(p, o, eo, "gimbal_station", REQ, 0, R_ANY, 1, &s->gimbal_station);
+        aps_num_member(p, o, eo, "gimbaled_fraction", OPT, s->gimbaled_fraction, R_ANY, 1,
                        &s->gimbaled_fraction);
-        aps_num_member(p, o, eo, "engine_mass", OPT, s->engine_mass, R_NONNEG, 1, &s->engine_mass);
+        aps_num_member(p, o, eo, "engine_mass", OPT, s->engine_mass, R_ANY, 1, &s->engine_mass);
         aps_num_member(p, o, eo, "engine_cg_offset", OPT, s->engine_cg_offset, R_ANY, 1,
                        &s->engine_cg_offset);
-        aps_num_member(p, o, eo, "engine_inertia", OPT, s->engine_inertia, R_NONNEG, 1,
+        aps_num_member(p, o, eo, "engine_inertia", OPT, s->engine_inertia, R_ANY, 1,
                        &s->engine_inertia);
     }
     aps_pop(p, m);
@@ -205,32 +192,18 @@ void aps_parse_vehicle(aps_ctx *p, const cJSON *root, cJSON *echo, fa_spec *s)
     const cJSON *v = aps_obj_member(p, root, "vehicle", REQ, keys, &m);
     if (v) {
         cJSON *ev = aps_echo_obj(p, echo, "vehicle");
-        if (aps_num_member(p, v, ev, "length", REQ, 0, R_POS, 1, &s->length)) p->length = s->length;
-        int okd = aps_num_member(p, v, ev, "diameter", REQ, 0, R_POS, 1, &s->diameter);
+        aps_num_member(p, v, ev, "length", REQ, 0, R_ANY, 1, &s->length);
+        int okd = aps_num_member(p, v, ev, "diameter", REQ, 0, R_ANY, 1, &s->diameter);
         if (okd || aps_get(v, "reference_area"))
             aps_num_member(p, v, ev, "reference_area", OPT, FA_PI * s->diameter * s->diameter / 4,
-                           R_POS, 1, &s->ref_area);
-        double nl;
-        if (aps_num_member(p, v, ev, "nose_length", REQ, 0, R_POS, 1, &nl)) {
-            s->nose_length = nl;
-            if (isfinite(p->length) && !(nl < p->length)) {
-                size_t mn = aps_push(p, "nose_length");
-                aps_issue(p, "must be < length (%g), got %g", p->length, nl);
-                aps_pop(p, mn);
-            }
-        }
+                           R_ANY, 1, &s->ref_area);
+        aps_num_member(p, v, ev, "nose_length", REQ, 0, R_ANY, 1, &s->nose_length);
         double *tt = NULL;
         size_t nt = 0;
-        if (aps_num_array_member(p, v, ev, "table_times", REQ, 1, API_MAX_TABLE, R_NONNEG, 1, 1,
-                                 &tt, &nt)) {
+        if (aps_num_array_member(p, v, ev, "table_times", REQ, 1, API_MAX_TABLE, R_ANY, 1, &tt,
+                                 &nt)) {
             s->table_times = tt;
             s->n_table_times = nt;
-            if (tt[0] != 0) {
-                size_t mt = aps_push(p, "table_times");
-                aps_pushi(p, 0);
-                aps_issue(p, "must be 0 (the tables start at lift-off), got %g", tt[0]);
-                aps_pop(p, mt);
-            }
         }
         parse_segments(p, v, ev, s);
         parse_points(p, v, ev, s);

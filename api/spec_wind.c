@@ -97,18 +97,19 @@ void aps_parse_wind(aps_ctx *p, const cJSON *root, cJSON *echo, fa_spec *s)
     } else {
         size_t na = 0, nh = 0;
         int ok = aps_num_array_member(p, w, ew, "altitude", REQ, 2, API_MAX_WIND_LEVELS, R_ANY, 1,
-                                      1, &alt, &na);
+                                      &alt, &na);
         if (f_head) {
             ok &= aps_num_array_member(p, w, ew, "headwind", REQ, 2, API_MAX_WIND_LEVELS, R_ANY, 1,
-                                       0, &head, &nh);
+                                       &head, &nh);
             if (ok) ok = aps_same_len(p, "headwind", nh, "altitude", na);
         } else {
             double *sp = NULL, *dir = NULL;
             size_t ns = 0, nd = 0;
+            /* speed >= 0: the parser's rule (the engine sees only the headwind) */
             int oks = aps_num_array_member(p, w, ew, "speed", REQ, 2, API_MAX_WIND_LEVELS, R_NONNEG,
-                                           1, 0, &sp, &ns);
+                                           1, &sp, &ns);
             int okd = aps_num_array_member(p, w, ew, "direction", REQ, 2, API_MAX_WIND_LEVELS,
-                                           R_ANY, FA_DEG, 0, &dir, &nd);
+                                           R_ANY, FA_DEG, &dir, &nd);
             if (ok && oks) oks = aps_same_len(p, "speed", ns, "altitude", na);
             if (ok && okd) okd = aps_same_len(p, "direction", nd, "altitude", na);
             ok &= oks & okd & have_az;

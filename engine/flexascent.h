@@ -59,7 +59,7 @@ typedef struct {
 
 /* A validator's report of one problem: the field as in fa_error.path, and a message stating
  * the rule and the value ("must be in (0, 0.1], got 0.5").  The validators that list every
- * problem (fa_ode_opts_check, fa_spec_check_integration) call it once per problem. */
+ * problem (fa_ode_opts_check, fa_spec_check_all) call it once per problem. */
 typedef void (*fa_problem_fn)(void *ud, const char *field, const char *message);
 /* Format one problem and hand it to fn (NULL: dropped); counts it in *count (may be NULL). */
 void fa_problem(fa_problem_fn fn, void *ud, int *count, const char *field, const char *fmt, ...)
@@ -88,6 +88,7 @@ void fa_error_set(fa_error *err, int status, const char *path, const char *fmt, 
 #define FA_MAX_AERO 64            /* normal-force components */
 #define FA_MIN_ELEMENTS 4         /* beam elements over the length */
 #define FA_MAX_ELEMENTS 2000
+#define FA_ARRAY_PROBLEMS 10      /* problems listed per array before "N more" */
 
 /* ---------------------------------------------------------------------------------------- */
 /* Allocator hook (Lua lua_Alloc style).  realloc semantics: ptr NULL = malloc, size 0 = free.*/
@@ -411,11 +412,16 @@ void fa_spec_init(fa_spec *s);
 #define FA_DEFAULT_SLOSH_DAMPING 0.05
 /* Every problem of the integration settings: the method's name, the ODE options (fields
  * "ode.<member>"), t_final > 0, output_interval in (0, t_final] and at most FA_MAX_SAMPLES
- * samples.  Each through fn (may be NULL); FA_OK or FA_ESPEC. */
+ * samples.  Each through fn (may be NULL); FA_OK or FA_ESPEC.  Part of fa_spec_check_all. */
 int fa_spec_check_integration(const fa_spec *s, fa_problem_fn fn, void *ud);
-/* Check ranges and cross-field rules of the whole spec; the first failure into err (may be
- * NULL), its field an fa_spec member.  The engine's own guard: fa_flight_run calls it; the
- * api reports every JSON-level problem with its JSON path before.  FA_OK or FA_ESPEC. */
+/* Every range and cross-field rule of the spec, each written once (engine/spec_check.c): each
+ * problem through fn (may be NULL) with its fa_spec member and index ("tanks[2].radius",
+ * "stiffness.y[4]", "modes_given.damping[1][0]", "ode.rtol") and the value in the spec's
+ * units (angles in degrees); at most FA_ARRAY_PROBLEMS per array, then their count.  Stations
+ * are checked against the length only when the length is valid.  FA_OK or FA_ESPEC. */
+int fa_spec_check_all(const fa_spec *s, fa_problem_fn fn, void *ud);
+/* The first problem of fa_spec_check_all into err (may be NULL).  The engine's own guard:
+ * fa_flight_run calls it.  FA_OK or FA_ESPEC. */
 int fa_spec_check(const fa_spec *s, fa_error *err);
 
 /* ---------------------------------------------------------------------------------------- */

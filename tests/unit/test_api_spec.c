@@ -145,7 +145,8 @@ static const bad_case bad_cases[] = {
     {"integer range", {"vehicle.structure.modes=9"}, {"vehicle.structure.modes"}, "[0, 8]"},
     {"table times start", {"vehicle.table_times[0]=5"}, {"vehicle.table_times[0]"}, "must be 0"},
     {"nose longer than vehicle", {"vehicle.nose_length=200"}, {"vehicle.nose_length"}, "< length"},
-    {"segment reversed", {"vehicle.segments[0].to=0"}, {"vehicle.segments[0].to"}, "> from"},
+    {"segment reversed", {"vehicle.segments[0].to=0"}, {"vehicle.segments[0].to"},
+     "> the segment's start (0), got 0"},
     {"flow fractions", {"vehicle.tanks[0].flow_fraction=0.7", "vehicle.tanks[1].flow_fraction=0.7"},
      {"vehicle.tanks"}, "sum to 1.4"},
     {"pitch kind", {"trajectory.pitch_program.kind=\"spiral\""}, {"trajectory.pitch_program.kind"},
@@ -231,6 +232,61 @@ static const bad_case bad_cases[] = {
      {"vehicle.modes.station[1]"}, NULL},
     {"engine check (liquid past the nose)", {"vehicle.tanks[1].propellant_mass=1e7"},
      {"vehicle.tanks"}, "nose"},
+    /* the member rules are the engine's (fa_spec_check_all): its fa_spec members and indices
+       mapped to JSON paths, values quoted as the user gave them (angles in degrees) */
+    {"engine: element index mapped", {"vehicle.tanks[1].bottom=-4"}, {"vehicle.tanks[1].bottom"},
+     "on the vehicle (0 <= station <= 180), got -4"},
+    {"engine: renamed member of an element", {"vehicle.point_masses[0].station=200"},
+     {"vehicle.point_masses[0].station"}, "got 200"},
+    {"engine: tank propellant mass", {"vehicle.tanks[0].propellant_mass=-1"},
+     {"vehicle.tanks[0].propellant_mass"}, ">= 0, got -1"},
+    {"engine: angle quoted in degrees", {"control.delta_max=-2"}, {"control.delta_max"},
+     "must be > 0 deg, got -2 deg"},
+    {"engine: elements range", {"vehicle.structure.elements=3"}, {"vehicle.structure.elements"},
+     "[4, 2000], got 3"},
+    {"parser: elements must be representable", {"vehicle.structure.elements=-3"},
+     {"vehicle.structure.elements"}, ">= 0, got -3"},
+    {"engine: nose component longer than its tip",
+     {"vehicle.aerodynamics.normal[0]={\"kind\":\"nose\",\"tip\":180,\"length\":200,"
+      "\"cn_alpha\":2}"},
+     {"vehicle.aerodynamics.normal[0].length"}, "<= the tip station (180), got 200"},
+    {"engine: band reversed", {"vehicle.aerodynamics.normal[2].to=0"},
+     {"vehicle.aerodynamics.normal[2].to"}, "must be > the band's start"},
+    {"engine: table ordinate", {"vehicle.propulsion.thrust.value[1]=-1"},
+     {"vehicle.propulsion.thrust.value[1]"}, ">= 0, got -1"},
+    {"engine: axial mach", {"vehicle.aerodynamics.axial.mach[0]=-1"},
+     {"vehicle.aerodynamics.axial.mach[0]"}, ">= 0, got -1"},
+    {"engine: pitch table times", {"trajectory.pitch_program={\"kind\":\"table\","
+                                    "\"time\":[0,50,40],\"theta\":[90,60,30]}"},
+     {"trajectory.pitch_program.time[2]"}, "strictly increasing: 40 follows 50"},
+    {"engine: filter denominator", {"control.filter={\"numerator\":[1,0,0],"
+                                     "\"denominator\":[-1,1]}"},
+     {"control.filter.denominator[0]"}, "> 0, got -1"},
+    {"engine: too many stations",
+     {"outputs.stations=[0,1,2,3,4,5,6,7,8,9,10,11,12,13,14,15,16,17,18,19,20,21,22,23,24,25,26,"
+      "27,28,29,30,31,32,33,34,35,36,37,38,39,40,41,42,43,44,45,46,47,48,49,50,51,52,53,54,55,56,"
+      "57,58,59,60,61,62,63,64]"},
+     {"outputs.stations"}, "at most 64 entries, got 65"},
+    {"engine: slosh times", {"vehicle.slosh=[{\"name\":\"x\",\"time\":[0,0],\"mass\":[5,5],"
+                             "\"station\":[30,30],\"frequency\":[0.5,0.5],\"damping\":[0.05,0.05]}]"},
+     {"vehicle.slosh[0].time[1]"}, "strictly increasing"},
+    {"engine: given modes damping", {"vehicle.modes={\"time\":[0],\"station\":[0,180],"
+                                     "\"frequency\":[[2,3]],\"damping\":[[0.01,1.5]],"
+                                     "\"generalized_mass\":[[100,100]],"
+                                     "\"shape\":[[[1,1],[1,1]]],\"slope\":[[[0,0],[0,0]]]}"},
+     {"vehicle.modes.damping[0][1]"}, "[0, 1), got 1.5"},
+    {"engine: too many given modes",
+     {"vehicle.modes={\"time\":[0],\"station\":[0,180],\"frequency\":[[1,2,3,4,5,6,7,8,9]],"
+      "\"damping\":[[0,0,0,0,0,0,0,0,0]],\"generalized_mass\":[[1,1,1,1,1,1,1,1,1]],"
+      "\"shape\":[[[1,1],[1,1],[1,1],[1,1],[1,1],[1,1],[1,1],[1,1],[1,1]]],"
+      "\"slope\":[[[0,0],[0,0],[0,0],[0,0],[0,0],[0,0],[0,0],[0,0],[0,0]]]}"},
+     {"vehicle.modes.frequency[0]"}, "needs 1 to 8 modes, got 9"},
+    {"engine rules of several sections, all listed",
+     {"vehicle.diameter=0", "vehicle.tanks[0].radius=-1", "vehicle.structure.damping=1",
+      "control.actuator.tau=0", "trajectory.vertical_rise=-1", "outputs.stations[1]=400"},
+     {"vehicle.diameter", "vehicle.tanks[0].radius", "vehicle.structure.damping",
+      "control.actuator.tau", "trajectory.vertical_rise", "outputs.stations[1]"},
+     "must be > 0, got 0"},
     {"several problems at once",
      {"vehicle.length=-3", "vehicle.tanks[1].radius=\"big\"", "wind.altitude[37]=0",
       "-control.gain_attitude", "outputs.stations[1]=-5", "outputs.envelope=1"},
@@ -286,6 +342,14 @@ static void test_engine_paths(void **state)
         {"wind.x", "wind.altitude"},              {"wind.altitude", "wind.altitude"},
         {"vehicle.tanks", "vehicle.tanks"},       {"thrust", "vehicle.propulsion.thrust"},
         {"thrust_x", "thrust_x"},                 {"", ""},
+        {"tanks[2].mass0", "vehicle.tanks[2].propellant_mass"},
+        {"tanks[12].radius", "vehicle.tanks[12].radius"},
+        {"stiffness.y[4]", "vehicle.structure.stiffness.EI[4]"},
+        {"slosh_given[1].frequency_hz.y[3]", "vehicle.slosh[1].frequency[3]"},
+        {"slosh_given[0].mass.x[2]", "vehicle.slosh[0].time[2]"},
+        {"modes_given.damping[1][0]", "vehicle.modes.damping[1][0]"},
+        {"aero[3].cn_alpha.x[0]", "vehicle.aerodynamics.normal[3].cn_alpha.mach[0]"},
+        {"tanks[x].mass0", "vehicle.tanks[x].mass0"},
     };
     char buf[160];
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++)
