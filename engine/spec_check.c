@@ -164,7 +164,15 @@ static void check_masses(chk *c, const fa_spec *s)
 
 static void check_tanks(chk *c, const fa_spec *s)
 {
-    count(c, "tanks", s->n_tanks, FA_MAX_SLOSH);
+    if (count(c, "tanks", s->n_tanks, FA_MAX_SLOSH) &&
+        count(c, "slosh_given", s->n_slosh_given, FA_MAX_SLOSH)) {
+        size_t ns = s->n_slosh_given;
+        for (size_t i = 0; i < s->n_tanks && s->tanks; i++) ns += s->tanks[i].slosh ? 1 : 0;
+        if (ns > FA_MAX_SLOSH)
+            fa_problem(c->fn, c->ud, &c->n, "tanks",
+                       "%zu slosh masses (sloshing tanks and given slosh masses), at most %d", ns,
+                       FA_MAX_SLOSH);
+    }
     double frac = 0;
     int frac_ok = 1;
     for (size_t i = 0; i < s->n_tanks && s->tanks; i++) {
@@ -185,7 +193,6 @@ static void check_tanks(chk *c, const fa_spec *s)
     if (frac_ok && frac > 1.0 + 1e-12) /* 1e-12: fractions such as 0.7 + 0.3 in binary */
         fa_problem(c->fn, c->ud, &c->n, "tanks",
                    "the tanks' flow_fraction values sum to %g, must be <= 1", frac);
-    count(c, "slosh_given", s->n_slosh_given, FA_MAX_SLOSH);
     for (size_t i = 0; i < s->n_slosh_given && s->slosh_given; i++) {
         const fa_slosh_given *g = &s->slosh_given[i];
         table(c, fld("slosh_given[%zu].mass", i).s, &g->mass, 1, ANY, POS);
@@ -304,10 +311,10 @@ static void check_control(chk *c, const fa_spec *s)
     table(c, "gain_i", &s->gain_i, 0, ANY, NONNEG);
     for (int i = 0; i < 3; i++) num(c, fld("filter_num[%d]", i).s, ANY, s->filter_num[i]);
     num(c, "filter_den[0]", POS, s->filter_den[0]);
-    num(c, "filter_den[1]", NONNEG, s->filter_den[1]);
+    num(c, "filter_den[1]", POS, s->filter_den[1]); /* with d0 > 0: a stable, damped filter */
     num(c, "actuator_tau", POS, s->actuator_tau);
     num(c, "actuator_omega", POS, s->actuator_omega);
-    num(c, "actuator_zeta", NONNEG, s->actuator_zeta);
+    num(c, "actuator_zeta", POS, s->actuator_zeta);
     /* angles: radians here, degrees to the user */
     if (!(s->delta_max > 0 && isfinite(s->delta_max)))
         fa_problem(c->fn, c->ud, &c->n, "delta_max", "must be > 0 deg, got %g deg",

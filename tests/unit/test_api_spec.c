@@ -281,6 +281,10 @@ static const bad_case bad_cases[] = {
       "\"shape\":[[[1,1],[1,1],[1,1],[1,1],[1,1],[1,1],[1,1],[1,1],[1,1]]],"
       "\"slope\":[[[0,0],[0,0],[0,0],[0,0],[0,0],[0,0],[0,0],[0,0],[0,0]]]}"},
      {"vehicle.modes.frequency[0]"}, "needs 1 to 8 modes, got 9"},
+    /* the example's 2 sloshing tanks and 7 given slosh masses: 9 slosh degrees of freedom */
+    {"engine: too many slosh masses in all",
+     {"vehicle.slosh=[{\"time\":[0],\"mass\":[5],\"station\":[30],\"frequency\":[0.5],\"damping\":[0.05]},{\"time\":[0],\"mass\":[5],\"station\":[30],\"frequency\":[0.5],\"damping\":[0.05]},{\"time\":[0],\"mass\":[5],\"station\":[30],\"frequency\":[0.5],\"damping\":[0.05]},{\"time\":[0],\"mass\":[5],\"station\":[30],\"frequency\":[0.5],\"damping\":[0.05]},{\"time\":[0],\"mass\":[5],\"station\":[30],\"frequency\":[0.5],\"damping\":[0.05]},{\"time\":[0],\"mass\":[5],\"station\":[30],\"frequency\":[0.5],\"damping\":[0.05]},{\"time\":[0],\"mass\":[5],\"station\":[30],\"frequency\":[0.5],\"damping\":[0.05]}]"},
+     {"vehicle.tanks"}, "9 slosh masses (sloshing tanks and given slosh masses), at most 8"},
     {"engine rules of several sections, all listed",
      {"vehicle.diameter=0", "vehicle.tanks[0].radius=-1", "vehicle.structure.damping=1",
       "control.actuator.tau=0", "trajectory.vertical_rise=-1", "outputs.stations[1]=400"},
@@ -332,6 +336,60 @@ static void test_bad_specs(void **state)
     assert_int_equal(failures, 0);
 }
 
+/* Spec tree t (deleted) parsed: it must be valid. */
+static api_job *valid_job(cJSON *t)
+{
+    char *text = print(t);
+    cJSON_Delete(t);
+    api_job *job = NULL;
+    api_issues is;
+    assert_int_equal(parse_text(text, &job, &is), FA_OK);
+    free(text);
+    api_issues_free(&is);
+    return job;
+}
+
+/* fa_problem_fn collecting "field: message" lines. */
+static void collect(void *ud, const char *field, const char *message)
+{
+    api_sb *b = ud;
+    api_sb_printf(b, "%s: %s\n", field, message);
+}
+
+/* The engine's validator, called directly: every problem, each by its fa_spec member and
+ * index, the value in the spec's units (angles in degrees); fa_spec_check keeps the first. */
+static void test_engine_check_all(void **state)
+{
+    (void)state;
+    api_job *job = valid_job(example_tree());
+    fa_spec s = *api_job_spec(job);
+    fa_tank tanks[2];
+    assert_int_equal(s.n_tanks, 2);
+    memcpy(tanks, s.tanks, sizeof tanks);
+    tanks[1].radius = -2;
+    tanks[0].flow_fraction = tanks[1].flow_fraction = 0.7;
+    s.tanks = tanks;
+    s.diameter = 0;
+    s.delta_max = -3 * FA_DEG;
+    s.n_elements = 2;
+    s.ode.rtol = 1;
+    api_sb b;
+    api_sb_init(&b);
+    assert_int_equal(fa_spec_check_all(&s, collect, &b), FA_ESPEC);
+    assert_non_null(b.p);
+    assert_non_null(strstr(b.p, "diameter: must be > 0, got 0\n"));
+    assert_non_null(strstr(b.p, "tanks[1].radius: must be > 0, got -2\n"));
+    assert_non_null(strstr(b.p, "delta_max: must be > 0 deg, got -3 deg\n"));
+    assert_non_null(strstr(b.p, "n_elements: must be in [4, 2000], got 2\n"));
+    assert_non_null(strstr(b.p, "ode.rtol: must be in (0, 0.1], got 1\n"));
+    assert_non_null(strstr(b.p, "tanks: the tanks' flow_fraction values sum to 1.4, must be <= 1\n"));
+    fa_error err;
+    assert_int_equal(fa_spec_check(&s, &err), FA_ESPEC);
+    assert_string_equal(err.path, "diameter"); /* the first, in the order of the spec */
+    api_sb_free(&b);
+    api_job_free(&job);
+}
+
 /* Engine fields (fa_spec members) -> JSON paths; JSON paths and unknown names unchanged. */
 static void test_engine_paths(void **state)
 {
@@ -358,12 +416,7 @@ static void test_engine_paths(void **state)
     /* a flight that cannot lift off: the engine names "thrust", api_job_run the JSON path */
     cJSON *t = example_tree();
     edit(t, "vehicle.propulsion.thrust.value=[10,10]");
-    char *text = print(t);
-    cJSON_Delete(t);
-    api_job *job = NULL;
-    api_issues is;
-    assert_int_equal(parse_text(text, &job, &is), FA_OK);
-    free(text);
+    api_job *job = valid_job(t);
     fa_result *r = NULL;
     fa_error err;
     assert_int_equal(api_job_run(job, NULL, &r, &err), FA_ENOLIFTOFF);
@@ -372,7 +425,6 @@ static void test_engine_paths(void **state)
     assert_non_null(strstr(err.message, "below the weight"));
     assert_int_equal(api_job_run(NULL, NULL, &r, &err), FA_EINVAL);
     api_job_free(&job);
-    api_issues_free(&is);
 }
 
 static void test_example_parses(void **state)
@@ -663,12 +715,7 @@ static void test_defaults_echo(void **state)
     edit(t, "-control.delta_max");
     edit(t, "-trajectory.pitch_program");
     edit(t, "-vehicle.reference_area");
-    char *text = print(t);
-    cJSON_Delete(t);
-    api_job *job = NULL;
-    api_issues is;
-    assert_int_equal(parse_text(text, &job, &is), FA_OK);
-    free(text);
+    api_job *job = valid_job(t);
     fa_spec d;
     fa_spec_init(&d);
     const fa_spec *s = api_job_spec(job);
@@ -700,7 +747,9 @@ static void test_defaults_echo(void **state)
 
     /* the echo is a fixed point: parsing it gives the same echo */
     api_job *again = NULL;
+    api_issues is;
     assert_int_equal(parse_text(api_job_spec_json(job), &again, &is), FA_OK);
+    api_issues_free(&is);
     assert_string_equal(api_job_spec_json(again), api_job_spec_json(job));
     assert_string_equal(api_job_spec_hash(again), api_job_spec_hash(job));
     api_job_free(&again);
@@ -833,6 +882,7 @@ int main(void)
         cmocka_unit_test(test_example_parses),
         cmocka_unit_test(test_bad_specs),
         cmocka_unit_test(test_engine_paths),
+        cmocka_unit_test(test_engine_check_all),
         cmocka_unit_test(test_angles),
         cmocka_unit_test(test_non_finite_and_syntax),
         cmocka_unit_test(test_units),
