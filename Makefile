@@ -1,7 +1,9 @@
 # flexascent — top-level build.  Out-of-tree objects in $(BUILD); pkg-config for every library.
-#   make            build everything (installs missing Debian packages first: make deps)
-#   make run        the daemon on 127.0.0.1:8080 with its SQLite store in ./var
-#   make test       every test suite (alias: check)
+#   make            build the programs and benchmarks (installs the missing build packages of
+#                   deps/build.txt first: make deps)
+#   make run        build, then the daemon on 127.0.0.1:8080 with its SQLite store in ./var
+#   make test       every test suite (alias: check); installs deps/test.txt too (make deps-test)
+# On a machine without make, ./bootstrap.sh run|test installs make with the rest, then runs these.
 #   make bench      benchmarks (figures, not assertions)
 #   make SANITIZER=address|undefined|thread test-unit
 #   make install PREFIX=/usr/local DESTDIR=
@@ -66,17 +68,24 @@ LINK_ALL = $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE) $(RENDER_LIBS) $(CJSON_LIBS) $
 # keep the object files of the test and bench programs (pattern-rule intermediates)
 .SECONDARY:
 
-.PHONY: all deps run test check test-unit test-cli test-server test-render test-ui bench \
+.PHONY: all deps deps-test run test check test-unit test-cli test-server test-render test-ui bench \
         install uninstall clean golden asan ubsan
 
-all: deps
-	@$(MAKE) --no-print-directory binaries
+# Sub-makes build in parallel on every CPU unless the command line gave -j.
+JOBS = $(if $(filter -j%,$(MAKEFLAGS)),,-j$(shell nproc 2>/dev/null || echo 1))
 
-.PHONY: binaries
-binaries: $(CLI_BIN) $(SERVER_BIN) $(UNIT_BINS) $(BENCH_BINS)
+all: deps
+	@$(MAKE) --no-print-directory $(JOBS) binaries
+
+# programs and benchmarks need deps/build.txt; the unit tests need cmocka from deps/test.txt
+.PHONY: binaries test-binaries
+binaries: $(CLI_BIN) $(SERVER_BIN) $(BENCH_BINS)
+test-binaries: binaries $(UNIT_BINS)
 
 deps:
-	@scripts/deps.sh
+	@sh scripts/deps.sh build
+deps-test:
+	@sh scripts/deps.sh test
 
 $(BUILD)/obj/%.o: %.c
 	@mkdir -p $(dir $@)
@@ -96,7 +105,7 @@ $(LIB_RENDER): $(call obj,$(RENDER_SRC))
 # header that server/ui_assets.c includes; editing a file under ui/ rebuilds that one object.
 UI_FILES := $(sort $(wildcard ui/*.html ui/*.js ui/*.css))
 $(BUILD)/gen/ui_assets.gen.h: scripts/embed.sh $(UI_FILES)
-	scripts/embed.sh $@ $(UI_FILES)
+	sh scripts/embed.sh $@ $(UI_FILES)
 $(BUILD)/obj/server/ui_assets.o: $(BUILD)/gen/ui_assets.gen.h
 $(BUILD)/obj/server/ui_assets.o: PKG_CFLAGS += -I$(BUILD)/gen
 
@@ -119,22 +128,24 @@ run: all
 	$(SERVER_BIN) --listen 127.0.0.1:8080 --data ./var
 
 # Every suite; each runner ends with "N passed, N failed"; tests/run.sh sums them.
-test: all
-	@BUILD=$(BUILD) tests/run.sh all
+test: deps-test
+	@$(MAKE) --no-print-directory $(JOBS) test-binaries
+	@BUILD=$(BUILD) bash tests/run.sh all
 check: test
 
-test-unit: deps
-	@$(MAKE) --no-print-directory $(UNIT_BINS)
-	@BUILD=$(BUILD) tests/run.sh unit
+test-unit: deps-test
+	@$(MAKE) --no-print-directory $(JOBS) $(UNIT_BINS)
+	@BUILD=$(BUILD) bash tests/run.sh unit
 
-test-cli test-server test-render test-ui: all
-	@BUILD=$(BUILD) tests/run.sh $(patsubst test-%,%,$@)
+test-cli test-server test-render test-ui: deps-test
+	@$(MAKE) --no-print-directory $(JOBS) binaries
+	@BUILD=$(BUILD) bash tests/run.sh $(patsubst test-%,%,$@)
 
 bench: all
-	@BUILD=$(BUILD) bench/run.sh
+	@BUILD=$(BUILD) bash bench/run.sh
 
 golden: all
-	@BUILD=$(BUILD) tests/render/regen-golden.sh
+	@BUILD=$(BUILD) bash tests/render/regen-golden.sh
 
 install: all
 	install -d $(DESTDIR)$(BINDIR)
