@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Browser tests of the UI (issue 6): a real daemon on a free 127.0.0.1 port with a temporary
-# --data dir (and a second one with --token-file), driven by playwright-core through Debian's
-# /usr/bin/chromium (never a downloaded browser).  playwright-core is installed into
-# tests/ui/node_modules by `npm ci` from the committed package-lock.json when missing.
+# --data dir (and a second one with --token-file), driven by tests/ui/ui_test.py: Debian's
+# python3-selenium steering Debian's /usr/bin/chromium through /usr/bin/chromedriver (packages
+# python3-selenium, chromium, chromium-driver of deps/test.txt).  Nothing is fetched, no Node.
 # Screenshots go to tests/ui/artifacts/ (gitignored).  Ends with "N passed, N failed".
 set -u
 here=$(cd "$(dirname "$0")" && pwd)
@@ -22,18 +22,14 @@ cleanup() {
 trap cleanup EXIT
 trap 'exit 130' INT TERM
 
-need() { command -v "$1" >/dev/null 2>&1 || { fail "prerequisite $1" "$1 not found ($2)"; summary; exit 1; }; }
-need node "Debian package nodejs"
-need npm "Debian package npm"
-[ -x /usr/bin/chromium ] || { fail "prerequisite chromium" "/usr/bin/chromium missing (Debian package chromium)"; summary; exit 1; }
+# Debian's own interpreter, whatever python3 comes first on PATH: python3-selenium lives there
+py=/usr/bin/python3
+need() { [ -x "$1" ] || { fail "prerequisite $1" "$1 missing (Debian package $2: make deps-test)"; summary; exit 1; }; }
+need "$py" python3
+need /usr/bin/chromium chromium
+need /usr/bin/chromedriver chromium-driver
+"$py" -c 'import selenium' 2>/dev/null || { fail "prerequisite selenium" "$py cannot import selenium (Debian package python3-selenium: make deps-test)"; summary; exit 1; }
 [ -x "$FA_BIN/flexascentd" ] || { fail "prerequisite flexascentd" "$FA_BIN/flexascentd not built"; summary; exit 1; }
-
-if [ ! -f "$here/node_modules/playwright-core/package.json" ]; then
-  echo "installing playwright-core (npm ci) into tests/ui/node_modules"
-  if ! (cd "$here" && PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1 timeout 300 npm ci --no-audit --no-fund --loglevel=error); then
-    fail "npm ci" "could not install playwright-core from the npm registry"; summary; exit 1
-  fi
-fi
 
 token="ui-test-$(od -An -N8 -tx1 /dev/urandom | tr -d ' \n')"
 printf '%s\n' "$token" >"$tmp/token"
@@ -54,7 +50,7 @@ if up "$url1" && up "$url2"; then ok "daemons start (open and --token-file)"; el
 results="$tmp/results.txt"
 FA_URL=$url1 FA_TOKEN_URL=$url2 FA_TOKEN=$token FA_ARTIFACTS=$artifacts FA_TMP=$tmp \
   FA_EXAMPLE="$tmp/example.json" FA_RESULTS=$results \
-  timeout 400 node "$here/ui.test.mjs"
+  timeout 420 "$py" -u "$here/ui_test.py"
 rc=$?
 
 # The driver writes "ok NAME" / "fail NAME<TAB>DETAIL" lines; count them here.
@@ -66,6 +62,6 @@ if [ -f "$results" ]; then
     esac
   done <"$results"
 fi
-[ "$rc" -eq 0 ] || fail "ui driver" "node exited with $rc (timeout or crash)"
+[ "$rc" -eq 0 ] || fail "ui driver" "ui_test.py exited with $rc (timeout or crash)"
 grep -h "ASAN\|Sanitizer\|assert" "$tmp"/*.log >/dev/null 2>&1 && fail "daemon logs" "sanitizer or assert output"
 summary

@@ -1,0 +1,809 @@
+"""Drives the flexascent UI in Debian's headless Chromium through chromedriver with Debian's
+python3-selenium (run by run.sh, which starts the daemons).  Every wait is bounded; each check
+writes "ok NAME" or "fail NAME<TAB>DETAIL" to $FA_RESULTS.  Screenshots go to $FA_ARTIFACTS.
+
+Only Debian packages: /usr/bin/python3 (python3-selenium), /usr/bin/chromedriver
+(chromium-driver), /usr/bin/chromium.  Console messages come from chromedriver's browser log,
+network requests and response statuses from its performance log (the DevTools Network events).
+"""
+import base64
+import json
+import math
+import os
+import re
+import shutil
+import sys
+import tempfile
+import threading
+import time
+import traceback
+import urllib.error
+import urllib.request
+from urllib.parse import urlsplit
+
+from selenium import webdriver
+from selenium.common.exceptions import TimeoutException, WebDriverException
+from selenium.webdriver.chrome.service import Service
+from selenium.webdriver.common.by import By
+from selenium.webdriver.common.keys import Keys
+from selenium.webdriver.support.ui import Select, WebDriverWait
+
+
+def env(k):
+    v = os.environ.get(k)
+    if not v:
+        raise SystemExit(f'{k} not set')
+    return v
+
+
+BASE, TBASE, TOKEN = env('FA_URL'), env('FA_TOKEN_URL'), env('FA_TOKEN')
+ART, RESULTS = env('FA_ARTIFACTS'), env('FA_RESULTS')
+TMP = os.environ.get('FA_TMP') or tempfile.gettempdir()
+with open(env('FA_EXAMPLE'), encoding='utf-8') as f:
+    EXAMPLE = json.load(f)
+UUID = re.compile(r'#/jobs/([0-9a-f-]{36})$')
+
+
+# Whole-run watchdog (run.sh has its own `timeout` too).
+def _expired():
+    print('ui_test: watchdog expired', file=sys.stderr, flush=True)
+    os._exit(3)
+
+
+watchdog = threading.Timer(360, _expired)
+watchdog.daemon = True
+watchdog.start()
+
+failures = 0
+
+
+def record(ok, name, detail=''):
+    global failures
+    with open(RESULTS, 'a', encoding='utf-8') as f:
+        if ok:
+            f.write(f'ok\t{name}\n')
+        else:
+            one_line = re.sub(r'\s+', ' ', str(detail))[:400]
+            f.write(f'fail\t{name}\t{one_line}\n')
+    print(f'  ui: {"passed" if ok else "FAILED"} {name}{"" if ok else ": " + str(detail)}', flush=True)
+    if not ok:
+        failures += 1
+
+
+def check(name):
+    """Decorator running a check at once: it raises, or returns a string (failure detail), or
+    returns None for ok.  The console logs are drained after it, under the phase it ran in."""
+    def run(fn):
+        try:
+            r = fn()
+            if isinstance(r, str):
+                record(False, name, r)
+            else:
+                record(True, name)
+        except Exception as e:  # noqa: BLE001 - every failure is recorded by name
+            msg = (getattr(e, 'msg', None) or str(e) or type(e).__name__).split('\n')[0]
+            record(False, name, f'{type(e).__name__}: {msg}')
+        drain()
+        return fn
+    return run
+
+
+def clone(o):
+    return json.loads(json.dumps(o))
+
+
+# ------------------------------------------------------------------------------------------
+# Browser
+ARGS = ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
+        '--disable-background-networking', '--disable-component-update', '--disable-sync',
+        '--disable-dev-shm-usage']
+user_dir = tempfile.mkdtemp(prefix='chromium-', dir=TMP)     # a new, empty profile
+downloads = tempfile.mkdtemp(prefix='downloads-', dir=TMP)
+opts = webdriver.ChromeOptions()
+opts.binary_location = '/usr/bin/chromium'
+for a in ARGS + [f'--user-data-dir={user_dir}', '--window-size=1360,900']:
+    opts.add_argument(a)
+opts.add_experimental_option('prefs', {
+    'download.default_directory': downloads, 'download.prompt_for_download': False})
+opts.set_capability('goog:loggingPrefs', {'browser': 'ALL', 'performance': 'ALL'})
+service = Service('/usr/bin/chromedriver', log_path=os.path.join(TMP, 'chromedriver.log'))
+driver = webdriver.Chrome(service=service, options=opts)
+driver.set_page_load_timeout(60)
+driver.set_script_timeout(30)
+driver.execute_cdp_cmd('Browser.setDownloadBehavior', {'behavior': 'allow', 'downloadPath': downloads})
+
+
+def set_viewport(w, h):
+    driver.execute_cdp_cmd('Emulation.setDeviceMetricsOverride',
+                           {'width': w, 'height': h, 'deviceScaleFactor': 1, 'mobile': False})
+
+
+# Console discipline: every console error or warning and every uncaught exception counts,
+# except the network lines Chromium prints for a response status this phase expects.
+console_problems = []
+phase = 'start'
+label = 'open'
+expected_status = []
+requests_seen = []          # URLs of every request the page made (performance log)
+
+
+def drain():
+    try:
+        for m in driver.get_log('browser'):
+            if m.get('level') not in ('SEVERE', 'WARNING'):
+                continue
+            t = m.get('message', '')
+            if any(f'status of {s}' in t for s in expected_status):
+                continue
+            kind = 'error' if m['level'] == 'SEVERE' else 'warning'
+            console_problems.append(f'[{label}/{phase}] {kind}: {t}')
+        for m in driver.get_log('performance'):
+            msg = json.loads(m['message'])['message']
+            if msg.get('method') == 'Network.requestWillBeSent':
+                requests_seen.append(msg['params']['request']['url'])
+    except WebDriverException as e:
+        console_problems.append(f'[{label}/{phase}] log not readable: {e.msg}')
+
+
+def js(script, *args):
+    return driver.execute_script(script, *args)
+
+
+def wait_until(fn, timeout, what):
+    end = time.monotonic() + timeout
+    last = None
+    while True:
+        try:
+            v = fn()
+            if v:
+                return v
+        except WebDriverException as e:
+            last = e.msg
+        if time.monotonic() > end:
+            raise TimeoutException(f'{timeout:g} s waiting for {what}' + (f' ({last})' if last else ''))
+        time.sleep(0.05)
+
+
+def wait_js(expr, timeout=20, arg=None, what=None):
+    """Waits until the JavaScript function body `expr` (given `arg`) returns a truthy value."""
+    return wait_until(lambda: js(f'return (function(arg) {{ {expr} }})(arguments[0]);', arg),
+                      timeout, what or expr[:80])
+
+
+VISIBLE = ('const e = document.querySelector(arg); if (!e) return false;'
+           'const s = getComputedStyle(e);'
+           'return s.visibility !== "hidden" && e.getClientRects().length > 0;')
+
+
+def wait_css(sel, timeout=20, state='visible'):
+    if state == 'visible':
+        wait_js(VISIBLE, timeout, sel, f'{sel} visible')
+    elif state == 'attached':
+        wait_js('return !!document.querySelector(arg);', timeout, sel, f'{sel} attached')
+    else:  # detached
+        wait_js('return !document.querySelector(arg);', timeout, sel, f'{sel} detached')
+
+
+def is_visible(sel):
+    return bool(js(f'return (function(arg) {{ {VISIBLE} }})(arguments[0]);', sel))
+
+
+def el(sel):
+    return driver.find_element(By.CSS_SELECTOR, sel)
+
+
+def click(sel):
+    e = el(sel)
+    js('arguments[0].scrollIntoView({block: "center"});', e)
+    e.click()
+
+
+def text(sel):
+    return js('return document.querySelector(arguments[0]).textContent;', sel)
+
+
+def attr(sel, name):
+    return js('return document.querySelector(arguments[0]).getAttribute(arguments[1]);', sel, name)
+
+
+def value(sel):
+    return js('return document.querySelector(arguments[0]).value;', sel)
+
+
+def fill(sel, v):
+    """Replaces an input's value and fires `input`, as typing it would."""
+    js('const e = document.querySelector(arguments[0]); e.focus(); e.value = arguments[1];'
+       'e.dispatchEvent(new Event("input", {bubbles: true}));', sel, v)
+
+
+def press(key):
+    webdriver.ActionChains(driver).send_keys(key).perform()
+
+
+def goto(url):
+    driver.get(url)
+
+
+def url():
+    return driver.current_url
+
+
+def wait_url(rx, timeout=15):
+    wait_until(lambda: rx.search(url()), timeout, f'URL matching {rx.pattern}')
+
+
+def screenshot(name, full=False, clip=None):
+    params = {'format': 'png'}
+    if full or clip:
+        params['captureBeyondViewport'] = True
+        if clip is None:
+            m = driver.execute_cdp_cmd('Page.getLayoutMetrics', {})
+            size = m['cssContentSize']
+            clip = {'x': 0, 'y': 0, 'width': size['width'], 'height': size['height']}
+        params['clip'] = dict(clip, scale=1)
+    data = driver.execute_cdp_cmd('Page.captureScreenshot', params)['data']
+    with open(os.path.join(ART, name), 'wb') as f:
+        f.write(base64.b64decode(data))
+
+
+def img_digest(sel):
+    """The bytes behind an <img> whose src is a blob: URL (what the UI made from a fetch)."""
+    return driver.execute_async_script('''
+        const done = arguments[arguments.length - 1];
+        const img = document.querySelector(arguments[0]);
+        fetch(img.src).then((r) => r.arrayBuffer()).then((b) => {
+          const v = new Uint8Array(b);
+          let h = 0;
+          for (let i = 0; i < v.length; i++) h = (h * 31 + v[i]) >>> 0;
+          done(`${v.length}:${h}`);
+        }, (e) => done('error ' + e.message));''', sel)
+
+
+def download(sel, timeout=20):
+    """Clicks a download button and returns (file name, bytes) of the file it saved."""
+    for f in os.listdir(downloads):
+        os.remove(os.path.join(downloads, f))
+    click(sel)
+
+    def done():
+        names = [n for n in os.listdir(downloads) if not n.endswith('.crdownload')]
+        partial = [n for n in os.listdir(downloads) if n.endswith('.crdownload')]
+        return names[0] if names and not partial else None
+    name = wait_until(done, timeout, 'the download')
+    with open(os.path.join(downloads, name), 'rb') as f:
+        return name, f.read()
+
+
+def upload(sel, name, data):
+    """Gives a file input one file NAME with DATA (the type follows the name's extension)."""
+    d = tempfile.mkdtemp(prefix='upload-', dir=TMP)
+    p = os.path.join(d, name)
+    with open(p, 'wb') as f:
+        f.write(data)
+    el(sel).send_keys(p)
+
+
+def api(path, method='GET', body=None, headers=None, base=BASE):
+    req = urllib.request.Request(base + path, method=method, headers=headers or {},
+                                 data=None if body is None else json.dumps(body).encode())
+    try:
+        with urllib.request.urlopen(req, timeout=20) as r:
+            return r.status, r.read()
+    except urllib.error.HTTPError as e:
+        return e.code, e.read()
+
+
+def set_spec(spec):
+    """Typing a 3000-line text into a textarea is slow: fill one line of JSON, then let the
+    UI's Format button pretty-print it."""
+    fill('#spec', spec if isinstance(spec, str) else json.dumps(spec))
+    if not isinstance(spec, str):
+        click('#format')
+
+
+NEW_JOB_SHOWN = ('return [...document.querySelectorAll("a, button")].some('
+                 '(e) => e.textContent.includes("New job") && e.getClientRects().length > 0);')
+EDITOR_HAS_EXAMPLE = 'const s = document.querySelector("#spec"); return !!s && s.value.includes(\'"vehicle"\');'
+ALL_8_FIGURES = ('const imgs = [...document.querySelectorAll("#figures img")];'
+                 'return imgs.length === 8 && imgs.every((i) => i.complete && i.naturalWidth > 0);')
+
+
+def submit_spec(spec):
+    goto(BASE + '/#/new')
+    wait_js(EDITOR_HAS_EXAMPLE, 15)
+    set_spec(spec)
+    click('#submit')
+    wait_url(UUID, 15)
+    return UUID.search(url()).group(1)
+
+
+# ------------------------------------------------------------------------------------------
+def main():
+    global phase, label, expected_status
+    set_viewport(1360, 900)
+    state = {'job': None}
+
+    phase = 'list'
+
+    @check('GET / serves the UI (title, job list, nav)')
+    def _():
+        status, _ = api('/')
+        if status != 200:
+            return f'status {status}'
+        goto(BASE + '/')
+        wait_js(NEW_JOB_SHOWN, 20, what='text=New job')
+        wait_js('return document.title.includes("flexascent");', 20)
+        css = js('return getComputedStyle(document.querySelector(".top")).display;')
+        if css != 'flex':
+            return 'app.css not applied'
+
+    @check('the UI fetches nothing but its own origin')
+    def _():
+        drain()
+        requests_seen.clear()
+        driver.refresh()
+        wait_js(NEW_JOB_SHOWN, 20, what='text=New job')
+        time.sleep(0.3)
+        drain()
+        hosts = set()
+        for u in requests_seen:
+            if u.startswith('data:'):
+                continue
+            if u.startswith('blob:'):
+                u = u[5:]
+            p = urlsplit(u)
+            hosts.add(f'{p.scheme}://{p.netloc}')
+        if not requests_seen:
+            return 'no request seen in the performance log'
+        other = sorted(h for h in hosts if h != BASE and h != 'null')
+        if other:
+            return 'requests to ' + ', '.join(other)
+
+    phase = 'new-example'
+
+    @check('New job starts from the built-in example')
+    def _():
+        click('a[data-nav="new"]')
+        wait_js(EDITOR_HAS_EXAMPLE, 15)
+        v = json.loads(value('#spec'))
+        if not v.get('vehicle') or not v.get('wind') or not v.get('integration'):
+            return 'example spec incomplete'
+        st = text('#spec-status')
+        if not re.search('JSON ok', st):
+            return 'status: ' + st
+
+    @check('submit the example and land on its job page')
+    def _():
+        spec = json.loads(value('#spec'))
+        spec['name'] = 'UI example RV-1'
+        set_spec(spec)
+        click('#submit')
+        wait_url(UUID, 15)
+        state['job'] = UUID.search(url()).group(1)
+        wait_css('#job-progress')
+
+    @check('progress bar reaches 100 % and the status is successful')
+    def _():
+        seen = []
+        t0 = time.monotonic()
+        while time.monotonic() - t0 < 60:
+            v = attr('#job-progress', 'aria-valuenow')
+            if v not in seen:
+                seen.append(v)
+            if v == '100':
+                break
+            time.sleep(0.05)
+        if '100' not in seen:
+            return 'progress never reached 100: ' + ','.join(map(str, seen))
+        pct = text('#job-progress .pct')
+        if pct.strip() != '100 %':
+            return 'printed ' + pct
+        wait_css('.titlebar .status[data-status="successful"]', 10)
+        if text('#job-name') != 'UI example RV-1':
+            return 'job name not shown'
+
+    @check('summary: max q (time, Mach, altitude), alpha, gimbal, stations, solver')
+    def _():
+        wait_css('#summary', 20)
+        q = js('return [...document.querySelectorAll(\'#peaks tr[data-peak="max_q"] td\')].map((t) => t.textContent);')
+        if len(q) != 4 or any('—' in c for c in q):
+            return 'max q row: ' + ' | '.join(q)
+        for k in ('max_alpha', 'max_gimbal'):
+            if not js('return !!document.querySelector(arguments[0]);', f'#peaks tr[data-peak="{k}"]'):
+                return k + ' missing'
+        n = len(EXAMPLE['outputs']['stations'])
+        st = js('return document.querySelectorAll("#stations tbody tr").length;')
+        if st != n:
+            return f'{st} station rows'
+        # the rigid comparison: a flexible/rigid ratio per station, a number a little above 1
+        ratios = js('return [...document.querySelectorAll("#stations td[data-ratio]")].map((t) => parseFloat(t.textContent));')
+        if len(ratios) != n or any(not (r is not None and 1 < r < 1.5) for r in ratios):
+            return 'flexible/rigid ratios: ' + ', '.join(map(str, ratios))
+        solver = text('#solver')
+        if (EXAMPLE['integration'].get('method') or 'rk4-richardson') not in solver or 'RHS evaluations' not in solver:
+            return 'solver table: ' + solver
+
+    @check('every figure loads (8 PNGs, naturalWidth > 0)')
+    def _():
+        wait_js(ALL_8_FIGURES, 90)
+        names = js('return [...document.querySelectorAll("#figures img")].map((i) => `${i.dataset.figure}:${i.naturalWidth}x${i.naturalHeight}`);')
+        print('  figures', ' '.join(names), flush=True)
+        for w in ('wind', 'trajectory', 'attitude', 'modes', 'slosh', 'bending', 'bending-envelope', 'deformed'):
+            if not any(n.startswith(w + ':') for n in names):
+                return 'missing ' + w
+
+    screenshot('job-wide.png', full=True)
+    # the README picture (copied by hand to docs/ui.png): the job page at 80 % zoom
+    set_viewport(1280, 1000)
+    js('document.body.style.zoom = "0.8"; window.scrollTo(0, 0);')
+    time.sleep(0.2)
+    screenshot('readme.png')
+    js('document.body.style.zoom = "";')
+    set_viewport(1360, 900)
+    screenshot('job-top.png')
+
+    @check('time slider re-renders the deformed figure (keyboard)')
+    def _():
+        sel = 'img[data-figure="deformed"]'
+        before = img_digest(sel)
+        t_before = text('#time-out')
+        loads = attr(sel, 'data-loaded')
+        js('document.querySelector("#time").focus();')
+        press(Keys.HOME)                                    # t = 0 s
+        wait_js('const i = document.querySelector(\'img[data-figure="deformed"]\');'
+                'return i.dataset.loaded !== arg && i.complete && i.naturalWidth > 0 && i.dataset.time === "0.0";',
+                30, loads, 'the deformed figure at t = 0.0')
+        after = img_digest(sel)
+        t_after = text('#time-out')
+        if before == after:
+            return 'image bytes unchanged ' + before
+        if t_before == t_after or not re.search(r't = 0\.0 s', t_after):
+            return f'time label {t_before} -> {t_after}'
+        # then a pointer-free jump by arrow keys and the value moves by one output interval
+        press(Keys.ARROW_RIGHT)
+        if not re.search(r't = 0\.1 s', text('#time-out')):
+            return 'ArrowRight did not step 0.1 s'
+        wait_js('return document.querySelector(\'img[data-figure="deformed"]\').dataset.time === "0.1";', 30)
+
+    r = js('const r = document.querySelector("#fig-deformed").getBoundingClientRect();'
+           'return {x: r.x + window.scrollX, y: r.y + window.scrollY, width: r.width, height: r.height};')
+    screenshot('deformed-t0.png', clip=r)
+
+    @check('download the CSV: header names the histories with units')
+    def _():
+        name, data = download('#dl-csv')
+        t = data.decode('utf-8')
+        header = t.split('\n')[0]
+        if not header.startswith('t [s],altitude [ft]'):
+            return 'header: ' + header[:80]
+        if not re.search(r'bending_moment\[0\] \[lbf\*ft\]', header):
+            return 'no bending_moment column'
+        rows = len(t.strip().split('\n')) - 1
+        if rows != 1001:
+            return f'{rows} rows'
+        if not name.endswith('.csv'):
+            return 'file name ' + name
+
+    @check('download the result JSON')
+    def _():
+        _, data = download('#dl-json')
+        doc = json.loads(data)
+        if doc.get('format') != 'flexascent-result' or not doc.get('summary') or not doc['histories'].get('t'):
+            return 'not a result document'
+        if len(doc['histories']['t']) != 1001:
+            return f'decimated: {len(doc["histories"]["t"])}'
+
+    phase = 'list'
+
+    @check('job list: name, status, 100 % bar, filter by status, live')
+    def _():
+        click('a[data-nav="jobs"]')
+        row = f'tr[data-job="{state["job"]}"]'
+        wait_css(row)
+        name = text(f'{row} td.name a')
+        if name != 'UI example RV-1':
+            return 'name ' + name
+        if attr(f'{row} [role="progressbar"]', 'aria-valuenow') != '100':
+            return 'bar not 100'
+        if attr(f'{row} .status', 'data-status') != 'successful':
+            return 'status'
+        created = text(f'{row} td[data-label="Created"]')
+        finished = text(f'{row} td[data-label="Finished"]')
+        if not re.fullmatch(r'\d{4}-\d\d-\d\d \d\d:\d\d:\d\d', created) or not re.match(r'\d{4}', finished):
+            return f'times {created} / {finished}'
+        Select(el('#filter')).select_by_value('failed')
+        wait_css(row, 5, 'detached')
+        Select(el('#filter')).select_by_value('successful')
+        wait_css(row, 5)
+        Select(el('#filter')).select_by_value('')
+        # live: a job submitted behind the page's back appears without a reload
+        _, body = api('/processes/flight/execution', 'POST',
+                      {'inputs': dict(clone(EXAMPLE), name='curl-submitted')},
+                      {'Content-Type': 'application/json', 'Prefer': 'respond-async'})
+        id2 = json.loads(body)['jobID']
+        wait_css(f'tr[data-job="{id2}"] .status[data-status="successful"]', 20)
+
+    screenshot('list.png')
+
+    phase = 'keyboard'
+
+    @check('keyboard: Tab reaches real controls with a visible focus ring')
+    def _():
+        goto(BASE + '/#/')
+        driver.refresh()
+        wait_css('#jobs tbody tr')
+        seen = []
+        for _ in range(9):
+            press(Keys.TAB)
+            seen.append(js('''const e = document.activeElement; const cs = getComputedStyle(e);
+                return {tag: e.tagName, text: (e.textContent || e.id || '').trim().slice(0, 20),
+                        outline: cs.outlineStyle !== 'none' && parseFloat(cs.outlineWidth) >= 2};'''))
+        if seen[0]['text'] != 'Skip to content':
+            return 'first Tab: ' + json.dumps(seen[0])
+        # BODY is where focus goes when it wraps past the last control into the browser's chrome
+        bad = [s for s in seen if s['tag'] != 'BODY' and (
+            s['tag'] not in ('A', 'BUTTON', 'SELECT', 'INPUT', 'TEXTAREA') or not s['outline'])]
+        if bad:
+            return 'focus on ' + json.dumps(seen)
+        if not any(s['text'] == 'New job' for s in seen):
+            return 'New job not reachable: ' + json.dumps(seen)
+        # Enter on a job link opens it
+        js('document.querySelector(arguments[0]).focus();', f'tr[data-job="{state["job"]}"] td.name a')
+        press(Keys.ENTER)
+        wait_url(UUID, 5)
+
+    phase = 'broken-spec'
+    expected_status = [400]
+
+    @check('broken spec: server errors listed next to the editor by field path')
+    def _():
+        goto(BASE + '/#/new')
+        wait_js(EDITOR_HAS_EXAMPLE, 20)
+        bad = clone(EXAMPLE)
+        bad['integration']['rtol'] = -1
+        bad['vehicle']['length'] = 'long'
+        bad['bogus'] = 1
+        set_spec(bad)
+        click('#submit')
+        wait_css('#errors li', 10)
+        paths = js('return [...document.querySelectorAll("#errors li")].map((l) => l.dataset.path);')
+        for p in ('integration.rtol', 'vehicle.length', 'bogus'):
+            if p not in paths:
+                return 'paths ' + ', '.join(paths)
+        if not url().endswith('#/new'):
+            return 'navigated away'
+        if attr('#spec', 'aria-invalid') != 'true':
+            return 'editor not marked invalid'
+        # an error's path button selects that member in the editor
+        selected = 'const t = document.querySelector("#spec"); return t.value.slice(t.selectionStart, t.selectionEnd);'
+        click('#errors li[data-path="integration.rtol"] button')
+        sel = js(selected)
+        if sel != '-1':
+            return f'selected "{sel}"'
+        click('#errors li[data-path="bogus"] button')
+        sel2 = js(selected)
+        if sel2 != '"bogus"':
+            return f'selected "{sel2}"'
+
+    screenshot('new-errors.png')
+    expected_status = []
+
+    @check('bad JSON syntax is reported with line and column before submitting')
+    def _():
+        fill('#spec', '{\n  "name": "x",\n  "units": \n}')
+        wait_js(r'return /Not valid JSON at line \d+, column \d+/.test(document.querySelector("#spec-status").textContent);', 5)
+        before = url()
+        click('#submit')
+        time.sleep(0.2)
+        if url() != before:
+            return 'submitted invalid JSON'
+
+    phase = 'uploads'
+
+    @check('upload a spec file and a wind CSV (header with units), run it')
+    def _():
+        click('#load-example')
+        wait_js(EDITOR_HAS_EXAMPLE, 20)
+        spec = clone(EXAMPLE)
+        spec['name'] = 'uploaded spec'
+        upload('#spec-file', 'spec.json', json.dumps(spec).encode())
+        wait_js('return document.querySelector("#spec").value.includes("uploaded spec");', 20)
+        csv = 'altitude_m,speed_mps,direction_deg\n'
+        for i in range(41):
+            csv += f'{i * 500},{20 + 40 * math.exp(-(((i * 500 - 11000) / 3000) ** 2)):.2f},270\n'
+        upload('#wind-file', 'jet.csv', csv.encode())
+        wait_js(r'return /altitude \[m\]/.test(document.querySelector("#wind-info").textContent);', 20)
+        info = text('#wind-info')
+        if not re.search('41 levels', info) or not re.search(r'speed \[m/s\]', info) or not re.search(r'direction \[deg\]', info):
+            return 'wind info: ' + info
+        v = json.loads(value('#spec'))
+        if v.get('name') != 'uploaded spec' or not isinstance(v['wind'].get('csv'), str) or not v['wind']['csv'].startswith('altitude_m'):
+            return 'editor spec not updated'
+        if v['wind'].get('flight_azimuth') != 90:
+            return 'speed/direction CSV without flight_azimuth'
+        click('#submit')
+        t0 = time.monotonic()
+        while not UUID.search(url()) and time.monotonic() - t0 < 10:
+            if js('return !!document.querySelector("#errors li");'):
+                return 'server rejected: ' + text('#errors')
+            time.sleep(0.1)
+        if not UUID.search(url()):
+            return 'did not land on the job page'
+        wait_css('.titlebar .status[data-status="successful"]', 60)
+        wait_css('#fig-wind img[data-loaded]', 60)
+
+    @check('a large wind CSV (20,000 levels) stays attached, not in the editor, and runs')
+    def _():
+        goto(BASE + '/#/new')
+        wait_js(EDITOR_HAS_EXAMPLE, 20)
+        lines = ['altitude_ft,headwind_fps']
+        for i in range(20000):
+            lines.append(f'{i * 5},{100 * math.sin(i / 700) + 30 * math.sin(i / 37):.3f}')
+        upload('#wind-file', 'dense.csv', ('\n'.join(lines) + '\n').encode())
+        wait_js('return document.querySelector("#spec").value.includes("@attached:dense.csv");', 20)
+        if len(value('#spec')) > 100_000:
+            return 'the CSV went into the editor'
+        if not re.search('20,000 levels', text('#wind-info')):
+            return 'wind info: ' + text('#wind-info')
+        click('#submit')
+        wait_url(UUID, 15)
+        wait_css('.titlebar .status[data-status="successful"]', 60)
+
+    phase = 'failed'
+
+    @check('a failed flight shows the reason')
+    def _():
+        # a step-size floor the flight cannot keep: it fails a few seconds after lift-off
+        spec = clone(EXAMPLE)
+        spec['name'] = 'fails at its step-size floor'
+        spec['integration'].update({'dt_min': 0.0009, 'rtol': 1e-13, 'atol': 1e-14})
+        submit_spec(spec)
+        wait_css('.titlebar .status[data-status="failed"]', 60)
+        reason = text('#fail-reason')
+        if not reason or len(reason) < 10:
+            return f'reason: {reason}'
+        print('  reason:', reason, flush=True)
+        if is_visible('#cancel'):
+            return 'cancel still shown'
+        # its partial history up to the failure is shown like a result (summary and figures)
+        wait_css('#summary', 30)
+        wait_js('const imgs = [...document.querySelectorAll("#figures img")];'
+                'return imgs.length > 0 && imgs.every((i) => i.complete && i.naturalWidth > 0);', 90)
+
+    screenshot('failed.png')
+
+    phase = 'cancel'
+
+    @check('cancel a long running job: it is dismissed')
+    def _():
+        spec = clone(EXAMPLE)
+        spec['name'] = 'long job to cancel'
+        spec['integration'].update({'t_final': 140, 'dt_max': 0.0005, 'output_interval': 0.001})
+        submit_spec(spec)
+        wait_css('.titlebar .status[data-status="running"]', 20)
+        wait_js('return Number(document.querySelector("#job-progress").getAttribute("aria-valuenow")) > 0;', 20)
+        wait_css('#cancel')
+        screenshot('running.png')
+        click('#cancel')
+        wait_css('.titlebar .status[data-status="dismissed"]', 5)
+        if is_visible('#cancel'):
+            return 'cancel button still visible'
+        _, body = api('/jobs/' + UUID.search(url()).group(1))
+        st = json.loads(body).get('status')
+        if st != 'dismissed':
+            return f'server says {st}'
+
+    phase = 'narrow'
+
+    @check('narrow screen (390 px): no horizontal scroll, stacked layout')
+    def _():
+        set_viewport(390, 844)
+        goto(BASE + '/#/jobs/' + state['job'])
+        wait_js(ALL_8_FIGURES, 90)
+        w = js('return document.documentElement.scrollWidth;')
+        if w > 392:
+            return f'page is {w} px wide'
+        screenshot('job-narrow.png', full=True)
+        screenshot('job-narrow-top.png')
+        goto(BASE + '/#/')
+        wait_css('#jobs tbody tr')
+        w2 = js('return document.documentElement.scrollWidth;')
+        if w2 > 392:
+            return f'job list is {w2} px wide'
+        display = js('return getComputedStyle(document.querySelector("#jobs tbody tr")).display;')
+        if display != 'block':
+            return 'rows not stacked: ' + display
+        screenshot('list-narrow.png', full=True)
+        goto(BASE + '/#/new')
+        wait_js(EDITOR_HAS_EXAMPLE, 20)
+        w3 = js('return document.documentElement.scrollWidth;')
+        if w3 > 392:
+            return f'new-job page is {w3} px wide'
+        screenshot('new-narrow.png')
+
+    # ---------------------------------------------------------------- token mode: a new tab
+    drain()
+    first_tab = driver.current_window_handle
+    driver.switch_to.new_window('tab')
+    token_tab = driver.current_window_handle
+    driver.switch_to.window(first_tab)
+    driver.close()                                   # the open-daemon page is done
+    driver.switch_to.window(token_tab)
+    set_viewport(1360, 900)
+    phase = 'token'
+    label = 'token'
+    expected_status = [401]
+
+    @check('token mode: the UI asks for the token, rejects a wrong one')
+    def _():
+        goto(TBASE + '/')
+        wait_css('#token-dialog[open]', 10)
+        screenshot('token-dialog.png')
+        focused = js('return document.activeElement.id;')
+        if focused != 'token-input':
+            return f'focus on {focused}'
+        fill('#token-input', 'wrong-token')
+        press(Keys.ENTER)
+        wait_js('return /not accepted/.test(document.querySelector("#token-error").textContent);', 10)
+        if not js('return !!document.querySelector("#token-dialog[open]");'):
+            return 'dialog closed on a wrong token'
+        fill('#token-input', TOKEN)
+        press(Keys.ENTER)
+        try:
+            wait_css('#token-dialog[open]', 10, 'detached')
+        except TimeoutException:
+            pass
+        if js('return !!document.querySelector("#token-dialog[open]");'):
+            return 'dialog still open'
+        wait_js(r'return /\d+ jobs? · updated/.test(document.body.textContent);', 10)
+
+    expected_status = []
+
+    @check('token mode: submit, figures (fetched with the header), CSV; asked once')
+    def _():
+        click('a[data-nav="new"]')
+        wait_js(EDITOR_HAS_EXAMPLE, 15)
+        click('#submit')
+        wait_url(UUID, 15)
+        wait_css('.titlebar .status[data-status="successful"]', 60)
+        wait_js(ALL_8_FIGURES, 90)
+        _, data = download('#dl-csv')
+        header = data.decode('utf-8').split('\n')[0]
+        if not header.startswith('t [s],'):
+            return 'csv header ' + header[:40]
+        stored = js('return sessionStorage.getItem("flexascent.token");')
+        if stored != TOKEN:
+            return 'token not in sessionStorage'
+        driver.refresh()
+        wait_css('#figures img[data-loaded]', 60)
+        if js('return !!document.querySelector("#token-dialog[open]");'):
+            return 'asked again after a reload'
+        # without the token the API refuses: the UI really sends it
+        code, _ = api('/jobs', base=TBASE)
+        if code != 401:
+            return f'daemon answered {code} without a token'
+
+    phase = 'end'
+
+    @check('no console errors or warnings, no uncaught exceptions')
+    def _():
+        if console_problems:
+            return f'{len(console_problems)}: ' + ' || '.join(console_problems[:5])
+
+
+try:
+    main()
+    rc = 0
+except Exception as e:  # noqa: BLE001
+    traceback.print_exc()
+    record(False, 'ui driver', f'{type(e).__name__}: {e}')
+    rc = 1
+finally:
+    try:
+        driver.quit()
+    except Exception:  # noqa: BLE001
+        pass
+    shutil.rmtree(user_dir, ignore_errors=True)
+    shutil.rmtree(downloads, ignore_errors=True)
+    watchdog.cancel()
+sys.exit(rc)
