@@ -42,7 +42,10 @@ MHD_LIBS := $(shell $(PKG_CONFIG) --libs libmicrohttpd 2>/dev/null)
 SQLITE_LIBS := $(shell $(PKG_CONFIG) --libs sqlite3 2>/dev/null)
 RENDER_LIBS := $(shell $(PKG_CONFIG) --libs osmesa libpng freetype2 2>/dev/null)
 CMOCKA_LIBS := $(shell $(PKG_CONFIG) --libs cmocka 2>/dev/null)
-PKG_CFLAGS := $(shell $(PKG_CONFIG) --cflags lapacke libcjson libmicrohttpd sqlite3 osmesa libpng freetype2 cmocka 2>/dev/null)
+# one query per package: a package that is not installed (cmocka before make deps-test) must not
+# empty the flags of the others
+PKG_CFLAGS := $(foreach p,lapacke libcjson libmicrohttpd sqlite3 osmesa libpng freetype2 cmocka,\
+                $(shell $(PKG_CONFIG) --cflags $(p) 2>/dev/null))
 
 ENGINE_SRC := $(wildcard engine/*.c)
 API_SRC := $(wildcard api/*.c)
@@ -116,9 +119,12 @@ $(SERVER_BIN): $(call obj,$(SERVER_SRC)) $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE)
 	$(CC) $(ALL_LDFLAGS) -o $@ $(call obj,$(SERVER_SRC)) $(LINK_ALL) $(MHD_LIBS) $(SQLITE_LIBS)
 
 # Unit tests may reach internal headers of any layer; each links everything it might need.
+# A test of a server file names its object here (the daemon itself is not a library).
+$(BUILD)/tests/test_cpus: UNIT_SERVER_OBJS := $(BUILD)/obj/server/cpus.o
+$(BUILD)/tests/test_cpus: $(BUILD)/obj/server/cpus.o
 $(BUILD)/tests/%: $(BUILD)/obj/tests/unit/%.o $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE)
 	@mkdir -p $(dir $@)
-	$(CC) $(ALL_LDFLAGS) -o $@ $< $(LINK_ALL) $(CMOCKA_LIBS)
+	$(CC) $(ALL_LDFLAGS) -o $@ $< $(UNIT_SERVER_OBJS) $(LINK_ALL) $(CMOCKA_LIBS)
 
 $(BUILD)/bench/%: $(BUILD)/obj/bench/%.o $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE)
 	@mkdir -p $(dir $@)

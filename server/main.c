@@ -30,8 +30,7 @@ void srv_config_init(srv_config *c)
     memset(c, 0, sizeof *c);
     snprintf(c->host, sizeof c->host, "127.0.0.1");
     c->port = 8080;
-    long n = sysconf(_SC_NPROCESSORS_ONLN);
-    c->workers = n > 0 ? (unsigned)n : 1;
+    c->workers = srv_cpus_usable();
     c->http_threads = 4;
     snprintf(c->data_dir, sizeof c->data_dir, "./var");
     c->queue_max = 1000;

@@ -40,7 +40,7 @@ extern "C" {
 typedef struct {
     char host[256];            /* listen address (numeric or a name) */
     unsigned port;
-    unsigned workers;          /* worker threads (default: online cores) */
+    unsigned workers;          /* worker threads (default: srv_cpus_usable()) */
     unsigned http_threads;     /* MHD thread-pool size */
     char data_dir[1024];       /* SQLite store lives here */
     size_t queue_max;          /* queued (not yet running) jobs before 503 */
@@ -54,6 +54,18 @@ typedef struct {
 } srv_config;
 
 void srv_config_init(srv_config *c);
+
+/* ---------------------------------------------------------------------------------------- */
+/* cpus.c: the CPUs this process may use (the default of --workers)                          */
+/* ---------------------------------------------------------------------------------------- */
+/* The CPUs of the affinity mask (sched_getaffinity), lowered to the cgroup CPU bandwidth
+ * limit rounded up (v2 cpu.max, v1 cpu.cfs_quota_us / cpu.cfs_period_us).  At least 1. */
+unsigned srv_cpus_usable(void);
+/* CPUS lowered to the cgroup CPU bandwidth limit of the process, read from ROOT/proc/self/cgroup
+ * and the hierarchies under ROOT/sys/fs/cgroup (ROOT "" for the real ones; a directory of
+ * fixtures in tests).  The tightest limit along the cgroup's path up to the root counts;
+ * unreadable files mean no limit.  At least 1. */
+unsigned srv_cpus_limit(const char *root, unsigned cpus);
 
 /* ---------------------------------------------------------------------------------------- */
 /* log.c: one line per event on stderr: "2026-01-01T00:00:00.000Z flexascentd: ..."         */
