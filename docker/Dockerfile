@@ -1,23 +1,30 @@
-# flexascentd in a container.  Build from the repository root:
+# flexascentd in a container.  Build from the repository root (the build context; its
+# .dockerignore keeps .git, build/ and var/ out, for BuildKit and the classic builder alike):
 #   docker build -f docker/Dockerfile -t flexascent .
 #   docker run --rm -p 127.0.0.1:8080:8080 -v flexascent-data:/var/lib/flexascent flexascent
+# A host directory as the store instead of the named volume: it must be writable by the
+# container's user, uid 999 gid 999 (the daemon says so and exits when it is not):
+#   sudo install -d -o 999 -g 999 -m 0700 /srv/flexascent
+#   docker run --rm -p 127.0.0.1:8080:8080 -v /srv/flexascent:/var/lib/flexascent flexascent
+# --workers defaults to the CPUs the container may use (its cpuset and its --cpus quota).
 #
-# Package rule (checked by tests/server/check-docker.sh):
-#   build stage   installs exactly deps/debian-packages.txt, through scripts/deps.sh: the same
-#                 file and the same script `make deps` uses (so "npm?" means what it means
-#                 there: installed only when the npm command is missing).
-#   runtime stage installs RUNTIME_PACKAGES below, each of which is either a non -dev package
-#                 named in deps/debian-packages.txt (curl for HEALTHCHECK, the fonts the figures
-#                 use) or a direct dependency of a -dev package named there (its shared library);
-#                 and every shared library the binaries need is in one of them or in the base
-#                 image's libc6.
+# Package rule (checked by tests/server/check-docker.sh, by reading this file):
+#   build stage   installs exactly deps/build.txt, through `sh scripts/deps.sh build`: the
+#                 file and the script `make run` uses (never the test packages of
+#                 deps/test.txt), and strips the two binaries it builds (install -s);
+#   runtime stage installs RUNTIME_PACKAGES below, each of which is a non -dev package of
+#                 deps/build.txt (the fonts the figures use), a direct dependency of a -dev
+#                 package there (its shared library), or curl for the HEALTHCHECK; every
+#                 shared library the binaries need is in one of them or in the base image's
+#                 libc6.
+# Scripts are run through sh, never by their exec bit (a checkout may have lost it).
 # No Docker engine runs in the project's CI: the test checks this file by reading it.
 
 FROM debian:12-slim AS build
 WORKDIR /src
 COPY deps/ deps/
 COPY scripts/ scripts/
-RUN scripts/deps.sh && rm -rf /var/lib/apt/lists/*
+RUN sh scripts/deps.sh build && rm -rf /var/lib/apt/lists/*
 COPY Makefile ./
 COPY engine/ engine/
 COPY api/ api/
@@ -25,17 +32,23 @@ COPY render/ render/
 COPY server/ server/
 COPY cli/ cli/
 COPY ui/ ui/
-RUN make -j"$(nproc)" build/flexascentd build/flexascent
+RUN make -j"$(nproc)" build/flexascentd build/flexascent \
+ && install -d /out \
+ && install -s -m 0755 build/flexascentd build/flexascent /out/
 
 FROM debian:12-slim AS runtime
 ARG RUNTIME_PACKAGES="libmicrohttpd12 libsqlite3-0 libcjson1 liblapacke liblapack3 libblas3 libosmesa6 libpng16-16 libfreetype6 fonts-dejavu-core curl"
+# uid and gid 999: fixed (a host directory or a token file can be chown'ed to them) and in
+# Debian's system range (SYS_UID_MAX 999), so useradd has nothing to warn about
 RUN apt-get update \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends $RUNTIME_PACKAGES \
  && rm -rf /var/lib/apt/lists/* \
- && useradd --system --uid 10001 --home-dir /var/lib/flexascent --shell /usr/sbin/nologin flexascent \
- && install -d -o flexascent -g flexascent -m 0700 /var/lib/flexascent
-COPY --from=build /src/build/flexascentd /src/build/flexascent /usr/local/bin/
-USER flexascent
+ && groupadd --system --gid 999 flexascent \
+ && useradd --system --uid 999 --gid 999 --no-create-home --home-dir /var/lib/flexascent \
+      --shell /usr/sbin/nologin flexascent \
+ && install -d -o 999 -g 999 -m 0700 /var/lib/flexascent
+COPY --from=build /out/flexascentd /out/flexascent /usr/local/bin/
+USER 999:999
 WORKDIR /var/lib/flexascent
 VOLUME ["/var/lib/flexascent"]
 EXPOSE 8080

@@ -114,6 +114,17 @@ static int exec_sql(sqlite3 *db, const char *sql, char *err, size_t errlen)
     return 0;
 }
 
+/* What to do when the data directory refuses this process (a host directory bind-mounted into
+ * the container, a volume written by another uid): "" for other errors. */
+static const char *access_hint(int e, const char *dir, char *buf, size_t len)
+{
+    if (e != EACCES && e != EPERM) return "";
+    unsigned u = (unsigned)getuid(), g = (unsigned)getgid();
+    snprintf(buf, len, "; the data directory must be writable by uid %u gid %u: chown -R %u:%u %s",
+             u, g, u, g, dir);
+    return buf;
+}
+
 static int mkdir_p(const char *dir, char *err, size_t errlen)
 {
     char path[1024];
@@ -126,7 +137,10 @@ static int mkdir_p(const char *dir, char *err, size_t errlen)
             char c = *p;
             *p = '\0';
             if (mkdir(path, 0700) != 0 && errno != EEXIST) {
-                snprintf(err, errlen, "cannot create %s: %s", path, strerror(errno));
+                int e = errno;
+                char hint[1200];
+                snprintf(err, errlen, "cannot create %s: %s%s", path, strerror(e),
+                         access_hint(e, dir, hint, sizeof hint));
                 return -1;
             }
             *p = c;
@@ -155,7 +169,14 @@ int srv_store_open(const char *dir, long max_pages, srv_store **out, char *err, 
     char lockpath[1100];
     snprintf(lockpath, sizeof lockpath, "%s/lock", dir);
     s->lockfd = open(lockpath, O_RDWR | O_CREAT | O_CLOEXEC, 0600);
-    if (s->lockfd < 0 || flock(s->lockfd, LOCK_EX | LOCK_NB) != 0) {
+    if (s->lockfd < 0) {
+        int e = errno;
+        char hint[1200];
+        snprintf(err, errlen, "cannot open %s: %s%s", lockpath, strerror(e),
+                 access_hint(e, dir, hint, sizeof hint));
+        goto fail;
+    }
+    if (flock(s->lockfd, LOCK_EX | LOCK_NB) != 0) {
         snprintf(err, errlen, "%s is in use by another " SRV_NAME " (or cannot be locked: %s)",
                  dir, strerror(errno));
         goto fail;

@@ -429,12 +429,12 @@ stop_daemon "$PID_E"; rc=$STOP_RC
 check "store full: SIGTERM still exits 0" test "$rc" = 0
 
 # ---------------------------------------------------------------------------------------------
-echo "== Dockerfile packages = deps/debian-packages.txt"
+echo "== Dockerfile packages = deps/build.txt"
 check "docker: package lists agree" "$here/check-docker.sh"
 sed 's/^ARG RUNTIME_PACKAGES="/&vim /' "$FA_ROOT/docker/Dockerfile" > "$T/Dockerfile.extra"
 check "docker: the check refuses a runtime package outside the rule" \
   bash -c "! DOCKERFILE='$T/Dockerfile.extra' '$here/check-docker.sh' >/dev/null"
-sed 's|^RUN scripts/deps.sh|RUN apt-get update \&\& apt-get install -y vim \&\& scripts/deps.sh|' "$FA_ROOT/docker/Dockerfile" > "$T/Dockerfile.vim"
+sed 's|^RUN sh scripts/deps.sh|RUN apt-get update \&\& apt-get install -y vim \&\& sh scripts/deps.sh|' "$FA_ROOT/docker/Dockerfile" > "$T/Dockerfile.vim"
 check "docker: the check refuses an extra build package" \
   bash -c "! DOCKERFILE='$T/Dockerfile.vim' '$here/check-docker.sh' >/dev/null"
 
