@@ -44,6 +44,8 @@ else
   exit 1
 fi
 # shellcheck disable=SC2086
-$sudo env DEBIAN_FRONTEND=noninteractive apt-get update -q
-# shellcheck disable=SC2086
-$sudo env DEBIAN_FRONTEND=noninteractive $install
+if ! $sudo env DEBIAN_FRONTEND=noninteractive apt-get update -q ||
+   ! $sudo env DEBIAN_FRONTEND=noninteractive $install; then
+  echo "deps: installing failed; as root:  apt-get update && $install" >&2
+  exit 1
+fi
