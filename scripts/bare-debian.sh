@@ -8,8 +8,9 @@
 #  1. debootstrap --variant=minbase bookworm plus git and ca-certificates (no make, no
 #     compiler) into a base directory (--base DIR reuses one made by an earlier run), with the
 #     bookworm, bookworm-updates and bookworm-security suites a Debian install has;
-#  2. for each case, a fresh copy of the base: "root" (the commands run as root) and "user" (as
-#     user fa, who may use sudo without a password; sudo is installed for it), /proc, /sys,
+#  2. for each case, a fresh copy of the base (plus the /etc/hosts an install writes): "root"
+#     (the commands run as root) and "user" (as user fa, who may use sudo without a password;
+#     sudo is installed for it), /proc, /sys,
 #     /dev, /dev/pts and a new /dev/shm mounted, the committed HEAD of this repository cloned
 #     into the home directory;
 #  3. the two commands of the README's quick-start block, read from the README itself, run in
@@ -108,6 +109,9 @@ prepare() {   # prepare NAME USER -> sets ch, home
   ch=$work/$name
   cp -a "$base" "$ch"
   cp /etc/resolv.conf "$ch/etc/resolv.conf"
+  # what an installed Debian has and debootstrap does not write: without it "localhost" does
+  # not resolve (chromedriver's client connects to localhost)
+  [ -f "$ch/etc/hosts" ] || printf '127.0.0.1\tlocalhost\n::1\t\tlocalhost ip6-localhost ip6-loopback\n' >"$ch/etc/hosts"
   mount -t proc proc "$ch/proc"; mounted+=("$ch/proc")
   mount -t sysfs sys "$ch/sys"; mounted+=("$ch/sys")
   mount --bind /dev "$ch/dev"; mounted+=("$ch/dev")
@@ -172,7 +176,7 @@ run_case() {   # run_case NAME USER
     code=$(curl -s -m 120 -o "$work/$name-result.json" -w '%{http_code}' -H 'Content-Type: application/json' \
       --data @"$work/$name-job.json" http://127.0.0.1:8080/processes/flight/execution)
     if [ "$code" = 200 ] && jq -e '.format == "flexascent-result"' "$work/$name-result.json" >/dev/null 2>&1; then
-      echo "  the example flew in $(secs "$t"): $(jq -c '.summary | {verdict: (.verdict // .decision // null)} ' "$work/$name-result.json" 2>/dev/null)"
+      echo "  the example flew in $(secs "$t"): $(jq -c '.summary | {status, max_q_psf: (.max_q.value | floor), at_s: .max_q.time}' "$work/$name-result.json" 2>/dev/null)"
     else echo "FAIL $name: flying the example answered $code: $(head -c 300 "$work/$name-result.json")"; ok=0; fi
     local leaked=""
     for p in $(sh "$root/scripts/deps.sh" list test | grep -vxF -f <(sh "$root/scripts/deps.sh" list build)); do
