@@ -29,6 +29,8 @@ need "$py" python3
 need /usr/bin/chromium chromium
 need /usr/bin/chromedriver chromium-driver
 "$py" -c 'import selenium' 2>/dev/null || { fail "prerequisite selenium" "$py cannot import selenium (Debian package python3-selenium: make deps-test)"; summary; exit 1; }
+# chromedriver and selenium talk to each other and to chromium through "localhost"
+getent hosts localhost >/dev/null || { fail "prerequisite localhost" "the name localhost does not resolve (no /etc/hosts? a Debian install writes '127.0.0.1 localhost' there)"; summary; exit 1; }
 [ -x "$FA_BIN/flexascentd" ] || { fail "prerequisite flexascentd" "$FA_BIN/flexascentd not built"; summary; exit 1; }
 
 token="ui-test-$(od -An -N8 -tx1 /dev/urandom | tr -d ' \n')"
