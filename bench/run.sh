@@ -10,6 +10,6 @@ echo "# flexascent benchmarks — $(date -u +%Y-%m-%dT%H:%MZ), $(nproc) cores, l
 echo; echo "## engine"; "$BUILD/bench/engine_bench" "$@"
 if [ -x "$BUILD/bench/render_bench" ]; then echo; echo "## render"; "$BUILD/bench/render_bench"; fi
 for s in "$here"/server_bench*.sh; do
-  [ -x "$s" ] && { echo; echo "## server"; BUILD=$BUILD "$s"; }
+  [ -f "$s" ] && { echo; echo "## server"; BUILD=$BUILD bash "$s"; }
 done
 exit 0

@@ -29,9 +29,9 @@ run_unit() {
 
 run_script() {
   local suite=$1 script="$here/$1/run.sh" out line p f
-  [ -x "$script" ] || { echo "  $suite: no suite"; return; }
+  [ -f "$script" ] || { echo "FAIL $suite: no suite $script"; total_fail=$((total_fail + 1)); return; }
   out="$log_dir/$suite.log"
-  timeout 1200 "$script" >"$out" 2>&1
+  timeout 1200 bash "$script" >"$out" 2>&1
   local rc=$?
   line=$(grep -E '^([A-Za-z]+: )?[0-9]+ passed, [0-9]+ failed' "$out" | tail -1)
   p=$(echo "$line" | grep -Eo '[0-9]+ passed' | grep -Eo '[0-9]+'); p=${p:-0}
