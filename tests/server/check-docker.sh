@@ -22,7 +22,8 @@
 #  9. compose builds docker/Dockerfile; its token file lies outside the repository (the build
 #     context), is mounted where --token-file reads it, and its set-up chowns it to the uid:gid;
 # 10. the bind-mount case, with the built daemon: a data directory the image's uid cannot
-#     write makes it exit at once with a message saying what to chown; chowned, it serves.
+#     write makes it exit at once with a message saying what to chown; chowned, it serves,
+#     and, held to one CPU (taskset, as a cpuset does), defaults to one worker.
 # Prints "FAIL ..." lines and exits non-zero on any mismatch.
 set -u
 root=$(cd "$(dirname "$0")/../.." && pwd)
@@ -192,12 +193,18 @@ if [ -x "$root/$BUILD/flexascentd" ] && [ $ids = 1 ]; then
   # chowned (or made writable), it serves
   if [ "$(id -u)" = 0 ]; then chown "$uid:$gid" "$tmpb/host"; else chmod 0700 "$tmpb/host"; fi
   port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1]); s.close()')
-  "${as[@]}" "$root/$BUILD/flexascentd" --listen "127.0.0.1:$port" --data "$tmpb/host" --workers 1 >"$tmpb/log2" 2>&1 &
+  # on one CPU of its mask (a container's --cpuset-cpus), with no --workers: one worker
+  cpu=$(taskset -cp $$ | sed 's/.*: *//; s/[-,].*//')
+  taskset -c "$cpu" "${as[@]}" "$root/$BUILD/flexascentd" --listen "127.0.0.1:$port" --data "$tmpb/host" >"$tmpb/log2" 2>&1 &
   dpid=$!
   served=""
-  for _ in $(seq 1 50); do curl -fs -m 1 -o /dev/null "http://127.0.0.1:$port/health" && { served=1; break; }; sleep 0.1; done
+  for _ in $(seq 1 50); do curl -fs -m 1 -o "$tmpb/health.json" "http://127.0.0.1:$port/health" && { served=1; break; }; sleep 0.1; done
   kill -TERM "$dpid" 2>/dev/null; wait "$dpid" 2>/dev/null
-  [ -n "$served" ] || no "a chowned data directory: the daemon did not serve /health: $(head -c 300 "$tmpb/log2")"
+  if [ -z "$served" ]; then no "a chowned data directory: the daemon did not serve /health: $(head -c 300 "$tmpb/log2")"
+  else
+    w=$(jq -r .workers "$tmpb/health.json")
+    [ "$w" = 1 ] || no "on one CPU (taskset -c $cpu) the default --workers is $w, not 1"
+  fi
   rm -rf "$tmpb"
 fi
 
