@@ -102,6 +102,8 @@ echo "   runtime stage in $(( $(date +%s) - t0 )) s; image tree $(du -sm --exclu
 
 bad=0
 no() { echo "FAIL docker-sim: $*"; bad=1; }
+grep -iE '^(useradd|groupadd|adduser|addgroup).*warn' "$work/stage2.log" && no "the user set-up warned"
+echo "   $(chroot "$ch" id flexascent)"
 rs=$(stage 2)
 user=$(echo "$rs" | sed -n 's/^USER //p')
 envs=($(echo "$rs" | sed -n 's/^ENV //p'))
