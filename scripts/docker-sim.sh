@@ -12,8 +12,8 @@
 # the ENTRYPOINT runs as its USER with its ENV, listening on a free loopback port instead of
 # 0.0.0.0:8080 (an extra --listen after the image's: the last one counts), and is probed:
 # /health (its workers), the example flown, a figure rendered (the fonts and GL libraries are
-# there), no library missing (ldd), stripped binaries, no useradd warning; stopped by its PID.  It prints what it
-# measured and "docker-sim: passed" or "docker-sim: FAILED".
+# there), no library missing (ldd), stripped binaries, no useradd warning; stopped by its PID.
+# It prints what it measured and "docker-sim: passed" or "docker-sim: FAILED".
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 df=$root/docker/Dockerfile
