@@ -189,29 +189,37 @@ def is_visible(sel):
 
 
 def el(sel):
+    wait_css(sel, 20, 'attached')
     return driver.find_element(By.CSS_SELECTOR, sel)
 
 
+# Like playwright's, every action and read waits (up to the 20 s default) for its element:
+# clicks for it to be visible, reads for it to be attached.
 def click(sel):
+    wait_css(sel, 20)
     e = el(sel)
     js('arguments[0].scrollIntoView({block: "center"});', e)
     e.click()
 
 
 def text(sel):
+    wait_css(sel, 20, 'attached')
     return js('return document.querySelector(arguments[0]).textContent;', sel)
 
 
 def attr(sel, name):
+    wait_css(sel, 20, 'attached')
     return js('return document.querySelector(arguments[0]).getAttribute(arguments[1]);', sel, name)
 
 
 def value(sel):
+    wait_css(sel, 20, 'attached')
     return js('return document.querySelector(arguments[0]).value;', sel)
 
 
 def fill(sel, v):
     """Replaces an input's value and fires `input`, as typing it would."""
+    wait_css(sel, 20)
     js('const e = document.querySelector(arguments[0]); e.focus(); e.value = arguments[1];'
        'e.dispatchEvent(new Event("input", {bubbles: true}));', sel, v)
 
