@@ -63,6 +63,15 @@ BENCH_BINS := $(patsubst bench/%.c,$(BUILD)/bench/%,$(BENCH_SRC))
 # Link order: server/cli -> render -> api -> engine -> system libraries
 LINK_ALL = $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE) $(RENDER_LIBS) $(CJSON_LIBS) $(LAPACK_LIBS) -lpthread -lm
 
+# Wind library (issue 11, wind/wind.h): pure C11 on libc/libm, linked into every program.
+WIND_SRC := $(wildcard wind/*.c)
+LIB_WIND := $(BUILD)/libfawind.a
+LINK_ALL += $(LIB_WIND) -lm
+$(LIB_WIND): $(call obj,$(WIND_SRC))
+	@mkdir -p $(dir $@)
+	$(AR) rcs $@ $^
+$(CLI_BIN) $(SERVER_BIN) $(UNIT_BINS) $(BENCH_BINS): $(LIB_WIND)
+
 # keep the object files of the test and bench programs (pattern-rule intermediates)
 .SECONDARY:
 
