@@ -124,10 +124,19 @@ int wind_nasa_profile(const wind_nasa_params *p, wind_profile **out, wind_error 
         *out = base;
         return WIND_OK;
     }
+    /* the gust's knots join the levels; every level then takes the law's exact value */
     wind_gust g = nasa_gust(p);
     rc = wind_profile_add_gust(base, &g, out, err);
     wind_profile_free(&base);
-    return rc;
+    if (rc) return rc;
+    wind_profile *q = *out;
+    for (size_t i = 0; i < q->n; i++) {
+        double w = wind_nasa_speed(p, q->alt[i]);
+        q->u[i] = -w * s;
+        q->v[i] = -w * c;
+    }
+    wind_profile_update_polar(q);
+    return WIND_OK;
 }
 
 /* ---- discrete gusts -------------------------------------------------------------------- */
@@ -181,7 +190,10 @@ int wind_profile_add_gust(const wind_profile *p, const wind_gust *g, wind_profil
     if (rc) return rc;
     if (!p || p->n < 1) WL_REFUSE("profile", "needs at least one level");
     double knots[2 * WIND_GUST_SAMPLES + 4];
-    size_t nk = gust_knots(g, knots);
+    size_t nk = gust_knots(g, knots), kept = 0;
+    for (size_t k = 0; k < nk; k++) /* within the profile's range only */
+        if (knots[k] >= p->alt[0] && knots[k] <= p->alt[p->n - 1]) knots[kept++] = knots[k];
+    nk = kept;
     /* merge p->alt and knots (both increasing), dropping exact repeats */
     size_t cap = p->n + nk;
     if (cap > WIND_MAX_LEVELS) WL_REFUSE("profile", "%zu levels with the gust, at most %d", cap, WIND_MAX_LEVELS);

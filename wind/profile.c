@@ -291,8 +291,8 @@ void wind_profile_eval(const wind_profile *p, double z, size_t *hint, double *u,
     *v = p->v[i] + t * (p->v[i + 1] - p->v[i]);
 }
 
-/* Unit vectors of the flight plane for azimuth A: headwind = -(u, v)·(sin A, cos A) =
- * W cos(dir - A); crosswind = (u, v)·(cos A, -sin A) = W sin(dir - A). */
+/* With u = -W sin(dir), v = -W cos(dir): headwind W cos(dir - A) = -(u sin A + v cos A);
+ * crosswind W sin(dir - A) = v sin A - u cos A. */
 static void plane(const wind_profile *p, double azimuth_deg, double *sa, double *ca)
 {
     double a = p->in_plane_only ? 0.0 : azimuth_deg * WIND_DEG;
@@ -301,7 +301,7 @@ static void plane(const wind_profile *p, double azimuth_deg, double *sa, double 
 }
 
 static double headwind(double u, double v, double sa, double ca) { return -(u * sa + v * ca); }
-static double crosswind(double u, double v, double sa, double ca) { return u * ca - v * sa; }
+static double crosswind(double u, double v, double sa, double ca) { return v * sa - u * ca; }
 
 void wind_profile_components(const wind_profile *p, double azimuth_deg, wind_units units,
                              double *alt, double *head, double *cross)

@@ -454,7 +454,8 @@ int wind_gust_validate(const wind_gust *g, wind_error *err);
 /* The gust's scalar value (m/s) at altitude h. */
 double wind_gust_value(const wind_gust *g, double h);
 /* New profile: p plus the gust, with WIND_GUST_SAMPLES levels per wavelength inserted over
- * the gust (the existing levels kept).  WIND_OK, WIND_EINVAL or WIND_ENOMEM. */
+ * the gust (the existing levels kept) within p's altitude range (a gust reaching past p's
+ * ends is cut there: extend p first).  The QC is p's.  WIND_OK, WIND_EINVAL or WIND_ENOMEM. */
 int wind_profile_add_gust(const wind_profile *p, const wind_gust *g, wind_profile **out,
                           wind_error *err);
 
