@@ -9,6 +9,12 @@ cd "$root"
 echo "# flexascent benchmarks — $(date -u +%Y-%m-%dT%H:%MZ), $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg)"
 echo; echo "## engine"; "$BUILD/bench/engine_bench" "$@"
 if [ -x "$BUILD/bench/render_bench" ]; then echo; echo "## render"; "$BUILD/bench/render_bench"; fi
+if [ -x "$BUILD/bench/wind_bench" ]; then  # issue 11: a 10^6-record ESC file, generated
+  echo; echo "## wind"; "$BUILD/bench/wind_bench"
+  f=$(mktemp); "$BUILD/bench/wind_bench" --write "$f" && [ -x /usr/bin/time ] && /usr/bin/time -f \
+    "  flexascent wind on that file (read + JSON of 7 arrays to /dev/null): %e s, peak RSS %M KB" \
+    "$BUILD/flexascent" wind "$f" --azimuth 90 >/dev/null; rm -f "$f"
+fi
 for s in "$here"/server_bench*.sh; do
   [ -x "$s" ] && { echo; echo "## server"; BUILD=$BUILD "$s"; }
 done

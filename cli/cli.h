@@ -8,6 +8,10 @@
  * after it.  Returns the process exit code: 0 ok, 1 rendering failed, 2 bad usage or input. */
 int cli_plot(int argc, char **argv);
 
+/* `flexascent wind FILE ...` (cli/wind.c): a sounding's QC report and profile as JSON.
+ * Returns the exit code: 0 usable, 1 unusable (too few levels, refused), 2 bad usage/file. */
+int cli_wind(int argc, char **argv);
+
 /* Whole file (or stdin for "-") into a malloc'd, NUL-terminated buffer of *len bytes; NULL
  * with a message on stderr on failure (cli/flexascent.c). */
 char *cli_read_all(const char *path, size_t *len);

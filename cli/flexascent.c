@@ -3,6 +3,7 @@
  *   flexascent run SPEC.json|- [-o RESULT.json] [--csv FILE]
  *   flexascent validate SPEC.json|-
  *   flexascent plot RESULT.json --figure NAME -o FILE.png [--width W --height H --time T]
+ *   flexascent wind FILE [--format F] [--azimuth DEG] [--units US|SI] ...   (cli/wind.c)
  * Exit codes: 0 success, 1 the flight failed (reason printed), 2 bad usage or bad spec. */
 #include "api/api.h"
 #include "cli/cli.h"
@@ -33,6 +34,8 @@ static const char usage_text[] =
     "  validate SPEC.json|-               list every problem in the spec (path: message)\n"
     "  plot RESULT.json --figure NAME -o FILE.png [--width W --height H --time T]\n"
     "                                     render a figure of a result\n"
+    "  wind FILE [--format F] [--azimuth DEG] [--units US|SI] ...\n"
+    "                                     a sounding's QC and profile as JSON (wind --help)\n"
     "  --help, --version\n"
     "\n"
     "exit status: 0 success, 1 the flight failed, 2 bad usage or bad spec\n"
@@ -275,7 +278,7 @@ int main(int argc, char **argv)
         return EXIT_OK;
     }
     for (int i = 2; i < argc; i++)
-        if (!strcmp(argv[i], "--help") && strcmp(cmd, "plot") != 0) {
+        if (!strcmp(argv[i], "--help") && strcmp(cmd, "plot") != 0 && strcmp(cmd, "wind") != 0) {
             fputs(usage_text, stdout);
             return EXIT_OK;
         }
@@ -283,6 +286,7 @@ int main(int argc, char **argv)
     if (!strcmp(cmd, "run")) return cmd_run(argc - 1, argv + 1);
     if (!strcmp(cmd, "validate")) return cmd_validate(argc - 1, argv + 1);
     if (!strcmp(cmd, "plot")) return cli_plot(argc - 1, argv + 1);
+    if (!strcmp(cmd, "wind")) return cli_wind(argc - 1, argv + 1);
     fprintf(stderr, "flexascent: unknown command '%s'\n", cmd);
     return usage(NULL);
 }

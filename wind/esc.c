@@ -156,6 +156,15 @@ static int esc_parse(const char *buf, size_t len, const wl_sounding *s, wl_build
     int last = 0;
     for (int k = 0; k < C_N; k++)
         if (idx[k] > last) last = idx[k];
+    signed char which[64]; /* column -> the kind read from it, -1 none */
+    if (last >= (int)sizeof which) {
+        wl_set_error(err, WIND_ESYNTAX, l.no, "line %zu: the ESC columns needed lie past column %d",
+                     l.no, (int)sizeof which);
+        return WIND_ESYNTAX;
+    }
+    memset(which, -1, sizeof which);
+    for (int k = 0; k < C_N; k++)
+        if (idx[k] >= 0) which[idx[k]] = (signed char)k;
 
     wl_cursor_init(&c, buf + s->data_begin, buf + s->data_end, s->data_line);
     const char *fb[C_N], *fe[C_N];
@@ -165,12 +174,11 @@ static int esc_parse(const char *buf, size_t len, const wl_sounding *s, wl_build
         q = l.b;
         for (int k = 0; k < C_N; k++) fb[k] = NULL;
         while (col <= last && wl_token(&q, l.e, &tb, &te)) {
-            for (int k = 0; k < C_N; k++)
-                if (idx[k] == col) {
-                    fb[k] = tb;
-                    fe[k] = te;
-                }
-            col++;
+            int k = which[col++];
+            if (k >= 0) {
+                fb[k] = tb;
+                fe[k] = te;
+            }
         }
         double v[C_N];
         int bad = -1;

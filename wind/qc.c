@@ -171,9 +171,14 @@ int wl_note(wind_profile *p, size_t line, const char *fmt, ...)
 }
 
 /* Keeps the longest strictly increasing subsequence of alt[0..n) (earliest index on ties):
- * keep[i] = 1 for kept levels.  len/tails: n-sized scratch. */
+ * keep[i] = 1 for kept levels.  len, tails, offs: scratch of n, n and n + 2 entries.
+ * O(n log n): patience sorting for the lengths, then a backward walk that picks, at each
+ * length, the earliest level of that length lying before and below the level chosen above
+ * it.  Levels of one length have non-increasing heights in index order (a later, higher one
+ * would have extended the earlier), so the candidates form a run found by binary search in
+ * that length's list. */
 static void longest_increasing(const double *alt, size_t n, unsigned char *keep, uint32_t *len,
-                               uint32_t *tails)
+                               uint32_t *tails, uint32_t *offs)
 {
     size_t L = 0; /* tails[k] = index of the smallest tail of an increasing run of length k+1 */
     for (size_t i = 0; i < n; i++) {
@@ -191,25 +196,34 @@ static void longest_increasing(const double *alt, size_t n, unsigned char *keep,
     }
     memset(keep, 0, n);
     if (L == 0) return;
-    /* Backward: at each length take the earliest level of that length that still lies
-     * below the level chosen above it.  Levels of equal length have non-increasing heights
-     * in index order, so the candidates below the chosen one form a run ending at it. */
-    size_t need = L;
-    double above = INFINITY;
-    size_t j = n;
-    while (need > 0) {
-        size_t pick = SIZE_MAX;
-        while (j > 0) {
-            j--;
-            if (len[j] != need) continue;
-            if (alt[j] < above) pick = j;
-            else if (pick != SIZE_MAX) break;
+    /* bucket the indices by length: bucket k is tails[offs[k] .. offs[k+1]), in index order */
+    memset(offs, 0, (L + 2) * sizeof *offs);
+    for (size_t i = 0; i < n; i++) offs[len[i] + 1]++;
+    for (size_t k = 1; k <= L + 1; k++) offs[k] += offs[k - 1];
+    for (size_t i = 0; i < n; i++) tails[offs[len[i]]++] = (uint32_t)i;
+    for (size_t k = L + 1; k > 0; k--) offs[k] = offs[k - 1]; /* restore the starts */
+    offs[0] = 0;
+    size_t before = n;      /* the chosen level's index (candidates lie before it) */
+    double above = INFINITY; /* and its height (candidates lie below it) */
+    for (size_t need = L; need > 0; need--) {
+        const uint32_t *b = tails + offs[need];
+        size_t cnt = offs[need + 1] - offs[need], ub = 0, hi = cnt;
+        while (ub < hi) { /* indices before `before`: the prefix [0, ub) */
+            size_t mid = (ub + hi) / 2;
+            if (b[mid] < before) ub = mid + 1;
+            else hi = mid;
         }
-        /* pick exists: any level of length need below the chosen one will do */
-        keep[pick] = 1;
-        above = alt[pick];
-        j = pick;
-        need--;
+        size_t lo = 0;
+        hi = ub;
+        while (lo < hi) { /* heights non-increasing: the first one below `above` */
+            size_t mid = (lo + hi) / 2;
+            if (alt[b[mid]] < above) hi = mid;
+            else lo = mid + 1;
+        }
+        /* lo < ub: a level of length need ending below the chosen one exists by definition */
+        keep[b[lo]] = 1;
+        before = b[lo];
+        above = alt[b[lo]];
     }
 }
 
@@ -240,7 +254,7 @@ int wl_finish(wl_build *b, wind_error *err)
     const wind_read_opts *o = b->o;
     size_t n = p->n;
     int rc = WIND_OK;
-    uint32_t *len = NULL, *tails = NULL;
+    uint32_t *len = NULL, *tails = NULL, *offs = NULL;
     unsigned char *keep = NULL;
 
     if (isfinite(o->station_elevation)) {
@@ -258,7 +272,8 @@ int wl_finish(wl_build *b, wind_error *err)
     keep = malloc(n ? n : 1);
     len = malloc((n ? n : 1) * sizeof *len);
     tails = malloc((n ? n : 1) * sizeof *tails);
-    if (!keep || !len || !tails) {
+    offs = malloc((n + 2) * sizeof *offs);
+    if (!keep || !len || !tails || !offs) {
         rc = WIND_ENOMEM;
         goto fail;
     }
@@ -280,7 +295,7 @@ int wl_finish(wl_build *b, wind_error *err)
     n = m;
 
     /* height order */
-    longest_increasing(p->alt, n, keep, len, tails);
+    longest_increasing(p->alt, n, keep, len, tails, offs);
     size_t last_kept = SIZE_MAX;
     m = 0;
     for (size_t i = 0; i < n; i++) {
@@ -365,6 +380,7 @@ fail:
     free(keep);
     free(len);
     free(tails);
+    free(offs);
     wl_build_release(b);
     return rc;
 }

@@ -140,6 +140,42 @@ static void test_height_order(void **state)
     wind_profile_free(&p);
 }
 
+/* The kept levels are a longest strictly increasing run: against the O(n²) dynamic
+ * programme on random heights with many repeats (seeded, reproducible). */
+static void test_height_order_random(void **state)
+{
+    (void)state;
+    uint64_t seed = 12345;
+    for (int trial = 0; trial < 40; trial++) {
+        enum { N = 300 };
+        int h[N];
+        char *text = malloc(32 + N * 16);
+        assert_non_null(text);
+        size_t off = (size_t)sprintf(text, "altitude,headwind\n");
+        for (int i = 0; i < N; i++) {
+            h[i] = (int)(wind_splitmix64(&seed) % (trial % 2 ? 60 : 400)) + i / (trial % 3 + 1);
+            off += (size_t)sprintf(text + off, "%d,1\n", h[i]);
+        }
+        int best[N], L = 0;
+        for (int i = 0; i < N; i++) {
+            best[i] = 1;
+            for (int j = 0; j < i; j++)
+                if (h[j] < h[i] && best[j] + 1 > best[i]) best[i] = best[j] + 1;
+            if (best[i] > L) L = best[i];
+        }
+        wind_read_opts o;
+        wind_read_opts_init(&o);
+        wind_profile *p = NULL;
+        wind_error err;
+        assert_int_equal(wind_read(text, off, &o, &p, &err), WIND_OK);
+        assert_int_equal(p->n, (size_t)L);
+        assert_int_equal(wind_profile_check(p, &err), WIND_OK);
+        assert_int_equal(p->qc.n_dropped, (size_t)(N - L));
+        wind_profile_free(&p);
+        free(text);
+    }
+}
+
 /* Bottom and top against the flight: held below, then hold / refuse / extend above. */
 static void test_coverage(void **state)
 {
@@ -312,7 +348,8 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_components),   cmocka_unit_test(test_interpolation),
-        cmocka_unit_test(test_height_order), cmocka_unit_test(test_coverage),
+        cmocka_unit_test(test_height_order), cmocka_unit_test(test_height_order_random),
+        cmocka_unit_test(test_coverage),
         cmocka_unit_test(test_stats),        cmocka_unit_test(test_profile_lifetime),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -1,0 +1,116 @@
+# `flexascent wind` on the fixtures of tests/fixtures/wind (sourced by tests/cli/run.sh; uses
+# its $work, $FA, expect_rc, grep_err, check_jq).  The JSON members of issue 11, exit codes
+# 0/1/2, selection in multi-sounding files, units, the components against W cos/sin(dir - A).
+W="$FA_ROOT/tests/fixtures/wind"
+
+expect_rc "wind --help" 0 "$FA" wind --help
+check "wind --help lists the options" grep -q -- '--azimuth DEG' "$work/out"
+expect_rc "wind without a file" 2 "$FA" wind
+expect_rc "wind with an unknown option" 2 "$FA" wind "$W/uwyo_oun.txt" --fast 1
+expect_rc "wind with a missing file" 2 "$FA" wind "$work/none.txt"
+expect_rc "wind --units bad" 2 "$FA" wind "$W/uwyo_oun.txt" --units metric
+grep_err "wind --units names the rule" "units must be SI or US"
+
+# UWyo plain: the QC members and the drops in the file's units
+expect_rc "wind uwyo" 0 "$FA" wind "$W/uwyo_oun.txt" --azimuth 90
+cp "$work/out" uwyo.json
+check_jq "wind uwyo: format, counts" uwyo.json '.format == "uwyo" and .levels_read == 32 and .levels_used == 29'
+check_jq "wind uwyo: every member of issue 11" uwyo.json \
+  'has("format") and has("levels_read") and has("levels_used") and has("dropped") and has("gaps") and has("bottom") and has("top") and has("station_elevation") and has("altitude") and has("headwind") and has("crosswind") and has("u") and has("v") and has("speed") and has("direction")'
+check_jq "wind uwyo: dropped are line + reason" uwyo.json \
+  '.dropped | length == 3 and all(has("line") and has("reason"))'
+check_jq "wind uwyo: 21330 m after 21336 m, in metres" uwyo.json \
+  '.dropped[2] == {"line": 36, "code": "order", "reason": "height out of order: 21330 m follows 21336 m (line 35)"}'
+check_jq "wind uwyo: arrays of one length" uwyo.json \
+  '(.altitude | length) as $n | $n == .levels_used and ([.u, .v, .speed, .direction, .headwind, .crosswind] | all(length == $n))'
+check_jq "wind uwyo: headwind = W cos(dir - 90), crosswind = W sin(dir - 90)" uwyo.json \
+  '[range(0; .altitude | length) as $i | (.speed[$i] * ((.direction[$i] - 90) * 3.141592653589793 / 180 | cos) - .headwind[$i] | fabs) < 1e-6 and (.speed[$i] * ((.direction[$i] - 90) * 3.141592653589793 / 180 | sin) - .crosswind[$i] | fabs) < 1e-6] | all'
+check_jq "wind uwyo: geometric altitude from 9500 gpm" uwyo.json \
+  '(.altitude | map(select(. > 9500 and . < 9530)) | .[0]) - 9514.2187 | fabs < 1e-3'
+# numbers are printed with 10 significant digits: 1e-4 m at 24 km
+check_jq "wind uwyo: gaps with bottom, top, size" uwyo.json \
+  '.gaps | length == 8 and all(.size > 1000 and (.top - .bottom - .size | fabs) < 1e-4)'
+check_jq "wind uwyo: station from the surface row" uwyo.json \
+  '.station_elevation == 357 and .station_elevation_source == "surface" and (.bottom - 357.02 | fabs) < 0.01'
+check_jq "wind uwyo: statistics with altitudes" uwyo.json \
+  '.stats | (.peak_speed.value > 56 and .peak_speed.value < 57) and (.shear_1km.altitude | type == "number") and has("shear_100m") and has("peak_crosswind")'
+
+# US units: ft and ft/s
+expect_rc "wind uwyo --units US" 0 "$FA" wind "$W/uwyo_oun.txt" --azimuth 90 --units US
+cp "$work/out" uwyo_us.json
+check_jq "wind --units US: ft and ft/s" uwyo_us.json '.units == {"altitude": "ft", "speed": "ft/s", "direction": "deg"}'
+check "wind --units US: altitudes and headwinds converted exactly" python3 - uwyo.json uwyo_us.json <<'PY'
+import json, sys
+si, us = (json.load(open(f)) for f in sys.argv[1:3])
+ok = all(abs(a / 0.3048 - b) < 1e-6 * max(1, abs(b)) for a, b in zip(si["altitude"], us["altitude"]))
+ok &= all(abs(a / 0.3048 - b) < 1e-6 * max(1, abs(b)) for a, b in zip(si["headwind"], us["headwind"]))
+ok &= abs(si["gaps"][0]["size"] / 0.3048 - us["gaps"][0]["size"]) < 1e-6
+sys.exit(0 if ok else 1)
+PY
+
+# no azimuth: no components, said on stderr
+expect_rc "wind without --azimuth" 0 "$FA" wind "$W/uwyo_oun.txt"
+grep_err "wind without --azimuth says so" "no --azimuth"
+check_jq "wind without --azimuth: null components" "$work/out" '.headwind == null and .crosswind == null and .azimuth == null'
+
+# HTML with two soundings: ambiguity, selection, the station block
+expect_rc "wind uwyo html: two soundings" 2 "$FA" wind "$W/uwyo_oun.html"
+grep_err "wind ambiguity lists the soundings" "2011-05-23 00Z"
+expect_rc "wind uwyo html --date --hour" 0 "$FA" wind "$W/uwyo_oun.html" --date 2011-05-23 --hour 0
+check_jq "wind uwyo html: the station block" "$work/out" \
+  '.time == "2011-05-23T00:00Z" and .station_elevation == 357 and .station_elevation_source == "header" and .latitude == 35.18'
+expect_rc "wind --heights agl refused for uwyo" 2 "$FA" wind "$W/uwyo_oun.txt" --heights agl --station-elevation 357
+grep_err "wind agl names the rule" "above ground applies to csv only"
+
+# ESC: concatenated soundings, QC codes, coverage
+expect_rc "wind esc --index 1" 0 "$FA" wind "$W/esc_two.cls" --index 1 --azimuth 45
+check_jq "wind esc: QC 99 everywhere counted as unchecked" "$work/out" '.unchecked == .levels_used and .format == "esc"'
+check_jq "wind esc: the mandatory level and the dip dropped" "$work/out" \
+  '[.dropped[] | select(.code == "order") | .reason] | length == 2 and (.[0] | test("1496 m follows 1502 m")) and (.[1] | test("3044.4 m follows 3049.5 m"))'
+check_jq "wind esc: markers never flown" "$work/out" '(.speed | max) < 150 and ([.dropped[] | select(.code == "missing")] | length == 2)'
+check_jq "wind esc: the calm surface record noted" "$work/out" '.notes | length == 1 and (.[0].text | test("calm"))'
+expect_rc "wind esc 00Z: refused above its top" 1 "$FA" wind "$W/esc_two.cls" --date 2011-05-23 --hour 0 --max-altitude 20000 --above refuse
+check_jq "wind esc refused: coverage says so" "$work/out" \
+  '.usable == false and .coverage.refused and .coverage.above_top == 17422 and .coverage.above == "refuse"'
+grep_err "wind refused on stderr" "refused"
+expect_rc "wind esc 00Z: extended with nasa" 0 "$FA" wind "$W/esc_two.cls" --index 2 --max-altitude 20000 --above nasa --azimuth 90
+check_jq "wind esc extended: named, from the measured top" "$work/out" \
+  '.extended_with == "nasa" and .extended_from == 2578 and .top == 30000 and .coverage.above == "extend"'
+expect_rc "wind esc 00Z: held" 0 "$FA" wind "$W/esc_two.cls" --index 2 --launch-altitude 0 --max-altitude 3000
+check_jq "wind esc held: below and above" "$work/out" \
+  '.coverage.held_below == 3 and .coverage.above_top == 422 and (.coverage.message | test("held above"))'
+
+# SHARPpy and IGRA
+expect_rc "wind sharppy" 0 "$FA" wind "$W/spc_bna.txt" --azimuth 0
+check_jq "wind sharppy: the 3.3 km gap" "$work/out" '[.gaps[] | select(.size > 3300)] | length == 1'
+expect_rc "wind igra: four soundings" 2 "$FA" wind "$W/igra_usm00072357.txt"
+expect_rc "wind igra --list" 0 "$FA" wind "$W/igra_usm00072357.txt" --list
+check_jq "wind igra --list: four, with times" "$work/out" '.soundings | length == 4 and .[3].time == "2011-06-01T12:01Z"'
+expect_rc "wind igra --list --month 5 --hour 12" 0 "$FA" wind "$W/igra_usm00072357.txt" --list --month 5 --hour 12
+check_jq "wind igra filters" "$work/out" '[.soundings[].index] == [1, 3]'
+expect_rc "wind igra --date --hour" 0 "$FA" wind "$W/igra_usm00072357.txt" --date 2011-05-22 --hour 12 --azimuth 270
+check_jq "wind igra: columns, -8888, surface" "$work/out" \
+  '.levels_used == 13 and (.dropped | map(.reason) | index("QC flag bad: WDIR -8888 (removed by quality assurance)")) != null and .station_elevation == 357'
+expect_rc "wind igra: no such date" 2 "$FA" wind "$W/igra_usm00072357.txt" --date 2012-01-01 --hour 0
+grep_err "wind igra: no match names what the file holds" "no sounding matches"
+
+# csv: spreadsheets, stdin, headerless, too few levels
+expect_rc "wind spreadsheet csv" 0 "$FA" wind "$W/spreadsheet.csv" --azimuth 90
+check_jq "wind csv: BOM, semicolons, decimal commas" "$work/out" \
+  '.format == "csv" and .levels_used == 5 and (.speed[0] - 5.5 * 1852 / 3600 | fabs) < 1e-9 and .file_units.speed == "kt"'
+"$FA" wind - --azimuth 90 <"$W/components.csv" >"$work/out" 2>"$work/err"; rc=$?
+check "wind - reads stdin" test "$rc" -eq 0
+check_jq "wind csv: hex refused" "$work/out" '.dropped[0].reason == "unreadable value: u \"0x10\" is not a number"'
+expect_rc "wind headerless csv" 2 "$FA" wind "$W/headerless.csv"
+expect_rc "wind headerless csv --columns" 0 "$FA" wind "$W/headerless.csv" --columns altitude_m,speed_mps,direction_deg
+expect_rc "wind headwind csv in US" 0 "$FA" wind "$W/headwind.csv" --units US
+check_jq "wind headwind csv: in-plane, as given" "$work/out" '.in_plane_only and .headwind == [10, 60, 150, 20] and (.crosswind | all(. == 0))'
+printf 'altitude_m,speed_mps,direction_deg\n0,1,0\n0,2,0\n' >one.csv
+expect_rc "wind: one usable level exits 1" 1 "$FA" wind one.csv --azimuth 0
+check_jq "wind: unusable profile still reports" "$work/out" '.usable == false and .levels_used == 1 and .dropped[0].code == "duplicate"'
+printf 'altitude_m,speed_mps,direction_deg\n-5,1,0\n0,2,0\n100,3,0\n' >agl.csv
+expect_rc "wind csv --heights agl" 0 "$FA" wind agl.csv --heights agl --station-elevation 30.48m
+check_jq "wind agl: shifted by the elevation, below ground dropped" "$work/out" \
+  '.altitude == [30.48, 130.48] and .dropped[0].code == "below_ground" and .file_units.heights == "agl"'
+expect_rc "wind --station-elevation in ft" 0 "$FA" wind agl.csv --heights agl --station-elevation 100ft
+check_jq "wind station elevation from ft" "$work/out" '.station_elevation == 30.48'
