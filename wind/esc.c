@@ -196,21 +196,21 @@ static int esc_parse(const char *buf, size_t len, const wl_sounding *s, wl_build
             continue;
         }
         int qc = WL_QC_GOOD;
-        const char *why = NULL;
+        int why = -1; /* the column that drops the record */
         wind_drop_reason reason = WIND_DROP_MISSING;
-        double what = NAN;
-        if (v[C_ALT] == ESC_MISSING_ALT) why = "Alt", what = v[C_ALT];
-        else if (v[C_UCMP] == ESC_MISSING_UV) why = "Ucmp", what = v[C_UCMP];
-        else if (v[C_VCMP] == ESC_MISSING_UV) why = "Vcmp", what = v[C_VCMP];
-        for (int k = C_QU; !why && k <= C_QV; k++) {
+        if (v[C_ALT] == ESC_MISSING_ALT) why = C_ALT;
+        else if (v[C_UCMP] == ESC_MISSING_UV) why = C_UCMP;
+        else if (v[C_VCMP] == ESC_MISSING_UV) why = C_VCMP;
+        for (int k = C_QU; why < 0 && k <= C_QV; k++) {
             if (idx[k] < 0) continue;
             double f = v[k];
-            if (f == 3) why = col_names[k], what = f, reason = WIND_DROP_QC_BAD;
-            else if (f == 9) why = col_names[k], what = f;
-            else if (f == 99) qc = qc > WL_QC_UNCHECKED ? qc : WL_QC_UNCHECKED;
+            if (f == 3 || f == 9) {
+                why = k;
+                reason = f == 3 ? WIND_DROP_QC_BAD : WIND_DROP_MISSING;
+            } else if (f == 99) qc = WL_QC_UNCHECKED;
             else if (f != 1 && qc == WL_QC_GOOD) qc = WL_QC_QUESTIONABLE; /* 2, 4, unknown */
         }
-        if (why) rc = wl_drop(b, l.no, reason, why, what, 0, NULL, NULL);
+        if (why >= 0) rc = wl_drop(b, l.no, reason, col_names[why], v[why], 0, NULL, NULL);
         else rc = wl_level_uv(b, l.no, v[C_ALT], v[C_ALT], v[C_UCMP], v[C_VCMP], 1.0, qc);
         if (rc) return rc;
     }

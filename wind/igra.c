@@ -96,6 +96,17 @@ static int igra_scan(const char *buf, size_t len, wl_sounding **list, size_t *n,
     return WIND_OK;
 }
 
+/* A surface record (LVLTYP2 = 1) with height gph gives the station elevation, unless the
+ * caller or an earlier surface record did. */
+static void surface(wind_profile *p, const char *b, const char *e, long gph)
+{
+    long t2;
+    if (int_field(b, e, 2, 2, &t2) == 1 && t2 == 1 && p->station_elevation_source == WIND_ELEV_NONE) {
+        p->station_elevation = (double)gph;
+        p->station_elevation_source = WIND_ELEV_SURFACE;
+    }
+}
+
 static int igra_parse(const char *buf, size_t len, const wl_sounding *s, wl_build *b,
                       wind_error *err)
 {
@@ -122,7 +133,7 @@ static int igra_parse(const char *buf, size_t len, const wl_sounding *s, wl_buil
     wl_cursor_init(&c, buf + s->data_begin, buf + s->data_end, s->data_line);
     while (wl_next(&c, &l)) {
         if (wl_blank(l.b, l.e)) continue;
-        long v[3], lt2 = 0;
+        long v[3];
         int rc = WIND_OK, k;
         for (k = 0; k < 3; k++) {
             int r = int_field(l.b, l.e, cols[k].c0, cols[k].c1, &v[k]);
@@ -142,19 +153,10 @@ static int igra_parse(const char *buf, size_t len, const wl_sounding *s, wl_buil
         }
         if (k < 3) {
             if (rc) return rc;
-            /* a surface record tells the station elevation even without a wind */
-            if (k > 0 && int_field(l.b, l.e, 2, 2, &lt2) == 1 && lt2 == 1 &&
-                p->station_elevation_source == WIND_ELEV_NONE) {
-                p->station_elevation = (double)v[0];
-                p->station_elevation_source = WIND_ELEV_SURFACE;
-            }
+            if (k > 0) surface(p, l.b, l.e, v[0]); /* tells the elevation even without wind */
             continue;
         }
-        if (int_field(l.b, l.e, 2, 2, &lt2) == 1 && lt2 == 1 &&
-            p->station_elevation_source == WIND_ELEV_NONE) {
-            p->station_elevation = (double)v[0];
-            p->station_elevation_source = WIND_ELEV_SURFACE;
-        }
+        surface(p, l.b, l.e, v[0]);
         const char *zf, *ze;
         field(l.b, l.e, 22, 22, &zf, &ze);
         int qc = (zf == ze || *zf == ' ') ? WL_QC_UNCHECKED : WL_QC_GOOD;
