@@ -24,6 +24,7 @@ COPY api/ api/
 COPY render/ render/
 COPY server/ server/
 COPY cli/ cli/
+COPY wind/ wind/
 COPY ui/ ui/
 RUN make -j"$(nproc)" build/flexascentd build/flexascent
 
