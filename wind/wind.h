@@ -316,7 +316,8 @@ void wind_list_free(wind_sounding_info **pp);
 int wind_read(const char *buf, size_t len, const wind_read_opts *o, wind_profile **out,
               wind_error *err);
 
-/* Iterating every sounding that passes the filters (campaigns).  buf must outlive the reader.
+/* Iterating every sounding that passes the filters (campaigns).  buf must outlive the reader;
+ * o is copied at open (its csv_header, if any, is borrowed until wind_reader_free).
  * wind_reader_next returns WIND_OK with *out set (caller frees), WIND_ETOOFEW with *out set
  * (an unusable sounding, reported; iteration may continue), WIND_END when done, or a
  * failure (*out NULL). */
@@ -499,7 +500,8 @@ int wind_turb_field(const wind_turb_params *p, size_t n, double dz, double *u, d
 /* Turbulence alone on bottom:step:top (σ(z) from the table or p->sigma).  WIND_OK,
  * WIND_EINVAL or WIND_ENOMEM. */
 int wind_turbulence(const wind_turb_params *p, wind_profile **out, wind_error *err);
-/* New profile: base evaluated on bottom:step:top plus the turbulence of p. */
+/* New profile: base evaluated on bottom:step:top plus the turbulence of p (base's metadata
+ * and QC; its file lines are not kept).  WIND_OK, WIND_EINVAL or WIND_ENOMEM. */
 int wind_profile_add_turbulence(const wind_profile *base, const wind_turb_params *p,
                                 wind_profile **out, wind_error *err);
 
