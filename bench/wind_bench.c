@@ -1,8 +1,9 @@
 /* Wind-library benchmark (figures, not assertions): generates a 10^6-record NCAR/EOL ESC
  * sounding in memory (15 header lines, 21 columns, 1 s records, a height dip every 1000
  * records and missing markers every 5000, as real high-resolution files have), then reads it
- * with wind_read and prints the median wall time of 5 reads, the heap the read adds (peak
- * RSS after minus before: the buffer is already resident) and the total peak RSS.
+ * with wind_read and prints the median wall and CPU time of 5 reads (CPU time: the figure a
+ * loaded machine inflates least), the heap the read adds (peak RSS after minus before: the
+ * buffer is already resident) and the total peak RSS.
  *   build/bench/wind_bench [--levels N] [--write FILE]   (--write: save the file and exit) */
 #include "wind/wind.h"
 
@@ -16,6 +17,13 @@ static double now(void)
 {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static double cpu(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
@@ -101,16 +109,17 @@ int main(int argc, char **argv)
         if (bad) fprintf(stderr, "wind_bench: cannot write %s\n", out);
         return bad;
     }
-    double rss0 = peak_rss_mb(), t[5];
+    double rss0 = peak_rss_mb(), t[5], c[5];
     wind_read_opts o;
     wind_read_opts_init(&o);
     size_t used = 0, dropped = 0;
     for (int r = 0; r < 5; r++) {
         wind_profile *p = NULL;
         wind_error err;
-        double t0 = now();
+        double t0 = now(), c0 = cpu();
         int rc = wind_read(text, len, &o, &p, &err);
         t[r] = now() - t0;
+        c[r] = cpu() - c0;
         if (rc != WIND_OK) {
             fprintf(stderr, "wind_bench: %s\n", err.message);
             free(text);
@@ -122,8 +131,9 @@ int main(int argc, char **argv)
     }
     double rss1 = peak_rss_mb();
     qsort(t, 5, sizeof *t, cmp);
-    printf("ESC read, %zu records (%.0f MB of text): %.3f s median of 5 (min %.3f)  [goal < 0.3 s]\n",
-           n, (double)len / 1e6, t[2], t[0]);
+    qsort(c, 5, sizeof *c, cmp);
+    printf("ESC read, %zu records (%.0f MB of text): %.3f s median of 5 (min %.3f), CPU %.3f s "
+           "median  [goal < 0.3 s]\n", n, (double)len / 1e6, t[2], t[0], c[2]);
     printf("  levels used %zu, dropped %zu (dips and missing markers)\n", used, dropped);
     printf("  heap added by the read: %.0f MB peak  [goal < 100 MB]; process peak RSS %.0f MB "
            "(the text buffer included)\n", rss1 - rss0, rss1);

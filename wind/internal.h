@@ -33,8 +33,23 @@ size_t wl_count_lines(const char *b, const char *e);
 const char *wl_skip_space(const char *b, const char *e);
 const char *wl_trim_end(const char *b, const char *e);
 int wl_blank(const char *b, const char *e);
-/* Next whitespace-separated token of [*p, e) into [*tb, *te); advances *p.  0 if none. */
-int wl_token(const char **p, const char *e, const char **tb, const char **te);
+/* Next token of [*p, e) into [*tb, *te), tokens separated by blanks and control characters;
+ * advances *p.  0 if none.  Inline: the 10^6-level ESC bench spends most of its time here. */
+static inline int wl_token(const char **p, const char *e, const char **tb, const char **te)
+{
+    const char *s = *p;
+    while (s < e && (unsigned char)*s <= ' ') s++;
+    if (s == e) {
+        *p = e;
+        return 0;
+    }
+    const char *t = s;
+    while (t < e && (unsigned char)*t > ' ') t++;
+    *tb = s;
+    *te = t;
+    *p = t;
+    return 1;
+}
 /* [b, e) starts with prefix (case-sensitive / ASCII case-insensitive). */
 int wl_starts(const char *b, const char *e, const char *prefix);
 int wl_istarts(const char *b, const char *e, const char *prefix);

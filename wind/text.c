@@ -58,26 +58,6 @@ const char *wl_trim_end(const char *b, const char *e)
 
 int wl_blank(const char *b, const char *e) { return wl_skip_space(b, e) == e; }
 
-/* Tokens are separated by blanks and control characters (one compare per character: the
- * 10^6-level bench spends its time here). */
-static int is_blank_byte(char c) { return (unsigned char)c <= ' '; }
-
-int wl_token(const char **p, const char *e, const char **tb, const char **te)
-{
-    const char *s = *p;
-    while (s < e && is_blank_byte(*s)) s++;
-    if (s == e) {
-        *p = e;
-        return 0;
-    }
-    const char *t = s;
-    while (t < e && !is_blank_byte(*t)) t++;
-    *tb = s;
-    *te = t;
-    *p = t;
-    return 1;
-}
-
 int wl_starts(const char *b, const char *e, const char *prefix)
 {
     size_t n = strlen(prefix);
