@@ -69,12 +69,103 @@ static void peak(const cJSON *s, const char *k, fa_peak *p)
     p->altitude = get_num(o, "altitude");
 }
 
+static int plane_of(const cJSON *it)
+{
+    if (!cJSON_IsString(it)) return -1;
+    for (int p = 0; p < FA_PLANES; p++)
+        if (strcmp(it->valuestring, fa_plane_name(p)) == 0) return p;
+    return -1;
+}
+
+static int criterion_of(const cJSON *it)
+{
+    if (!cJSON_IsString(it)) return -1;
+    for (int c = 0; c < FA_CRIT_COUNT; c++)
+        if (strcmp(it->valuestring, fa_criterion_name(c)) == 0) return c;
+    return -1;
+}
+
+static void read_margin(const cJSON *o, fa_margin *g)
+{
+    g->station = get_num(o, "station");
+    g->margin = get_num(o, "margin");
+    g->time = get_num(o, "time");
+    g->plane = plane_of(cJSON_GetObjectItemCaseSensitive(o, "plane"));
+    g->criterion = criterion_of(cJSON_GetObjectItemCaseSensitive(o, "criterion"));
+    g->applied = get_num(o, "applied");
+    g->allowable = get_num(o, "allowable");
+}
+
+static double num_or_zero(double v) { return isnan(v) ? 0.0 : v; }
+
+static void margin_none_read(fa_margin *g)
+{
+    *g = (fa_margin){NAN, NAN, NAN, -1, -1, NAN, NAN};
+}
+
+static void read_verdict(R *x, const cJSON *o, fa_result *r)
+{
+    fa_verdict *v = &r->verdict;
+    memset(v, 0, sizeof *v);
+    v->controlling_node = (size_t)-1;
+    v->saturation_plane = -1;
+    if (!cJSON_IsObject(o)) {
+        margin_none_read(&v->controlling);
+        return;
+    }
+    v->assessed = cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(o, "assessed"));
+    v->go = cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(o, "go"));
+    v->factor_of_safety = get_num(o, "factor_of_safety");
+    const cJSON *w = cJSON_GetObjectItemCaseSensitive(o, "window");
+    v->window_t0 = get_num(w, "t0");
+    v->window_t1 = get_num(w, "t1");
+    const cJSON *vs = cJSON_GetObjectItemCaseSensitive(o, "violations");
+    size_t n = count(vs);
+    v->violations = fa_calloc(x->a, n ? n : 1, sizeof *v->violations);
+    if (!v->violations) { x->oom = 1; return; }
+    for (const cJSON *c = vs ? vs->child : NULL; c; c = c->next) {
+        fa_violation *e = &v->violations[v->n_violations++];
+        e->criterion = criterion_of(cJSON_GetObjectItemCaseSensitive(c, "criterion"));
+        e->station = get_num(c, "station");
+        e->station_from = get_num(c, "station_from");
+        e->station_to = get_num(c, "station_to");
+        e->plane = plane_of(cJSON_GetObjectItemCaseSensitive(c, "plane"));
+        e->time = get_num(c, "time");
+        e->applied = get_num(c, "applied");
+        e->allowable = get_num(c, "allowable");
+        e->margin = get_num(c, "margin");
+    }
+    read_margin(cJSON_GetObjectItemCaseSensitive(o, "controlling"), &v->controlling);
+    const cJSON *g = cJSON_GetObjectItemCaseSensitive(o, "gimbal");
+    peak(g, "max", &v->max_gimbal);
+    v->max_gimbal_plane = plane_of(cJSON_GetObjectItemCaseSensitive(g, "plane"));
+    v->gimbal_allowable = get_num(g, "allowable");
+    v->saturation_time = get_num(g, "saturation_time");
+    v->saturation_duration = get_num(g, "saturation_duration");
+    v->saturation_plane = plane_of(cJSON_GetObjectItemCaseSensitive(g, "saturation_plane"));
+    const cJSON *gr = cJSON_GetObjectItemCaseSensitive(o, "gimbal_rate");
+    peak(gr, "max", &v->max_gimbal_rate);
+    v->max_gimbal_rate_plane = plane_of(cJSON_GetObjectItemCaseSensitive(gr, "plane"));
+    v->gimbal_rate_allowable = num_or_zero(get_num(gr, "allowable"));
+    const cJSON *qa = cJSON_GetObjectItemCaseSensitive(o, "q_alpha");
+    peak(qa, "max", &v->max_q_alpha);
+    v->max_q_alpha_plane = plane_of(cJSON_GetObjectItemCaseSensitive(qa, "plane"));
+    v->q_alpha_allowable = num_or_zero(get_num(qa, "allowable"));
+}
+
 static void read_summary(R *x, const cJSON *s, fa_result *r)
 {
     peak(s, "max_q", &r->max_q);
     peak(s, "max_alpha", &r->max_alpha);
     peak(s, "max_alpha_rigid", &r->max_alpha_rigid);
     peak(s, "max_gimbal", &r->max_gimbal);
+    peak(s, "max_beta", &r->max_beta);
+    peak(s, "max_alpha_total", &r->max_alpha_total);
+    peak(s, "max_q_alpha", &r->max_q_alpha);
+    peak(s, "max_gimbal_total", &r->max_gimbal_total);
+    double planes = get_num(s, "planes");
+    r->n_planes = planes == 2 ? 2 : 1;
+    read_verdict(x, cJSON_GetObjectItemCaseSensitive(s, "verdict"), r);
     const cJSON *mq = cJSON_GetObjectItemCaseSensitive(s, "max_mode_q");
     const cJSON *ms = cJSON_GetObjectItemCaseSensitive(s, "max_slosh");
     size_t i = 0;
@@ -149,9 +240,28 @@ static void read_layout(R *x, const cJSON *doc, fa_result *r)
         if (cJSON_IsString(c)) snprintf(r->slosh_names[i], 32, "%s", c->valuestring);
 
     const cJSON *sum = cJSON_GetObjectItemCaseSensitive(doc, "summary");
-    r->peaks = fa_calloc(x->a, r->n_stations ? r->n_stations : 1, sizeof *r->peaks);
-    if (!r->peaks) { x->oom = 1; return; }
+    size_t nst = r->n_stations ? r->n_stations : 1;
+    r->peaks = fa_calloc(x->a, nst, sizeof *r->peaks);
+    r->peaks_yaw = fa_calloc(x->a, nst, sizeof *r->peaks);
+    r->peaks_res = fa_calloc(x->a, nst, sizeof *r->peaks);
+    r->peaks_axial = fa_calloc(x->a, nst, sizeof *r->peaks);
+    r->margins = fa_calloc(x->a, nst, sizeof *r->margins);
+    if (!r->peaks || !r->peaks_yaw || !r->peaks_res || !r->peaks_axial || !r->margins) {
+        x->oom = 1;
+        return;
+    }
     read_peaks(cJSON_GetObjectItemCaseSensitive(sum, "stations"), r->peaks, r->n_stations);
+    read_peaks(cJSON_GetObjectItemCaseSensitive(sum, "stations_yaw"), r->peaks_yaw,
+               r->n_stations);
+    read_peaks(cJSON_GetObjectItemCaseSensitive(sum, "stations_resultant"), r->peaks_res,
+               r->n_stations);
+    read_peaks(cJSON_GetObjectItemCaseSensitive(sum, "stations_axial"), r->peaks_axial,
+               r->n_stations);
+    const cJSON *mg = cJSON_GetObjectItemCaseSensitive(sum, "margins");
+    size_t im = 0;
+    for (i = 0; i < r->n_stations; i++) margin_none_read(&r->margins[i]);
+    for (const cJSON *c = mg ? mg->child : NULL; c && im < r->n_stations; c = c->next, im++)
+        read_margin(c, &r->margins[im]);
     const cJSON *rc = cJSON_GetObjectItemCaseSensitive(sum, "rigid_comparison");
     if (cJSON_IsObject(rc)) {
         r->rigid_peaks = fa_calloc(x->a, r->n_stations ? r->n_stations : 1, sizeof *r->peaks);
@@ -237,6 +347,30 @@ static void read_modes(R *x, const cJSON *doc, fa_result *r)
     }
 }
 
+/* envelope.margin (non-empty) and its time, plane and criterion into r->env_margins. */
+static void read_node_margins(R *x, const cJSON *e, const cJSON *am, fa_result *r, size_t n)
+{
+    r->env_margins = fa_calloc(x->a, n, sizeof *r->env_margins);
+    double *mt = alloc(x, n), *mm = alloc(x, n);
+    if (r->env_margins && mt && mm) {
+        const cJSON *at = cJSON_GetObjectItemCaseSensitive(e, "margin_time");
+        const cJSON *ap = cJSON_GetObjectItemCaseSensitive(e, "margin_plane");
+        const cJSON *ac = cJSON_GetObjectItemCaseSensitive(e, "margin_criterion");
+        for (size_t s = 0; s < n; s++) mm[s] = mt[s] = NAN;
+        fill(x, am, mm, n, "envelope.margin");
+        if (count(at)) fill(x, at, mt, n, "envelope.margin_time");
+        for (size_t s = 0; s < n; s++)
+            r->env_margins[s] = (fa_margin){r->env_station[s], mm[s], mt[s],
+                                            plane_of(cJSON_GetArrayItem(ap, (int)s)),
+                                            criterion_of(cJSON_GetArrayItem(ac, (int)s)), NAN,
+                                            NAN};
+    } else {
+        x->oom = 1;
+    }
+    fa_free(x->a, mt);
+    fa_free(x->a, mm);
+}
+
 static void read_envelope(R *x, const cJSON *doc, fa_result *r)
 {
     const cJSON *e = cJSON_GetObjectItemCaseSensitive(doc, "envelope");
@@ -253,20 +387,45 @@ static void read_envelope(R *x, const cJSON *doc, fa_result *r)
     fill(x, cJSON_GetObjectItemCaseSensitive(e, "min"), r->env_min, n, "envelope.min");
     fill(x, cJSON_GetObjectItemCaseSensitive(e, "at_max_q"), r->env_at_maxq, n,
          "envelope.at_max_q");
-    const cJSON *d = cJSON_GetObjectItemCaseSensitive(e, "distribution");
-    if (cJSON_IsArray(d)) {
+    /* the loads of both planes along the body; absent (an older document): not drawn */
+    const struct {
+        const char *k;
+        double **v;
+    } more[] = {
+        {"yaw_max", &r->env_yaw_max}, {"yaw_min", &r->env_yaw_min},
+        {"resultant_max", &r->env_res_max}, {"axial_max", &r->env_axial_max},
+        {"axial_min", &r->env_axial_min}, {"line_load_compression", &r->env_line_comp},
+        {"line_load_tension", &r->env_line_tens},
+        {"allowable_line_compression", &r->allow_line_comp},
+        {"allowable_line_tension", &r->allow_line_tens}, {"allowable_moment", &r->allow_moment},
+    };
+    for (size_t i = 0; i < sizeof more / sizeof more[0]; i++) {
+        const cJSON *a = cJSON_GetObjectItemCaseSensitive(e, more[i].k);
+        if (!count(a)) continue; /* absent, or written empty (no data) */
+        char path[64];
+        snprintf(path, sizeof path, "envelope.%s", more[i].k);
+        if (!(*more[i].v = alloc(x, n))) return;
+        fill(x, a, *more[i].v, n, path);
+    }
+    const cJSON *am = cJSON_GetObjectItemCaseSensitive(e, "margin");
+    if (count(am)) read_node_margins(x, e, am, r, n);
+    static const char *const dk[2] = {"distribution", "distribution_yaw"};
+    double **dist[2] = {&r->bend_dist, &r->bend_dist_yaw};
+    for (int w = 0; w < 2; w++) {
+        const cJSON *d = cJSON_GetObjectItemCaseSensitive(e, dk[w]);
+        if (!cJSON_IsArray(d)) continue;
+        char path[64];
         if (count(d) != r->n_out) {
-            api_issues_add(x->is, "envelope.distribution", "has %zu samples, expected %zu",
-                           count(d), r->n_out);
+            snprintf(path, sizeof path, "envelope.%s", dk[w]);
+            api_issues_add(x->is, path, "has %zu samples, expected %zu", count(d), r->n_out);
             x->bad = 1;
             return;
         }
-        r->bend_dist = alloc(x, r->n_out * n);
+        *dist[w] = alloc(x, r->n_out * n);
         size_t k = 0;
-        for (const cJSON *c = d->child; c && r->bend_dist; c = c->next, k++) {
-            char path[64];
-            snprintf(path, sizeof path, "envelope.distribution[%zu]", k);
-            if (!fill(x, c, r->bend_dist + k * n, n, path)) break;
+        for (const cJSON *c = d->child; c && *dist[w]; c = c->next, k++) {
+            snprintf(path, sizeof path, "envelope.%s[%zu]", dk[w], k);
+            if (!fill(x, c, *dist[w] + k * n, n, path)) break;
         }
     }
 }

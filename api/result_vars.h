@@ -14,7 +14,7 @@ typedef struct {
     int id;           /* FA_H_* for scalars; which array otherwise */
 } api_var;
 
-#define API_N_VARS (FA_H_COUNT + 9)
+#define API_N_VARS (FA_H_COUNT + 21)
 extern const api_var api_vars[API_N_VARS];
 extern const size_t api_n_vars;
 

@@ -17,24 +17,42 @@ const api_var api_vars[API_N_VARS] = {
 #undef X
     {"mode_q", "L", API_V_MODE, 0},
     {"mode_qdot", "L/s", API_V_MODE, 1},
+    {"mode_q_yaw", "L", API_V_MODE, 2},
+    {"mode_qdot_yaw", "L/s", API_V_MODE, 3},
     {"slosh", "L", API_V_SLOSH, 0},
     {"slosh_station", "L", API_V_SLOSH, 1},
+    {"slosh_yaw", "L", API_V_SLOSH, 2},
     {"bending_moment", "F*L", API_V_STATION, 0},
     {"shear", "F", API_V_STATION, 1},
     {"bending_moment_md", "F*L", API_V_STATION, 2},
+    {"bending_moment_yaw", "F*L", API_V_STATION, 3},
+    {"shear_yaw", "F", API_V_STATION, 4},
+    {"bending_moment_resultant", "F*L", API_V_STATION, 5},
+    {"shear_resultant", "F", API_V_STATION, 6},
+    {"axial_force", "F", API_V_STATION, 7},
+    {"line_load_compression", "F/L", API_V_STATION, 8},
+    {"line_load_tension", "F/L", API_V_STATION, 9},
+    {"margin", "1", API_V_STATION, 10},
     {"closure_moment", "F*L", API_V_CLOSURE, 0},
     {"closure_shear", "F", API_V_CLOSURE, 1},
+    {"closure_axial", "F", API_V_CLOSURE, 2},
 };
 const size_t api_n_vars = sizeof api_vars / sizeof api_vars[0];
 
 double **api_var_slot(fa_result *r, const api_var *v)
 {
+    double **mode[] = {&r->mode_q, &r->mode_qdot, &r->mode_q_yaw, &r->mode_qdot_yaw};
+    double **slosh[] = {&r->slosh, &r->slosh_station, &r->slosh_yaw};
+    double **station[] = {&r->bending, &r->shear, &r->bending_md, &r->bending_yaw,
+                          &r->shear_yaw, &r->bending_res, &r->shear_res, &r->axial,
+                          &r->line_comp, &r->line_tens, &r->margin};
+    double **closure[] = {&r->closure_moment, &r->closure_shear, &r->closure_axial};
     switch (v->kind) {
     case API_V_SCALAR: return &r->hist[v->id];
-    case API_V_MODE: return v->id ? &r->mode_qdot : &r->mode_q;
-    case API_V_SLOSH: return v->id ? &r->slosh_station : &r->slosh;
-    case API_V_STATION: return v->id == 0 ? &r->bending : v->id == 1 ? &r->shear : &r->bending_md;
-    default: return v->id ? &r->closure_shear : &r->closure_moment;
+    case API_V_MODE: return mode[v->id];
+    case API_V_SLOSH: return slosh[v->id];
+    case API_V_STATION: return station[v->id];
+    default: return closure[v->id];
     }
 }
 
@@ -164,6 +182,123 @@ static void station_peaks(api_sb *b, const fa_station_peak *pk, size_t n)
     api_sb_putc(b, ']');
 }
 
+/* The unit class of a criterion's applied and allowable values (as the engine holds them). */
+static const char *crit_unit(int criterion)
+{
+    switch (criterion) {
+    case FA_CRIT_LINE_COMPRESSION:
+    case FA_CRIT_LINE_TENSION: return "F/L";
+    case FA_CRIT_BENDING: return "F*L";
+    case FA_CRIT_GIMBAL: return "deg";
+    case FA_CRIT_GIMBAL_RATE: return "deg/s";
+    case FA_CRIT_Q_ALPHA: return "F/L2*deg";
+    case FA_CRIT_WIND_TABLE: return "L";
+    case FA_CRIT_FLIGHT:
+    case FA_CRIT_SATURATION: return "s";
+    default: return "1";
+    }
+}
+
+static void kv_str_or_null(api_sb *b, const char *k, const char *v)
+{
+    key(b, k);
+    if (v && *v) api_sb_str(b, v);
+    else api_sb_puts(b, "null");
+}
+
+/* {"station", "margin", "time", "plane", "criterion", "applied", "allowable", "unit"} */
+static void margin_obj(api_sb *b, const fa_margin *g, fa_units u)
+{
+    api_sb_putc(b, '{');
+    kv_num(b, "station", g->station);
+    api_sb_putc(b, ',');
+    kv_num(b, "margin", g->margin);
+    api_sb_putc(b, ',');
+    kv_num(b, "time", g->time);
+    api_sb_putc(b, ',');
+    kv_str_or_null(b, "plane", fa_plane_name(g->plane));
+    api_sb_putc(b, ',');
+    kv_str_or_null(b, "criterion", fa_criterion_name(g->criterion));
+    api_sb_putc(b, ',');
+    kv_num(b, "applied", g->applied);
+    api_sb_putc(b, ',');
+    kv_num(b, "allowable", g->allowable);
+    api_sb_putc(b, ',');
+    kv_str_or_null(b, "unit", g->criterion >= 0 ? fa_unit_label(crit_unit(g->criterion), u) : NULL);
+    api_sb_putc(b, '}');
+}
+
+static void verdict(api_sb *b, const fa_result *r)
+{
+    const fa_verdict *v = &r->verdict;
+    fa_units u = r->units;
+    key(b, "verdict");
+    api_sb_printf(b, "{\"assessed\":%s,\"go\":%s,", v->assessed ? "true" : "false",
+                  !v->assessed ? "null" : v->go ? "true" : "false");
+    kv_num(b, "factor_of_safety", v->assessed ? v->factor_of_safety : NAN);
+    api_sb_puts(b, ",\"window\":{");
+    kv_num(b, "t0", v->window_t0);
+    api_sb_putc(b, ',');
+    kv_num(b, "t1", v->window_t1);
+    api_sb_puts(b, "},\"violations\":[");
+    for (size_t i = 0; i < v->n_violations; i++) {
+        const fa_violation *x = &v->violations[i];
+        if (i) api_sb_putc(b, ',');
+        api_sb_putc(b, '{');
+        kv_str_or_null(b, "criterion", fa_criterion_name(x->criterion));
+        api_sb_putc(b, ',');
+        kv_num(b, "station", x->station);
+        api_sb_putc(b, ',');
+        kv_num(b, "station_from", x->station_from);
+        api_sb_putc(b, ',');
+        kv_num(b, "station_to", x->station_to);
+        api_sb_putc(b, ',');
+        kv_str_or_null(b, "plane", fa_plane_name(x->plane));
+        api_sb_putc(b, ',');
+        kv_num(b, "time", x->time);
+        api_sb_putc(b, ',');
+        kv_num(b, "applied", x->applied);
+        api_sb_putc(b, ',');
+        kv_num(b, "allowable", x->allowable);
+        api_sb_putc(b, ',');
+        kv_num(b, "margin", x->margin);
+        api_sb_putc(b, ',');
+        kv_str_or_null(b, "unit", fa_unit_label(crit_unit(x->criterion), u));
+        api_sb_putc(b, '}');
+    }
+    api_sb_puts(b, "],\"controlling\":");
+    margin_obj(b, &v->controlling, u);
+    api_sb_puts(b, ",\"gimbal\":{");
+    peak(b, "max", &v->max_gimbal);
+    api_sb_putc(b, ',');
+    kv_str_or_null(b, "plane", fa_plane_name(v->max_gimbal_plane));
+    api_sb_putc(b, ',');
+    kv_num(b, "allowable", v->gimbal_allowable);
+    api_sb_putc(b, ',');
+    kv_num(b, "saturation_time", v->saturation_time);
+    api_sb_putc(b, ',');
+    kv_num(b, "saturation_duration", v->saturation_duration);
+    api_sb_putc(b, ',');
+    kv_str_or_null(b, "saturation_plane", fa_plane_name(v->saturation_plane));
+    api_sb_puts(b, "},\"gimbal_rate\":{");
+    peak(b, "max", &v->max_gimbal_rate);
+    api_sb_putc(b, ',');
+    kv_str_or_null(b, "plane", fa_plane_name(v->max_gimbal_rate_plane));
+    api_sb_putc(b, ',');
+    kv_num(b, "allowable", v->gimbal_rate_allowable > 0 ? v->gimbal_rate_allowable : NAN);
+    api_sb_puts(b, "},\"q_alpha\":{");
+    peak(b, "max", &v->max_q_alpha);
+    api_sb_putc(b, ',');
+    kv_str_or_null(b, "plane", fa_plane_name(v->max_q_alpha_plane));
+    api_sb_putc(b, ',');
+    kv_num(b, "allowable", v->q_alpha_allowable > 0 ? v->q_alpha_allowable : NAN);
+    api_sb_puts(b, "},\"units\":{\"gimbal\":\"deg\",\"gimbal_rate\":\"deg/s\",\"q_alpha\":");
+    api_sb_str(b, fa_unit_label("F/L2*deg", u));
+    api_sb_puts(b, ",\"time\":\"s\",\"station\":");
+    api_sb_str(b, fa_unit_label("L", u));
+    api_sb_puts(b, "}}");
+}
+
 static void summary(api_sb *b, const fa_result *r)
 {
     key(b, "summary");
@@ -175,8 +310,30 @@ static void summary(api_sb *b, const fa_result *r)
     peak(b, "max_alpha_rigid", &r->max_alpha_rigid);
     api_sb_putc(b, ',');
     peak(b, "max_gimbal", &r->max_gimbal);
+    api_sb_putc(b, ',');
+    peak(b, "max_beta", &r->max_beta);
+    api_sb_putc(b, ',');
+    peak(b, "max_alpha_total", &r->max_alpha_total);
+    api_sb_putc(b, ',');
+    peak(b, "max_q_alpha", &r->max_q_alpha);
+    api_sb_putc(b, ',');
+    peak(b, "max_gimbal_total", &r->max_gimbal_total);
+    api_sb_printf(b, ",\"planes\":%zu", r->n_planes ? r->n_planes : 1);
     api_sb_puts(b, ",\"stations\":");
     station_peaks(b, r->peaks, r->n_stations);
+    api_sb_puts(b, ",\"stations_yaw\":");
+    station_peaks(b, r->peaks_yaw, r->n_stations);
+    api_sb_puts(b, ",\"stations_resultant\":");
+    station_peaks(b, r->peaks_res, r->n_stations);
+    api_sb_puts(b, ",\"stations_axial\":");
+    station_peaks(b, r->peaks_axial, r->n_stations);
+    api_sb_puts(b, ",\"margins\":[");
+    for (size_t i = 0; i < r->n_stations && r->margins; i++) {
+        if (i) api_sb_putc(b, ',');
+        margin_obj(b, &r->margins[i], r->units);
+    }
+    api_sb_puts(b, "],");
+    verdict(b, r);
     api_sb_putc(b, ',');
     if (r->rigid_peaks && r->peaks) {
         /* the same flight rigid (no modes, no slosh): how much the elastic response adds */
@@ -351,11 +508,51 @@ static void envelope(api_sb *b, const fa_result *r, size_t stride)
     api_sb_putc(b, ',');
     key(b, "at_max_q");
     nums(b, r->env_at_maxq, r->env_at_maxq ? n : 0, 1);
-    if (r->bend_dist) {
-        api_sb_puts(b, ",\"distribution\":[");
+    const struct {
+        const char *k;
+        const double *v;
+    } more[] = {
+        {"yaw_max", r->env_yaw_max}, {"yaw_min", r->env_yaw_min},
+        {"resultant_max", r->env_res_max}, {"axial_max", r->env_axial_max},
+        {"axial_min", r->env_axial_min}, {"line_load_compression", r->env_line_comp},
+        {"line_load_tension", r->env_line_tens},
+        {"allowable_line_compression", r->allow_line_comp},
+        {"allowable_line_tension", r->allow_line_tens}, {"allowable_moment", r->allow_moment},
+    };
+    for (size_t i = 0; i < sizeof more / sizeof more[0]; i++) {
+        api_sb_putc(b, ',');
+        key(b, more[i].k);
+        nums(b, more[i].v, more[i].v ? n : 0, 1);
+    }
+    /* each node's least margin over the assessment window, when and of what */
+    static const char *const mk[] = {"margin", "margin_time", "margin_plane", "margin_criterion"};
+    for (int w = 0; w < 4; w++) {
+        api_sb_putc(b, ',');
+        key(b, mk[w]);
+        api_sb_putc(b, '[');
+        for (size_t s = 0; s < n && r->env_margins; s++) {
+            const fa_margin *g = &r->env_margins[s];
+            if (s) api_sb_putc(b, ',');
+            if (w == 0) api_sb_num_exact(b, g->margin);
+            else if (w == 1) api_sb_num_exact(b, g->time);
+            else {
+                const char *nm = w == 2 ? fa_plane_name(g->plane) : fa_criterion_name(g->criterion);
+                if (*nm) api_sb_str(b, nm);
+                else api_sb_puts(b, "null");
+            }
+        }
+        api_sb_putc(b, ']');
+    }
+    const double *dist[2] = {r->bend_dist, r->bend_dist_yaw};
+    static const char *const dk[2] = {"distribution", "distribution_yaw"};
+    for (int d = 0; d < 2; d++) {
+        if (!dist[d]) continue;
+        api_sb_puts(b, ",");
+        key(b, dk[d]);
+        api_sb_putc(b, '[');
         for (size_t k = 0; k < r->n_out; k += stride) {
             if (k) api_sb_putc(b, ',');
-            nums(b, r->bend_dist + k * r->n_env, n, 1);
+            nums(b, dist[d] + k * r->n_env, n, 1);
         }
         api_sb_putc(b, ']');
     }
@@ -363,6 +560,10 @@ static void envelope(api_sb *b, const fa_result *r, size_t stride)
     api_sb_str(b, fa_unit_label("L", r->units));
     api_sb_puts(b, ",\"moment\":");
     api_sb_str(b, fa_unit_label("F*L", r->units));
+    api_sb_puts(b, ",\"force\":");
+    api_sb_str(b, fa_unit_label("F", r->units));
+    api_sb_puts(b, ",\"line_load\":");
+    api_sb_str(b, fa_unit_label("F/L", r->units));
     api_sb_puts(b, "}}");
 }
 

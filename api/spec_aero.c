@@ -4,7 +4,8 @@
 
 void aps_parse_aero(aps_ctx *p, const cJSON *v, cJSON *ev, fa_spec *s)
 {
-    static const char *const keys[] = {"axial", "normal", NULL};
+    static const char *const keys[] = {"axial", "normal", "axial_distribution", NULL};
+    static const char *const dkeys[] = {"nose", "body", "base", NULL};
     static const char *const kinds[] = {"nose", "afterbody", "band", NULL};
     static const char *const kn[] = {"kind", "tip", "length", "cn_alpha", NULL};
     static const char *const ka[] = {"kind", "start", "decay_length", "cn_alpha", NULL};
@@ -18,6 +19,20 @@ void aps_parse_aero(aps_ctx *p, const cJSON *v, cJSON *ev, fa_spec *s)
         cJSON *eo = aps_echo_obj(p, ev, "aerodynamics");
         aps_table_member(p, o, eo, "axial", REQ, "mach", "ca", 1, API_MAX_TABLE, R_NONNEG, R_ANY, 1,
                          1, &s->axial_coeff);
+        /* where the axial force acts, for the axial load along the body (LOADS.md §2) */
+        size_t md;
+        const cJSON *d = aps_obj_member(p, o, "axial_distribution", OPT, dkeys, &md);
+        cJSON *ed = aps_echo_obj(p, eo, "axial_distribution");
+        int dok = 1;
+        double sum = 0;
+        for (int i = 0; i < FA_AXIAL_PARTS; i++) {
+            double def = d ? 0.0 : s->axial_share[i]; /* given: absent parts are 0 */
+            dok &= aps_num_member(p, d, ed, dkeys[i], OPT, def, R_FRAC, 1, &s->axial_share[i]);
+            sum += s->axial_share[i];
+        }
+        if (d && dok && fabs(sum - 1) > 1e-9) /* decimals: 0.3 + 0.6 + 0.1 = 1 - 1.1e-16 */
+            aps_issue(p, "nose + body + base must be 1, got %.15g", sum);
+        aps_pop(p, md);
         size_t n, ma;
         const cJSON *a = aps_arr_member(p, o, "normal", REQ, 1, FA_MAX_AERO, &n, &ma);
         if (a) {

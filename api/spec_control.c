@@ -1,4 +1,5 @@
-/* Spec section `control`: gains, filter, actuator, limits, sensors. */
+/* Spec section `control`: gains, filter, actuator, limits, sensors; `control.yaw`, the yaw
+ * plane's autopilot, each member the pitch plane's unless given (LOADS.md §1). */
 #include "spec_sections.h"
 
 #include <string.h>
@@ -12,7 +13,7 @@ static void filter_from_freq(double f, double zeta, double num[3], double den[2]
     den[1] = 2.0 * zeta * w;
 }
 
-static void echo_filter_default(aps_ctx *p, cJSON *e, const fa_spec *s)
+static void echo_filter_default(aps_ctx *p, cJSON *e, const fa_autopilot *s)
 {
     /* show the default as frequency/damping when that form reproduces it exactly */
     if (s->filter_num[1] == 0 && s->filter_num[2] == 0 && s->filter_num[0] == s->filter_den[0] &&
@@ -35,7 +36,7 @@ static void echo_filter_default(aps_ctx *p, cJSON *e, const fa_spec *s)
     aps_echo_add(p, o, "denominator", cJSON_CreateDoubleArray(s->filter_den, 2));
 }
 
-static void parse_filter(aps_ctx *p, const cJSON *c, cJSON *ec, fa_spec *s)
+static void parse_filter(aps_ctx *p, const cJSON *c, cJSON *ec, fa_autopilot *s)
 {
     static const char *const keys[] = {"frequency", "damping", "numerator", "denominator", NULL};
     size_t m;
@@ -69,42 +70,80 @@ static void parse_filter(aps_ctx *p, const cJSON *c, cJSON *ec, fa_spec *s)
     aps_pop(p, m);
 }
 
+/* The gains, filter, actuator and limits of one plane into ap, whose values on entry are the
+ * defaults; gains_req: the gains are required (the pitch plane), else absent ones keep ap's
+ * and echo the JSON they came from (gains_from, the pitch plane's control object). */
+static void parse_autopilot(aps_ctx *p, const cJSON *c, cJSON *ec, fa_autopilot *ap,
+                            int gains_req, const cJSON *gains_from)
+{
+    static const char *const akeys[] = {"tau", "omega", "damping", NULL};
+    static const char *const gk[3] = {"gain_attitude", "gain_rate", "gain_integral"};
+    fa_sched *gs[3] = {&ap->gain_a, &ap->gain_r, &ap->gain_i};
+    for (int i = 0; i < 3; i++) {
+        if (!gains_req && !aps_get(c, gk[i])) {
+            const cJSON *src = aps_get(gains_from, gk[i]);
+            if (src) aps_echo_ref(p, ec, gk[i], src);
+            else aps_echo_num(p, ec, gk[i], 0);
+            continue;
+        }
+        aps_sched_member(p, c, ec, gk[i], gains_req && i < 2 ? REQ : OPT, 0, "time", "value",
+                         R_ANY, R_NONNEG, gs[i]);
+    }
+    parse_filter(p, c, ec, ap);
+    size_t ma;
+    const cJSON *a = aps_obj_member(p, c, "actuator", OPT, akeys, &ma);
+    cJSON *ea = aps_echo_obj(p, ec, "actuator");
+    aps_num_member(p, a, ea, "tau", OPT, ap->actuator_tau, R_POS, 1, &ap->actuator_tau);
+    aps_num_member(p, a, ea, "omega", OPT, ap->actuator_omega, R_POS, 1, &ap->actuator_omega);
+    aps_num_member(p, a, ea, "damping", OPT, ap->actuator_zeta, R_POS, 1, &ap->actuator_zeta);
+    aps_pop(p, ma);
+    aps_num_member(p, c, ec, "delta_max", OPT, ap->delta_max, R_POS, FA_DEG, &ap->delta_max);
+    aps_num_member(p, c, ec, "delta_rate_max", OPT, ap->delta_rate_max, R_NONNEG, FA_DEG,
+                   &ap->delta_rate_max);
+}
+
 void aps_parse_control(aps_ctx *p, const cJSON *root, cJSON *echo, fa_spec *s)
 {
     static const char *const keys[] = {"enabled", "gain_attitude", "gain_rate", "gain_integral",
                                        "filter", "actuator", "delta_max", "delta_rate_max",
                                        "attitude_sensor_station", "rate_sensor_station",
-                                       "command_rate_feedforward", NULL};
-    static const char *const akeys[] = {"tau", "omega", "damping", NULL};
+                                       "command_rate_feedforward", "yaw", NULL};
+    static const char *const ykeys[] = {"gain_attitude", "gain_rate", "gain_integral", "filter",
+                                        "actuator", "delta_max", "delta_rate_max", NULL};
     size_t m;
     const cJSON *c = aps_obj_member(p, root, "control", REQ, keys, &m);
     if (c) {
         cJSON *ec = aps_echo_obj(p, echo, "control");
         aps_bool_member(p, c, ec, "enabled", s->control_on, &s->control_on);
-        aps_sched_member(p, c, ec, "gain_attitude", REQ, 0, "time", "value", R_ANY, R_NONNEG,
-                         &s->gain_a);
-        aps_sched_member(p, c, ec, "gain_rate", REQ, 0, "time", "value", R_ANY, R_NONNEG,
-                         &s->gain_r);
-        aps_sched_member(p, c, ec, "gain_integral", OPT, 0, "time", "value", R_ANY, R_NONNEG,
-                         &s->gain_i);
-        parse_filter(p, c, ec, s);
-        size_t ma;
-        const cJSON *a = aps_obj_member(p, c, "actuator", OPT, akeys, &ma);
-        cJSON *ea = aps_echo_obj(p, ec, "actuator");
-        aps_num_member(p, a, ea, "tau", OPT, s->actuator_tau, R_POS, 1, &s->actuator_tau);
-        aps_num_member(p, a, ea, "omega", OPT, s->actuator_omega, R_POS, 1, &s->actuator_omega);
-        aps_num_member(p, a, ea, "damping", OPT, s->actuator_zeta, R_POS, 1, &s->actuator_zeta);
-        aps_pop(p, ma);
-        aps_num_member(p, c, ec, "delta_max", OPT, s->delta_max, R_POS, FA_DEG, &s->delta_max);
-        aps_num_member(p, c, ec, "delta_rate_max", OPT, s->delta_rate_max, R_NONNEG, FA_DEG,
-                       &s->delta_rate_max);
+        fa_autopilot ap;
+        fa_spec_autopilot(s, FA_PLANE_PITCH, &ap);
+        parse_autopilot(p, c, ec, &ap, 1, NULL);
+        s->gain_a = ap.gain_a;
+        s->gain_r = ap.gain_r;
+        s->gain_i = ap.gain_i;
+        memcpy(s->filter_num, ap.filter_num, sizeof s->filter_num);
+        memcpy(s->filter_den, ap.filter_den, sizeof s->filter_den);
+        s->actuator_tau = ap.actuator_tau;
+        s->actuator_omega = ap.actuator_omega;
+        s->actuator_zeta = ap.actuator_zeta;
+        s->delta_max = ap.delta_max;
+        s->delta_rate_max = ap.delta_rate_max;
         aps_num_member(p, c, ec, "attitude_sensor_station", REQ, 0, R_STATION, 1,
                        &s->sensor_attitude_station);
         aps_num_member(p, c, ec, "rate_sensor_station", REQ, 0, R_STATION, 1,
                        &s->sensor_rate_station);
         aps_bool_member(p, c, ec, "command_rate_feedforward", s->command_rate_feedforward,
                         &s->command_rate_feedforward);
+        size_t my;
+        const cJSON *y = aps_obj_member(p, c, "yaw", OPT, ykeys, &my);
+        if (y) {
+            /* the yaw plane's: the pitch plane's where not given (same sensors) */
+            cJSON *ey = aps_echo_obj(p, ec, "yaw");
+            parse_autopilot(p, y, ey, &ap, 0, c);
+            s->yaw_control = ap;
+            s->yaw_control_given = 1;
+        }
+        aps_pop(p, my);
     }
     aps_pop(p, m);
 }
-

@@ -18,6 +18,7 @@
  *   spec_trajectory.c  trajectory (pitch program)
  *   spec_wind.c        wind (tables or csv)
  *   spec_run.c         integration, outputs, model (how the flight is run and reported)
+ *   spec_allowables.c  allowables (factor of safety, line loads, moments, limits, window)
  */
 #include "spec_sections.h"
 
@@ -27,7 +28,8 @@
 int api_job_parse(const char *json, size_t len, api_job **out, api_issues *issues)
 {
     static const char *const keys[] = {"name", "units", "vehicle", "control", "trajectory",
-                                       "wind", "integration", "outputs", "model", NULL};
+                                       "wind", "integration", "outputs", "model",
+                                       "allowables", NULL};
     static const char *const units[] = {"US", "SI", NULL};
     if (out) *out = NULL;
     api_issues local;
@@ -75,6 +77,7 @@ int api_job_parse(const char *json, size_t len, api_job **out, api_issues *issue
         aps_parse_integration(&p, root, echo, s);
         aps_parse_outputs(&p, root, echo, s);
         aps_parse_model(&p, root, echo, s);
+        aps_parse_allowables(&p, root, echo, s);
     }
 
     int rc = FA_OK;

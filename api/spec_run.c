@@ -66,7 +66,7 @@ void aps_parse_model(aps_ctx *p, const cJSON *root, cJSON *echo, fa_spec *s)
     static const char *const keys[] = {"equations", "aero_pitch_damping", "thrust_follower",
                                        "tail_wags_dog", "slosh_couple", "gravity", "aerodynamics",
                                        "thrust", "inverse_square_gravity", "frozen",
-                                       "nominal_mach", NULL};
+                                       "nominal_mach", "pitch_only", NULL};
     static const char *const eqs[] = {"baseline", "full", NULL};
     size_t m;
     const cJSON *o = aps_obj_member(p, root, "model", OPT, keys, &m);
@@ -84,6 +84,7 @@ void aps_parse_model(aps_ctx *p, const cJSON *root, cJSON *echo, fa_spec *s)
     aps_bool_member(p, o, eo, "inverse_square_gravity", s->gravity_inverse_square,
                     &s->gravity_inverse_square);
     aps_bool_member(p, o, eo, "frozen", s->frozen, &s->frozen);
+    aps_bool_member(p, o, eo, "pitch_only", s->pitch_only, &s->pitch_only);
     if (o && aps_get(o, "nominal_mach")) {
         if (aps_table_member(p, o, eo, "nominal_mach", REQ, "time", "mach", 1, API_MAX_TABLE, R_ANY,
                              R_NONNEG, 1, 1, &s->nominal_mach_table))

@@ -17,6 +17,7 @@ void aps_parse_wind(aps_ctx *p, const cJSON *root, cJSON *echo, fa_spec *s);
 void aps_parse_integration(aps_ctx *p, const cJSON *root, cJSON *echo, fa_spec *s);
 void aps_parse_outputs(aps_ctx *p, const cJSON *root, cJSON *echo, fa_spec *s);
 void aps_parse_model(aps_ctx *p, const cJSON *root, cJSON *echo, fa_spec *s);
+void aps_parse_allowables(aps_ctx *p, const cJSON *root, cJSON *echo, fa_spec *s);
 
 
 #endif

@@ -73,7 +73,8 @@ static void parse_points(aps_ctx *p, const cJSON *v, cJSON *ev, fa_spec *s)
 static void parse_tanks(aps_ctx *p, const cJSON *v, cJSON *ev, fa_spec *s)
 {
     static const char *const keys[] = {"name", "bottom", "radius", "density", "propellant_mass",
-                                       "flow_fraction", "slosh", "slosh_damping", NULL};
+                                       "flow_fraction", "slosh", "slosh_damping", "top",
+                                       "ullage_pressure", NULL};
     size_t n, m;
     const cJSON *a = aps_arr_member(p, v, "tanks", OPT, 0, FA_MAX_SLOSH, &n, &m);
     cJSON *ea = aps_echo_arr(p, ev, "tanks");
@@ -104,6 +105,12 @@ static void parse_tanks(aps_ctx *p, const cJSON *v, cJSON *ev, fa_spec *s)
                 aps_bool_member(p, c, ec, "slosh", 1, &k->slosh);
                 aps_num_member(p, c, ec, "slosh_damping", OPT, FA_DEFAULT_SLOSH_DAMPING, R_DAMP, 1,
                                &k->slosh_damping);
+                /* for the line loads (LOADS.md §3); absent: no pressure, not echoed */
+                if (aps_get(c, "top"))
+                    aps_num_member(p, c, ec, "top", REQ, 0, R_STATION, 1, &k->top);
+                if (aps_get(c, "ullage_pressure"))
+                    aps_sched_member(p, c, ec, "ullage_pressure", REQ, 0, "time", "value", R_ANY,
+                                     R_NONNEG, &k->ullage_pressure);
             }
             aps_pop(p, mi);
         }

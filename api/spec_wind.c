@@ -1,10 +1,27 @@
-/* Spec section `wind`: altitude tables (headwind, or speed + direction) or csv text. */
+/* Spec section `wind`: altitude tables (headwind, or speed + direction) or csv text.  Speed
+ * and direction give both components (WINDS.md §1): the headwind W cos(dir - A) and the
+ * crosswind W sin(dir - A), positive blowing from the right of the flight toward its left,
+ * which the yaw plane flies; a headwind alone has no crosswind. */
 #include "spec_sections.h"
 
 #include <stdlib.h>
 static double head_of(double speed, double dir_rad, double az_rad)
 {
     return speed * cos(dir_rad - az_rad);
+}
+
+static double cross_of(double speed, double dir_rad, double az_rad)
+{
+    return speed * sin(dir_rad - az_rad);
+}
+
+/* The crosswind of n levels of speed and direction (radians) into job memory. */
+static double *crosswind(aps_ctx *p, const double *speed, const double *dir_rad, double az,
+                         size_t n)
+{
+    double *c = aps_alloc(p, n, sizeof *c);
+    for (size_t i = 0; c && i < n; i++) c[i] = cross_of(speed[i], dir_rad[i], az);
+    return c;
 }
 
 void aps_parse_wind(aps_ctx *p, const cJSON *root, cJSON *echo, fa_spec *s)
@@ -42,7 +59,7 @@ void aps_parse_wind(aps_ctx *p, const cJSON *root, cJSON *echo, fa_spec *s)
         have_az = aps_num_member(p, w, ew, "flight_azimuth", f_speed ? REQ : OPT, 0, R_ANY, FA_DEG,
                                  &az);
     }
-    double *alt = NULL, *head = NULL;
+    double *alt = NULL, *head = NULL, *cross = NULL;
     size_t n = 0;
     if (f_csv) {
         if (aps_get(w, "altitude")) {
@@ -77,9 +94,11 @@ void aps_parse_wind(aps_ctx *p, const cJSON *root, cJSON *echo, fa_spec *s)
             if (rc == FA_ENOMEM) p->oom = 1;
             if (rc == FA_OK) {
                 if (!hd) {
+                    for (size_t i = 0; i < nn; i++) dir[i] *= FA_DEG;
+                    cross = crosswind(p, sp, dir, az, nn);
                     hd = sp;
                     sp = NULL;
-                    for (size_t i = 0; i < nn; i++) hd[i] = head_of(hd[i], dir[i] * FA_DEG, az);
+                    for (size_t i = 0; i < nn; i++) hd[i] = head_of(hd[i], dir[i], az);
                 }
                 alt = aps_job_adopt(p->job, a);
                 head = aps_job_adopt(p->job, hd);
@@ -113,17 +132,19 @@ void aps_parse_wind(aps_ctx *p, const cJSON *root, cJSON *echo, fa_spec *s)
             if (ok && okd) okd = aps_same_len(p, "direction", nd, "altitude", na);
             ok &= oks & okd & have_az;
             if (ok) {
+                cross = crosswind(p, sp, dir, az, na);
                 head = sp; /* derived in place: speed array becomes the headwind */
                 for (size_t i = 0; i < na; i++) head[i] = head_of(sp[i], dir[i], az);
             }
         }
-        if (!ok) alt = head = NULL;
+        if (!ok) alt = head = cross = NULL;
         n = na;
     }
     if (alt && head) {
         s->wind.n = n;
         s->wind.x = alt;
         s->wind.y = head;
+        if (cross) s->crosswind = (fa_table){n, alt, cross};
     }
     aps_pop(p, m);
 }

@@ -1,18 +1,25 @@
-/* Equations of motion: MODEL.md §6.3 (baseline) and §6.2 (full).  One evaluation is a
- * sequence of named steps, each a static function below, in this order:
+/* Equations of motion: MODEL.md §6.3 (baseline) and §6.2 (full), in one or two planes
+ * (LOADS.md §1).  One evaluation is a sequence of named steps, each a static function below,
+ * in this order:
  *   table time  -> the time row, mass totals and (baseline) the factored mass matrix, cached
  *                  per table time (tables_at)
- *   state       -> the state vector unpacked (unpack)
- *   air data    -> atmosphere, wind, airspeed, dynamic pressure, Mach, angle of attack
- *   forces      -> aerodynamics (§5.1), thrust, gimbal and engine inertia (§5.3), gravity,
- *                  the generalized forces of the modes and the slosh masses
- *   solve       -> the accelerations: the baseline right-hand side with the cached factor,
- *                  or the full equations with their state-dependent matrix
- *   derivatives -> kinematics, elastic and slosh rates, sensors, autopilot, actuator (§7)
- * The mass matrix is assembled in one place (mass_block) for both equation sets.  Forces are
- * grouped per plane (eom_plane: the pitch plane today), so a second plane is a second
- * instance of the same steps.  Everything is static inline: one evaluation is one function
- * after compilation, as fast as the single long function it replaces. */
+ *   state       -> the state vector unpacked (unpack): the trajectory and each plane's block
+ *   air data    -> atmosphere, winds, airspeed, dynamic pressure, Mach (from the trajectory
+ *                  plane), each plane's air-relative angle (alpha, beta)
+ *   forces      -> the axial force and thrust (shared), then per plane: aerodynamics (§5.1),
+ *                  gimbal side force and engine inertia (§5.3), the modal forces
+ *   solve       -> per plane, the accelerations: the baseline right-hand side with the cached
+ *                  factor (both planes have the same mass matrix), or the full equations
+ *                  (pitch plane only) with their state-dependent matrix
+ *   derivatives -> kinematics (trajectory plane), per plane the elastic and slosh rates,
+ *                  sensors, autopilot, actuator (§7)
+ * The two planes run the same functions on their own blocks with plane-specific inputs: the
+ * wind component (headwind or crosswind), gravity (normal component cos theta in pitch, none
+ * in yaw), the attitude command (the pitch program, or 0 in yaw), the autopilot.  The
+ * trajectory (altitude, speed, q, Mach, thrust, mass) is the pitch plane's: the yaw plane
+ * does not act back on it (LOADS.md §1: cross-coupling neglected), so a flight's pitch plane
+ * is the same, to the last bit, with or without the yaw plane.  Everything is static inline:
+ * one evaluation is one function after compilation. */
 #include "internal.h"
 
 #include <math.h>
@@ -122,41 +129,64 @@ static inline int tables_at(fa_eom *w, double tw)
 
 /* ---- step: state ------------------------------------------------------------------------ */
 
+/* One plane's block of the state. */
 typedef struct {
-    double h, vx, vy, th, thd;  /* altitude, body-axis velocities, attitude and its rate */
-    double cth, sth;
+    double vy, th, thd;         /* lateral velocity (body axes), attitude and its rate */
+    double gc;                  /* gravity's direction cosine normal to the axis (pitch:
+                                   cos theta; yaw: 0, gravity lies in the trajectory plane) */
     const double *q, *qd;       /* [n] modal coordinates and rates */
     const double *z, *zd;       /* [m] slosh coordinates and rates */
+    double xf1, xf2, xi;        /* filter and integrator */
     double dl, dld, dldd;       /* gimbal angle and its first two rates */
+} eom_plane_state;
+
+typedef struct {
+    double h, vx;               /* altitude, axial velocity */
+    double cth, sth;            /* of the trajectory-plane attitude theta */
+    size_t np;                  /* planes flown */
+    eom_plane_state p[FA_PLANES];
 } eom_state;
+
+static inline void unpack_plane(const fa_plane_layout *P, const double *y, eom_plane_state *ps)
+{
+    ps->vy = y[P->vy];
+    ps->th = y[P->th];
+    ps->thd = y[P->thd];
+    ps->q = y + P->q;
+    ps->qd = y + P->qdot;
+    ps->z = y + P->zeta;
+    ps->zd = y + P->zetadot;
+    ps->xf1 = y[P->xf1];
+    ps->xf2 = y[P->xf2];
+    ps->xi = y[P->xi];
+    ps->dl = y[P->delta];
+    ps->dld = y[P->deltadot];
+    ps->dldd = y[P->deltaddot];
+}
 
 static inline void unpack(const fa_layout *L, const double *y, eom_state *st)
 {
-    st->th = y[FA_Y_THETA];
-    st->thd = y[FA_Y_THETADOT];
     st->vx = y[FA_Y_VX];
-    st->vy = y[FA_Y_VY];
     st->h = y[FA_Y_H];
-    st->cth = cos(st->th);
-    st->sth = sin(st->th);
-    st->q = y + L->q;
-    st->qd = y + L->qdot;
-    st->z = y + L->zeta;
-    st->zd = y + L->zetadot;
-    st->dl = y[L->delta];
-    st->dld = y[L->deltadot];
-    st->dldd = y[L->deltaddot];
+    st->np = L->n_planes;
+    unpack_plane(&L->plane[FA_PLANE_PITCH], y, &st->p[FA_PLANE_PITCH]);
+    for (size_t pl = 1; pl < st->np; pl++) unpack_plane(&L->plane[pl], y, &st->p[pl]);
+    st->cth = cos(st->p[FA_PLANE_PITCH].th);
+    st->sth = sin(st->p[FA_PLANE_PITCH].th);
+    st->p[FA_PLANE_PITCH].gc = st->cth;
+    if (st->np > 1) st->p[FA_PLANE_YAW].gc = 0.0;
 }
 
 /* ---- step: air data --------------------------------------------------------------------- */
 
 typedef struct {
     fa_atmos at;
-    double wind;       /* headwind at the altitude */
-    double vmw;        /* airspeed (velocity minus wind) */
-    double rho;        /* density acting on the vehicle (0 with aerodynamics off) */
+    double wind[FA_PLANES]; /* headwind, crosswind at the altitude */
+    double ux;              /* air-relative velocity along the axis */
+    double vmw;             /* airspeed (velocity minus wind), trajectory plane */
+    double rho;             /* density acting on the vehicle (0 with aerodynamics off) */
     double qbar, mach;
-    double alpha_r;    /* air-relative angle of attack of the rigid body */
+    double angle[FA_PLANES];/* air-relative rigid-body angle: alpha (pitch), beta (yaw) */
 } eom_air;
 
 static inline void air_data(fa_eom *w, double t, const eom_state *st, eom_air *air)
@@ -165,19 +195,29 @@ static inline void air_data(fa_eom *w, double t, const eom_state *st, eom_air *a
     const fa_spec *s = m->spec;
     fa_atmosphere(s->frozen ? s->launch_altitude : st->h, m->units, &air->at);
     double vw = s->wind.n ? fa_table_eval(&s->wind, st->h, &w->hint_wind) : 0.0;
-    double ux = st->vx + vw * st->cth, uy = st->vy - vw * st->sth;
-    air->wind = vw;
+    double ux = st->vx + vw * st->cth, uy = st->p[FA_PLANE_PITCH].vy - vw * st->sth;
+    air->wind[FA_PLANE_PITCH] = vw;
+    air->ux = ux;
     air->vmw = sqrt(ux * ux + uy * uy);
     air->rho = s->aero_on ? air->at.density : 0.0;
     air->qbar = 0.5 * air->rho * air->vmw * air->vmw;
     air->mach = s->nominal_mach ? fa_table_eval(&s->nominal_mach_table, t, NULL)
                                 : air->vmw / air->at.speed_of_sound;
-    air->alpha_r = air->vmw > 0 ? atan2(-uy, ux) : 0.0;
+    air->angle[FA_PLANE_PITCH] = air->vmw > 0 ? atan2(-uy, ux) : 0.0;
+    if (st->np > 1) {
+        /* the crosswind blows along the yaw plane's lateral axis, which the yaw attitude
+           turns by psi (as the headwind's projection sin theta in pitch) */
+        const eom_plane_state *Y = &st->p[FA_PLANE_YAW];
+        double vc = s->crosswind.n ? fa_table_eval(&s->crosswind, st->h, &w->hint_cross) : 0.0;
+        double uz = Y->vy - vc * cos(Y->th);
+        air->wind[FA_PLANE_YAW] = vc;
+        air->angle[FA_PLANE_YAW] = air->vmw > 0 ? atan2(-uz, ux) : 0.0;
+    }
 }
 
 /* ---- step: forces ----------------------------------------------------------------------- */
 
-/* Forces and moments of one plane (the pitch plane), moments about the c.g. */
+/* Forces and moments of one plane, moments about the c.g. */
 typedef struct {
     double normal, moment;         /* aerodynamic normal force N and moment M_A */
     double Q[FA_MAX_MODES];        /* generalized forces of the modes (all sources) */
@@ -192,7 +232,8 @@ typedef struct {
     double fx_thrust;              /* thrust along the body axis */
     double fx, ax;                 /* axial force and acceleration */
     double g;                      /* gravity at the altitude */
-    eom_plane pitch;
+    double kk[FA_MAX_SLOSH], ck[FA_MAX_SLOSH]; /* slosh springs and dampers at ax */
+    eom_plane p[FA_PLANES];
 } eom_forces;
 
 /* The aerodynamic integrals at (tw, mach): bilinear in table time and Mach. */
@@ -225,16 +266,17 @@ static inline void aero_integrals(fa_eom *w, double tw, double mach, double *ar)
         ar[i] = c00 * a00[i] + c01 * a01[i] + c10 * a10[i] + c11 * a11[i];
 }
 
-/* Aerodynamic normal force, moment and modal forces (MODEL.md §5.1) from the integrals ar;
- * the axial force from the axial coefficient. */
+/* One plane's aerodynamic normal force, moment and modal forces (MODEL.md §5.1) from the
+ * integrals ar, at the plane's air-relative angle alpha_r. */
 static inline void aero_forces(const fa_model *m, const double *ar, const eom_air *air,
-                               const eom_state *st, double xcg, eom_forces *F)
+                               double alpha_r, const eom_plane_state *ps, double xcg,
+                               eom_plane *P)
 {
     const fa_spec *s = m->spec;
     const fa_aero_layout *A = &m->al;
     const size_t n = m->n_modes;
-    const double *q = st->q, *qd = st->qd;
-    double thd = st->thd, alpha_r = air->alpha_r, Sref = s->ref_area;
+    const double *q = ps->q, *qd = ps->qd;
+    double thd = ps->thd, Sref = s->ref_area;
     double qs = air->qbar * Sref;
     double hrv = s->aero_pitch_damping ? 0.5 * air->rho * air->vmw * Sref : 0.0; /* q S / V */
     double hrv_el = 0.5 * air->rho * air->vmw * Sref;
@@ -250,27 +292,23 @@ static inline void aero_forces(const fa_model *m, const double *ar, const eom_ai
         double Qi = qs * alpha_r * bi - hrv * thd * bxc;
         for (size_t j = 0; j < n; j++)
             Qi += qs * ar[A->d + i * n + j] * q[j] - hrv_el * ar[A->e + i * n + j] * qd[j];
-        F->pitch.Q[i] = Qi;
+        P->Q[i] = Qi;
     }
-    F->pitch.normal = N;
-    F->pitch.moment = MA;
-    F->axial = qs * (s->axial_coeff.n ? fa_table_eval(&s->axial_coeff, air->mach, NULL) : 0.0);
+    P->normal = N;
+    P->moment = MA;
 }
 
-/* Thrust, gimbal and engine inertia (MODEL.md §5.3); the totals, the axial acceleration,
- * gravity at the altitude, and the modal forces of the gimbal loads. */
-static inline void thrust_forces(fa_eom *w, double t, const eom_state *st, const eom_air *air,
-                                 const double *row, double M, double xcg, eom_forces *F)
+/* One plane's thrust side force, gimbal and engine inertia (MODEL.md §5.3) with its modal
+ * forces; returns the thrust along the body axis that this plane's deflections leave. */
+static inline double plane_thrust(const fa_model *m, const double *row,
+                                  const eom_plane_state *ps, double T, double Tc, double lc,
+                                  eom_plane *P)
 {
-    const fa_model *m = w->m;
     const fa_spec *s = m->spec;
     const fa_row_layout *rl = &m->rl;
     const size_t n = m->n_modes;
-    const double *q = st->q;
-    double dl = st->dl, dldd = st->dldd;
-    double T = fa_thrust(s, t, air->at.pressure, &w->hint_thrust);
-    double Tc = s->gimbaled_fraction * T;
-    double lc = xcg - s->gimbal_station;
+    const double *q = ps->q;
+    double dl = ps->dl, dldd = ps->dldd;
     double ug = 0;
     if (s->thrust_follower)
         for (size_t i = 0; i < n; i++) ug += row[rl->dphi_g + i] * q[i];
@@ -288,12 +326,6 @@ static inline void thrust_forces(fa_eom *w, double t, const eom_state *st, const
         fyE = -s->engine_mass * s->engine_cg_offset * dldd;
         ME = (m->ig + s->engine_mass * s->engine_cg_offset * lc) * dldd;
     }
-    eom_plane *P = &F->pitch;
-    F->thrust = T;
-    F->tc = Tc;
-    F->fx_thrust = fxT;
-    F->fx = fxT - F->axial;
-    F->ax = F->fx / M;
     P->fy_thrust = fyT;
     P->m_thrust = MT;
     P->fy_engine = fyE;
@@ -305,13 +337,7 @@ static inline void thrust_forces(fa_eom *w, double t, const eom_state *st, const
         if (s->tail_wags_dog) Qi += m->ig * row[rl->dphi_g + i] * dldd;
         P->Q[i] = Qi;
     }
-    double g = s->gravity_on ? m->g0 : 0.0;
-    if (g > 0 && s->gravity_inverse_square) {
-        double r0 = s->units == FA_UNITS_SI ? FA_EARTH_RADIUS_M : FA_EARTH_RADIUS_M / FA_FT;
-        double rr = r0 / (r0 + st->h);
-        g *= rr * rr;
-    }
-    F->g = g;
+    return fxT;
 }
 
 /* Slosh mass k's spring and damper at the axial acceleration ax (a tank's frequency scales
@@ -326,33 +352,70 @@ static inline void slosh_spring(const fa_model *m, const double *row, size_t k, 
     *ck = 2 * row[rl->sl_zeta + k] * mk * sqrt(w2);
 }
 
+/* Every force: the axial force, thrust and gravity (the trajectory plane's), then each
+ * plane's aerodynamics and gimbal loads, and the slosh springs at the axial acceleration. */
+static inline void forces(fa_eom *w, double t, double tw, const eom_state *st,
+                          const eom_air *air, const double *row, eom_forces *F)
+{
+    const fa_model *m = w->m;
+    const fa_spec *s = m->spec;
+    double ar[AERO_MAX];
+    aero_integrals(w, tw, air->mach, ar);
+    for (size_t pl = 0; pl < st->np; pl++)
+        aero_forces(m, ar, air, air->angle[pl], &st->p[pl], w->xcg, &F->p[pl]);
+    F->axial = air->qbar * s->ref_area *
+               (s->axial_coeff.n ? fa_table_eval(&s->axial_coeff, air->mach, NULL) : 0.0);
+    double T = fa_thrust(s, t, air->at.pressure, &w->hint_thrust);
+    double Tc = s->gimbaled_fraction * T;
+    double lc = w->xcg - s->gimbal_station;
+    /* the axial thrust is the trajectory plane's (the yaw deflection's cosine loss is of
+       second order and neglected with the other cross-couplings) */
+    double fxT = plane_thrust(m, row, &st->p[FA_PLANE_PITCH], T, Tc, lc, &F->p[FA_PLANE_PITCH]);
+    for (size_t pl = 1; pl < st->np; pl++) plane_thrust(m, row, &st->p[pl], T, Tc, lc, &F->p[pl]);
+    F->thrust = T;
+    F->tc = Tc;
+    F->fx_thrust = fxT;
+    F->fx = fxT - F->axial;
+    F->ax = F->fx / w->mass;
+    double g = s->gravity_on ? m->g0 : 0.0;
+    if (g > 0 && s->gravity_inverse_square) {
+        double r0 = s->units == FA_UNITS_SI ? FA_EARTH_RADIUS_M : FA_EARTH_RADIUS_M / FA_FT;
+        double rr = r0 / (r0 + st->h);
+        g *= rr * rr;
+    }
+    F->g = g;
+    for (size_t k = 0; k < m->n_slosh; k++) slosh_spring(m, row, k, F->ax, &F->kk[k], &F->ck[k]);
+}
+
 /* ---- step: solve ------------------------------------------------------------------------ */
 
-/* Baseline equations (MODEL.md §6.3): the right-hand side [Vy', theta'', q''[n], zeta''[m]]
- * solved with the cached factor into acc; the slosh forces and couples into aux. */
-static inline void solve_baseline(const fa_eom *w, const double *row, const eom_state *st,
-                                  const eom_forces *F, double *acc, fa_aux *aux)
+/* Baseline equations (MODEL.md §6.3) of one plane: the right-hand side [Vy', theta'', q''[n],
+ * zeta''[m]] solved with the cached factor into the plane's aux->acc; its slosh forces and
+ * couples into the plane's aux. */
+static inline void solve_baseline(const fa_eom *w, const double *row, double vx,
+                                  const eom_plane_state *ps, const eom_forces *F,
+                                  const eom_plane *P, fa_aux_plane *ap)
 {
     const fa_model *m = w->m;
     const fa_spec *s = m->spec;
     const fa_row_layout *rl = &m->rl;
     const size_t n = m->n_modes, ns = m->n_slosh;
     const size_t iy = 0, it = 1, iq = 2, iz = 2 + n;
-    const double *q = st->q, *qd = st->qd, *z = st->z, *zd = st->zd;
+    const double *q = ps->q, *qd = ps->qd, *z = ps->z, *zd = ps->zd;
+    double *acc = ap->acc;
     double M = w->mass, g = F->g, ax = F->ax;
-    double n0 = st->thd * st->vx + g * st->cth;
-    acc[iy] = F->pitch.fy - M * g * st->cth - M * st->thd * st->vx;
-    acc[it] = F->pitch.mcg;
+    double n0 = ps->thd * vx + g * ps->gc;
+    acc[iy] = P->fy - M * g * ps->gc - M * ps->thd * vx;
+    acc[it] = P->mcg;
     for (size_t i = 0; i < n; i++) {
         double om = row[rl->omega + i], zt = row[rl->zeta + i], Mi = row[rl->gmass + i];
-        acc[iq + i] = F->pitch.Q[i] - Mi * (2 * zt * om * qd[i] + om * om * q[i]);
+        acc[iq + i] = P->Q[i] - Mi * (2 * zt * om * qd[i] + om * om * q[i]);
     }
     for (size_t k = 0; k < ns; k++) {
-        double mk = row[rl->sl_mass + k], kk, ck;
-        slosh_spring(m, row, k, ax, &kk, &ck);
+        double mk = row[rl->sl_mass + k], kk = F->kk[k], ck = F->ck[k];
         double Ck = s->slosh_couple ? ax * mk * z[k] : 0.0;
-        aux->slosh_force[k] = kk * z[k] + ck * zd[k];
-        aux->slosh_couple[k] = Ck;
+        ap->slosh_force[k] = kk * z[k] + ck * zd[k];
+        ap->slosh_couple[k] = Ck;
         const double *ph = row + rl->sl_phi + k * n, *dph = row + rl->sl_dphi + k * n;
         acc[it] += Ck;
         acc[iz + k] = -ck * zd[k] - kk * z[k] - mk * n0;
@@ -361,22 +424,25 @@ static inline void solve_baseline(const fa_eom *w, const double *row, const eom_
     cholesky_solve(w->chol, acc, 2 + n + ns);
 }
 
-/* Full ("Lagrangian-consistent") equations, MODEL.md §6.2: the accelerations
- * [Vx', Vy', theta'', q'', zeta''] from the (3+n+m) kinetic-energy matrix, which depends on the
- * state through S_y = sum m_k y_k and the q_i.  No caching (state-dependent).  The slosh
- * stiffness uses a_x = F_x/M (the §6.3 value) to avoid an algebraic loop.  Writes Vx' to
- * *vxdot and the rest to acc [2+n+m]; the slosh forces and couples into aux (as baseline). */
+/* Full ("Lagrangian-consistent") equations of the pitch plane, MODEL.md §6.2: the
+ * accelerations [Vx', Vy', theta'', q'', zeta''] from the (3+n+m) kinetic-energy matrix,
+ * which depends on the state through S_y = sum m_k y_k and the q_i.  No caching
+ * (state-dependent).  The slosh stiffness uses a_x = F_x/M (the §6.3 value) to avoid an
+ * algebraic loop.  Writes Vx' to *vxdot and the rest to ap->acc [2+n+m]; the slosh forces and
+ * couples into ap (as baseline). */
 static inline int solve_full(const fa_eom *w, const double *row, const eom_state *st,
-                             const eom_forces *F, double *vxdot, double *acc, fa_aux *aux)
+                             const eom_forces *F, double *vxdot, fa_aux_plane *ap)
 {
     const fa_model *m = w->m;
     const fa_spec *s = m->spec;
     const fa_row_layout *rl = &m->rl;
     const size_t n = m->n_modes, ns = m->n_slosh, na = 3 + n + ns;
     const size_t ix = 0, iy = 1, it = 2, iq = 3, iz = 3 + n;
-    const double *q = st->q, *qd = st->qd, *z = st->z, *zd = st->zd;
+    const eom_plane_state *ps = &st->p[FA_PLANE_PITCH];
+    const eom_plane *P = &F->p[FA_PLANE_PITCH];
+    const double *q = ps->q, *qd = ps->qd, *z = ps->z, *zd = ps->zd;
     double M = w->mass, g = F->g, ax = F->ax;
-    double thd = st->thd, vx = st->vx, vy = st->vy;
+    double thd = ps->thd, vx = st->vx, vy = ps->vy;
     double cth = st->cth, sth = st->sth, n0 = thd * vx + g * cth;
     double A[(FA_MAX_ACC + 1) * (FA_MAX_ACC + 1)], b[FA_MAX_ACC + 1];
     mass_block(m, row, M, w->xcg, w->inertia, 1, na, A);
@@ -406,18 +472,17 @@ static inline int solve_full(const fa_eom *w, const double *row, const eom_state
     A[it * na + it] += Syy;
     A[it * na + it] += Mqq;
     b[ix] = F->fx - M * g * sth + M * thd * vy + 2 * thd * Syd;
-    b[iy] = F->pitch.fy - M * g * cth - M * thd * vx + thd * thd * Sy;
-    b[it] = F->pitch.mcg + (g * sth - thd * vy) * Sy - 2 * thd * (Syyd + Mqqd);
+    b[iy] = P->fy - M * g * cth - M * thd * vx + thd * thd * Sy;
+    b[it] = P->mcg + (g * sth - thd * vy) * Sy - 2 * thd * (Syyd + Mqqd);
     for (size_t i = 0; i < n; i++) {
         double Mi = row[rl->gmass + i], om = row[rl->omega + i], zt = row[rl->zeta + i];
-        b[iq + i] = F->pitch.Q[i] - Mi * (2 * zt * om * qd[i] + om * om * q[i]) +
+        b[iq + i] = P->Q[i] - Mi * (2 * zt * om * qd[i] + om * om * q[i]) +
                     thd * thd * Mi * q[i];
     }
     for (size_t k = 0; k < ns; k++) {
-        double mk = row[rl->sl_mass + k], kk, ck;
-        slosh_spring(m, row, k, ax, &kk, &ck);
-        aux->slosh_force[k] = kk * z[k] + ck * zd[k];
-        aux->slosh_couple[k] = s->slosh_couple ? ax * mk * z[k] : 0.0;
+        double mk = row[rl->sl_mass + k], kk = F->kk[k], ck = F->ck[k];
+        ap->slosh_force[k] = kk * z[k] + ck * zd[k];
+        ap->slosh_couple[k] = s->slosh_couple ? ax * mk * z[k] : 0.0;
         const double *ph = row + rl->sl_phi + k * n;
         b[iz + k] = -ck * zd[k] - kk * z[k] - mk * n0 + thd * thd * mk * yk[k];
         for (size_t i = 0; i < n; i++)
@@ -426,28 +491,34 @@ static inline int solve_full(const fa_eom *w, const double *row, const eom_state
     if (cholesky_factor(A, na)) return FA_ELINALG;
     cholesky_solve(A, b, na);
     *vxdot = b[0];
-    memcpy(acc, b + 1, (na - 1) * sizeof *acc);
+    memcpy(ap->acc, b + 1, (na - 1) * sizeof *ap->acc);
     return 0;
 }
 
 /* ---- step: derivatives ------------------------------------------------------------------ */
 
-/* Kinematics, the elastic and slosh rates from the accelerations acc. */
-static inline void rates(const fa_model *m, const double *row, const eom_state *st,
-                         double vxdot, const double *acc, double ax, double *dydt)
+/* Kinematics of the trajectory plane. */
+static inline void kinematics(const eom_state *st, double vxdot, double *dydt)
 {
-    const fa_layout *L = &m->lay;
+    const eom_plane_state *P = &st->p[FA_PLANE_PITCH];
+    dydt[FA_Y_R] = st->vx * st->cth - P->vy * st->sth;
+    dydt[FA_Y_H] = st->vx * st->sth + P->vy * st->cth;
+    dydt[FA_Y_VX] = vxdot;
+}
+
+/* One plane's rigid, elastic and slosh rates from its accelerations acc. */
+static inline void rates(const fa_model *m, const fa_plane_layout *L, const double *row,
+                         const eom_plane_state *ps, const double *acc, double ax,
+                         double *dydt)
+{
     const fa_row_layout *rl = &m->rl;
     const size_t n = m->n_modes, ns = m->n_slosh;
     const size_t iy = 0, it = 1, iq = 2, iz = 2 + n;
-    dydt[FA_Y_R] = st->vx * st->cth - st->vy * st->sth;
-    dydt[FA_Y_H] = st->vx * st->sth + st->vy * st->cth;
-    dydt[FA_Y_VX] = vxdot;
-    dydt[FA_Y_VY] = acc[iy];
-    dydt[FA_Y_THETA] = st->thd;
-    dydt[FA_Y_THETADOT] = acc[it];
+    dydt[L->vy] = acc[iy];
+    dydt[L->th] = ps->thd;
+    dydt[L->thd] = acc[it];
     for (size_t i = 0; i < n; i++) {
-        dydt[L->q + i] = st->qd[i];
+        dydt[L->q + i] = ps->qd[i];
         dydt[L->qdot + i] = acc[iq + i];
     }
     for (size_t k = 0; k < ns; k++) {
@@ -455,43 +526,40 @@ static inline void rates(const fa_model *m, const double *row, const eom_state *
            by a positive axial acceleration (not so in a coast): the coordinate then stays
            where it was (the result carries a warning) */
         int frozen = !(row[rl->sl_mass + k] > 0) || (m->slosh_scaled[k] && !(ax > 0));
-        dydt[L->zeta + k] = frozen ? 0.0 : st->zd[k];
+        dydt[L->zeta + k] = frozen ? 0.0 : ps->zd[k];
         dydt[L->zetadot + k] = frozen ? 0.0 : acc[iz + k];
     }
 }
 
-/* Sensors, autopilot (MODEL.md §7) and the third-order actuator (§7.3): their state rates;
- * returns the gimbal command, *thc and *thc_rate the attitude command. */
-static inline double control(fa_eom *w, double t, const double *y, const double *row,
-                             const eom_state *st, double *thc_out, double *thc_rate_out,
+/* One plane's sensors, autopilot (MODEL.md §7) and third-order actuator (§7.3): their state
+ * rates for the attitude command thc (rate thc_rate); returns the gimbal command. */
+static inline double control(const fa_model *m, const fa_autopilot *ap,
+                             const fa_plane_layout *L, double t, const double *row,
+                             const eom_plane_state *ps, double thc, double thc_rate,
                              double *dydt)
 {
-    const fa_model *m = w->m;
     const fa_spec *s = m->spec;
-    const fa_layout *L = &m->lay;
     const fa_row_layout *rl = &m->rl;
     const size_t n = m->n_modes;
-    double thc_rate = 0;
-    double thc = fa_theta_command(m, t, &thc_rate, &w->hint_pitch);
-    double ths = st->th, thds = st->thd;
+    double ths = ps->th, thds = ps->thd;
     for (size_t i = 0; i < n; i++) {
-        ths += row[rl->dphi_att + i] * st->q[i];
-        thds += row[rl->dphi_rate + i] * st->qd[i];
+        ths += row[rl->dphi_att + i] * ps->q[i];
+        thds += row[rl->dphi_rate + i] * ps->qd[i];
     }
-    double KA = fa_table_eval(&s->gain_a, t, NULL), KR = fa_table_eval(&s->gain_r, t, NULL);
-    double KI = s->gain_i.n ? fa_table_eval(&s->gain_i, t, NULL) : 0.0;
+    double KA = fa_table_eval(&ap->gain_a, t, NULL), KR = fa_table_eval(&ap->gain_r, t, NULL);
+    double KI = ap->gain_i.n ? fa_table_eval(&ap->gain_i, t, NULL) : 0.0;
     double thf = ths + KR * (thds - (s->command_rate_feedforward ? thc_rate : 0.0));
     double eps = thc - thf;
-    double xf1 = y[L->xf1], xf2 = y[L->xf2], xI = y[L->xi];
-    const double *nu = s->filter_num, *de = s->filter_den;
+    double xf1 = ps->xf1, xf2 = ps->xf2, xI = ps->xi;
+    const double *nu = ap->filter_num, *de = ap->filter_den;
     double yF = (nu[0] - nu[2] * de[0]) * xf1 + (nu[1] - nu[2] * de[1]) * xf2 + nu[2] * eps;
     double dc = 0;
     if (s->control_on) {
         double raw = KA * (yF + KI * xI);
         dc = raw;
         int sat = 0;
-        if (dc > s->delta_max) { dc = s->delta_max; sat = 1; }
-        if (dc < -s->delta_max) { dc = -s->delta_max; sat = 1; }
+        if (dc > ap->delta_max) { dc = ap->delta_max; sat = 1; }
+        if (dc < -ap->delta_max) { dc = -ap->delta_max; sat = 1; }
         dydt[L->xf1] = xf2;
         dydt[L->xf2] = -de[0] * xf1 - de[1] * xf2 + eps;
         /* anti-windup: freeze the integrator while saturated and pushing further */
@@ -500,61 +568,66 @@ static inline double control(fa_eom *w, double t, const double *y, const double 
         dydt[L->xf1] = dydt[L->xf2] = dydt[L->xi] = 0;
     }
     /* third-order actuator (MODEL.md §7.3) */
-    double dl = st->dl, dld = st->dld, dldd = st->dldd;
-    double ta = s->actuator_tau, wa = s->actuator_omega, za = s->actuator_zeta;
+    double dl = ps->dl, dld = ps->dld, dldd = ps->dldd;
+    double ta = ap->actuator_tau, wa = ap->actuator_omega, za = ap->actuator_zeta;
     double rate = dld;
-    if (s->delta_rate_max > 0) {
-        if (rate > s->delta_rate_max) rate = s->delta_rate_max;
-        if (rate < -s->delta_rate_max) rate = -s->delta_rate_max;
+    if (ap->delta_rate_max > 0) {
+        if (rate > ap->delta_rate_max) rate = ap->delta_rate_max;
+        if (rate < -ap->delta_rate_max) rate = -ap->delta_rate_max;
     }
     dydt[L->delta] = rate;
     dydt[L->deltadot] = dldd;
     dydt[L->deltaddot] = (wa * wa * (dc - dl) - (2 * za * wa + wa * wa * ta) * dld -
                           (1 + 2 * za * wa * ta) * dldd) / ta;
-    *thc_out = thc;
-    *thc_rate_out = thc_rate;
     return dc;
 }
 
 /* The evaluation's diagnostics (flight.c samples them, loads.c uses them). */
 static inline void diagnostics(const fa_eom *w, double tw, const eom_state *st,
-                               const eom_air *air, const eom_forces *F, double thc,
-                               double thc_rate, double dc, const double *dydt, fa_aux *aux)
+                               const eom_air *air, const eom_forces *F, const double *dydt,
+                               fa_aux *aux)
 {
-    double vx = st->vx, vy = st->vy, th = st->th;
+    double vx = st->vx;
+    const eom_plane_state *Pp = &st->p[FA_PLANE_PITCH];
+    double vy = Pp->vy, th = Pp->th;
     double vel = sqrt(vx * vx + vy * vy);
     /* on the pad the flight path is undefined: take it along the body (alpha = 0) */
     double gam = vel > 0 ? atan2(dydt[FA_Y_H], dydt[FA_Y_R]) : th;
     aux->tw = tw;
+    aux->n_planes = st->np;
     aux->mass = w->mass;
     aux->xcg = w->xcg;
     aux->inertia = w->inertia;
     aux->rho = air->at.density;
     aux->sound = air->at.speed_of_sound;
     aux->pressure = air->at.pressure;
-    aux->wind = air->wind;
     aux->vmw = air->vmw;
     aux->q = air->qbar;
     aux->mach = air->mach;
     aux->velocity = vel;
     aux->gamma = gam;
-    aux->alpha = th - gam;
-    aux->alpha_r = air->alpha_r;
-    aux->alpha_w = air->alpha_r - (th - gam);
-    aux->theta_c = thc;
-    aux->thetadot_c = thc_rate;
     aux->thrust = F->thrust;
     aux->tc = F->tc;
     aux->fx = F->fx;
-    aux->fy = F->pitch.fy;
-    aux->mcg = F->pitch.mcg;
+    aux->fx_thrust = F->fx_thrust;
     aux->ax = F->ax;
-    aux->normal = F->pitch.normal;
     aux->axial = F->axial;
-    aux->fy_thrust = F->pitch.fy_thrust;
-    aux->fy_engine = F->pitch.fy_engine;
-    aux->delta_c = dc;
-    aux->ny = aux->acc[0] + st->thd * vx + F->g * st->cth;
+    for (size_t pl = 0; pl < st->np; pl++) {
+        fa_aux_plane *ap = &aux->p[pl];
+        const eom_plane *P = &F->p[pl];
+        const eom_plane_state *ps = &st->p[pl];
+        ap->wind = air->wind[pl];
+        ap->alpha_r = air->angle[pl];
+        /* the rigid (inertial) angle: theta - gamma in pitch; in yaw the angle of the body
+           to the velocity, -atan2(Vz, Vx) (the same form: theta - gamma = -atan2(Vy, Vx)) */
+        ap->alpha = pl == FA_PLANE_PITCH ? th - gam : (vel > 0 ? atan2(-ps->vy, vx) : 0.0);
+        ap->fy = P->fy;
+        ap->mcg = P->mcg;
+        ap->normal = P->normal;
+        ap->fy_thrust = P->fy_thrust;
+        ap->fy_engine = P->fy_engine;
+        ap->ny = ap->acc[0] + ps->thd * vx + F->g * ps->gc;
+    }
 }
 
 /* ---- one evaluation --------------------------------------------------------------------- */
@@ -580,23 +653,31 @@ int fa_eom_eval(fa_eom *w, double t, const double *y, double *dydt, fa_aux *auxp
     unpack(&m->lay, y, &st);
     eom_air air;
     air_data(w, t, &st, &air);
-
     eom_forces F;
-    double ar[AERO_MAX];
-    aero_integrals(w, tw, air.mach, ar);
-    aero_forces(m, ar, &air, &st, w->xcg, &F);
-    thrust_forces(w, t, &st, &air, row, w->mass, w->xcg, &F);
+    forces(w, t, tw, &st, &air, row, &F);
 
-    double vxdot = st.thd * st.vy - F.g * st.sth + F.ax;
+    double vxdot = st.p[FA_PLANE_PITCH].thd * st.p[FA_PLANE_PITCH].vy - F.g * st.sth + F.ax;
     if (s->equations == FA_EQ_FULL) {
-        if (solve_full(w, row, &st, &F, &vxdot, aux->acc, aux)) return FA_ELINALG;
+        if (solve_full(w, row, &st, &F, &vxdot, &aux->p[FA_PLANE_PITCH])) return FA_ELINALG;
     } else {
-        solve_baseline(w, row, &st, &F, aux->acc, aux);
+        solve_baseline(w, row, st.vx, &st.p[FA_PLANE_PITCH], &F, &F.p[FA_PLANE_PITCH],
+                       &aux->p[FA_PLANE_PITCH]);
     }
-    rates(m, row, &st, vxdot, aux->acc, F.ax, dydt);
+    for (size_t pl = 1; pl < st.np; pl++) /* fa_spec_check: the full equations fly one plane */
+        solve_baseline(w, row, st.vx, &st.p[pl], &F, &F.p[pl], &aux->p[pl]);
+    kinematics(&st, vxdot, dydt);
 
-    double thc, thc_rate;
-    double dc = control(w, t, y, row, &st, &thc, &thc_rate, dydt);
-    if (auxp) diagnostics(w, tw, &st, &air, &F, thc, thc_rate, dc, dydt, aux);
+    double thc_rate = 0;
+    double thc = fa_theta_command(m, t, &thc_rate, &w->hint_pitch);
+    for (size_t pl = 0; pl < st.np; pl++) {
+        const fa_plane_layout *L = &m->lay.plane[pl];
+        rates(m, L, row, &st.p[pl], aux->p[pl].acc, F.ax, dydt);
+        /* the yaw plane holds the trajectory plane: its attitude command is 0 */
+        double c = pl == FA_PLANE_PITCH ? thc : 0.0, cr = pl == FA_PLANE_PITCH ? thc_rate : 0.0;
+        aux->p[pl].delta_c = control(m, &m->ap[pl], L, t, row, &st.p[pl], c, cr, dydt);
+        aux->p[pl].cmd = c;
+        aux->p[pl].cmd_rate = cr;
+    }
+    if (auxp) diagnostics(w, tw, &st, &air, &F, dydt, aux);
     return 0;
 }

@@ -190,6 +190,10 @@ typedef struct {
     double dt_max;     /* upper bound of the step */
     unsigned long max_steps; /* 0 = unlimited */
     int fixed_step;    /* nonzero: never adapt, always dt_initial (still lands on stops) */
+    size_t rms_split;  /* dopri5's RMS error norm: 0 = one RMS over every component; k > 0 =
+                          the RMS over [0, k) and over [k, dim) taken apart, the larger one
+                          controls the step (a block that stays exactly zero then leaves the
+                          norm of the other as it was; the max-norm steppers ignore it) */
 } fa_ode_opts;
 
 /* Defaults (fa_ode_opts_init) and the bound on rtol: above 10 % the error estimates of these
@@ -275,6 +279,9 @@ typedef struct {
     double flow_fraction; /* share of the engine mass flow drawn from this tank, 0..1 */
     double slosh_damping; /* damping ratio of the first slosh mode */
     int slosh;            /* nonzero: the first antisymmetric slosh mode is a DOF */
+    double top;           /* station of the tank's top (0 = the top of the liquid at t = 0) */
+    fa_sched ullage_pressure; /* vs time (n == 0: none): relieves the line loads over the
+                                 tank's length (LOADS.md §3) */
 } fa_tank;
 
 /* Given slosh masses (instead of tank-derived ones): tables in time. */
@@ -308,6 +315,57 @@ typedef struct {
     const double *shape;             /* [(nt * n_modes) * ns] */
     const double *slope;             /* [(nt * n_modes) * ns] */
 } fa_modes_given;
+
+/* The two planes of flight (LOADS.md §1): the trajectory (pitch) plane and the out-of-plane
+ * (yaw) plane.  The yaw plane's lateral axis points to the left of the flight direction, so a
+ * crosswind blowing from the right (WINDS.md §1: W sin(dir - A) > 0) drives it exactly as a
+ * headwind drives the pitch plane near the vertical: sideslip beta > 0, psi the rotation of
+ * the nose toward that axis. */
+typedef enum { FA_PLANE_PITCH = 0, FA_PLANE_YAW = 1, FA_PLANES = 2 } fa_plane;
+/* "pitch", "yaw"; "" for anything else. */
+const char *fa_plane_name(int plane);
+
+/* One plane's autopilot and actuator (MODEL.md §7.2-7.3). */
+typedef struct {
+    fa_sched gain_a;           /* K_A (rad/rad) vs time */
+    fa_sched gain_r;           /* K_R (s) */
+    fa_sched gain_i;           /* K_I (1/s); n == 0: none */
+    double filter_num[3];      /* n0, n1, n2 */
+    double filter_den[2];      /* d0, d1 */
+    double actuator_tau, actuator_omega, actuator_zeta;
+    double delta_max;          /* command limit (rad), > 0 */
+    double delta_rate_max;     /* rate limit (rad/s), 0 = none */
+} fa_autopilot;
+
+/* Shares of the axial aerodynamic force (LOADS.md §2): on the nose (spread uniformly over the
+ * nose cone), along the body aft of the nose (uniformly), and on the base (at x = 0). */
+enum { FA_AXIAL_NOSE = 0, FA_AXIAL_BODY = 1, FA_AXIAL_BASE = 2, FA_AXIAL_PARTS = 3 };
+
+/* Allowables (LOADS.md §3-5).  Station ranges [x0, x1] from the aft end; values in the spec's
+ * units (line loads force per length, moments force times length).  A value 0 = not given. */
+typedef struct {
+    double x0, x1;
+    double compression, tension; /* line-load allowables; 0 = none of that kind */
+} fa_line_allowable;
+typedef struct {
+    double x0, x1, value;        /* bending-moment allowable (resultant) */
+} fa_moment_allowable;
+typedef enum { FA_WINDOW_FLIGHT = 0, FA_WINDOW_TIME = 1, FA_WINDOW_MACH = 2 } fa_window_kind;
+typedef struct {
+    int given;                   /* nonzero: assess the flight (the verdict) */
+    double factor_of_safety;     /* on the structural allowables; > 0 */
+    size_t n_line;     const fa_line_allowable *line;
+    size_t n_moment;   const fa_moment_allowable *moment;
+    double gimbal;               /* rad: resultant gimbal deflection limit; 0 = delta_max */
+    double gimbal_rate;          /* rad/s: resultant actuator rate limit; 0 = the actuator's
+                                    rate limit when it has one, else none */
+    double q_alpha;              /* F/L2 * deg: limit of q times the total angle of attack;
+                                    0 = none */
+    fa_window_kind window;       /* assessment window: the whole flight, or [lo, hi] in time
+                                    (s) or Mach, both ends included */
+    double window_lo, window_hi;
+} fa_allowables;
+#define FA_DEFAULT_FACTOR_OF_SAFETY 1.4 /* ultimate on limit loads (LOADS.md §3, a choice) */
 
 typedef enum { FA_PITCH_TABLE = 0, FA_PITCH_ZERO_LIFT = 1 } fa_pitch_kind;
 typedef enum { FA_EQ_BASELINE = 0, FA_EQ_FULL = 1 } fa_equations;
@@ -347,6 +405,7 @@ typedef struct {
     /* aerodynamics */
     size_t n_aero;  const fa_aero_component *aero;
     fa_table axial_coeff;      /* C_A vs Mach */
+    double axial_share[FA_AXIAL_PARTS]; /* where the axial force acts (FA_AXIAL_*), sum 1 */
 
     /* control */
     fa_sched gain_a;           /* K_A (rad/rad) vs time */
@@ -360,6 +419,10 @@ typedef struct {
     double sensor_attitude_station, sensor_rate_station;
     int command_rate_feedforward;
     int control_on;            /* 0 = open loop (delta_c = 0) */
+    /* the yaw plane's autopilot and actuator: the pitch plane's (the fields above) unless
+       yaw_control_given (fa_spec_autopilot); same sensors, attitude command 0 */
+    int yaw_control_given;
+    fa_autopilot yaw_control;
 
     /* trajectory */
     double launch_altitude;
@@ -371,6 +434,10 @@ typedef struct {
 
     /* wind: in-plane headwind component vs altitude */
     fa_table wind;
+    /* out-of-plane (crosswind) component vs altitude, positive blowing from the right of the
+       flight direction toward its left (WINDS.md §1: W sin(dir - A)); n == 0: none.  The yaw
+       plane is flown when it is given (unless pitch_only) */
+    fa_table crosswind;
 
     /* model switches */
     fa_equations equations;
@@ -385,6 +452,7 @@ typedef struct {
     int nominal_mach;          /* paper mode: aero coefficients from a nominal Mach-time table */
     fa_table nominal_mach_table;
     int frozen;                /* freeze mass/modal/atmosphere tables at t = 0 (tests) */
+    int pitch_only;            /* fly the pitch plane alone even with a crosswind */
 
     /* initial conditions beyond the pad (tests): optional, length = state dim or NULL */
     const double *initial_state;
@@ -401,10 +469,19 @@ typedef struct {
     int envelope;              /* compute the max/min envelope along the vehicle */
     int compare_rigid;         /* also fly the same flight rigid (no modes, no slosh) and report
                                   its station peaks beside the flexible ones */
+
+    /* assessment: allowables, margins, verdict (given == 0: none) */
+    fa_allowables allowables;
 } fa_spec;
 
 /* Fill every field with the engine's defaults (no vehicle: arrays empty). */
 void fa_spec_init(fa_spec *s);
+/* The autopilot of a plane (FA_PLANE_*) as flown: the pitch plane's from the control fields,
+ * the yaw plane's from yaw_control when given, else the pitch plane's. */
+void fa_spec_autopilot(const fa_spec *s, int plane, fa_autopilot *out);
+/* Nonzero when the flight flies the yaw plane: a crosswind is given, or an initial state of
+ * both planes' length (fa_layout_init_planes), and not pitch_only. */
+int fa_spec_flies_yaw(const fa_spec *s, size_t n_modes, size_t n_slosh);
 /* Defaults that belong to parts of a vehicle, which fa_spec_init cannot hold (it has none):
  * the number of beam modes when a structure is given, a tank's slosh damping ratio. */
 #define FA_DEFAULT_BEAM_MODES 3
@@ -425,11 +502,25 @@ enum {
     FA_Y_R = 0, FA_Y_H = 1, FA_Y_VX = 2, FA_Y_VY = 3, FA_Y_THETA = 4, FA_Y_THETADOT = 5,
     FA_Y_ELASTIC = 6 /* then q[n], qdot[n], zeta[m], zetadot[m], xf1, xf2, xI, d, dd, ddd */
 };
+/* One plane's block: lateral velocity, attitude and rate, then q[n], qdot[n], zeta[m],
+ * zetadot[m], the filter, integrator and actuator states. */
+typedef struct {
+    size_t vy, th, thd;
+    size_t q, qdot, zeta, zetadot, xf1, xf2, xi, delta, deltadot, deltaddot;
+} fa_plane_layout;
 typedef struct {
     size_t n_modes, n_slosh, dim;
-    size_t q, qdot, zeta, zetadot, xf1, xf2, xi, delta, deltadot, deltaddot;
+    size_t q, qdot, zeta, zetadot, xf1, xf2, xi, delta, deltadot, deltaddot; /* pitch plane */
+    size_t n_planes;           /* 1, or 2 with the yaw plane */
+    size_t pitch_dim;          /* the states [0, pitch_dim) are the trajectory and the pitch
+                                  plane; the yaw plane's block follows */
+    fa_plane_layout plane[FA_PLANES];
 } fa_layout;
+/* The pitch plane alone (dim = 12 + 2 n + 2 m): the layout of MODEL.md §2. */
 void fa_layout_init(fa_layout *l, size_t n_modes, size_t n_slosh);
+/* n_planes 1 (as fa_layout_init) or 2: the yaw block [vz, psi, psi-dot, q[n], qdot[n],
+ * zeta[m], zetadot[m], xf1, xf2, xI, d, dd, ddd] after the pitch plane's states. */
+void fa_layout_init_planes(fa_layout *l, size_t n_modes, size_t n_slosh, size_t n_planes);
 
 /* ---------------------------------------------------------------------------------------- */
 /* Result: columnar histories sampled every output_interval, summary, solver stats.          */
@@ -462,7 +553,17 @@ void fa_layout_init(fa_layout *l, size_t n_modes, size_t n_slosh);
     X(FA_H_AXIAL_ACCEL, "axial_acceleration", "L/s2")              \
     X(FA_H_NORMAL_FORCE, "normal_force", "F")                      \
     X(FA_H_VX, "axial_velocity", "L/s")                            \
-    X(FA_H_VY, "lateral_velocity", "L/s")
+    X(FA_H_VY, "lateral_velocity", "L/s")                          \
+    X(FA_H_CROSSWIND, "crosswind", "L/s")                          \
+    X(FA_H_BETA, "beta", "deg")     /* air-relative sideslip */    \
+    X(FA_H_PSI, "psi", "deg")       /* yaw attitude */             \
+    X(FA_H_PSIDOT, "psi_rate", "deg/s")                            \
+    X(FA_H_VZ, "lateral_velocity_yaw", "L/s")                      \
+    X(FA_H_DELTA_YAW, "delta_yaw", "deg")                          \
+    X(FA_H_DELTA_YAW_CMD, "delta_yaw_command", "deg")              \
+    X(FA_H_DELTA_TOTAL, "delta_total", "deg") /* hypot of both planes */ \
+    X(FA_H_ALPHA_TOTAL, "alpha_total", "deg") /* tan^2 = tan^2 alpha + tan^2 beta */ \
+    X(FA_H_Q_ALPHA, "q_alpha", "F/L2*deg")
 
 typedef enum {
 #define FA_X_ENUM(id, name, unit) id,
@@ -491,6 +592,87 @@ typedef struct {
     double value, time, mach, altitude;
 } fa_peak;
 
+/* ---- assessment (LOADS.md §3-5) ---------------------------------------------------------- */
+
+/* Criteria of the verdict (names as in the result document). */
+#define FA_CRITERION_LIST(X)                                                                  \
+    X(FA_CRIT_LINE_COMPRESSION, "line_load_compression")                                     \
+    X(FA_CRIT_LINE_TENSION, "line_load_tension")                                             \
+    X(FA_CRIT_BENDING, "bending_moment")                                                     \
+    X(FA_CRIT_GIMBAL, "gimbal")                                                              \
+    X(FA_CRIT_SATURATION, "gimbal_saturation")                                               \
+    X(FA_CRIT_GIMBAL_RATE, "gimbal_rate")                                                    \
+    X(FA_CRIT_Q_ALPHA, "q_alpha")                                                            \
+    X(FA_CRIT_FLIGHT, "flight")                                                              \
+    X(FA_CRIT_WIND_TABLE, "wind_table")
+typedef enum {
+#define FA_X_ENUM(id, name) id,
+    FA_CRITERION_LIST(FA_X_ENUM)
+#undef FA_X_ENUM
+    FA_CRIT_COUNT
+} fa_criterion;
+/* The criterion's name; "" for anything else. */
+const char *fa_criterion_name(int criterion);
+
+/* Line loads of a cylindrical shell of radius r > 0 (LOADS.md §3, force per unit
+ * circumference): axial compression N (positive in compression), resultant bending moment M,
+ * internal pressure p.  *nc = N/(2 pi r) + |M|/(pi r^2) - p r/2 (compression side),
+ * *nt = |M|/(pi r^2) - N/(2 pi r) + p r/2 (tension side). */
+void fa_line_loads(double N, double M, double p, double r, double *nc, double *nt);
+/* Margin of safety allowable / (fs applied) - 1 (LOADS.md §3); +INFINITY when applied <= 0
+ * (the structure is not loaded that way). */
+double fa_margin_of_safety(double allowable, double fs, double applied);
+
+/* A minimum margin: where, when and of what.  margin is +INFINITY when no allowable there is
+ * loaded, NaN when no allowable covers the station (then the rest is NaN or -1). */
+typedef struct {
+    double station;
+    double margin;
+    double time;
+    int plane;         /* FA_PLANE_*: the plane whose component dominates the resultant then */
+    int criterion;     /* FA_CRIT_* */
+    double applied;    /* the applied (limit) load, unfactored */
+    double allowable;
+} fa_margin;
+
+/* One violated criterion, at its worst: for station criteria one entry per contiguous range
+ * of violating nodes (station = the worst node, station_from..station_to the range); the
+ * others have station NaN. */
+typedef struct {
+    int criterion;     /* FA_CRIT_* */
+    double station, station_from, station_to;
+    /* applied and allowable in the criterion's unit: the spec's force per length (line
+       loads), force times length (bending), deg and deg/s (gimbal), F/L2 deg (q alpha),
+       s (flight: its end; saturation: the time at the limit), length (wind table: the
+       altitude and the table's top) */
+    int plane;         /* FA_PLANE_*, or -1 (flight, wind table) */
+    double time, applied, allowable, margin;
+} fa_violation;
+
+typedef struct {
+    int assessed;      /* allowables were given */
+    double factor_of_safety;    /* as applied to the structural allowables */
+    int go;            /* assessed, the flight succeeded and nothing is violated */
+    double window_t0, window_t1; /* the assessment window as flown (s; NaN: empty) */
+    size_t n_violations;
+    fa_violation *violations;   /* [n_violations], owned by the result */
+    fa_margin controlling;      /* the least structural margin of the flight (its station is
+                                   the controlling station; margin NaN: no structural
+                                   allowable given) */
+    size_t controlling_node;    /* index into env_station, or (size_t)-1 */
+    fa_peak max_gimbal;         /* resultant |delta| in the window (deg, as the histories) */
+    fa_peak max_gimbal_rate;    /* resultant |delta-dot| in the window (deg/s) */
+    fa_peak max_q_alpha;        /* q alpha_t in the window (F/L2 deg) */
+    int max_gimbal_plane;       /* dominant plane at the gimbal peak */
+    int max_gimbal_rate_plane, max_q_alpha_plane;
+    int saturation_plane;       /* the first plane whose command sat at its limit, or -1 */
+    double gimbal_allowable, gimbal_rate_allowable, q_alpha_allowable; /* as applied, in deg,
+                                   deg/s, F/L2 deg (0: none) */
+    double saturation_time;     /* first time a command sat at its limit in the window (NaN
+                                   none) */
+    double saturation_duration; /* s: output samples at the limit times the interval */
+} fa_verdict;
+
 typedef struct {
     const fa_alloc *alloc;
     fa_units units;
@@ -509,12 +691,31 @@ typedef struct {
     double *bending_md;     /* [n_stations][cap_out] mode-displacement cross-check */
     double *closure_moment; /* [cap_out] residual M_b at the aft end (loads self-check) */
     double *closure_shear;  /* [cap_out] */
+    double *closure_axial;  /* [cap_out] residual axial force at the aft end */
+
+    /* the yaw plane (zeros when it is not flown: n_planes == 1) and the loads of both */
+    size_t n_planes;
+    double *mode_q_yaw, *mode_qdot_yaw; /* [n_modes][cap_out] */
+    double *slosh_yaw, *slosh_dot_yaw;  /* [n_slosh][cap_out] */
+    double *bending_yaw, *shear_yaw;    /* [n_stations][cap_out] */
+    double *bending_res, *shear_res;    /* [n_stations][cap_out] hypot of the two planes */
+    double *axial;          /* [n_stations][cap_out] axial force, positive in compression */
+    double *line_comp, *line_tens;      /* [n_stations][cap_out] line loads (LOADS.md §3) */
+    double *margin;         /* [n_stations][cap_out] least margin of safety of the station's
+                               allowables (+INFINITY unloaded, NaN none: null in JSON) */
     char (*slosh_names)[32];
     double *stations;       /* [n_stations] copy */
 
     /* envelope along the vehicle: node stations */
     size_t n_env;
     double *env_station, *env_max, *env_min, *env_at_maxq;
+    double *env_yaw_max, *env_yaw_min;  /* yaw-plane moment */
+    double *env_res_max;                /* resultant moment */
+    double *env_axial_max, *env_axial_min;
+    double *env_line_comp, *env_line_tens; /* max line loads */
+    fa_margin *env_margins; /* [n_env] each node's least margin over the window */
+    double *allow_line_comp, *allow_line_tens, *allow_moment; /* allowables at the nodes (NaN
+                                                                 none) */
 
     /* modes as flown */
     size_t n_mode_times;
@@ -527,13 +728,19 @@ typedef struct {
     double *slosh_station;  /* [n_slosh][cap_out] station of each slosh mass */
     double *bend_dist;      /* [k * n_env + s]: bending moment along the envelope stations at
                                sample k (NULL when loads are off) */
+    double *bend_dist_yaw;  /* the same in the yaw plane (zeros when it is not flown) */
 
     /* geometry echo for drawing */
     double length, diameter, nose_length, gimbal_station;
 
     /* summary */
+    /* angle peaks count from lift-off and where q >= FA_ALPHA_PEAK_Q_FRACTION of max q */
     fa_peak max_q, max_alpha, max_gimbal, max_alpha_rigid;
+    fa_peak max_beta, max_alpha_total, max_q_alpha, max_gimbal_total;
     fa_station_peak *peaks; /* [n_stations] */
+    fa_station_peak *peaks_yaw, *peaks_res, *peaks_axial; /* [n_stations] */
+    fa_margin *margins;     /* [n_stations] least margin per station over the window */
+    fa_verdict verdict;
     fa_station_peak *rigid_peaks; /* [n_stations] peaks of the rigid comparison flight, or
                                      NULL when it was not flown */
     fa_peak rigid_max_q;
@@ -549,6 +756,11 @@ typedef struct {
     size_t n_warnings;
     struct { char path[96]; char message[224]; } warnings[16];
 } fa_result;
+
+/* The angle-of-attack peaks of the summary skip the pad and the first seconds, where any
+ * wind makes the angle of an almost motionless vehicle meaningless (90 deg at rest): they
+ * count samples after lift-off whose dynamic pressure is at least this fraction of max q. */
+#define FA_ALPHA_PEAK_Q_FRACTION 0.01
 
 void fa_result_free(fa_result **pp);
 /* Mode i of sample k, etc. */

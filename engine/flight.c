@@ -37,6 +37,21 @@ void fa_result_free(fa_result **pp)
     fa_free(a, r->bending_md);
     fa_free(a, r->closure_moment);
     fa_free(a, r->closure_shear);
+    fa_free(a, r->closure_axial);
+    double **yaw[] = {&r->mode_q_yaw, &r->mode_qdot_yaw, &r->slosh_yaw, &r->slosh_dot_yaw,
+                      &r->bending_yaw, &r->shear_yaw, &r->bending_res, &r->shear_res,
+                      &r->axial, &r->line_comp, &r->line_tens, &r->margin,
+                      &r->env_yaw_max, &r->env_yaw_min, &r->env_res_max, &r->env_axial_max,
+                      &r->env_axial_min, &r->env_line_comp, &r->env_line_tens,
+                      &r->allow_line_comp, &r->allow_line_tens, &r->allow_moment,
+                      &r->bend_dist_yaw};
+    for (size_t i = 0; i < sizeof yaw / sizeof yaw[0]; i++) fa_free(a, *yaw[i]);
+    fa_free(a, r->env_margins);
+    fa_free(a, r->peaks_yaw);
+    fa_free(a, r->peaks_res);
+    fa_free(a, r->peaks_axial);
+    fa_free(a, r->margins);
+    fa_free(a, r->verdict.violations);
     fa_free(a, r->slosh_names);
     fa_free(a, r->stations);
     fa_free(a, r->env_station);
@@ -85,17 +100,47 @@ static int result_alloc(fa_result *r, const fa_model *m, size_t cap)
     ALLOC(bending_md, nst * cap);
     ALLOC(closure_moment, cap);
     ALLOC(closure_shear, cap);
+    ALLOC(closure_axial, cap);
+    ALLOC(mode_q_yaw, n * cap);
+    ALLOC(mode_qdot_yaw, n * cap);
+    ALLOC(slosh_yaw, ns * cap);
+    ALLOC(slosh_dot_yaw, ns * cap);
+    ALLOC(bending_yaw, nst * cap);
+    ALLOC(shear_yaw, nst * cap);
+    ALLOC(bending_res, nst * cap);
+    ALLOC(shear_res, nst * cap);
+    ALLOC(axial, nst * cap);
+    ALLOC(line_comp, nst * cap);
+    ALLOC(line_tens, nst * cap);
+    ALLOC(margin, nst * cap);
     ALLOC(stations, nst);
     ALLOC(peaks, nst);
+    ALLOC(peaks_yaw, nst);
+    ALLOC(peaks_res, nst);
+    ALLOC(peaks_axial, nst);
+    ALLOC(margins, nst);
     ALLOC(env_station, nn);
     ALLOC(env_max, nn);
     ALLOC(env_min, nn);
     ALLOC(env_at_maxq, nn);
+    ALLOC(env_yaw_max, nn);
+    ALLOC(env_yaw_min, nn);
+    ALLOC(env_res_max, nn);
+    ALLOC(env_axial_max, nn);
+    ALLOC(env_axial_min, nn);
+    ALLOC(env_line_comp, nn);
+    ALLOC(env_line_tens, nn);
+    ALLOC(env_margins, nn);
+    ALLOC(allow_line_comp, nn);
+    ALLOC(allow_line_tens, nn);
+    ALLOC(allow_moment, nn);
     ALLOC(modes, m->nt * n);
     ALLOC(shape_stations, nn);
     ALLOC(shapes, m->nt * n * nn);
     if (m->spec->envelope) ALLOC(bend_dist, cap * nn);
+    if (m->spec->envelope) ALLOC(bend_dist_yaw, cap * nn); /* zeros unless yaw is flown */
 #undef ALLOC
+    r->n_planes = m->lay.n_planes;
     r->n_env = nn;
     r->n_shape_stations = nn;
     r->n_mode_times = m->nt;
@@ -104,9 +149,11 @@ static int result_alloc(fa_result *r, const fa_model *m, size_t cap)
     memcpy(r->shape_stations, m->x, nn * sizeof(double));
     for (size_t k = 0; k < ns; k++) memcpy(r->slosh_names[k], m->slosh_names[k], 32);
     for (size_t s = 0; s < nn; s++) {
-        r->env_max[s] = -INFINITY;
-        r->env_min[s] = INFINITY;
+        r->env_max[s] = r->env_yaw_max[s] = r->env_res_max[s] = r->env_axial_max[s] = -INFINITY;
+        r->env_min[s] = r->env_yaw_min[s] = r->env_axial_min[s] = INFINITY;
+        r->env_line_comp[s] = r->env_line_tens[s] = -INFINITY;
     }
+    fa_assess_init(m, r);
     for (size_t j = 0; j < m->nt; j++)
         for (size_t i = 0; i < n; i++) {
             const double *row = m->rows + j * m->rl.len;
@@ -125,17 +172,23 @@ typedef struct {
     fa_model m;
     fa_eom eom;
     fa_loads_scratch ls;
-    double *mb, *sh, *mbmd;
+    double *mb, *sh, *mbmd;     /* [nn] pitch plane */
+    double *mby, *shy;          /* [nn] yaw plane (zero when it is not flown) */
+    double *nx;                 /* [nn] axial force */
+    fa_node_loads nl;           /* [nn] resultants, line loads, margins */
     size_t *station_node;
 } flight;
 
 static void sample(flight *F, fa_result *r, double t, const double *y, double *dydt)
 {
     const fa_model *m = &F->m;
+    const fa_layout *L = &m->lay;
     fa_aux aux;
     if (fa_eom_eval(&F->eom, t, y, dydt, &aux) != 0) return;
     size_t k = r->n_out;
     if (k >= r->cap_out) return;
+    const size_t cap = r->cap_out, nn = m->nn;
+    const fa_aux_plane *P = &aux.p[FA_PLANE_PITCH];
     double **H = r->hist;
     H[FA_H_T][k] = t;
     H[FA_H_ALTITUDE][k] = y[FA_Y_H];
@@ -147,98 +200,179 @@ static void sample(flight *F, fa_result *r, double t, const double *y, double *d
     H[FA_H_DENSITY][k] = aux.rho;
     H[FA_H_SOUND][k] = aux.sound;
     H[FA_H_THETA][k] = y[FA_Y_THETA] / FA_DEG;
-    H[FA_H_THETA_CMD][k] = aux.theta_c / FA_DEG;
+    H[FA_H_THETA_CMD][k] = P->cmd / FA_DEG;
     H[FA_H_GAMMA][k] = aux.gamma / FA_DEG;
-    H[FA_H_ALPHA][k] = aux.alpha_r / FA_DEG;
-    H[FA_H_ALPHA_WIND][k] = aux.alpha_w / FA_DEG;
-    H[FA_H_ALPHA_RIGID][k] = aux.alpha / FA_DEG;
-    H[FA_H_DELTA][k] = y[m->lay.delta] / FA_DEG;
-    H[FA_H_DELTA_CMD][k] = aux.delta_c / FA_DEG;
-    H[FA_H_WIND][k] = aux.wind;
+    H[FA_H_ALPHA][k] = P->alpha_r / FA_DEG;
+    H[FA_H_ALPHA_WIND][k] = (P->alpha_r - P->alpha) / FA_DEG;
+    H[FA_H_ALPHA_RIGID][k] = P->alpha / FA_DEG;
+    H[FA_H_DELTA][k] = y[L->delta] / FA_DEG;
+    H[FA_H_DELTA_CMD][k] = P->delta_c / FA_DEG;
+    H[FA_H_WIND][k] = P->wind;
     H[FA_H_THETADOT][k] = y[FA_Y_THETADOT] / FA_DEG;
     H[FA_H_THRUST][k] = aux.thrust;
     H[FA_H_MASS][k] = aux.mass;
     H[FA_H_XCG][k] = aux.xcg;
     H[FA_H_AXIAL_ACCEL][k] = aux.ax;
-    H[FA_H_NORMAL_FORCE][k] = aux.normal;
+    H[FA_H_NORMAL_FORCE][k] = P->normal;
     H[FA_H_VX][k] = y[FA_Y_VX];
     H[FA_H_VY][k] = y[FA_Y_VY];
-    for (size_t i = 0; i < m->n_modes; i++) {
-        r->mode_q[i * r->cap_out + k] = y[m->lay.q + i];
-        r->mode_qdot[i * r->cap_out + k] = y[m->lay.qdot + i];
+    /* each plane's modes and slosh; the yaw plane's arrays stay zero when it is not flown */
+    double *mq[FA_PLANES] = {r->mode_q, r->mode_q_yaw};
+    double *mqd[FA_PLANES] = {r->mode_qdot, r->mode_qdot_yaw};
+    double *sl[FA_PLANES] = {r->slosh, r->slosh_yaw};
+    double *sld[FA_PLANES] = {r->slosh_dot, r->slosh_dot_yaw};
+    for (size_t pl = 0; pl < L->n_planes; pl++) {
+        const fa_plane_layout *Q = &L->plane[pl];
+        for (size_t i = 0; i < m->n_modes; i++) {
+            mq[pl][i * cap + k] = y[Q->q + i];
+            mqd[pl][i * cap + k] = y[Q->qdot + i];
+        }
+        for (size_t i = 0; i < m->n_slosh; i++) {
+            sl[pl][i * cap + k] = y[Q->zeta + i];
+            sld[pl][i * cap + k] = y[Q->zetadot + i];
+        }
     }
-    for (size_t i = 0; i < m->n_slosh; i++) {
-        r->slosh[i * r->cap_out + k] = y[m->lay.zeta + i];
-        r->slosh_dot[i * r->cap_out + k] = y[m->lay.zetadot + i];
-        r->slosh_station[i * r->cap_out + k] = aux.row[m->rl.sl_x + i];
+    for (size_t i = 0; i < m->n_slosh; i++)
+        r->slosh_station[i * cap + k] = aux.row[m->rl.sl_x + i];
+    int yaw = L->n_planes > 1;
+    double beta = 0, dy = 0, dyc = 0, dyd = 0;
+    if (yaw) {
+        const fa_plane_layout *Y = &L->plane[FA_PLANE_YAW];
+        const fa_aux_plane *A = &aux.p[FA_PLANE_YAW];
+        beta = A->alpha_r;
+        dy = y[Y->delta];
+        dyd = y[Y->deltadot];
+        dyc = A->delta_c;
+        H[FA_H_CROSSWIND][k] = A->wind;
+        H[FA_H_PSI][k] = y[Y->th] / FA_DEG;
+        H[FA_H_PSIDOT][k] = y[Y->thd] / FA_DEG;
+        H[FA_H_VZ][k] = y[Y->vy];
     }
-    fa_loads_nodes(m, y, &aux, &F->ls, F->mb, F->sh, F->mbmd);
+    H[FA_H_BETA][k] = beta / FA_DEG;
+    H[FA_H_DELTA_YAW][k] = dy / FA_DEG;
+    H[FA_H_DELTA_YAW_CMD][k] = dyc / FA_DEG;
+    H[FA_H_DELTA_TOTAL][k] = hypot(y[L->delta], dy) / FA_DEG;
+    double ta = tan(P->alpha_r), tb = tan(beta);
+    double at = atan(sqrt(ta * ta + tb * tb)); /* LOADS.md §1 (tb = 0: |alpha|) */
+    H[FA_H_ALPHA_TOTAL][k] = at / FA_DEG;
+    H[FA_H_Q_ALPHA][k] = aux.q * at / FA_DEG;
+
+    fa_loads_prepare(m, &aux, &F->ls);
+    fa_loads_nodes(m, y, &aux, FA_PLANE_PITCH, &F->ls, F->mb, F->sh, F->mbmd);
+    if (yaw) fa_loads_nodes(m, y, &aux, FA_PLANE_YAW, &F->ls, F->mby, F->shy, NULL);
+    fa_loads_axial(m, &aux, &F->ls, F->nx);
+    fa_node_loads_eval(m, r, t, F->mb, F->sh, F->mby, F->shy, F->nx, &F->nl);
+    fa_sample_ctl ctl;
+    ctl.gimbal = hypot(y[L->delta], dy);
+    ctl.gimbal_rate = hypot(y[L->deltadot], dyd);
+    ctl.gimbal_plane = fabs(y[L->delta]) >= fabs(dy) ? FA_PLANE_PITCH : FA_PLANE_YAW;
+    ctl.rate_plane = fabs(y[L->deltadot]) >= fabs(dyd) ? FA_PLANE_PITCH : FA_PLANE_YAW;
+    ctl.alpha_plane = fabs(P->alpha_r) >= fabs(beta) ? FA_PLANE_PITCH : FA_PLANE_YAW;
+    ctl.saturated = -1;
+    if (m->spec->control_on) {
+        if (fabs(P->delta_c) >= m->ap[FA_PLANE_PITCH].delta_max) ctl.saturated = FA_PLANE_PITCH;
+        else if (yaw && fabs(dyc) >= m->ap[FA_PLANE_YAW].delta_max) ctl.saturated = FA_PLANE_YAW;
+    }
+    fa_assess_sample(m, r, k, &F->nl, &ctl);
     for (size_t i = 0; i < r->n_stations; i++) {
-        size_t nd = F->station_node[i];
-        r->bending[i * r->cap_out + k] = F->mb[nd];
-        r->shear[i * r->cap_out + k] = F->sh[nd];
-        r->bending_md[i * r->cap_out + k] = F->mbmd[nd];
+        size_t nd = F->station_node[i], c = i * cap + k;
+        r->bending[c] = F->mb[nd];
+        r->shear[c] = F->sh[nd];
+        r->bending_md[c] = F->mbmd[nd];
+        r->bending_yaw[c] = F->mby[nd];
+        r->shear_yaw[c] = F->shy[nd];
+        r->bending_res[c] = F->nl.mres[nd];
+        r->shear_res[c] = F->nl.sres[nd];
+        r->axial[c] = F->nx[nd];
+        r->line_comp[c] = F->nl.lc[nd];
+        r->line_tens[c] = F->nl.lt[nd];
+        r->margin[c] = F->nl.ms[nd];
     }
     r->closure_moment[k] = F->mb[0];
     r->closure_shear[k] = F->sh[0];
-    if (r->bend_dist) memcpy(r->bend_dist + k * m->nn, F->mb, m->nn * sizeof(double));
-    for (size_t s = 0; s < m->nn; s++) {
+    r->closure_axial[k] = F->nx[0];
+    if (r->bend_dist) memcpy(r->bend_dist + k * nn, F->mb, nn * sizeof(double));
+    if (r->bend_dist_yaw) memcpy(r->bend_dist_yaw + k * nn, F->mby, nn * sizeof(double));
+    for (size_t s = 0; s < nn; s++) {
         if (F->mb[s] > r->env_max[s]) r->env_max[s] = F->mb[s];
         if (F->mb[s] < r->env_min[s]) r->env_min[s] = F->mb[s];
+        if (F->mby[s] > r->env_yaw_max[s]) r->env_yaw_max[s] = F->mby[s];
+        if (F->mby[s] < r->env_yaw_min[s]) r->env_yaw_min[s] = F->mby[s];
+        if (F->nl.mres[s] > r->env_res_max[s]) r->env_res_max[s] = F->nl.mres[s];
+        if (F->nx[s] > r->env_axial_max[s]) r->env_axial_max[s] = F->nx[s];
+        if (F->nx[s] < r->env_axial_min[s]) r->env_axial_min[s] = F->nx[s];
+        if (F->nl.lc[s] > r->env_line_comp[s]) r->env_line_comp[s] = F->nl.lc[s];
+        if (F->nl.lt[s] > r->env_line_tens[s]) r->env_line_tens[s] = F->nl.lt[s];
     }
     if (aux.q > r->max_q.value || k == 0) {
         r->max_q.value = aux.q;
         r->max_q.time = t;
         r->max_q.mach = aux.mach;
         r->max_q.altitude = y[FA_Y_H];
-        memcpy(r->env_at_maxq, F->mb, m->nn * sizeof(double));
+        memcpy(r->env_at_maxq, F->mb, nn * sizeof(double));
     }
     r->n_out = k + 1;
 }
 
-static void peak_abs(const double *v, const double *t, size_t n, fa_peak *p)
-{
-    p->value = 0;
-    for (size_t k = 0; k < n; k++)
-        if (fabs(v[k]) > fabs(p->value)) {
-            p->value = v[k];
-            p->time = t[k];
-        }
-}
-
-static void summarize(fa_result *r)
+/* The signed peak of |v| over the samples with keep[k] (NULL: all); zero when none. */
+static void peak_abs(const fa_result *r, const double *v, const unsigned char *keep, fa_peak *p)
 {
     const double *t = r->hist[FA_H_T];
-    size_t n = r->n_out;
-    /* angle of attack and gimbal peaks after lift-off transients: whole flight, signed */
-    peak_abs(r->hist[FA_H_ALPHA], t, n, &r->max_alpha);
-    peak_abs(r->hist[FA_H_ALPHA_RIGID], t, n, &r->max_alpha_rigid);
-    peak_abs(r->hist[FA_H_DELTA], t, n, &r->max_gimbal);
-    fa_peak *pk3[3] = {&r->max_alpha, &r->max_alpha_rigid, &r->max_gimbal};
-    for (int i = 0; i < 3; i++)
-        for (size_t k = 0; k < n; k++)
-            if (t[k] == pk3[i]->time) {
-                pk3[i]->mach = r->hist[FA_H_MACH][k];
-                pk3[i]->altitude = r->hist[FA_H_ALTITUDE][k];
-            }
-    for (size_t i = 0; i < r->n_stations; i++) {
-        fa_station_peak *pk = &r->peaks[i];
-        pk->station = r->stations[i];
-        pk->max = -INFINITY;
-        pk->min = INFINITY;
-        for (size_t k = 0; k < n; k++) {
-            double v = r->bending[i * r->cap_out + k];
-            if (v > pk->max) { pk->max = v; pk->time_of_max = t[k]; }
-            if (v < pk->min) { pk->min = v; pk->time_of_min = t[k]; }
+    *p = (fa_peak){0, 0, 0, 0};
+    size_t at = (size_t)-1;
+    for (size_t k = 0; k < r->n_out; k++)
+        if ((!keep || keep[k]) && fabs(v[k]) > fabs(p->value)) {
+            p->value = v[k];
+            at = k;
         }
-        if (n == 0) pk->max = pk->min = 0;
+    if (at == (size_t)-1) return;
+    p->time = t[at];
+    p->mach = r->hist[FA_H_MACH][at];
+    p->altitude = r->hist[FA_H_ALTITUDE][at];
+}
+
+static void station_peak(const fa_result *r, const double *v, double station,
+                         fa_station_peak *pk)
+{
+    const double *t = r->hist[FA_H_T];
+    pk->station = station;
+    pk->max = -INFINITY;
+    pk->min = INFINITY;
+    for (size_t k = 0; k < r->n_out; k++) {
+        if (v[k] > pk->max) { pk->max = v[k]; pk->time_of_max = t[k]; }
+        if (v[k] < pk->min) { pk->min = v[k]; pk->time_of_min = t[k]; }
+    }
+    if (r->n_out == 0) pk->max = pk->min = 0;
+}
+
+/* keep (n_out bytes) marks the samples the angle peaks count (FA_ALPHA_PEAK_Q_FRACTION). */
+static void summarize(fa_result *r, unsigned char *keep)
+{
+    size_t n = r->n_out, cap = r->cap_out;
+    const double *t = r->hist[FA_H_T], *q = r->hist[FA_H_Q];
+    double qmax = r->max_q.value;
+    for (size_t k = 0; k < n; k++)
+        keep[k] = t[k] > 0 && q[k] >= FA_ALPHA_PEAK_Q_FRACTION * qmax;
+    peak_abs(r, r->hist[FA_H_ALPHA], keep, &r->max_alpha);
+    peak_abs(r, r->hist[FA_H_ALPHA_RIGID], keep, &r->max_alpha_rigid);
+    peak_abs(r, r->hist[FA_H_BETA], keep, &r->max_beta);
+    peak_abs(r, r->hist[FA_H_ALPHA_TOTAL], keep, &r->max_alpha_total);
+    peak_abs(r, r->hist[FA_H_Q_ALPHA], NULL, &r->max_q_alpha);
+    peak_abs(r, r->hist[FA_H_DELTA], NULL, &r->max_gimbal);
+    peak_abs(r, r->hist[FA_H_DELTA_TOTAL], NULL, &r->max_gimbal_total);
+    for (size_t i = 0; i < r->n_stations; i++) {
+        double x = r->stations[i];
+        station_peak(r, r->bending + i * cap, x, &r->peaks[i]);
+        station_peak(r, r->bending_yaw + i * cap, x, &r->peaks_yaw[i]);
+        station_peak(r, r->bending_res + i * cap, x, &r->peaks_res[i]);
+        station_peak(r, r->axial + i * cap, x, &r->peaks_axial[i]);
     }
     for (size_t i = 0; i < r->n_modes && i < FA_MAX_MODES; i++)
         for (size_t k = 0; k < n; k++)
-            r->max_mode_q[i] = fmax(r->max_mode_q[i], fabs(r->mode_q[i * r->cap_out + k]));
+            r->max_mode_q[i] = fmax(r->max_mode_q[i], fabs(r->mode_q[i * cap + k]));
     for (size_t i = 0; i < r->n_slosh && i < FA_MAX_SLOSH; i++)
         for (size_t k = 0; k < n; k++)
-            r->max_slosh[i] = fmax(r->max_slosh[i], fabs(r->slosh[i * r->cap_out + k]));
+            r->max_slosh[i] = fmax(r->max_slosh[i], fabs(r->slosh[i * cap + k]));
 }
 
 static size_t breakpoints(const fa_spec *s, double *bp, size_t cap)
@@ -284,6 +418,7 @@ int fa_flight_run(const fa_spec *spec, const fa_run_opts *opts, fa_result **out,
     fa_result *r = NULL;
     fa_evolve *ev = NULL;
     double *y = NULL, *dydt = NULL, *scale = NULL, *bp = NULL;
+    unsigned char *keep = NULL;
     if ((rc = fa_model_build(&F.m, &s, a, err))) goto fail;
     F.eom.m = &F.m;
     const fa_model *m = &F.m;
@@ -308,12 +443,18 @@ int fa_flight_run(const fa_spec *spec, const fa_run_opts *opts, fa_result **out,
     F.mb = fa_calloc(a, m->nn, sizeof(double));
     F.sh = fa_calloc(a, m->nn, sizeof(double));
     F.mbmd = fa_calloc(a, m->nn, sizeof(double));
+    F.mby = fa_calloc(a, m->nn, sizeof(double));
+    F.shy = fa_calloc(a, m->nn, sizeof(double));
+    F.nx = fa_calloc(a, m->nn, sizeof(double));
     F.station_node = fa_calloc(a, s.n_stations ? s.n_stations : 1, sizeof(size_t));
-    if (!y || !dydt || !scale || !bp || !F.mb || !F.sh || !F.mbmd || !F.station_node) {
+    keep = fa_calloc(a, r->cap_out, 1);
+    if (!y || !dydt || !scale || !bp || !F.mb || !F.sh || !F.mbmd || !F.mby || !F.shy ||
+        !F.nx || !F.station_node || !keep) {
         rc = FA_ENOMEM;
         goto nomem;
     }
     if ((rc = fa_loads_scratch_alloc(m, &F.ls))) goto nomem;
+    if ((rc = fa_node_loads_alloc(m, &F.nl))) goto nomem;
     for (size_t i = 0; i < s.n_stations; i++) {
         size_t best = 0;
         for (size_t k = 1; k < m->nn; k++)
@@ -321,39 +462,48 @@ int fa_flight_run(const fa_spec *spec, const fa_run_opts *opts, fa_result **out,
         F.station_node[i] = best;
     }
 
-    /* initial state: on the pad, vertical */
+    /* initial state: on the pad, vertical; a given state of the pitch plane's length leaves
+       the yaw plane at rest */
     y[FA_Y_H] = s.launch_altitude;
     y[FA_Y_THETA] = FA_PI / 2;
-    if (s.initial_state && s.initial_state_len == dim)
-        memcpy(y, s.initial_state, dim * sizeof *y);
-    /* filter states are scaled by their steady gains (MODEL.md §11 step 3) */
+    if (s.initial_state && (s.initial_state_len == dim || s.initial_state_len == m->lay.pitch_dim))
+        memcpy(y, s.initial_state, s.initial_state_len * sizeof *y);
     for (size_t i = 0; i < dim; i++) scale[i] = 1.0;
-    scale[m->lay.xf1] = 1.0 / s.filter_den[0];
-    scale[m->lay.xf2] = 1.0 / sqrt(s.filter_den[0]);
-    /* the actuator's rate and acceleration states by its bandwidth: an error of atol in the
-       deflection itself weighs as much as atol w_a in its rate and atol w_a^2 in its
-       acceleration (the deflection an error there causes over one actuator time constant) */
-    scale[m->lay.deltadot] = s.actuator_omega;
-    scale[m->lay.deltaddot] = s.actuator_omega * s.actuator_omega;
-    /* likewise each bending mode's and slosh mass's rate by its frequency (at lift-off; a
-       tank's slosh frequency from the lift-off thrust-to-mass ratio) */
-    for (size_t i = 0; i < m->n_modes; i++) {
-        double w = m->rows[m->rl.omega + i];
-        if (w > 0) scale[m->lay.qdot + i] = w;
-    }
     {
         double M0, x0;
         fa_row_totals(m, m->rows, &M0, &x0, NULL);
         fa_atmos a0;
         fa_atmosphere(s.launch_altitude, s.units, &a0);
         double ax0 = fa_thrust(&s, 0, a0.pressure, NULL) / M0;
-        for (size_t k = 0; k < m->n_slosh; k++) {
-            double w2 = m->rows[m->rl.sl_k + k] * (m->slosh_scaled[k] ? ax0 : 1.0);
-            if (w2 > 0) scale[m->lay.zetadot + k] = sqrt(w2);
+        for (size_t pl = 0; pl < m->lay.n_planes; pl++) {
+            const fa_plane_layout *P = &m->lay.plane[pl];
+            const fa_autopilot *ap = &m->ap[pl];
+            /* filter states are scaled by their steady gains (MODEL.md §11 step 3) */
+            scale[P->xf1] = 1.0 / ap->filter_den[0];
+            scale[P->xf2] = 1.0 / sqrt(ap->filter_den[0]);
+            /* the actuator's rate and acceleration states by its bandwidth: an error of atol
+               in the deflection itself weighs as much as atol w_a in its rate and atol w_a^2
+               in its acceleration (the deflection an error there causes over one actuator
+               time constant) */
+            scale[P->deltadot] = ap->actuator_omega;
+            scale[P->deltaddot] = ap->actuator_omega * ap->actuator_omega;
+            /* likewise each bending mode's and slosh mass's rate by its frequency (at
+               lift-off; a tank's slosh frequency from the lift-off thrust-to-mass ratio) */
+            for (size_t i = 0; i < m->n_modes; i++) {
+                double w = m->rows[m->rl.omega + i];
+                if (w > 0) scale[P->qdot + i] = w;
+            }
+            for (size_t k = 0; k < m->n_slosh; k++) {
+                double w2 = m->rows[m->rl.sl_k + k] * (m->slosh_scaled[k] ? ax0 : 1.0);
+                if (w2 > 0) scale[P->zetadot + k] = sqrt(w2);
+            }
         }
     }
     fa_ode_opts o = s.ode;
     o.atol_scale = scale;
+    /* each plane's error norm on its own (dopri5): a yaw plane at rest leaves the step sizes,
+       and so every number of the pitch plane, as they are without it */
+    o.rms_split = m->lay.n_planes > 1 ? m->lay.pitch_dim : 0;
     const fa_stepper_type *st = fa_stepper_lookup(s.method);
     r->method = fa_stepper_name(st);
     if ((rc = fa_evolve_create(a, st, dim, &o, &ev))) goto nomem;
@@ -416,7 +566,8 @@ int fa_flight_run(const fa_spec *spec, const fa_run_opts *opts, fa_result **out,
     }
     r->status = status;
     r->stats = *fa_evolve_stats(ev);
-    summarize(r);
+    summarize(r, keep);
+    if ((rc = fa_assess_finish(m, r, F.station_node))) goto nomem;
     if (s.wind.n) {
         double hmax = 0;
         for (size_t k = 0; k < r->n_out; k++) hmax = fmax(hmax, r->hist[FA_H_ALTITUDE][k]);
@@ -456,6 +607,7 @@ int fa_flight_run(const fa_spec *spec, const fa_run_opts *opts, fa_result **out,
         rs.modes_given = NULL;
         rs.compare_rigid = 0;
         rs.envelope = 0;
+        rs.allowables.given = 0;
         fa_run_opts ro = {a, NULL, NULL, opts ? opts->cancel : NULL};
         fa_result *rr = NULL;
         fa_error rerr;
@@ -490,7 +642,12 @@ done:
     fa_free(a, F.mb);
     fa_free(a, F.sh);
     fa_free(a, F.mbmd);
+    fa_free(a, F.mby);
+    fa_free(a, F.shy);
+    fa_free(a, F.nx);
     fa_free(a, F.station_node);
+    fa_free(a, keep);
+    fa_node_loads_free(&F.m, &F.nl);
     fa_model_free(&F.m);
     return rc;
 }

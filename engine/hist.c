@@ -48,6 +48,8 @@ static const struct {
     {"F/L2", "lbf/ft^2", "N/m^2"},
     {"F*L", "lbf*ft", "N*m"},
     {"F*L2", "lbf*ft^2", "N*m^2"},
+    {"F/L", "lbf/ft", "N/m"},
+    {"F/L2*deg", "lbf/ft^2*deg", "N/m^2*deg"},
 };
 
 const char *fa_unit_label(const char *unit_class, fa_units u)

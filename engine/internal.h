@@ -35,7 +35,8 @@ typedef struct {
     double g0;
 
     size_t n_modes, n_slosh;
-    fa_layout lay;
+    fa_layout lay;             /* one or two planes (fa_spec_flies_yaw) */
+    fa_autopilot ap[FA_PLANES]; /* each plane's autopilot as flown (fa_spec_autopilot) */
 
     /* mesh: nodes x[0..nn-1], elements between consecutive nodes */
     size_t nn, ne;
@@ -108,19 +109,31 @@ static inline void fa_row_totals(const fa_model *m, const double *row, double *M
     if (inertia) *inertia = c - b * b / a;
 }
 
+/* Diagnostics of one plane in one evaluation of the equations of motion. */
+typedef struct {
+    double wind;                  /* the wind component driving the plane: headwind (pitch),
+                                     crosswind (yaw) */
+    double alpha_r;               /* air-relative rigid-body angle: alpha or beta */
+    double alpha;                 /* inertial rigid-body angle (theta - gamma in pitch) */
+    double cmd, cmd_rate;         /* attitude command (0 in yaw) */
+    double fy, mcg, normal;
+    double fy_thrust, fy_engine;  /* side forces at the gimbal */
+    double delta_c;
+    double acc[FA_MAX_ACC];       /* solved [Vy', theta'', q''[n], zeta''[m]] of the plane */
+    double ny;                    /* Vy' + thetadot Vx + g cos theta (yaw: no gravity) */
+    double slosh_force[FA_MAX_SLOSH], slosh_couple[FA_MAX_SLOSH];
+} fa_aux_plane;
+
 /* Diagnostics of one evaluation of the equations of motion. */
 typedef struct {
     double mass, xcg, inertia;
-    double rho, sound, pressure, wind, vmw, q, mach;
-    double alpha, alpha_r, alpha_w, gamma, theta_c, thetadot_c, velocity;
-    double thrust, tc, fx, fy, mcg, ax, normal, axial;
-    double fy_thrust, fy_engine;  /* side forces at the gimbal */
-    double delta_c;
-    double acc[FA_MAX_ACC];       /* solved [Vy', theta'', q''[n], zeta''[m]] */
-    double ny;                    /* Vy' + thetadot Vx + g cos theta */
+    double rho, sound, pressure, vmw, q, mach;
+    double gamma, velocity;
+    double thrust, tc, fx, fx_thrust, ax, axial;
     double row[FA_ROW_MAX];
-    double slosh_force[FA_MAX_SLOSH], slosh_couple[FA_MAX_SLOSH];
     double tw;                    /* time used for tables (t, or 0 when frozen) */
+    size_t n_planes;
+    fa_aux_plane p[FA_PLANES];
 } fa_aux;
 
 /* Workspace of one flight's equations of motion.  The mass matrix depends only on the table
@@ -128,7 +141,7 @@ typedef struct {
  * stages share times: 3 of 4 in RK4, 5 of 11 evaluations in a Richardson attempt). */
 typedef struct {
     const fa_model *m;
-    size_t hint_t, hint_mach, hint_wind, hint_thrust, hint_pitch;
+    size_t hint_t, hint_mach, hint_wind, hint_cross, hint_thrust, hint_pitch;
     int cache_valid;
     double cache_tw;
     double row[FA_ROW_MAX];
@@ -160,8 +173,56 @@ typedef struct {
 } fa_loads_scratch;
 int fa_loads_scratch_alloc(const fa_model *m, fa_loads_scratch *ws);
 void fa_loads_scratch_free(const fa_model *m, fa_loads_scratch *ws);
-void fa_loads_nodes(const fa_model *m, const double *y, const fa_aux *aux,
+/* The structure mass and mode shapes at the evaluation's table time into ws (once per
+ * sample, before fa_loads_nodes and fa_loads_axial). */
+void fa_loads_prepare(const fa_model *m, const fa_aux *aux, fa_loads_scratch *ws);
+/* One plane's bending moment mb, shear sh and mode-displacement moment mb_md (may be NULL)
+ * at every node (MODEL.md §8), from the evaluation aux of state y. */
+void fa_loads_nodes(const fa_model *m, const double *y, const fa_aux *aux, int plane,
                     fa_loads_scratch *ws, double *mb, double *sh, double *mb_md);
+/* Axial force at every node, positive in compression (LOADS.md §2): the inertia of the mass
+ * forward of the node at the sensed axial acceleration, the axial aerodynamic force forward
+ * of it (spec axial_share), and the thrust at nodes aft of the gimbal (so the gimbal node
+ * carries the thrust structure's load, the value just forward of the gimbal).  nx[0] is the
+ * aft-end closure residual. */
+void fa_loads_axial(const fa_model *m, const fa_aux *aux, const fa_loads_scratch *ws,
+                    double *nx);
+/* Loads of both planes combined at every node of one sample (assess.c). */
+typedef struct {
+    double *mres, *sres;    /* [nn] resultant bending moment and shear (hypot of the planes) */
+    double *lc, *lt;        /* [nn] line loads, compression and tension side */
+    double *ms;             /* [nn] least margin of the node's allowables (NaN: none) */
+    double *applied, *allowable; /* [nn] of that margin */
+    int *crit, *plane;      /* [nn] its criterion; the plane dominating the resultant */
+} fa_node_loads;
+int fa_node_loads_alloc(const fa_model *m, fa_node_loads *nl);
+void fa_node_loads_free(const fa_model *m, fa_node_loads *nl);
+/* Resultants, line loads (ullage pressure of the tanks at time t) and margins from the
+ * planes' moments and shears (mby, shy zero when the yaw plane is not flown) and the axial
+ * force nx; margins against r's node allowables when the spec gives allowables. */
+void fa_node_loads_eval(const fa_model *m, const fa_result *r, double t, const double *mb,
+                        const double *sh, const double *mby, const double *shy,
+                        const double *nx, fa_node_loads *nl);
+
+/* The controllability quantities of one sample. */
+typedef struct {
+    double gimbal, gimbal_rate;   /* resultant |delta|, |delta-dot| (rad, rad/s) */
+    int gimbal_plane, rate_plane, alpha_plane; /* dominant planes */
+    int saturated;                /* the plane whose command sits at its limit, or -1 */
+} fa_sample_ctl;
+
+/* Lay the allowables on the nodes (r->allow_*), set every node's and station's margin to
+ * "none yet" and the verdict to its start. */
+void fa_assess_init(const fa_model *m, fa_result *r);
+/* Nonzero when a sample at time t and Mach mach lies in the assessment window. */
+int fa_assess_in_window(const fa_spec *s, double t, double mach);
+/* Sample k (its histories written): the nodes' least margins and the criteria's peaks. */
+void fa_assess_sample(const fa_model *m, fa_result *r, size_t k, const fa_node_loads *nl,
+                      const fa_sample_ctl *c);
+/* After the flight (r->status set): per-station margins, the controlling station, the
+ * violations and the verdict.  FA_OK or FA_ENOMEM. */
+int fa_assess_finish(const fa_model *m, fa_result *r, const size_t *station_node);
+
 /* Interpolate the time row at tw into out (rl.len), using hint. */
 void fa_model_row(const fa_model *m, double tw, size_t *hint, double *out, size_t *j0,
                   double *wt);

@@ -1,9 +1,10 @@
-/* Bending moment and shear along the vehicle (MODEL.md §8) at every mesh node, by force
- * summation from the nose aft: distributed aerodynamic load (hat-function coefficients, the
- * same quadrature as the equations of motion), structure inertia through the consistent
- * element mass matrices (exact integrals of m(x) times the Hermite acceleration field), point
- * masses, slosh spring/damper forces and couples on the tanks, gimbal side forces and the
- * engine-inertia couple.  Also the mode-displacement cross-check (§8.3). */
+/* Loads along the vehicle at every mesh node, by force summation from the nose aft.
+ * Bending moment and shear of one plane (MODEL.md §8): distributed aerodynamic load
+ * (hat-function coefficients, the same quadrature as the equations of motion), structure
+ * inertia through the consistent element mass matrices (exact integrals of m(x) times the
+ * Hermite acceleration field), point masses, slosh spring/damper forces and couples on the
+ * tanks, gimbal side forces and the engine-inertia couple; the mode-displacement cross-check
+ * (§8.3).  The axial force (LOADS.md §2), common to both planes. */
 #include "internal.h"
 
 #include <math.h>
@@ -50,21 +51,26 @@ static void add_item(const fa_model *m, fa_loads_scratch *ws, double x, double F
     ws->item_p[e] += F * x + C;
 }
 
-void fa_loads_nodes(const fa_model *m, const double *y, const fa_aux *aux,
+void fa_loads_prepare(const fa_model *m, const fa_aux *aux, fa_loads_scratch *ws)
+{
+    fa_model_elem_mass_at(m, aux->tw, ws->em);
+    if (m->n_modes) fa_model_modes_at(m, aux->tw, ws->modes);
+}
+
+void fa_loads_nodes(const fa_model *m, const double *y, const fa_aux *aux, int plane,
                     fa_loads_scratch *ws, double *mb, double *sh, double *mb_md)
 {
     const fa_spec *s = m->spec;
     const fa_row_layout *rl = &m->rl;
+    const fa_plane_layout *L = &m->lay.plane[plane];
+    const fa_aux_plane *ap = &aux->p[plane];
     const size_t n = m->n_modes, nn = m->nn, ne = m->ne, ns = m->n_slosh;
     const double *row = aux->row;
-    const double *q = y + m->lay.q, *qd = y + m->lay.qdot;
+    const double *q = y + L->q, *qd = y + L->qdot;
     double xcg = aux->xcg;
-    double thd = y[FA_Y_THETADOT];
-    double thdd = aux->acc[1], ny = aux->ny;
-    const double *qdd = aux->acc + 2;
-
-    fa_model_elem_mass_at(m, aux->tw, ws->em);
-    if (n) fa_model_modes_at(m, aux->tw, ws->modes);
+    double thd = y[L->thd];
+    double thdd = ap->acc[1], ny = ap->ny;
+    const double *qdd = ap->acc + 2;
 
     /* acceleration field (w, slope DOFs), elastic velocity/deflection and the
        mode-displacement field, per node */
@@ -117,9 +123,9 @@ void fa_loads_nodes(const fa_model *m, const double *y, const fa_aux *aux,
         ws->item_mdf[e] += mass * vw;
     }
     for (size_t k = 0; k < ns; k++)
-        add_item(m, ws, row[rl->sl_x + k], aux->slosh_force[k], aux->slosh_couple[k]);
-    double tw_couple = s->tail_wags_dog ? m->ig * y[m->lay.deltaddot] : 0.0;
-    add_item(m, ws, s->gimbal_station, aux->fy_thrust + aux->fy_engine, tw_couple);
+        add_item(m, ws, row[rl->sl_x + k], ap->slosh_force[k], ap->slosh_couple[k]);
+    double tw_couple = s->tail_wags_dog ? m->ig * y[L->deltaddot] : 0.0;
+    add_item(m, ws, s->gimbal_station, ap->fy_thrust + ap->fy_engine, tw_couple);
 
     double S = 0, P = 0, Smd = 0, Pmd = 0;
     mb[nn - 1] = sh[nn - 1] = 0;
@@ -158,7 +164,7 @@ void fa_loads_nodes(const fa_model *m, const double *y, const fa_aux *aux,
                     up += f[1] * q[i];
                     ud += f[0] * qd[i];
                 }
-                double dn = c * (qs * (aux->alpha_r + up) - rv_rigid * thd * (xk - xcg) - rv * ud);
+                double dn = c * (qs * (ap->alpha_r + up) - rv_rigid * thd * (xk - xcg) - rv * ud);
                 S += dn;
                 P += dn * xk;
             }
@@ -168,5 +174,54 @@ void fa_loads_nodes(const fa_model *m, const double *y, const fa_aux *aux,
         sh[e] = S;
         mb[e] = P - S * xa;
         if (mb_md) mb_md[e] = Pmd - Smd * xa;
+    }
+}
+
+/* Share of a load spread uniformly over [a, b] that lies at or forward of x. */
+static double share_forward(double a, double b, double x)
+{
+    if (!(b > a)) return x <= a ? 1.0 : 0.0;
+    if (x <= a) return 1.0;
+    if (x >= b) return 0.0;
+    return (b - x) / (b - a);
+}
+
+void fa_loads_axial(const fa_model *m, const fa_aux *aux, const fa_loads_scratch *ws,
+                    double *nx)
+{
+    const fa_spec *s = m->spec;
+    const fa_row_layout *rl = &m->rl;
+    const size_t nn = m->nn, ne = m->ne;
+    const double *row = aux->row;
+    double ax = aux->ax; /* sensed axial acceleration (T_x - A)/M */
+    double A = aux->axial, xs = s->length - s->nose_length;
+    double An = A * s->axial_share[FA_AXIAL_NOSE], Ab = A * s->axial_share[FA_AXIAL_BODY];
+    double Abase = A * s->axial_share[FA_AXIAL_BASE];
+    /* mass forward of each node: elements from the nose, then the point and slosh masses at
+       or forward of the node (the bucketing of the lateral loads: an item at a node counts
+       there) */
+    double mf = 0;
+    nx[nn - 1] = 0;
+    for (size_t e = ne; e-- > 0;) {
+        mf += ws->em[e] * (m->x[e + 1] - m->x[e]);
+        nx[e] = mf;
+    }
+    for (size_t p = 0; p < m->np; p++) {
+        size_t e = fa_mesh_element(m, m->pts[p].x);
+        for (size_t k = 0; k <= e; k++) nx[k] += m->pts[p].mass;
+    }
+    for (size_t k = 0; k < m->n_slosh; k++) {
+        size_t e = fa_mesh_element(m, row[rl->sl_x + k]);
+        for (size_t j = 0; j <= e; j++) nx[j] += row[rl->sl_mass + k];
+    }
+    for (size_t k = 0; k + 1 < nn; k++) {
+        double x = m->x[k];
+        double af = An * share_forward(xs, s->length, x) + Ab * share_forward(0.0, xs, x) +
+                    (k == 0 ? Abase : 0.0);
+        double v = nx[k] * ax + af;
+        /* the thrust acts at the gimbal: it pushes the structure forward of it, so the nodes
+           aft of the gimbal see it taken away again (at the aft end: the closure) */
+        if (x < s->gimbal_station) v -= aux->fx_thrust;
+        nx[k] = v;
     }
 }

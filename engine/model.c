@@ -227,7 +227,8 @@ int fa_model_build(fa_model *m, const fa_spec *s, const fa_alloc *a, fa_error *e
         return FA_ESPEC;
     }
     m->n_slosh = ns;
-    fa_layout_init(&m->lay, m->n_modes, ns);
+    fa_layout_init_planes(&m->lay, m->n_modes, ns, fa_spec_flies_yaw(s, m->n_modes, ns) ? 2 : 1);
+    for (int pl = 0; pl < FA_PLANES; pl++) fa_spec_autopilot(s, pl, &m->ap[pl]);
     layouts(m);
     m->np = s->n_points;
     m->pts = s->points;

@@ -78,15 +78,23 @@ static int dopri5_attempt(fa_evolve *e, const fa_ode_system *sys, double t, doub
     const double rtol = e->opts.rtol;
     const double *atol = e->atol;
     const double e1 = h * E1, e3 = h * E3, e4 = h * E4, e5 = h * E5, e6 = h * E6, e7 = h * E7;
-    double s = 0.0;
+    /* with rms_split, each block's RMS apart and the larger (fa_ode_opts) */
+    const size_t split = e->opts.rms_split > 0 && e->opts.rms_split < n ? e->opts.rms_split : n;
+    double s = 0.0, s2 = 0.0;
     for (size_t j = 0; j < n; j++) {
         const double ej = e1 * k1[j] + e3 * k3[j] + e4 * k4[j] + e5 * k5[j] + e6 * k6[j] +
                           e7 * k7[j];
         const double ay = fabs(y[j]), ay5 = fabs(y5[j]);
         const double r = ej / (atol[j] + rtol * (ay > ay5 ? ay : ay5));
-        s += r * r;
+        if (j < split) s += r * r;
+        else s2 += r * r;
     }
-    *err = sqrt(s / (double)n); /* may be inf (huge error): a plain rejection */
+    double ms = s / (double)split;
+    if (split < n) {
+        double ms2 = s2 / (double)(n - split);
+        if (isnan(ms2) || ms2 > ms) ms = ms2; /* a NaN of either block stays */
+    }
+    *err = sqrt(ms); /* may be inf (huge error): a plain rejection */
     return 0;
 }
 

@@ -53,6 +53,15 @@ static fa_result *make_result(int failed)
     }
     r->closure_moment = zeros(NOUT);
     r->closure_shear = zeros(NOUT);
+    /* every other history of the document (the yaw plane, the resultants, axial and line
+       loads, margins) */
+    for (size_t i = 0; i < api_n_vars; i++) {
+        double **slot = api_var_slot(r, &api_vars[i]);
+        if (*slot) continue;
+        size_t nc = api_var_is_array(&api_vars[i]) ? api_var_components(r, &api_vars[i]) : 1;
+        *slot = zeros(nc * NOUT);
+        for (size_t j = 0; j < nc * NOUT; j++) (*slot)[j] = awkward(k++);
+    }
     r->slosh_names = fa_calloc(NULL, NS, sizeof *r->slosh_names);
     strcpy(r->slosh_names[0], "lox \"main\"");
     r->stations = zeros(NST);
@@ -61,6 +70,30 @@ static fa_result *make_result(int failed)
     r->peaks = fa_calloc(NULL, NST, sizeof *r->peaks);
     for (size_t i = 0; i < NST; i++)
         r->peaks[i] = (fa_station_peak){r->stations[i], 1e6 + (double)i, -2e6, 0.3, 0.4};
+    fa_station_peak **more[3] = {&r->peaks_yaw, &r->peaks_res, &r->peaks_axial};
+    for (int j = 0; j < 3; j++) {
+        *more[j] = fa_calloc(NULL, NST, sizeof **more[j]);
+        for (size_t i = 0; i < NST; i++)
+            (*more[j])[i] = (fa_station_peak){r->stations[i], awkward(k++), -awkward(k++), 0.2,
+                                              0.1 * (double)j};
+    }
+    /* a NO-GO verdict: one station margin negative, the other unloaded */
+    r->margins = fa_calloc(NULL, NST, sizeof *r->margins);
+    r->margins[0] = (fa_margin){27, -0.25, 0.3, FA_PLANE_YAW, FA_CRIT_LINE_TENSION, 1500.5, 1e3};
+    r->margins[1] = (fa_margin){60.5, INFINITY, 0.0, FA_PLANE_PITCH, FA_CRIT_BENDING, 0, 5e6};
+    r->verdict.assessed = 1;
+    r->verdict.factor_of_safety = 1.25;
+    r->verdict.window_t0 = 0.1;
+    r->verdict.window_t1 = 0.4;
+    r->verdict.controlling = r->margins[0];
+    r->verdict.n_violations = 1;
+    r->verdict.violations = fa_calloc(NULL, 1, sizeof *r->verdict.violations);
+    r->verdict.violations[0] = (fa_violation){FA_CRIT_LINE_TENSION, 27, 20, 30, FA_PLANE_YAW,
+                                              0.3, 1500.5, 1e3, -0.25};
+    r->verdict.max_gimbal = (fa_peak){4.9, 0.3, 1.5, 30000};
+    r->verdict.gimbal_allowable = 8;
+    r->verdict.saturation_time = NAN;
+    r->verdict.saturation_plane = -1;
     if (!failed) {
         r->rigid_peaks = fa_calloc(NULL, NST, sizeof *r->rigid_peaks);
         for (size_t i = 0; i < NST; i++)
