@@ -9,6 +9,10 @@
 /* Reference integration step: RK4 at 0.02 s is converged to 1e-9 rad on the example
  * (halving it changes gamma_ref by less than that), far below the attitude loop's errors. */
 #define REF_DT 0.02
+/* A step that would end within this fraction of a step before a switch time of the program
+ * ends on it instead (the grid's round-off, 750 x 0.02 = 15 - 2e-15, must not leave a sliver
+ * step; nor be stretched over the switch). */
+#define REF_SNAP 1e-6
 
 double fa_theta_command(const fa_model *m, double t, double *rate, size_t *hint)
 {
@@ -27,8 +31,13 @@ typedef struct {
     size_t ht, hth;
 } ref_ctx;
 
-/* point mass: y = (h, V, gamma) */
-static void ref_rhs(ref_ctx *c, double t, const double *y, double *dy)
+/* The program's phases: vertical rise, kick, gravity turn. */
+enum { PHASE_RISE = 0, PHASE_KICK = 1, PHASE_TURN = 2 };
+
+/* point mass: y = (h, V, gamma) in the given phase of the program (each step lies in one
+ * phase, so its stages all use that phase's law, the end point of a step ending on a switch
+ * time included) */
+static void ref_rhs(ref_ctx *c, int phase, double t, const double *y, double *dy)
 {
     const fa_model *m = c->m;
     const fa_spec *s = m->spec;
@@ -48,11 +57,10 @@ static void ref_rhs(ref_ctx *c, double t, const double *y, double *dy)
     double g = s->gravity_on ? m->g0 : 0.0;
     dy[0] = V * sin(gam);
     dy[1] = (T - D) / M - g * sin(gam);
-    double tv = s->vertical_rise_time, tk = tv + s->kick_duration;
-    if (t < tv) dy[2] = 0;
-    else if (t < tk) dy[2] = -s->kick_angle / s->kick_duration;
+    if (phase == PHASE_RISE) dy[2] = 0;
+    else if (phase == PHASE_KICK) dy[2] = -s->kick_angle / s->kick_duration;
     else dy[2] = V > 0 ? -g * cos(gam) / V : 0;
-    if (t < tv && dy[1] < 0 && V <= 0) dy[1] = 0; /* still on the pad */
+    if (phase == PHASE_RISE && dy[1] < 0 && V <= 0) dy[1] = 0; /* still on the pad */
 }
 
 int fa_pitch_reference(fa_model *m, fa_error *err)
@@ -71,22 +79,33 @@ int fa_pitch_reference(fa_model *m, fa_error *err)
     size_t k = 0;
     m->ref_t[k] = 0;
     m->ref_gamma[k++] = y[2];
+    /* steps of REF_DT from the last switch time, t = t_seg + j REF_DT (no accumulated
+       round-off), landing exactly on the program's switch times so each kink is exact */
+    double t_seg = 0;
+    size_t j = 0;
     while (k < n) {
-        double h = REF_DT;
-        /* land on the program's switch times so the kink is exact */
-        if (t < tv && t + h > tv) h = tv - t;
-        else if (t < tk && t + h > tk) h = tk - t;
-        if (h <= 1e-12) h = REF_DT;
+        double t_next = t_seg + (double)(j + 1) * REF_DT;
+        int phase = t < tv ? PHASE_RISE : t < tk ? PHASE_KICK : PHASE_TURN;
+        double sw = phase == PHASE_RISE ? tv : phase == PHASE_KICK ? tk : INFINITY;
+        int land = t_next >= sw - REF_SNAP * REF_DT;
+        if (land) t_next = sw;
+        double h = t_next - t;
         double k1[3], k2[3], k3[3], k4[3], yt[3];
-        ref_rhs(&c, t, y, k1);
+        ref_rhs(&c, phase, t, y, k1);
         for (int i = 0; i < 3; i++) yt[i] = y[i] + 0.5 * h * k1[i];
-        ref_rhs(&c, t + 0.5 * h, yt, k2);
+        ref_rhs(&c, phase, t + 0.5 * h, yt, k2);
         for (int i = 0; i < 3; i++) yt[i] = y[i] + 0.5 * h * k2[i];
-        ref_rhs(&c, t + 0.5 * h, yt, k3);
+        ref_rhs(&c, phase, t + 0.5 * h, yt, k3);
         for (int i = 0; i < 3; i++) yt[i] = y[i] + h * k3[i];
-        ref_rhs(&c, t + h, yt, k4);
+        ref_rhs(&c, phase, t + h, yt, k4);
         for (int i = 0; i < 3; i++) y[i] += h / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
-        t += h;
+        t = t_next;
+        if (land) {
+            t_seg = sw;
+            j = 0;
+        } else {
+            j++;
+        }
         if (!isfinite(y[2])) {
             fa_error_set(err, FA_ENONFINITE, "pitch_kind",
                          "zero-lift reference diverged at t = %g s", t);
