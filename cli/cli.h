@@ -4,6 +4,9 @@
 #define FLEXASCENT_CLI_H
 
 #include <stddef.h>
+#include <stdio.h>
+
+#include "engine/flexascent.h"
 
 /* `flexascent plot ...` (cli/cmd_plot.c).  argv[0] is "plot", argv[1..argc-1] the arguments
  * after it.  Returns the process exit code: 0 ok, 1 rendering failed, 2 bad usage or input. */
@@ -15,5 +18,10 @@ char *cli_read_all(const char *path, size_t *len);
 
 /* Write text to path ("-": stdout, flushed); 0, or -1 with a message on stderr. */
 int cli_write_text(const char *path, const char *text);
+
+/* Print the verdict of r to f (cli/verdict.c): a GO / NO-GO line with the least margin, one
+ * line per violation; a line saying so when nothing was assessed.  Returns 1 for NO-GO, else
+ * 0. */
+int cli_print_verdict(FILE *f, const fa_result *r);
 
 #endif

@@ -3,7 +3,8 @@
  *   flexascent run SPEC.json|- [-o RESULT.json] [--csv FILE]
  *   flexascent validate SPEC.json|-
  *   flexascent plot RESULT.json --figure NAME -o FILE.png [--width W --height H --time T]
- * Exit codes: 0 success, 1 the flight failed (reason printed), 2 bad usage or bad spec. */
+ * Exit codes: 0 success (GO, or no allowables), 1 the flight failed (reason printed), 2 bad
+ * usage or bad spec, 3 the verdict is NO-GO (LOADS.md §5). */
 #include "api/api.h"
 #include "cli/cli.h"
 #include "engine/flexascent.h"
@@ -15,7 +16,7 @@
 #include <time.h>
 #include <unistd.h>
 
-enum { EXIT_OK = 0, EXIT_FLIGHT = 1, EXIT_USAGE = 2 };
+enum { EXIT_OK = 0, EXIT_FLIGHT = 1, EXIT_USAGE = 2, EXIT_NOGO = 3 };
 
 static const char usage_text[] =
     "usage: flexascent COMMAND [ARGS]\n"
@@ -34,7 +35,8 @@ static const char usage_text[] =
     "                                     render a figure of a result\n"
     "  --help, --version\n"
     "\n"
-    "exit status: 0 success, 1 the flight failed, 2 bad usage or bad spec\n"
+    "exit status: 0 success (verdict GO, or no allowables), 1 the flight failed, 2 bad\n"
+    "usage or bad spec, 3 verdict NO-GO (a violation of the spec's allowables)\n"
     "docs: docs/spec.md (job spec), docs/results.md (result document)\n";
 
 static int usage(const char *msg)
@@ -202,6 +204,8 @@ static int cmd_run(int argc, char **argv)
         fprintf(stderr, "flexascent: flight %s: %s\n",
                 r->status == FA_CANCELLED ? "cancelled" : "failed",
                 r->reason[0] ? r->reason : fa_strerror(r->status));
+    /* the verdict on stderr; NO-GO has its own status, unless the flight failed */
+    if (r->verdict.assessed && cli_print_verdict(stderr, r) && code == EXIT_OK) code = EXIT_NOGO;
     fa_result_free(&r);
     api_job_free(&job);
     return code;

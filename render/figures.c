@@ -326,6 +326,13 @@ static int fig_slosh(fig *f, figctx *c, fa_error *err)
     return FA_OK;
 }
 
+/* Nonzero when the result carries the yaw plane's loads (LOADS.md §1): the bending figures
+ * then show both planes and the resultant. */
+static int two_planes(const fa_result *r)
+{
+    return r->n_planes > 1 && r->bending_yaw && r->bending_res;
+}
+
 static int fig_bending(fig *f, figctx *c, fa_error *err)
 {
     const fa_result *r = c->r;
@@ -333,32 +340,40 @@ static int fig_bending(fig *f, figctx *c, fa_error *err)
         fa_error_set(err, FA_EINVAL, "figure", "figure 'bending': the result has no bending-moment stations");
         return FA_EINVAL;
     }
+    /* panels: the pitch plane alone, or the pitch plane, the yaw plane and the resultant */
+    int np = two_planes(r) ? 3 : 1;
+    const double *src[3] = {r->bending, r->bending_yaw, r->bending_res};
+    static const char *const pname[3] = {"M pitch", "M yaw", "|M| resultant"};
     size_t k0 = c->k0, n = c->k1 - c->k0 + 1, nst = r->n_stations;
     if (nst > MAXSER) nst = MAXSER;
-    c->tmp = malloc(nst * n * sizeof(double));
+    c->tmp = malloc((size_t)np * nst * n * sizeof(double));
     if (!c->tmp) { fa_error_set(err, FA_ENOMEM, "render", "out of memory"); return FA_ENOMEM; }
-    pdef pd;
-    memset(&pd, 0, sizeof pd);
+    pdef pd[3];
+    memset(pd, 0, sizeof pd);
     char mu[48];
     moment_unit(r, mu, sizeof mu);
-    snprintf(pd.yname, sizeof pd.yname, c->p->normalize ? "Bending moment / peak" : "Bending moment");
-    snprintf(pd.yunit, sizeof pd.yunit, "%s", c->p->normalize ? "" : mu);
     char lu[32];
     unit_pretty(lu, sizeof lu, len_unit(r));
-    for (size_t i = 0; i < nst; i++) {
-        double peak = 0;
-        for (size_t k = 0; k < n; k++) {
-            double v = fa_result_bending(r, i, k0 + k);
-            c->tmp[i * n + k] = v;
-            if (fabs(v) > peak) peak = fabs(v);
+    for (int v = 0; v < np; v++) {
+        const char *nm = c->p->normalize ? "Bending moment / peak" : "Bending moment";
+        if (np > 1) snprintf(pd[v].yname, sizeof pd[v].yname, "%s%s", pname[v], c->p->normalize ? " / peak" : "");
+        else snprintf(pd[v].yname, sizeof pd[v].yname, "%s", nm);
+        snprintf(pd[v].yunit, sizeof pd[v].yunit, "%s", c->p->normalize ? "" : mu);
+        for (size_t i = 0; i < nst; i++) {
+            double *out = c->tmp + ((size_t)v * nst + i) * n, peak = 0;
+            for (size_t k = 0; k < n; k++) {
+                double val = src[v][i * r->cap_out + k0 + k];
+                out[k] = val;
+                if (fabs(val) > peak) peak = fabs(val);
+            }
+            if (c->p->normalize && peak > 0)
+                for (size_t k = 0; k < n; k++) out[k] /= peak;
+            char lab[64];
+            snprintf(lab, sizeof lab, "x = %.4g %s", r->stations ? r->stations[i] : 0.0, lu);
+            add_ser(&pd[v], r->hist[FA_H_T] + k0, out, n, lab, (int)i, (int)(i % 4));
         }
-        if (c->p->normalize && peak > 0)
-            for (size_t k = 0; k < n; k++) c->tmp[i * n + k] /= peak;
-        char lab[64];
-        snprintf(lab, sizeof lab, "x = %.4g %s", r->stations ? r->stations[i] : 0.0, lu);
-        add_ser(&pd, r->hist[FA_H_T] + k0, c->tmp + i * n, n, lab, (int)i, (int)(i % 4));
+        pd[v].legend = 1;
     }
-    pd.legend = 1;
     char sub[192];
     int win = isfinite(c->p->t0) || isfinite(c->p->t1);
     double ta = r->hist[FA_H_T][c->k0], tb = r->hist[FA_H_T][c->k1];
@@ -366,10 +381,144 @@ static int fig_bending(fig *f, figctx *c, fa_error *err)
         snprintf(sub, sizeof sub, "Each station normalized to its peak |M| over %s%.1f\xe2\x80\x93%.1f s",
                  win ? "the window " : "", ta, tb);
     else
-        snprintf(sub, sizeof sub, "Force-summation bending moment%s, t = %.1f\xe2\x80\x93%.1f s",
+        snprintf(sub, sizeof sub, "Force-summation bending moment%s%s, t = %.1f\xe2\x80\x93%.1f s",
+                 np > 1 ? " in both planes and their resultant" : "",
                  win ? " (expanded view)" : "", ta, tb);
-    draw_stack(f, "Bending moment at the stations", sub, &pd, 1, "Time", "s",
+    draw_stack(f, "Bending moment at the stations", sub, pd, np, "Time", "s",
                win ? ta : NAN, win ? tb : NAN, 0, top_of(f, 1));
+    return FA_OK;
+}
+
+/* Vertical marker at x in a panel (the controlling station), dashed, in colour col. */
+static void panel_vline(fig *f, const panel *p, double x, rgba col)
+{
+    if (!(x >= p->xa.lo && x <= p->xa.hi)) return;
+    float X = panel_px(p, x), d[4];
+    int nd = dash_pattern(1, f->lw, d);
+    float xs[2] = {X, X}, ys[2] = {p->y0, p->y1};
+    cv_polyline(&f->ctx->cv, xs, ys, 2, f->lw * 1.3f, col, d, nd, NULL);
+}
+
+static const rgba C_CONTROL = {200, 30, 30, 255}; /* the controlling station's marker */
+
+/* The controlling station of an assessed flight (NaN when none). */
+static double controlling_station(const fa_result *r)
+{
+    return r->verdict.assessed && isfinite(r->verdict.controlling.margin)
+               ? r->verdict.controlling.station
+               : NAN;
+}
+
+/* Margins along the body (LOADS.md §3): the applied line loads against the allowables (each
+ * divided by the factor of safety, so a margin >= 0 is a curve below its allowable), then each
+ * node's least margin of safety over the assessment window, the controlling station marked. */
+static int fig_margins(fig *f, figctx *c, fa_error *err)
+{
+    const fa_result *r = c->r;
+    size_t n = r->n_env;
+    if (!r->verdict.assessed || !r->env_margins || n < 2 || !r->env_line_comp || !r->env_line_tens) {
+        fa_error_set(err, FA_EINVAL, "figure", "figure 'margins': the result has no margins (the spec gives no allowables)");
+        return FA_EINVAL;
+    }
+    double fs = r->verdict.factor_of_safety > 0 ? r->verdict.factor_of_safety : 1.0;
+    c->tmp = malloc(3 * n * sizeof(double));
+    if (!c->tmp) { fa_error_set(err, FA_ENOMEM, "render", "out of memory"); return FA_ENOMEM; }
+    double *ac = c->tmp, *at = c->tmp + n, *ms = c->tmp + 2 * n;
+    for (size_t s = 0; s < n; s++) {
+        ac[s] = r->allow_line_comp ? r->allow_line_comp[s] / fs : NAN;
+        at[s] = r->allow_line_tens ? r->allow_line_tens[s] / fs : NAN;
+        ms[s] = isfinite(r->env_margins[s].margin) ? r->env_margins[s].margin : NAN;
+    }
+    pdef pd[2];
+    memset(pd, 0, sizeof pd);
+    char ll[48];
+    snprintf(ll, sizeof ll, "%s", fa_unit_label("F/L", r->units));
+    snprintf(pd[0].yname, sizeof pd[0].yname, "Line load");
+    snprintf(pd[0].yunit, sizeof pd[0].yunit, "%s", ll);
+    char la[64], lb[64];
+    add_ser(&pd[0], r->env_station, r->env_line_comp, n, "compression side, max", 0, 0);
+    add_ser(&pd[0], r->env_station, r->env_line_tens, n, "tension side, max", 1, 0);
+    snprintf(la, sizeof la, "compression allowable / %.3g", fs);
+    snprintf(lb, sizeof lb, "tension allowable / %.3g", fs);
+    add_ser(&pd[0], r->env_station, ac, n, la, 0, 1);
+    add_ser(&pd[0], r->env_station, at, n, lb, 1, 1);
+    pd[0].legend = 1;
+    snprintf(pd[1].yname, sizeof pd[1].yname, "Least margin of safety");
+    add_ser(&pd[1], r->env_station, ms, n, "MS = allowable / (FS applied) \xe2\x88\x92 1", 2, 0);
+    pd[1].legend = 1;
+    double xc = controlling_station(r);
+    const fa_margin *g = &r->verdict.controlling;
+    char sub[256], lu[32];
+    unit_pretty(lu, sizeof lu, len_unit(r));
+    if (isfinite(xc))
+        snprintf(sub, sizeof sub, "%s: least margin %+.3f at x = %.4g %s (%s, t = %.1f s, %s plane); FS %.3g",
+                 r->verdict.go ? "GO" : "NO-GO", g->margin, xc, lu, fa_criterion_name(g->criterion), g->time,
+                 fa_plane_name(g->plane), fs);
+    else
+        snprintf(sub, sizeof sub, "%s: no structural allowable is loaded; FS %.3g", r->verdict.go ? "GO" : "NO-GO", fs);
+    draw_stack(f, "Margins of safety along the vehicle", sub, pd, 2, "Station from the aft end",
+               len_unit(r), 0.0, r->length > 0 ? r->length : NAN, 0, top_of(f, 1));
+    render_panel_info pi[2];
+    if (render_last_layout(f->ctx, pi, 2) == 2 && isfinite(xc)) {
+        for (int i = 0; i < 2; i++) {
+            panel pp;
+            memset(&pp, 0, sizeof pp);
+            pp.x0 = (float)pi[i].x0; pp.x1 = (float)pi[i].x1; pp.y0 = (float)pi[i].y0; pp.y1 = (float)pi[i].y1;
+            pp.xa.lo = pi[i].xlo; pp.xa.hi = pi[i].xhi; pp.ya.lo = pi[i].ylo; pp.ya.hi = pi[i].yhi;
+            panel_vline(f, &pp, xc, C_CONTROL);
+            if (i == 1) {
+                plot_hline(f, &pp, 0.0, (rgba){90, 90, 90, 255}, 1);
+                char lab[96];
+                snprintf(lab, sizeof lab, "controlling station x = %.4g %s", xc, lu);
+                fig_text(f, panel_px(&pp, xc) + f->fs * 0.4f, pp.y0 + f->fs * 0.4f, lab, 0.85f,
+                         FONT_REGULAR, C_CONTROL, 0.0f, 0.0f);
+            }
+        }
+    }
+    return FA_OK;
+}
+
+/* The classic design-load indicator (LOADS.md §4): q times the total angle of attack, its
+ * limit when the allowables give one; the angles of both planes; the dynamic pressure. */
+static int fig_qalpha(fig *f, figctx *c, fa_error *err)
+{
+    const fa_result *r = c->r;
+    if (need_hist(r, FA_H_Q_ALPHA, err) || need_hist(r, FA_H_ALPHA_TOTAL, err) ||
+        need_hist(r, FA_H_Q, err) || need_hist(r, FA_H_ALPHA, err))
+        return FA_EINVAL;
+    const double *t = r->hist[FA_H_T];
+    size_t n = r->n_out;
+    pdef pd[3];
+    memset(pd, 0, sizeof pd);
+    snprintf(pd[0].yname, sizeof pd[0].yname, "q \xc2\xb7 \xce\xb1\xe2\x82\x9c");
+    snprintf(pd[0].yunit, sizeof pd[0].yunit, "%s", ulabel(r, FA_H_Q_ALPHA));
+    add_ser(&pd[0], t, r->hist[FA_H_Q_ALPHA], n, "q \xce\xb1\xe2\x82\x9c", 0, 0);
+    double lim = r->verdict.assessed ? r->verdict.q_alpha_allowable : 0;
+    double *limit = NULL;
+    if (lim > 0) {
+        limit = c->tmp = malloc(n * sizeof(double));
+        if (!limit) { fa_error_set(err, FA_ENOMEM, "render", "out of memory"); return FA_ENOMEM; }
+        for (size_t k = 0; k < n; k++) limit[k] = lim;
+        add_ser(&pd[0], t, limit, n, "limit", 7, 1);
+    }
+    pd[0].legend = 1;
+    snprintf(pd[1].yname, sizeof pd[1].yname, "Angles");
+    snprintf(pd[1].yunit, sizeof pd[1].yunit, "deg");
+    add_ser(&pd[1], t, r->hist[FA_H_ALPHA], n, "\xce\xb1 (pitch)", 1, 0);
+    if (r->n_planes > 1 && r->hist[FA_H_BETA]) add_ser(&pd[1], t, r->hist[FA_H_BETA], n, "\xce\xb2 (yaw)", 3, 0);
+    add_ser(&pd[1], t, r->hist[FA_H_ALPHA_TOTAL], n, "\xce\xb1\xe2\x82\x9c (total)", 2, 1);
+    pd[1].legend = 1;
+    snprintf(pd[2].yname, sizeof pd[2].yname, "Dynamic pressure");
+    snprintf(pd[2].yunit, sizeof pd[2].yunit, "%s", ulabel(r, FA_H_Q));
+    add_ser(&pd[2], t, r->hist[FA_H_Q], n, "q", 4, 0);
+    char sub[192], uq[48];
+    unit_pretty(uq, sizeof uq, ulabel(r, FA_H_Q_ALPHA));
+    int o = snprintf(sub, sizeof sub, "max q \xce\xb1\xe2\x82\x9c %.0f %s at t = %.1f s (Mach %.2f)",
+                     r->max_q_alpha.value, uq, r->max_q_alpha.time, r->max_q_alpha.mach);
+    if (lim > 0 && o > 0 && (size_t)o < sizeof sub)
+        snprintf(sub + o, sizeof sub - (size_t)o, "; limit %.0f", lim);
+    draw_stack(f, "q \xc2\xb7 \xce\xb1 (dynamic pressure times the total angle of attack)", sub, pd, 3,
+               "Time", "s", NAN, NAN, 0, top_of(f, 1));
     return FA_OK;
 }
 
@@ -380,30 +529,49 @@ static int fig_envelope(fig *f, figctx *c, fa_error *err)
         fa_error_set(err, FA_EINVAL, "figure", "figure 'bending-envelope': the result has no envelope (outputs.envelope off)");
         return FA_EINVAL;
     }
-    pdef pd;
-    memset(&pd, 0, sizeof pd);
+    /* the pitch plane; with two planes also the yaw plane's envelope and the resultant's */
+    int two = r->n_planes > 1 && r->env_yaw_max && r->env_yaw_min && r->env_res_max;
+    pdef pdv[3];
+    memset(pdv, 0, sizeof pdv);
+    pdef *p0 = &pdv[0];
     char mu[48];
     moment_unit(r, mu, sizeof mu);
-    snprintf(pd.yname, sizeof pd.yname, "Bending moment");
-    snprintf(pd.yunit, sizeof pd.yunit, "%s", mu);
-    pd.fx = r->env_station; pd.flo = r->env_min; pd.fhi = r->env_max; pd.fn = r->n_env;
-    pd.fcolor = 0; pd.fill_legend = 1;
-    snprintf(pd.fill_label, sizeof pd.fill_label, "flight envelope");
-    add_ser(&pd, r->env_station, r->env_max, r->n_env, "max over the flight", 0, 0);
-    add_ser(&pd, r->env_station, r->env_min, r->n_env, "min over the flight", 0, 1);
+    snprintf(p0->yname, sizeof p0->yname, two ? "M pitch" : "Bending moment");
+    snprintf(p0->yunit, sizeof p0->yunit, "%s", mu);
+    p0->fx = r->env_station; p0->flo = r->env_min; p0->fhi = r->env_max; p0->fn = r->n_env;
+    p0->fcolor = 0; p0->fill_legend = 1;
+    snprintf(p0->fill_label, sizeof p0->fill_label, "flight envelope");
+    add_ser(p0, r->env_station, r->env_max, r->n_env, "max over the flight", 0, 0);
+    add_ser(p0, r->env_station, r->env_min, r->n_env, "min over the flight", 0, 1);
     char lab[64];
     snprintf(lab, sizeof lab, "at max q (t = %.1f s)", r->max_q.time);
-    if (r->env_at_maxq) add_ser(&pd, r->env_station, r->env_at_maxq, r->n_env, lab, 1, 0);
+    if (r->env_at_maxq) add_ser(p0, r->env_station, r->env_at_maxq, r->n_env, lab, 1, 0);
+    if (two) {
+        pdef *y = &pdv[1], *res = &pdv[2];
+        snprintf(y->yname, sizeof y->yname, "M yaw");
+        snprintf(y->yunit, sizeof y->yunit, "%s", mu);
+        y->fx = r->env_station; y->flo = r->env_yaw_min; y->fhi = r->env_yaw_max; y->fn = r->n_env;
+        y->fcolor = 3; y->fill_legend = 1;
+        snprintf(y->fill_label, sizeof y->fill_label, "flight envelope");
+        add_ser(y, r->env_station, r->env_yaw_max, r->n_env, "max over the flight", 3, 0);
+        add_ser(y, r->env_station, r->env_yaw_min, r->n_env, "min over the flight", 3, 1);
+        snprintf(res->yname, sizeof res->yname, "|M| resultant");
+        snprintf(res->yunit, sizeof res->yunit, "%s", mu);
+        add_ser(res, r->env_station, r->env_res_max, r->n_env, "max over the flight", 2, 0);
+        res->legend = 1;
+    }
     double mx = 0, xs = 0;
     for (size_t s = 0; s < r->n_env; s++) {
         if (fabs(r->env_max[s]) > mx) { mx = fabs(r->env_max[s]); xs = r->env_station[s]; }
         if (fabs(r->env_min[s]) > mx) { mx = fabs(r->env_min[s]); xs = r->env_station[s]; }
+        if (two && r->env_res_max[s] > mx) { mx = r->env_res_max[s]; xs = r->env_station[s]; }
     }
     char sub[192], mu2[48], lu[32];
     unit_pretty(mu2, sizeof mu2, mu);
     unit_pretty(lu, sizeof lu, len_unit(r));
-    snprintf(sub, sizeof sub, mx >= 1000 ? "Peak |M| %.0f %s at x = %.4g %s" : "Peak |M| %.4g %s at x = %.4g %s", mx, mu2, xs, lu);
-    draw_stack(f, "Bending-moment envelope along the vehicle", sub, &pd, 1,
+    snprintf(sub, sizeof sub, mx >= 1000 ? "Peak |M|%s %.0f %s at x = %.4g %s" : "Peak |M|%s %.4g %s at x = %.4g %s",
+             two ? " (resultant)" : "", mx, mu2, xs, lu);
+    draw_stack(f, "Bending-moment envelope along the vehicle", sub, pdv, two ? 3 : 1,
                "Station from the aft end", len_unit(r), NAN, NAN, 0, top_of(f, 1));
     return FA_OK;
 }
@@ -445,6 +613,227 @@ static double u_at(const fa_result *r, size_t nm, const double *qk, double t, do
     return u * fac;
 }
 
+/* One plane of the deformed-vehicle figure: its modal coordinates, slosh, gimbal and
+ * bending distribution at the figure's time. */
+typedef struct {
+    const char *name;      /* "pitch plane", "yaw plane" */
+    int yaw;
+    size_t nm;
+    double qk[16];         /* modal coordinates at t */
+    const double *slosh;   /* [n_slosh][cap_out] */
+    double delta;          /* gimbal angle at t, deg */
+    const double *dist;    /* [n_out][n_env] bending distribution, or NULL */
+    double *bd;            /* the distribution at t (n_env), or NULL */
+} dview;
+
+typedef struct {
+    double t, w, fac, sfac, mref, L, D, R, nose, ppu;
+    size_t k;
+} dframe;
+
+static double dv_u(const fa_result *r, const dview *v, const dframe *d, double x)
+{
+    return u_at(r, v->nm, v->qk, d->t, d->fac, x);
+}
+
+/* The vehicle of one plane in its scene: the deformed body coloured by the bending moment, the
+ * engine at its gimbal angle, the slosh masses, the velocity, air-relative velocity and wind in
+ * body axes, and the controlling station xc (NaN: none). */
+static void draw_scene(fig *f, const fa_result *r, const panel *sp, const dview *v,
+                       const dframe *d, double xc)
+{
+    const panel scene = *sp;
+    const double L = d->L, D = d->D, R = d->R, nose = d->nose, ppu = d->ppu;
+    const size_t k = d->k, n = r->n_out;
+    const double w = d->w;
+    canvas *cv = &f->ctx->cv;
+    rgba sky = {247, 249, 252, 255};
+    cv_rect(cv, scene.x0, scene.y0, scene.x1, scene.y1, sky);
+#define U_AT(x) dv_u(r, v, d, (x))
+#define SX(x) panel_px(&scene, (x))
+#define SY(y) panel_py(&scene, (y))
+    int has_bd = v->bd != NULL;
+    /* body: N stations, deformed centerline, radius, colour from the bending moment */
+    enum { NB = 161 };
+    float ux[NB], uy[NB], ox[2][NB], oy[2][NB];
+    rgba col[NB];
+    for (int i = 0; i < NB; i++) {
+        double x = L * i / (NB - 1);
+        ux[i] = (float)x;
+        uy[i] = (float)U_AT(x);
+        double m = has_bd ? interp_x(r->env_station, v->bd, r->n_env, x) : 0;
+        col[i] = has_bd ? coolwarm(m / d->mref) : (rgba){205, 210, 218, 255};
+    }
+    for (int i = 0; i < NB; i++) {
+        int a = i > 0 ? i - 1 : 0, b = i < NB - 1 ? i + 1 : NB - 1;
+        double tx = ux[b] - ux[a], ty = uy[b] - uy[a], tl = sqrt(tx * tx + ty * ty);
+        double nx = -ty / tl, ny = tx / tl;
+        double x = ux[i], rad = (nose > 0 && x > L - nose) ? R * (L - x) / nose : R;
+        for (int sgn = 0; sgn < 2; sgn++) {
+            double s = sgn ? -rad : rad;
+            ox[sgn][i] = SX(ux[i] + s * nx);
+            oy[sgn][i] = SY(uy[i] + s * ny);
+        }
+    }
+    for (int i = 0; i + 1 < NB; i++) {
+        float q1[6] = {ox[0][i], oy[0][i], ox[0][i + 1], oy[0][i + 1], ox[1][i + 1], oy[1][i + 1]};
+        rgba c1[3] = {col[i], col[i + 1], col[i + 1]};
+        cv_tri3(cv, q1, c1);
+        float q2[6] = {ox[0][i], oy[0][i], ox[1][i + 1], oy[1][i + 1], ox[1][i], oy[1][i]};
+        rgba c2[3] = {col[i], col[i + 1], col[i]};
+        cv_tri3(cv, q2, c2);
+    }
+    /* undeformed axis, dashed */
+    {
+        float xs[2] = {SX(-0.02 * L), SX(1.02 * L)}, ys[2] = {SY(0), SY(0)}, dd[4];
+        int nd = dash_pattern(1, f->lw, dd);
+        cv_polyline(cv, xs, ys, 2, f->lw * 0.8f, (rgba){60, 60, 60, 255}, dd, nd, NULL);
+    }
+    /* deformed centerline, thin dash-dot */
+    {
+        float xs[NB], ys[NB], dd[4];
+        for (int i = 0; i < NB; i++) { xs[i] = SX(ux[i]); ys[i] = SY(uy[i]); }
+        int nd = dash_pattern(2, f->lw * 0.7f, dd);
+        cv_polyline(cv, xs, ys, NB, f->lw * 0.6f, (rgba){90, 90, 90, 255}, dd, nd, NULL);
+    }
+    /* outline */
+    cv_polyline(cv, ox[0], oy[0], NB, f->lw, C_BLACK, NULL, 0, NULL);
+    cv_polyline(cv, ox[1], oy[1], NB, f->lw, C_BLACK, NULL, 0, NULL);
+    cv_seg(cv, ox[0][0], oy[0][0], ox[1][0], oy[1][0], f->lw, C_BLACK);
+
+    /* engine at the gimbal, at its angle delta (relative to the local deformed axis) */
+    double delta = v->delta;
+    {
+        double xg = r->gimbal_station, yg = U_AT(xg);
+        double slope = (U_AT(xg + 0.01 * L) - U_AT(xg - 0.01 * L)) / (0.02 * L);
+        double ang = atan(slope) + (isfinite(delta) ? delta * FA_DEG : 0.0);
+        double dx = -cos(ang), dy = -sin(ang), nx = -dy, ny = dx;
+        double ln = 0.09 * L, w0 = 0.10 * D, w1 = 0.28 * D;
+        double P[4][2] = {{xg + nx * w0, yg + ny * w0}, {xg - nx * w0, yg - ny * w0},
+                          {xg + dx * ln - nx * w1, yg + dy * ln - ny * w1},
+                          {xg + dx * ln + nx * w1, yg + dy * ln + ny * w1}};
+        rgba ec = {70, 70, 78, 255};
+        cv_tri(cv, SX(P[0][0]), SY(P[0][1]), SX(P[1][0]), SY(P[1][1]), SX(P[2][0]), SY(P[2][1]), ec);
+        cv_tri(cv, SX(P[0][0]), SY(P[0][1]), SX(P[2][0]), SY(P[2][1]), SX(P[3][0]), SY(P[3][1]), ec);
+        cv_circle(cv, SX(xg), SY(yg), f->lw * 2.0f, C_BLACK);
+        char lab[64];
+        snprintf(lab, sizeof lab, "engine \xce\xb4%s = %.2f\xc2\xb0", v->yaw ? " yaw" : "", delta);
+        fig_text(f, SX(xg + dx * ln - 0.02 * L), SY(-R) + f->fs * 1.7f, lab, 0.85f,
+                 FONT_REGULAR, C_TEXT, 0.0f, 0.0f);
+    }
+    /* slosh masses */
+    for (size_t i = 0; v->slosh && r->slosh_station && i < r->n_slosh; i++) {
+        double xs = arr_at(r->slosh_station + i * r->cap_out, k, w, n);
+        double z = arr_at(v->slosh + i * r->cap_out, k, w, n);
+        if (!isfinite(xs)) continue;
+        double y = U_AT(xs) + d->sfac * z;
+        rgba sc = series_rgba(4 + (int)i);
+        cv_circle(cv, SX(xs), SY(y), (float)(0.16 * D * ppu) + 1.0f, C_BLACK);
+        cv_circle(cv, SX(xs), SY(y), (float)(0.16 * D * ppu), sc);
+        char lab[48];
+        if (r->slosh_names && r->slosh_names[i][0]) snprintf(lab, sizeof lab, "%.32s", r->slosh_names[i]);
+        else snprintf(lab, sizeof lab, "slosh %zu", i + 1);
+        fig_text(f, SX(xs), SY(U_AT(xs) - R) + f->fs * 0.3f, lab, 0.85f, FONT_REGULAR, C_TEXT, 0.5f, 0.0f);
+    }
+    /* velocity, wind and air-relative velocity in body axes: in pitch the inertial vectors
+       rotated by -theta; in yaw the body components (the crosswind along the lateral axis,
+       turned by psi) */
+    {
+        double vb[2] = {NAN, NAN}, ab[2] = {NAN, NAN}, Vw = NAN;
+        if (!v->yaw) {
+            double V = hist_at(r, FA_H_VELOCITY, k, w), gam = hist_at(r, FA_H_GAMMA, k, w) * FA_DEG;
+            double th = hist_at(r, FA_H_THETA, k, w) * FA_DEG;
+            Vw = hist_at(r, FA_H_WIND, k, w);
+            if (isfinite(V) && V > 0 && isfinite(gam) && isfinite(th)) {
+                if (!isfinite(Vw)) Vw = 0;
+                double vi[2] = {V * cos(gam), V * sin(gam)}, wi[2] = {-Vw, 0.0};
+                double ai[2] = {vi[0] - wi[0], vi[1] - wi[1]};
+                double c0 = cos(-th), s0 = sin(-th);
+                vb[0] = c0 * vi[0] - s0 * vi[1];
+                vb[1] = s0 * vi[0] + c0 * vi[1];
+                ab[0] = c0 * ai[0] - s0 * ai[1];
+                ab[1] = s0 * ai[0] + c0 * ai[1];
+            }
+        } else {
+            double vx = hist_at(r, FA_H_VX, k, w), vz = hist_at(r, FA_H_VZ, k, w);
+            double psi = hist_at(r, FA_H_PSI, k, w) * FA_DEG;
+            Vw = hist_at(r, FA_H_CROSSWIND, k, w);
+            if (isfinite(vx) && vx > 0 && isfinite(vz) && isfinite(psi)) {
+                if (!isfinite(Vw)) Vw = 0;
+                vb[0] = vx;
+                vb[1] = vz;
+                ab[0] = vx - Vw * sin(psi);
+                ab[1] = vz - Vw * cos(psi);
+            }
+        }
+        if (isfinite(vb[0]) && isfinite(ab[0])) {
+            double V = hypot(vb[0], vb[1]), A = hypot(ab[0], ab[1]);
+            double sc = 0.42 * L / fmax(V, A);
+            double x0 = r->hist[FA_H_XCG] ? hist_at(r, FA_H_XCG, k, w) : 0.5 * L;
+            if (!isfinite(x0)) x0 = 0.5 * L;
+            double y0 = U_AT(x0);
+            float head = f->fs * 0.9f, lw2 = f->lw * 1.4f;
+            float X0 = SX(x0), Y0 = SY(y0);
+            float XV = SX(x0 + vb[0] * sc), YV = SY(y0 + vb[1] * sc);
+            float XA = SX(x0 + ab[0] * sc), YA = SY(y0 + ab[1] * sc);
+            cv_arrow(cv, X0, Y0, XV, YV, lw2, head, series_rgba(0));
+            cv_arrow(cv, X0, Y0, XA, YA, lw2, head, series_rgba(1));
+            cv_arrow(cv, XA, YA, XV, YV, lw2, head * 0.8f, series_rgba(2));
+            legend_item it[3] = {{"velocity (inertial)", 0, 0, 0},
+                                 {"air-relative velocity", 1, 0, 0},
+                                 {"wind", 2, 0, 0}};
+            char l0[80], l1[80], l2[80], uv[32];
+            unit_pretty(uv, sizeof uv, ulabel(r, FA_H_VELOCITY));
+            snprintf(l0, sizeof l0, "velocity %.0f %s", V, uv);
+            snprintf(l1, sizeof l1, "air-relative %.0f %s", A, uv);
+            snprintf(l2, sizeof l2, "%s %.0f %s", v->yaw ? "crosswind" : "wind", Vw, uv);
+            it[0].label = l0; it[1].label = l1; it[2].label = l2;
+            plot_legend(f, &scene, it, 3, 2);
+        }
+    }
+    /* the controlling station of the verdict */
+    if (isfinite(xc)) panel_vline(f, &scene, xc, C_CONTROL);
+    /* scene frame and notes */
+    {
+        float fw = fmaxf(1.0f, f->lw * 0.6f);
+        rgba e = {170, 170, 170, 255};
+        cv_seg(cv, scene.x0, scene.y0, scene.x1, scene.y0, fw, e);
+        cv_seg(cv, scene.x0, scene.y1, scene.x1, scene.y1, fw, e);
+        cv_seg(cv, scene.x0, scene.y0, scene.x0, scene.y1, fw, e);
+        cv_seg(cv, scene.x1, scene.y0, scene.x1, scene.y1, fw, e);
+        char note[200];
+        snprintf(note, sizeof note, "%s%sbody axes, nose to the right; lateral deflection \xc3\x97%g; undeformed axis dashed",
+                 v->name ? v->name : "", v->name ? ": " : "", d->fac);
+        fig_text(f, scene.x0 + f->fs * 0.5f, scene.y0 + f->fs * 0.5f, note, 0.85f, FONT_REGULAR,
+                 C_TEXT, 0.0f, 0.0f);
+        panel_record(f, &scene);
+    }
+#undef U_AT
+#undef SX
+#undef SY
+}
+
+/* The flight-wide largest elastic deflection of a plane's modal history. */
+static double max_deflection(const fa_result *r, size_t nm, const double *mode_q)
+{
+    const double *T = r->hist[FA_H_T];
+    size_t ns = r->n_shape_stations;
+    double umax = 0;
+    for (size_t kk = 0; kk < r->n_out && nm; kk++) {
+        size_t j;
+        double ww;
+        mode_time_bracket(r, T[kk], &j, &ww);
+        if (ww < 0.5 && j + 1 < r->n_mode_times) j++;
+        for (size_t s = 0; s < ns; s++) {
+            double u = 0;
+            for (size_t i = 0; i < nm; i++)
+                u += r->shapes[(j * r->n_modes + i) * ns + s] * mode_q[i * r->cap_out + kk];
+            if (fabs(u) > umax) umax = fabs(u);
+        }
+    }
+    return umax;
+}
+
 static int fig_deformed(fig *f, figctx *c, fa_error *err)
 {
     const fa_result *r = c->r;
@@ -469,66 +858,78 @@ static int fig_deformed(fig *f, figctx *c, fa_error *err)
     double w = (k + 1 < n && T[k + 1] > T[k]) ? (t - T[k]) / (T[k + 1] - T[k]) : 0.0;
     if (w < 0) w = 0;
     if (w > 1) w = 1;
-    const double L = r->length, D = r->diameter, R = 0.5 * D;
-    double nose = r->nose_length > 0 && r->nose_length < L ? r->nose_length : 0.0;
+    dframe d;
+    memset(&d, 0, sizeof d);
+    d.t = t; d.k = k; d.w = w;
+    d.L = r->length; d.D = r->diameter; d.R = 0.5 * d.D;
+    d.nose = r->nose_length > 0 && r->nose_length < d.L ? r->nose_length : 0.0;
+    const double L = d.L, D = d.D;
     size_t nm = (r->mode_q && have_shapes(r)) ? r->n_modes : 0;
+    if (nm > 16) nm = 16;
 
-    /* exaggeration: flight-wide max deflection to 5 % of the length */
+    /* the planes drawn: the pitch plane, and the yaw plane when it was flown */
+    int nv = r->n_planes > 1 && r->mode_q_yaw && r->hist[FA_H_DELTA_YAW] && r->hist[FA_H_VZ] ? 2 : 1;
+    dview views[2];
+    memset(views, 0, sizeof views);
+    const double *mq[2] = {r->mode_q, r->mode_q_yaw};
+    for (int v = 0; v < nv; v++) {
+        dview *dv = &views[v];
+        dv->yaw = v == 1;
+        dv->name = nv > 1 ? (v ? "yaw plane" : "pitch plane") : NULL;
+        dv->nm = mq[v] ? nm : 0;
+        for (size_t i = 0; i < dv->nm; i++) dv->qk[i] = arr_at(mq[v] + i * r->cap_out, k, w, n);
+        dv->slosh = v ? r->slosh_yaw : r->slosh;
+        dv->delta = hist_at(r, v ? FA_H_DELTA_YAW : FA_H_DELTA, k, w);
+        dv->dist = v ? r->bend_dist_yaw : r->bend_dist;
+    }
+
+    /* exaggeration: flight-wide max deflection (of both planes) to 5 % of the length */
     double fac = p->exaggeration;
     if (!(fac > 0)) {
         double umax = 0;
-        if (nm) {
-            size_t ns = r->n_shape_stations;
-            for (size_t kk = 0; kk < n; kk++) {
-                size_t j; double ww;
-                mode_time_bracket(r, T[kk], &j, &ww);
-                if (ww < 0.5 && j + 1 < r->n_mode_times) j++;
-                for (size_t s = 0; s < ns; s++) {
-                    double u = 0;
-                    for (size_t i = 0; i < nm; i++)
-                        u += r->shapes[(j * r->n_modes + i) * ns + s] * fa_result_mode(r, i, kk);
-                    if (fabs(u) > umax) umax = fabs(u);
-                }
-            }
-        }
+        for (int v = 0; v < nv; v++) umax = fmax(umax, max_deflection(r, views[v].nm, mq[v]));
         fac = umax > 0 ? nice_floor(0.05 * L / umax) : 1.0;
         if (fac < 1) fac = 1;
     }
-    double qk[16] = {0};
-    for (size_t i = 0; i < nm && i < 16; i++)
-        qk[i] = arr_at(r->mode_q + i * r->cap_out, k, w, n);
-    if (nm > 16) nm = 16;
-#define U_AT(x) u_at(r, nm, qk, t, fac, (x))
+    d.fac = fac;
 
     /* slosh factor */
     double sfac = 1.0;
     if (r->n_slosh && r->slosh) {
         double zmax = 0;
-        for (size_t i = 0; i < r->n_slosh; i++)
-            for (size_t kk = 0; kk < n; kk++) {
-                double z = fabs(fa_result_slosh(r, i, kk));
-                if (z > zmax) zmax = z;
-            }
+        for (int v = 0; v < nv; v++)
+            for (size_t i = 0; views[v].slosh && i < r->n_slosh; i++)
+                for (size_t kk = 0; kk < n; kk++) {
+                    double z = fabs(views[v].slosh[i * r->cap_out + kk]);
+                    if (z > zmax) zmax = z;
+                }
         sfac = zmax > 0 ? nice_floor(0.3 * D / zmax) : 1.0;
         if (sfac < 1) sfac = 1;
     }
+    d.sfac = sfac;
 
-    /* bending distribution at t */
+    /* bending distributions at t */
     int has_bd = r->bend_dist && r->n_env >= 2 && r->env_station;
     double mref = 0;
-    double *bd = NULL;
     if (has_bd) {
-        bd = c->tmp = malloc(r->n_env * sizeof(double));
-        if (!bd) { fa_error_set(err, FA_ENOMEM, "render", "out of memory"); return FA_ENOMEM; }
-        for (size_t s = 0; s < r->n_env; s++) {
-            double a = r->bend_dist[k * r->n_env + s];
-            double b = k + 1 < n ? r->bend_dist[(k + 1) * r->n_env + s] : a;
-            bd[s] = (1 - w) * a + w * b;
+        c->tmp = malloc((size_t)nv * r->n_env * sizeof(double));
+        if (!c->tmp) { fa_error_set(err, FA_ENOMEM, "render", "out of memory"); return FA_ENOMEM; }
+        for (int v = 0; v < nv; v++) {
+            const double *dist = views[v].dist;
+            if (!dist) continue;
+            double *bd = views[v].bd = c->tmp + (size_t)v * r->n_env;
+            for (size_t s = 0; s < r->n_env; s++) {
+                double a = dist[k * r->n_env + s];
+                double b = k + 1 < n ? dist[(k + 1) * r->n_env + s] : a;
+                bd[s] = (1 - w) * a + w * b;
+            }
+            for (size_t i = 0; i < n * r->n_env; i++)
+                if (fabs(dist[i]) > mref) mref = fabs(dist[i]);
         }
-        for (size_t i = 0; i < n * r->n_env; i++)
-            if (fabs(r->bend_dist[i]) > mref) mref = fabs(r->bend_dist[i]);
         if (!(mref > 0)) mref = 1;
     }
+    d.mref = mref;
+    double xc = controlling_station(r);
 
     /* text */
     char title[96], sub[320], uh[32], uq[48], mu[48], mu2[48], lu[32];
@@ -539,15 +940,25 @@ static int fig_deformed(fig *f, figctx *c, fa_error *err)
     unit_pretty(mu2, sizeof mu2, mu);
     double alpha = hist_at(r, FA_H_ALPHA, k, w), delta = hist_at(r, FA_H_DELTA, k, w);
     snprintf(title, sizeof title, "Deformed vehicle at t = %.2f s", t);
-    int o = snprintf(sub, sizeof sub,
-             "h = %.0f %s    Mach %.2f    q = %.0f %s    \xce\xb1 = %.2f\xc2\xb0    \xce\xb4 = %.2f\xc2\xb0    deflection \xc3\x97%g",
-             hist_at(r, FA_H_ALTITUDE, k, w), uh, hist_at(r, FA_H_MACH, k, w),
-             hist_at(r, FA_H_Q, k, w), uq, alpha, delta, fac);
+    int o;
+    if (nv > 1)
+        o = snprintf(sub, sizeof sub,
+                     "h = %.0f %s    Mach %.2f    q = %.0f %s    \xce\xb1 = %.2f\xc2\xb0    \xce\xb2 = %.2f\xc2\xb0    deflection \xc3\x97%g",
+                     hist_at(r, FA_H_ALTITUDE, k, w), uh, hist_at(r, FA_H_MACH, k, w),
+                     hist_at(r, FA_H_Q, k, w), uq, alpha, hist_at(r, FA_H_BETA, k, w), fac);
+    else
+        o = snprintf(sub, sizeof sub,
+                     "h = %.0f %s    Mach %.2f    q = %.0f %s    \xce\xb1 = %.2f\xc2\xb0    \xce\xb4 = %.2f\xc2\xb0    deflection \xc3\x97%g",
+                     hist_at(r, FA_H_ALTITUDE, k, w), uh, hist_at(r, FA_H_MACH, k, w),
+                     hist_at(r, FA_H_Q, k, w), uq, alpha, delta, fac);
     if (r->n_slosh && o > 0 && (size_t)o < sizeof sub)
-        snprintf(sub + o, sizeof sub - (size_t)o, ", slosh \xc3\x97%g", sfac);
+        o += snprintf(sub + o, sizeof sub - (size_t)o, ", slosh \xc3\x97%g", sfac);
+    if (isfinite(xc) && o > 0 && (size_t)o < sizeof sub)
+        snprintf(sub + o, sizeof sub - (size_t)o, "    controlling station x = %.4g %s (MS %+.2f)", xc, lu,
+                 r->verdict.controlling.margin);
     fig_title(f, title, sub);
 
-    /* layout: scene on top, bending distribution below, sharing the station axis */
+    /* layout: the scenes on top, the bending distributions below, sharing the station axis */
     float top = top_of(f, 1);
     panel side;
     memset(&side, 0, sizeof side);
@@ -555,7 +966,8 @@ static int fig_deformed(fig *f, figctx *c, fa_error *err)
     axis_nice(&side.xa, xlo, xhi, targets((float)f->W * 0.7f, f->fs * 6.5f), 1);
     if (has_bd) {
         double lo = INFINITY, hi = -INFINITY;
-        minmax(bd, r->n_env, &lo, &hi);
+        for (int v = 0; v < nv; v++)
+            if (views[v].bd) minmax(views[v].bd, r->n_env, &lo, &hi);
         if (r->env_max) minmax(r->env_max, r->n_env, &lo, &hi);
         if (r->env_min) minmax(r->env_min, r->n_env, &lo, &hi);
         axis_nice(&side.ya, lo, hi, targets((float)f->H * 0.3f, f->fs * 2.6f), 0);
@@ -565,163 +977,38 @@ static int fig_deformed(fig *f, figctx *c, fa_error *err)
     float left = has_bd ? fig_left_margin(f, &side, 1) : f->fs * 2.0f;
     float right = f->fs * 7.5f;
     float bottom = (float)f->H - f->fs * 0.4f;
-    panel scene;
-    memset(&scene, 0, sizeof scene);
-    scene.x0 = floorf(left) + 0.5f;
-    scene.x1 = floorf(f->W - right) + 0.5f;
-    scene.y0 = floorf(top) + 0.5f;
-    float scene_h = has_bd ? 0.52f * (bottom - top - f->fs * 3.2f) : bottom - top - f->fs * 3.2f;
-    scene.y1 = floorf(top + scene_h) + 0.5f;
-    scene.xa = side.xa;
-    double ppu = (scene.x1 - scene.x0) / (xhi - xlo);
-    scene.xa.lo = xlo; scene.xa.hi = xhi;
-    double half = 0.5 * (scene.y1 - scene.y0) / ppu;
-    scene.ya.lo = -half; scene.ya.hi = half; scene.ya.step = half; scene.ya.exp10 = 0;
+    float scenes_h = has_bd ? 0.52f * (bottom - top - f->fs * 3.2f) : bottom - top - f->fs * 3.2f;
+    float gap = nv > 1 ? f->fs * 0.6f : 0.0f;
+    float one_h = (scenes_h - gap * (float)(nv - 1)) / (float)nv;
+    panel scene[2];
+    memset(scene, 0, sizeof scene);
+    double ppu = 0;
+    for (int v = 0; v < nv; v++) {
+        panel *sc = &scene[v];
+        sc->x0 = floorf(left) + 0.5f;
+        sc->x1 = floorf(f->W - right) + 0.5f;
+        sc->y0 = floorf(top + (float)v * (one_h + gap)) + 0.5f;
+        sc->y1 = floorf(top + (float)v * (one_h + gap) + one_h) + 0.5f;
+        sc->xa = side.xa;
+        ppu = (sc->x1 - sc->x0) / (xhi - xlo);
+        sc->xa.lo = xlo; sc->xa.hi = xhi;
+        double half = 0.5 * (sc->y1 - sc->y0) / ppu;
+        sc->ya.lo = -half; sc->ya.hi = half; sc->ya.step = half; sc->ya.exp10 = 0;
+    }
+    d.ppu = ppu;
     side.xa.lo = xlo; side.xa.hi = xhi;
-    side.x0 = scene.x0; side.x1 = scene.x1;
-    side.y0 = floorf(scene.y1 + f->fs * 1.2f) + 0.5f;
+    side.x0 = scene[0].x0; side.x1 = scene[0].x1;
+    side.y0 = floorf(scene[nv - 1].y1 + f->fs * 1.2f) + 0.5f;
     side.y1 = floorf(bottom - f->fs * 3.2f) + 0.5f;
     side.xlabels = 1;
 
+    for (int v = 0; v < nv; v++) draw_scene(f, r, &scene[v], &views[v], &d, xc);
+
     canvas *cv = &f->ctx->cv;
-    rgba sky = {247, 249, 252, 255};
-    cv_rect(cv, scene.x0, scene.y0, scene.x1, scene.y1, sky);
-#define SX(x) panel_px(&scene, (x))
-#define SY(y) panel_py(&scene, (y))
-
-    /* body: N stations, deformed centerline, radius, colour from the bending moment */
-    enum { NB = 161 };
-    float ux[NB], uy[NB], ox[2][NB], oy[2][NB];
-    rgba col[NB];
-    for (int i = 0; i < NB; i++) {
-        double x = L * i / (NB - 1);
-        ux[i] = (float)x;
-        uy[i] = (float)U_AT(x);
-        double m = has_bd ? interp_x(r->env_station, bd, r->n_env, x) : 0;
-        col[i] = has_bd ? coolwarm(m / mref) : (rgba){205, 210, 218, 255};
-    }
-    for (int i = 0; i < NB; i++) {
-        int a = i > 0 ? i - 1 : 0, b = i < NB - 1 ? i + 1 : NB - 1;
-        double tx = ux[b] - ux[a], ty = uy[b] - uy[a], tl = sqrt(tx * tx + ty * ty);
-        double nx = -ty / tl, ny = tx / tl;
-        double x = ux[i], rad = (nose > 0 && x > L - nose) ? R * (L - x) / nose : R;
-        for (int sgn = 0; sgn < 2; sgn++) {
-            double s = sgn ? -rad : rad;
-            ox[sgn][i] = SX(ux[i] + s * nx);
-            oy[sgn][i] = SY(uy[i] + s * ny);
-        }
-    }
-    for (int i = 0; i + 1 < NB; i++) {
-        float q1[6] = {ox[0][i], oy[0][i], ox[0][i + 1], oy[0][i + 1], ox[1][i + 1], oy[1][i + 1]};
-        rgba c1[3] = {col[i], col[i + 1], col[i + 1]};
-        cv_tri3(cv, q1, c1);
-        float q2[6] = {ox[0][i], oy[0][i], ox[1][i + 1], oy[1][i + 1], ox[1][i], oy[1][i]};
-        rgba c2[3] = {col[i], col[i + 1], col[i]};
-        cv_tri3(cv, q2, c2);
-    }
-    /* undeformed axis, dashed */
-    {
-        float xs[2] = {SX(-0.02 * L), SX(1.02 * L)}, ys[2] = {SY(0), SY(0)}, d[4];
-        int nd = dash_pattern(1, f->lw, d);
-        cv_polyline(cv, xs, ys, 2, f->lw * 0.8f, (rgba){60, 60, 60, 255}, d, nd, NULL);
-    }
-    /* deformed centerline, thin dash-dot */
-    {
-        float xs[NB], ys[NB], d[4];
-        for (int i = 0; i < NB; i++) { xs[i] = SX(ux[i]); ys[i] = SY(uy[i]); }
-        int nd = dash_pattern(2, f->lw * 0.7f, d);
-        cv_polyline(cv, xs, ys, NB, f->lw * 0.6f, (rgba){90, 90, 90, 255}, d, nd, NULL);
-    }
-    /* outline */
-    cv_polyline(cv, ox[0], oy[0], NB, f->lw, C_BLACK, NULL, 0, NULL);
-    cv_polyline(cv, ox[1], oy[1], NB, f->lw, C_BLACK, NULL, 0, NULL);
-    cv_seg(cv, ox[0][0], oy[0][0], ox[1][0], oy[1][0], f->lw, C_BLACK);
-
-    /* engine at the gimbal, at its angle delta (relative to the local deformed axis) */
-    {
-        double xg = r->gimbal_station, yg = U_AT(xg);
-        double slope = (U_AT(xg + 0.01 * L) - U_AT(xg - 0.01 * L)) / (0.02 * L);
-        double ang = atan(slope) + (isfinite(delta) ? delta * FA_DEG : 0.0);
-        double dx = -cos(ang), dy = -sin(ang), nx = -dy, ny = dx;
-        double ln = 0.09 * L, w0 = 0.10 * D, w1 = 0.28 * D;
-        double P[4][2] = {{xg + nx * w0, yg + ny * w0}, {xg - nx * w0, yg - ny * w0},
-                          {xg + dx * ln - nx * w1, yg + dy * ln - ny * w1},
-                          {xg + dx * ln + nx * w1, yg + dy * ln + ny * w1}};
-        rgba ec = {70, 70, 78, 255};
-        cv_tri(cv, SX(P[0][0]), SY(P[0][1]), SX(P[1][0]), SY(P[1][1]), SX(P[2][0]), SY(P[2][1]), ec);
-        cv_tri(cv, SX(P[0][0]), SY(P[0][1]), SX(P[2][0]), SY(P[2][1]), SX(P[3][0]), SY(P[3][1]), ec);
-        cv_circle(cv, SX(xg), SY(yg), f->lw * 2.0f, C_BLACK);
-        char lab[64];
-        snprintf(lab, sizeof lab, "engine \xce\xb4 = %.2f\xc2\xb0", delta);
-        fig_text(f, SX(xg + dx * ln - 0.02 * L), SY(-R) + f->fs * 1.7f, lab, 0.85f,
-                 FONT_REGULAR, C_TEXT, 0.0f, 0.0f);
-    }
-    /* slosh masses */
-    for (size_t i = 0; r->slosh && r->slosh_station && i < r->n_slosh; i++) {
-        double xs = arr_at(r->slosh_station + i * r->cap_out, k, w, n);
-        double z = arr_at(r->slosh + i * r->cap_out, k, w, n);
-        if (!isfinite(xs)) continue;
-        double y = U_AT(xs) + sfac * z;
-        rgba sc = series_rgba(4 + (int)i);
-        cv_circle(cv, SX(xs), SY(y), (float)(0.16 * D * ppu) + 1.0f, C_BLACK);
-        cv_circle(cv, SX(xs), SY(y), (float)(0.16 * D * ppu), sc);
-        char lab[48];
-        if (r->slosh_names && r->slosh_names[i][0]) snprintf(lab, sizeof lab, "%.32s", r->slosh_names[i]);
-        else snprintf(lab, sizeof lab, "slosh %zu", i + 1);
-        fig_text(f, SX(xs), SY(U_AT(xs) - R) + f->fs * 0.3f, lab, 0.85f, FONT_REGULAR, C_TEXT, 0.5f, 0.0f);
-    }
-    /* velocity, wind and air-relative velocity (body axes: rotate inertial vectors by -theta) */
-    {
-        double V = hist_at(r, FA_H_VELOCITY, k, w), gam = hist_at(r, FA_H_GAMMA, k, w) * FA_DEG;
-        double th = hist_at(r, FA_H_THETA, k, w) * FA_DEG, Vw = hist_at(r, FA_H_WIND, k, w);
-        if (isfinite(V) && V > 0 && isfinite(gam) && isfinite(th)) {
-            if (!isfinite(Vw)) Vw = 0;
-            double vi[2] = {V * cos(gam), V * sin(gam)}, wi[2] = {-Vw, 0.0};
-            double ai[2] = {vi[0] - wi[0], vi[1] - wi[1]};
-            double c0 = cos(-th), s0 = sin(-th);
-            double vb[2] = {c0 * vi[0] - s0 * vi[1], s0 * vi[0] + c0 * vi[1]};
-            double ab[2] = {c0 * ai[0] - s0 * ai[1], s0 * ai[0] + c0 * ai[1]};
-            double sc = 0.42 * L / fmax(V, sqrt(ab[0] * ab[0] + ab[1] * ab[1]));
-            double x0 = r->hist[FA_H_XCG] ? hist_at(r, FA_H_XCG, k, w) : 0.5 * L;
-            if (!isfinite(x0)) x0 = 0.5 * L;
-            double y0 = U_AT(x0);
-            float head = f->fs * 0.9f, lw2 = f->lw * 1.4f;
-            float X0 = SX(x0), Y0 = SY(y0);
-            float XV = SX(x0 + vb[0] * sc), YV = SY(y0 + vb[1] * sc);
-            float XA = SX(x0 + ab[0] * sc), YA = SY(y0 + ab[1] * sc);
-            cv_arrow(cv, X0, Y0, XV, YV, lw2, head, series_rgba(0));
-            cv_arrow(cv, X0, Y0, XA, YA, lw2, head, series_rgba(1));
-            cv_arrow(cv, XA, YA, XV, YV, lw2, head * 0.8f, series_rgba(2));
-            legend_item it[3] = {{"velocity (inertial)", 0, 0, 0},
-                                 {"air-relative velocity", 1, 0, 0},
-                                 {"wind", 2, 0, 0}};
-            char l0[80], l1[80], l2[80], uv[32];
-            unit_pretty(uv, sizeof uv, ulabel(r, FA_H_VELOCITY));
-            snprintf(l0, sizeof l0, "velocity %.0f %s", V, uv);
-            snprintf(l1, sizeof l1, "air-relative %.0f %s", sqrt(ai[0] * ai[0] + ai[1] * ai[1]), uv);
-            snprintf(l2, sizeof l2, "wind %.0f %s", Vw, uv);
-            it[0].label = l0; it[1].label = l1; it[2].label = l2;
-            plot_legend(f, &scene, it, 3, 2);
-        }
-    }
-    /* scene frame and notes */
-    {
-        float fw = fmaxf(1.0f, f->lw * 0.6f);
-        rgba e = {170, 170, 170, 255};
-        cv_seg(cv, scene.x0, scene.y0, scene.x1, scene.y0, fw, e);
-        cv_seg(cv, scene.x0, scene.y1, scene.x1, scene.y1, fw, e);
-        cv_seg(cv, scene.x0, scene.y0, scene.x0, scene.y1, fw, e);
-        cv_seg(cv, scene.x1, scene.y0, scene.x1, scene.y1, fw, e);
-        char note[160];
-        snprintf(note, sizeof note, "body axes, nose to the right; lateral deflection \xc3\x97%g; undeformed axis dashed", fac);
-        fig_text(f, scene.x0 + f->fs * 0.5f, scene.y0 + f->fs * 0.5f, note, 0.85f, FONT_REGULAR,
-                 C_TEXT, 0.0f, 0.0f);
-        panel_record(f, &scene);
-    }
     /* colour bar */
     if (has_bd) {
-        float bx0 = scene.x1 + f->fs * 1.2f, bx1 = bx0 + f->fs * 1.1f;
-        float by0 = scene.y0 + f->fs * 1.5f, by1 = scene.y1 - f->fs * 0.5f;
+        float bx0 = scene[0].x1 + f->fs * 1.2f, bx1 = bx0 + f->fs * 1.1f;
+        float by0 = scene[0].y0 + f->fs * 1.5f, by1 = scene[nv - 1].y1 - f->fs * 0.5f;
         enum { NCB = 32 };
         for (int i = 0; i < NCB; i++) {
             float ya = by1 - (by1 - by0) * i / NCB, yb = by1 - (by1 - by0) * (i + 1) / NCB;
@@ -749,26 +1036,27 @@ static int fig_deformed(fig *f, figctx *c, fa_error *err)
             float tw = text_width(f->ctx, ct, (int)lroundf(f->fs * 0.85f), FONT_REGULAR);
             float cx = 0.5f * (bx0 + bx1);
             if (cx + 0.5f * tw > f->W - f->fs * 0.3f) cx = f->W - f->fs * 0.3f - 0.5f * tw;
-            fig_text(f, cx, scene.y0 + f->fs * 0.3f, ct, 0.85f, FONT_REGULAR, C_TEXT, 0.5f, 0.0f);
+            fig_text(f, cx, scene[0].y0 + f->fs * 0.3f, ct, 0.85f, FONT_REGULAR, C_TEXT, 0.5f, 0.0f);
         }
 
-        /* side plot: distribution now, envelope dashed */
+        /* side plot: the distributions now, the pitch plane's envelope dashed */
         panel_grid(f, &side);
         if (r->env_max) plot_series(f, &side, r->env_station, r->env_max, r->n_env, 7, 1, 0.8f);
         if (r->env_min) plot_series(f, &side, r->env_station, r->env_min, r->n_env, 7, 1, 0.8f);
-        plot_series(f, &side, r->env_station, bd, r->n_env, 1, 0, 1.2f);
+        for (int v = 0; v < nv; v++)
+            if (views[v].bd) plot_series(f, &side, r->env_station, views[v].bd, r->n_env, v ? 3 : 1, 0, 1.2f);
+        if (isfinite(xc)) panel_vline(f, &side, xc, C_CONTROL);
         panel_frame(f, &side);
-        char l0[64];
-        snprintf(l0, sizeof l0, "at t = %.2f s", t);
-        legend_item it[2] = {{l0, 1, 0, 0}, {"flight envelope", 7, 1, 0}};
-        plot_legend(f, &side, it, r->env_max ? 2 : 1, 0);
+        char l0[64], l1[64];
+        snprintf(l0, sizeof l0, nv > 1 ? "pitch plane at t = %.2f s" : "at t = %.2f s", t);
+        snprintf(l1, sizeof l1, "yaw plane at t = %.2f s", t);
+        legend_item it[3] = {{l0, 1, 0, 0}, {l1, 3, 0, 0}, {"flight envelope", 7, 1, 0}};
+        if (nv < 2) it[1] = it[2];
+        plot_legend(f, &side, it, nv + (r->env_max ? 1 : 0), 0);
     } else {
-        fig_text(f, 0.5f * (scene.x0 + scene.x1), scene.y1 + f->fs * 1.0f,
+        fig_text(f, 0.5f * (scene[0].x0 + scene[0].x1), scene[nv - 1].y1 + f->fs * 1.0f,
                  "(no bending-moment distribution in the result)", 0.9f, FONT_REGULAR, C_TEXT, 0.5f, 0.0f);
     }
-#undef U_AT
-#undef SX
-#undef SY
     (void)mu2;
     return FA_OK;
 }
@@ -812,6 +1100,8 @@ int fig_build(render_ctx *ctx, const fa_result *r, const char *figure, const ren
     else if (!strcmp(figure, "bending")) rc = fig_bending(&f, &c, err);
     else if (!strcmp(figure, "bending-envelope")) rc = fig_envelope(&f, &c, err);
     else if (!strcmp(figure, "deformed")) rc = fig_deformed(&f, &c, err);
+    else if (!strcmp(figure, "margins")) rc = fig_margins(&f, &c, err);
+    else if (!strcmp(figure, "q-alpha")) rc = fig_qalpha(&f, &c, err);
     else {
         fa_error_set(err, FA_EINVAL, "figure", "unknown figure '%s'", figure);
         rc = FA_EINVAL;

@@ -10,7 +10,7 @@
 
 const char *const render_figure_names[] = {
     "wind", "trajectory", "attitude", "modes", "slosh", "bending", "bending-envelope",
-    "deformed", NULL};
+    "deformed", "margins", "q-alpha", NULL};
 
 void render_params_init(render_params *p)
 {

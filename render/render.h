@@ -23,8 +23,10 @@ typedef struct {
 
 void render_params_init(render_params *p); /* 1200x800, NaN times, automatic scale */
 
-/* Figure names: wind, trajectory, attitude, modes, slosh, bending, bending-envelope, deformed.
- * NULL-terminated list. */
+/* Figure names: wind, trajectory, attitude, modes, slosh, bending, bending-envelope, deformed,
+ * margins, q-alpha.  NULL-terminated list.  With the yaw plane flown (fa_result.n_planes 2)
+ * bending, bending-envelope and deformed show both planes (and the resultant); deformed marks
+ * the controlling station of an assessed flight; margins needs allowables. */
 extern const char *const render_figure_names[];
 
 /* Create a context for the calling thread (it is made current there only). */

@@ -39,6 +39,32 @@ done
 "$cli" plot "$tmp/result.json" --figure deformed --time 40 -o "$tmp/d.png" 2>"$tmp/err" \
   && ok "plot deformed at 40 s" || fail "plot deformed at 40 s" "$(cat "$tmp/err")"
 
+# the example assessed, with a crosswind (the wind 30 deg off the flight azimuth): the margins
+# and q-alpha figures, the bending and deformed figures in both planes
+python3 - "$tmp/spec.json" "$tmp/assessed.json" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+w = s['wind']
+s['wind'] = {'altitude': w['altitude'], 'speed': [abs(v) for v in w['headwind']],
+             'direction': [30.0 if v >= 0 else 210.0 for v in w['headwind']], 'flight_azimuth': 0}
+s['allowables'] = {'line_load': [{'from': 0, 'to': 180, 'compression': 60000, 'tension': 40000}],
+                   'q_alpha': 5000}
+json.dump(s, open(sys.argv[2], 'w'))
+PY
+"$cli" run "$tmp/assessed.json" -o "$tmp/assessed-result.json" 2>"$tmp/err"
+rc=$?; [ $rc -eq 0 ] && ok "assessed example with a crosswind flies (GO)" || fail "assessed example flies" "rc $rc $(head -c 300 "$tmp/err")"
+for fig in margins q-alpha bending bending-envelope deformed; do
+  out="$tmp/assessed-$fig.png"
+  if "$cli" plot "$tmp/assessed-result.json" --figure "$fig" -o "$out" --width 900 --height 600 2>"$tmp/err"; then
+    got=$(png_size "$out" 2>&1)
+    [ "$got" = "900x600" ] && ok "plot $fig (two planes, assessed)" || fail "plot $fig (two planes, assessed)" "PNG is $got"
+  else
+    fail "plot $fig (two planes, assessed)" "$(head -c 300 "$tmp/err")"
+  fi
+done
+"$cli" plot "$tmp/result.json" --figure q-alpha -o "$tmp/qa.png" 2>"$tmp/err" \
+  && ok "plot q-alpha without allowables" || fail "plot q-alpha without allowables" "$(cat "$tmp/err")"
+
 bad() { # NAME EXPECTED_WORD ARGS...
   local name=$1 word=$2; shift 2
   "$cli" plot "$tmp/result.json" "$@" 2>"$tmp/err" >/dev/null
@@ -52,6 +78,7 @@ bad "time outside" time --figure deformed --time 9999 -o "$tmp/x.png"
 bad "t1 before t0" t1 --figure bending --t0 50 --t1 20 -o "$tmp/x.png"
 bad "missing -o" "missing -o" --figure wind
 bad "non-numeric width" "not a number" --figure wind --width abc -o "$tmp/x.png"
+bad "margins without allowables" "allowables" --figure margins -o "$tmp/x.png"
 
 "$cli" example rigid >"$tmp/rigid.json" 2>/dev/null && "$cli" run "$tmp/rigid.json" -o "$tmp/rigid-result.json" 2>/dev/null
 if [ -s "$tmp/rigid-result.json" ]; then

@@ -37,6 +37,8 @@ static double sine_q(double t) { return 500.0 + 400.0 * sin(2.0 * FA_PI * t / 40
 
 static double *arr(fa_result *r, size_t n) { return fa_calloc(r->alloc, n, sizeof(double)); }
 
+static void assessed(fa_result *r);
+
 /* A result document made for the test: known step wind vs altitude, known sine q vs time,
  * two bending modes, two slosh masses, three load stations, an envelope. */
 static fa_result *synth(int with_modes)
@@ -137,7 +139,95 @@ static fa_result *synth(int with_modes)
                 }
             }
     }
+    assessed(r);
     return r;
+}
+
+/* The margin pattern of the synthetic result: least margin 0.2 at x = 40, rising as a
+ * parabola to 0.8 at x = 100. */
+static double margin_at(double x) { return 0.2 + 0.6 * ((x - 40.0) / 60.0) * ((x - 40.0) / 60.0); }
+static double qalpha_at(double t) { return sine_q(t) * fabs(2.0 * sin(2.0 * FA_PI * t / 25.0)); }
+
+/* An assessed flight: line loads and allowables along the body, each node's least margin
+ * (margin_at), the verdict with its controlling station at x = 40; q alpha_t (qalpha_at) and
+ * its limit. */
+static void assessed(fa_result *r)
+{
+    r->hist[FA_H_ALPHA_TOTAL] = arr(r, NS);
+    r->hist[FA_H_Q_ALPHA] = arr(r, NS);
+    for (size_t k = 0; k < NS; k++) {
+        double t = 0.1 * (double)k;
+        r->hist[FA_H_ALPHA_TOTAL][k] = fabs(r->hist[FA_H_ALPHA][k]);
+        r->hist[FA_H_Q_ALPHA][k] = qalpha_at(t);
+    }
+    double **env[] = {&r->env_line_comp, &r->env_line_tens, &r->allow_line_comp,
+                      &r->allow_line_tens, &r->allow_moment};
+    for (size_t i = 0; i < sizeof env / sizeof env[0]; i++) *env[i] = arr(r, NENV);
+    r->env_margins = fa_calloc(r->alloc, NENV, sizeof *r->env_margins);
+    for (int s = 0; s < NENV; s++) {
+        double x = 100.0 * s / (NENV - 1);
+        r->env_line_comp[s] = 1e4 * sin(FA_PI * x / 100.0);
+        r->env_line_tens[s] = 0.5e4 * sin(FA_PI * x / 100.0);
+        r->allow_line_comp[s] = 2e4;
+        r->allow_line_tens[s] = 1.5e4;
+        r->allow_moment[s] = NAN;
+        r->env_margins[s] = (fa_margin){x, margin_at(x), 10.0, FA_PLANE_PITCH,
+                                        FA_CRIT_LINE_COMPRESSION, 1e4, 2e4};
+    }
+    fa_verdict *v = &r->verdict;
+    v->assessed = 1;
+    v->go = 1;
+    v->factor_of_safety = 1.25;
+    v->controlling = r->env_margins[8]; /* x = 40 */
+    v->q_alpha_allowable = 1500;
+    v->saturation_time = NAN;
+    r->max_q_alpha = (fa_peak){1800, 10.0, 0.25, 4000};
+}
+
+/* The same flight in both planes: the yaw plane's moments 0.5e5 (1 + s) cos(2 pi t / 40) at
+ * station s, its modes and slosh, the resultant. */
+static void two_planes(fa_result *r)
+{
+    r->n_planes = 2;
+    double *const *H = r->hist;
+    for (size_t k = 0; k < NS; k++) {
+        double t = 0.1 * (double)k;
+        H[FA_H_BETA][k] = 1.5 * cos(2.0 * FA_PI * t / 25.0);
+        H[FA_H_DELTA_YAW][k] = -0.5 * H[FA_H_BETA][k];
+        H[FA_H_VX][k] = H[FA_H_VELOCITY][k];
+        H[FA_H_VZ][k] = -0.02 * H[FA_H_VELOCITY][k];
+        H[FA_H_CROSSWIND][k] = 40.0;
+    }
+    size_t nst = r->n_stations;
+    r->bending_yaw = arr(r, nst * NS);
+    r->bending_res = arr(r, nst * NS);
+    r->bend_dist_yaw = arr(r, (size_t)NS * NENV);
+    r->slosh_yaw = arr(r, r->n_slosh * NS);
+    r->mode_q_yaw = arr(r, (r->n_modes ? r->n_modes : 1) * NS);
+    for (size_t k = 0; k < NS; k++) {
+        double t = 0.1 * (double)k;
+        for (size_t s = 0; s < nst; s++) {
+            double my = 0.5e5 * (1.0 + (double)s) * cos(2.0 * FA_PI * t / 40.0);
+            r->bending_yaw[s * NS + k] = my;
+            r->bending_res[s * NS + k] = hypot(r->bending[s * NS + k], my);
+        }
+        for (int s = 0; s < NENV; s++) {
+            double x = 100.0 * s / (NENV - 1);
+            r->bend_dist_yaw[k * NENV + s] = 1.5e5 * sin(FA_PI * x / 100.0) * cos(2.0 * FA_PI * t / 40.0);
+        }
+        for (size_t i = 0; i < r->n_slosh; i++) r->slosh_yaw[i * NS + k] = 0.1 * cos(t);
+        for (size_t i = 0; i < r->n_modes; i++)
+            r->mode_q_yaw[i * NS + k] = 0.01 * cos(2.0 * FA_PI * (0.5 + 0.8 * (double)i) * t);
+    }
+    r->env_yaw_max = arr(r, NENV);
+    r->env_yaw_min = arr(r, NENV);
+    r->env_res_max = arr(r, NENV);
+    for (int s = 0; s < NENV; s++) {
+        double x = 100.0 * s / (NENV - 1), m = 1.5e5 * sin(FA_PI * x / 100.0);
+        r->env_yaw_max[s] = m;
+        r->env_yaw_min[s] = -m;
+        r->env_res_max[s] = hypot(r->env_max[s], m);
+    }
 }
 
 /* ---------------------------------------------------------------------------------------- */
@@ -194,7 +284,7 @@ static int count_ink(const image *im, int x0, int y0, int x1, int y1)
 }
 
 static render_ctx *g_ctx;
-static fa_result *g_res, *g_rigid;
+static fa_result *g_res, *g_rigid, *g_two;
 
 static int setup(void **state)
 {
@@ -206,6 +296,8 @@ static int setup(void **state)
     }
     g_res = synth(1);
     g_rigid = synth(0);
+    g_two = synth(1);
+    two_planes(g_two);
     return 0;
 }
 
@@ -215,6 +307,7 @@ static int teardown(void **state)
     render_ctx_free(&g_ctx);
     fa_result_free(&g_res);
     fa_result_free(&g_rigid);
+    fa_result_free(&g_two);
     return 0;
 }
 
@@ -289,21 +382,34 @@ static double wind_dist(const render_panel_info *pi, int x, int y)
     return d;
 }
 
-static void check_curve(const image *im, const render_panel_info *pi, int color, curve_dist dist,
-                        double tol, const double (*probe)[2], int nprobe)
+/* legend: the panel has a legend whose line sample (a short horizontal stroke of the series
+ * colour, at most 4 px high and 80 px wide) is the only ink allowed away from the curve */
+static void check_curve_in(const image *im, const render_panel_info *pi, int color,
+                           curve_dist dist, double tol, const double (*probe)[2], int nprobe,
+                           int legend)
 {
     unsigned char c[3];
     render_series_color(color, c);
-    int found = 0, far = 0;
+    int found = 0, far = 0, fx0 = INT32_MAX, fx1 = -1, fy0 = INT32_MAX, fy1 = -1;
     double worst = 0;
     for (int y = pi->y0 + 2; y < pi->y1 - 1; y++)
         for (int x = pi->x0 + 2; x < pi->x1 - 1; x++) {
             if (!near_col(pix(im, x, y), c, 24)) continue;
             found++;
             double d = dist(pi, x, y);
-            if (d > tol) { far++; if (d > worst) worst = d; }
+            if (d > tol) {
+                far++;
+                if (d > worst) worst = d;
+                if (x < fx0) fx0 = x;
+                if (x > fx1) fx1 = x;
+                if (y < fy0) fy0 = y;
+                if (y > fy1) fy1 = y;
+            }
         }
-    if (found < 20 || far > 0) fail_msg("series colour: %d pixels, %d far from the data (worst %.1f px)", found, far, worst);
+    int swatch = legend && far > 0 && fy1 - fy0 <= 4 && fx1 - fx0 <= 80;
+    if (found < 20 || (far > 0 && !swatch))
+        fail_msg("series colour: %d pixels, %d far from the data (worst %.1f px, in x %d..%d, y %d..%d)",
+                 found, far, worst, fx0, fx1, fy0, fy1);
     for (int i = 0; i < nprobe; i++) {
         int X = (int)lround(px_of(pi, probe[i][0])), Y = (int)lround(py_of(pi, probe[i][1]));
         int hit = 0;
@@ -313,6 +419,12 @@ static void check_curve(const image *im, const render_panel_info *pi, int color,
                     hit = near_col(pix(im, X + dx, Y + dy), c, 24);
         if (!hit) fail_msg("no series colour near data point (%g, %g) = pixel (%d, %d)", probe[i][0], probe[i][1], X, Y);
     }
+}
+
+static void check_curve(const image *im, const render_panel_info *pi, int color, curve_dist dist,
+                        double tol, const double (*probe)[2], int nprobe)
+{
+    check_curve_in(im, pi, color, dist, tol, probe, nprobe, 0);
 }
 
 static void test_pixels_step_wind(void **state)
@@ -364,6 +476,132 @@ static void test_pixels_sine_q(void **state)
         for (int x = pi[0].x0; x < pi[0].x1; x++) stray += near_col(pix(&im, x, y), c, 24);
     assert_int_equal(stray, 0);
     free(im.px);
+}
+
+/* margins figure, bottom panel: each node's least margin, margin_at(x) */
+static double margin_dist(const render_panel_info *pi, int x, int y)
+{
+    double best = INFINITY;
+    for (double s = 0; s <= 100.0; s += 0.05) {
+        double d = hypot(x + 0.5 - px_of(pi, s), y + 0.5 - py_of(pi, margin_at(s)));
+        if (d < best) best = d;
+    }
+    return best;
+}
+
+/* q-alpha figure, top panel: q alpha_t = qalpha_at(t) */
+static double qalpha_dist(const render_panel_info *pi, int x, int y)
+{
+    double best = INFINITY;
+    for (double t = 0; t <= 100.0; t += 0.01) {
+        double d = hypot(x + 0.5 - px_of(pi, t), y + 0.5 - py_of(pi, qalpha_at(t)));
+        if (d < best) best = d;
+    }
+    return best;
+}
+
+/* bending figure with both planes, station 0: the yaw plane 0.5e5 cos(2 pi t / 40), the
+ * resultant hypot(1e5 sin, 0.5e5 cos) */
+static double yaw_dist(const render_panel_info *pi, int x, int y)
+{
+    double best = INFINITY;
+    for (double t = 0; t <= 100.0; t += 0.02) {
+        double d = hypot(x + 0.5 - px_of(pi, t), y + 0.5 - py_of(pi, 0.5e5 * cos(2.0 * FA_PI * t / 40.0)));
+        if (d < best) best = d;
+    }
+    return best;
+}
+
+static double res_dist(const render_panel_info *pi, int x, int y)
+{
+    double best = INFINITY;
+    for (double t = 0; t <= 100.0; t += 0.02) {
+        double m = hypot(1e5 * sin(2.0 * FA_PI * t / 40.0), 0.5e5 * cos(2.0 * FA_PI * t / 40.0));
+        double d = hypot(x + 0.5 - px_of(pi, t), y + 0.5 - py_of(pi, m));
+        if (d < best) best = d;
+    }
+    return best;
+}
+
+static void test_pixels_assessment(void **state)
+{
+    (void)state;
+    render_params p;
+    render_params_init(&p);
+    image im;
+    render_panel_info pi[8];
+    /* margins: the margin curve where margin_at puts it, least 0.2 at x = 40 */
+    render_ok(g_ctx, g_res, "margins", &p, &im);
+    assert_int_equal(render_last_layout(g_ctx, pi, 8), 2);
+    const double mprobe[3][2] = {{40, 0.2}, {100, 0.8}, {10, 0.35}};
+    check_curve_in(&im, &pi[1], 2, margin_dist, 3.0, mprobe, 3, 1);
+    /* the controlling station's marker: a red dashed line at x = 40 in both panels */
+    int X = (int)lround(px_of(&pi[1], 40.0)), red = 0;
+    for (int y = pi[0].y0; y < pi[1].y1; y++)
+        for (int dx = -2; dx <= 2; dx++) {
+            const unsigned char *q = pix(&im, X + dx, y);
+            red += q[0] > 170 && q[1] < 80 && q[2] < 80;
+        }
+    if (red < (pi[1].y1 - pi[0].y0) / 4) fail_msg("controlling-station marker: %d red pixels at x = 40", red);
+    free(im.px);
+    /* q alpha: the curve and its limit */
+    render_ok(g_ctx, g_res, "q-alpha", &p, &im);
+    assert_int_equal(render_last_layout(g_ctx, pi, 8), 3);
+    const double qprobe[3][2] = {{6.25, qalpha_at(6.25)}, {30, qalpha_at(30)}, {12.5, 0}};
+    check_curve_in(&im, &pi[0], 0, qalpha_dist, 3.0, qprobe, 3, 1);
+    free(im.px);
+    /* the deformed vehicle marks the controlling station too */
+    render_ok(g_ctx, g_res, "deformed", &p, &im);
+    int np = render_last_layout(g_ctx, pi, 8);
+    assert_true(np >= 1);
+    X = (int)lround(px_of(&pi[0], 40.0));
+    red = 0;
+    for (int y = pi[0].y0; y < pi[0].y1; y++)
+        for (int dx = -2; dx <= 2; dx++) {
+            const unsigned char *q = pix(&im, X + dx, y);
+            red += q[0] > 170 && q[1] < 80 && q[2] < 80;
+        }
+    if (red < (pi[0].y1 - pi[0].y0) / 5) fail_msg("deformed: %d red pixels at the controlling station", red);
+    free(im.px);
+}
+
+static void test_pixels_two_planes(void **state)
+{
+    (void)state;
+    render_params p;
+    render_params_init(&p);
+    image im;
+    render_panel_info pi[8];
+    /* bending: pitch, yaw and resultant panels; station 0 (colour 0) in the yaw and
+       resultant panels where the synthetic moments put it */
+    render_ok(g_ctx, g_two, "bending", &p, &im);
+    assert_int_equal(render_last_layout(g_ctx, pi, 8), 3);
+    const double yprobe[3][2] = {{40, 0.5e5}, {20, -0.5e5}, {60, -0.5e5}};
+    check_curve_in(&im, &pi[1], 0, yaw_dist, 3.0, yprobe, 3, 1);
+    const double rprobe[2][2] = {{10, 1e5}, {20, 0.5e5}};
+    check_curve_in(&im, &pi[2], 0, res_dist, 3.0, rprobe, 2, 1);
+    free(im.px);
+    /* the deformed vehicle in both planes: two scenes above the distribution panel */
+    render_ok(g_ctx, g_res, "deformed", &p, &im);
+    int np1 = render_last_layout(g_ctx, pi, 8);
+    free(im.px);
+    render_ok(g_ctx, g_two, "deformed", &p, &im);
+    assert_int_equal(render_last_layout(g_ctx, pi, 8), np1 + 1);
+    assert_true(pi[1].y0 > pi[0].y1);
+    free(im.px);
+    /* the envelope: pitch, yaw, resultant */
+    render_ok(g_ctx, g_two, "bending-envelope", &p, &im);
+    assert_int_equal(render_last_layout(g_ctx, pi, 8), 3);
+    free(im.px);
+    /* without allowables there are no margins to draw: a named error, not a crash */
+    unsigned char *png = NULL;
+    size_t len = 0;
+    fa_error e = {0};
+    g_two->verdict.assessed = 0;
+    assert_int_equal(render_figure_png(g_ctx, g_two, "margins", &p, &png, &len, &e), FA_EINVAL);
+    assert_string_equal(e.path, "figure");
+    g_two->verdict.assessed = 1;
+    free(png);
 }
 
 /* ---------------------------------------------------------------------------------------- */
@@ -517,6 +755,27 @@ static const char *golden_dir(void)
     return dir;
 }
 
+/* The golden cases: every figure of the synthetic result, then the figures that change with
+ * the yaw plane, of the two-plane result ("<figure>.two-planes.png"). */
+typedef struct {
+    const char *fig, *file;
+    const fa_result *const *res;
+} golden_case;
+
+static size_t golden_cases(golden_case *gc, size_t cap)
+{
+    size_t n = 0;
+    for (int i = 0; render_figure_names[i] && n < cap; i++)
+        gc[n++] = (golden_case){render_figure_names[i], render_figure_names[i],
+                                (const fa_result *const *)&g_res};
+    static const char *const two[3][2] = {{"bending", "bending.two-planes"},
+                                          {"bending-envelope", "bending-envelope.two-planes"},
+                                          {"deformed", "deformed.two-planes"}};
+    for (int i = 0; i < 3 && n < cap; i++)
+        gc[n++] = (golden_case){two[i][0], two[i][1], (const fa_result *const *)&g_two};
+    return n;
+}
+
 static void golden_params(render_params *p, const char *fig)
 {
     render_params_init(p);
@@ -532,10 +791,12 @@ static void test_golden(void **state)
 {
     (void)state;
     int missing = 0;
-    for (int i = 0; render_figure_names[i]; i++) {
-        const char *fig = render_figure_names[i];
+    golden_case gc[32];
+    size_t ngc = golden_cases(gc, 32);
+    for (size_t i = 0; i < ngc; i++) {
+        const char *fig = gc[i].fig;
         char path[700];
-        snprintf(path, sizeof path, "%s/%s.png", golden_dir(), fig);
+        snprintf(path, sizeof path, "%s/%s.png", golden_dir(), gc[i].file);
         unsigned char *buf = NULL;
         size_t len = 0;
         image gold, im;
@@ -548,7 +809,7 @@ static void test_golden(void **state)
         free(buf);
         render_params p;
         golden_params(&p, fig);
-        render_ok(g_ctx, g_res, fig, &p, &im);
+        render_ok(g_ctx, *gc[i].res, fig, &p, &im);
         assert_int_equal(gold.w, im.w);
         assert_int_equal(gold.h, im.h);
         size_t n = (size_t)im.w * im.h, bad = 0;
@@ -564,7 +825,7 @@ static void test_golden(void **state)
         }
         double mean = sum / (3.0 * n);
         if (bad > n * 75 / 10000 || mean > 1.5)
-            fail_msg("%s: %zu pixels differ (budget %zu), mean difference %.3f (budget 1.5)", fig, bad, n * 75 / 10000, mean);
+            fail_msg("%s: %zu pixels differ (budget %zu), mean difference %.3f (budget 1.5)", gc[i].file, bad, n * 75 / 10000, mean);
         free(gold.px);
         free(im.px);
     }
@@ -575,17 +836,19 @@ static int regen_golden(const char *dir)
 {
     if (setup(NULL) != 0) return 1;
     int rc = 0;
-    for (int i = 0; render_figure_names[i]; i++) {
+    golden_case gc[32];
+    size_t ngc = golden_cases(gc, 32);
+    for (size_t i = 0; i < ngc; i++) {
         render_params p;
-        golden_params(&p, render_figure_names[i]);
+        golden_params(&p, gc[i].fig);
         unsigned char *png = NULL;
         size_t len = 0;
         fa_error e = {0};
         char path[700];
-        snprintf(path, sizeof path, "%s/%s.png", dir, render_figure_names[i]);
-        if (render_figure_png(g_ctx, g_res, render_figure_names[i], &p, &png, &len, &e) != FA_OK ||
+        snprintf(path, sizeof path, "%s/%s.png", dir, gc[i].file);
+        if (render_figure_png(g_ctx, *gc[i].res, gc[i].fig, &p, &png, &len, &e) != FA_OK ||
             render_write_file(path, png, len, &e) != FA_OK) {
-            fprintf(stderr, "%s: %s: %s\n", render_figure_names[i], e.path, e.message);
+            fprintf(stderr, "%s: %s: %s\n", gc[i].file, e.path, e.message);
             rc = 1;
         } else {
             printf("wrote %s (%zu bytes)\n", path, len);
@@ -603,6 +866,8 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_every_figure_sizes),
         cmocka_unit_test(test_pixels_step_wind),
         cmocka_unit_test(test_pixels_sine_q),
+        cmocka_unit_test(test_pixels_assessment),
+        cmocka_unit_test(test_pixels_two_planes),
         cmocka_unit_test(test_threads_match_single),
         cmocka_unit_test(test_bad_requests),
         cmocka_unit_test(test_golden),
