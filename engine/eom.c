@@ -209,9 +209,9 @@ static inline void air_data(fa_eom *w, double t, const eom_state *st, eom_air *a
            turns by psi (as the headwind's projection sin theta in pitch) */
         const eom_plane_state *Y = &st->p[FA_PLANE_YAW];
         double vc = s->crosswind.n ? fa_table_eval(&s->crosswind, st->h, &w->hint_cross) : 0.0;
-        double uz = Y->vy - vc * cos(Y->th);
+        double uz_neg = vc * cos(Y->th) - Y->vy; /* -uz, +0 when both are 0 (beta = +0) */
         air->wind[FA_PLANE_YAW] = vc;
-        air->angle[FA_PLANE_YAW] = air->vmw > 0 ? atan2(-uz, ux) : 0.0;
+        air->angle[FA_PLANE_YAW] = air->vmw > 0 ? atan2(uz_neg, ux) : 0.0;
     }
 }
 

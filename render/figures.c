@@ -424,10 +424,19 @@ static int fig_margins(fig *f, figctx *c, fa_error *err)
     c->tmp = malloc(3 * n * sizeof(double));
     if (!c->tmp) { fa_error_set(err, FA_ENOMEM, "render", "out of memory"); return FA_ENOMEM; }
     double *ac = c->tmp, *at = c->tmp + n, *ms = c->tmp + 2 * n;
+    /* lightly loaded stations have margins in the thousands: the curve is clipped one unit
+       above the least margin (at least at MS = 1) so the critical region stays readable */
+    double mmin = INFINITY;
+    for (size_t s = 0; s < n; s++)
+        if (isfinite(r->env_margins[s].margin)) mmin = fmin(mmin, r->env_margins[s].margin);
+    double cap = isfinite(mmin) ? fmax(1.0, mmin + 1.0) : 1.0;
+    int clipped = 0;
     for (size_t s = 0; s < n; s++) {
         ac[s] = r->allow_line_comp ? r->allow_line_comp[s] / fs : NAN;
         at[s] = r->allow_line_tens ? r->allow_line_tens[s] / fs : NAN;
-        ms[s] = isfinite(r->env_margins[s].margin) ? r->env_margins[s].margin : NAN;
+        double v = r->env_margins[s].margin;
+        ms[s] = isfinite(v) ? fmin(v, cap) : v == INFINITY ? cap : NAN;
+        clipped |= v > cap;
     }
     pdef pd[2];
     memset(pd, 0, sizeof pd);
@@ -456,6 +465,9 @@ static int fig_margins(fig *f, figctx *c, fa_error *err)
                  fa_plane_name(g->plane), fs);
     else
         snprintf(sub, sizeof sub, "%s: no structural allowable is loaded; FS %.3g", r->verdict.go ? "GO" : "NO-GO", fs);
+    size_t sl = strlen(sub);
+    if (clipped && sl < sizeof sub)
+        snprintf(sub + sl, sizeof sub - sl, "; margins above %.3g drawn at %.3g", cap, cap);
     draw_stack(f, "Margins of safety along the vehicle", sub, pd, 2, "Station from the aft end",
                len_unit(r), 0.0, r->length > 0 ? r->length : NAN, 0, top_of(f, 1));
     render_panel_info pi[2];

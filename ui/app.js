@@ -16,7 +16,11 @@
     ['slosh', 'Propellant slosh'],
     ['bending', 'Bending moment at the output stations'],
     ['bending-envelope', 'Bending-moment envelope along the vehicle'],
+    ['margins', 'Margins of safety along the vehicle'],
+    ['q-alpha', 'q·α: dynamic pressure times the total angle of attack'],
   ];
+  /* Figures that need allowables in the spec (the daemon answers 400 without them). */
+  const ASSESSED_FIGURES = new Set(['margins']);
   const STATUSES = ['accepted', 'running', 'successful', 'failed', 'dismissed'];
   const TOKEN_KEY = 'flexascent.token';
   const NAMES_KEY = 'flexascent.names';
@@ -823,7 +827,7 @@
     async function loadResults() {
       /* Summary, units, spec echo and warnings without the full histories (they can be
        * large): a few histories for their units, one sample each. */
-      const { res, body } = await apiJson(`/jobs/${id}/results?variables=t,altitude,mach,dynamic_pressure,alpha,delta,bending_moment&stride=1000000000`);
+      const { res, body } = await apiJson(`/jobs/${id}/results?variables=t,altitude,mach,dynamic_pressure,alpha,delta,bending_moment,q_alpha&stride=1000000000`);
       if (gen !== viewGen) return;
       if (!res.ok) throw new Error(problemText(body, res));
       const doc = body;
@@ -865,7 +869,10 @@
           peak('Max angle of attack α', 'max_alpha', S.max_alpha, 'deg'),
           peak('Max total angle of attack', 'max_alpha_total', S.max_alpha_total, 'deg'),
           peak('Max rigid-body angle of attack', 'max_alpha_rigid', S.max_alpha_rigid, 'deg'),
-          peak('Max gimbal angle δ', 'max_gimbal', S.max_gimbal, 'deg')));
+          peak('Max gimbal angle δ', 'max_gimbal', S.max_gimbal, 'deg'),
+          S.planes > 1 ? peak('Max sideslip β', 'max_beta', S.max_beta, 'deg') : null,
+          S.planes > 1 ? peak('Max gimbal deflection (both planes)', 'max_gimbal_total', S.max_gimbal_total, 'deg') : null,
+          peak('Max q·α (total)', 'max_q_alpha', S.max_q_alpha, unit((doc.units || {}).q_alpha || ''))));
       // the rigid comparison flight (same flight without modes and slosh), when flown
       const rc = S.rigid_comparison && Array.isArray(S.rigid_comparison.stations) ? S.rigid_comparison : null;
       const rigidPeak = (i) => {
@@ -909,7 +916,9 @@
       }
       const warns = Array.isArray(doc.warnings) ? doc.warnings : [];
       const figs = h('div', { class: 'figures', id: 'figures' });
+      const V = S.verdict || { assessed: false };
       results.replaceChildren(...[
+        verdictBox(V, L),
         h('div', { class: 'downloads' }, dlJson, dlCsv),
         h('h2', null, 'Summary'),
         h('div', { class: 'summary', id: 'summary' },
@@ -917,14 +926,59 @@
         warns.length ? h('div', { id: 'warnings' }, h('h3', null, 'Warnings'), h('ul', { class: 'warnings' }, warns.map((w) => h('li', null, h('code', null, w.path || ''), ' ', w.message)))) : null,
         h('h2', null, 'Figures'), figs].filter(Boolean));
       results.hidden = false;
-      buildFigures(figs, tEnd, dt, S.max_q ? S.max_q.time : tEnd / 2);
+      buildFigures(figs, tEnd, dt, S.max_q ? S.max_q.time : tEnd / 2, V);
+    }
+
+    /* The verdict (LOADS.md §5), first on the page: GO / NO-GO, the least margin and the
+     * controlling station (marked on the deformed-vehicle figure), every violation. */
+    function verdictBox(V, L) {
+      if (!V.assessed) {
+        return h('section', { id: 'verdict', class: 'verdict none', 'data-go': 'none', 'aria-label': 'Verdict' },
+          h('h2', null, 'Verdict: not assessed'),
+          h('p', { class: 'small' }, 'The spec gives no allowables (spec member "allowables"), so there is no GO/NO-GO.'));
+      }
+      const c = V.controlling || {};
+      const fmtM = (m) => (m === null || m === undefined) ? '—' : (m >= 0 ? '+' : '') + Number(m).toFixed(3);
+      const plane = (p) => p ? p + ' plane' : '—';
+      const lines = [];
+      if (c.station !== null && c.station !== undefined && c.margin !== null)
+        lines.push(h('p', { id: 'controlling' }, 'Least margin of safety ', h('strong', null, fmtM(c.margin)),
+          ` at the controlling station x = ${num(c.station)} ${L} (${c.criterion || ''}, t = ${num(c.time, 4)} s, ${plane(c.plane)}); `,
+          'it is marked by a red dashed line on the deformed-vehicle figure.'));
+      else lines.push(h('p', { id: 'controlling' }, 'No structural allowable is loaded.'));
+      const w = V.window || {};
+      lines.push(h('p', { class: 'small muted' }, `Factor of safety ${num(V.factor_of_safety, 4)}; assessment window `,
+        w.t0 === null || w.t0 === undefined ? 'empty' : `${num(w.t0, 4)}–${num(w.t1, 4)} s`,
+        `; gimbal ${num(V.gimbal && V.gimbal.max ? V.gimbal.max.value : null, 4)}° of ${num(V.gimbal ? V.gimbal.allowable : null, 4)}°`));
+      const vs = Array.isArray(V.violations) ? V.violations : [];
+      let table = null;
+      if (vs.length) {
+        const th = (t) => h('th', { scope: 'col' }, t);
+        table = h('div', { class: 'scroll' }, h('table', { id: 'violations', class: 'stack' },
+          h('caption', null, `${vs.length} violation${vs.length > 1 ? 's' : ''}`),
+          h('thead', null, h('tr', null, th('Criterion'), th(`Station [${L}]`), th('Plane'), th('Time [s]'),
+            th('Applied'), th('Allowable'), th('Margin'))),
+          h('tbody', null, vs.map((x) => h('tr', { 'data-criterion': x.criterion },
+            h('td', { 'data-label': 'Criterion' }, x.criterion),
+            h('td', { class: 'num', 'data-label': `Station [${L}]` }, x.station === null ? '—' :
+              num(x.station) + (x.station_to > x.station_from ? ` (${num(x.station_from)}–${num(x.station_to)})` : '')),
+            h('td', { 'data-label': 'Plane' }, x.plane || '—'),
+            h('td', { class: 'num', 'data-label': 'Time [s]' }, num(x.time, 4)),
+            h('td', { class: 'num', 'data-label': 'Applied' }, num(x.applied), ' ', h('span', { class: 'unit' }, unit(x.unit))),
+            h('td', { class: 'num', 'data-label': 'Allowable' }, num(x.allowable), ' ', h('span', { class: 'unit' }, unit(x.unit))),
+            h('td', { class: 'num', 'data-label': 'Margin' }, fmtM(x.margin)))))));
+      }
+      return h('section', { id: 'verdict', class: 'verdict ' + (V.go ? 'go' : 'nogo'), 'data-go': V.go ? 'go' : 'nogo',
+        role: 'status', 'aria-label': 'Verdict' },
+        h('h2', null, 'Verdict: ', h('span', { id: 'verdict-word' }, V.go ? 'GO' : 'NO-GO')), ...lines, table);
     }
 
     /* Figures: fetched as blobs (so the bearer token is sent), two at a time. */
-    function buildFigures(figs, tEnd, dt, tStart) {
+    function buildFigures(figs, tEnd, dt, tStart, V) {
       const fg = ++figuresGen;
       const jobs = [];
       for (const [name, label] of FIGURES) {
+        if (ASSESSED_FIGURES.has(name) && !(V && V.assessed)) continue;
         const img = h('img', { alt: `${label} (figure “${name}”)`, 'data-figure': name, width: '1200', height: '800' });
         const cap = h('figcaption', null, h('span', { class: 'title' }, label));
         const fig = h('figure', { id: 'fig-' + name, class: name === 'deformed' ? 'wide' : '', 'aria-busy': 'true' }, img, cap);

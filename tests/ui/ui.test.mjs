@@ -163,15 +163,22 @@ async function main() {
     const solver = await page.textContent('#solver');
     if (!solver.includes(EXAMPLE.integration.method || 'rk4-richardson') || !/RHS evaluations/.test(solver)) return 'solver table: ' + solver;
   });
-  await check('every figure loads (8 PNGs, naturalWidth > 0)', async () => {
+  await check('every figure loads (9 PNGs, naturalWidth > 0; no margins without allowables)', async () => {
     await page.waitForFunction(() => {
       const imgs = [...document.querySelectorAll('#figures img')];
-      return imgs.length === 8 && imgs.every((i) => i.complete && i.naturalWidth > 0);
+      return imgs.length === 9 && imgs.every((i) => i.complete && i.naturalWidth > 0);
     }, null, { timeout: 90_000 });
     const names = await page.$$eval('#figures img', (imgs) => imgs.map((i) => `${i.dataset.figure}:${i.naturalWidth}x${i.naturalHeight}`));
     console.log('  figures', names.join(' '));
-    const want = ['wind', 'trajectory', 'attitude', 'modes', 'slosh', 'bending', 'bending-envelope', 'deformed'];
+    const want = ['wind', 'trajectory', 'attitude', 'modes', 'slosh', 'bending', 'bending-envelope', 'deformed', 'q-alpha'];
     for (const w of want) if (!names.some((n) => n.startsWith(w + ':'))) return 'missing ' + w;
+    if (names.some((n) => n.startsWith('margins:'))) return 'margins figure without allowables';
+  });
+  await check('verdict first on the job page: not assessed without allowables', async () => {
+    const first = await page.$eval('#results', (r) => r.firstElementChild && r.firstElementChild.id);
+    if (first !== 'verdict') return 'first element of the results: ' + first;
+    if ((await page.getAttribute('#verdict', 'data-go')) !== 'none') return 'data-go ' + (await page.getAttribute('#verdict', 'data-go'));
+    if (!/not assessed/.test(await page.textContent('#verdict h2'))) return 'heading: ' + (await page.textContent('#verdict h2'));
   });
   await page.screenshot({ path: join(ART, 'job-wide.png'), fullPage: true });
   // the README picture (copied by hand to docs/ui.png): the job page at 80 % zoom
@@ -220,6 +227,64 @@ async function main() {
     const doc = JSON.parse(readFileSync(await dl.path(), 'utf8'));
     if (doc.format !== 'flexascent-result' || !doc.summary || !doc.histories.t) return 'not a result document';
     if (doc.histories.t.length !== 1001) return 'decimated: ' + doc.histories.t.length;
+  });
+
+  // The verdict: the example with a crosswind (30 deg off the azimuth) and allowables that the
+  // flight cannot meet, then with generous ones.
+  phase = 'verdict';
+  const assessed = (allow) => {
+    const s = clone(EXAMPLE);
+    s.name = 'UI verdict';
+    const w = s.wind;
+    s.wind = { altitude: w.altitude, speed: w.headwind.map((v) => Math.abs(v)),
+      direction: w.headwind.map((v) => (v >= 0 ? 30 : 210)), flight_azimuth: 0 };
+    s.allowables = allow;
+    return s;
+  };
+  await check('NO-GO verdict shown first: word, controlling station, violations table', async () => {
+    await submitSpec(page, assessed({ line_load: [{ from: 0, to: 180, compression: 10000, tension: 40000 }], q_alpha: 2000 }));
+    await page.waitForSelector('#verdict', { timeout: 60_000 });
+    const first = await page.$eval('#results', (r) => r.firstElementChild && r.firstElementChild.id);
+    if (first !== 'verdict') return 'first element of the results: ' + first;
+    if ((await page.textContent('#verdict-word')) !== 'NO-GO') return 'word: ' + (await page.textContent('#verdict-word'));
+    if ((await page.getAttribute('#verdict', 'data-go')) !== 'nogo') return 'data-go';
+    const crit = await page.$$eval('#violations tbody tr', (rs) => rs.map((r) => r.dataset.criterion));
+    if (!crit.includes('line_load_compression') || !crit.includes('q_alpha')) return 'violations: ' + crit.join(',');
+    const ctl = await page.textContent('#controlling');
+    if (!/controlling station x = \d/.test(ctl) || !/ft/.test(ctl)) return 'controlling: ' + ctl;
+    // the least margin is negative and the table's margins are all negative
+    const ms = await page.$$eval('#violations td[data-label="Margin"]', (tds) => tds.map((t) => parseFloat(t.textContent)));
+    if (!ms.length || ms.some((m) => !(m < 0))) return 'margins: ' + ms.join(',');
+  });
+  await check('the controlling station is highlighted on the deformed-vehicle figure; margins figure loads', async () => {
+    await page.waitForFunction(() => {
+      const imgs = [...document.querySelectorAll('#figures img')];
+      return imgs.length === 10 && imgs.every((i) => i.complete && i.naturalWidth > 0);
+    }, null, { timeout: 90_000 });
+    // the red dashed marker (200, 30, 30) in the deformed figure: a tall column of red pixels
+    const red = await page.$eval('img[data-figure="deformed"]', (img) => {
+      const c = document.createElement('canvas');
+      c.width = img.naturalWidth; c.height = img.naturalHeight;
+      const g = c.getContext('2d');
+      g.drawImage(img, 0, 0);
+      const d = g.getImageData(0, 0, c.width, c.height).data;
+      const cols = new Array(c.width).fill(0);
+      for (let y = 0; y < c.height; y++)
+        for (let x = 0; x < c.width; x++) {
+          const i = 4 * (y * c.width + x);
+          if (d[i] > 170 && d[i + 1] < 80 && d[i + 2] < 80) cols[x]++;
+        }
+      return Math.max(...cols) / c.height;
+    });
+    if (!(red > 0.2)) return `no controlling-station marker (tallest red column ${red.toFixed(3)} of the height)`;
+    await page.screenshot({ path: join(ART, 'verdict-nogo.png') });
+  });
+  await check('GO verdict with generous allowables', async () => {
+    await submitSpec(page, assessed({ line_load: [{ from: 0, to: 180, compression: 1e6, tension: 1e6 }], factor_of_safety: 1.4 }));
+    await page.waitForSelector('#verdict', { timeout: 60_000 });
+    if ((await page.textContent('#verdict-word')) !== 'GO') return 'word: ' + (await page.textContent('#verdict-word'));
+    if (await page.$('#violations')) return 'violations table shown for GO';
+    if (!/\+\d/.test(await page.textContent('#controlling'))) return 'least margin not positive: ' + (await page.textContent('#controlling'));
   });
 
   phase = 'list';
@@ -398,7 +463,7 @@ async function main() {
     await page.goto(BASE + '/#/jobs/' + jobId);
     await page.waitForFunction(() => {
       const imgs = [...document.querySelectorAll('#figures img')];
-      return imgs.length === 8 && imgs.every((i) => i.complete && i.naturalWidth > 0);
+      return imgs.length === 9 && imgs.every((i) => i.complete && i.naturalWidth > 0);
     }, null, { timeout: 90_000 });
     const w = await page.evaluate(() => document.documentElement.scrollWidth);
     if (w > 392) return 'page is ' + w + ' px wide';
@@ -449,7 +514,7 @@ async function main() {
     await tpage.waitForSelector('.titlebar .status[data-status="successful"]', { timeout: 60_000 });
     await tpage.waitForFunction(() => {
       const imgs = [...document.querySelectorAll('#figures img')];
-      return imgs.length === 8 && imgs.every((i) => i.complete && i.naturalWidth > 0);
+      return imgs.length === 9 && imgs.every((i) => i.complete && i.naturalWidth > 0);
     }, null, { timeout: 90_000 });
     const [dl] = await Promise.all([tpage.waitForEvent('download', { timeout: 20_000 }), tpage.click('#dl-csv')]);
     const header = readFileSync(await dl.path(), 'utf8').split('\n')[0];
