@@ -231,6 +231,41 @@ static const bad_case bad_cases[] = {
      {"vehicle.modes.station[1]"}, NULL},
     {"engine check (liquid past the nose)", {"vehicle.tanks[1].propellant_mass=1e7"},
      {"vehicle.tanks"}, "nose"},
+    /* the assessment and the yaw plane (issue 12) */
+    {"allowables empty", {"allowables={}"}, {"allowables"}, "at least one member"},
+    {"allowables range reversed",
+     {"allowables={\"line_load\":[{\"from\":50,\"to\":40,\"compression\":100}]}"},
+     {"allowables.line_load[0].to"}, "must be > from (50), got 40"},
+    {"allowables range off the vehicle",
+     {"allowables={\"bending_moment\":[{\"from\":0,\"to\":181,\"value\":1}]}"},
+     {"allowables.bending_moment[0].to"}, "on the vehicle"},
+    {"allowables line load without a value",
+     {"allowables={\"line_load\":[{\"from\":0,\"to\":10}]}"}, {"allowables.line_load[0]"},
+     "\"compression\" or \"tension\""},
+    {"allowables values positive",
+     {"allowables={\"factor_of_safety\":0,\"gimbal\":-1,\"q_alpha\":0,"
+      "\"line_load\":[{\"from\":0,\"to\":10,\"tension\":-5}]}"},
+     {"allowables.factor_of_safety", "allowables.gimbal", "allowables.q_alpha",
+      "allowables.line_load[0].tension"}, "must be > 0"},
+    {"allowables window forms", {"allowables={\"window\":{\"time\":[0,10],\"mach\":[1,2]}}"},
+     {"allowables.window"}, "one of"},
+    {"allowables window reversed", {"allowables={\"window\":{\"mach\":[2,1]}}"},
+     {"allowables.window.mach[1]"}, "strictly increasing"},
+    {"allowables window past t_final (engine)", {"allowables={\"window\":{\"time\":[0,200]}}"},
+     {"allowables.window"}, "must end by t_final (100 s)"},
+    {"allowables unknown member", {"allowables={\"margin\":1}"}, {"allowables.margin"},
+     "unknown member"},
+    {"yaw control member", {"control.yaw={\"delta_max\":-2}"}, {"control.yaw.delta_max"},
+     "must be > 0"},
+    {"yaw control unknown member", {"control.yaw={\"attitude_sensor_station\":3}"},
+     {"control.yaw.attitude_sensor_station"}, "unknown member"},
+    {"axial distribution not summing to 1",
+     {"vehicle.aerodynamics.axial_distribution={\"nose\":0.5,\"base\":0.2}"},
+     {"vehicle.aerodynamics.axial_distribution"}, "must be 1, got 0.7"},
+    {"tank ullage pressure negative", {"vehicle.tanks[0].ullage_pressure=-3"},
+     {"vehicle.tanks[0].ullage_pressure"}, ">= 0"},
+    {"tank top below the liquid (engine)", {"vehicle.tanks[0].top=14"}, {"vehicle.tanks"},
+     "above the liquid"},
     {"several problems at once",
      {"vehicle.length=-3", "vehicle.tanks[1].radius=\"big\"", "wind.altitude[37]=0",
       "-control.gain_attitude", "outputs.stations[1]=-5", "outputs.envelope=1"},
@@ -498,6 +533,34 @@ static void test_wind_forms(void **state)
     assert_close(w->y[1], 2, 0);
     api_job_free(&job);
 
+    /* the crosswind: speed sin(direction - azimuth), positive from the right of the flight
+       (flying north, a wind from the east is from the right) */
+    job = with_wind("US", "{\"altitude\":[0,1000,2000],\"speed\":[10,20,30],"
+                          "\"direction\":[90,270,0],\"flight_azimuth\":0}");
+    const fa_table *cw = &api_job_spec(job)->crosswind;
+    assert_int_equal(cw->n, 3);
+    assert_true(cw->x == api_job_spec(job)->wind.x);
+    assert_close(cw->y[0], 10, 1e-12);
+    assert_close(cw->y[1], -20, 1e-12);
+    assert_close(cw->y[2], 0, 1e-12);
+    assert_close(api_job_spec(job)->wind.y[2], 30, 1e-12);
+    api_job_free(&job);
+    /* from a csv of speed and direction too; a direction equal to the azimuth: exactly 0 */
+    job = with_wind("US", "{\"csv\":\"altitude_ft,speed_fps,direction_deg\\n0,10,45\\n100,20,45\\n\","
+                          "\"flight_azimuth\":45}");
+    cw = &api_job_spec(job)->crosswind;
+    assert_int_equal(cw->n, 2);
+    assert_true(cw->y[0] == 0 && cw->y[1] == 0);
+    assert_true(api_job_spec(job)->wind.y[1] == 20);
+    api_job_free(&job);
+    /* a headwind has no crosswind: the yaw plane is not flown */
+    job = with_wind("US", "{\"altitude\":[0,1000],\"headwind\":[10,20]}");
+    assert_int_equal(api_job_spec(job)->crosswind.n, 0);
+    api_job_free(&job);
+    job = with_wind("US", "{\"csv\":\"altitude,headwind\\n0,1\\n10,2\\n\"}");
+    assert_int_equal(api_job_spec(job)->crosswind.n, 0);
+    api_job_free(&job);
+
     /* calm: no wind member */
     cJSON *t = example_tree();
     cJSON_DeleteItemFromObject(t, "wind");
@@ -584,6 +647,82 @@ static void test_wind_levels(void **state)
     assert_non_null(strstr(it->message, "at most 1000000"));
     api_issues_free(&is);
     free(text);
+}
+
+/* The members of issue 12: control.yaw defaults member by member to the pitch plane's and
+ * its echo writes them out; the axial distribution, tank pressure and allowables reach the
+ * fa_spec in engine units; absent, allowables, control.yaw and the tank members are not echoed. */
+static void test_assessment_members(void **state)
+{
+    (void)state;
+    cJSON *t = example_tree();
+    edit(t, "control.yaw={\"gain_attitude\":2.5,\"delta_max\":6,\"actuator\":{\"omega\":40}}");
+    edit(t, "vehicle.aerodynamics.axial_distribution={\"nose\":0.25,\"body\":0.5,\"base\":0.25}");
+    edit(t, "vehicle.tanks[1].ullage_pressure={\"time\":[0,100],\"value\":[3000,2500]}");
+    edit(t, "vehicle.tanks[1].top=75");
+    edit(t, "model={\"pitch_only\":true}");
+    edit(t, "allowables={\"line_load\":[{\"from\":0,\"to\":90,\"compression\":2e4}],"
+            "\"gimbal\":6.5,\"window\":{\"mach\":[0.8,2.5]}}");
+    char *text = print(t);
+    cJSON_Delete(t);
+    api_job *job = NULL;
+    api_issues is;
+    int rc = parse_text(text, &job, &is);
+    if (rc) dump(&is);
+    assert_int_equal(rc, FA_OK);
+    free(text);
+    const fa_spec *s = api_job_spec(job);
+    assert_true(s->yaw_control_given);
+    fa_autopilot y, p;
+    fa_spec_autopilot(s, FA_PLANE_YAW, &y);
+    fa_spec_autopilot(s, FA_PLANE_PITCH, &p);
+    assert_true(y.gain_a.n == 1 && y.gain_a.y[0] == 2.5);
+    assert_true(y.gain_r.y == p.gain_r.y && y.gain_r.n == p.gain_r.n); /* the pitch plane's */
+    assert_close(y.delta_max, 6 * FA_DEG, 1e-15);
+    assert_true(y.actuator_omega == 40 && y.actuator_tau == p.actuator_tau);
+    assert_true(y.filter_den[0] == p.filter_den[0] && y.filter_num[0] == p.filter_num[0]);
+    assert_true(s->axial_share[FA_AXIAL_NOSE] == 0.25 && s->axial_share[FA_AXIAL_BASE] == 0.25);
+    assert_true(s->tanks[1].top == 75 && s->tanks[1].ullage_pressure.n == 2);
+    assert_true(s->pitch_only);
+    const fa_allowables *a = &s->allowables;
+    assert_true(a->given && a->factor_of_safety == FA_DEFAULT_FACTOR_OF_SAFETY);
+    assert_true(a->n_line == 1 && a->line[0].x1 == 90 && a->line[0].compression == 2e4 &&
+                a->line[0].tension == 0);
+    assert_close(a->gimbal, 6.5 * FA_DEG, 1e-15);
+    assert_true(a->window == FA_WINDOW_MACH && a->window_lo == 0.8 && a->window_hi == 2.5);
+    cJSON *e = cJSON_Parse(api_job_spec_json(job));
+    /* the echo: every yaw member written out, the given ones as given, in degrees */
+    assert_true(walk(e, "control.yaw.delta_max", NULL, NULL, NULL)->valuedouble == 6);
+    assert_true(walk(e, "control.yaw.gain_rate", NULL, NULL, NULL)->valuedouble == 0.5);
+    assert_true(walk(e, "control.yaw.filter.frequency", NULL, NULL, NULL)->valuedouble == 1.7);
+    assert_true(walk(e, "control.yaw.actuator.tau", NULL, NULL, NULL)->valuedouble == 0.05);
+    assert_true(walk(e, "allowables.factor_of_safety", NULL, NULL, NULL)->valuedouble == 1.4);
+    assert_true(walk(e, "allowables.gimbal", NULL, NULL, NULL)->valuedouble == 6.5);
+    cJSON_Delete(e);
+    /* the echo is a fixed point */
+    const char *echo = api_job_spec_json(job);
+    api_job *job2 = NULL;
+    assert_int_equal(parse_text(echo, &job2, &is), FA_OK);
+    assert_string_equal(api_job_spec_json(job2), echo);
+    api_job_free(&job2);
+    api_job_free(&job);
+    /* absent: not echoed, and the defaults */
+    t = example_tree();
+    text = print(t);
+    cJSON_Delete(t);
+    assert_int_equal(parse_text(text, &job, &is), FA_OK);
+    free(text);
+    s = api_job_spec(job);
+    assert_false(s->yaw_control_given || s->allowables.given || s->pitch_only);
+    assert_true(s->axial_share[FA_AXIAL_NOSE] == 1 && s->axial_share[FA_AXIAL_BODY] == 0);
+    e = cJSON_Parse(api_job_spec_json(job));
+    assert_null(walk(e, "allowables", NULL, NULL, NULL));
+    assert_null(walk(e, "control.yaw", NULL, NULL, NULL));
+    assert_null(walk(e, "vehicle.tanks[0].ullage_pressure", NULL, NULL, NULL));
+    assert_true(walk(e, "vehicle.aerodynamics.axial_distribution.nose", NULL, NULL, NULL)->valuedouble == 1);
+    assert_true(cJSON_IsFalse(walk(e, "model.pitch_only", NULL, NULL, NULL)));
+    cJSON_Delete(e);
+    api_job_free(&job);
 }
 
 /* Defaults: a spec without optional members echoes every default, in degrees. */
@@ -776,6 +915,7 @@ int main(void)
         cmocka_unit_test(test_wind_csv_direct),
         cmocka_unit_test(test_wind_levels),
         cmocka_unit_test(test_defaults_echo),
+        cmocka_unit_test(test_assessment_members),
         cmocka_unit_test(test_hash),
         cmocka_unit_test(test_sha256_vectors),
         cmocka_unit_test(test_issues_json),
