@@ -9,6 +9,8 @@
 #include <string.h>
 #include <time.h>
 
+#include <cjson/cJSON.h>
+
 #include "api/api.h"
 #include "engine/internal.h"
 
@@ -111,7 +113,8 @@ static void eigen_cost(const fa_spec *s)
            (flex - rigid) / (double)s->n_table_times * 1e3);
 }
 
-static void bench_case(const char *title, const fa_spec *base, double t_final, int quick)
+static void bench_case(const char *title, const fa_spec *base, double t_final, int quick,
+                       int precision)
 {
     const char *methods[2] = {"rk4-richardson", "dopri5"};
     printf("\n== %s (to %.0f s, rtol 1e-6)\n", title, t_final);
@@ -141,7 +144,8 @@ static void bench_case(const char *title, const fa_spec *base, double t_final, i
            "time, cached factor)\n  (* ns/rhs above = whole flight / evaluations: includes "
            "model build, output sampling, loads)\n",
            nm, nsame);
-    if (base->n_modes) eigen_cost(base);
+    if (base->n_modes && precision) eigen_cost(base);
+    if (!precision) return;
 
     /* work-precision against a 1e-11 reference (rk4-richardson) */
     fa_spec ref = *base;
@@ -175,25 +179,59 @@ static void bench_case(const char *title, const fa_spec *base, double t_final, i
     }
 }
 
+/* The example's spec with its wind turned 30 deg off the flight azimuth (speed = |headwind|,
+ * direction 30 or 210 deg): a crosswind of half the wind, so both planes fly. */
+static char *crosswind_example(void)
+{
+    char *txt = api_example_spec("paper");
+    cJSON *t = cJSON_Parse(txt);
+    free(txt);
+    if (!t) return NULL;
+    cJSON *w = cJSON_GetObjectItem(t, "wind");
+    cJSON *alt = cJSON_GetObjectItem(w, "altitude"), *hw = cJSON_GetObjectItem(w, "headwind");
+    int n = cJSON_GetArraySize(hw);
+    double *sp = malloc((size_t)n * sizeof *sp), *dir = malloc((size_t)n * sizeof *dir);
+    for (int i = 0; i < n && sp && dir; i++) {
+        double v = cJSON_GetArrayItem(hw, i)->valuedouble;
+        sp[i] = fabs(v);
+        dir[i] = v >= 0 ? 30 : 210;
+    }
+    cJSON *nw = cJSON_CreateObject();
+    cJSON_AddItemToObject(nw, "altitude", cJSON_Duplicate(alt, 1));
+    cJSON_AddItemToObject(nw, "speed", cJSON_CreateDoubleArray(sp, n));
+    cJSON_AddItemToObject(nw, "direction", cJSON_CreateDoubleArray(dir, n));
+    cJSON_AddNumberToObject(nw, "flight_azimuth", 0);
+    cJSON_ReplaceItemInObject(t, "wind", nw);
+    free(sp);
+    free(dir);
+    char *out = cJSON_PrintUnformatted(t);
+    cJSON_Delete(t);
+    return out;
+}
+
 int main(int argc, char **argv)
 {
     int quick = argc > 1 && !strcmp(argv[1], "--quick");
-    const char *names[2] = {"rigid", "paper"};
-    const char *titles[2] = {"rigid example (issue 2)",
+    const char *titles[4] = {"rigid example (issue 2)",
                              "flexible example: 3 modes, 2 slosh, loads at 2 stations + "
-                             "envelope (issue 3)"};
-    double tf[2] = {90, 90};
-    for (int c = 0; c < 2; c++) {
-        char *txt = api_example_spec(names[c]);
+                             "envelope (issue 3)",
+                             "flexible example, wind 30 deg off the azimuth: both planes "
+                             "(issue 12)",
+                             "the same, pitch_only (the pitch plane alone)"};
+    double tf[4] = {90, 90, 90, 90};
+    for (int c = 0; c < 4; c++) {
+        char *txt = c < 2 ? api_example_spec(c ? "paper" : "rigid") : crosswind_example();
         api_issues is;
         api_issues_init(&is);
         api_job *job = NULL;
-        if (api_job_parse(txt, strlen(txt), &job, &is)) {
+        if (!txt || api_job_parse(txt, strlen(txt), &job, &is)) {
             fprintf(stderr, "example does not parse\n");
             return 1;
         }
         free(txt);
-        bench_case(titles[c], api_job_spec(job), tf[c], quick);
+        fa_spec s = *api_job_spec(job);
+        if (c == 3) s.pitch_only = 1;
+        bench_case(titles[c], &s, tf[c], quick, c < 2);
         api_job_free(&job);
         api_issues_free(&is);
     }
