@@ -60,11 +60,11 @@ static void rhs_cost(const fa_spec *s, double t_mid, double *ns_moving, double *
     fa_spec sp = *s;
     sp.t_final = t_mid;
     sp.compare_rigid = 0;
-    fa_model m;
+    eng_model m;
     fa_error err;
     if (sp.ref_area <= 0) sp.ref_area = FA_PI * sp.diameter * sp.diameter / 4;
-    if (fa_model_build(&m, &sp, NULL, &err)) return;
-    fa_eom w = {0};
+    if (eng_model_build(&m, &sp, NULL, &err)) return;
+    eng_eom w = {0};
     w.m = &m;
     double y[64] = {0}, dy[64];
     y[FA_Y_H] = 36000;
@@ -74,12 +74,12 @@ static void rhs_cost(const fa_spec *s, double t_mid, double *ns_moving, double *
     for (size_t i = 0; i < m.n_modes; i++) y[m.lay.q + i] = 0.05 / (double)(i + 1);
     int n = 200000;
     double t0 = now();
-    for (int k = 0; k < n; k++) fa_eom_rhs(t_mid + 1e-6 * k, y, dy, &w);
+    for (int k = 0; k < n; k++) eng_eom_rhs(t_mid + 1e-6 * k, y, dy, &w);
     *ns_moving = (now() - t0) / n * 1e9;
     t0 = now();
-    for (int k = 0; k < n; k++) fa_eom_rhs(t_mid, y, dy, &w);
+    for (int k = 0; k < n; k++) eng_eom_rhs(t_mid, y, dy, &w);
     *ns_same = (now() - t0) / n * 1e9;
-    fa_model_free(&m);
+    eng_model_free(&m);
 }
 
 static void eigen_cost(const fa_spec *s)
@@ -91,20 +91,20 @@ static void eigen_cost(const fa_spec *s)
     static double zx[1] = {0}, zy[1] = {1.5};
     sp.pitch_table = (fa_table){1, zx, zy};
     sp.t_final = 1e9; /* every table time (a flight computes only those it reaches) */
-    fa_model m;
+    eng_model m;
     fa_error err;
     sp.n_modes = 0;
     double t0 = now();
     for (int k = 0; k < 20; k++) {
-        fa_model_build(&m, &sp, NULL, &err);
-        fa_model_free(&m);
+        eng_model_build(&m, &sp, NULL, &err);
+        eng_model_free(&m);
     }
     double rigid = (now() - t0) / 20;
     sp.n_modes = s->n_modes;
     t0 = now();
     for (int k = 0; k < 20; k++) {
-        fa_model_build(&m, &sp, NULL, &err);
-        fa_model_free(&m);
+        eng_model_build(&m, &sp, NULL, &err);
+        eng_model_free(&m);
     }
     double flex = (now() - t0) / 20;
     printf("  model build: %.2f ms rigid, %.2f ms with %zu modes at %zu table times -> "

@@ -1,8 +1,8 @@
 /* From the loads to the decision (LOADS.md §3-5): the resultant loads and line loads at every
  * node, the margins of safety against the allowables, the controllability criteria and the
- * verdict.  The allowables are laid on the beam nodes once (fa_assess_init); every output
+ * verdict.  The allowables are laid on the beam nodes once (eng_assess_init); every output
  * sample updates each node's least margin and the criteria's peaks inside the assessment
- * window (fa_assess_sample); the verdict is assembled after the flight (fa_assess_finish). */
+ * window (eng_assess_sample); the verdict is assembled after the flight (eng_assess_finish). */
 #include "internal.h"
 
 #include <math.h>
@@ -35,7 +35,7 @@ double fa_margin_of_safety(double allowable, double fs, double applied)
 
 /* ---- node loads ------------------------------------------------------------------------- */
 
-int fa_node_loads_alloc(const fa_model *m, fa_node_loads *nl)
+int eng_node_loads_alloc(const eng_model *m, eng_node_loads *nl)
 {
     memset(nl, 0, sizeof *nl);
     size_t nn = m->nn;
@@ -50,13 +50,13 @@ int fa_node_loads_alloc(const fa_model *m, fa_node_loads *nl)
     nl->plane = fa_calloc(m->alloc, nn, sizeof(int));
     if (!nl->mres || !nl->sres || !nl->lc || !nl->lt || !nl->ms || !nl->applied ||
         !nl->allowable || !nl->crit || !nl->plane) {
-        fa_node_loads_free(m, nl);
+        eng_node_loads_free(m, nl);
         return FA_ENOMEM;
     }
     return FA_OK;
 }
 
-void fa_node_loads_free(const fa_model *m, fa_node_loads *nl)
+void eng_node_loads_free(const eng_model *m, eng_node_loads *nl)
 {
     fa_free(m->alloc, nl->mres);
     fa_free(m->alloc, nl->sres);
@@ -103,9 +103,9 @@ static void node_margin(const fa_result *r, size_t s, double fs, double lc, doub
     }
 }
 
-void fa_node_loads_eval(const fa_model *m, const fa_result *r, double t, const double *mb,
+void eng_node_loads_eval(const eng_model *m, const fa_result *r, double t, const double *mb,
                         const double *sh, const double *mby, const double *shy,
-                        const double *nx, fa_node_loads *nl)
+                        const double *nx, eng_node_loads *nl)
 {
     const fa_spec *s = m->spec;
     const size_t nn = m->nn;
@@ -158,7 +158,7 @@ static void margin_none(fa_margin *g, double station)
     *g = (fa_margin){station, NAN, NAN, -1, -1, NAN, NAN};
 }
 
-void fa_assess_init(const fa_model *m, fa_result *r)
+void eng_assess_init(const eng_model *m, fa_result *r)
 {
     const fa_allowables *a = &m->spec->allowables;
     fa_verdict *v = &r->verdict;
@@ -201,7 +201,7 @@ void fa_assess_init(const fa_model *m, fa_result *r)
     for (size_t i = 0; i < r->n_stations; i++) margin_none(&r->margins[i], r->stations[i]);
 }
 
-int fa_assess_in_window(const fa_spec *s, double t, double mach)
+int eng_assess_in_window(const fa_spec *s, double t, double mach)
 {
     const fa_allowables *a = &s->allowables;
     switch (a->window) {
@@ -219,13 +219,13 @@ static void peak_at(const fa_result *r, size_t k, double value, fa_peak *p)
     p->altitude = r->hist[FA_H_ALTITUDE][k];
 }
 
-void fa_assess_sample(const fa_model *m, fa_result *r, size_t k, const fa_node_loads *nl,
-                      const fa_sample_ctl *c)
+void eng_assess_sample(const eng_model *m, fa_result *r, size_t k, const eng_node_loads *nl,
+                      const eng_sample_ctl *c)
 {
     const fa_spec *s = m->spec;
     if (!s->allowables.given) return;
     double t = r->hist[FA_H_T][k];
-    if (!fa_assess_in_window(s, t, r->hist[FA_H_MACH][k])) return;
+    if (!eng_assess_in_window(s, t, r->hist[FA_H_MACH][k])) return;
     fa_verdict *v = &r->verdict;
     if (isnan(v->window_t0)) v->window_t0 = t;
     v->window_t1 = t;
@@ -266,7 +266,7 @@ void fa_assess_sample(const fa_model *m, fa_result *r, size_t k, const fa_node_l
 
 /* ---- the verdict ------------------------------------------------------------------------ */
 
-static int add_violation(const fa_model *m, fa_verdict *v, size_t *cap, const fa_violation *x)
+static int add_violation(const eng_model *m, fa_verdict *v, size_t *cap, const fa_violation *x)
 {
     if (v->n_violations == *cap) {
         size_t nc = *cap ? 2 * *cap : 8;
@@ -287,7 +287,7 @@ static fa_violation violation(int criterion, int plane, double time, double appl
 
 /* The structural violations: one per contiguous run of nodes whose least margin is negative
  * with the same criterion, at the run's worst node. */
-static int station_violations(const fa_model *m, const fa_result *r, fa_verdict *v,
+static int station_violations(const eng_model *m, const fa_result *r, fa_verdict *v,
                               size_t *cap)
 {
     size_t nn = r->n_env;
@@ -314,7 +314,7 @@ static int station_violations(const fa_model *m, const fa_result *r, fa_verdict 
     return FA_OK;
 }
 
-int fa_assess_finish(const fa_model *m, fa_result *r, const size_t *station_node)
+int eng_assess_finish(const eng_model *m, fa_result *r, const size_t *station_node)
 {
     const fa_spec *s = m->spec;
     fa_verdict *v = &r->verdict;
@@ -353,7 +353,7 @@ int fa_assess_finish(const fa_model *m, fa_result *r, const size_t *station_node
     if (isfinite(top))
         for (size_t k = 0; k < n; k++) {
             double h = r->hist[FA_H_ALTITUDE][k];
-            if (!(h > top) || !fa_assess_in_window(s, T[k], r->hist[FA_H_MACH][k])) continue;
+            if (!(h > top) || !eng_assess_in_window(s, T[k], r->hist[FA_H_MACH][k])) continue;
             x = violation(FA_CRIT_WIND_TABLE, -1, T[k], h, top, top / h - 1);
             if (add_violation(m, v, &cap, &x)) return FA_ENOMEM;
             break;

@@ -56,7 +56,7 @@ static double band_quad(const double *ab, size_t ld, size_t n, const double *u, 
     return s;
 }
 
-int fa_beam_modes(const fa_model *m, const double *em, const double *ei, size_t n_modes,
+int eng_beam_modes(const eng_model *m, const double *em, const double *ei, size_t n_modes,
                   const double *prev, double *out, double *omega2, double *gmass, fa_error *err)
 {
     const fa_alloc *al = m->alloc;
@@ -101,10 +101,10 @@ int fa_beam_modes(const fa_model *m, const double *em, const double *ei, size_t 
         add_band(mb, ld, 2 * e, M);
     }
     for (size_t p = 0; p < m->np; p++) {
-        size_t e = fa_mesh_element(m, m->pts[p].x);
+        size_t e = eng_mesh_element(m, m->pts[p].x);
         double l = m->x[e + 1] - m->x[e];
         double N[4], dN[4], P[4][4];
-        fa_hermite(m->pts[p].x - m->x[e], l, N, dN);
+        eng_hermite(m->pts[p].x - m->x[e], l, N, dN);
         for (int r = 0; r < 4; r++)
             for (int c = 0; c < 4; c++)
                 P[r][c] = m->pts[p].mass * N[r] * N[c] + m->pts[p].inertia * dN[r] * dN[c];
@@ -198,7 +198,7 @@ int fa_beam_modes(const fa_model *m, const double *em, const double *ei, size_t 
         used[pick - 2] = 1;
         const double *zc = z + pick * nd;
         double wg, peak = 0;
-        fa_field_eval(m, zc, m->spec->gimbal_station, &wg, NULL);
+        eng_field_eval(m, zc, m->spec->gimbal_station, &wg, NULL);
         for (size_t s = 0; s < nn; s++) peak = fmax(peak, fabs(zc[2 * s]));
         double scale;
         if (fabs(wg) >= GIMBAL_NODE_FRACTION * peak) {

@@ -28,7 +28,7 @@
 /* Diagonal floor of a slosh mass relative to the vehicle mass (only for a drained tank). */
 #define SLOSH_MASS_FLOOR 1e-12
 
-/* Aerodynamic integrals of one (table time, Mach) record: fa_aero_layout.len at most. */
+/* Aerodynamic integrals of one (table time, Mach) record: eng_aero_layout.len at most. */
 #define AERO_MAX (3 + 4 * FA_MAX_MODES + 2 * FA_MAX_MODES * FA_MAX_MODES)
 
 /* ---- linear algebra --------------------------------------------------------------------- */
@@ -74,10 +74,10 @@ static void cholesky_solve(const double *L, double *b, size_t n)
  * zeroed here), its rows and columns [Vy, theta, q[n], zeta[m]] starting at index off: the
  * baseline matrix is this block alone (off 0), the full equations' matrix has the axial
  * velocity before it (off 1) and adds their state-dependent terms. */
-static inline void mass_block(const fa_model *m, const double *row, double M, double xcg,
+static inline void mass_block(const eng_model *m, const double *row, double M, double xcg,
                               double I, size_t off, size_t na, double *A)
 {
-    const fa_row_layout *rl = &m->rl;
+    const eng_row_layout *rl = &m->rl;
     const size_t n = m->n_modes, ns = m->n_slosh;
     const size_t iy = off, it = off + 1, iq = off + 2, iz = off + 2 + n;
     memset(A, 0, na * na * sizeof *A);
@@ -110,12 +110,12 @@ static inline void mass_block(const fa_model *m, const double *row, double M, do
 
 /* The time row at tw, the mass totals and, for the baseline equations, the factored mass
  * matrix, cached until the table time changes (the RK stages share times). */
-static inline int tables_at(fa_eom *w, double tw)
+static inline int tables_at(eng_eom *w, double tw)
 {
     if (w->cache_valid && w->cache_tw == tw) return 0;
-    const fa_model *m = w->m;
-    fa_model_row(m, tw, &w->hint_t, w->row, NULL, NULL);
-    fa_row_totals(m, w->row, &w->mass, &w->xcg, &w->inertia);
+    const eng_model *m = w->m;
+    eng_model_row(m, tw, &w->hint_t, w->row, NULL, NULL);
+    eng_row_totals(m, w->row, &w->mass, &w->xcg, &w->inertia);
     w->cache_valid = 0;
     if (m->spec->equations != FA_EQ_FULL) { /* the full equations factor their own matrix */
         size_t na = 2 + m->n_modes + m->n_slosh;
@@ -189,9 +189,9 @@ typedef struct {
     double angle[FA_PLANES];/* air-relative rigid-body angle: alpha (pitch), beta (yaw) */
 } eom_air;
 
-static inline void air_data(fa_eom *w, double t, const eom_state *st, eom_air *air)
+static inline void air_data(eng_eom *w, double t, const eom_state *st, eom_air *air)
 {
-    const fa_model *m = w->m;
+    const eng_model *m = w->m;
     const fa_spec *s = m->spec;
     fa_atmosphere(s->frozen ? s->launch_altitude : st->h, m->units, &air->at);
     double vw = s->wind.n ? fa_table_eval(&s->wind, st->h, &w->hint_wind) : 0.0;
@@ -237,9 +237,9 @@ typedef struct {
 } eom_forces;
 
 /* The aerodynamic integrals at (tw, mach): bilinear in table time and Mach. */
-static inline void aero_integrals(fa_eom *w, double tw, double mach, double *ar)
+static inline void aero_integrals(eng_eom *w, double tw, double mach, double *ar)
 {
-    const fa_model *m = w->m;
+    const eng_model *m = w->m;
     size_t al = m->al.len, im = 0;
     double wm = 0;
     if (m->nm > 1) {
@@ -268,12 +268,12 @@ static inline void aero_integrals(fa_eom *w, double tw, double mach, double *ar)
 
 /* One plane's aerodynamic normal force, moment and modal forces (MODEL.md §5.1) from the
  * integrals ar, at the plane's air-relative angle alpha_r. */
-static inline void aero_forces(const fa_model *m, const double *ar, const eom_air *air,
+static inline void aero_forces(const eng_model *m, const double *ar, const eom_air *air,
                                double alpha_r, const eom_plane_state *ps, double xcg,
                                eom_plane *P)
 {
     const fa_spec *s = m->spec;
-    const fa_aero_layout *A = &m->al;
+    const eng_aero_layout *A = &m->al;
     const size_t n = m->n_modes;
     const double *q = ps->q, *qd = ps->qd;
     double thd = ps->thd, Sref = s->ref_area;
@@ -300,12 +300,12 @@ static inline void aero_forces(const fa_model *m, const double *ar, const eom_ai
 
 /* One plane's thrust side force, gimbal and engine inertia (MODEL.md §5.3) with its modal
  * forces; returns the thrust along the body axis that this plane's deflections leave. */
-static inline double plane_thrust(const fa_model *m, const double *row,
+static inline double plane_thrust(const eng_model *m, const double *row,
                                   const eom_plane_state *ps, double T, double Tc, double lc,
                                   eom_plane *P)
 {
     const fa_spec *s = m->spec;
-    const fa_row_layout *rl = &m->rl;
+    const eng_row_layout *rl = &m->rl;
     const size_t n = m->n_modes;
     const double *q = ps->q;
     double dl = ps->dl, dldd = ps->dldd;
@@ -342,10 +342,10 @@ static inline double plane_thrust(const fa_model *m, const double *row,
 
 /* Slosh mass k's spring and damper at the axial acceleration ax (a tank's frequency scales
  * with ax, MODEL.md §10.1; a given slosh mass has its own). */
-static inline void slosh_spring(const fa_model *m, const double *row, size_t k, double ax,
+static inline void slosh_spring(const eng_model *m, const double *row, size_t k, double ax,
                                 double *kk, double *ck)
 {
-    const fa_row_layout *rl = &m->rl;
+    const eng_row_layout *rl = &m->rl;
     double mk = row[rl->sl_mass + k];
     double w2 = m->slosh_scaled[k] ? row[rl->sl_k + k] * fmax(ax, 0.0) : row[rl->sl_k + k];
     *kk = mk * w2;
@@ -354,10 +354,10 @@ static inline void slosh_spring(const fa_model *m, const double *row, size_t k, 
 
 /* Every force: the axial force, thrust and gravity (the trajectory plane's), then each
  * plane's aerodynamics and gimbal loads, and the slosh springs at the axial acceleration. */
-static inline void forces(fa_eom *w, double t, double tw, const eom_state *st,
+static inline void forces(eng_eom *w, double t, double tw, const eom_state *st,
                           const eom_air *air, const double *row, eom_forces *F)
 {
-    const fa_model *m = w->m;
+    const eng_model *m = w->m;
     const fa_spec *s = m->spec;
     double ar[AERO_MAX];
     aero_integrals(w, tw, air->mach, ar);
@@ -365,7 +365,7 @@ static inline void forces(fa_eom *w, double t, double tw, const eom_state *st,
         aero_forces(m, ar, air, air->angle[pl], &st->p[pl], w->xcg, &F->p[pl]);
     F->axial = air->qbar * s->ref_area *
                (s->axial_coeff.n ? fa_table_eval(&s->axial_coeff, air->mach, NULL) : 0.0);
-    double T = fa_thrust(s, t, air->at.pressure, &w->hint_thrust);
+    double T = eng_thrust(s, t, air->at.pressure, &w->hint_thrust);
     double Tc = s->gimbaled_fraction * T;
     double lc = w->xcg - s->gimbal_station;
     /* the axial thrust is the trajectory plane's (the yaw deflection's cosine loss is of
@@ -392,13 +392,13 @@ static inline void forces(fa_eom *w, double t, double tw, const eom_state *st,
 /* Baseline equations (MODEL.md §6.3) of one plane: the right-hand side [Vy', theta'', q''[n],
  * zeta''[m]] solved with the cached factor into the plane's aux->acc; its slosh forces and
  * couples into the plane's aux. */
-static inline void solve_baseline(const fa_eom *w, const double *row, double vx,
+static inline void solve_baseline(const eng_eom *w, const double *row, double vx,
                                   const eom_plane_state *ps, const eom_forces *F,
-                                  const eom_plane *P, fa_aux_plane *ap)
+                                  const eom_plane *P, eng_aux_plane *ap)
 {
-    const fa_model *m = w->m;
+    const eng_model *m = w->m;
     const fa_spec *s = m->spec;
-    const fa_row_layout *rl = &m->rl;
+    const eng_row_layout *rl = &m->rl;
     const size_t n = m->n_modes, ns = m->n_slosh;
     const size_t iy = 0, it = 1, iq = 2, iz = 2 + n;
     const double *q = ps->q, *qd = ps->qd, *z = ps->z, *zd = ps->zd;
@@ -430,12 +430,12 @@ static inline void solve_baseline(const fa_eom *w, const double *row, double vx,
  * (state-dependent).  The slosh stiffness uses a_x = F_x/M (the §6.3 value) to avoid an
  * algebraic loop.  Writes Vx' to *vxdot and the rest to ap->acc [2+n+m]; the slosh forces and
  * couples into ap (as baseline). */
-static inline int solve_full(const fa_eom *w, const double *row, const eom_state *st,
-                             const eom_forces *F, double *vxdot, fa_aux_plane *ap)
+static inline int solve_full(const eng_eom *w, const double *row, const eom_state *st,
+                             const eom_forces *F, double *vxdot, eng_aux_plane *ap)
 {
-    const fa_model *m = w->m;
+    const eng_model *m = w->m;
     const fa_spec *s = m->spec;
-    const fa_row_layout *rl = &m->rl;
+    const eng_row_layout *rl = &m->rl;
     const size_t n = m->n_modes, ns = m->n_slosh, na = 3 + n + ns;
     const size_t ix = 0, iy = 1, it = 2, iq = 3, iz = 3 + n;
     const eom_plane_state *ps = &st->p[FA_PLANE_PITCH];
@@ -444,7 +444,7 @@ static inline int solve_full(const fa_eom *w, const double *row, const eom_state
     double M = w->mass, g = F->g, ax = F->ax;
     double thd = ps->thd, vx = st->vx, vy = ps->vy;
     double cth = st->cth, sth = st->sth, n0 = thd * vx + g * cth;
-    double A[(FA_MAX_ACC + 1) * (FA_MAX_ACC + 1)], b[FA_MAX_ACC + 1];
+    double A[(ENG_MAX_ACC + 1) * (ENG_MAX_ACC + 1)], b[ENG_MAX_ACC + 1];
     mass_block(m, row, M, w->xcg, w->inertia, 1, na, A);
     double Sy = 0, Syd = 0, Syy = 0, Syyd = 0, Mqq = 0, Mqqd = 0;
     double yk[FA_MAX_SLOSH], ykd[FA_MAX_SLOSH];
@@ -507,11 +507,11 @@ static inline void kinematics(const eom_state *st, double vxdot, double *dydt)
 }
 
 /* One plane's rigid, elastic and slosh rates from its accelerations acc. */
-static inline void rates(const fa_model *m, const fa_plane_layout *L, const double *row,
+static inline void rates(const eng_model *m, const fa_plane_layout *L, const double *row,
                          const eom_plane_state *ps, const double *acc, double ax,
                          double *dydt)
 {
-    const fa_row_layout *rl = &m->rl;
+    const eng_row_layout *rl = &m->rl;
     const size_t n = m->n_modes, ns = m->n_slosh;
     const size_t iy = 0, it = 1, iq = 2, iz = 2 + n;
     dydt[L->vy] = acc[iy];
@@ -533,13 +533,13 @@ static inline void rates(const fa_model *m, const fa_plane_layout *L, const doub
 
 /* One plane's sensors, autopilot (MODEL.md §7) and third-order actuator (§7.3): their state
  * rates for the attitude command thc (rate thc_rate); returns the gimbal command. */
-static inline double control(const fa_model *m, const fa_autopilot *ap,
+static inline double control(const eng_model *m, const fa_autopilot *ap,
                              const fa_plane_layout *L, double t, const double *row,
                              const eom_plane_state *ps, double thc, double thc_rate,
                              double *dydt)
 {
     const fa_spec *s = m->spec;
-    const fa_row_layout *rl = &m->rl;
+    const eng_row_layout *rl = &m->rl;
     const size_t n = m->n_modes;
     double ths = ps->th, thds = ps->thd;
     for (size_t i = 0; i < n; i++) {
@@ -583,9 +583,9 @@ static inline double control(const fa_model *m, const fa_autopilot *ap,
 }
 
 /* The evaluation's diagnostics (flight.c samples them, loads.c uses them). */
-static inline void diagnostics(const fa_eom *w, double tw, const eom_state *st,
+static inline void diagnostics(const eng_eom *w, double tw, const eom_state *st,
                                const eom_air *air, const eom_forces *F, const double *dydt,
-                               fa_aux *aux)
+                               eng_aux *aux)
 {
     double vx = st->vx;
     const eom_plane_state *Pp = &st->p[FA_PLANE_PITCH];
@@ -613,7 +613,7 @@ static inline void diagnostics(const fa_eom *w, double tw, const eom_state *st,
     aux->ax = F->ax;
     aux->axial = F->axial;
     for (size_t pl = 0; pl < st->np; pl++) {
-        fa_aux_plane *ap = &aux->p[pl];
+        eng_aux_plane *ap = &aux->p[pl];
         const eom_plane *P = &F->p[pl];
         const eom_plane_state *ps = &st->p[pl];
         ap->wind = air->wind[pl];
@@ -632,17 +632,17 @@ static inline void diagnostics(const fa_eom *w, double tw, const eom_state *st,
 
 /* ---- one evaluation --------------------------------------------------------------------- */
 
-int fa_eom_rhs(double t, const double *y, double *dydt, void *params)
+int eng_eom_rhs(double t, const double *y, double *dydt, void *params)
 {
-    return fa_eom_eval((fa_eom *)params, t, y, dydt, NULL);
+    return eng_eom_eval((eng_eom *)params, t, y, dydt, NULL);
 }
 
-int fa_eom_eval(fa_eom *w, double t, const double *y, double *dydt, fa_aux *auxp)
+int eng_eom_eval(eng_eom *w, double t, const double *y, double *dydt, eng_aux *auxp)
 {
-    const fa_model *m = w->m;
+    const eng_model *m = w->m;
     const fa_spec *s = m->spec;
-    fa_aux local;
-    fa_aux *aux = auxp ? auxp : &local;
+    eng_aux local;
+    eng_aux *aux = auxp ? auxp : &local;
 
     double tw = s->frozen ? 0.0 : t;
     if (tables_at(w, tw)) return FA_ELINALG;
@@ -668,7 +668,7 @@ int fa_eom_eval(fa_eom *w, double t, const double *y, double *dydt, fa_aux *auxp
     kinematics(&st, vxdot, dydt);
 
     double thc_rate = 0;
-    double thc = fa_theta_command(m, t, &thc_rate, &w->hint_pitch);
+    double thc = eng_theta_command(m, t, &thc_rate, &w->hint_pitch);
     for (size_t pl = 0; pl < st.np; pl++) {
         const fa_plane_layout *L = &m->lay.plane[pl];
         rates(m, L, row, &st.p[pl], aux->p[pl].acc, F.ax, dydt);

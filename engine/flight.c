@@ -77,7 +77,7 @@ static void warn(fa_result *r, const char *path, const char *msg)
     r->n_warnings++;
 }
 
-static int result_alloc(fa_result *r, const fa_model *m, size_t cap)
+static int result_alloc(fa_result *r, const eng_model *m, size_t cap)
 {
     const fa_alloc *a = r->alloc;
     size_t n = m->n_modes, ns = m->n_slosh, nst = m->spec->n_stations, nn = m->nn;
@@ -153,7 +153,7 @@ static int result_alloc(fa_result *r, const fa_model *m, size_t cap)
         r->env_min[s] = r->env_yaw_min[s] = r->env_axial_min[s] = INFINITY;
         r->env_line_comp[s] = r->env_line_tens[s] = -INFINITY;
     }
-    fa_assess_init(m, r);
+    eng_assess_init(m, r);
     for (size_t j = 0; j < m->nt; j++)
         for (size_t i = 0; i < n; i++) {
             const double *row = m->rows + j * m->rl.len;
@@ -169,26 +169,26 @@ static int result_alloc(fa_result *r, const fa_model *m, size_t cap)
 }
 
 typedef struct {
-    fa_model m;
-    fa_eom eom;
-    fa_loads_scratch ls;
+    eng_model m;
+    eng_eom eom;
+    eng_loads_scratch ls;
     double *mb, *sh, *mbmd;     /* [nn] pitch plane */
     double *mby, *shy;          /* [nn] yaw plane (zero when it is not flown) */
     double *nx;                 /* [nn] axial force */
-    fa_node_loads nl;           /* [nn] resultants, line loads, margins */
+    eng_node_loads nl;           /* [nn] resultants, line loads, margins */
     size_t *station_node;
 } flight;
 
 static void sample(flight *F, fa_result *r, double t, const double *y, double *dydt)
 {
-    const fa_model *m = &F->m;
+    const eng_model *m = &F->m;
     const fa_layout *L = &m->lay;
-    fa_aux aux;
-    if (fa_eom_eval(&F->eom, t, y, dydt, &aux) != 0) return;
+    eng_aux aux;
+    if (eng_eom_eval(&F->eom, t, y, dydt, &aux) != 0) return;
     size_t k = r->n_out;
     if (k >= r->cap_out) return;
     const size_t cap = r->cap_out, nn = m->nn;
-    const fa_aux_plane *P = &aux.p[FA_PLANE_PITCH];
+    const eng_aux_plane *P = &aux.p[FA_PLANE_PITCH];
     double **H = r->hist;
     H[FA_H_T][k] = t;
     H[FA_H_ALTITUDE][k] = y[FA_Y_H];
@@ -238,7 +238,7 @@ static void sample(flight *F, fa_result *r, double t, const double *y, double *d
     double beta = 0, dy = 0, dyc = 0, dyd = 0;
     if (yaw) {
         const fa_plane_layout *Y = &L->plane[FA_PLANE_YAW];
-        const fa_aux_plane *A = &aux.p[FA_PLANE_YAW];
+        const eng_aux_plane *A = &aux.p[FA_PLANE_YAW];
         beta = A->alpha_r;
         dy = y[Y->delta];
         dyd = y[Y->deltadot];
@@ -257,12 +257,12 @@ static void sample(flight *F, fa_result *r, double t, const double *y, double *d
     H[FA_H_ALPHA_TOTAL][k] = at / FA_DEG;
     H[FA_H_Q_ALPHA][k] = aux.q * at / FA_DEG;
 
-    fa_loads_prepare(m, &aux, &F->ls);
-    fa_loads_nodes(m, y, &aux, FA_PLANE_PITCH, &F->ls, F->mb, F->sh, F->mbmd);
-    if (yaw) fa_loads_nodes(m, y, &aux, FA_PLANE_YAW, &F->ls, F->mby, F->shy, NULL);
-    fa_loads_axial(m, &aux, &F->ls, F->nx);
-    fa_node_loads_eval(m, r, t, F->mb, F->sh, F->mby, F->shy, F->nx, &F->nl);
-    fa_sample_ctl ctl;
+    eng_loads_prepare(m, &aux, &F->ls);
+    eng_loads_nodes(m, y, &aux, FA_PLANE_PITCH, &F->ls, F->mb, F->sh, F->mbmd);
+    if (yaw) eng_loads_nodes(m, y, &aux, FA_PLANE_YAW, &F->ls, F->mby, F->shy, NULL);
+    eng_loads_axial(m, &aux, &F->ls, F->nx);
+    eng_node_loads_eval(m, r, t, F->mb, F->sh, F->mby, F->shy, F->nx, &F->nl);
+    eng_sample_ctl ctl;
     ctl.gimbal = hypot(y[L->delta], dy);
     ctl.gimbal_rate = hypot(y[L->deltadot], dyd);
     ctl.gimbal_plane = fabs(y[L->delta]) >= fabs(dy) ? FA_PLANE_PITCH : FA_PLANE_YAW;
@@ -273,7 +273,7 @@ static void sample(flight *F, fa_result *r, double t, const double *y, double *d
         if (fabs(P->delta_c) >= m->ap[FA_PLANE_PITCH].delta_max) ctl.saturated = FA_PLANE_PITCH;
         else if (yaw && fabs(dyc) >= m->ap[FA_PLANE_YAW].delta_max) ctl.saturated = FA_PLANE_YAW;
     }
-    fa_assess_sample(m, r, k, &F->nl, &ctl);
+    eng_assess_sample(m, r, k, &F->nl, &ctl);
     for (size_t i = 0; i < r->n_stations; i++) {
         size_t nd = F->station_node[i], c = i * cap + k;
         r->bending[c] = F->mb[nd];
@@ -419,9 +419,9 @@ int fa_flight_run(const fa_spec *spec, const fa_run_opts *opts, fa_result **out,
     fa_evolve *ev = NULL;
     double *y = NULL, *dydt = NULL, *scale = NULL, *bp = NULL;
     unsigned char *keep = NULL;
-    if ((rc = fa_model_build(&F.m, &s, a, err))) goto fail;
+    if ((rc = eng_model_build(&F.m, &s, a, err))) goto fail;
     F.eom.m = &F.m;
-    const fa_model *m = &F.m;
+    const eng_model *m = &F.m;
     size_t dim = m->lay.dim;
 
     r = fa_calloc(a, 1, sizeof *r);
@@ -453,8 +453,8 @@ int fa_flight_run(const fa_spec *spec, const fa_run_opts *opts, fa_result **out,
         rc = FA_ENOMEM;
         goto nomem;
     }
-    if ((rc = fa_loads_scratch_alloc(m, &F.ls))) goto nomem;
-    if ((rc = fa_node_loads_alloc(m, &F.nl))) goto nomem;
+    if ((rc = eng_loads_scratch_alloc(m, &F.ls))) goto nomem;
+    if ((rc = eng_node_loads_alloc(m, &F.nl))) goto nomem;
     for (size_t i = 0; i < s.n_stations; i++) {
         size_t best = 0;
         for (size_t k = 1; k < m->nn; k++)
@@ -471,10 +471,10 @@ int fa_flight_run(const fa_spec *spec, const fa_run_opts *opts, fa_result **out,
     for (size_t i = 0; i < dim; i++) scale[i] = 1.0;
     {
         double M0, x0;
-        fa_row_totals(m, m->rows, &M0, &x0, NULL);
+        eng_row_totals(m, m->rows, &M0, &x0, NULL);
         fa_atmos a0;
         fa_atmosphere(s.launch_altitude, s.units, &a0);
-        double ax0 = fa_thrust(&s, 0, a0.pressure, NULL) / M0;
+        double ax0 = eng_thrust(&s, 0, a0.pressure, NULL) / M0;
         for (size_t pl = 0; pl < m->lay.n_planes; pl++) {
             const fa_plane_layout *P = &m->lay.plane[pl];
             const fa_autopilot *ap = &m->ap[pl];
@@ -512,9 +512,9 @@ int fa_flight_run(const fa_spec *spec, const fa_run_opts *opts, fa_result **out,
     {
         fa_atmos at;
         fa_atmosphere(s.launch_altitude, s.units, &at);
-        double T0 = fa_thrust(&s, 0, at.pressure, NULL);
+        double T0 = eng_thrust(&s, 0, at.pressure, NULL);
         double M0, x0;
-        fa_row_totals(m, m->rows, &M0, &x0, NULL);
+        eng_row_totals(m, m->rows, &M0, &x0, NULL);
         double W0 = M0 * m->g0;
         if (s.thrust_on && s.gravity_on && !s.initial_state && T0 <= W0) {
             rc = FA_ENOLIFTOFF;
@@ -524,7 +524,7 @@ int fa_flight_run(const fa_spec *spec, const fa_run_opts *opts, fa_result **out,
         }
     }
 
-    fa_ode_system sys = {fa_eom_rhs, dim, &F.eom};
+    fa_ode_system sys = {eng_eom_rhs, dim, &F.eom};
     double t = 0;
     sample(&F, r, t, y, dydt);
     size_t nbp = breakpoints(&s, bp, s.n_table_times + s.thrust.n + s.mass_flow.n + s.pitch_table.n + 8);
@@ -567,7 +567,7 @@ int fa_flight_run(const fa_spec *spec, const fa_run_opts *opts, fa_result **out,
     r->status = status;
     r->stats = *fa_evolve_stats(ev);
     summarize(r, keep);
-    if ((rc = fa_assess_finish(m, r, F.station_node))) goto nomem;
+    if ((rc = eng_assess_finish(m, r, F.station_node))) goto nomem;
     if (s.wind.n) {
         double hmax = 0;
         for (size_t k = 0; k < r->n_out; k++) hmax = fmax(hmax, r->hist[FA_H_ALTITUDE][k]);
@@ -634,7 +634,7 @@ fail:
     fa_result_free(&r);
 done:
     fa_evolve_free(&ev);
-    fa_loads_scratch_free(&F.m, &F.ls);
+    eng_loads_scratch_free(&F.m, &F.ls);
     fa_free(a, y);
     fa_free(a, dydt);
     fa_free(a, scale);
@@ -647,7 +647,7 @@ done:
     fa_free(a, F.nx);
     fa_free(a, F.station_node);
     fa_free(a, keep);
-    fa_node_loads_free(&F.m, &F.nl);
-    fa_model_free(&F.m);
+    eng_node_loads_free(&F.m, &F.nl);
+    eng_model_free(&F.m);
     return rc;
 }

@@ -6,9 +6,9 @@
 #include "flexascent.h"
 
 /* Accelerations solved for in the baseline equations: Vy', theta'', q''[n], zeta''[m]. */
-#define FA_MAX_ACC (2 + FA_MAX_MODES + FA_MAX_SLOSH)
-/* A bound on one time-table row's length (fa_row_layout.len, 3 + 7 n + 4 m + 2 m n). */
-#define FA_ROW_MAX (4 + 16 * FA_MAX_MODES + 4 * FA_MAX_SLOSH * (FA_MAX_MODES + 2))
+#define ENG_MAX_ACC (2 + FA_MAX_MODES + FA_MAX_SLOSH)
+/* A bound on one time-table row's length (eng_row_layout.len, 3 + 7 n + 4 m + 2 m n). */
+#define ENG_ROW_MAX (4 + 16 * FA_MAX_MODES + 4 * FA_MAX_SLOSH * (FA_MAX_MODES + 2))
 
 /* Offsets into one time-table row (all time-dependent scalars, linearly interpolated). */
 typedef struct {
@@ -20,13 +20,13 @@ typedef struct {
     size_t sl_mass, sl_x, sl_k, sl_zeta; /* [m]: sl_k = omega^2 / a_x (tank) or omega^2 */
     size_t sl_phi, sl_dphi;              /* [m * n]: phi_i(x_k) at [k * n + i] */
     size_t len;
-} fa_row_layout;
+} eng_row_layout;
 
 /* Offsets into one aero record (per table time and Mach grid point). */
 typedef struct {
     size_t a0, a1, a2, b, bx, c, cx, d, e; /* b, bx, c, cx: [n]; d, e: [n*n] (i*n + j) */
     size_t len;
-} fa_aero_layout;
+} eng_aero_layout;
 
 typedef struct {
     const fa_spec *spec;
@@ -45,7 +45,7 @@ typedef struct {
     /* time tables */
     size_t nt;
     const double *tt;     /* [nt] table times (borrowed from the spec) */
-    fa_row_layout rl;
+    eng_row_layout rl;
     double *rows;         /* [nt * rl.len] */
     double *elem_mass;    /* [nt * ne] structure mass per length */
     double *modes;        /* [nt * n * 2 nn]: nodal (w, slope) of mode i at time j */
@@ -56,7 +56,7 @@ typedef struct {
     size_t nm;
     double *mach;         /* [nm] */
     double *aero_elem;    /* [nm * ne * 2]: int_e c N_a, int_e c N_b (per rad) */
-    fa_aero_layout al;
+    eng_aero_layout al;
     double *aero;         /* [(nt * nm) * al.len] */
 
     /* point masses (fixed in time) */
@@ -70,31 +70,31 @@ typedef struct {
     size_t n_ref;
     double *ref_t, *ref_gamma;
 
-} fa_model;
+} eng_model;
 
 /* Build every table from the spec (mass distribution, slosh, modes, aero). */
-int fa_model_build(fa_model *m, const fa_spec *s, const fa_alloc *a, fa_error *err);
-void fa_model_free(fa_model *m);
+int eng_model_build(eng_model *m, const fa_spec *s, const fa_alloc *a, fa_error *err);
+void eng_model_free(eng_model *m);
 
 /* Beam modes at one table time: fills modes_out [n * 2 nn] (w, slope per node),
  * omega2 [n], gmass [n].  prev (may be NULL) is the previous time's modes for tracking. */
-int fa_beam_modes(const fa_model *m, const double *elem_mass, const double *ei_elem,
+int eng_beam_modes(const eng_model *m, const double *elem_mass, const double *ei_elem,
                   size_t n_modes, const double *prev, double *modes_out, double *omega2,
                   double *gmass, fa_error *err);
 
 /* Hermite cubic shape functions of a beam element of length l at s in [0, l]: N1..N4 for
  * (w_a, slope_a, w_b, slope_b) and their derivatives. */
-void fa_hermite(double s, double l, double N[4], double dN[4]);
+void eng_hermite(double s, double l, double N[4], double dN[4]);
 /* Hermite interpolation of a nodal (w, slope) field at station xq: value and slope. */
-void fa_field_eval(const fa_model *m, const double *field, double xq, double *w, double *dw);
+void eng_field_eval(const eng_model *m, const double *field, double xq, double *w, double *dw);
 /* Element index containing xq. */
-size_t fa_mesh_element(const fa_model *m, double xq);
+size_t eng_mesh_element(const eng_model *m, double xq);
 /* Mesh nodes m->x [m->nn] (malloc'd through m->alloc), m->ne elements; FA_OK or FA_ENOMEM. */
-int fa_mesh_build(fa_model *m, const fa_spec *s);
+int eng_mesh_build(eng_model *m, const fa_spec *s);
 
 /* Totals including the slosh masses at their interpolated stations: mass, c.g. station and
  * pitch inertia about the c.g. */
-static inline void fa_row_totals(const fa_model *m, const double *row, double *M, double *xcg,
+static inline void eng_row_totals(const eng_model *m, const double *row, double *M, double *xcg,
                                  double *inertia)
 {
     double a = row[m->rl.ms0], b = row[m->rl.ms1], c = row[m->rl.ms2];
@@ -119,10 +119,10 @@ typedef struct {
     double fy, mcg, normal;
     double fy_thrust, fy_engine;  /* side forces at the gimbal */
     double delta_c;
-    double acc[FA_MAX_ACC];       /* solved [Vy', theta'', q''[n], zeta''[m]] of the plane */
+    double acc[ENG_MAX_ACC];       /* solved [Vy', theta'', q''[n], zeta''[m]] of the plane */
     double ny;                    /* Vy' + thetadot Vx + g cos theta (yaw: no gravity) */
     double slosh_force[FA_MAX_SLOSH], slosh_couple[FA_MAX_SLOSH];
-} fa_aux_plane;
+} eng_aux_plane;
 
 /* Diagnostics of one evaluation of the equations of motion. */
 typedef struct {
@@ -130,38 +130,38 @@ typedef struct {
     double rho, sound, pressure, vmw, q, mach;
     double gamma, velocity;
     double thrust, tc, fx, fx_thrust, ax, axial;
-    double row[FA_ROW_MAX];
+    double row[ENG_ROW_MAX];
     double tw;                    /* time used for tables (t, or 0 when frozen) */
     size_t n_planes;
-    fa_aux_plane p[FA_PLANES];
-} fa_aux;
+    eng_aux_plane p[FA_PLANES];
+} eng_aux;
 
 /* Workspace of one flight's equations of motion.  The mass matrix depends only on the table
  * time, so its Cholesky factor and the interpolated row are cached per table time (the RK
  * stages share times: 3 of 4 in RK4, 5 of 11 evaluations in a Richardson attempt). */
 typedef struct {
-    const fa_model *m;
+    const eng_model *m;
     size_t hint_t, hint_mach, hint_wind, hint_cross, hint_thrust, hint_pitch;
     int cache_valid;
     double cache_tw;
-    double row[FA_ROW_MAX];
-    double chol[FA_MAX_ACC * FA_MAX_ACC];
+    double row[ENG_ROW_MAX];
+    double chol[ENG_MAX_ACC * ENG_MAX_ACC];
     double mass, xcg, inertia;
-} fa_eom;
+} eng_eom;
 
-/* The flight's RHS (fa_rhs_fn signature with params = fa_eom*). */
-int fa_eom_rhs(double t, const double *y, double *dydt, void *params);
+/* The flight's RHS (fa_rhs_fn signature with params = eng_eom*). */
+int eng_eom_rhs(double t, const double *y, double *dydt, void *params);
 /* Same, filling diagnostics. */
-int fa_eom_eval(fa_eom *w, double t, const double *y, double *dydt, fa_aux *aux);
+int eng_eom_eval(eng_eom *w, double t, const double *y, double *dydt, eng_aux *aux);
 
 /* Thrust and mass flow at time t and pressure p (after burnout: 0). */
-double fa_thrust(const fa_spec *s, double t, double pressure, size_t *hint);
+double eng_thrust(const fa_spec *s, double t, double pressure, size_t *hint);
 /* Propellant consumed from t = 0 to t. */
-double fa_propellant_used(const fa_spec *s, double t);
+double eng_propellant_used(const fa_spec *s, double t);
 /* Attitude command at t (rad) and its rate. */
-double fa_theta_command(const fa_model *m, double t, double *rate, size_t *hint);
+double eng_theta_command(const eng_model *m, double t, double *rate, size_t *hint);
 /* Compute the zero-lift reference attitude schedule (MODEL.md §12.3). */
-int fa_pitch_reference(fa_model *m, fa_error *err);
+int eng_pitch_reference(eng_model *m, fa_error *err);
 
 /* Loads at every node (force summation and mode displacement) from one evaluation. */
 typedef struct {
@@ -170,22 +170,22 @@ typedef struct {
     double *item_f, *item_p, *item_md, *item_mdf; /* [ne] point items per element */
     double *acc_w;     /* [2 nn] acceleration field (w, slope DOFs) */
     double *md_field;  /* [2 nn] mode-displacement field sum_i w_i^2 q_i phi_i */
-} fa_loads_scratch;
-int fa_loads_scratch_alloc(const fa_model *m, fa_loads_scratch *ws);
-void fa_loads_scratch_free(const fa_model *m, fa_loads_scratch *ws);
+} eng_loads_scratch;
+int eng_loads_scratch_alloc(const eng_model *m, eng_loads_scratch *ws);
+void eng_loads_scratch_free(const eng_model *m, eng_loads_scratch *ws);
 /* The structure mass and mode shapes at the evaluation's table time into ws (once per
- * sample, before fa_loads_nodes and fa_loads_axial). */
-void fa_loads_prepare(const fa_model *m, const fa_aux *aux, fa_loads_scratch *ws);
+ * sample, before eng_loads_nodes and eng_loads_axial). */
+void eng_loads_prepare(const eng_model *m, const eng_aux *aux, eng_loads_scratch *ws);
 /* One plane's bending moment mb, shear sh and mode-displacement moment mb_md (may be NULL)
  * at every node (MODEL.md §8), from the evaluation aux of state y. */
-void fa_loads_nodes(const fa_model *m, const double *y, const fa_aux *aux, int plane,
-                    fa_loads_scratch *ws, double *mb, double *sh, double *mb_md);
+void eng_loads_nodes(const eng_model *m, const double *y, const eng_aux *aux, int plane,
+                    eng_loads_scratch *ws, double *mb, double *sh, double *mb_md);
 /* Axial force at every node, positive in compression (LOADS.md §2): the inertia of the mass
  * forward of the node at the sensed axial acceleration, the axial aerodynamic force forward
  * of it (spec axial_share), and the thrust at nodes aft of the gimbal (so the gimbal node
  * carries the thrust structure's load, the value just forward of the gimbal).  nx[0] is the
  * aft-end closure residual. */
-void fa_loads_axial(const fa_model *m, const fa_aux *aux, const fa_loads_scratch *ws,
+void eng_loads_axial(const eng_model *m, const eng_aux *aux, const eng_loads_scratch *ws,
                     double *nx);
 /* Loads of both planes combined at every node of one sample (assess.c). */
 typedef struct {
@@ -194,40 +194,40 @@ typedef struct {
     double *ms;             /* [nn] least margin of the node's allowables (NaN: none) */
     double *applied, *allowable; /* [nn] of that margin */
     int *crit, *plane;      /* [nn] its criterion; the plane dominating the resultant */
-} fa_node_loads;
-int fa_node_loads_alloc(const fa_model *m, fa_node_loads *nl);
-void fa_node_loads_free(const fa_model *m, fa_node_loads *nl);
+} eng_node_loads;
+int eng_node_loads_alloc(const eng_model *m, eng_node_loads *nl);
+void eng_node_loads_free(const eng_model *m, eng_node_loads *nl);
 /* Resultants, line loads (ullage pressure of the tanks at time t) and margins from the
  * planes' moments and shears (mby, shy zero when the yaw plane is not flown) and the axial
  * force nx; margins against r's node allowables when the spec gives allowables. */
-void fa_node_loads_eval(const fa_model *m, const fa_result *r, double t, const double *mb,
+void eng_node_loads_eval(const eng_model *m, const fa_result *r, double t, const double *mb,
                         const double *sh, const double *mby, const double *shy,
-                        const double *nx, fa_node_loads *nl);
+                        const double *nx, eng_node_loads *nl);
 
 /* The controllability quantities of one sample. */
 typedef struct {
     double gimbal, gimbal_rate;   /* resultant |delta|, |delta-dot| (rad, rad/s) */
     int gimbal_plane, rate_plane, alpha_plane; /* dominant planes */
     int saturated;                /* the plane whose command sits at its limit, or -1 */
-} fa_sample_ctl;
+} eng_sample_ctl;
 
 /* Lay the allowables on the nodes (r->allow_*), set every node's and station's margin to
  * "none yet" and the verdict to its start. */
-void fa_assess_init(const fa_model *m, fa_result *r);
+void eng_assess_init(const eng_model *m, fa_result *r);
 /* Nonzero when a sample at time t and Mach mach lies in the assessment window. */
-int fa_assess_in_window(const fa_spec *s, double t, double mach);
+int eng_assess_in_window(const fa_spec *s, double t, double mach);
 /* Sample k (its histories written): the nodes' least margins and the criteria's peaks. */
-void fa_assess_sample(const fa_model *m, fa_result *r, size_t k, const fa_node_loads *nl,
-                      const fa_sample_ctl *c);
+void eng_assess_sample(const eng_model *m, fa_result *r, size_t k, const eng_node_loads *nl,
+                      const eng_sample_ctl *c);
 /* After the flight (r->status set): per-station margins, the controlling station, the
  * violations and the verdict.  FA_OK or FA_ENOMEM. */
-int fa_assess_finish(const fa_model *m, fa_result *r, const size_t *station_node);
+int eng_assess_finish(const eng_model *m, fa_result *r, const size_t *station_node);
 
 /* Interpolate the time row at tw into out (rl.len), using hint. */
-void fa_model_row(const fa_model *m, double tw, size_t *hint, double *out, size_t *j0,
+void eng_model_row(const eng_model *m, double tw, size_t *hint, double *out, size_t *j0,
                   double *wt);
 /* Modes at tw interpolated into out [n * 2 nn]. */
-void fa_model_modes_at(const fa_model *m, double tw, double *out);
-void fa_model_elem_mass_at(const fa_model *m, double tw, double *out);
+void eng_model_modes_at(const eng_model *m, double tw, double *out);
+void eng_model_elem_mass_at(const eng_model *m, double tw, double *out);
 
 #endif

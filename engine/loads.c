@@ -10,7 +10,7 @@
 #include <math.h>
 #include <string.h>
 
-int fa_loads_scratch_alloc(const fa_model *m, fa_loads_scratch *ws)
+int eng_loads_scratch_alloc(const eng_model *m, eng_loads_scratch *ws)
 {
     size_t n = m->n_modes ? m->n_modes : 1;
     ws->em = fa_calloc(m->alloc, m->ne, sizeof(double));
@@ -23,13 +23,13 @@ int fa_loads_scratch_alloc(const fa_model *m, fa_loads_scratch *ws)
     ws->md_field = fa_calloc(m->alloc, 2 * m->nn, sizeof(double));
     if (!ws->em || !ws->modes || !ws->item_f || !ws->item_p || !ws->item_md || !ws->item_mdf || !ws->acc_w ||
         !ws->md_field) {
-        fa_loads_scratch_free(m, ws);
+        eng_loads_scratch_free(m, ws);
         return FA_ENOMEM;
     }
     return FA_OK;
 }
 
-void fa_loads_scratch_free(const fa_model *m, fa_loads_scratch *ws)
+void eng_loads_scratch_free(const eng_model *m, eng_loads_scratch *ws)
 {
     fa_free(m->alloc, ws->em);
     fa_free(m->alloc, ws->modes);
@@ -44,26 +44,26 @@ void fa_loads_scratch_free(const fa_model *m, fa_loads_scratch *ws)
 
 /* Point item at x: force F (+Y) and couple C; md: mode-displacement moment contribution
  * (force and couple folded to the moment about station 0 is done by the caller). */
-static void add_item(const fa_model *m, fa_loads_scratch *ws, double x, double F, double C)
+static void add_item(const eng_model *m, eng_loads_scratch *ws, double x, double F, double C)
 {
-    size_t e = fa_mesh_element(m, x);
+    size_t e = eng_mesh_element(m, x);
     ws->item_f[e] += F;
     ws->item_p[e] += F * x + C;
 }
 
-void fa_loads_prepare(const fa_model *m, const fa_aux *aux, fa_loads_scratch *ws)
+void eng_loads_prepare(const eng_model *m, const eng_aux *aux, eng_loads_scratch *ws)
 {
-    fa_model_elem_mass_at(m, aux->tw, ws->em);
-    if (m->n_modes) fa_model_modes_at(m, aux->tw, ws->modes);
+    eng_model_elem_mass_at(m, aux->tw, ws->em);
+    if (m->n_modes) eng_model_modes_at(m, aux->tw, ws->modes);
 }
 
-void fa_loads_nodes(const fa_model *m, const double *y, const fa_aux *aux, int plane,
-                    fa_loads_scratch *ws, double *mb, double *sh, double *mb_md)
+void eng_loads_nodes(const eng_model *m, const double *y, const eng_aux *aux, int plane,
+                    eng_loads_scratch *ws, double *mb, double *sh, double *mb_md)
 {
     const fa_spec *s = m->spec;
-    const fa_row_layout *rl = &m->rl;
+    const eng_row_layout *rl = &m->rl;
     const fa_plane_layout *L = &m->lay.plane[plane];
-    const fa_aux_plane *ap = &aux->p[plane];
+    const eng_aux_plane *ap = &aux->p[plane];
     const size_t n = m->n_modes, nn = m->nn, ne = m->ne, ns = m->n_slosh;
     const double *row = aux->row;
     const double *q = y + L->q, *qd = y + L->qdot;
@@ -115,10 +115,10 @@ void fa_loads_nodes(const fa_model *m, const double *y, const fa_aux *aux, int p
     for (size_t p = 0; p < m->np; p++) {
         double x = m->pts[p].x, uw = 0, ut = 0, vw = 0, vt = 0;
         double mass = m->pts[p].mass, J = m->pts[p].inertia;
-        fa_field_eval(m, aw, x, &uw, &ut);
+        eng_field_eval(m, aw, x, &uw, &ut);
         add_item(m, ws, x, -mass * uw, -J * ut);
-        fa_field_eval(m, md, x, &vw, &vt);
-        size_t e = fa_mesh_element(m, x);
+        eng_field_eval(m, md, x, &vw, &vt);
+        size_t e = eng_mesh_element(m, x);
         ws->item_md[e] += mass * vw * x + J * vt;
         ws->item_mdf[e] += mass * vw;
     }
@@ -186,11 +186,11 @@ static double share_forward(double a, double b, double x)
     return (b - x) / (b - a);
 }
 
-void fa_loads_axial(const fa_model *m, const fa_aux *aux, const fa_loads_scratch *ws,
+void eng_loads_axial(const eng_model *m, const eng_aux *aux, const eng_loads_scratch *ws,
                     double *nx)
 {
     const fa_spec *s = m->spec;
-    const fa_row_layout *rl = &m->rl;
+    const eng_row_layout *rl = &m->rl;
     const size_t nn = m->nn, ne = m->ne;
     const double *row = aux->row;
     double ax = aux->ax; /* sensed axial acceleration (T_x - A)/M */
@@ -207,11 +207,11 @@ void fa_loads_axial(const fa_model *m, const fa_aux *aux, const fa_loads_scratch
         nx[e] = mf;
     }
     for (size_t p = 0; p < m->np; p++) {
-        size_t e = fa_mesh_element(m, m->pts[p].x);
+        size_t e = eng_mesh_element(m, m->pts[p].x);
         for (size_t k = 0; k <= e; k++) nx[k] += m->pts[p].mass;
     }
     for (size_t k = 0; k < m->n_slosh; k++) {
-        size_t e = fa_mesh_element(m, row[rl->sl_x + k]);
+        size_t e = eng_mesh_element(m, row[rl->sl_x + k]);
         for (size_t j = 0; j <= e; j++) nx[j] += row[rl->sl_mass + k];
     }
     for (size_t k = 0; k + 1 < nn; k++) {

@@ -14,7 +14,7 @@ static int cmp_double(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-int fa_mesh_build(fa_model *m, const fa_spec *s)
+int eng_mesh_build(eng_model *m, const fa_spec *s)
 {
     size_t nu = s->n_elements + 1;
     size_t extra = s->n_stations + 3 + 2 * s->n_segments;
@@ -45,13 +45,13 @@ int fa_mesh_build(fa_model *m, const fa_spec *s)
     return FA_OK;
 }
 
-size_t fa_mesh_element(const fa_model *m, double xq)
+size_t eng_mesh_element(const eng_model *m, double xq)
 {
     size_t h = 0;
     return fa_bracket(m->x, m->nn, xq, &h);
 }
 
-void fa_hermite(double s, double l, double N[4], double dN[4])
+void eng_hermite(double s, double l, double N[4], double dN[4])
 {
     double r = s / l, r2 = r * r, r3 = r2 * r;
     N[0] = 1 - 3 * r2 + 2 * r3;
@@ -64,14 +64,14 @@ void fa_hermite(double s, double l, double N[4], double dN[4])
     dN[3] = -2 * r + 3 * r2;
 }
 
-void fa_field_eval(const fa_model *m, const double *f, double xq, double *w, double *dw)
+void eng_field_eval(const eng_model *m, const double *f, double xq, double *w, double *dw)
 {
-    size_t e = fa_mesh_element(m, xq);
+    size_t e = eng_mesh_element(m, xq);
     double l = m->x[e + 1] - m->x[e], s = xq - m->x[e];
     if (s < 0) s = 0;
     if (s > l) s = l;
     double N[4], dN[4];
-    fa_hermite(s, l, N, dN);
+    eng_hermite(s, l, N, dN);
     const double *v = f + 2 * e;
     if (w) *w = N[0] * v[0] + N[1] * v[1] + N[2] * v[2] + N[3] * v[3];
     if (dw) *dw = dN[0] * v[0] + dN[1] * v[1] + dN[2] * v[2] + dN[3] * v[3];

@@ -25,7 +25,7 @@ static int cmp_double(const void *a, const void *b)
 /* ---- mesh ------------------------------------------------------------------------------ */
 
 /* Add mass `mass` spread uniformly over [a, b] to per-length element masses. */
-static void spread(const fa_model *m, double *em, double a, double b, double mass)
+static void spread(const eng_model *m, double *em, double a, double b, double mass)
 {
     if (b <= a || mass == 0) return;
     double lin = mass / (b - a);
@@ -88,7 +88,7 @@ static double aero_component(const fa_aero_component *c, double x, double cn)
 /* Per element, the integrals of c(x) times the two linear hat functions, by 5-point
  * Gauss-Legendre on each piece between component breakpoints (exact for the polynomial
  * components, 1e-10 relative for the exponential on 2-ft elements). */
-static void aero_elements(const fa_model *m, const fa_spec *s, double mach, double *out)
+static void aero_elements(const eng_model *m, const fa_spec *s, double mach, double *out)
 {
     static const double gx[5] = {-0.9061798459386640, -0.5384693101056831, 0.0,
                                  0.5384693101056831, 0.9061798459386640};
@@ -128,7 +128,7 @@ static void aero_elements(const fa_model *m, const fa_spec *s, double mach, doub
     }
 }
 
-static int build_mach_grid(fa_model *m, const fa_spec *s)
+static int build_mach_grid(eng_model *m, const fa_spec *s)
 {
     size_t n = 0;
     for (size_t i = 0; i < s->n_aero; i++) n += s->aero[i].cn_alpha.n;
@@ -150,17 +150,17 @@ static int build_mach_grid(fa_model *m, const fa_spec *s)
 
 /* ---- rows ------------------------------------------------------------------------------- */
 
-static void layouts(fa_model *m)
+static void layouts(eng_model *m)
 {
     size_t n = m->n_modes, k = m->n_slosh, o = 0;
-    fa_row_layout *r = &m->rl;
+    eng_row_layout *r = &m->rl;
     r->ms0 = o++; r->ms1 = o++; r->ms2 = o++;
     r->omega = o; o += n; r->zeta = o; o += n; r->gmass = o; o += n;
     r->phi_g = o; o += n; r->dphi_g = o; o += n; r->dphi_att = o; o += n; r->dphi_rate = o; o += n;
     r->sl_mass = o; o += k; r->sl_x = o; o += k; r->sl_k = o; o += k; r->sl_zeta = o; o += k;
     r->sl_phi = o; o += k * n; r->sl_dphi = o; o += k * n;
     r->len = o;
-    fa_aero_layout *a = &m->al;
+    eng_aero_layout *a = &m->al;
     o = 0;
     a->a0 = o++; a->a1 = o++; a->a2 = o++;
     a->b = o; o += n; a->bx = o; o += n; a->c = o; o += n; a->cx = o; o += n;
@@ -170,7 +170,7 @@ static void layouts(fa_model *m)
 
 /* Totals of structure (elements + points) at one table time: mass, first and second moment
  * about station 0.  Piecewise-constant mass per element: exact integrals. */
-static void structure_totals(const fa_model *m, const double *em, double *M0, double *M1,
+static void structure_totals(const eng_model *m, const double *em, double *M0, double *M1,
                              double *M2)
 {
     double a = 0, b = 0, c = 0;
@@ -189,7 +189,7 @@ static void structure_totals(const fa_model *m, const double *em, double *M0, do
 }
 
 /* Project the given modes (on their own stations) onto the mesh nodes. */
-static void given_modes_at(const fa_model *m, const fa_modes_given *g, size_t j, double *out,
+static void given_modes_at(const eng_model *m, const fa_modes_given *g, size_t j, double *out,
                            double *omega2, double *gmass, double *zeta)
 {
     size_t n = m->n_modes;
@@ -209,7 +209,7 @@ static void given_modes_at(const fa_model *m, const fa_modes_given *g, size_t j,
     }
 }
 
-int fa_model_build(fa_model *m, const fa_spec *s, const fa_alloc *a, fa_error *err)
+int eng_model_build(eng_model *m, const fa_spec *s, const fa_alloc *a, fa_error *err)
 {
     int rc;
     memset(m, 0, sizeof *m);
@@ -244,7 +244,7 @@ int fa_model_build(fa_model *m, const fa_spec *s, const fa_alloc *a, fa_error *e
     if (s->frozen) m->nt = 1;
     m->tt = s->table_times;
 
-    if ((rc = fa_mesh_build(m, s))) goto nomem;
+    if ((rc = eng_mesh_build(m, s))) goto nomem;
     if ((rc = build_mach_grid(m, s))) goto nomem;
     size_t n = m->n_modes, nn = m->nn, ne = m->ne, nt = m->nt;
     m->rows = fa_calloc(m->alloc, nt * m->rl.len, sizeof(double));
@@ -281,7 +281,7 @@ int fa_model_build(fa_model *m, const fa_spec *s, const fa_alloc *a, fa_error *e
 
     for (size_t j = 0; j < nt; j++) {
         double t = s->table_times[j];
-        double used = fa_propellant_used(s, t);
+        double used = eng_propellant_used(s, t);
         double *em = m->elem_mass + j * ne;
         double *row = m->rows + j * m->rl.len;
         for (size_t g = 0; g < s->n_segments; g++)
@@ -335,7 +335,7 @@ int fa_model_build(fa_model *m, const fa_spec *s, const fa_alloc *a, fa_error *e
                 given_modes_at(m, s->modes_given, jg, md, om2, gm, zt);
             } else {
                 const double *prev = j > 0 ? md - n * 2 * nn : NULL;
-                rc = fa_beam_modes(m, em, ei, n, prev, md, om2, gm, err);
+                rc = eng_beam_modes(m, em, ei, n, prev, md, om2, gm, err);
                 if (rc) {
                     fa_free(m->alloc, ei);
                     return rc;
@@ -348,15 +348,15 @@ int fa_model_build(fa_model *m, const fa_spec *s, const fa_alloc *a, fa_error *e
                 row[m->rl.omega + i] = sqrt(fmax(om2[i], 0));
                 row[m->rl.zeta + i] = zt[i];
                 row[m->rl.gmass + i] = gm[i];
-                fa_field_eval(m, f, s->gimbal_station, &w, &dw);
+                eng_field_eval(m, f, s->gimbal_station, &w, &dw);
                 row[m->rl.phi_g + i] = w;
                 row[m->rl.dphi_g + i] = dw;
-                fa_field_eval(m, f, s->sensor_attitude_station, NULL, &dw);
+                eng_field_eval(m, f, s->sensor_attitude_station, NULL, &dw);
                 row[m->rl.dphi_att + i] = dw;
-                fa_field_eval(m, f, s->sensor_rate_station, NULL, &dw);
+                eng_field_eval(m, f, s->sensor_rate_station, NULL, &dw);
                 row[m->rl.dphi_rate + i] = dw;
                 for (size_t k2 = 0; k2 < ns; k2++) {
-                    fa_field_eval(m, f, sx[k2], &w, &dw);
+                    eng_field_eval(m, f, sx[k2], &w, &dw);
                     row[m->rl.sl_phi + k2 * n + i] = w;
                     row[m->rl.sl_dphi + k2 * n + i] = dw;
                 }
@@ -392,7 +392,7 @@ int fa_model_build(fa_model *m, const fa_spec *s, const fa_alloc *a, fa_error *e
     }
     fa_free(m->alloc, ei);
     if (s->pitch_kind == FA_PITCH_ZERO_LIFT) {
-        if ((rc = fa_pitch_reference(m, err))) return rc;
+        if ((rc = eng_pitch_reference(m, err))) return rc;
     }
     return FA_OK;
 nomem:
@@ -400,7 +400,7 @@ nomem:
     return rc;
 }
 
-void fa_model_free(fa_model *m)
+void eng_model_free(eng_model *m)
 {
     if (!m) return;
     const fa_alloc *a = m->alloc;

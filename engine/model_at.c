@@ -4,7 +4,7 @@
 
 #include <string.h>
 
-void fa_model_row(const fa_model *m, double tw, size_t *hint, double *out, size_t *j0,
+void eng_model_row(const eng_model *m, double tw, size_t *hint, double *out, size_t *j0,
                   double *wt)
 {
     size_t L = m->rl.len;
@@ -24,7 +24,7 @@ void fa_model_row(const fa_model *m, double tw, size_t *hint, double *out, size_
     if (wt) *wt = w;
 }
 
-static void lerp_block(const fa_model *m, const double *base, size_t len, double tw, double *out)
+static void lerp_block(const eng_model *m, const double *base, size_t len, double tw, double *out)
 {
     if (m->nt == 1) {
         memcpy(out, base, len * sizeof *out);
@@ -38,12 +38,12 @@ static void lerp_block(const fa_model *m, const double *base, size_t len, double
     for (size_t i = 0; i < len; i++) out[i] = a[i] + w * (b[i] - a[i]);
 }
 
-void fa_model_modes_at(const fa_model *m, double tw, double *out)
+void eng_model_modes_at(const eng_model *m, double tw, double *out)
 {
     lerp_block(m, m->modes, m->n_modes * 2 * m->nn, tw, out);
 }
 
-void fa_model_elem_mass_at(const fa_model *m, double tw, double *out)
+void eng_model_elem_mass_at(const eng_model *m, double tw, double *out)
 {
     lerp_block(m, m->elem_mass, m->ne, tw, out);
 }

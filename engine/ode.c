@@ -100,7 +100,7 @@ int fa_ode_opts_validate(const fa_ode_opts *o, fa_error *err)
 
 static int is_fixed(const fa_evolve *e)
 {
-    return e->opts.fixed_step || e->type->control == FA_CTRL_FIXED;
+    return e->opts.fixed_step || e->type->control == ENG_CTRL_FIXED;
 }
 
 /* The first step: dt_initial, clamped to [dt_min, dt_max] when adaptive. */
@@ -286,7 +286,7 @@ int fa_evolve_step(fa_evolve *e, const fa_ode_system *sys, double *t, double t1,
         e->stats.rejected_steps++;
         e->last_rejected = 1;
         double hn;
-        if (why == ATT_ERROR && type->control == FA_CTRL_SAFETY) {
+        if (why == ATT_ERROR && type->control == ENG_CTRL_SAFETY) {
             double fac = CTRL_SAFETY * pow(err, -1.0 / type->err_order);
             hn = ht * (fac > CTRL_FAC_MIN ? fac : CTRL_FAC_MIN);
         } else {
@@ -321,7 +321,7 @@ int fa_evolve_step(fa_evolve *e, const fa_ode_system *sys, double *t, double t1,
 
     if (!fixed) {
         double prop;
-        if (type->control == FA_CTRL_HALVE_DOUBLE) {
+        if (type->control == ENG_CTRL_HALVE_DOUBLE) {
             /* doubling multiplies an h^err_order error by 2^err_order (1/32: MODEL §11.3) */
             prop = err < ldexp(1.0, -type->err_order) ? 2.0 * ht : ht;
         } else {

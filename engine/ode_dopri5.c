@@ -101,7 +101,7 @@ static int dopri5_attempt(fa_evolve *e, const fa_ode_system *sys, double t, doub
 /* Hairer's form: y = r1 + th (r2 + (1-th) (r3 + th (r4 + (1-th) r5))). */
 static void dopri5_dense(const fa_evolve *e, double th, double *out)
 {
-    const fa_ode_point *a = &e->pt[e->prv], *b = &e->pt[e->cur];
+    const eng_ode_point *a = &e->pt[e->prv], *b = &e->pt[e->cur];
     const int set = e->stage_set;
     const double *k1 = a->f, *k3 = stage(e, set, 3), *k4 = stage(e, set, 4);
     const double *k5 = stage(e, set, 5), *k6 = stage(e, set, 6), *k7 = b->f;
@@ -120,7 +120,7 @@ static const fa_stepper_type dopri5_type = {
     .name = "dopri5",
     .order = 5,
     .err_order = 5, /* the embedded 4th-order solution's local error is O(h^5) */
-    .control = FA_CTRL_SAFETY,
+    .control = ENG_CTRL_SAFETY,
     .fsal = 1,
     .n_work = DOPRI5_N_WORK,
     .attempt = dopri5_attempt,

@@ -9,16 +9,16 @@
 
 /* How the step size is chosen after an attempt (the controller lives in ode.c). */
 typedef enum {
-    FA_CTRL_FIXED = 0,       /* never adapt: always dt_initial (rk4) */
-    FA_CTRL_HALVE_DOUBLE = 1, /* MODEL §11: err > 1 halve, err < 2^-order double, else keep */
-    FA_CTRL_SAFETY = 2       /* h err^(-1/err_order) with safety factor, growth in [min, max] */
-} fa_ode_control_kind;
+    ENG_CTRL_FIXED = 0,       /* never adapt: always dt_initial (rk4) */
+    ENG_CTRL_HALVE_DOUBLE = 1, /* MODEL §11: err > 1 halve, err < 2^-order double, else keep */
+    ENG_CTRL_SAFETY = 2       /* h err^(-1/err_order) with safety factor, growth in [min, max] */
+} eng_ode_control;
 
 /* A state and its derivative at one point of the solution. */
 typedef struct {
     double *y;
     double *f;
-} fa_ode_point;
+} eng_ode_point;
 
 /* Stepper type ("method" table, GSL gsl_odeiv2_step_type style).  One const instance per
  * method; the exported pointers live in flexascent.h.
@@ -37,7 +37,7 @@ struct fa_stepper_type {
     const char *name;
     int order;          /* order of the accepted (propagated) solution */
     int err_order;      /* local error estimate ~ h^err_order (controller exponent) */
-    fa_ode_control_kind control;
+    eng_ode_control control;
     int fsal;           /* attempt fills f(t + h, y_new) */
     size_t n_work;      /* dim-length work vectors the type needs */
     int (*attempt)(fa_evolve *e, const fa_ode_system *sys, double t, double h, double *err);
@@ -51,7 +51,7 @@ struct fa_evolve {
     fa_ode_opts opts;       /* copy; opts.atol_scale is not used after create (see atol) */
     double *atol;           /* [dim] atol * atol_scale[j] (owned copy) */
     double *work;           /* [n_work * dim] the type's work vectors */
-    fa_ode_point pt[3];     /* ring of points: previous accepted, current, trial */
+    eng_ode_point pt[3];     /* ring of points: previous accepted, current, trial */
     int prv, cur, nxt;      /* ring indices */
     int stage_set;          /* dopri5: which of its two stage sets holds the accepted step */
 

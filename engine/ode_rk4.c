@@ -26,7 +26,7 @@ static int rk4_core(fa_evolve *e, const fa_ode_system *sys, double t, double h, 
 
 static int rk4_attempt(fa_evolve *e, const fa_ode_system *sys, double t, double h, double *err)
 {
-    const fa_ode_point *p = &e->pt[e->cur];
+    const eng_ode_point *p = &e->pt[e->cur];
     double *y_new = e->pt[e->nxt].y;
     int rc = rk4_core(e, sys, t, h, p->y, p->f, y_new, fa_ode_work(e, W_K2),
                       fa_ode_work(e, W_K3), fa_ode_work(e, W_K4), fa_ode_work(e, W_TMP));
@@ -43,7 +43,7 @@ static int richardson_attempt(fa_evolve *e, const fa_ode_system *sys, double t, 
                               double *err)
 {
     const size_t n = e->dim;
-    const fa_ode_point *p = &e->pt[e->cur];
+    const eng_ode_point *p = &e->pt[e->cur];
     double *k2 = fa_ode_work(e, W_K2), *k3 = fa_ode_work(e, W_K3), *k4 = fa_ode_work(e, W_K4);
     double *tmp = fa_ode_work(e, W_TMP), *y1 = fa_ode_work(e, W_Y1);
     double *ymid = fa_ode_work(e, W_YMID), *fmid = fa_ode_work(e, W_F_MID);
@@ -75,7 +75,7 @@ static int richardson_attempt(fa_evolve *e, const fa_ode_system *sys, double t, 
 /* Cubic Hermite between (y0, f0) at t_prev and (y1, f1) at t_prev + h. */
 static void hermite_dense(const fa_evolve *e, double th, double *out)
 {
-    const fa_ode_point *a = &e->pt[e->prv], *b = &e->pt[e->cur];
+    const eng_ode_point *a = &e->pt[e->prv], *b = &e->pt[e->cur];
     const double h = e->h_last, th2 = th * th, th3 = th2 * th;
     const double h00 = 2.0 * th3 - 3.0 * th2 + 1.0, h01 = 1.0 - h00;
     const double h10 = h * (th3 - 2.0 * th2 + th), h11 = h * (th3 - th2);
@@ -87,7 +87,7 @@ static const fa_stepper_type rk4_type = {
     .name = "rk4",
     .order = 4,
     .err_order = 5,
-    .control = FA_CTRL_FIXED,
+    .control = ENG_CTRL_FIXED,
     .fsal = 0,
     .n_work = W_TMP + 1,
     .attempt = rk4_attempt,
@@ -98,7 +98,7 @@ static const fa_stepper_type rk4_richardson_type = {
     .name = "rk4-richardson",
     .order = 5,     /* the extrapolated solution is locally 6th, globally 5th order */
     .err_order = 5, /* the estimate delta/15 is the local error of y2: O(h^5) */
-    .control = FA_CTRL_HALVE_DOUBLE,
+    .control = ENG_CTRL_HALVE_DOUBLE,
     .fsal = 0,
     .n_work = RK4_N_WORK,
     .attempt = richardson_attempt,

@@ -14,7 +14,7 @@
  * step; nor be stretched over the switch). */
 #define REF_SNAP 1e-6
 
-double fa_theta_command(const fa_model *m, double t, double *rate, size_t *hint)
+double eng_theta_command(const eng_model *m, double t, double *rate, size_t *hint)
 {
     const fa_spec *s = m->spec;
     if (s->pitch_kind == FA_PITCH_TABLE) {
@@ -27,7 +27,7 @@ double fa_theta_command(const fa_model *m, double t, double *rate, size_t *hint)
 }
 
 typedef struct {
-    const fa_model *m;
+    const eng_model *m;
     size_t ht, hth;
 } ref_ctx;
 
@@ -39,12 +39,12 @@ enum { PHASE_RISE = 0, PHASE_KICK = 1, PHASE_TURN = 2 };
  * time included) */
 static void ref_rhs(ref_ctx *c, int phase, double t, const double *y, double *dy)
 {
-    const fa_model *m = c->m;
+    const eng_model *m = c->m;
     const fa_spec *s = m->spec;
-    double row[FA_ROW_MAX];
-    fa_model_row(m, s->frozen ? 0.0 : t, &c->ht, row, NULL, NULL);
+    double row[ENG_ROW_MAX];
+    eng_model_row(m, s->frozen ? 0.0 : t, &c->ht, row, NULL, NULL);
     double M, xcg;
-    fa_row_totals(m, row, &M, &xcg, NULL);
+    eng_row_totals(m, row, &M, &xcg, NULL);
     fa_atmos at;
     fa_atmosphere(s->frozen ? s->launch_altitude : y[0], m->units, &at);
     double V = y[1], gam = y[2];
@@ -53,7 +53,7 @@ static void ref_rhs(ref_ctx *c, int phase, double t, const double *y, double *dy
                                   : V / at.speed_of_sound;
     double D = 0.5 * rho * V * V * s->ref_area *
                (s->axial_coeff.n ? fa_table_eval(&s->axial_coeff, mach, NULL) : 0.0);
-    double T = fa_thrust(s, t, at.pressure, &c->hth);
+    double T = eng_thrust(s, t, at.pressure, &c->hth);
     double g = s->gravity_on ? m->g0 : 0.0;
     dy[0] = V * sin(gam);
     dy[1] = (T - D) / M - g * sin(gam);
@@ -63,7 +63,7 @@ static void ref_rhs(ref_ctx *c, int phase, double t, const double *y, double *dy
     if (phase == PHASE_RISE && dy[1] < 0 && V <= 0) dy[1] = 0; /* still on the pad */
 }
 
-int fa_pitch_reference(fa_model *m, fa_error *err)
+int eng_pitch_reference(eng_model *m, fa_error *err)
 {
     const fa_spec *s = m->spec;
     size_t n = (size_t)ceil(s->t_final / REF_DT) + 6;

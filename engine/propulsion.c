@@ -9,7 +9,7 @@ static double burnout(const fa_spec *s)
     return s->burnout_time > 0 ? s->burnout_time : s->thrust.x[s->thrust.n - 1];
 }
 
-double fa_thrust(const fa_spec *s, double t, double pressure, size_t *hint)
+double eng_thrust(const fa_spec *s, double t, double pressure, size_t *hint)
 {
     if (!s->thrust_on) return 0;
     double tb = burnout(s);
@@ -19,7 +19,7 @@ double fa_thrust(const fa_spec *s, double t, double pressure, size_t *hint)
     return T > 0 ? T : 0;
 }
 
-double fa_propellant_used(const fa_spec *s, double t)
+double eng_propellant_used(const fa_spec *s, double t)
 {
     double tb = burnout(s);
     if (t > tb) t = tb;

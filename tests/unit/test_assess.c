@@ -297,10 +297,10 @@ static void test_axial_closure(void **state)
             s.axial_share[FA_AXIAL_BASE] = 0.2;
         }
         if (s.ref_area <= 0) s.ref_area = FA_PI * s.diameter * s.diameter / 4;
-        fa_model m;
+        eng_model m;
         fa_error err;
-        assert_int_equal(fa_model_build(&m, &s, NULL, &err), FA_OK);
-        fa_eom w;
+        assert_int_equal(eng_model_build(&m, &s, NULL, &err), FA_OK);
+        eng_eom w;
         memset(&w, 0, sizeof w);
         w.m = &m;
         double y[64] = {0}, dy[64];
@@ -309,13 +309,13 @@ static void test_axial_closure(void **state)
         y[FA_Y_VY] = -40;
         y[FA_Y_THETA] = 0.95;
         for (size_t i = 0; i < m.n_modes; i++) y[m.lay.q + i] = 0.05 / (double)(i + 1);
-        fa_aux aux;
-        assert_int_equal(fa_eom_eval(&w, 55.0, y, dy, &aux), 0);
-        fa_loads_scratch ls;
-        assert_int_equal(fa_loads_scratch_alloc(&m, &ls), FA_OK);
-        fa_loads_prepare(&m, &aux, &ls);
+        eng_aux aux;
+        assert_int_equal(eng_eom_eval(&w, 55.0, y, dy, &aux), 0);
+        eng_loads_scratch ls;
+        assert_int_equal(eng_loads_scratch_alloc(&m, &ls), FA_OK);
+        eng_loads_prepare(&m, &aux, &ls);
         double *nx = calloc(m.nn, sizeof *nx);
-        fa_loads_axial(&m, &aux, &ls, nx);
+        eng_loads_axial(&m, &aux, &ls, nx);
         /* the gimbal node */
         size_t g = 0;
         while (g + 1 < m.nn && m.x[g] < s.gimbal_station) g++;
@@ -338,8 +338,8 @@ static void test_axial_closure(void **state)
         double mfwd = aux.mass - maft;
         assert_close(nx[g], mfwd * aux.ax + aux.axial - aaft, 1e-12 * aux.thrust);
         free(nx);
-        fa_loads_scratch_free(&m, &ls);
-        fa_model_free(&m);
+        eng_loads_scratch_free(&m, &ls);
+        eng_model_free(&m);
     }
 }
 

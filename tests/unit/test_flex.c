@@ -117,7 +117,7 @@ static double analytic_omega(int k)
 
 /* integral of m(x) f(x) g(x) over the beam with 5-point Gauss on every element, using the
  * Hermite fields of the model (independent of the engine's mass matrices) */
-static double mass_product(const fa_model *m, const double *f, const double *g, double xref,
+static double mass_product(const eng_model *m, const double *f, const double *g, double xref,
                            int g_is_poly)
 {
     static const double gx[5] = {-0.9061798459386640, -0.5384693101056831, 0.0,
@@ -130,9 +130,9 @@ static double mass_product(const fa_model *m, const double *f, const double *g, 
         for (int q = 0; q < 5; q++) {
             double x = 0.5 * (a + b) + 0.5 * (b - a) * gx[q], w = 0.5 * (b - a) * gw[q];
             double fv, gv = 1;
-            fa_field_eval(m, f, x, &fv, NULL);
+            eng_field_eval(m, f, x, &fv, NULL);
             if (g_is_poly == 1) gv = x - xref;
-            else if (g && !g_is_poly) fa_field_eval(m, g, x, &gv, NULL);
+            else if (g && !g_is_poly) eng_field_eval(m, g, x, &gv, NULL);
             sum += w * M_LIN * fv * gv;
         }
     }
@@ -149,9 +149,9 @@ static void test_beam_uniform(void **st)
     (void)st;
     beam_vehicle v;
     uniform(&v, 80, 4);
-    fa_model m;
+    eng_model m;
     fa_error err;
-    assert_int_equal(fa_model_build(&m, &v.s, NULL, &err), FA_OK);
+    assert_int_equal(eng_model_build(&m, &v.s, NULL, &err), FA_OK);
     const double *row = m.rows;
     for (int k = 0; k < 4; k++) {
         /* the 4th mode has 3x fewer elements per half-wave than the 1st: 1e-5 */
@@ -176,7 +176,7 @@ static void test_beam_uniform(void **st)
         }
         assert_close(mass_product(&m, f, f, 0, 0), row[m.rl.gmass + k], 1e-9 * norm);
     }
-    fa_model_free(&m);
+    eng_model_free(&m);
 }
 
 /* Convergence with element count: the frequency error of the third mode falls like h^4
@@ -190,11 +190,11 @@ static void test_beam_convergence(void **st)
     for (int i = 0; i < 3; i++) {
         beam_vehicle v;
         uniform(&v, ne[i], 3);
-        fa_model m;
+        eng_model m;
         fa_error err;
-        assert_int_equal(fa_model_build(&m, &v.s, NULL, &err), FA_OK);
+        assert_int_equal(eng_model_build(&m, &v.s, NULL, &err), FA_OK);
         e[i] = fabs(m.rows[m.rl.omega + 2] - analytic_omega(2)) / analytic_omega(2);
-        fa_model_free(&m);
+        eng_model_free(&m);
     }
     double p1 = log2(e[0] / e[1]), p2 = log2(e[1] / e[2]);
     if (!(fabs(p1 - 4) < 0.5 && fabs(p2 - 4) < 0.5))
@@ -376,9 +376,9 @@ static void test_slosh_table(void **st)
                            .slosh_damping = 0.05, .slosh = 1};
         v.s.tanks = &v.tank;
         v.s.n_tanks = 1;
-        fa_model m;
+        eng_model m;
         fa_error err;
-        assert_int_equal(fa_model_build(&m, &v.s, NULL, &err), FA_OK);
+        assert_int_equal(eng_model_build(&m, &v.s, NULL, &err), FA_OK);
         const double *row = m.rows;
         double kappa = row[m.rl.sl_k];
         assert_close(row[m.rl.sl_mass] / v.tank.mass0, m1[i], 1e-3 * m1[i]);
@@ -394,7 +394,7 @@ static void test_slosh_table(void **st)
         }
         assert_close(M0 + ms, v.tank.mass0, 1e-9 * v.tank.mass0);
         assert_close((M1 + ms * xs) / (M0 + ms), 10 + h / 2, 1e-9 * 10);
-        fa_model_free(&m);
+        eng_model_free(&m);
     }
 }
 
