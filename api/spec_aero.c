@@ -17,24 +17,19 @@ void aps_parse_aero(aps_ctx *p, const cJSON *v, cJSON *ev, fa_spec *s)
     const cJSON *o = aps_obj_member(p, v, "aerodynamics", REQ, keys, &m);
     if (o) {
         cJSON *eo = aps_echo_obj(p, ev, "aerodynamics");
-        aps_table_member(p, o, eo, "axial", REQ, "mach", "ca", 1, API_MAX_TABLE, R_NONNEG, R_ANY, 1,
-                         1, &s->axial_coeff);
-        /* where the axial force acts, for the axial load along the body (LOADS.md §2) */
+        aps_table_member(p, o, eo, "axial", REQ, "mach", "ca", 1, API_MAX_TABLE, R_ANY, R_ANY, 1, 1,
+                         &s->axial_coeff);
+        /* where the axial force acts, for the axial load along the body (LOADS.md §2); given,
+           the absent parts are 0 (the engine checks the shares and their sum) */
         size_t md;
         const cJSON *d = aps_obj_member(p, o, "axial_distribution", OPT, dkeys, &md);
         cJSON *ed = aps_echo_obj(p, eo, "axial_distribution");
-        int dok = 1;
-        double sum = 0;
-        for (int i = 0; i < FA_AXIAL_PARTS; i++) {
-            double def = d ? 0.0 : s->axial_share[i]; /* given: absent parts are 0 */
-            dok &= aps_num_member(p, d, ed, dkeys[i], OPT, def, R_FRAC, 1, &s->axial_share[i]);
-            sum += s->axial_share[i];
-        }
-        if (d && dok && fabs(sum - 1) > 1e-9) /* decimals: 0.3 + 0.6 + 0.1 = 1 - 1.1e-16 */
-            aps_issue(p, "nose + body + base must be 1, got %.15g", sum);
+        for (int i = 0; i < FA_AXIAL_PARTS; i++)
+            aps_num_member(p, d, ed, dkeys[i], OPT, d ? 0.0 : s->axial_share[i], R_ANY, 1,
+                           &s->axial_share[i]);
         aps_pop(p, md);
         size_t n, ma;
-        const cJSON *a = aps_arr_member(p, o, "normal", REQ, 1, FA_MAX_AERO, &n, &ma);
+        const cJSON *a = aps_arr_member(p, o, "normal", REQ, 1, API_MAX_TABLE, &n, &ma);
         if (a) {
             cJSON *ea = aps_echo_arr(p, eo, "normal");
             fa_aero_component *g = aps_alloc(p, n, sizeof *g);
@@ -50,31 +45,22 @@ void aps_parse_aero(aps_ctx *p, const cJSON *v, cJSON *ev, fa_spec *s)
                     if (aps_enum_member(p, c, ec, "kind", kinds, -1, &kind)) {
                         aps_check_keys(p, c, kk[kind]);
                         k->kind = kind_of[kind];
+                        /* the stations as the engine holds them (its rules: x0, x1) */
                         if (kind == 0) {
                             double tip = 0, len = 0;
-                            int ok = aps_num_member(p, c, ec, "tip", REQ, 0, R_STATION, 1, &tip);
-                            ok &= aps_num_member(p, c, ec, "length", REQ, 0, R_POS, 1, &len);
-                            if (ok && len > tip) {
-                                size_t ml = aps_push(p, "length");
-                                aps_issue(p, "must be <= tip (%g), got %g", tip, len);
-                                aps_pop(p, ml);
-                            }
+                            aps_num_member(p, c, ec, "tip", REQ, 0, R_ANY, 1, &tip);
+                            aps_num_member(p, c, ec, "length", REQ, 0, R_ANY, 1, &len);
                             k->x1 = tip;
                             k->x0 = tip - len;
                         } else if (kind == 1) {
-                            aps_num_member(p, c, ec, "start", REQ, 0, R_STATION, 1, &k->x1);
-                            aps_num_member(p, c, ec, "decay_length", REQ, 0, R_POS, 1,
+                            aps_num_member(p, c, ec, "start", REQ, 0, R_ANY, 1, &k->x1);
+                            aps_num_member(p, c, ec, "decay_length", REQ, 0, R_ANY, 1,
                                            &k->decay_length);
                         } else {
-                            int ok = aps_num_member(p, c, ec, "from", REQ, 0, R_STATION, 1, &k->x0);
-                            ok &= aps_num_member(p, c, ec, "to", REQ, 0, R_STATION, 1, &k->x1);
-                            if (ok && !(k->x1 > k->x0)) {
-                                size_t mt = aps_push(p, "to");
-                                aps_issue(p, "must be > from (%g), got %g", k->x0, k->x1);
-                                aps_pop(p, mt);
-                            }
+                            aps_num_member(p, c, ec, "from", REQ, 0, R_ANY, 1, &k->x0);
+                            aps_num_member(p, c, ec, "to", REQ, 0, R_ANY, 1, &k->x1);
                         }
-                        aps_sched_member(p, c, ec, "cn_alpha", REQ, 0, "mach", "value", R_NONNEG,
+                        aps_sched_member(p, c, ec, "cn_alpha", REQ, 0, "mach", "value", R_ANY,
                                          R_ANY, &k->cn_alpha);
                     }
                 }

@@ -6,19 +6,12 @@
 
 #include <string.h>
 
-/* The station range {from, to} of one allowable at the current path: both on the vehicle,
- * from < to.  Returns 1 when both are valid. */
-static int station_range(aps_ctx *p, const cJSON *c, cJSON *ec, double *x0, double *x1)
+/* The station range {from, to} of one allowable at the current path (their rules are the
+ * engine's: on the vehicle, from < to). */
+static void station_range(aps_ctx *p, const cJSON *c, cJSON *ec, double *x0, double *x1)
 {
-    int ok = aps_num_member(p, c, ec, "from", REQ, 0, R_STATION, 1, x0);
-    ok &= aps_num_member(p, c, ec, "to", REQ, 0, R_STATION, 1, x1);
-    if (ok && !(*x1 > *x0)) {
-        size_t mt = aps_push(p, "to");
-        aps_issue(p, "must be > from (%g), got %g", *x0, *x1);
-        aps_pop(p, mt);
-        ok = 0;
-    }
-    return ok;
+    aps_num_member(p, c, ec, "from", REQ, 0, R_ANY, 1, x0);
+    aps_num_member(p, c, ec, "to", REQ, 0, R_ANY, 1, x1);
 }
 
 static void parse_line(aps_ctx *p, const cJSON *o, cJSON *eo, fa_allowables *a)
@@ -40,12 +33,11 @@ static void parse_line(aps_ctx *p, const cJSON *o, cJSON *eo, fa_allowables *a)
                 cJSON *ec = aps_echo_obj_in_array(p, ea);
                 fa_line_allowable *l = &g[i];
                 station_range(p, c, ec, &l->x0, &l->x1);
-                if (!aps_get(c, "compression") && !aps_get(c, "tension"))
-                    aps_issue(p, "needs \"compression\" or \"tension\" (or both)");
+                /* absent: 0 (none of that kind; the engine wants one of the two) */
                 if (aps_get(c, "compression"))
-                    aps_num_member(p, c, ec, "compression", REQ, 0, R_POS, 1, &l->compression);
+                    aps_num_member(p, c, ec, "compression", REQ, 0, R_ANY, 1, &l->compression);
                 if (aps_get(c, "tension"))
-                    aps_num_member(p, c, ec, "tension", REQ, 0, R_POS, 1, &l->tension);
+                    aps_num_member(p, c, ec, "tension", REQ, 0, R_ANY, 1, &l->tension);
             }
             aps_pop(p, mi);
         }
@@ -72,7 +64,7 @@ static void parse_moment(aps_ctx *p, const cJSON *o, cJSON *eo, fa_allowables *a
                 aps_check_keys(p, c, keys);
                 cJSON *ec = aps_echo_obj_in_array(p, ea);
                 station_range(p, c, ec, &g[i].x0, &g[i].x1);
-                aps_num_member(p, c, ec, "value", REQ, 0, R_POS, 1, &g[i].value);
+                aps_num_member(p, c, ec, "value", REQ, 0, R_ANY, 1, &g[i].value);
             }
             aps_pop(p, mi);
         }
@@ -97,7 +89,7 @@ static void parse_window(aps_ctx *p, const cJSON *o, cJSON *eo, fa_allowables *a
             const char *k = ft ? "time" : "mach";
             double *v = NULL;
             size_t n = 0;
-            if (aps_num_array_member(p, w, ew, k, REQ, 2, 2, R_NONNEG, 1, 1, &v, &n)) {
+            if (aps_num_array_member(p, w, ew, k, REQ, 2, 2, R_ANY, 1, &v, &n)) {
                 a->window = ft ? FA_WINDOW_TIME : FA_WINDOW_MACH;
                 a->window_lo = v[0];
                 a->window_hi = v[1];
@@ -118,12 +110,13 @@ void aps_parse_allowables(aps_ctx *p, const cJSON *root, cJSON *echo, fa_spec *s
         a->given = 1;
         if (!o->child) aps_issue(p, "needs at least one member (e.g. \"line_load\")");
         cJSON *eo = aps_echo_obj(p, echo, "allowables");
-        aps_num_member(p, o, eo, "factor_of_safety", OPT, a->factor_of_safety, R_POS, 1,
+        aps_num_member(p, o, eo, "factor_of_safety", OPT, a->factor_of_safety, R_ANY, 1,
                        &a->factor_of_safety);
         parse_line(p, o, eo, a);
         parse_moment(p, o, eo, a);
         /* controllability limits; absent: the gimbal's is the command limit delta_max, the
            rate's the actuator's rate limit, q alpha none (not echoed) */
+        /* 0 is the engine's "not given": a given limit must be > 0 (the parser's rule) */
         if (aps_get(o, "gimbal"))
             aps_num_member(p, o, eo, "gimbal", REQ, 0, R_POS, FA_DEG, &a->gimbal);
         if (aps_get(o, "gimbal_rate"))

@@ -59,8 +59,8 @@ static void parse_filter(aps_ctx *p, const cJSON *c, cJSON *ec, fa_autopilot *s)
         } else {
             double *num = NULL, *den = NULL;
             size_t nn = 0, nd2 = 0;
-            int ok = aps_num_array_member(p, o, eo, "numerator", REQ, 3, 3, R_ANY, 1, 0, &num, &nn);
-            ok &= aps_num_array_member(p, o, eo, "denominator", REQ, 2, 2, R_POS, 1, 0, &den, &nd2);
+            int ok = aps_num_array_member(p, o, eo, "numerator", REQ, 3, 3, R_ANY, 1, &num, &nn);
+            ok &= aps_num_array_member(p, o, eo, "denominator", REQ, 2, 2, R_ANY, 1, &den, &nd2);
             if (ok) {
                 memcpy(s->filter_num, num, 3 * sizeof *num);
                 memcpy(s->filter_den, den, 2 * sizeof *den);
@@ -87,18 +87,18 @@ static void parse_autopilot(aps_ctx *p, const cJSON *c, cJSON *ec, fa_autopilot 
             continue;
         }
         aps_sched_member(p, c, ec, gk[i], gains_req && i < 2 ? REQ : OPT, 0, "time", "value",
-                         R_ANY, R_NONNEG, gs[i]);
+                         R_ANY, R_ANY, gs[i]);
     }
     parse_filter(p, c, ec, ap);
     size_t ma;
     const cJSON *a = aps_obj_member(p, c, "actuator", OPT, akeys, &ma);
     cJSON *ea = aps_echo_obj(p, ec, "actuator");
-    aps_num_member(p, a, ea, "tau", OPT, ap->actuator_tau, R_POS, 1, &ap->actuator_tau);
-    aps_num_member(p, a, ea, "omega", OPT, ap->actuator_omega, R_POS, 1, &ap->actuator_omega);
-    aps_num_member(p, a, ea, "damping", OPT, ap->actuator_zeta, R_POS, 1, &ap->actuator_zeta);
+    aps_num_member(p, a, ea, "tau", OPT, ap->actuator_tau, R_ANY, 1, &ap->actuator_tau);
+    aps_num_member(p, a, ea, "omega", OPT, ap->actuator_omega, R_ANY, 1, &ap->actuator_omega);
+    aps_num_member(p, a, ea, "damping", OPT, ap->actuator_zeta, R_ANY, 1, &ap->actuator_zeta);
     aps_pop(p, ma);
-    aps_num_member(p, c, ec, "delta_max", OPT, ap->delta_max, R_POS, FA_DEG, &ap->delta_max);
-    aps_num_member(p, c, ec, "delta_rate_max", OPT, ap->delta_rate_max, R_NONNEG, FA_DEG,
+    aps_num_member(p, c, ec, "delta_max", OPT, ap->delta_max, R_ANY, FA_DEG, &ap->delta_max);
+    aps_num_member(p, c, ec, "delta_rate_max", OPT, ap->delta_rate_max, R_ANY, FA_DEG,
                    &ap->delta_rate_max);
 }
 
@@ -128,9 +128,9 @@ void aps_parse_control(aps_ctx *p, const cJSON *root, cJSON *echo, fa_spec *s)
         s->actuator_zeta = ap.actuator_zeta;
         s->delta_max = ap.delta_max;
         s->delta_rate_max = ap.delta_rate_max;
-        aps_num_member(p, c, ec, "attitude_sensor_station", REQ, 0, R_STATION, 1,
+        aps_num_member(p, c, ec, "attitude_sensor_station", REQ, 0, R_ANY, 1,
                        &s->sensor_attitude_station);
-        aps_num_member(p, c, ec, "rate_sensor_station", REQ, 0, R_STATION, 1,
+        aps_num_member(p, c, ec, "rate_sensor_station", REQ, 0, R_ANY, 1,
                        &s->sensor_rate_station);
         aps_bool_member(p, c, ec, "command_rate_feedforward", s->command_rate_feedforward,
                         &s->command_rate_feedforward);

@@ -79,8 +79,8 @@ void eng_model_free(eng_model *m);
 /* Beam modes at one table time: fills modes_out [n * 2 nn] (w, slope per node),
  * omega2 [n], gmass [n].  prev (may be NULL) is the previous time's modes for tracking. */
 int eng_beam_modes(const eng_model *m, const double *elem_mass, const double *ei_elem,
-                  size_t n_modes, const double *prev, double *modes_out, double *omega2,
-                  double *gmass, fa_error *err);
+                   size_t n_modes, const double *prev, double *modes_out, double *omega2,
+                   double *gmass, fa_error *err);
 
 /* Hermite cubic shape functions of a beam element of length l at s in [0, l]: N1..N4 for
  * (w_a, slope_a, w_b, slope_b) and their derivatives. */
@@ -95,7 +95,7 @@ int eng_mesh_build(eng_model *m, const fa_spec *s);
 /* Totals including the slosh masses at their interpolated stations: mass, c.g. station and
  * pitch inertia about the c.g. */
 static inline void eng_row_totals(const eng_model *m, const double *row, double *M, double *xcg,
-                                 double *inertia)
+                                  double *inertia)
 {
     double a = row[m->rl.ms0], b = row[m->rl.ms1], c = row[m->rl.ms2];
     for (size_t k = 0; k < m->n_slosh; k++) {

@@ -21,8 +21,8 @@ int eng_loads_scratch_alloc(const eng_model *m, eng_loads_scratch *ws)
     ws->item_mdf = fa_calloc(m->alloc, m->ne, sizeof(double));
     ws->acc_w = fa_calloc(m->alloc, 2 * m->nn, sizeof(double));
     ws->md_field = fa_calloc(m->alloc, 2 * m->nn, sizeof(double));
-    if (!ws->em || !ws->modes || !ws->item_f || !ws->item_p || !ws->item_md || !ws->item_mdf || !ws->acc_w ||
-        !ws->md_field) {
+    if (!ws->em || !ws->modes || !ws->item_f || !ws->item_p || !ws->item_md || !ws->item_mdf ||
+        !ws->acc_w || !ws->md_field) {
         eng_loads_scratch_free(m, ws);
         return FA_ENOMEM;
     }

@@ -5,7 +5,7 @@
 #include <string.h>
 
 void eng_model_row(const eng_model *m, double tw, size_t *hint, double *out, size_t *j0,
-                  double *wt)
+                   double *wt)
 {
     size_t L = m->rl.len;
     if (m->nt == 1) {

@@ -1,4 +1,5 @@
-/* Figures from an fa_result (names in render_figure_names). */
+/* Figures from an fa_result: one builder per figure, listed once in FIGURES (which also gives
+ * render_figure_names). */
 #include "plot.h"
 
 #include <math.h>
@@ -56,14 +57,18 @@ static void minmax(const double *y, size_t n, double *lo, double *hi)
         }
 }
 
-static int targets(float pix, float per) { int t = (int)(pix / per); return t < 2 ? 2 : t > 10 ? 10 : t; }
+static int targets(float pix, float per)
+{
+    int t = (int)(pix / per);
+    return t < 2 ? 2 : t > 10 ? 10 : t;
+}
 
 /* Stacked panels sharing x.  xlo/xhi NaN: from the data (nice, not tight). */
-static void draw_stack(fig *f, const char *title, const char *sub, pdef *pd, int np,
+static void draw_stack(rnd_fig *f, const char *title, const char *sub, pdef *pd, int np,
                        const char *xname, const char *xunit, double xlo, double xhi, int xpad,
                        float top)
 {
-    panel ps[RENDER_MAX_PANELS];
+    rnd_panel ps[RENDER_MAX_PANELS];
     memset(ps, 0, sizeof ps);
     if (np > RENDER_MAX_PANELS) np = RENDER_MAX_PANELS;
     double dxlo = INFINITY, dxhi = -INFINITY;
@@ -79,36 +84,40 @@ static void draw_stack(fig *f, const char *title, const char *sub, pdef *pd, int
     for (int i = 0; i < np; i++) {
         double lo = INFINITY, hi = -INFINITY;
         for (int j = 0; j < pd[i].ns; j++) minmax(pd[i].s[j].y, pd[i].s[j].n, &lo, &hi);
-        if (pd[i].fn) { minmax(pd[i].flo, pd[i].fn, &lo, &hi); minmax(pd[i].fhi, pd[i].fn, &lo, &hi); }
+        if (pd[i].fn) {
+            minmax(pd[i].flo, pd[i].fn, &lo, &hi);
+            minmax(pd[i].fhi, pd[i].fn, &lo, &hi);
+        }
         if (!(lo <= hi)) { lo = 0; hi = 1; }
         double pad = 0.05 * (hi - lo);
         if (pad > 0) { lo -= pad; hi += pad; }
-        axis_nice(&ps[i].ya, lo, hi, targets(hp_guess, f->fs * 2.6f), pad > 0);
-        axis_nice(&ps[i].xa, xlo, xhi, targets((float)f->W * 0.8f, f->fs * 6.5f), tight);
-        axis_title(ps[i].ytitle, sizeof ps[i].ytitle, pd[i].yname, pd[i].yunit, ps[i].ya.exp10);
+        rnd_axis_nice(&ps[i].ya, lo, hi, targets(hp_guess, f->fs * 2.6f), pad > 0);
+        rnd_axis_nice(&ps[i].xa, xlo, xhi, targets((float)f->W * 0.8f, f->fs * 6.5f), tight);
+        rnd_axis_title(ps[i].ytitle, sizeof ps[i].ytitle, pd[i].yname, pd[i].yunit, ps[i].ya.exp10);
     }
-    axis_title(ps[np - 1].xtitle, sizeof ps[np - 1].xtitle, xname, xunit, ps[np - 1].xa.exp10);
+    rnd_axis_title(ps[np - 1].xtitle, sizeof ps[np - 1].xtitle, xname, xunit, ps[np - 1].xa.exp10);
     for (int i = 0; i < np - 1; i++) ps[i].xa.exp10 = ps[np - 1].xa.exp10;
-    fig_title(f, title, sub);
-    fig_stack(f, ps, np, top, (float)f->H - f->fs * 0.4f, f->fs * 1.5f);
+    rnd_fig_title(f, title, sub);
+    rnd_fig_stack(f, ps, np, top, (float)f->H - f->fs * 0.4f, f->fs * 1.5f);
     for (int i = 0; i < np; i++) {
-        panel_grid(f, &ps[i]);
+        rnd_panel_grid(f, &ps[i]);
         if (pd[i].fn) {
-            rgba c = rgba_mix(series_rgba(pd[i].fcolor), (rgba){255, 255, 255, 255}, 0.65f);
-            plot_fill(f, &ps[i], pd[i].fx, pd[i].flo, pd[i].fhi, pd[i].fn, c);
+            rnd_rgba c =
+                rnd_rgba_mix(rnd_series_rgba(pd[i].fcolor), (rnd_rgba){255, 255, 255, 255}, 0.65f);
+            rnd_plot_fill(f, &ps[i], pd[i].fx, pd[i].flo, pd[i].fhi, pd[i].fn, c);
         }
         for (int j = 0; j < pd[i].ns; j++)
-            plot_series(f, &ps[i], pd[i].s[j].x, pd[i].s[j].y, pd[i].s[j].n, pd[i].s[j].color,
-                        pd[i].s[j].dash, pd[i].s[j].w);
-        panel_frame(f, &ps[i]);
+            rnd_plot_series(f, &ps[i], pd[i].s[j].x, pd[i].s[j].y, pd[i].s[j].n, pd[i].s[j].color,
+                            pd[i].s[j].dash, pd[i].s[j].w);
+        rnd_panel_frame(f, &ps[i]);
         if (pd[i].ns > 1 || pd[i].legend) {
-            legend_item it[MAXSER + 1];
+            rnd_legend_item it[MAXSER + 1];
             int n = 0;
             if (pd[i].fn && pd[i].fill_legend)
-                it[n++] = (legend_item){pd[i].fill_label, pd[i].fcolor, 0, 1};
+                it[n++] = (rnd_legend_item){pd[i].fill_label, pd[i].fcolor, 0, 1};
             for (int j = 0; j < pd[i].ns; j++)
-                it[n++] = (legend_item){pd[i].s[j].label, pd[i].s[j].color, pd[i].s[j].dash, 0};
-            plot_legend(f, &ps[i], it, n, 0);
+                it[n++] = (rnd_legend_item){pd[i].s[j].label, pd[i].s[j].color, pd[i].s[j].dash, 0};
+            rnd_plot_legend(f, &ps[i], it, n, 0);
         }
     }
 }
@@ -122,7 +131,7 @@ static void add_ser(pdef *p, const double *x, const double *y, size_t n, const c
     snprintf(s->label, sizeof s->label, "%s", label ? label : "");
 }
 
-static float top_of(const fig *f, int has_sub) { return f->fs * (has_sub ? 4.4f : 3.0f); }
+static float top_of(const rnd_fig *f, int has_sub) { return f->fs * (has_sub ? 4.4f : 3.0f); }
 
 /* -------------------------------------------------------------------------------------- */
 
@@ -142,7 +151,7 @@ static int need_hist(const fa_result *r, int id, fa_error *err)
     return FA_OK;
 }
 
-static int fig_wind(fig *f, figctx *c, fa_error *err)
+static int fig_wind(rnd_fig *f, figctx *c, fa_error *err)
 {
     const fa_result *r = c->r;
     if (need_hist(r, FA_H_WIND, err) || need_hist(r, FA_H_ALTITUDE, err)) return FA_EINVAL;
@@ -154,17 +163,20 @@ static int fig_wind(fig *f, figctx *c, fa_error *err)
     char sub[160];
     double wmax = -INFINITY, hmax = 0;
     for (size_t k = 0; k < r->n_out; k++)
-        if (r->hist[FA_H_WIND][k] > wmax) { wmax = r->hist[FA_H_WIND][k]; hmax = r->hist[FA_H_ALTITUDE][k]; }
+        if (r->hist[FA_H_WIND][k] > wmax) {
+            wmax = r->hist[FA_H_WIND][k];
+            hmax = r->hist[FA_H_ALTITUDE][k];
+        }
     char u1[48], u2[48];
-    unit_pretty(u1, sizeof u1, ulabel(r, FA_H_WIND));
-    unit_pretty(u2, sizeof u2, ulabel(r, FA_H_ALTITUDE));
+    rnd_unit_pretty(u1, sizeof u1, ulabel(r, FA_H_WIND));
+    rnd_unit_pretty(u2, sizeof u2, ulabel(r, FA_H_ALTITUDE));
     snprintf(sub, sizeof sub, "Headwind as flown; peak %.0f %s at %.0f %s", wmax, u1, hmax, u2);
     draw_stack(f, "Wind speed vs altitude", sub, &pd, 1, "Wind speed (headwind)",
                ulabel(r, FA_H_WIND), NAN, NAN, 1, top_of(f, 1));
     return FA_OK;
 }
 
-static int fig_trajectory(fig *f, figctx *c, fa_error *err)
+static int fig_trajectory(rnd_fig *f, figctx *c, fa_error *err)
 {
     const fa_result *r = c->r;
     const int ids[3] = {FA_H_ALTITUDE, FA_H_MACH, FA_H_Q};
@@ -178,14 +190,14 @@ static int fig_trajectory(fig *f, figctx *c, fa_error *err)
         add_ser(&pd[i], r->hist[FA_H_T], r->hist[ids[i]], r->n_out, names[i], i, 0);
     }
     char sub[192], uq[48];
-    unit_pretty(uq, sizeof uq, ulabel(r, FA_H_Q));
+    rnd_unit_pretty(uq, sizeof uq, ulabel(r, FA_H_Q));
     snprintf(sub, sizeof sub, "max q %.0f %s at t = %.1f s (Mach %.2f)", r->max_q.value, uq,
              r->max_q.time, r->max_q.mach);
     draw_stack(f, "Trajectory", sub, pd, 3, "Time", "s", NAN, NAN, 0, top_of(f, 1));
     return FA_OK;
 }
 
-static int fig_attitude(fig *f, figctx *c, fa_error *err)
+static int fig_attitude(rnd_fig *f, figctx *c, fa_error *err)
 {
     const fa_result *r = c->r;
     pdef pd[3];
@@ -198,17 +210,22 @@ static int fig_attitude(fig *f, figctx *c, fa_error *err)
     snprintf(pd[0].yname, sizeof pd[0].yname, "Attitude \xce\xb8");
     snprintf(pd[0].yunit, sizeof pd[0].yunit, "deg");
     add_ser(&pd[0], t, r->hist[FA_H_THETA], n, "\xce\xb8", 0, 0);
-    if (r->hist[FA_H_THETA_CMD]) add_ser(&pd[0], t, r->hist[FA_H_THETA_CMD], n, "\xce\xb8 command", 7, 1);
+    if (r->hist[FA_H_THETA_CMD])
+        add_ser(&pd[0], t, r->hist[FA_H_THETA_CMD], n, "\xce\xb8 command", 7, 1);
     snprintf(pd[1].yname, sizeof pd[1].yname, "Angle of attack \xce\xb1");
     snprintf(pd[1].yunit, sizeof pd[1].yunit, "deg");
     add_ser(&pd[1], t, r->hist[FA_H_ALPHA], n, "\xce\xb1 (rigid)", 1, 0);
-    if (r->hist[FA_H_ALPHA_RIGID]) add_ser(&pd[1], t, r->hist[FA_H_ALPHA_RIGID], n, "\xce\xb1 rigid (\xce\xb8 \xe2\x88\x92 \xce\xb3)", 3, 1);
+    if (r->hist[FA_H_ALPHA_RIGID])
+        add_ser(&pd[1], t, r->hist[FA_H_ALPHA_RIGID], n,
+                "\xce\xb1 rigid (\xce\xb8 \xe2\x88\x92 \xce\xb3)", 3, 1);
     snprintf(pd[2].yname, sizeof pd[2].yname, "Gimbal angle \xce\xb4");
     snprintf(pd[2].yunit, sizeof pd[2].yunit, "deg");
     add_ser(&pd[2], t, r->hist[FA_H_DELTA], n, "\xce\xb4", 2, 0);
-    if (r->hist[FA_H_DELTA_CMD]) add_ser(&pd[2], t, r->hist[FA_H_DELTA_CMD], n, "\xce\xb4 command", 7, 1);
+    if (r->hist[FA_H_DELTA_CMD])
+        add_ser(&pd[2], t, r->hist[FA_H_DELTA_CMD], n, "\xce\xb4 command", 7, 1);
     char sub[192];
-    snprintf(sub, sizeof sub, "max |\xce\xb1| %.2f\xc2\xb0 at t = %.1f s; max |\xce\xb4| %.2f\xc2\xb0 at t = %.1f s",
+    snprintf(sub, sizeof sub,
+             "max |\xce\xb1| %.2f\xc2\xb0 at t = %.1f s; max |\xce\xb4| %.2f\xc2\xb0 at t = %.1f s",
              r->max_alpha.value, r->max_alpha.time, r->max_gimbal.value, r->max_gimbal.time);
     draw_stack(f, "Attitude, angle of attack and gimbal angle", sub, pd, 3, "Time", "s", NAN,
                NAN, 0, top_of(f, 1));
@@ -243,7 +260,8 @@ static double interp_x(const double *xs, const double *ys, size_t n, double x)
 
 static int have_shapes(const fa_result *r)
 {
-    return r->shapes && r->n_shape_stations >= 2 && r->shape_stations && r->n_mode_times >= 1 && r->modes;
+    return r->shapes && r->n_shape_stations >= 2 && r->shape_stations && r->n_mode_times >= 1 &&
+           r->modes;
 }
 
 /* phi_i at station x and time t */
@@ -258,11 +276,12 @@ static double shape_at(const fa_result *r, size_t i, double x, double t)
     return w * a + (1.0 - w) * b;
 }
 
-static int fig_modes(fig *f, figctx *c, fa_error *err)
+static int fig_modes(rnd_fig *f, figctx *c, fa_error *err)
 {
     const fa_result *r = c->r;
     if (r->n_modes == 0 || !r->mode_q) {
-        fa_error_set(err, FA_EINVAL, "figure", "figure 'modes': the result has no bending modes (n_modes = 0)");
+        fa_error_set(err, FA_EINVAL, "figure",
+                     "figure 'modes': the result has no bending modes (n_modes = 0)");
         return FA_EINVAL;
     }
     size_t n = r->n_out, nm = r->n_modes;
@@ -290,19 +309,26 @@ static int fig_modes(fig *f, figctx *c, fa_error *err)
         add_ser(p, r->hist[FA_H_T], c->tmp + i * n, n, lab, (int)i, per ? 0 : (int)i);
     }
     char sub[160], st[32];
-    unit_pretty(st, sizeof st, len_unit(r));
-    if (shp) snprintf(sub, sizeof sub, "Elastic deflection q\xe1\xb5\xa2(t) \xcf\x86\xe1\xb5\xa2(x\xe1\xb5\x8d) at the gimbal station x = %.4g %s", r->gimbal_station, st);
-    else snprintf(sub, sizeof sub, "Generalized coordinates q\xe1\xb5\xa2(t) (no mode shapes in the result)");
+    rnd_unit_pretty(st, sizeof st, len_unit(r));
+    if (shp)
+        snprintf(sub, sizeof sub,
+                 "Elastic deflection q\xe1\xb5\xa2(t) \xcf\x86\xe1\xb5\xa2(x\xe1\xb5\x8d) at the "
+                 "gimbal station x = %.4g %s",
+                 r->gimbal_station, st);
+    else
+        snprintf(sub, sizeof sub,
+                 "Generalized coordinates q\xe1\xb5\xa2(t) (no mode shapes in the result)");
     draw_stack(f, "Bending-mode deflection at the gimbal station", sub, pd, np, "Time", "s", NAN,
                NAN, 0, top_of(f, 1));
     return FA_OK;
 }
 
-static int fig_slosh(fig *f, figctx *c, fa_error *err)
+static int fig_slosh(rnd_fig *f, figctx *c, fa_error *err)
 {
     const fa_result *r = c->r;
     if (r->n_slosh == 0 || !r->slosh) {
-        fa_error_set(err, FA_EINVAL, "figure", "figure 'slosh': the result has no slosh masses (n_slosh = 0)");
+        fa_error_set(err, FA_EINVAL, "figure",
+                     "figure 'slosh': the result has no slosh masses (n_slosh = 0)");
         return FA_EINVAL;
     }
     size_t ns = r->n_slosh;
@@ -312,17 +338,20 @@ static int fig_slosh(fig *f, figctx *c, fa_error *err)
     for (size_t i = 0; i < ns && i < MAXSER; i++) {
         pdef *p = &pd[per ? i : 0];
         char lab[64];
-        if (r->slosh_names && r->slosh_names[i][0]) snprintf(lab, sizeof lab, "%.32s", r->slosh_names[i]);
+        if (r->slosh_names && r->slosh_names[i][0])
+            snprintf(lab, sizeof lab, "%.32s", r->slosh_names[i]);
         else snprintf(lab, sizeof lab, "tank %zu", i + 1);
         if (per || i == 0) {
             if (per) snprintf(p->yname, sizeof p->yname, "%s slosh", lab);
             else snprintf(p->yname, sizeof p->yname, "Slosh displacement");
             snprintf(p->yunit, sizeof p->yunit, "%s", len_unit(r));
         }
-        add_ser(p, r->hist[FA_H_T], r->slosh + i * r->cap_out, r->n_out, lab, (int)i, per ? 0 : (int)i);
+        add_ser(p, r->hist[FA_H_T], r->slosh + i * r->cap_out, r->n_out, lab, (int)i,
+                per ? 0 : (int)i);
     }
-    draw_stack(f, "Propellant slosh displacement", "Lateral displacement of each tank's first slosh mass",
-               pd, per ? (int)ns : 1, "Time", "s", NAN, NAN, 0, top_of(f, 1));
+    draw_stack(f, "Propellant slosh displacement",
+               "Lateral displacement of each tank's first slosh mass", pd, per ? (int)ns : 1,
+               "Time", "s", NAN, NAN, 0, top_of(f, 1));
     return FA_OK;
 }
 
@@ -333,7 +362,7 @@ static int two_planes(const fa_result *r)
     return r->n_planes > 1 && r->bending_yaw && r->bending_res;
 }
 
-static int fig_bending(fig *f, figctx *c, fa_error *err)
+static int fig_bending(rnd_fig *f, figctx *c, fa_error *err)
 {
     const fa_result *r = c->r;
     if (r->n_stations == 0 || !r->bending) {
@@ -353,7 +382,7 @@ static int fig_bending(fig *f, figctx *c, fa_error *err)
     char mu[48];
     moment_unit(r, mu, sizeof mu);
     char lu[32];
-    unit_pretty(lu, sizeof lu, len_unit(r));
+    rnd_unit_pretty(lu, sizeof lu, len_unit(r));
     for (int v = 0; v < np; v++) {
         const char *nm = c->p->normalize ? "Bending moment / peak" : "Bending moment";
         if (np > 1) snprintf(pd[v].yname, sizeof pd[v].yname, "%s%s", pname[v], c->p->normalize ? " / peak" : "");
@@ -389,17 +418,17 @@ static int fig_bending(fig *f, figctx *c, fa_error *err)
     return FA_OK;
 }
 
-/* Vertical marker at x in a panel (the controlling station), dashed, in colour col. */
-static void panel_vline(fig *f, const panel *p, double x, rgba col)
+/* Vertical marker at x in a rnd_panel (the controlling station), dashed, in colour col. */
+static void panel_vline(rnd_fig *f, const rnd_panel *p, double x, rnd_rgba col)
 {
     if (!(x >= p->xa.lo && x <= p->xa.hi)) return;
-    float X = panel_px(p, x), d[4];
-    int nd = dash_pattern(1, f->lw, d);
+    float X = rnd_panel_px(p, x), d[4];
+    int nd = rnd_dash_pattern(1, f->lw, d);
     float xs[2] = {X, X}, ys[2] = {p->y0, p->y1};
-    cv_polyline(&f->ctx->cv, xs, ys, 2, f->lw * 1.3f, col, d, nd, NULL);
+    rnd_cv_polyline(&f->ctx->cv, xs, ys, 2, f->lw * 1.3f, col, d, nd, NULL);
 }
 
-static const rgba C_CONTROL = {200, 30, 30, 255}; /* the controlling station's marker */
+static const rnd_rgba C_CONTROL = {200, 30, 30, 255}; /* the controlling station's marker */
 
 /* The controlling station of an assessed flight (NaN when none). */
 static double controlling_station(const fa_result *r)
@@ -412,7 +441,7 @@ static double controlling_station(const fa_result *r)
 /* Margins along the body (LOADS.md §3): the applied line loads against the allowables (each
  * divided by the factor of safety, so a margin >= 0 is a curve below its allowable), then each
  * node's least margin of safety over the assessment window, the controlling station marked. */
-static int fig_margins(fig *f, figctx *c, fa_error *err)
+static int fig_margins(rnd_fig *f, figctx *c, fa_error *err)
 {
     const fa_result *r = c->r;
     size_t n = r->n_env;
@@ -458,7 +487,7 @@ static int fig_margins(fig *f, figctx *c, fa_error *err)
     double xc = controlling_station(r);
     const fa_margin *g = &r->verdict.controlling;
     char sub[256], lu[32];
-    unit_pretty(lu, sizeof lu, len_unit(r));
+    rnd_unit_pretty(lu, sizeof lu, len_unit(r));
     if (isfinite(xc))
         snprintf(sub, sizeof sub, "%s: least margin %+.3f at x = %.4g %s (%s, t = %.1f s, %s plane); FS %.3g",
                  r->verdict.go ? "GO" : "NO-GO", g->margin, xc, lu, fa_criterion_name(g->criterion), g->time,
@@ -473,16 +502,16 @@ static int fig_margins(fig *f, figctx *c, fa_error *err)
     render_panel_info pi[2];
     if (render_last_layout(f->ctx, pi, 2) == 2 && isfinite(xc)) {
         for (int i = 0; i < 2; i++) {
-            panel pp;
+            rnd_panel pp;
             memset(&pp, 0, sizeof pp);
             pp.x0 = (float)pi[i].x0; pp.x1 = (float)pi[i].x1; pp.y0 = (float)pi[i].y0; pp.y1 = (float)pi[i].y1;
             pp.xa.lo = pi[i].xlo; pp.xa.hi = pi[i].xhi; pp.ya.lo = pi[i].ylo; pp.ya.hi = pi[i].yhi;
             panel_vline(f, &pp, xc, C_CONTROL);
             if (i == 1) {
-                plot_hline(f, &pp, 0.0, (rgba){90, 90, 90, 255}, 1);
+                rnd_plot_hline(f, &pp, 0.0, (rnd_rgba){90, 90, 90, 255}, 1);
                 char lab[96];
                 snprintf(lab, sizeof lab, "controlling station x = %.4g %s", xc, lu);
-                fig_text(f, panel_px(&pp, xc) + f->fs * 0.4f, pp.y0 + f->fs * 0.4f, lab, 0.85f,
+                rnd_fig_text(f, rnd_panel_px(&pp, xc) + f->fs * 0.4f, pp.y0 + f->fs * 0.4f, lab, 0.85f,
                          FONT_REGULAR, C_CONTROL, 0.0f, 0.0f);
             }
         }
@@ -492,7 +521,7 @@ static int fig_margins(fig *f, figctx *c, fa_error *err)
 
 /* The classic design-load indicator (LOADS.md §4): q times the total angle of attack, its
  * limit when the allowables give one; the angles of both planes; the dynamic pressure. */
-static int fig_qalpha(fig *f, figctx *c, fa_error *err)
+static int fig_qalpha(rnd_fig *f, figctx *c, fa_error *err)
 {
     const fa_result *r = c->r;
     if (need_hist(r, FA_H_Q_ALPHA, err) || need_hist(r, FA_H_ALPHA_TOTAL, err) ||
@@ -524,7 +553,7 @@ static int fig_qalpha(fig *f, figctx *c, fa_error *err)
     snprintf(pd[2].yunit, sizeof pd[2].yunit, "%s", ulabel(r, FA_H_Q));
     add_ser(&pd[2], t, r->hist[FA_H_Q], n, "q", 4, 0);
     char sub[192], uq[48];
-    unit_pretty(uq, sizeof uq, ulabel(r, FA_H_Q_ALPHA));
+    rnd_unit_pretty(uq, sizeof uq, ulabel(r, FA_H_Q_ALPHA));
     int o = snprintf(sub, sizeof sub, "max q \xce\xb1\xe2\x82\x9c %.0f %s at t = %.1f s (Mach %.2f)",
                      r->max_q_alpha.value, uq, r->max_q_alpha.time, r->max_q_alpha.mach);
     if (lim > 0 && o > 0 && (size_t)o < sizeof sub)
@@ -534,7 +563,7 @@ static int fig_qalpha(fig *f, figctx *c, fa_error *err)
     return FA_OK;
 }
 
-static int fig_envelope(fig *f, figctx *c, fa_error *err)
+static int fig_envelope(rnd_fig *f, figctx *c, fa_error *err)
 {
     const fa_result *r = c->r;
     if (r->n_env < 2 || !r->env_station || !r->env_max || !r->env_min) {
@@ -579,8 +608,8 @@ static int fig_envelope(fig *f, figctx *c, fa_error *err)
         if (two && r->env_res_max[s] > mx) { mx = r->env_res_max[s]; xs = r->env_station[s]; }
     }
     char sub[192], mu2[48], lu[32];
-    unit_pretty(mu2, sizeof mu2, mu);
-    unit_pretty(lu, sizeof lu, len_unit(r));
+    rnd_unit_pretty(mu2, sizeof mu2, mu);
+    rnd_unit_pretty(lu, sizeof lu, len_unit(r));
     snprintf(sub, sizeof sub, mx >= 1000 ? "Peak |M|%s %.0f %s at x = %.4g %s" : "Peak |M|%s %.4g %s at x = %.4g %s",
              two ? " (resultant)" : "", mx, mu2, xs, lu);
     draw_stack(f, "Bending-moment envelope along the vehicle", sub, pdv, two ? 3 : 1,
@@ -597,12 +626,12 @@ static double nice_floor(double v)
     return (n >= 5 ? 5 : n >= 2 ? 2 : 1) * m;
 }
 
-static rgba coolwarm(double s) /* s in [-1, 1] */
+static rnd_rgba coolwarm(double s) /* s in [-1, 1] */
 {
     if (s < -1) s = -1;
     if (s > 1) s = 1;
-    const rgba lo = {59, 76, 192, 255}, mid = {232, 232, 232, 255}, hi = {180, 4, 38, 255};
-    return s < 0 ? rgba_mix(mid, lo, (float)-s) : rgba_mix(mid, hi, (float)s);
+    const rnd_rgba lo = {59, 76, 192, 255}, mid = {232, 232, 232, 255}, hi = {180, 4, 38, 255};
+    return s < 0 ? rnd_rgba_mix(mid, lo, (float)-s) : rnd_rgba_mix(mid, hi, (float)s);
 }
 
 static double hist_at(const fa_result *r, int id, size_t k, double w)
@@ -625,207 +654,72 @@ static double u_at(const fa_result *r, size_t nm, const double *qk, double t, do
     return u * fac;
 }
 
-/* One plane of the deformed-vehicle figure: its modal coordinates, slosh, gimbal and
- * bending distribution at the figure's time. */
+/* The deformed-vehicle figure: what its drawing steps share. */
 typedef struct {
-    const char *name;      /* "pitch plane", "yaw plane" */
-    int yaw;
-    size_t nm;
-    double qk[16];         /* modal coordinates at t */
-    const double *slosh;   /* [n_slosh][cap_out] */
-    double delta;          /* gimbal angle at t, deg */
-    const double *dist;    /* [n_out][n_env] bending distribution, or NULL */
-    double *bd;            /* the distribution at t (n_env), or NULL */
-} dview;
+    rnd_fig *f;
+    const fa_result *r;
+    double t, w;          /* the figure's time, between samples k and k + 1 (weight w) */
+    size_t k, n;          /* sample index, number of samples */
+    double L, D, R, nose; /* length, diameter, radius, nose-cone length (0: none) */
+    size_t nm;            /* modes drawn */
+    double qk[16];        /* their coordinates at t */
+    double fac, sfac;     /* exaggeration of the deflection and of the slosh displacement */
+    double delta;         /* gimbal angle at t, degrees */
+    int has_bd;           /* the result has the bending distribution */
+    double *bd, mref;     /* bending moment at t along r->env_station; colour scale */
+    char mu[48];          /* moment unit */
+    rnd_panel scene, side;    /* the vehicle above, the bending distribution below */
+    double ppu;           /* scene pixels per length unit */
+    /* the planes: the pitch plane, and the yaw plane when it was flown (one scene each); the
+       fields above (nm, qk, delta, bd, scene) are the plane being drawn (deformed_plane) */
+    int np, yaw;          /* planes drawn; the one being drawn is the yaw plane */
+    const char *name;     /* its label ("pitch plane"; NULL with one plane) */
+    const double *slosh;  /* its slosh histories */
+    size_t nmv[2];
+    double qkv[2][16], deltav[2];
+    double *bdv[2];
+    rnd_panel scenes[2];
+    double xc;            /* the controlling station of an assessed flight (NaN: none) */
+} deformed;
 
-typedef struct {
-    double t, w, fac, sfac, mref, L, D, R, nose, ppu;
-    size_t k;
-} dframe;
-
-static double dv_u(const fa_result *r, const dview *v, const dframe *d, double x)
+static double def_u(const deformed *d, double x)
 {
-    return u_at(r, v->nm, v->qk, d->t, d->fac, x);
+    return u_at(d->r, d->nm, d->qk, d->t, d->fac, x);
 }
 
-/* The vehicle of one plane in its scene: the deformed body coloured by the bending moment, the
- * engine at its gimbal angle, the slosh masses, the velocity, air-relative velocity and wind in
- * body axes, and the controlling station xc (NaN: none). */
-static void draw_scene(fig *f, const fa_result *r, const panel *sp, const dview *v,
-                       const dframe *d, double xc)
-{
-    const panel scene = *sp;
-    const double L = d->L, D = d->D, R = d->R, nose = d->nose, ppu = d->ppu;
-    const size_t k = d->k, n = r->n_out;
-    const double w = d->w;
-    canvas *cv = &f->ctx->cv;
-    rgba sky = {247, 249, 252, 255};
-    cv_rect(cv, scene.x0, scene.y0, scene.x1, scene.y1, sky);
-#define U_AT(x) dv_u(r, v, d, (x))
-#define SX(x) panel_px(&scene, (x))
-#define SY(y) panel_py(&scene, (y))
-    int has_bd = v->bd != NULL;
-    /* body: N stations, deformed centerline, radius, colour from the bending moment */
-    enum { NB = 161 };
-    float ux[NB], uy[NB], ox[2][NB], oy[2][NB];
-    rgba col[NB];
-    for (int i = 0; i < NB; i++) {
-        double x = L * i / (NB - 1);
-        ux[i] = (float)x;
-        uy[i] = (float)U_AT(x);
-        double m = has_bd ? interp_x(r->env_station, v->bd, r->n_env, x) : 0;
-        col[i] = has_bd ? coolwarm(m / d->mref) : (rgba){205, 210, 218, 255};
-    }
-    for (int i = 0; i < NB; i++) {
-        int a = i > 0 ? i - 1 : 0, b = i < NB - 1 ? i + 1 : NB - 1;
-        double tx = ux[b] - ux[a], ty = uy[b] - uy[a], tl = sqrt(tx * tx + ty * ty);
-        double nx = -ty / tl, ny = tx / tl;
-        double x = ux[i], rad = (nose > 0 && x > L - nose) ? R * (L - x) / nose : R;
-        for (int sgn = 0; sgn < 2; sgn++) {
-            double s = sgn ? -rad : rad;
-            ox[sgn][i] = SX(ux[i] + s * nx);
-            oy[sgn][i] = SY(uy[i] + s * ny);
-        }
-    }
-    for (int i = 0; i + 1 < NB; i++) {
-        float q1[6] = {ox[0][i], oy[0][i], ox[0][i + 1], oy[0][i + 1], ox[1][i + 1], oy[1][i + 1]};
-        rgba c1[3] = {col[i], col[i + 1], col[i + 1]};
-        cv_tri3(cv, q1, c1);
-        float q2[6] = {ox[0][i], oy[0][i], ox[1][i + 1], oy[1][i + 1], ox[1][i], oy[1][i]};
-        rgba c2[3] = {col[i], col[i + 1], col[i]};
-        cv_tri3(cv, q2, c2);
-    }
-    /* undeformed axis, dashed */
-    {
-        float xs[2] = {SX(-0.02 * L), SX(1.02 * L)}, ys[2] = {SY(0), SY(0)}, dd[4];
-        int nd = dash_pattern(1, f->lw, dd);
-        cv_polyline(cv, xs, ys, 2, f->lw * 0.8f, (rgba){60, 60, 60, 255}, dd, nd, NULL);
-    }
-    /* deformed centerline, thin dash-dot */
-    {
-        float xs[NB], ys[NB], dd[4];
-        for (int i = 0; i < NB; i++) { xs[i] = SX(ux[i]); ys[i] = SY(uy[i]); }
-        int nd = dash_pattern(2, f->lw * 0.7f, dd);
-        cv_polyline(cv, xs, ys, NB, f->lw * 0.6f, (rgba){90, 90, 90, 255}, dd, nd, NULL);
-    }
-    /* outline */
-    cv_polyline(cv, ox[0], oy[0], NB, f->lw, C_BLACK, NULL, 0, NULL);
-    cv_polyline(cv, ox[1], oy[1], NB, f->lw, C_BLACK, NULL, 0, NULL);
-    cv_seg(cv, ox[0][0], oy[0][0], ox[1][0], oy[1][0], f->lw, C_BLACK);
+#define SX(x) rnd_panel_px(&d->scene, (x))
+#define SY(y) rnd_panel_py(&d->scene, (y))
 
-    /* engine at the gimbal, at its angle delta (relative to the local deformed axis) */
-    double delta = v->delta;
-    {
-        double xg = r->gimbal_station, yg = U_AT(xg);
-        double slope = (U_AT(xg + 0.01 * L) - U_AT(xg - 0.01 * L)) / (0.02 * L);
-        double ang = atan(slope) + (isfinite(delta) ? delta * FA_DEG : 0.0);
-        double dx = -cos(ang), dy = -sin(ang), nx = -dy, ny = dx;
-        double ln = 0.09 * L, w0 = 0.10 * D, w1 = 0.28 * D;
-        double P[4][2] = {{xg + nx * w0, yg + ny * w0}, {xg - nx * w0, yg - ny * w0},
-                          {xg + dx * ln - nx * w1, yg + dy * ln - ny * w1},
-                          {xg + dx * ln + nx * w1, yg + dy * ln + ny * w1}};
-        rgba ec = {70, 70, 78, 255};
-        cv_tri(cv, SX(P[0][0]), SY(P[0][1]), SX(P[1][0]), SY(P[1][1]), SX(P[2][0]), SY(P[2][1]), ec);
-        cv_tri(cv, SX(P[0][0]), SY(P[0][1]), SX(P[2][0]), SY(P[2][1]), SX(P[3][0]), SY(P[3][1]), ec);
-        cv_circle(cv, SX(xg), SY(yg), f->lw * 2.0f, C_BLACK);
-        char lab[64];
-        snprintf(lab, sizeof lab, "engine \xce\xb4%s = %.2f\xc2\xb0", v->yaw ? " yaw" : "", delta);
-        fig_text(f, SX(xg + dx * ln - 0.02 * L), SY(-R) + f->fs * 1.7f, lab, 0.85f,
-                 FONT_REGULAR, C_TEXT, 0.0f, 0.0f);
-    }
-    /* slosh masses */
-    for (size_t i = 0; v->slosh && r->slosh_station && i < r->n_slosh; i++) {
-        double xs = arr_at(r->slosh_station + i * r->cap_out, k, w, n);
-        double z = arr_at(v->slosh + i * r->cap_out, k, w, n);
-        if (!isfinite(xs)) continue;
-        double y = U_AT(xs) + d->sfac * z;
-        rgba sc = series_rgba(4 + (int)i);
-        cv_circle(cv, SX(xs), SY(y), (float)(0.16 * D * ppu) + 1.0f, C_BLACK);
-        cv_circle(cv, SX(xs), SY(y), (float)(0.16 * D * ppu), sc);
-        char lab[48];
-        if (r->slosh_names && r->slosh_names[i][0]) snprintf(lab, sizeof lab, "%.32s", r->slosh_names[i]);
-        else snprintf(lab, sizeof lab, "slosh %zu", i + 1);
-        fig_text(f, SX(xs), SY(U_AT(xs) - R) + f->fs * 0.3f, lab, 0.85f, FONT_REGULAR, C_TEXT, 0.5f, 0.0f);
-    }
-    /* velocity, wind and air-relative velocity in body axes: in pitch the inertial vectors
-       rotated by -theta; in yaw the body components (the crosswind along the lateral axis,
-       turned by psi) */
-    {
-        double vb[2] = {NAN, NAN}, ab[2] = {NAN, NAN}, Vw = NAN;
-        if (!v->yaw) {
-            double V = hist_at(r, FA_H_VELOCITY, k, w), gam = hist_at(r, FA_H_GAMMA, k, w) * FA_DEG;
-            double th = hist_at(r, FA_H_THETA, k, w) * FA_DEG;
-            Vw = hist_at(r, FA_H_WIND, k, w);
-            if (isfinite(V) && V > 0 && isfinite(gam) && isfinite(th)) {
-                if (!isfinite(Vw)) Vw = 0;
-                double vi[2] = {V * cos(gam), V * sin(gam)}, wi[2] = {-Vw, 0.0};
-                double ai[2] = {vi[0] - wi[0], vi[1] - wi[1]};
-                double c0 = cos(-th), s0 = sin(-th);
-                vb[0] = c0 * vi[0] - s0 * vi[1];
-                vb[1] = s0 * vi[0] + c0 * vi[1];
-                ab[0] = c0 * ai[0] - s0 * ai[1];
-                ab[1] = s0 * ai[0] + c0 * ai[1];
-            }
-        } else {
-            double vx = hist_at(r, FA_H_VX, k, w), vz = hist_at(r, FA_H_VZ, k, w);
-            double psi = hist_at(r, FA_H_PSI, k, w) * FA_DEG;
-            Vw = hist_at(r, FA_H_CROSSWIND, k, w);
-            if (isfinite(vx) && vx > 0 && isfinite(vz) && isfinite(psi)) {
-                if (!isfinite(Vw)) Vw = 0;
-                vb[0] = vx;
-                vb[1] = vz;
-                ab[0] = vx - Vw * sin(psi);
-                ab[1] = vz - Vw * cos(psi);
-            }
+/* The time drawn (params.time, else the time of max q) and its sample bracket. */
+static void deformed_time(deformed *d, const render_params *p)
+{
+    const fa_result *r = d->r;
+    const double *T = r->hist[FA_H_T];
+    size_t n = d->n;
+    double t = p->time;
+    if (!isfinite(t)) {
+        t = r->max_q.time;
+        if (!(t >= T[0] && t <= T[n - 1]) && r->hist[FA_H_Q]) {
+            double qm = -INFINITY;
+            for (size_t k = 0; k < n; k++)
+                if (r->hist[FA_H_Q][k] > qm) {
+                    qm = r->hist[FA_H_Q][k];
+                    t = T[k];
+                }
         }
-        if (isfinite(vb[0]) && isfinite(ab[0])) {
-            double V = hypot(vb[0], vb[1]), A = hypot(ab[0], ab[1]);
-            double sc = 0.42 * L / fmax(V, A);
-            double x0 = r->hist[FA_H_XCG] ? hist_at(r, FA_H_XCG, k, w) : 0.5 * L;
-            if (!isfinite(x0)) x0 = 0.5 * L;
-            double y0 = U_AT(x0);
-            float head = f->fs * 0.9f, lw2 = f->lw * 1.4f;
-            float X0 = SX(x0), Y0 = SY(y0);
-            float XV = SX(x0 + vb[0] * sc), YV = SY(y0 + vb[1] * sc);
-            float XA = SX(x0 + ab[0] * sc), YA = SY(y0 + ab[1] * sc);
-            cv_arrow(cv, X0, Y0, XV, YV, lw2, head, series_rgba(0));
-            cv_arrow(cv, X0, Y0, XA, YA, lw2, head, series_rgba(1));
-            cv_arrow(cv, XA, YA, XV, YV, lw2, head * 0.8f, series_rgba(2));
-            legend_item it[3] = {{"velocity (inertial)", 0, 0, 0},
-                                 {"air-relative velocity", 1, 0, 0},
-                                 {"wind", 2, 0, 0}};
-            char l0[80], l1[80], l2[80], uv[32];
-            unit_pretty(uv, sizeof uv, ulabel(r, FA_H_VELOCITY));
-            snprintf(l0, sizeof l0, "velocity %.0f %s", V, uv);
-            snprintf(l1, sizeof l1, "air-relative %.0f %s", A, uv);
-            snprintf(l2, sizeof l2, "%s %.0f %s", v->yaw ? "crosswind" : "wind", Vw, uv);
-            it[0].label = l0; it[1].label = l1; it[2].label = l2;
-            plot_legend(f, &scene, it, 3, 2);
-        }
+        if (!(t >= T[0] && t <= T[n - 1])) t = T[0];
     }
-    /* the controlling station of the verdict */
-    if (isfinite(xc)) panel_vline(f, &scene, xc, C_CONTROL);
-    /* scene frame and notes */
-    {
-        float fw = fmaxf(1.0f, f->lw * 0.6f);
-        rgba e = {170, 170, 170, 255};
-        cv_seg(cv, scene.x0, scene.y0, scene.x1, scene.y0, fw, e);
-        cv_seg(cv, scene.x0, scene.y1, scene.x1, scene.y1, fw, e);
-        cv_seg(cv, scene.x0, scene.y0, scene.x0, scene.y1, fw, e);
-        cv_seg(cv, scene.x1, scene.y0, scene.x1, scene.y1, fw, e);
-        char note[200];
-        snprintf(note, sizeof note, "%s%sbody axes, nose to the right; lateral deflection \xc3\x97%g; undeformed axis dashed",
-                 v->name ? v->name : "", v->name ? ": " : "", d->fac);
-        fig_text(f, scene.x0 + f->fs * 0.5f, scene.y0 + f->fs * 0.5f, note, 0.85f, FONT_REGULAR,
-                 C_TEXT, 0.0f, 0.0f);
-        panel_record(f, &scene);
-    }
-#undef U_AT
-#undef SX
-#undef SY
+    size_t k = 0;
+    while (k + 2 < n && T[k + 1] <= t) k++;
+    double w = (k + 1 < n && T[k + 1] > T[k]) ? (t - T[k]) / (T[k + 1] - T[k]) : 0.0;
+    if (w < 0) w = 0;
+    if (w > 1) w = 1;
+    d->t = t;
+    d->k = k;
+    d->w = w;
 }
 
-/* The flight-wide largest elastic deflection of a plane's modal history. */
+/* The flight-wide largest elastic deflection of a plane's modal history mode_q. */
 static double max_deflection(const fa_result *r, size_t nm, const double *mode_q)
 {
     const double *T = r->hist[FA_H_T];
@@ -846,237 +740,524 @@ static double max_deflection(const fa_result *r, size_t nm, const double *mode_q
     return umax;
 }
 
-static int fig_deformed(fig *f, figctx *c, fa_error *err)
+/* Exaggeration factors (over the planes drawn): flight-wide max deflection to 5 % of the
+ * length (unless given), max slosh displacement to 30 % of the diameter; each plane's modal
+ * coordinates at t. */
+static void deformed_scales(deformed *d, const render_params *p)
 {
-    const fa_result *r = c->r;
-    const render_params *p = c->p;
-    if (!(r->length > 0) || !(r->diameter > 0)) {
-        fa_error_set(err, FA_EINVAL, "figure", "figure 'deformed': the result has no vehicle geometry (length, diameter)");
-        return FA_EINVAL;
-    }
-    const double *T = r->hist[FA_H_T];
-    size_t n = r->n_out;
-    double t = p->time;
-    if (!isfinite(t)) {
-        t = r->max_q.time;
-        if (!(t >= T[0] && t <= T[n - 1]) && r->hist[FA_H_Q]) {
-            double qm = -INFINITY;
-            for (size_t k = 0; k < n; k++) if (r->hist[FA_H_Q][k] > qm) { qm = r->hist[FA_H_Q][k]; t = T[k]; }
-        }
-        if (!(t >= T[0] && t <= T[n - 1])) t = T[0];
-    }
-    size_t k = 0;
-    while (k + 2 < n && T[k + 1] <= t) k++;
-    double w = (k + 1 < n && T[k + 1] > T[k]) ? (t - T[k]) / (T[k + 1] - T[k]) : 0.0;
-    if (w < 0) w = 0;
-    if (w > 1) w = 1;
-    dframe d;
-    memset(&d, 0, sizeof d);
-    d.t = t; d.k = k; d.w = w;
-    d.L = r->length; d.D = r->diameter; d.R = 0.5 * d.D;
-    d.nose = r->nose_length > 0 && r->nose_length < d.L ? r->nose_length : 0.0;
-    const double L = d.L, D = d.D;
-    size_t nm = (r->mode_q && have_shapes(r)) ? r->n_modes : 0;
-    if (nm > 16) nm = 16;
-
-    /* the planes drawn: the pitch plane, and the yaw plane when it was flown */
-    int nv = r->n_planes > 1 && r->mode_q_yaw && r->hist[FA_H_DELTA_YAW] && r->hist[FA_H_VZ] ? 2 : 1;
-    dview views[2];
-    memset(views, 0, sizeof views);
+    const fa_result *r = d->r;
+    size_t n = d->n;
     const double *mq[2] = {r->mode_q, r->mode_q_yaw};
-    for (int v = 0; v < nv; v++) {
-        dview *dv = &views[v];
-        dv->yaw = v == 1;
-        dv->name = nv > 1 ? (v ? "yaw plane" : "pitch plane") : NULL;
-        dv->nm = mq[v] ? nm : 0;
-        for (size_t i = 0; i < dv->nm; i++) dv->qk[i] = arr_at(mq[v] + i * r->cap_out, k, w, n);
-        dv->slosh = v ? r->slosh_yaw : r->slosh;
-        dv->delta = hist_at(r, v ? FA_H_DELTA_YAW : FA_H_DELTA, k, w);
-        dv->dist = v ? r->bend_dist_yaw : r->bend_dist;
-    }
-
-    /* exaggeration: flight-wide max deflection (of both planes) to 5 % of the length */
+    const double *sl[2] = {r->slosh, r->slosh_yaw};
     double fac = p->exaggeration;
     if (!(fac > 0)) {
         double umax = 0;
-        for (int v = 0; v < nv; v++) umax = fmax(umax, max_deflection(r, views[v].nm, mq[v]));
-        fac = umax > 0 ? nice_floor(0.05 * L / umax) : 1.0;
+        for (int v = 0; v < d->np; v++) umax = fmax(umax, max_deflection(r, d->nmv[v], mq[v]));
+        fac = umax > 0 ? nice_floor(0.05 * d->L / umax) : 1.0;
         if (fac < 1) fac = 1;
     }
-    d.fac = fac;
-
-    /* slosh factor */
+    d->fac = fac;
+    for (int v = 0; v < d->np; v++) {
+        if (d->nmv[v] > 16) d->nmv[v] = 16;
+        for (size_t i = 0; i < d->nmv[v]; i++)
+            d->qkv[v][i] = arr_at(mq[v] + i * r->cap_out, d->k, d->w, n);
+    }
     double sfac = 1.0;
     if (r->n_slosh && r->slosh) {
         double zmax = 0;
-        for (int v = 0; v < nv; v++)
-            for (size_t i = 0; views[v].slosh && i < r->n_slosh; i++)
+        for (int v = 0; v < d->np; v++)
+            for (size_t i = 0; sl[v] && i < r->n_slosh; i++)
                 for (size_t kk = 0; kk < n; kk++) {
-                    double z = fabs(views[v].slosh[i * r->cap_out + kk]);
+                    double z = fabs(sl[v][i * r->cap_out + kk]);
                     if (z > zmax) zmax = z;
                 }
-        sfac = zmax > 0 ? nice_floor(0.3 * D / zmax) : 1.0;
+        sfac = zmax > 0 ? nice_floor(0.3 * d->D / zmax) : 1.0;
         if (sfac < 1) sfac = 1;
     }
-    d.sfac = sfac;
+    d->sfac = sfac;
+}
 
-    /* bending distributions at t */
-    int has_bd = r->bend_dist && r->n_env >= 2 && r->env_station;
-    double mref = 0;
-    if (has_bd) {
-        c->tmp = malloc((size_t)nv * r->n_env * sizeof(double));
-        if (!c->tmp) { fa_error_set(err, FA_ENOMEM, "render", "out of memory"); return FA_ENOMEM; }
-        for (int v = 0; v < nv; v++) {
-            const double *dist = views[v].dist;
-            if (!dist) continue;
-            double *bd = views[v].bd = c->tmp + (size_t)v * r->n_env;
-            for (size_t s = 0; s < r->n_env; s++) {
-                double a = dist[k * r->n_env + s];
-                double b = k + 1 < n ? dist[(k + 1) * r->n_env + s] : a;
-                bd[s] = (1 - w) * a + w * b;
-            }
-            for (size_t i = 0; i < n * r->n_env; i++)
-                if (fabs(dist[i]) > mref) mref = fabs(dist[i]);
+/* Each plane's bending distribution at t (into scratch the caller frees) and the colour
+ * scale of both. */
+static int deformed_bending(deformed *d, figctx *c, fa_error *err)
+{
+    const fa_result *r = d->r;
+    size_t k = d->k, n = d->n;
+    double w = d->w;
+    const double *dist[2] = {r->bend_dist, r->bend_dist_yaw};
+    d->has_bd = r->bend_dist && r->n_env >= 2 && r->env_station;
+    d->mref = 0;
+    d->bdv[0] = d->bdv[1] = NULL;
+    if (!d->has_bd) return FA_OK;
+    c->tmp = malloc((size_t)d->np * r->n_env * sizeof(double));
+    if (!c->tmp) { fa_error_set(err, FA_ENOMEM, "render", "out of memory"); return FA_ENOMEM; }
+    for (int v = 0; v < d->np; v++) {
+        if (!dist[v]) continue;
+        double *bd = d->bdv[v] = c->tmp + (size_t)v * r->n_env;
+        for (size_t s = 0; s < r->n_env; s++) {
+            double a = dist[v][k * r->n_env + s];
+            double b = k + 1 < n ? dist[v][(k + 1) * r->n_env + s] : a;
+            bd[s] = (1 - w) * a + w * b;
         }
-        if (!(mref > 0)) mref = 1;
+        for (size_t i = 0; i < n * r->n_env; i++)
+            if (fabs(dist[v][i]) > d->mref) d->mref = fabs(dist[v][i]);
     }
-    d.mref = mref;
-    double xc = controlling_station(r);
+    if (!(d->mref > 0)) d->mref = 1;
+    return FA_OK;
+}
 
-    /* text */
-    char title[96], sub[320], uh[32], uq[48], mu[48], mu2[48], lu[32];
-    unit_pretty(uh, sizeof uh, ulabel(r, FA_H_ALTITUDE));
-    unit_pretty(uq, sizeof uq, ulabel(r, FA_H_Q));
-    unit_pretty(lu, sizeof lu, len_unit(r));
-    moment_unit(r, mu, sizeof mu);
-    unit_pretty(mu2, sizeof mu2, mu);
-    double alpha = hist_at(r, FA_H_ALPHA, k, w), delta = hist_at(r, FA_H_DELTA, k, w);
-    snprintf(title, sizeof title, "Deformed vehicle at t = %.2f s", t);
-    int o;
-    if (nv > 1)
-        o = snprintf(sub, sizeof sub,
-                     "h = %.0f %s    Mach %.2f    q = %.0f %s    \xce\xb1 = %.2f\xc2\xb0    \xce\xb2 = %.2f\xc2\xb0    deflection \xc3\x97%g",
+/* Title and the flight condition at t. */
+static void deformed_title(deformed *d)
+{
+    const fa_result *r = d->r;
+    size_t k = d->k;
+    double w = d->w;
+    char title[96], sub[320], uh[32], uq[48];
+    rnd_unit_pretty(uh, sizeof uh, ulabel(r, FA_H_ALTITUDE));
+    rnd_unit_pretty(uq, sizeof uq, ulabel(r, FA_H_Q));
+    moment_unit(r, d->mu, sizeof d->mu);
+    double alpha = hist_at(r, FA_H_ALPHA, k, w);
+    d->deltav[0] = hist_at(r, FA_H_DELTA, k, w);
+    if (d->np > 1) d->deltav[1] = hist_at(r, FA_H_DELTA_YAW, k, w);
+    snprintf(title, sizeof title, "Deformed vehicle at t = %.2f s", d->t);
+    /* the second angle: the gimbal's with one plane, the sideslip with two */
+    int two = d->np > 1;
+    int o = snprintf(sub, sizeof sub,
+                     two ? "h = %.0f %s    Mach %.2f    q = %.0f %s    \xce\xb1 = %.2f\xc2\xb0    "
+                           "\xce\xb2 = %.2f\xc2\xb0    deflection \xc3\x97%g"
+                         : "h = %.0f %s    Mach %.2f    q = %.0f %s    \xce\xb1 = %.2f\xc2\xb0    "
+                           "\xce\xb4 = %.2f\xc2\xb0    deflection \xc3\x97%g",
                      hist_at(r, FA_H_ALTITUDE, k, w), uh, hist_at(r, FA_H_MACH, k, w),
-                     hist_at(r, FA_H_Q, k, w), uq, alpha, hist_at(r, FA_H_BETA, k, w), fac);
-    else
-        o = snprintf(sub, sizeof sub,
-                     "h = %.0f %s    Mach %.2f    q = %.0f %s    \xce\xb1 = %.2f\xc2\xb0    \xce\xb4 = %.2f\xc2\xb0    deflection \xc3\x97%g",
-                     hist_at(r, FA_H_ALTITUDE, k, w), uh, hist_at(r, FA_H_MACH, k, w),
-                     hist_at(r, FA_H_Q, k, w), uq, alpha, delta, fac);
+                     hist_at(r, FA_H_Q, k, w), uq, alpha,
+                     two ? hist_at(r, FA_H_BETA, k, w) : d->deltav[0], d->fac);
     if (r->n_slosh && o > 0 && (size_t)o < sizeof sub)
-        o += snprintf(sub + o, sizeof sub - (size_t)o, ", slosh \xc3\x97%g", sfac);
-    if (isfinite(xc) && o > 0 && (size_t)o < sizeof sub)
-        snprintf(sub + o, sizeof sub - (size_t)o, "    controlling station x = %.4g %s (MS %+.2f)", xc, lu,
-                 r->verdict.controlling.margin);
-    fig_title(f, title, sub);
+        o += snprintf(sub + o, sizeof sub - (size_t)o, ", slosh \xc3\x97%g", d->sfac);
+    if (isfinite(d->xc) && o > 0 && (size_t)o < sizeof sub) {
+        char lu[32];
+        rnd_unit_pretty(lu, sizeof lu, len_unit(r));
+        snprintf(sub + o, sizeof sub - (size_t)o, "    controlling station x = %.4g %s (MS %+.2f)",
+                 d->xc, lu, r->verdict.controlling.margin);
+    }
+    rnd_fig_title(d->f, title, sub);
+}
 
-    /* layout: the scenes on top, the bending distributions below, sharing the station axis */
+/* Layout: the scene on top, the bending distribution below, sharing the station axis; the
+ * scene's y scale equals its x scale. */
+static void deformed_layout(deformed *d)
+{
+    rnd_fig *f = d->f;
+    const fa_result *r = d->r;
+    double L = d->L;
     float top = top_of(f, 1);
-    panel side;
-    memset(&side, 0, sizeof side);
+    rnd_panel *side = &d->side, *scene = &d->scene;
+    memset(side, 0, sizeof *side);
     double xlo = -0.14 * L, xhi = 1.04 * L;
-    axis_nice(&side.xa, xlo, xhi, targets((float)f->W * 0.7f, f->fs * 6.5f), 1);
-    if (has_bd) {
+    rnd_axis_nice(&side->xa, xlo, xhi, targets((float)f->W * 0.7f, f->fs * 6.5f), 1);
+    if (d->has_bd) {
         double lo = INFINITY, hi = -INFINITY;
-        for (int v = 0; v < nv; v++)
-            if (views[v].bd) minmax(views[v].bd, r->n_env, &lo, &hi);
+        for (int v = 0; v < d->np; v++)
+            if (d->bdv[v]) minmax(d->bdv[v], r->n_env, &lo, &hi);
         if (r->env_max) minmax(r->env_max, r->n_env, &lo, &hi);
         if (r->env_min) minmax(r->env_min, r->n_env, &lo, &hi);
-        axis_nice(&side.ya, lo, hi, targets((float)f->H * 0.3f, f->fs * 2.6f), 0);
-        axis_title(side.ytitle, sizeof side.ytitle, "Bending moment", mu, side.ya.exp10);
+        rnd_axis_nice(&side->ya, lo, hi, targets((float)f->H * 0.3f, f->fs * 2.6f), 0);
+        rnd_axis_title(side->ytitle, sizeof side->ytitle, "Bending moment", d->mu, side->ya.exp10);
     }
-    axis_title(side.xtitle, sizeof side.xtitle, "Station from the aft end", len_unit(r), side.xa.exp10);
-    float left = has_bd ? fig_left_margin(f, &side, 1) : f->fs * 2.0f;
+    rnd_axis_title(side->xtitle, sizeof side->xtitle, "Station from the aft end", len_unit(r),
+                   side->xa.exp10);
+    float left = d->has_bd ? rnd_fig_left_margin(f, side, 1) : f->fs * 2.0f;
     float right = f->fs * 7.5f;
     float bottom = (float)f->H - f->fs * 0.4f;
-    float scenes_h = has_bd ? 0.52f * (bottom - top - f->fs * 3.2f) : bottom - top - f->fs * 3.2f;
-    float gap = nv > 1 ? f->fs * 0.6f : 0.0f;
-    float one_h = (scenes_h - gap * (float)(nv - 1)) / (float)nv;
-    panel scene[2];
-    memset(scene, 0, sizeof scene);
+    /* one scene per plane, stacked, sharing the height of the one scene */
+    float scenes_h = d->has_bd ? 0.52f * (bottom - top - f->fs * 3.2f) : bottom - top - f->fs * 3.2f;
+    float gap = d->np > 1 ? f->fs * 0.6f : 0.0f;
+    float one_h = (scenes_h - gap * (float)(d->np - 1)) / (float)d->np;
     double ppu = 0;
-    for (int v = 0; v < nv; v++) {
-        panel *sc = &scene[v];
+    for (int v = 0; v < d->np; v++) {
+        rnd_panel *sc = &d->scenes[v];
+        memset(sc, 0, sizeof *sc);
         sc->x0 = floorf(left) + 0.5f;
         sc->x1 = floorf(f->W - right) + 0.5f;
         sc->y0 = floorf(top + (float)v * (one_h + gap)) + 0.5f;
         sc->y1 = floorf(top + (float)v * (one_h + gap) + one_h) + 0.5f;
-        sc->xa = side.xa;
+        sc->xa = side->xa;
         ppu = (sc->x1 - sc->x0) / (xhi - xlo);
         sc->xa.lo = xlo; sc->xa.hi = xhi;
         double half = 0.5 * (sc->y1 - sc->y0) / ppu;
         sc->ya.lo = -half; sc->ya.hi = half; sc->ya.step = half; sc->ya.exp10 = 0;
     }
-    d.ppu = ppu;
-    side.xa.lo = xlo; side.xa.hi = xhi;
-    side.x0 = scene[0].x0; side.x1 = scene[0].x1;
-    side.y0 = floorf(scene[nv - 1].y1 + f->fs * 1.2f) + 0.5f;
-    side.y1 = floorf(bottom - f->fs * 3.2f) + 0.5f;
-    side.xlabels = 1;
+    *scene = d->scenes[0];
+    side->xa.lo = xlo; side->xa.hi = xhi;
+    side->x0 = scene->x0; side->x1 = scene->x1;
+    side->y0 = floorf(d->scenes[d->np - 1].y1 + f->fs * 1.2f) + 0.5f;
+    side->y1 = floorf(bottom - f->fs * 3.2f) + 0.5f;
+    side->xlabels = 1;
+    d->ppu = ppu;
+}
 
-    for (int v = 0; v < nv; v++) draw_scene(f, r, &scene[v], &views[v], &d, xc);
-
-    canvas *cv = &f->ctx->cv;
-    /* colour bar */
-    if (has_bd) {
-        float bx0 = scene[0].x1 + f->fs * 1.2f, bx1 = bx0 + f->fs * 1.1f;
-        float by0 = scene[0].y0 + f->fs * 1.5f, by1 = scene[nv - 1].y1 - f->fs * 0.5f;
-        enum { NCB = 32 };
-        for (int i = 0; i < NCB; i++) {
-            float ya = by1 - (by1 - by0) * i / NCB, yb = by1 - (by1 - by0) * (i + 1) / NCB;
-            rgba ca = coolwarm(-1.0 + 2.0 * i / NCB), cb = coolwarm(-1.0 + 2.0 * (i + 1) / NCB);
-            float q1[6] = {bx0, ya, bx1, ya, bx1, yb};
-            rgba c1[3] = {ca, ca, cb};
-            cv_tri3(cv, q1, c1);
-            float q2[6] = {bx0, ya, bx1, yb, bx0, yb};
-            rgba c2[3] = {ca, cb, cb};
-            cv_tri3(cv, q2, c2);
-        }
-        axis cb;
-        axis_nice(&cb, -mref, mref, 2, 1);
-        char b[64];
-        double vals[3] = {-mref, 0, mref};
-        for (int i = 0; i < 3; i++) {
-            axis_label(&cb, vals[i], b, sizeof b);
-            float y = by1 - (by1 - by0) * (float)(i * 0.5);
-            cv_seg(cv, bx1, y, bx1 + f->fs * 0.3f, y, f->lw * 0.7f, C_AXIS);
-            fig_text(f, bx1 + f->fs * 0.45f, y, b, 0.85f, FONT_REGULAR, C_TEXT, 0.0f, 0.5f);
-        }
-        char ct[96];
-        axis_title(ct, sizeof ct, "M", mu, cb.exp10);
-        {   /* centred on the bar, but kept inside the figure */
-            float tw = text_width(f->ctx, ct, (int)lroundf(f->fs * 0.85f), FONT_REGULAR);
-            float cx = 0.5f * (bx0 + bx1);
-            if (cx + 0.5f * tw > f->W - f->fs * 0.3f) cx = f->W - f->fs * 0.3f - 0.5f * tw;
-            fig_text(f, cx, scene[0].y0 + f->fs * 0.3f, ct, 0.85f, FONT_REGULAR, C_TEXT, 0.5f, 0.0f);
-        }
-
-        /* side plot: the distributions now, the pitch plane's envelope dashed */
-        panel_grid(f, &side);
-        if (r->env_max) plot_series(f, &side, r->env_station, r->env_max, r->n_env, 7, 1, 0.8f);
-        if (r->env_min) plot_series(f, &side, r->env_station, r->env_min, r->n_env, 7, 1, 0.8f);
-        for (int v = 0; v < nv; v++)
-            if (views[v].bd) plot_series(f, &side, r->env_station, views[v].bd, r->n_env, v ? 3 : 1, 0, 1.2f);
-        if (isfinite(xc)) panel_vline(f, &side, xc, C_CONTROL);
-        panel_frame(f, &side);
-        char l0[64], l1[64];
-        snprintf(l0, sizeof l0, nv > 1 ? "pitch plane at t = %.2f s" : "at t = %.2f s", t);
-        snprintf(l1, sizeof l1, "yaw plane at t = %.2f s", t);
-        legend_item it[3] = {{l0, 1, 0, 0}, {l1, 3, 0, 0}, {"flight envelope", 7, 1, 0}};
-        if (nv < 2) it[1] = it[2];
-        plot_legend(f, &side, it, nv + (r->env_max ? 1 : 0), 0);
-    } else {
-        fig_text(f, 0.5f * (scene[0].x0 + scene[0].x1), scene[nv - 1].y1 + f->fs * 1.0f,
-                 "(no bending-moment distribution in the result)", 0.9f, FONT_REGULAR, C_TEXT, 0.5f, 0.0f);
+/* The body: the deformed centerline at NB stations, the radius around it, coloured by the
+ * bending moment; the undeformed axis dashed, the deformed one dash-dot, the outline. */
+static void deformed_body(deformed *d)
+{
+    rnd_fig *f = d->f;
+    const fa_result *r = d->r;
+    rnd_canvas *cv = &f->ctx->cv;
+    double L = d->L, R = d->R, nose = d->nose;
+    enum { NB = 161 };
+    float ux[NB], uy[NB], ox[2][NB], oy[2][NB];
+    rnd_rgba col[NB];
+    for (int i = 0; i < NB; i++) {
+        double x = L * i / (NB - 1);
+        ux[i] = (float)x;
+        uy[i] = (float)def_u(d, x);
+        double m = d->has_bd ? interp_x(r->env_station, d->bd, r->n_env, x) : 0;
+        col[i] = d->has_bd ? coolwarm(m / d->mref) : (rnd_rgba){205, 210, 218, 255};
     }
-    (void)mu2;
+    for (int i = 0; i < NB; i++) {
+        int a = i > 0 ? i - 1 : 0, b = i < NB - 1 ? i + 1 : NB - 1;
+        double tx = ux[b] - ux[a], ty = uy[b] - uy[a], tl = sqrt(tx * tx + ty * ty);
+        double nx = -ty / tl, ny = tx / tl;
+        double x = ux[i], rad = (nose > 0 && x > L - nose) ? R * (L - x) / nose : R;
+        for (int sgn = 0; sgn < 2; sgn++) {
+            double s = sgn ? -rad : rad;
+            ox[sgn][i] = SX(ux[i] + s * nx);
+            oy[sgn][i] = SY(uy[i] + s * ny);
+        }
+    }
+    for (int i = 0; i + 1 < NB; i++) {
+        float q1[6] = {ox[0][i], oy[0][i], ox[0][i + 1], oy[0][i + 1], ox[1][i + 1], oy[1][i + 1]};
+        rnd_rgba c1[3] = {col[i], col[i + 1], col[i + 1]};
+        rnd_cv_tri3(cv, q1, c1);
+        float q2[6] = {ox[0][i], oy[0][i], ox[1][i + 1], oy[1][i + 1], ox[1][i], oy[1][i]};
+        rnd_rgba c2[3] = {col[i], col[i + 1], col[i]};
+        rnd_cv_tri3(cv, q2, c2);
+    }
+    /* undeformed axis, dashed */
+    {
+        float xs[2] = {SX(-0.02 * L), SX(1.02 * L)}, ys[2] = {SY(0), SY(0)}, dp[4];
+        int nd = rnd_dash_pattern(1, f->lw, dp);
+        rnd_cv_polyline(cv, xs, ys, 2, f->lw * 0.8f, (rnd_rgba){60, 60, 60, 255}, dp, nd, NULL);
+    }
+    /* deformed centerline, thin dash-dot */
+    {
+        float xs[NB], ys[NB], dp[4];
+        for (int i = 0; i < NB; i++) { xs[i] = SX(ux[i]); ys[i] = SY(uy[i]); }
+        int nd = rnd_dash_pattern(2, f->lw * 0.7f, dp);
+        rnd_cv_polyline(cv, xs, ys, NB, f->lw * 0.6f, (rnd_rgba){90, 90, 90, 255}, dp, nd, NULL);
+    }
+    /* outline */
+    rnd_cv_polyline(cv, ox[0], oy[0], NB, f->lw, RND_C_BLACK, NULL, 0, NULL);
+    rnd_cv_polyline(cv, ox[1], oy[1], NB, f->lw, RND_C_BLACK, NULL, 0, NULL);
+    rnd_cv_seg(cv, ox[0][0], oy[0][0], ox[1][0], oy[1][0], f->lw, RND_C_BLACK);
+}
+
+/* The engine at the gimbal, at its angle delta (relative to the local deformed axis). */
+static void deformed_engine(deformed *d)
+{
+    rnd_fig *f = d->f;
+    rnd_canvas *cv = &f->ctx->cv;
+    double L = d->L, D = d->D, R = d->R, delta = d->delta;
+    double xg = d->r->gimbal_station, yg = def_u(d, xg);
+    double slope = (def_u(d, xg + 0.01 * L) - def_u(d, xg - 0.01 * L)) / (0.02 * L);
+    double ang = atan(slope) + (isfinite(delta) ? delta * FA_DEG : 0.0);
+    double dx = -cos(ang), dy = -sin(ang), nx = -dy, ny = dx;
+    double ln = 0.09 * L, w0 = 0.10 * D, w1 = 0.28 * D;
+    double P[4][2] = {{xg + nx * w0, yg + ny * w0}, {xg - nx * w0, yg - ny * w0},
+                      {xg + dx * ln - nx * w1, yg + dy * ln - ny * w1},
+                      {xg + dx * ln + nx * w1, yg + dy * ln + ny * w1}};
+    rnd_rgba ec = {70, 70, 78, 255};
+    rnd_cv_tri(cv, SX(P[0][0]), SY(P[0][1]), SX(P[1][0]), SY(P[1][1]), SX(P[2][0]), SY(P[2][1]),
+               ec);
+    rnd_cv_tri(cv, SX(P[0][0]), SY(P[0][1]), SX(P[2][0]), SY(P[2][1]), SX(P[3][0]), SY(P[3][1]),
+               ec);
+    rnd_cv_circle(cv, SX(xg), SY(yg), f->lw * 2.0f, RND_C_BLACK);
+    char lab[64];
+    snprintf(lab, sizeof lab, "engine \xce\xb4%s = %.2f\xc2\xb0", d->yaw ? " yaw" : "", delta);
+    rnd_fig_text(f, SX(xg + dx * ln - 0.02 * L), SY(-R) + f->fs * 1.7f, lab, 0.85f,
+                 FONT_REGULAR, RND_C_TEXT, 0.0f, 0.0f);
+}
+
+/* The slosh masses at their stations, displaced (exaggerated) from the deformed axis. */
+static void deformed_slosh(deformed *d)
+{
+    rnd_fig *f = d->f;
+    const fa_result *r = d->r;
+    rnd_canvas *cv = &f->ctx->cv;
+    double D = d->D, R = d->R;
+    for (size_t i = 0; d->slosh && r->slosh_station && i < r->n_slosh; i++) {
+        double xs = arr_at(r->slosh_station + i * r->cap_out, d->k, d->w, d->n);
+        double z = arr_at(d->slosh + i * r->cap_out, d->k, d->w, d->n);
+        if (!isfinite(xs)) continue;
+        double y = def_u(d, xs) + d->sfac * z;
+        rnd_rgba sc = rnd_series_rgba(4 + (int)i);
+        rnd_cv_circle(cv, SX(xs), SY(y), (float)(0.16 * D * d->ppu) + 1.0f, RND_C_BLACK);
+        rnd_cv_circle(cv, SX(xs), SY(y), (float)(0.16 * D * d->ppu), sc);
+        char lab[48];
+        if (r->slosh_names && r->slosh_names[i][0])
+            snprintf(lab, sizeof lab, "%.32s", r->slosh_names[i]);
+        else snprintf(lab, sizeof lab, "slosh %zu", i + 1);
+        rnd_fig_text(f, SX(xs), SY(def_u(d, xs) - R) + f->fs * 0.3f, lab, 0.85f, FONT_REGULAR,
+                     RND_C_TEXT, 0.5f, 0.0f);
+    }
+}
+
+/* Velocity, wind and air-relative velocity at the c.g. in body axes, with their legend: in
+ * pitch the inertial vectors rotated by -theta; in yaw the body components (the crosswind
+ * along the lateral axis, turned by psi). */
+static void deformed_velocities(deformed *d)
+{
+    rnd_fig *f = d->f;
+    const fa_result *r = d->r;
+    rnd_canvas *cv = &f->ctx->cv;
+    size_t k = d->k;
+    double w = d->w, L = d->L;
+    double vb[2], ab[2], Vw;
+    if (!d->yaw) {
+        double V = hist_at(r, FA_H_VELOCITY, k, w), gam = hist_at(r, FA_H_GAMMA, k, w) * FA_DEG;
+        double th = hist_at(r, FA_H_THETA, k, w) * FA_DEG;
+        Vw = hist_at(r, FA_H_WIND, k, w);
+        if (!(isfinite(V) && V > 0 && isfinite(gam) && isfinite(th))) return;
+        if (!isfinite(Vw)) Vw = 0;
+        double vi[2] = {V * cos(gam), V * sin(gam)}, wi[2] = {-Vw, 0.0};
+        double ai[2] = {vi[0] - wi[0], vi[1] - wi[1]};
+        double c0 = cos(-th), s0 = sin(-th);
+        vb[0] = c0 * vi[0] - s0 * vi[1];
+        vb[1] = s0 * vi[0] + c0 * vi[1];
+        ab[0] = c0 * ai[0] - s0 * ai[1];
+        ab[1] = s0 * ai[0] + c0 * ai[1];
+    } else {
+        double vx = hist_at(r, FA_H_VX, k, w), vz = hist_at(r, FA_H_VZ, k, w);
+        double psi = hist_at(r, FA_H_PSI, k, w) * FA_DEG;
+        Vw = hist_at(r, FA_H_CROSSWIND, k, w);
+        if (!(isfinite(vx) && vx > 0 && isfinite(vz) && isfinite(psi))) return;
+        if (!isfinite(Vw)) Vw = 0;
+        vb[0] = vx;
+        vb[1] = vz;
+        ab[0] = vx - Vw * sin(psi);
+        ab[1] = vz - Vw * cos(psi);
+    }
+    double V = hypot(vb[0], vb[1]), A = hypot(ab[0], ab[1]);
+    double sc = 0.42 * L / fmax(V, A);
+    double x0 = r->hist[FA_H_XCG] ? hist_at(r, FA_H_XCG, k, w) : 0.5 * L;
+    if (!isfinite(x0)) x0 = 0.5 * L;
+    double y0 = def_u(d, x0);
+    float head = f->fs * 0.9f, lw2 = f->lw * 1.4f;
+    float X0 = SX(x0), Y0 = SY(y0);
+    float XV = SX(x0 + vb[0] * sc), YV = SY(y0 + vb[1] * sc);
+    float XA = SX(x0 + ab[0] * sc), YA = SY(y0 + ab[1] * sc);
+    rnd_cv_arrow(cv, X0, Y0, XV, YV, lw2, head, rnd_series_rgba(0));
+    rnd_cv_arrow(cv, X0, Y0, XA, YA, lw2, head, rnd_series_rgba(1));
+    rnd_cv_arrow(cv, XA, YA, XV, YV, lw2, head * 0.8f, rnd_series_rgba(2));
+    rnd_legend_item it[3] = {{"velocity (inertial)", 0, 0, 0},
+                             {"air-relative velocity", 1, 0, 0},
+                             {"wind", 2, 0, 0}};
+    char l0[80], l1[80], l2[80], uv[32];
+    rnd_unit_pretty(uv, sizeof uv, ulabel(r, FA_H_VELOCITY));
+    snprintf(l0, sizeof l0, "velocity %.0f %s", V, uv);
+    snprintf(l1, sizeof l1, "air-relative %.0f %s", A, uv);
+    snprintf(l2, sizeof l2, "%s %.0f %s", d->yaw ? "crosswind" : "wind", Vw, uv);
+    it[0].label = l0; it[1].label = l1; it[2].label = l2;
+    rnd_plot_legend(f, &d->scene, it, 3, 2);
+}
+
+/* The scene's frame and its note. */
+static void deformed_frame(deformed *d)
+{
+    rnd_fig *f = d->f;
+    rnd_canvas *cv = &f->ctx->cv;
+    const rnd_panel *scene = &d->scene;
+    float fw = fmaxf(1.0f, f->lw * 0.6f);
+    rnd_rgba e = {170, 170, 170, 255};
+    rnd_cv_seg(cv, scene->x0, scene->y0, scene->x1, scene->y0, fw, e);
+    rnd_cv_seg(cv, scene->x0, scene->y1, scene->x1, scene->y1, fw, e);
+    rnd_cv_seg(cv, scene->x0, scene->y0, scene->x0, scene->y1, fw, e);
+    rnd_cv_seg(cv, scene->x1, scene->y0, scene->x1, scene->y1, fw, e);
+    char note[200];
+    snprintf(note, sizeof note,
+             "%s%sbody axes, nose to the right; lateral deflection \xc3\x97%g; undeformed axis "
+             "dashed", d->name ? d->name : "", d->name ? ": " : "", d->fac);
+    rnd_fig_text(f, scene->x0 + f->fs * 0.5f, scene->y0 + f->fs * 0.5f, note, 0.85f, FONT_REGULAR,
+                 RND_C_TEXT, 0.0f, 0.0f);
+    rnd_panel_record(f, &d->scene);
+}
+
+/* The colour bar of the bending moment, right of the scene. */
+static void deformed_colour_bar(deformed *d)
+{
+    rnd_fig *f = d->f;
+    rnd_canvas *cv = &f->ctx->cv;
+    const rnd_panel *scene = &d->scene;
+    double mref = d->mref;
+    float bx0 = scene->x1 + f->fs * 1.2f, bx1 = bx0 + f->fs * 1.1f;
+    float by0 = scene->y0 + f->fs * 1.5f, by1 = scene->y1 - f->fs * 0.5f;
+    enum { NCB = 32 };
+    for (int i = 0; i < NCB; i++) {
+        float ya = by1 - (by1 - by0) * i / NCB, yb = by1 - (by1 - by0) * (i + 1) / NCB;
+        rnd_rgba ca = coolwarm(-1.0 + 2.0 * i / NCB), cb = coolwarm(-1.0 + 2.0 * (i + 1) / NCB);
+        float q1[6] = {bx0, ya, bx1, ya, bx1, yb};
+        rnd_rgba c1[3] = {ca, ca, cb};
+        rnd_cv_tri3(cv, q1, c1);
+        float q2[6] = {bx0, ya, bx1, yb, bx0, yb};
+        rnd_rgba c2[3] = {ca, cb, cb};
+        rnd_cv_tri3(cv, q2, c2);
+    }
+    rnd_axis cb;
+    rnd_axis_nice(&cb, -mref, mref, 2, 1);
+    char b[64];
+    double vals[3] = {-mref, 0, mref};
+    for (int i = 0; i < 3; i++) {
+        rnd_axis_label(&cb, vals[i], b, sizeof b);
+        float y = by1 - (by1 - by0) * (float)(i * 0.5);
+        rnd_cv_seg(cv, bx1, y, bx1 + f->fs * 0.3f, y, f->lw * 0.7f, RND_C_AXIS);
+        rnd_fig_text(f, bx1 + f->fs * 0.45f, y, b, 0.85f, FONT_REGULAR, RND_C_TEXT, 0.0f, 0.5f);
+    }
+    char ct[96];
+    rnd_axis_title(ct, sizeof ct, "M", d->mu, cb.exp10);
+    /* centred on the bar, but kept inside the figure */
+    float tw = rnd_text_width(f->ctx, ct, (int)lroundf(f->fs * 0.85f), FONT_REGULAR);
+    float cx = 0.5f * (bx0 + bx1);
+    if (cx + 0.5f * tw > f->W - f->fs * 0.3f) cx = f->W - f->fs * 0.3f - 0.5f * tw;
+    rnd_fig_text(f, cx, scene->y0 + f->fs * 0.3f, ct, 0.85f, FONT_REGULAR, RND_C_TEXT, 0.5f, 0.0f);
+}
+
+/* The side plot: each plane's distribution at t, the pitch plane's flight envelope dashed,
+ * the controlling station. */
+static void deformed_side(deformed *d)
+{
+    rnd_fig *f = d->f;
+    const fa_result *r = d->r;
+    rnd_panel *side = &d->side;
+    rnd_panel_grid(f, side);
+    if (r->env_max) rnd_plot_series(f, side, r->env_station, r->env_max, r->n_env, 7, 1, 0.8f);
+    if (r->env_min) rnd_plot_series(f, side, r->env_station, r->env_min, r->n_env, 7, 1, 0.8f);
+    for (int v = 0; v < d->np; v++)
+        if (d->bdv[v]) rnd_plot_series(f, side, r->env_station, d->bdv[v], r->n_env, v ? 3 : 1, 0, 1.2f);
+    if (isfinite(d->xc)) panel_vline(f, side, d->xc, C_CONTROL);
+    rnd_panel_frame(f, side);
+    char l0[64], l1[64];
+    snprintf(l0, sizeof l0, d->np > 1 ? "pitch plane at t = %.2f s" : "at t = %.2f s", d->t);
+    snprintf(l1, sizeof l1, "yaw plane at t = %.2f s", d->t);
+    rnd_legend_item it[3] = {{l0, 1, 0, 0}, {l1, 3, 0, 0}, {"flight envelope", 7, 1, 0}};
+    if (d->np < 2) it[1] = it[2];
+    rnd_plot_legend(f, side, it, d->np + (r->env_max ? 1 : 0), 0);
+}
+
+/* Make plane v the one the scene steps draw. */
+static void deformed_plane(deformed *d, int v)
+{
+    d->yaw = v == 1;
+    d->name = d->np > 1 ? (v ? "yaw plane" : "pitch plane") : NULL;
+    d->scene = d->scenes[v];
+    d->nm = d->nmv[v];
+    memcpy(d->qk, d->qkv[v], sizeof d->qk);
+    d->delta = d->deltav[v];
+    d->bd = d->bdv[v];
+    d->slosh = v ? d->r->slosh_yaw : d->r->slosh;
+}
+
+static int fig_deformed(rnd_fig *f, figctx *c, fa_error *err)
+{
+    const fa_result *r = c->r;
+    if (!(r->length > 0) || !(r->diameter > 0)) {
+        fa_error_set(err, FA_EINVAL, "figure",
+                     "figure 'deformed': the result has no vehicle geometry (length, diameter)");
+        return FA_EINVAL;
+    }
+    deformed dd, *d = &dd;
+    memset(d, 0, sizeof *d);
+    d->f = f;
+    d->r = r;
+    d->n = r->n_out;
+    d->L = r->length;
+    d->D = r->diameter;
+    d->R = 0.5 * d->D;
+    d->nose = r->nose_length > 0 && r->nose_length < d->L ? r->nose_length : 0.0;
+    size_t nm = (r->mode_q && have_shapes(r)) ? r->n_modes : 0;
+    /* the planes drawn: the pitch plane, and the yaw plane when it was flown */
+    d->np = r->n_planes > 1 && r->mode_q_yaw && r->hist[FA_H_DELTA_YAW] && r->hist[FA_H_VZ] ? 2 : 1;
+    d->nmv[0] = nm;
+    d->nmv[1] = r->mode_q_yaw ? nm : 0;
+    d->xc = controlling_station(r);
+    deformed_time(d, c->p);
+    deformed_scales(d, c->p);
+    int rc = deformed_bending(d, c, err);
+    if (rc) return rc;
+    deformed_title(d);
+    deformed_layout(d);
+    rnd_canvas *cv = &f->ctx->cv;
+    rnd_rgba sky = {247, 249, 252, 255};
+    for (int v = 0; v < d->np; v++) {
+        deformed_plane(d, v);
+        rnd_cv_rect(cv, d->scene.x0, d->scene.y0, d->scene.x1, d->scene.y1, sky);
+        deformed_body(d);
+        deformed_engine(d);
+        deformed_slosh(d);
+        deformed_velocities(d);
+        if (isfinite(d->xc)) panel_vline(f, &d->scene, d->xc, C_CONTROL);
+        deformed_frame(d);
+    }
+    /* the colour bar spans the scenes */
+    d->scene = d->scenes[0];
+    d->scene.y1 = d->scenes[d->np - 1].y1;
+    if (d->has_bd) {
+        d->bd = d->bdv[0];
+        deformed_colour_bar(d);
+        deformed_side(d);
+    } else {
+        rnd_fig_text(f, 0.5f * (d->scene.x0 + d->scene.x1), d->scene.y1 + f->fs * 1.0f,
+                     "(no bending-moment distribution in the result)", 0.9f, FONT_REGULAR,
+                     RND_C_TEXT, 0.5f, 0.0f);
+    }
     return FA_OK;
 }
 
+#undef SX
+#undef SY
+
 /* -------------------------------------------------------------------------------------- */
 
-int fig_build(render_ctx *ctx, const fa_result *r, const char *figure, const render_params *p,
-              fa_error *err)
+/* The figures, in the order the documentation lists them: name, builder. */
+#define FIGURES(X)                                                                            \
+    X("wind", fig_wind)                                                                       \
+    X("trajectory", fig_trajectory)                                                           \
+    X("attitude", fig_attitude)                                                               \
+    X("modes", fig_modes)                                                                     \
+    X("slosh", fig_slosh)                                                                     \
+    X("bending", fig_bending)                                                                 \
+    X("bending-envelope", fig_envelope)                                                       \
+    X("deformed", fig_deformed)                                                               \
+    X("margins", fig_margins)                                                                 \
+    X("q-alpha", fig_qalpha)
+
+const char *const render_figure_names[] = {
+#define FIG_NAME(name, build) name,
+    FIGURES(FIG_NAME)
+#undef FIG_NAME
+    NULL};
+
+static const struct {
+    const char *name;
+    int (*build)(rnd_fig *f, figctx *c, fa_error *err);
+} figures[] = {
+#define FIG_ENTRY(name, build) {name, build},
+    FIGURES(FIG_ENTRY)
+#undef FIG_ENTRY
+};
+
+int rnd_fig_index(const char *name, fa_error *err)
+{
+    for (size_t i = 0; name && i < sizeof figures / sizeof figures[0]; i++)
+        if (!strcmp(figures[i].name, name)) return (int)i;
+    char known[256] = "";
+    size_t o = 0;
+    for (size_t i = 0; i < sizeof figures / sizeof figures[0] && o < sizeof known; i++)
+        o += (size_t)snprintf(known + o, sizeof known - o, "%s%s", i ? ", " : "", figures[i].name);
+    fa_error_set(err, FA_EINVAL, "figure", "unknown figure '%s' (known: %s)",
+                 name ? name : "(null)", known);
+    return -1;
+}
+
+int rnd_fig_build(render_ctx *ctx, const fa_result *r, const char *figure, const render_params *p,
+                  fa_error *err)
 {
     figctx c = {r, p, 0, r->n_out - 1, NULL};
     const double *T = r->hist[FA_H_T];
@@ -1084,40 +1265,32 @@ int fig_build(render_ctx *ctx, const fa_result *r, const char *figure, const ren
     if (strcmp(figure, "bending") == 0 && (isfinite(p->t0) || isfinite(p->t1))) {
         double a = isfinite(p->t0) ? p->t0 : tf, b = isfinite(p->t1) ? p->t1 : tl;
         if (a < tf - eps || a > tl + eps) {
-            fa_error_set(err, FA_EINVAL, "t0", "t0 = %g s is outside the flight [%g, %g] s", a, tf, tl);
+            fa_error_set(err, FA_EINVAL, "t0", "t0 = %g s is outside the flight [%g, %g] s", a, tf,
+                         tl);
             return FA_EINVAL;
         }
         if (b < tf - eps || b > tl + eps || b <= a) {
-            fa_error_set(err, FA_EINVAL, "t1", "t1 = %g s must be after t0 = %g s and inside the flight [%g, %g] s", b, a, tf, tl);
+            fa_error_set(err, FA_EINVAL, "t1",
+                         "t1 = %g s must be after t0 = %g s and inside the flight [%g, %g] s", b, a,
+                         tf, tl);
             return FA_EINVAL;
         }
         size_t k0 = 0, k1 = r->n_out - 1;
         while (k0 < r->n_out && T[k0] < a - eps) k0++;
         while (k1 > 0 && T[k1] > b + eps) k1--;
         if (k0 >= r->n_out || k1 <= k0) {
-            fa_error_set(err, FA_EINVAL, "t1", "the window [%g, %g] s holds fewer than 2 samples", a, b);
+            fa_error_set(err, FA_EINVAL, "t1", "the window [%g, %g] s holds fewer than 2 samples",
+                         a, b);
             return FA_EINVAL;
         }
         c.k0 = k0;
         c.k1 = k1;
     }
-    fig f;
-    fig_begin(&f, ctx, p->width, p->height);
-    int rc;
-    if (!strcmp(figure, "wind")) rc = fig_wind(&f, &c, err);
-    else if (!strcmp(figure, "trajectory")) rc = fig_trajectory(&f, &c, err);
-    else if (!strcmp(figure, "attitude")) rc = fig_attitude(&f, &c, err);
-    else if (!strcmp(figure, "modes")) rc = fig_modes(&f, &c, err);
-    else if (!strcmp(figure, "slosh")) rc = fig_slosh(&f, &c, err);
-    else if (!strcmp(figure, "bending")) rc = fig_bending(&f, &c, err);
-    else if (!strcmp(figure, "bending-envelope")) rc = fig_envelope(&f, &c, err);
-    else if (!strcmp(figure, "deformed")) rc = fig_deformed(&f, &c, err);
-    else if (!strcmp(figure, "margins")) rc = fig_margins(&f, &c, err);
-    else if (!strcmp(figure, "q-alpha")) rc = fig_qalpha(&f, &c, err);
-    else {
-        fa_error_set(err, FA_EINVAL, "figure", "unknown figure '%s'", figure);
-        rc = FA_EINVAL;
-    }
+    int i = rnd_fig_index(figure, err);
+    if (i < 0) return FA_EINVAL;
+    rnd_fig f;
+    rnd_fig_begin(&f, ctx, p->width, p->height);
+    int rc = figures[i].build(&f, &c, err);
     free(c.tmp);
     if (rc == FA_OK && ctx->cv.oom) {
         fa_error_set(err, FA_ENOMEM, "render", "out of memory building the figure");

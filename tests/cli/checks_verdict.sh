@@ -47,9 +47,9 @@ expect_rc "bad allowables: exit 2" 2 "$FA" validate bad_allow.json
 grep_out "factor of safety path" "allowables.factor_of_safety: must be > 0"
 grep_out "from >= to path" "allowables.line_load[0].to: must be > from (50), got 40"
 grep_out "range off the vehicle path" "allowables.line_load[1].to: must be on the vehicle"
-grep_out "no compression nor tension" "allowables.line_load[2]: needs \"compression\" or \"tension\""
+grep_out "no compression nor tension" "allowables.line_load[2]: needs a compression or a tension allowable"
 grep_out "negative moment allowable" "allowables.bending_moment[0].value: must be > 0, got -5"
-grep_out "window not increasing" "allowables.window.time"
+grep_out "window not increasing" "allowables.window: must satisfy 0 <= from < to, got [50, 20]"
 grep_out "unknown member named" "allowables.extra"
 spec_with empty_allow.json '.allowables = {}'
 expect_rc "empty allowables: exit 2" 2 "$FA" validate empty_allow.json

@@ -282,7 +282,8 @@ static void test_free_vibration(void **st)
         /* independent model: totals of the uniform beam plus the slosh mass */
         double Mb = M_LIN * L_BEAM, M = Mb + ms;
         double xcg = (Mb * L_BEAM / 2 + ms * xs) / M;
-        double Ip = Mb * L_BEAM * L_BEAM / 12 + Mb * pow(L_BEAM / 2 - xcg, 2) + ms * pow(xs - xcg, 2);
+        double Ip =
+            Mb * L_BEAM * L_BEAM / 12 + Mb * pow(L_BEAM / 2 - xcg, 2) + ms * pow(xs - xcg, 2);
         double ph[2], w[2], Mi[2];
         for (int k = 0; k < 2; k++) {
             ph[k] = analytic_phi(k, xs, NULL) / 2;
