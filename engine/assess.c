@@ -367,8 +367,8 @@ int eng_assess_finish(const eng_model *m, fa_result *r, const size_t *station_no
         if (add_violation(m, v, &cap, &x)) return FA_ENOMEM;
     }
     if (isfinite(v->saturation_time)) {
-        x = violation(FA_CRIT_SATURATION, v->saturation_plane, v->saturation_time, v->saturation_duration, 0.0,
-                      NAN);
+        x = violation(FA_CRIT_SATURATION, v->saturation_plane, v->saturation_time,
+                      v->saturation_duration, 0.0, NAN);
         if (add_violation(m, v, &cap, &x)) return FA_ENOMEM;
     }
     if (v->gimbal_rate_allowable > 0 && v->max_gimbal_rate.value > v->gimbal_rate_allowable) {
@@ -378,8 +378,9 @@ int eng_assess_finish(const eng_model *m, fa_result *r, const size_t *station_no
         if (add_violation(m, v, &cap, &x)) return FA_ENOMEM;
     }
     if (v->q_alpha_allowable > 0 && v->max_q_alpha.value > v->q_alpha_allowable) {
-        x = violation(FA_CRIT_Q_ALPHA, v->max_q_alpha_plane, v->max_q_alpha.time, v->max_q_alpha.value,
-                      v->q_alpha_allowable, v->q_alpha_allowable / v->max_q_alpha.value - 1);
+        x = violation(FA_CRIT_Q_ALPHA, v->max_q_alpha_plane, v->max_q_alpha.time,
+                      v->max_q_alpha.value, v->q_alpha_allowable,
+                      v->q_alpha_allowable / v->max_q_alpha.value - 1);
         if (add_violation(m, v, &cap, &x)) return FA_ENOMEM;
     }
     v->go = v->n_violations == 0;

@@ -471,8 +471,9 @@ static void initial_state(const eng_model *m, const fa_spec *s, double *y)
     size_t dim = m->lay.dim;
     y[FA_Y_H] = s->launch_altitude;
     y[FA_Y_THETA] = FA_PI / 2;
-    if (s->initial_state && (s->initial_state_len == dim || s->initial_state_len == m->lay.pitch_dim))
-        memcpy(y, s->initial_state, s->initial_state_len * sizeof *y);
+    size_t len = s->initial_state_len;
+    if (s->initial_state && (len == dim || len == m->lay.pitch_dim))
+        memcpy(y, s->initial_state, len * sizeof *y);
 }
 
 /* Per-component multipliers of atol: each state weighed by what an error in it does, the

@@ -399,7 +399,8 @@ static void check_allowables(chk *c, const fa_spec *s)
         if (ok && !(l->x1 > l->x0))
             fa_problem(c->fn, c->ud, &c->n, fld("allowables.line[%zu].x1", i).s,
                        "must be > from (%g), got %g", l->x0, l->x1);
-        if (l->compression != 0) num(c, fld("allowables.line[%zu].compression", i).s, POS, l->compression);
+        if (l->compression != 0)
+            num(c, fld("allowables.line[%zu].compression", i).s, POS, l->compression);
         if (l->tension != 0) num(c, fld("allowables.line[%zu].tension", i).s, POS, l->tension);
         if (l->compression == 0 && l->tension == 0)
             fa_problem(c->fn, c->ud, &c->n, fld("allowables.line[%zu]", i).s,

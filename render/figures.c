@@ -366,7 +366,8 @@ static int fig_bending(rnd_fig *f, figctx *c, fa_error *err)
 {
     const fa_result *r = c->r;
     if (r->n_stations == 0 || !r->bending) {
-        fa_error_set(err, FA_EINVAL, "figure", "figure 'bending': the result has no bending-moment stations");
+        fa_error_set(err, FA_EINVAL, "figure",
+                     "figure 'bending': the result has no bending-moment stations");
         return FA_EINVAL;
     }
     /* panels: the pitch plane alone, or the pitch plane, the yaw plane and the resultant */
@@ -385,7 +386,9 @@ static int fig_bending(rnd_fig *f, figctx *c, fa_error *err)
     rnd_unit_pretty(lu, sizeof lu, len_unit(r));
     for (int v = 0; v < np; v++) {
         const char *nm = c->p->normalize ? "Bending moment / peak" : "Bending moment";
-        if (np > 1) snprintf(pd[v].yname, sizeof pd[v].yname, "%s%s", pname[v], c->p->normalize ? " / peak" : "");
+        if (np > 1)
+            snprintf(pd[v].yname, sizeof pd[v].yname, "%s%s", pname[v],
+                     c->p->normalize ? " / peak" : "");
         else snprintf(pd[v].yname, sizeof pd[v].yname, "%s", nm);
         snprintf(pd[v].yunit, sizeof pd[v].yunit, "%s", c->p->normalize ? "" : mu);
         for (size_t i = 0; i < nst; i++) {
@@ -407,7 +410,8 @@ static int fig_bending(rnd_fig *f, figctx *c, fa_error *err)
     int win = isfinite(c->p->t0) || isfinite(c->p->t1);
     double ta = r->hist[FA_H_T][c->k0], tb = r->hist[FA_H_T][c->k1];
     if (c->p->normalize)
-        snprintf(sub, sizeof sub, "Each station normalized to its peak |M| over %s%.1f\xe2\x80\x93%.1f s",
+        snprintf(sub, sizeof sub,
+                 "Each station normalized to its peak |M| over %s%.1f\xe2\x80\x93%.1f s",
                  win ? "the window " : "", ta, tb);
     else
         snprintf(sub, sizeof sub, "Force-summation bending moment%s%s, t = %.1f\xe2\x80\x93%.1f s",
@@ -445,8 +449,10 @@ static int fig_margins(rnd_fig *f, figctx *c, fa_error *err)
 {
     const fa_result *r = c->r;
     size_t n = r->n_env;
-    if (!r->verdict.assessed || !r->env_margins || n < 2 || !r->env_line_comp || !r->env_line_tens) {
-        fa_error_set(err, FA_EINVAL, "figure", "figure 'margins': the result has no margins (the spec gives no allowables)");
+    if (!r->verdict.assessed || !r->env_margins || n < 2 || !r->env_line_comp ||
+        !r->env_line_tens) {
+        fa_error_set(err, FA_EINVAL, "figure",
+                     "figure 'margins': the result has no margins (the spec gives no allowables)");
         return FA_EINVAL;
     }
     double fs = r->verdict.factor_of_safety > 0 ? r->verdict.factor_of_safety : 1.0;
@@ -489,11 +495,13 @@ static int fig_margins(rnd_fig *f, figctx *c, fa_error *err)
     char sub[256], lu[32];
     rnd_unit_pretty(lu, sizeof lu, len_unit(r));
     if (isfinite(xc))
-        snprintf(sub, sizeof sub, "%s: least margin %+.3f at x = %.4g %s (%s, t = %.1f s, %s plane); FS %.3g",
-                 r->verdict.go ? "GO" : "NO-GO", g->margin, xc, lu, fa_criterion_name(g->criterion), g->time,
-                 fa_plane_name(g->plane), fs);
+        snprintf(sub, sizeof sub,
+                 "%s: least margin %+.3f at x = %.4g %s (%s, t = %.1f s, %s plane); FS %.3g",
+                 r->verdict.go ? "GO" : "NO-GO", g->margin, xc, lu, fa_criterion_name(g->criterion),
+                 g->time, fa_plane_name(g->plane), fs);
     else
-        snprintf(sub, sizeof sub, "%s: no structural allowable is loaded; FS %.3g", r->verdict.go ? "GO" : "NO-GO", fs);
+        snprintf(sub, sizeof sub, "%s: no structural allowable is loaded; FS %.3g",
+                 r->verdict.go ? "GO" : "NO-GO", fs);
     size_t sl = strlen(sub);
     if (clipped && sl < sizeof sub)
         snprintf(sub + sl, sizeof sub - sl, "; margins above %.3g drawn at %.3g", cap, cap);
@@ -504,15 +512,18 @@ static int fig_margins(rnd_fig *f, figctx *c, fa_error *err)
         for (int i = 0; i < 2; i++) {
             rnd_panel pp;
             memset(&pp, 0, sizeof pp);
-            pp.x0 = (float)pi[i].x0; pp.x1 = (float)pi[i].x1; pp.y0 = (float)pi[i].y0; pp.y1 = (float)pi[i].y1;
+            pp.x0 = (float)pi[i].x0;
+            pp.x1 = (float)pi[i].x1;
+            pp.y0 = (float)pi[i].y0;
+            pp.y1 = (float)pi[i].y1;
             pp.xa.lo = pi[i].xlo; pp.xa.hi = pi[i].xhi; pp.ya.lo = pi[i].ylo; pp.ya.hi = pi[i].yhi;
             panel_vline(f, &pp, xc, C_CONTROL);
             if (i == 1) {
                 rnd_plot_hline(f, &pp, 0.0, (rnd_rgba){90, 90, 90, 255}, 1);
                 char lab[96];
                 snprintf(lab, sizeof lab, "controlling station x = %.4g %s", xc, lu);
-                rnd_fig_text(f, rnd_panel_px(&pp, xc) + f->fs * 0.4f, pp.y0 + f->fs * 0.4f, lab, 0.85f,
-                         FONT_REGULAR, C_CONTROL, 0.0f, 0.0f);
+                rnd_fig_text(f, rnd_panel_px(&pp, xc) + f->fs * 0.4f, pp.y0 + f->fs * 0.4f, lab,
+                             0.85f, FONT_REGULAR, C_CONTROL, 0.0f, 0.0f);
             }
         }
     }
@@ -546,7 +557,8 @@ static int fig_qalpha(rnd_fig *f, figctx *c, fa_error *err)
     snprintf(pd[1].yname, sizeof pd[1].yname, "Angles");
     snprintf(pd[1].yunit, sizeof pd[1].yunit, "deg");
     add_ser(&pd[1], t, r->hist[FA_H_ALPHA], n, "\xce\xb1 (pitch)", 1, 0);
-    if (r->n_planes > 1 && r->hist[FA_H_BETA]) add_ser(&pd[1], t, r->hist[FA_H_BETA], n, "\xce\xb2 (yaw)", 3, 0);
+    if (r->n_planes > 1 && r->hist[FA_H_BETA])
+        add_ser(&pd[1], t, r->hist[FA_H_BETA], n, "\xce\xb2 (yaw)", 3, 0);
     add_ser(&pd[1], t, r->hist[FA_H_ALPHA_TOTAL], n, "\xce\xb1\xe2\x82\x9c (total)", 2, 1);
     pd[1].legend = 1;
     snprintf(pd[2].yname, sizeof pd[2].yname, "Dynamic pressure");
@@ -554,12 +566,13 @@ static int fig_qalpha(rnd_fig *f, figctx *c, fa_error *err)
     add_ser(&pd[2], t, r->hist[FA_H_Q], n, "q", 4, 0);
     char sub[192], uq[48];
     rnd_unit_pretty(uq, sizeof uq, ulabel(r, FA_H_Q_ALPHA));
-    int o = snprintf(sub, sizeof sub, "max q \xce\xb1\xe2\x82\x9c %.0f %s at t = %.1f s (Mach %.2f)",
-                     r->max_q_alpha.value, uq, r->max_q_alpha.time, r->max_q_alpha.mach);
+    int o =
+        snprintf(sub, sizeof sub, "max q \xce\xb1\xe2\x82\x9c %.0f %s at t = %.1f s (Mach %.2f)",
+                 r->max_q_alpha.value, uq, r->max_q_alpha.time, r->max_q_alpha.mach);
     if (lim > 0 && o > 0 && (size_t)o < sizeof sub)
         snprintf(sub + o, sizeof sub - (size_t)o, "; limit %.0f", lim);
-    draw_stack(f, "q \xc2\xb7 \xce\xb1 (dynamic pressure times the total angle of attack)", sub, pd, 3,
-               "Time", "s", NAN, NAN, 0, top_of(f, 1));
+    draw_stack(f, "q \xc2\xb7 \xce\xb1 (dynamic pressure times the total angle of attack)", sub, pd,
+               3, "Time", "s", NAN, NAN, 0, top_of(f, 1));
     return FA_OK;
 }
 
@@ -567,7 +580,9 @@ static int fig_envelope(rnd_fig *f, figctx *c, fa_error *err)
 {
     const fa_result *r = c->r;
     if (r->n_env < 2 || !r->env_station || !r->env_max || !r->env_min) {
-        fa_error_set(err, FA_EINVAL, "figure", "figure 'bending-envelope': the result has no envelope (outputs.envelope off)");
+        fa_error_set(
+            err, FA_EINVAL, "figure",
+            "figure 'bending-envelope': the result has no envelope (outputs.envelope off)");
         return FA_EINVAL;
     }
     /* the pitch plane; with two planes also the yaw plane's envelope and the resultant's */
@@ -610,7 +625,8 @@ static int fig_envelope(rnd_fig *f, figctx *c, fa_error *err)
     char sub[192], mu2[48], lu[32];
     rnd_unit_pretty(mu2, sizeof mu2, mu);
     rnd_unit_pretty(lu, sizeof lu, len_unit(r));
-    snprintf(sub, sizeof sub, mx >= 1000 ? "Peak |M|%s %.0f %s at x = %.4g %s" : "Peak |M|%s %.4g %s at x = %.4g %s",
+    snprintf(sub, sizeof sub,
+             mx >= 1000 ? "Peak |M|%s %.0f %s at x = %.4g %s" : "Peak |M|%s %.4g %s at x = %.4g %s",
              two ? " (resultant)" : "", mx, mu2, xs, lu);
     draw_stack(f, "Bending-moment envelope along the vehicle", sub, pdv, two ? 3 : 1,
                "Station from the aft end", len_unit(r), NAN, NAN, 0, top_of(f, 1));
@@ -868,7 +884,8 @@ static void deformed_layout(deformed *d)
     float right = f->fs * 7.5f;
     float bottom = (float)f->H - f->fs * 0.4f;
     /* one scene per plane, stacked, sharing the height of the one scene */
-    float scenes_h = d->has_bd ? 0.52f * (bottom - top - f->fs * 3.2f) : bottom - top - f->fs * 3.2f;
+    float scenes_h =
+        d->has_bd ? 0.52f * (bottom - top - f->fs * 3.2f) : bottom - top - f->fs * 3.2f;
     float gap = d->np > 1 ? f->fs * 0.6f : 0.0f;
     float one_h = (scenes_h - gap * (float)(d->np - 1)) / (float)d->np;
     double ppu = 0;
@@ -1130,7 +1147,8 @@ static void deformed_side(deformed *d)
     if (r->env_max) rnd_plot_series(f, side, r->env_station, r->env_max, r->n_env, 7, 1, 0.8f);
     if (r->env_min) rnd_plot_series(f, side, r->env_station, r->env_min, r->n_env, 7, 1, 0.8f);
     for (int v = 0; v < d->np; v++)
-        if (d->bdv[v]) rnd_plot_series(f, side, r->env_station, d->bdv[v], r->n_env, v ? 3 : 1, 0, 1.2f);
+        if (d->bdv[v])
+            rnd_plot_series(f, side, r->env_station, d->bdv[v], r->n_env, v ? 3 : 1, 0, 1.2f);
     if (isfinite(d->xc)) panel_vline(f, side, d->xc, C_CONTROL);
     rnd_panel_frame(f, side);
     char l0[64], l1[64];

@@ -117,7 +117,8 @@ static double mirror_error(const fa_result *y, const fa_result *p, int verbose)
     for (size_t i = 0; i < sizeof pairs / sizeof pairs[0]; i++) {
         double d, ref;
         diff(pairs[i].a, pairs[i].b, n, &d, &ref);
-        if (verbose) printf("  %-30s max diff %.3e of peak %.4g (%.2e)\n", pairs[i].what, d, ref, d / ref);
+        if (verbose)
+            printf("  %-30s max diff %.3e of peak %.4g (%.2e)\n", pairs[i].what, d, ref, d / ref);
         assert_true(ref > 0);
         worst = fmax(worst, d / ref);
     }
@@ -159,7 +160,8 @@ static void test_crosswind_mirrors_headwind(void **state)
        falls as W^2: halving the wind quarters it (measured 4.0; 3 to 5 allows the profile's
        nonlinear part).  A first-order error (a wrong sign, a missing term) would give 1. */
     double ratio = e[0] / e[1];
-    if (!(ratio > 3 && ratio < 5)) fail_msg("difference ratio %.3g (40 vs 20 ft/s), %.3g / %.3g", ratio, e[0], e[1]);
+    if (!(ratio > 3 && ratio < 5))
+        fail_msg("difference ratio %.3g (40 vs 20 ft/s), %.3g / %.3g", ratio, e[0], e[1]);
 }
 
 /* LOADS.md §1: in the linear regime a wind at 45 deg to the plane puts W/sqrt(2) in each
@@ -185,7 +187,8 @@ static void test_wind_at_45_degrees(void **state)
            sqrt(2) of that; what differs is of second order (airspeed change of the pitch
            plane's share, as in the mirror test): 2 % of the peak */
         if (!(worst < 0.02 * peak))
-            fail_msg("station %d: resultant differs from the one-plane moment by %.3g of %.3g", st, worst, peak);
+            fail_msg("station %d: resultant differs from the one-plane moment by %.3g of %.3g", st,
+                     worst, peak);
         /* each plane carries the same share */
         double dp = 0;
         for (size_t k = 0; k < n; k++)
@@ -198,7 +201,8 @@ static void test_wind_at_45_degrees(void **state)
         da = fmax(da, fabs(r2->hist[FA_H_ALPHA_TOTAL][k] - fabs(r1->hist[FA_H_ALPHA][k])));
         pa = fmax(pa, fabs(r1->hist[FA_H_ALPHA][k]));
     }
-    if (!(da < 0.02 * pa)) fail_msg("alpha_total differs from the one-plane alpha by %.3g of %.3g", da, pa);
+    if (!(da < 0.02 * pa))
+        fail_msg("alpha_total differs from the one-plane alpha by %.3g of %.3g", da, pa);
     fa_result_free(&r1);
     fa_result_free(&r2);
 }
@@ -237,7 +241,8 @@ static void test_zero_crosswind_changes_nothing(void **state)
         assert_int_equal(a->stats.rhs_evaluations, b->stats.rhs_evaluations);
         size_t n = a->n_out, c = a->cap_out;
         for (int h = 0; h < FA_H_COUNT; h++)
-            if (!same_bits(a->hist[h], b->hist[h], n)) fail_msg("%s: history %s differs", methods[mi], fa_hist_name(h));
+            if (!same_bits(a->hist[h], b->hist[h], n))
+                fail_msg("%s: history %s differs", methods[mi], fa_hist_name(h));
         assert_true(same_bits(a->mode_q, b->mode_q, a->n_modes * c));
         assert_true(same_bits(a->slosh, b->slosh, a->n_slosh * c));
         assert_true(same_bits(a->bending, b->bending, a->n_stations * c));

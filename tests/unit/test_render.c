@@ -102,7 +102,8 @@ static fa_result *synth(int with_modes)
         r->slosh[NS + k] = 0.1 * cos(0.7 * t);
         r->slosh_station[k] = 60.0;
         r->slosh_station[NS + k] = 30.0;
-        for (int s = 0; s < 3; s++) r->bending[s * NS + k] = (1.0 + s) * 1e5 * sin(2.0 * FA_PI * t / 40.0);
+        for (int s = 0; s < 3; s++)
+            r->bending[s * NS + k] = (1.0 + s) * 1e5 * sin(2.0 * FA_PI * t / 40.0);
         for (int s = 0; s < NENV; s++) {
             double x = 100.0 * s / (NENV - 1);
             r->bend_dist[k * NENV + s] = 3e5 * sin(FA_PI * x / 100.0) * sin(2.0 * FA_PI * t / 40.0);
@@ -213,7 +214,8 @@ static void two_planes(fa_result *r)
         }
         for (int s = 0; s < NENV; s++) {
             double x = 100.0 * s / (NENV - 1);
-            r->bend_dist_yaw[k * NENV + s] = 1.5e5 * sin(FA_PI * x / 100.0) * cos(2.0 * FA_PI * t / 40.0);
+            r->bend_dist_yaw[k * NENV + s] =
+                1.5e5 * sin(FA_PI * x / 100.0) * cos(2.0 * FA_PI * t / 40.0);
         }
         for (size_t i = 0; i < r->n_slosh; i++) r->slosh_yaw[i * NS + k] = 0.1 * cos(t);
         for (size_t i = 0; i < r->n_modes; i++)
@@ -265,7 +267,10 @@ static int load_file(const char *path, unsigned char **buf, size_t *len)
     return *len == (size_t)n;
 }
 
-static const unsigned char *pix(const image *im, int x, int y) { return im->px + ((size_t)y * im->w + x) * 3; }
+static const unsigned char *pix(const image *im, int x, int y)
+{
+    return im->px + ((size_t)y * im->w + x) * 3;
+}
 static int is_bg(const unsigned char *p) { return p[0] > 245 && p[1] > 245 && p[2] > 245; }
 static int near_col(const unsigned char *p, const unsigned char c[3], int tol)
 {
@@ -311,7 +316,8 @@ static int teardown(void **state)
     return 0;
 }
 
-static void render_ok(render_ctx *ctx, const fa_result *r, const char *fig, const render_params *p, image *im)
+static void render_ok(render_ctx *ctx, const fa_result *r, const char *fig, const render_params *p,
+                      image *im)
 {
     unsigned char *png = NULL;
     size_t len = 0;
@@ -342,7 +348,8 @@ static void test_every_figure_sizes(void **state)
             int ink = count_ink(&im, 0, 0, im.w, im.h);
             /* not blank, not solid */
             if (ink < im.w * im.h / 200 || ink > im.w * im.h * 9 / 10)
-                fail_msg("%s %dx%d: %d non-background pixels", render_figure_names[i], im.w, im.h, ink);
+                fail_msg("%s %dx%d: %d non-background pixels", render_figure_names[i], im.w, im.h,
+                         ink);
             /* text in the title area (above the first panel) and the axis-label areas */
             render_panel_info pi[16];
             int np = render_last_layout(g_ctx, pi, 16);
@@ -361,8 +368,14 @@ static void test_every_figure_sizes(void **state)
  * found at the probed points.  dist(px, py) returns the pixel distance to the expected curve. */
 typedef double (*curve_dist)(const render_panel_info *pi, int x, int y);
 
-static double px_of(const render_panel_info *pi, double x) { return pi->x0 + (x - pi->xlo) / (pi->xhi - pi->xlo) * (pi->x1 - pi->x0); }
-static double py_of(const render_panel_info *pi, double y) { return pi->y1 - (y - pi->ylo) / (pi->yhi - pi->ylo) * (pi->y1 - pi->y0); }
+static double px_of(const render_panel_info *pi, double x)
+{
+    return pi->x0 + (x - pi->xlo) / (pi->xhi - pi->xlo) * (pi->x1 - pi->x0);
+}
+static double py_of(const render_panel_info *pi, double y)
+{
+    return pi->y1 - (y - pi->ylo) / (pi->yhi - pi->ylo) * (pi->y1 - pi->y0);
+}
 
 /* wind figure: x = wind, y = altitude; the step: x = 0 below 20000 ft, 100 above, a horizontal
  * jump at 20000 ft */
@@ -408,8 +421,9 @@ static void check_curve_in(const image *im, const render_panel_info *pi, int col
         }
     int swatch = legend && far > 0 && fy1 - fy0 <= 4 && fx1 - fx0 <= 80;
     if (found < 20 || (far > 0 && !swatch))
-        fail_msg("series colour: %d pixels, %d far from the data (worst %.1f px, in x %d..%d, y %d..%d)",
-                 found, far, worst, fx0, fx1, fy0, fy1);
+        fail_msg(
+            "series colour: %d pixels, %d far from the data (worst %.1f px, in x %d..%d, y %d..%d)",
+            found, far, worst, fx0, fx1, fy0, fy1);
     for (int i = 0; i < nprobe; i++) {
         int X = (int)lround(px_of(pi, probe[i][0])), Y = (int)lround(py_of(pi, probe[i][1]));
         int hit = 0;
@@ -417,7 +431,9 @@ static void check_curve_in(const image *im, const render_panel_info *pi, int col
             for (int dx = -2; dx <= 2 && !hit; dx++)
                 if (X + dx >= 0 && X + dx < im->w && Y + dy >= 0 && Y + dy < im->h)
                     hit = near_col(pix(im, X + dx, Y + dy), c, 24);
-        if (!hit) fail_msg("no series colour near data point (%g, %g) = pixel (%d, %d)", probe[i][0], probe[i][1], X, Y);
+        if (!hit)
+            fail_msg("no series colour near data point (%g, %g) = pixel (%d, %d)", probe[i][0],
+                     probe[i][1], X, Y);
     }
 }
 
@@ -506,7 +522,8 @@ static double yaw_dist(const render_panel_info *pi, int x, int y)
 {
     double best = INFINITY;
     for (double t = 0; t <= 100.0; t += 0.02) {
-        double d = hypot(x + 0.5 - px_of(pi, t), y + 0.5 - py_of(pi, 0.5e5 * cos(2.0 * FA_PI * t / 40.0)));
+        double d =
+            hypot(x + 0.5 - px_of(pi, t), y + 0.5 - py_of(pi, 0.5e5 * cos(2.0 * FA_PI * t / 40.0)));
         if (d < best) best = d;
     }
     return best;
@@ -542,7 +559,8 @@ static void test_pixels_assessment(void **state)
             const unsigned char *q = pix(&im, X + dx, y);
             red += q[0] > 170 && q[1] < 80 && q[2] < 80;
         }
-    if (red < (pi[1].y1 - pi[0].y0) / 4) fail_msg("controlling-station marker: %d red pixels at x = 40", red);
+    if (red < (pi[1].y1 - pi[0].y0) / 4)
+        fail_msg("controlling-station marker: %d red pixels at x = 40", red);
     free(im.px);
     /* q alpha: the curve and its limit */
     render_ok(g_ctx, g_res, "q-alpha", &p, &im);
@@ -561,7 +579,8 @@ static void test_pixels_assessment(void **state)
             const unsigned char *q = pix(&im, X + dx, y);
             red += q[0] > 170 && q[1] < 80 && q[2] < 80;
         }
-    if (red < (pi[0].y1 - pi[0].y0) / 5) fail_msg("deformed: %d red pixels at the controlling station", red);
+    if (red < (pi[0].y1 - pi[0].y0) / 5)
+        fail_msg("deformed: %d red pixels at the controlling station", red);
     free(im.px);
 }
 
@@ -661,7 +680,9 @@ static void test_threads_match_single(void **state)
         assert_int_equal(ref.h, jobs[i].im.h);
         size_t nb = (size_t)ref.w * ref.h * 3, diff = 0;
         for (size_t b = 0; b < nb; b++) diff += ref.px[b] != jobs[i].im.px[b];
-        if (diff) fail_msg("%s: %zu bytes differ between the threaded and the single-thread image", figs[i], diff);
+        if (diff)
+            fail_msg("%s: %zu bytes differ between the threaded and the single-thread image",
+                     figs[i], diff);
         free(ref.px);
         free(jobs[i].im.px);
     }
@@ -669,7 +690,8 @@ static void test_threads_match_single(void **state)
 
 /* ---------------------------------------------------------------------------------------- */
 
-static void expect_einval(const fa_result *r, const char *fig, const render_params *p, const char *param)
+static void expect_einval(const fa_result *r, const char *fig, const render_params *p,
+                          const char *param)
 {
     unsigned char *png = (unsigned char *)1;
     size_t len = 7;
@@ -678,7 +700,9 @@ static void expect_einval(const fa_result *r, const char *fig, const render_para
     if (rc != FA_EINVAL) fail_msg("%s: rc %d, FA_EINVAL expected", fig ? fig : "(null)", rc);
     assert_null(png);
     assert_int_equal(len, 0);
-    if (strcmp(e.path, param) != 0) fail_msg("%s: error names '%s' (%s), expected '%s'", fig ? fig : "(null)", e.path, e.message, param);
+    if (strcmp(e.path, param) != 0)
+        fail_msg("%s: error names '%s' (%s), expected '%s'", fig ? fig : "(null)", e.path,
+                 e.message, param);
     assert_true(strlen(e.message) > 5);
 }
 
@@ -825,7 +849,8 @@ static void test_golden(void **state)
         }
         double mean = sum / (3.0 * n);
         if (bad > n * 75 / 10000 || mean > 1.5)
-            fail_msg("%s: %zu pixels differ (budget %zu), mean difference %.3f (budget 1.5)", gc[i].file, bad, n * 75 / 10000, mean);
+            fail_msg("%s: %zu pixels differ (budget %zu), mean difference %.3f (budget 1.5)",
+                     gc[i].file, bad, n * 75 / 10000, mean);
         free(gold.px);
         free(im.px);
     }
