@@ -154,8 +154,7 @@ static double qalpha_at(double t) { return sine_q(t) * fabs(2.0 * sin(2.0 * FA_P
  * its limit. */
 static void assessed(fa_result *r)
 {
-    r->hist[FA_H_ALPHA_TOTAL] = arr(r, NS);
-    r->hist[FA_H_Q_ALPHA] = arr(r, NS);
+    /* the histories exist (synth allocates every one) */
     for (size_t k = 0; k < NS; k++) {
         double t = 0.1 * (double)k;
         r->hist[FA_H_ALPHA_TOTAL][k] = fabs(r->hist[FA_H_ALPHA][k]);
