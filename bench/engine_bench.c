@@ -2,6 +2,8 @@
  * and flexible (issue 3), per integrator, and prints wall time per flight, steps, RHS
  * evaluations, ns per RHS evaluation (measured by itself on a mid-flight state), the
  * eigen-solve time per table time, and a work-precision table against a 1e-11 reference.
+ * Per flight: the median wall time and the least CPU time of the repetitions (the steadier
+ * figure on a loaded machine).
  *   build/bench/engine_bench [--quick]                                                    */
 #include <math.h>
 #include <stdio.h>
@@ -21,6 +23,15 @@ static double now(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+/* CPU time of this process: what a flight costs with other processes on the cores (a
+ * loaded machine stretches the wall clock, much less this). */
+static double cpu_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
 static int cmp(const void *a, const void *b)
 {
     double x = *(const double *)a, y = *(const double *)b;
@@ -28,7 +39,7 @@ static int cmp(const void *a, const void *b)
 }
 
 typedef struct {
-    double qmax, h_end, mb[2], wall;
+    double qmax, h_end, mb[2], wall, cpu;
     fa_ode_stats st;
 } outcome;
 
@@ -36,9 +47,10 @@ static int fly(const fa_spec *s, outcome *o)
 {
     fa_result *r = NULL;
     fa_error err;
-    double t0 = now();
+    double t0 = now(), c0 = cpu_now();
     int rc = fa_flight_run(s, NULL, &r, &err);
     o->wall = now() - t0;
+    o->cpu = cpu_now() - c0;
     if (rc != FA_REACHED_END) {
         fprintf(stderr, "flight failed: %d %s %s\n", rc, err.message, r ? r->reason : "");
         fa_result_free(&r);
@@ -117,8 +129,8 @@ static void bench_case(const char *title, const fa_spec *base, double t_final, i
 {
     const char *methods[2] = {"rk4-richardson", "dopri5"};
     printf("\n== %s (to %.0f s, rtol 1e-6)\n", title, t_final);
-    printf("  %-15s %10s %8s %8s %10s %10s\n", "method", "ms/flight", "steps", "rejected",
-           "rhs evals", "ns/rhs*");
+    printf("  %-15s %10s %10s %8s %8s %10s %10s\n", "method", "ms/flight", "cpu ms min", "steps",
+           "rejected", "rhs evals", "ns/rhs*");
     for (int mi = 0; mi < 2; mi++) {
         fa_spec s = *base;
         s.method = methods[mi];
@@ -126,15 +138,16 @@ static void bench_case(const char *title, const fa_spec *base, double t_final, i
         s.ode.rtol = 1e-6;
         s.compare_rigid = 0;
         int reps = quick ? 3 : 9;
-        double w[16];
+        double w[16], cpu = INFINITY;
         outcome o;
         for (int k = 0; k < reps; k++) {
             if (fly(&s, &o)) return;
             w[k] = o.wall;
+            cpu = fmin(cpu, o.cpu);
         }
         qsort(w, (size_t)reps, sizeof *w, cmp);
-        printf("  %-15s %10.2f %8lu %8lu %10lu %10.0f\n", methods[mi], w[reps / 2] * 1e3,
-               o.st.steps, o.st.rejected_steps, o.st.rhs_evaluations,
+        printf("  %-15s %10.2f %10.2f %8lu %8lu %10lu %10.0f\n", methods[mi], w[reps / 2] * 1e3,
+               cpu * 1e3, o.st.steps, o.st.rejected_steps, o.st.rhs_evaluations,
                w[reps / 2] / (double)o.st.rhs_evaluations * 1e9);
     }
     double nm = NAN, nsame = NAN;
