@@ -31,7 +31,9 @@ typedef struct {
 void render_params_init(render_params *p);
 
 /* The figures' names, NULL-terminated, in documentation order (docs/render.md): the one list
- * (the CLI and the daemon take theirs from here). */
+ * (the CLI and the daemon take theirs from here).  With the yaw plane flown (fa_result.n_planes
+ * 2) bending, bending-envelope and deformed show both planes (and the resultant); deformed
+ * marks the controlling station of an assessed flight; margins needs allowables. */
 extern const char *const render_figure_names[];
 
 /* Process-wide setup: call once from main() before any thread starts (it sets environment
