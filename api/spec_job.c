@@ -24,6 +24,8 @@ void api_job_free(api_job **pp)
         free(b);
     }
     free(j->spec_json);
+    free(j->wind_qc_json);
+    free(j->wind_stats_json);
     free(j);
     *pp = NULL;
 }

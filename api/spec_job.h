@@ -15,6 +15,14 @@ struct api_job {
     blk *blocks;
     char *spec_json;
     char hash[65];
+    /* A wind read by libfawind (wind.sounding, wind.csv): where it came from, its QC and
+     * statistics as JSON object texts (malloc'd, NULL without one), and the profile's ends
+     * and above-top policy for the flight's report (api_job_run, result wind_qc). */
+    char wind_src[16];         /* "wind.sounding", "wind.csv", or "" */
+    char *wind_qc_json;        /* members of result.wind_qc known before the flight */
+    char *wind_stats_json;     /* members of result.summary.wind from wind_profile_stats */
+    double wind_bottom, wind_top; /* spec length units, geometric MSL */
+    int wind_above;            /* wind_above_policy */
 };
 
 /* Hand mem (malloc'd) to the job, which frees it with itself; NULL (mem freed) on no memory. */

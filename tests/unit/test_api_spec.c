@@ -187,7 +187,7 @@ static const bad_case bad_cases[] = {
     {"wind one level", {"wind={\"altitude\":[0],\"headwind\":[1]}"}, {"wind.altitude"},
      "at least 2"},
     {"wind csv unknown column", {"wind={\"csv\":\"altitude_ft,temp\\n0,1\\n10,2\\n\"}"},
-     {"wind.csv"}, "unknown column \"temp\""},
+     {"wind.csv"}, "needs a headwind column"},
     {"wind csv bad cell", {"wind={\"csv\":\"altitude,headwind\\n0,1\\n10,x\\n\"}"}, {"wind.csv"},
      "line 3"},
     {"wind csv needs azimuth", {"wind={\"csv\":\"altitude,speed,direction\\n0,1,0\\n10,2,0\\n\"}"},
@@ -670,13 +670,16 @@ static void test_wind_forms(void **state)
     assert_close(cw->y[2], 0, 1e-12);
     assert_close(api_job_spec(job)->wind.y[2], 30, 1e-12);
     api_job_free(&job);
-    /* from a csv of speed and direction too; a direction equal to the azimuth: exactly 0 */
+    /* from a csv of speed and direction too; a direction equal to the azimuth: 0 (to an ulp
+       of the speed: libfawind keeps the wind as SI u, v, so the components and the ft/s
+       round trip each round once) */
     job = with_wind("US", "{\"csv\":\"altitude_ft,speed_fps,direction_deg\\n0,10,45\\n100,20,45\\n\","
                           "\"flight_azimuth\":45}");
     cw = &api_job_spec(job)->crosswind;
     assert_int_equal(cw->n, 2);
-    assert_true(cw->y[0] == 0 && cw->y[1] == 0);
-    assert_true(api_job_spec(job)->wind.y[1] == 20);
+    assert_close(cw->y[0], 0, 1e-14 * 10);
+    assert_close(cw->y[1], 0, 1e-14 * 20);
+    assert_close(api_job_spec(job)->wind.y[1], 20, 1e-14 * 20);
     api_job_free(&job);
     /* a headwind has no crosswind: the yaw plane is not flown */
     job = with_wind("US", "{\"altitude\":[0,1000],\"headwind\":[10,20]}");
