@@ -3,6 +3,7 @@
  * result written by the daemon and one written by the CLI compare value for value; non-finite
  * values (the last sample of a failed flight) become null in JSON and an empty cell in CSV. */
 #include "internal.h"
+#include "spec_job.h"
 #include "result_vars.h"
 
 #include <math.h>
@@ -299,7 +300,77 @@ static void verdict(api_sb *b, const fa_result *r)
     api_sb_puts(b, "}}");
 }
 
-static void summary(api_sb *b, const fa_result *r)
+/* The first sample above altitude top (n_out when none). */
+static size_t first_above(const fa_result *r, double top)
+{
+    size_t k = 0;
+    while (k < r->n_out && !(r->hist[FA_H_ALTITUDE][k] > top)) k++;
+    return k;
+}
+
+/* {value, time, altitude} of history h's largest magnitude, or null without samples. */
+static void flown_peak(api_sb *b, const fa_result *r, int h)
+{
+    size_t best = r->n_out;
+    for (size_t k = 0; k < r->n_out; k++)
+        if (best == r->n_out || fabs(r->hist[h][k]) > fabs(r->hist[h][best])) best = k;
+    if (best == r->n_out) {
+        api_sb_puts(b, "null");
+        return;
+    }
+    api_sb_puts(b, "{\"value\":");
+    api_sb_num(b, r->hist[h][best]);
+    api_sb_puts(b, ",\"time\":");
+    api_sb_num(b, r->hist[FA_H_T][best]);
+    api_sb_puts(b, ",\"altitude\":");
+    api_sb_num(b, r->hist[FA_H_ALTITUDE][best]);
+    api_sb_putc(b, '}');
+}
+
+/* summary.wind: the profile's own figures (a wind read by libfawind) and the peaks flown. */
+static void summary_wind(api_sb *b, const api_job *job, const fa_result *r)
+{
+    api_sb_puts(b, ",\"wind\":");
+    if (!job || !job->wind_stats_json) {
+        api_sb_puts(b, "null");
+        return;
+    }
+    api_sb_putc(b, '{');
+    api_sb_puts(b, job->wind_stats_json);
+    api_sb_puts(b, ",\"headwind_flown\":");
+    flown_peak(b, r, FA_H_WIND);
+    api_sb_puts(b, ",\"crosswind_flown\":");
+    flown_peak(b, r, FA_H_CROSSWIND);
+    api_sb_putc(b, '}');
+}
+
+/* wind_qc (docs/results.md): the QC of a wind read by libfawind and when the flight left it. */
+static void wind_qc(api_sb *b, const api_job *job, const fa_result *r)
+{
+    if (!job || !job->wind_qc_json) return;
+    api_sb_puts(b, ",\"wind_qc\":{");
+    api_sb_puts(b, job->wind_qc_json);
+    double hmax = -INFINITY;
+    for (size_t k = 0; k < r->n_out; k++) hmax = fmax(hmax, r->hist[FA_H_ALTITUDE][k]);
+    api_sb_puts(b, ",\"max_altitude\":");
+    api_sb_num(b, hmax);
+    api_sb_puts(b, ",\"above_top_length\":");
+    api_sb_num(b, hmax > job->wind_top ? hmax - job->wind_top : 0.0);
+    size_t k = first_above(r, job->wind_top);
+    api_sb_puts(b, ",\"left_table\":");
+    if (k < r->n_out) {
+        api_sb_puts(b, "{\"time\":");
+        api_sb_num(b, r->hist[FA_H_T][k]);
+        api_sb_puts(b, ",\"altitude\":");
+        api_sb_num(b, r->hist[FA_H_ALTITUDE][k]);
+        api_sb_putc(b, '}');
+    } else {
+        api_sb_puts(b, "null");
+    }
+    api_sb_putc(b, '}');
+}
+
+static void summary(api_sb *b, const api_job *job, const fa_result *r)
 {
     key(b, "summary");
     api_sb_putc(b, '{');
@@ -319,6 +390,7 @@ static void summary(api_sb *b, const fa_result *r)
     api_sb_putc(b, ',');
     peak(b, "max_gimbal_total", &r->max_gimbal_total);
     api_sb_printf(b, ",\"planes\":%zu", r->n_planes ? r->n_planes : 1);
+    summary_wind(b, job, r);
     api_sb_puts(b, ",\"stations\":");
     station_peaks(b, r->peaks, r->n_stations);
     api_sb_puts(b, ",\"stations_yaw\":");
@@ -581,7 +653,7 @@ static void geometry(api_sb *b, const fa_result *r)
     api_sb_putc(b, '}');
 }
 
-static void warnings(api_sb *b, const fa_result *r)
+static void warnings(api_sb *b, const api_job *job, const fa_result *r)
 {
     key(b, "warnings");
     api_sb_putc(b, '[');
@@ -591,7 +663,12 @@ static void warnings(api_sb *b, const fa_result *r)
         if (i) api_sb_putc(b, ',');
         char path[sizeof r->warnings[0].path + 64];
         api_sb_puts(b, "{\"path\":");
-        api_sb_str(b, api_spec_path(r->warnings[i].path, path, sizeof path));
+        const char *w = r->warnings[i].path;
+        /* a wind read from a file: its tables are the file's, named by the member given */
+        if (job && job->wind_src[0] && (!strncmp(w, "wind", 4) || !strncmp(w, "crosswind", 9)))
+            api_sb_str(b, job->wind_src);
+        else
+            api_sb_str(b, api_spec_path(w, path, sizeof path));
         api_sb_puts(b, ",\"message\":");
         api_sb_str(b, r->warnings[i].message);
         api_sb_putc(b, '}');
@@ -616,7 +693,7 @@ char *api_result_json_select(const api_job *job, const fa_result *r, const char 
     api_sb_puts(&b, ",\"unit_system\":");
     api_sb_str(&b, api_units_name(r->units));
     api_sb_printf(&b, ",\"stride\":%zu,", stride);
-    summary(&b, r);
+    summary(&b, job, r);
     api_sb_putc(&b, ',');
     units(&b, r, sel);
     api_sb_putc(&b, ',');
@@ -630,7 +707,8 @@ char *api_result_json_select(const api_job *job, const fa_result *r, const char 
     api_sb_putc(&b, ',');
     geometry(&b, r);
     api_sb_putc(&b, ',');
-    warnings(&b, r);
+    warnings(&b, job, r);
+    wind_qc(&b, job, r);
     if (job && api_job_spec_json(job)) {
         api_sb_puts(&b, ",\"spec\":");
         api_sb_puts(&b, api_job_spec_json(job));

@@ -582,11 +582,24 @@ static int integrate(flight *F, fa_result *r, const fa_spec *s, size_t n_samples
 static void flight_warnings(fa_result *r, const eng_model *m, const fa_spec *s)
 {
     if (s->wind.n) {
-        double hmax = 0;
-        for (size_t k = 0; k < r->n_out; k++) hmax = fmax(hmax, r->hist[FA_H_ALTITUDE][k]);
-        if (hmax > s->wind.x[s->wind.n - 1])
-            warn(r, "wind.x", "flight went above the top of the wind table; the top "
-                              "value was held");
+        /* where and when: the first sample above the top, and below the bottom after it */
+        const char *L = s->units == FA_UNITS_SI ? "m" : "ft";
+        double top = s->wind.x[s->wind.n - 1], bottom = s->wind.x[0];
+        for (size_t k = 0; k < r->n_out; k++)
+            if (r->hist[FA_H_ALTITUDE][k] > top) {
+                char msg[224];
+                snprintf(msg, sizeof msg, "flight went above the top of the wind table (%.6g %s) "
+                         "at t = %.4g s (altitude %.6g %s); the top value was held", top, L,
+                         r->hist[FA_H_T][k], r->hist[FA_H_ALTITUDE][k], L);
+                warn(r, "wind.x", msg);
+                break;
+            }
+        if (r->n_out && r->hist[FA_H_ALTITUDE][0] < bottom) {
+            char msg[224];
+            snprintf(msg, sizeof msg, "the wind table starts at %.6g %s, above the pad (%.6g %s): "
+                     "its lowest value was held below it", bottom, L, r->hist[FA_H_ALTITUDE][0], L);
+            warn(r, "wind.x", msg);
+        }
     }
     if (!s->wind.n) warn(r, "wind", "no wind given: calm air");
     for (size_t k = 0; k < r->n_out && m->n_slosh; k++)
