@@ -71,6 +71,9 @@ const char *api_spec_path(const char *field, char *buf, size_t cap);
 /* Result document (docs/results.md).  Returns a malloc'd NUL-terminated string (free()) or
  * NULL on no memory.  job may be NULL (then "spec" is omitted). */
 char *api_result_json(const api_job *job, const fa_result *r);
+/* The result's wind_qc object (docs/results.md) as JSON text (malloc'd, free()), or NULL when
+ * the job's wind was not read from a file (wind.sounding, wind.csv) or on no memory. */
+char *api_result_wind_qc(const api_job *job, const fa_result *r);
 
 /* CSV of the histories: header row "name [unit]", one row per sample.  variables: comma
  * list of history names (NULL or "" = all); stride >= 1.  On an unknown variable returns NULL

@@ -719,6 +719,17 @@ char *api_result_json_select(const api_job *job, const fa_result *r, const char 
     return api_sb_take(&b);
 }
 
+char *api_result_wind_qc(const api_job *job, const fa_result *r)
+{
+    if (!job || !r || !job->wind_qc_json) return NULL;
+    api_sb b;
+    api_sb_init(&b);
+    wind_qc(&b, job, r);
+    char *t = api_sb_take(&b);
+    if (t) memmove(t, t + strlen(",\"wind_qc\":"), strlen(t) - strlen(",\"wind_qc\":") + 1);
+    return t;
+}
+
 char *api_result_json(const api_job *job, const fa_result *r)
 {
     return api_result_json_select(job, r, NULL, 1, NULL);

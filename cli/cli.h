@@ -15,6 +15,9 @@ int cli_plot(int argc, char **argv);
 /* `flexascent wind FILE ...` (cli/wind.c): a sounding's QC report and profile as JSON.
  * Returns the exit code: 0 usable, 1 unusable (too few levels, refused), 2 bad usage/file. */
 int cli_wind(int argc, char **argv);
+/* Prints the QC summary of a result's wind_qc object (JSON text, api_result_wind_qc) to f;
+ * L: the result's length unit.  Returns 0, or -1 when the text is not JSON. */
+int cli_print_wind_qc(FILE *f, const char *qc_json, const char *L);
 
 /* Whole file (or stdin for "-") into a malloc'd, NUL-terminated buffer of *len bytes; NULL
  * with a message on stderr on failure (cli/io.c). */

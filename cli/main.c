@@ -1,6 +1,6 @@
 /* flexascent: the engine from the command line (shared/API.md "Programs").
  *   flexascent example [NAME]
- *   flexascent run SPEC.json|- [-o RESULT.json] [--csv FILE]
+ *   flexascent run SPEC.json|- [-o RESULT.json] [--csv FILE] [--wind FILE --azimuth DEG ...]
  *   flexascent validate SPEC.json|-
  *   flexascent plot RESULT.json --figure NAME -o FILE.png [--width W --height H --time T]
  *   flexascent wind FILE [--format F] [--azimuth DEG] [--units US|SI] ...   (cli/wind.c)
@@ -11,7 +11,10 @@
 #include "engine/flexascent.h"
 #include "render/render.h"
 
+#include <cjson/cJSON.h>
+#include <math.h>
 #include <signal.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -32,6 +35,11 @@ static const char usage_text[] =
     "                                     fly the spec; write the result document to\n"
     "                                     RESULT.json (default: stdout) and the histories\n"
     "                                     as CSV to FILE\n"
+    "      --wind FILE [--format F] --azimuth DEG [--station-elevation X] [--heights msl|agl]\n"
+    "      [--date YYYY-MM-DD --hour HH]\n"
+    "                                     fly the spec through a sounding file (any format\n"
+    "                                     of 'flexascent wind') in place of its wind; X in\n"
+    "                                     the spec's length unit; the QC goes to stderr\n"
     "  validate SPEC.json|-               list every problem in the spec (path: message)\n"
     "  plot RESULT.json --figure NAME -o FILE.png [--width W --height H --time T]\n"
     "                                     render a figure of a result\n"
@@ -58,13 +66,79 @@ static void print_issues(FILE *f, const api_issues *is)
     }
 }
 
-/* Parse a spec file; prints the problems to `report`.  Returns FA_OK, FA_ESPEC, FA_ENOMEM
- * or FA_EINVAL (unreadable file). */
-static int load_spec(const char *path, api_job **job, FILE *report)
+/* The wind member `flexascent run --wind FILE ...` puts in place of the spec's. */
+typedef struct {
+    const char *file, *format, *heights, *date;
+    const char *azimuth, *station_elevation, *hour;
+} wind_args;
+
+/* A number option's value into the member key of o; 0 (reported) when it is not a number. */
+static int add_number(cJSON *o, const char *key, const char *opt, const char *text)
+{
+    char *end;
+    double v = strtod(text, &end);
+    if (end == text || *end || !isfinite(v)) {
+        fprintf(stderr, "flexascent: %s needs a number, got '%s'\n", opt, text);
+        return 0;
+    }
+    return cJSON_AddNumberToObject(o, key, v) != NULL;
+}
+
+/* The spec text with its wind replaced by w's file (malloc'd), or NULL (reported).  A spec
+ * that is not JSON is returned as it is, for the parser to report. */
+static char *with_wind_file(char *text, const wind_args *w)
+{
+    cJSON *root = cJSON_Parse(text);
+    if (!cJSON_IsObject(root)) {
+        cJSON_Delete(root);
+        return text;
+    }
+    size_t len = 0;
+    char *snd = cli_read_all(w->file, &len), *out = NULL;
+    cJSON *o = cJSON_CreateObject();
+    int ok = snd && o;
+    if (ok && strlen(snd) != len) {
+        fprintf(stderr, "flexascent: --wind %s: the file holds a NUL byte (not a text file)\n",
+                w->file);
+        ok = 0;
+    }
+    if (ok) ok = cJSON_AddStringToObject(o, "sounding", snd) != NULL;
+    if (ok && w->format) ok = cJSON_AddStringToObject(o, "format", w->format) != NULL;
+    if (ok && w->heights) ok = cJSON_AddStringToObject(o, "heights", w->heights) != NULL;
+    if (ok && w->azimuth) ok = add_number(o, "flight_azimuth", "--azimuth", w->azimuth);
+    if (ok && w->station_elevation)
+        ok = add_number(o, "station_elevation", "--station-elevation", w->station_elevation);
+    if (ok && (w->date || w->hour)) {
+        cJSON *sel = cJSON_AddObjectToObject(o, "select");
+        ok = sel != NULL;
+        if (ok && w->date) ok = cJSON_AddStringToObject(sel, "date", w->date) != NULL;
+        if (ok && w->hour) ok = add_number(sel, "hour", "--hour", w->hour);
+    }
+    if (ok) {
+        cJSON_DeleteItemFromObjectCaseSensitive(root, "wind");
+        ok = cJSON_AddItemToObject(root, "wind", o);
+        if (ok) o = NULL;
+    }
+    if (ok) out = cJSON_PrintUnformatted(root);
+    cJSON_Delete(o);
+    cJSON_Delete(root);
+    free(snd);
+    free(text);
+    return out;
+}
+
+/* Parse a spec file (its wind replaced by w's file when w->file); prints the problems to
+ * `report`.  Returns FA_OK, FA_ESPEC, FA_ENOMEM or FA_EINVAL (unreadable file). */
+static int load_spec(const char *path, const wind_args *w, api_job **job, FILE *report)
 {
     size_t len = 0;
     char *text = cli_read_all(path, &len);
     if (!text) return FA_EINVAL;
+    if (w && w->file) {
+        text = with_wind_file(text, w);
+        if (!text) return FA_EINVAL;
+        len = strlen(text);
+    }
     api_issues is;
     api_issues_init(&is);
     int rc = api_job_parse(text, len, job, &is);
@@ -98,7 +172,7 @@ static int cmd_validate(int argc, char **argv)
     if (argc != 2) return usage("validate takes one SPEC.json (or - for stdin)");
     api_job *job = NULL;
     /* the problems are validate's report: stdout */
-    int rc = load_spec(argv[1], &job, stdout);
+    int rc = load_spec(argv[1], NULL, &job, stdout);
     api_job_free(&job);
     if (rc == FA_OK) {
         puts("ok");
@@ -138,9 +212,31 @@ static double now(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+/* The wind_args slot of a `run` option taking a value, or 0. */
+static int wind_option(const char *opt, wind_args *w, const char ***slot)
+{
+    static const struct {
+        const char *name;
+        size_t off;
+    } opts[] = {{"--wind", offsetof(wind_args, file)},
+                {"--format", offsetof(wind_args, format)},
+                {"--azimuth", offsetof(wind_args, azimuth)},
+                {"--station-elevation", offsetof(wind_args, station_elevation)},
+                {"--heights", offsetof(wind_args, heights)},
+                {"--date", offsetof(wind_args, date)},
+                {"--hour", offsetof(wind_args, hour)}};
+    for (size_t i = 0; i < sizeof opts / sizeof opts[0]; i++)
+        if (!strcmp(opt, opts[i].name)) {
+            *slot = (const char **)((char *)w + opts[i].off);
+            return 1;
+        }
+    return 0;
+}
+
 static int cmd_run(int argc, char **argv)
 {
-    const char *spec_path = NULL, *out_path = NULL, *csv_path = NULL;
+    const char *spec_path = NULL, *out_path = NULL, *csv_path = NULL, **slot = NULL;
+    wind_args wa = {0};
     for (int i = 1; i < argc; i++) {
         if (strcmp(argv[i], "-o") == 0 || strcmp(argv[i], "--output") == 0) {
             if (++i >= argc) return usage("-o needs a file name");
@@ -148,6 +244,12 @@ static int cmd_run(int argc, char **argv)
         } else if (strcmp(argv[i], "--csv") == 0) {
             if (++i >= argc) return usage("--csv needs a file name");
             csv_path = argv[i];
+        } else if (wind_option(argv[i], &wa, &slot)) {
+            if (++i >= argc) {
+                fprintf(stderr, "flexascent: %s needs a value\n", argv[i - 1]);
+                return usage(NULL);
+            }
+            *slot = argv[i];
         } else if (argv[i][0] == '-' && argv[i][1]) {
             fprintf(stderr, "flexascent: unknown option '%s'\n", argv[i]);
             return usage(NULL);
@@ -158,9 +260,13 @@ static int cmd_run(int argc, char **argv)
         }
     }
     if (!spec_path) return usage("run needs SPEC.json (or - for stdin)");
+    if (!wa.file && (wa.format || wa.azimuth || wa.station_elevation || wa.heights || wa.date ||
+                     wa.hour))
+        return usage("--format, --azimuth, --station-elevation, --heights, --date and --hour "
+                     "go with --wind FILE");
 
     api_job *job = NULL;
-    int rc = load_spec(spec_path, &job, stderr);
+    int rc = load_spec(spec_path, &wa, &job, stderr);
     if (rc != FA_OK) return rc == FA_ESPEC || rc == FA_EINVAL ? EXIT_USAGE : EXIT_FLIGHT;
 
     progress_state ps = {0, 0};
@@ -195,6 +301,9 @@ static int cmd_run(int argc, char **argv)
         code = EXIT_FLIGHT;
     }
     free(doc);
+    char *qc = api_result_wind_qc(job, r);
+    if (qc) cli_print_wind_qc(stderr, qc, r->units == FA_UNITS_SI ? "m" : "ft");
+    free(qc);
     if (csv_path) {
         api_issues is;
         api_issues_init(&is);

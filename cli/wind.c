@@ -5,6 +5,8 @@
 #include "cli/cli.h"
 #include "wind/wind.h"
 
+#include <cjson/cJSON.h>
+
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -440,4 +442,71 @@ int cli_wind(int argc, char **argv)
         return EXIT_USAGE;
     }
     return code;
+}
+
+/* ---- the QC summary of `flexascent run` (a wind read from a file) ---- */
+
+static double jnum(const cJSON *o, const char *k)
+{
+    const cJSON *it = cJSON_GetObjectItemCaseSensitive(o, k);
+    return cJSON_IsNumber(it) ? it->valuedouble : NAN;
+}
+
+static const char *jstr(const cJSON *o, const char *k)
+{
+    const cJSON *it = cJSON_GetObjectItemCaseSensitive(o, k);
+    return cJSON_IsString(it) && it->valuestring ? it->valuestring : "";
+}
+
+#define QC_LINES 10 /* dropped levels and gaps listed before "and N more" */
+
+int cli_print_wind_qc(FILE *f, const char *qc_json, const char *L)
+{
+    cJSON *q = cJSON_Parse(qc_json);
+    if (!q) return -1;
+    const cJSON *dropped = cJSON_GetObjectItemCaseSensitive(q, "dropped");
+    const cJSON *gaps = cJSON_GetObjectItemCaseSensitive(q, "gaps");
+    int nd = cJSON_GetArraySize(dropped), ng = cJSON_GetArraySize(gaps), i = 0;
+    fprintf(f, "wind: %s", jstr(q, "format"));
+    if (*jstr(q, "station")) fprintf(f, " \"%s\"", jstr(q, "station"));
+    if (*jstr(q, "time")) fprintf(f, " %s", jstr(q, "time"));
+    fprintf(f, ": %.0f of %.0f levels used, %d dropped\n", jnum(q, "levels_used"),
+            jnum(q, "levels_read"), nd);
+    const cJSON *it;
+    cJSON_ArrayForEach(it, dropped) {
+        if (i++ == QC_LINES) {
+            fprintf(f, "  ... and %d more dropped\n", nd - QC_LINES);
+            break;
+        }
+        fprintf(f, "  line %.0f: %s\n", jnum(it, "line"), jstr(it, "reason"));
+    }
+    i = 0;
+    cJSON_ArrayForEach(it, gaps) {
+        if (i++ == QC_LINES) {
+            fprintf(f, "  ... and %d more gaps\n", ng - QC_LINES);
+            break;
+        }
+        fprintf(f, "  gap %.6g to %.6g %s (lines %.0f-%.0f), interpolated\n", jnum(it, "bottom"),
+                jnum(it, "top"), L, jnum(it, "line_bottom"), jnum(it, "line_top"));
+    }
+    fprintf(f, "  profile %.6g to %.6g %s MSL", jnum(q, "bottom"), jnum(q, "top"), L);
+    if (isfinite(jnum(q, "station_elevation")))
+        fprintf(f, ", station elevation %.6g %s", jnum(q, "station_elevation"), L);
+    if (isfinite(jnum(q, "flight_azimuth")))
+        fprintf(f, ", flight azimuth %.6g deg", jnum(q, "flight_azimuth"));
+    fputc('\n', f);
+    if (jnum(q, "held_below") > 0)
+        fprintf(f, "  below its bottom: %.6g %s from the pad, the lowest wind held\n",
+                jnum(q, "held_below"), L);
+    const cJSON *left = cJSON_GetObjectItemCaseSensitive(q, "left_table");
+    if (cJSON_IsObject(left))
+        fprintf(f, "  above its top (%s%s%s): the flight left it at t = %.4g s (altitude %.6g %s), "
+                "%.6g %s above the top at its highest\n", jstr(q, "above_top"),
+                *jstr(q, "extended_with") ? " with " : "", jstr(q, "extended_with"),
+                jnum(left, "time"), jnum(left, "altitude"), L, jnum(q, "above_top_length"), L);
+    else
+        fprintf(f, "  the flight stayed below its top (highest %.6g %s)\n", jnum(q, "max_altitude"),
+                L);
+    cJSON_Delete(q);
+    return 0;
 }
