@@ -114,3 +114,39 @@ check_jq "wind agl: shifted by the elevation, below ground dropped" "$work/out" 
   '.altitude == [30.48, 130.48] and .dropped[0].code == "below_ground" and .file_units.heights == "agl"'
 expect_rc "wind --station-elevation in ft" 0 "$FA" wind agl.csv --heights agl --station-elevation 100ft
 check_jq "wind station elevation from ft" "$work/out" '.station_elevation == 30.48'
+
+# run --wind: the example flown through a file without editing the spec (ex.json from run.sh)
+expect_rc "run --wind uwyo needs --azimuth" 2 "$FA" run ex.json --wind "$W/uwyo_oun.html" --date 2011-05-22 --hour 12
+grep_err "run --wind: no silent azimuth" "wind.flight_azimuth: required member missing"
+expect_rc "run --wind uwyo: two soundings, none selected" 2 "$FA" run ex.json --wind "$W/uwyo_oun.html" --azimuth 0
+grep_err "run --wind: the soundings listed, at wind.sounding" "wind.sounding: the file holds 2 soundings"
+expect_rc "run --wind options need --wind" 2 "$FA" run ex.json --azimuth 10
+expect_rc "run --wind --azimuth not a number" 2 "$FA" run ex.json --wind "$W/spc_bna.txt" --azimuth east
+grep_err "run --azimuth names the rule" "--azimuth needs a number, got 'east'"
+expect_rc "run --wind uwyo html at azimuth 0" 0 "$FA" run ex.json --wind "$W/uwyo_oun.html" --azimuth 0 --date 2011-05-22 --hour 12 -o runw.json
+grep_err "run --wind: QC summary on stderr" 'wind: uwyo "72357 OUN Norman" 2011-05-22T12:00Z: 29 of 32 levels used, 3 dropped'
+grep_err "run --wind: dropped levels by line, in the file's units" "line 39: height out of order: 21330 m follows 21336 m (line 38)"
+grep_err "run --wind: held below the profile's bottom" "below its bottom: 1171.33 ft from the pad"
+check_jq "run --wind: wind_qc members" runw.json \
+  '.wind_qc | .format == "uwyo" and .levels_read == 32 and .levels_used == 29 and (.dropped | length == 3 and all(has("line") and has("reason"))) and (.gaps | length == 8) and has("bottom") and has("top") and .station_elevation > 1171 and .above_top == "hold" and .left_table == null'
+# flying north from 170 deg at 12 kt: tailwind (negative headwind), crosswind from the right
+check_jq "run --wind: both components with the signs of WINDS.md §1" runw.json \
+  '.spec.wind.flight_azimuth == 0 and .planes == null and .summary.planes == 2 and .histories.wind[0] < 0 and .histories.crosswind[0] > 0 and ((.histories.crosswind[0] - 12 * 1852 / 3600 / 0.3048 * (170 * 3.141592653589793 / 180 | sin)) | fabs) < 1e-9'
+check_jq "run --wind: the page echoed once" runw.json \
+  '[.spec.wind | .. | strings | select(test("University of Wyoming"))] | length == 1'
+check_jq "run --wind: summary.wind from the profile" runw.json \
+  '.summary.wind | (.peak_speed.value > 0) and (.shear_1km.altitude | type == "number") and (.shear_100m.altitude | type == "number") and has("peak_headwind") and has("peak_crosswind") and .crosswind_flown.time >= 0'
+expect_rc "run --wind esc (999 markers)" 0 "$FA" run ex.json --wind "$W/esc_two.cls" --azimuth 45 --date 2011-05-22 --hour 12 -o runesc.json
+check_jq "run --wind esc: no 999 flown (every wind under 30 m/s)" runesc.json \
+  '[.histories.wind[], .histories.crosswind[]] | all(fabs < 30 / 0.3048)'
+grep_err "run --wind esc: the marker rows named" "line 217: missing value: Ucmp 9999"
+# the ESC profile ends at 10.5 kft: the flight leaves it, and says where and when
+grep_err "run --wind esc: left the profile with time and altitude" "above its top (hold): the flight left it at t = "
+check_jq "run --wind esc: the warning names wind.sounding with the top and the time" runesc.json \
+  '[.warnings[] | select(.path == "wind.sounding" and (.message | test("above the top of the wind table \\(10475.7 ft\\) at t = [0-9.]+ s")))] | length == 1'
+check_jq "run --wind esc: wind_qc.left_table" runesc.json '.wind_qc.left_table.time > 0 and .wind_qc.left_table.altitude > .wind_qc.top'
+expect_rc "run --wind igra by date and hour" 0 "$FA" run ex.json --wind "$W/igra_usm00072357.txt" --azimuth 90 --date 2011-05-22 --hour 0 -o runigra.json
+check_jq "run --wind igra: the 00Z sounding" runigra.json '.wind_qc.format == "igra" and .wind_qc.levels_used == 13 and (.wind_qc.time | startswith("2011-05-22T00"))'
+jq '.wind = {"csv": "altitude_m,speed_mps,direction_deg\n0,5,270\n3000,20,270\n", "flight_azimuth": 90, "above_top": "refuse"}' ex.json >refuse.json
+expect_rc "run: above_top refuse refuses a profile ending below the flight" 2 "$FA" run refuse.json -o /dev/null
+grep_err "run: refuse says where and when" "wind.csv: the profile ends at 9842.52 ft, below the flight, which passed it at t = "
