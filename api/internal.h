@@ -74,8 +74,10 @@ cJSON *api_json_parse(const char *text, size_t len, api_issues *issues);
 /* Unit system names ("US", "SI"). */
 const char *api_units_name(fa_units u);
 
-/* Wind CSV text (docs/spec.md) -> columns converted to the spec's units, direction in
- * degrees.  *head is set when the csv has a headwind column, else *speed and *dir.  Arrays are
+/* The strict wind csv reader the spec used before libfawind: no longer on the spec's path
+ * (wind.csv is read by libfawind, api/spec_wind.c); kept as the independent reference the
+ * csv tests compare the library against (tests/unit/test_wind_read.c, test_api_spec.c).
+ * Wind CSV text -> columns converted to the spec's units, direction in degrees.  *head is set when the csv has a headwind column, else *speed and *dir.  Arrays are
  * malloc'd (free(); NULL when absent).  Problems are added at `path` (e.g. "wind.csv") with the
  * line number in the message.  Returns FA_OK, FA_ESPEC or FA_ENOMEM. */
 int api_wind_csv(const char *text, fa_units units, const char *path, api_issues *issues,

@@ -17,7 +17,7 @@
  *   spec_aero.c        vehicle.aerodynamics
  *   spec_control.c     control (gains, filter, actuator, sensors)
  *   spec_trajectory.c  trajectory (pitch program)
- *   spec_wind.c        wind (tables or csv)
+ *   spec_wind.c        wind (tables, or a sounding / csv read by libfawind)
  *   spec_run.c         integration, outputs, model (how the flight is run and reported)
  *   spec_allowables.c  allowables (factor of safety, line loads, moments, limits, window)
  */
