@@ -165,6 +165,9 @@ static void read_summary(R *x, const cJSON *s, fa_result *r)
     peak(s, "max_gimbal_total", &r->max_gimbal_total);
     double planes = get_num(s, "planes");
     r->n_planes = planes == 2 ? 2 : 1;
+    const cJSON *wt = cJSON_GetObjectItemCaseSensitive(s, "wind_table");
+    r->wind_bottom = get_num(wt, "bottom"); /* NaN when null or absent */
+    r->wind_top = get_num(wt, "top");
     read_verdict(x, cJSON_GetObjectItemCaseSensitive(s, "verdict"), r);
     const cJSON *mq = cJSON_GetObjectItemCaseSensitive(s, "max_mode_q");
     const cJSON *ms = cJSON_GetObjectItemCaseSensitive(s, "max_slosh");

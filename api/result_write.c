@@ -390,6 +390,16 @@ static void summary(api_sb *b, const api_job *job, const fa_result *r)
     api_sb_putc(b, ',');
     peak(b, "max_gimbal_total", &r->max_gimbal_total);
     api_sb_printf(b, ",\"planes\":%zu", r->n_planes ? r->n_planes : 1);
+    api_sb_puts(b, ",\"wind_table\":");
+    if (isfinite(r->wind_bottom) && isfinite(r->wind_top)) {
+        api_sb_puts(b, "{\"bottom\":");
+        api_sb_num(b, r->wind_bottom);
+        api_sb_puts(b, ",\"top\":");
+        api_sb_num(b, r->wind_top);
+        api_sb_putc(b, '}');
+    } else {
+        api_sb_puts(b, "null");
+    }
     summary_wind(b, job, r);
     api_sb_puts(b, ",\"stations\":");
     station_peaks(b, r->peaks, r->n_stations);

@@ -756,6 +756,9 @@ typedef struct {
                                freed, valid after the result is freed */
     fa_ode_stats stats;
     double wall_seconds;    /* filled by the caller (the engine has no clock) */
+    double wind_bottom, wind_top; /* the wind table's lowest and highest altitude (L); NaN
+                                     without a wind table: the figures mark the held
+                                     stretches below and above them */
 
     /* warnings: the fa_spec member concerned (as fa_error.path: "wind.x", "tanks") and the
        message; the result document names the JSON path (api_spec_path) */

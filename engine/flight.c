@@ -581,6 +581,8 @@ static int integrate(flight *F, fa_result *r, const fa_spec *s, size_t n_samples
 /* Warnings about the flown flight: above the wind table, calm air, slosh in a coast. */
 static void flight_warnings(fa_result *r, const eng_model *m, const fa_spec *s)
 {
+    r->wind_bottom = s->wind.n ? s->wind.x[0] : NAN;
+    r->wind_top = s->wind.n ? s->wind.x[s->wind.n - 1] : NAN;
     if (s->wind.n) {
         /* where and when: the first sample above the top, and below the bottom after it */
         const char *L = s->units == FA_UNITS_SI ? "m" : "ft";

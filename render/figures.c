@@ -115,8 +115,10 @@ static void draw_stack(rnd_fig *f, const char *title, const char *sub, pdef *pd,
             int n = 0;
             if (pd[i].fn && pd[i].fill_legend)
                 it[n++] = (rnd_legend_item){pd[i].fill_label, pd[i].fcolor, 0, 1};
-            for (int j = 0; j < pd[i].ns; j++)
-                it[n++] = (rnd_legend_item){pd[i].s[j].label, pd[i].s[j].color, pd[i].s[j].dash, 0};
+            for (int j = 0; j < pd[i].ns; j++) /* a series without a label: not in the legend */
+                if (pd[i].s[j].label[0])
+                    it[n++] = (rnd_legend_item){pd[i].s[j].label, pd[i].s[j].color,
+                                                pd[i].s[j].dash, 0};
             rnd_plot_legend(f, &ps[i], it, n, 0);
         }
     }
@@ -151,28 +153,58 @@ static int need_hist(const fa_result *r, int id, fa_error *err)
     return FA_OK;
 }
 
+/* The wind as flown against altitude: headwind, and crosswind when the yaw plane was flown,
+ * each dashed where the flight was below the table's bottom or above its top (the end value
+ * held there). */
 static int fig_wind(rnd_fig *f, figctx *c, fa_error *err)
 {
     const fa_result *r = c->r;
     if (need_hist(r, FA_H_WIND, err) || need_hist(r, FA_H_ALTITUDE, err)) return FA_EINVAL;
+    const double *h = r->hist[FA_H_ALTITUDE];
+    size_t n = r->n_out;
+    /* [kb, ka): inside the table (ascent: below the bottom first, above the top last) */
+    size_t kb = 0, ka = n;
+    /* a table has top > bottom (2 levels at least, increasing); NaN or a zeroed result: none */
+    if (r->wind_top > r->wind_bottom) {
+        while (kb < n && h[kb] < r->wind_bottom) kb++;
+        while (ka > kb && h[ka - 1] > r->wind_top) ka--;
+    }
+    int yaw = r->n_planes == 2 && r->hist[FA_H_CROSSWIND];
     pdef pd;
     memset(&pd, 0, sizeof pd);
     snprintf(pd.yname, sizeof pd.yname, "Altitude");
     snprintf(pd.yunit, sizeof pd.yunit, "%s", ulabel(r, FA_H_ALTITUDE));
-    add_ser(&pd, r->hist[FA_H_WIND], r->hist[FA_H_ALTITUDE], r->n_out, "wind", 0, 0);
-    char sub[160];
-    double wmax = -INFINITY, hmax = 0;
-    for (size_t k = 0; k < r->n_out; k++)
-        if (r->hist[FA_H_WIND][k] > wmax) {
+    for (int comp = 0; comp < 1 + yaw; comp++) {
+        const double *w = r->hist[comp ? FA_H_CROSSWIND : FA_H_WIND];
+        const char *name = comp ? "crosswind" : "headwind";
+        char lab[64];
+        if (ka > kb) add_ser(&pd, w + kb, h + kb, ka - kb, name, comp, 0);
+        /* the held stretches share a sample with the measured part, so the line is unbroken */
+        snprintf(lab, sizeof lab, "%s held (outside the table)", name);
+        if (kb > 0) add_ser(&pd, w, h, kb < n ? kb + 1 : kb, lab, comp, 1);
+        if (ka < n) {
+            if (kb > 0) lab[0] = 0; /* one legend entry for both held stretches */
+            size_t k0 = ka > 0 ? ka - 1 : 0;
+            add_ser(&pd, w + k0, h + k0, n - k0, lab, comp, 1);
+        }
+    }
+    char sub[200];
+    double wmax = 0, hmax = 0; /* the largest headwind or tailwind, signed */
+    for (size_t k = 0; k < n; k++)
+        if (fabs(r->hist[FA_H_WIND][k]) > fabs(wmax)) {
             wmax = r->hist[FA_H_WIND][k];
-            hmax = r->hist[FA_H_ALTITUDE][k];
+            hmax = h[k];
         }
     char u1[48], u2[48];
     rnd_unit_pretty(u1, sizeof u1, ulabel(r, FA_H_WIND));
     rnd_unit_pretty(u2, sizeof u2, ulabel(r, FA_H_ALTITUDE));
-    snprintf(sub, sizeof sub, "Headwind as flown; peak %.0f %s at %.0f %s", wmax, u1, hmax, u2);
-    draw_stack(f, "Wind speed vs altitude", sub, &pd, 1, "Wind speed (headwind)",
-               ulabel(r, FA_H_WIND), NAN, NAN, 1, top_of(f, 1));
+    int m = snprintf(sub, sizeof sub, "%s as flown; largest headwind %.1f %s at %.0f %s",
+                     yaw ? "Headwind and crosswind" : "Headwind", wmax, u1, hmax, u2);
+    if (ka < n && m > 0 && (size_t)m < sizeof sub)
+        snprintf(sub + m, sizeof sub - (size_t)m, "; held above %.0f %s", r->wind_top, u2);
+    draw_stack(f, "Wind vs altitude", sub, &pd, 1,
+               yaw ? "Headwind, crosswind (from the right)" : "Headwind", ulabel(r, FA_H_WIND),
+               NAN, NAN, 1, top_of(f, 1));
     return FA_OK;
 }
 
