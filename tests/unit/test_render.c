@@ -461,6 +461,51 @@ static void test_pixels_step_wind(void **state)
     }
 }
 
+/* Rows of [alt0, alt1] (ft) with the series colour within 1 px of headwind w: the fraction. */
+static double coloured_rows(const image *im, const render_panel_info *pi, double w, double alt0,
+                            double alt1)
+{
+    unsigned char c[3];
+    render_series_color(0, c);
+    int X = (int)lround(px_of(pi, w)), ya = (int)lround(py_of(pi, alt1)),
+        yb = (int)lround(py_of(pi, alt0)), rows = 0, hit = 0;
+    for (int y = ya; y <= yb; y++, rows++)
+        for (int dx = -1; dx <= 1; dx++)
+            if (near_col(pix(im, X + dx, y), c, 24)) {
+                hit++;
+                break;
+            }
+    return rows ? (double)hit / rows : 0;
+}
+
+/* A wind table ending at 30 kft under a flight to 40 kft: the held stretch is dashed (gaps
+ * in the line), the measured one solid, and the curve still on the data. */
+static void test_pixels_wind_held(void **state)
+{
+    (void)state;
+    double b = g_res->wind_bottom, t = g_res->wind_top;
+    g_res->wind_bottom = 0;
+    g_res->wind_top = 30000;
+    render_params p;
+    render_params_init(&p);
+    image im;
+    render_ok(g_ctx, g_res, "wind", &p, &im);
+    g_res->wind_bottom = b;
+    g_res->wind_top = t;
+    render_panel_info pi[4];
+    assert_int_equal(render_last_layout(g_ctx, pi, 4), 1);
+    /* (the legend has two swatches now: the curve is checked along its two vertical runs) */
+    double low = coloured_rows(&im, &pi[0], 0, 1000, 19000);
+    double solid = coloured_rows(&im, &pi[0], 100, 21000, 29000);
+    double dashed = coloured_rows(&im, &pi[0], 100, 31000, 39000);
+    /* solid: every row; dashed: the renderer's dash pattern leaves gaps (a third or more of
+       the rows at any dash length it uses; 0.85 leaves room for antialiasing at dash ends) */
+    if (!(low > 0.97 && solid > 0.97 && dashed < 0.85 && dashed > 0.2))
+        fail_msg("solid %.2f and %.2f of rows coloured (want > 0.97), held %.2f (want 0.2 .. "
+                 "0.85)", low, solid, dashed);
+    free(im.px);
+}
+
 /* trajectory bottom panel: q(t) = 500 + 400 sin(2 pi t / 40) */
 static double sine_dist(const render_panel_info *pi, int x, int y)
 {
@@ -910,6 +955,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_global_init),
         cmocka_unit_test(test_every_figure_sizes),
         cmocka_unit_test(test_pixels_step_wind),
+        cmocka_unit_test(test_pixels_wind_held),
         cmocka_unit_test(test_pixels_sine_q),
         cmocka_unit_test(test_pixels_assessment),
         cmocka_unit_test(test_pixels_two_planes),
