@@ -303,6 +303,15 @@ static int cmd_run(int argc, char **argv)
     free(doc);
     char *qc = api_result_wind_qc(job, r);
     if (qc) cli_print_wind_qc(stderr, qc, r->units == FA_UNITS_SI ? "m" : "ft");
+    /* the engine's warnings (a file's wind: its QC summary above already says them) */
+    for (size_t i = 0; i < r->n_warnings && i < sizeof r->warnings / sizeof r->warnings[0]; i++) {
+        if (qc && (!strncmp(r->warnings[i].path, "wind", 4) ||
+                   !strncmp(r->warnings[i].path, "crosswind", 9)))
+            continue;
+        char path[sizeof r->warnings[0].path + 64];
+        fprintf(stderr, "warning: %s: %s\n", api_spec_path(r->warnings[i].path, path, sizeof path),
+                r->warnings[i].message);
+    }
     free(qc);
     if (csv_path) {
         api_issues is;

@@ -150,3 +150,7 @@ check_jq "run --wind igra: the 00Z sounding" runigra.json '.wind_qc.format == "i
 jq '.wind = {"csv": "altitude_m,speed_mps,direction_deg\n0,5,270\n3000,20,270\n", "flight_azimuth": 90, "above_top": "refuse"}' ex.json >refuse.json
 expect_rc "run: above_top refuse refuses a profile ending below the flight" 2 "$FA" run refuse.json -o /dev/null
 grep_err "run: refuse says where and when" "wind.csv: the profile ends at 9842.52 ft, below the flight, which passed it at t = "
+# a table ending below the flight: run says so on stderr, with the top, the time and the altitude
+jq '.wind = {"altitude": [0, 10000], "headwind": [10, 50]}' ex.json >topwind.json
+expect_rc "run: a wind table ending below the flight" 0 "$FA" run topwind.json -o /dev/null
+grep_err "run prints the leaving-the-table warning with where and when" "warning: wind.altitude: flight went above the top of the wind table (10000 ft) at t = "
