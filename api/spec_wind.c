@@ -300,6 +300,33 @@ static int parse_file(aps_ctx *p, const cJSON *w, cJSON *ew, fa_spec *s, const c
     return done;
 }
 
+/* summary.wind of a table wind: its profile rebuilt in the flight's frame (a wind from
+ * direction - azimuth: u = -crosswind, v = -headwind, WINDS.md §1), so the statistics at
+ * azimuth 0 are those of the flown components.  Skipped (summary.wind null) when the tables
+ * are not a valid profile: the engine's validation reports why. */
+static void table_stats(aps_ctx *p, const double *alt, const double *head, const double *cross,
+                        size_t n)
+{
+    wind_profile *w = NULL;
+    if (wind_profile_new(n, &w, NULL) != WIND_OK) {
+        if (n <= WIND_MAX_LEVELS) p->oom = 1;
+        return;
+    }
+    double f = 1.0 / per_m(p->units); /* m per spec length unit */
+    for (size_t i = 0; i < n; i++) {
+        w->alt[i] = alt[i] * f;
+        w->u[i] = cross ? -cross[i] * f : 0.0;
+        w->v[i] = -head[i] * f;
+    }
+    w->in_plane_only = cross == NULL;
+    wind_profile_update_polar(w);
+    if (wind_profile_check(w, NULL) == WIND_OK) {
+        free(p->job->wind_stats_json);
+        p->job->wind_stats_json = stats_members(w, 0, p->units);
+    }
+    wind_profile_free(&w);
+}
+
 void aps_parse_wind(aps_ctx *p, const cJSON *root, cJSON *echo, fa_spec *s)
 {
     static const char *const keys[] = {"altitude", "headwind", "speed", "direction",
@@ -391,6 +418,7 @@ void aps_parse_wind(aps_ctx *p, const cJSON *root, cJSON *echo, fa_spec *s)
         n = na;
     }
     if (alt && head) {
+        if (!f_csv && !f_snd) table_stats(p, alt, head, cross, n);
         s->wind.n = n;
         s->wind.x = alt;
         s->wind.y = head;

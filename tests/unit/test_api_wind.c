@@ -278,6 +278,33 @@ static void test_profile_below_flight(void **state)
     api_job_free(&job);
 }
 
+/* summary.wind of a table wind: a linear headwind 10 -> 50 ft/s over 0 -> 10000 ft changes
+ * by 40 ft/s per 10000 ft, so over a 1 km (1/0.3048 kft) layer by 4/0.3048 ft/s, anywhere. */
+static void test_table_stats(void **state)
+{
+    (void)state;
+    api_job *job = parse_ok(spec_with("US", cJSON_Parse("{\"altitude\": [0, 10000], "
+                                                       "\"headwind\": [10, 50]}")));
+    fa_result *r = NULL;
+    assert_true(api_job_run(job, NULL, &r, NULL) >= 0);
+    char *doc = api_result_json(job, r);
+    cJSON *d = cJSON_Parse(doc);
+    const cJSON *sw = cJSON_GetObjectItem(cJSON_GetObjectItem(d, "summary"), "wind");
+    /* 1e-9: the ft <-> m round trip of the table */
+    assert_close(cJSON_GetObjectItem(cJSON_GetObjectItem(sw, "shear_1km"), "value")->valuedouble,
+                 4 / 0.3048, 1e-9);
+    assert_close(cJSON_GetObjectItem(cJSON_GetObjectItem(sw, "peak_headwind"), "altitude")
+                     ->valuedouble, 10000, 1e-9);
+    assert_close(cJSON_GetObjectItem(cJSON_GetObjectItem(sw, "peak_crosswind"), "value")
+                     ->valuedouble, 0, 0);
+    /* no file: no wind_qc */
+    assert_null(cJSON_GetObjectItem(d, "wind_qc"));
+    cJSON_Delete(d);
+    free(doc);
+    fa_result_free(&r);
+    api_job_free(&job);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -286,6 +313,7 @@ int main(void)
         cmocka_unit_test(test_igra_select),
         cmocka_unit_test(test_bad_members),
         cmocka_unit_test(test_profile_below_flight),
+        cmocka_unit_test(test_table_stats),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
