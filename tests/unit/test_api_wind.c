@@ -16,6 +16,7 @@
 #include <string.h>
 
 #include "api/internal.h"
+#include "api/spec_job.h"
 #include "tests/unit/testutil.h"
 
 #define FIX "tests/fixtures/wind/"
@@ -265,6 +266,17 @@ static void test_profile_below_flight(void **state)
     cJSON_Delete(d);
     free(doc);
     fa_result_free(&r);
+    api_job_free(&job);
+
+    /* extend: the NASA design profile (docs/wind.md, its defaults: to 30 km) above the
+       measured top, so the tables reach 30 km and the measured levels are kept */
+    job = parse_ok(spec_with("US", cJSON_Parse(CSV3K ", \"above_top\": \"extend\"}")));
+    const fa_spec *sx = api_job_spec(job);
+    assert_close(sx->wind.x[0], 0, 0);
+    assert_close(sx->wind.x[1], 3000 / 0.3048, 1e-9);
+    assert_close(sx->wind.x[sx->wind.n - 1], 30000 / 0.3048, 1e-6);
+    assert_true(sx->wind.n > 100);
+    assert_non_null(strstr(job->wind_qc_json, "\"extended_with\":\"nasa\""));
     api_job_free(&job);
 
     /* refuse: the run is refused, at the member, with where and when */
