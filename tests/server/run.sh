@@ -24,6 +24,10 @@ cleanup() {
   local p
   for p in "${PIDS[@]}"; do kill -9 "$p" 2>/dev/null; done
   for p in "${PIDS[@]}"; do wait "$p" 2>/dev/null; done
+  # FA_TEST_KEEP=DIR keeps the daemons' logs and the case files of a failed run there
+  if [ "$FAIL" -gt 0 ] && [ -n "${FA_TEST_KEEP:-}" ]; then
+    mkdir -p "$FA_TEST_KEEP" && cp -r "$T"/*.log "$T/cases" "$FA_TEST_KEEP"/ 2>/dev/null
+  fi
   rm -rf "$T"
 }
 trap cleanup EXIT
@@ -127,9 +131,9 @@ jq -c '{inputs: (.units = "XX" | .vehicle.length = -1 | .integration.rtol = -1 |
 check "cli reference runs" test -s "$T/cli-example.json" -a -s "$T/cli-short.json" -a -s "$T/cli-medium.json"
 
 # ---------------------------------------------------------------------------------------------
-# Daemon A: the main one (2 workers)
+# Daemon A: the main one (2 workers; FA_TEST_WORKERS overrides, tests/server/stress.sh uses 1)
 # ---------------------------------------------------------------------------------------------
-start_daemon A "$T/a" --workers 2 || { fail "start A"; summary; exit 1; }
+start_daemon A "$T/a" --workers "${FA_TEST_WORKERS:-2}" || { fail "start A"; summary; exit 1; }
 A=$URL_A
 
 echo "== example, async"
@@ -185,7 +189,7 @@ run_case() {
   while IFS= read -r line || [ -n "$line" ]; do
     case "$line" in ''|'#'*) continue ;; esac
     key=${line%%:*}; val=${line#*:}; val=${val# }
-    val=${val//\{ok\}/$OK}; val=${val//\{rigid\}/${RIGID:-}}; val=${val//\{missing\}/$MISSING}; val=${val//\{token\}/${TOKEN:-}}
+    val=${val//\{ok\}/$OK}; val=${val//\{rigid\}/${RIGID:-}}; val=${val//\{missing\}/$MISSING}; val=${val//\{token\}/${TOKEN:-}}; val=${val//\{workers\}/${FA_TEST_WORKERS:-2}}
     case "$key" in
       method) method=$val ;;
       path) path=$val ;;
@@ -197,11 +201,16 @@ run_case() {
       *) fail "case $name" "unknown key '$key'"; return ;;
     esac
   done < "$file"
-  local out="$T/case.out" hdr="$T/case.hdr"
+  # each case its own fresh files: a request that gets no answer leaves an empty body, never
+  # the previous case's
+  local stem="$T/cases/${name//\//_}"
+  mkdir -p "$T/cases"
+  local out="$stem.out" hdr="$stem.hdr"
+  rm -f "$out" "$hdr"; : > "$out"; : > "$hdr"
   local -a data=()
   if [ -n "$body" ]; then
     if [ "${body:0:1}" = @ ]; then data=(--data-binary @"$T/bodies/${body:1}")
-    else printf '%s' "$body" > "$T/case.body"; data=(--data-binary @"$T/case.body"); fi
+    else printf '%s' "$body" > "$stem.body"; data=(--data-binary @"$stem.body"); fi
     data+=(-H 'Content-Type: application/json')
   fi
   local code

@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# The server suite repeated under load (issue 9, item 4): every repetition runs
+# tests/server/run.sh with daemon A at --workers 1 while busy loops keep every CPU busy.
+#   tests/server/stress.sh [REPS (50)] [HOGS (2 per CPU)]
+# Not part of `make test` (it takes REPS times the suite's time, several times longer under
+# load).  A failed repetition keeps its logs in build/stress/rep-N/; the last line is
+# "N passed, N failed" counting repetitions.
+set -u
+here=$(cd "$(dirname "$0")" && pwd)
+. "$here/../lib.sh"
+reps=${1:-50}
+hogs=${2:-$(( $(nproc) * 2 ))}
+out="$FA_ROOT/$BUILD/stress"
+rm -rf "$out"; mkdir -p "$out/snap/tests/server" "$out/bin"
+# run a snapshot of the suite and the binaries: editing or rebuilding meanwhile changes nothing
+cp "$FA_ROOT/tests/lib.sh" "$out/snap/tests/"
+cp -r "$here"/run.sh "$here"/cases "$here"/check-docker.sh "$out/snap/tests/server/"
+cp "$FA_BIN/flexascent" "$FA_BIN/flexascentd" "$out/bin/" || exit 1
+for d in deps docker scripts "$BUILD"; do mkdir -p "$(dirname "$out/snap/$d")"; ln -sfn "$FA_ROOT/$d" "$out/snap/$d"; done
+HOG_PIDS=()
+stop_hogs() { local p; for p in "${HOG_PIDS[@]}"; do kill "$p" 2>/dev/null; done; for p in "${HOG_PIDS[@]}"; do wait "$p" 2>/dev/null; done; }
+trap stop_hogs EXIT
+trap 'exit 130' INT TERM
+for i in $(seq 1 "$hogs"); do
+  ( while :; do :; done ) &
+  HOG_PIDS+=($!)
+done
+echo "stress: $reps repetitions of the server suite, daemon A --workers 1, $hogs busy loops on $(nproc) CPUs"
+for r in $(seq 1 "$reps"); do
+  t0=$(date +%s)
+  FA_ROOT="$FA_ROOT" BUILD="$BUILD/stress/bin" FA_TEST_WORKERS=1 FA_TEST_KEEP="$out/rep-$r" \
+    "$out/snap/tests/server/run.sh" > "$out/rep-$r.log" 2>&1
+  rc=$?
+  line=$(grep -E '^[0-9]+ passed, [0-9]+ failed' "$out/rep-$r.log" | tail -1)
+  if [ "$rc" -eq 0 ]; then
+    ok "repetition $r ($line, $(( $(date +%s) - t0 )) s)"
+    rm -f "$out/rep-$r.log"
+  else
+    fail "repetition $r" "${line:-no summary} (log: $out/rep-$r.log)"
+    grep '^FAIL' "$out/rep-$r.log" | head -5 | sed 's/^/      /'
+  fi
+done
+summary
