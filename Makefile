@@ -38,9 +38,10 @@ LAPACK_LIBS := $(shell $(PKG_CONFIG) --libs lapacke lapack blas 2>/dev/null || e
 CJSON_LIBS := $(shell $(PKG_CONFIG) --libs libcjson 2>/dev/null || echo -lcjson)
 MHD_LIBS := $(shell $(PKG_CONFIG) --libs libmicrohttpd 2>/dev/null)
 SQLITE_LIBS := $(shell $(PKG_CONFIG) --libs sqlite3 2>/dev/null)
+ZSTD_LIBS := $(shell $(PKG_CONFIG) --libs libzstd 2>/dev/null || echo -lzstd)
 RENDER_LIBS := $(shell $(PKG_CONFIG) --libs osmesa libpng freetype2 2>/dev/null)
 CMOCKA_LIBS := $(shell $(PKG_CONFIG) --libs cmocka 2>/dev/null)
-PKG_CFLAGS := $(shell $(PKG_CONFIG) --cflags lapacke libcjson libmicrohttpd sqlite3 osmesa libpng freetype2 cmocka 2>/dev/null)
+PKG_CFLAGS := $(shell $(PKG_CONFIG) --cflags lapacke libcjson libmicrohttpd sqlite3 libzstd osmesa libpng freetype2 cmocka 2>/dev/null)
 
 ENGINE_SRC := $(wildcard engine/*.c)
 API_SRC := $(wildcard api/*.c)
@@ -104,7 +105,7 @@ $(CLI_BIN): $(call obj,$(CLI_SRC)) $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE)
 	$(CC) $(ALL_LDFLAGS) -o $@ $(call obj,$(CLI_SRC)) $(LINK_ALL)
 
 $(SERVER_BIN): $(call obj,$(SERVER_SRC)) $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE)
-	$(CC) $(ALL_LDFLAGS) -o $@ $(call obj,$(SERVER_SRC)) $(LINK_ALL) $(MHD_LIBS) $(SQLITE_LIBS)
+	$(CC) $(ALL_LDFLAGS) -o $@ $(call obj,$(SERVER_SRC)) $(LINK_ALL) $(MHD_LIBS) $(SQLITE_LIBS) $(ZSTD_LIBS)
 
 # Unit tests may reach internal headers of any layer; each links everything it might need.
 $(BUILD)/tests/%: $(BUILD)/obj/tests/unit/%.o $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE)

@@ -53,6 +53,33 @@ const char *api_job_spec_hash(const api_job *job);
  * NULL on no memory.  job may be NULL (then "spec" is omitted). */
 char *api_result_json(const api_job *job, const fa_result *r);
 
+/* Run a parsed job (fa_flight_run), the one rule shared by `flexascent run` and the daemon:
+ * the run is successful when the flight reached t_final; a successful run, and a run that
+ * failed numerically, get their result document (a failed flight's history up to its last
+ * accepted step); a cancelled run gets one only from api_run_document.  A flight that could
+ * not start (no lift-off, a model that cannot be built) has no result and no document.
+ * Returns the run's fa_status (FA_ENOMEM when the document could not be written: run->document
+ * NULL).  Free with api_run_free; job must outlive the call. */
+typedef struct {
+    fa_result *result;   /* owned; NULL when the flight never started */
+    char *document;      /* result document (malloc'd) or NULL */
+    int successful;      /* status FA_OK or FA_REACHED_END */
+    int status;          /* fa_status of the run (the result's status when there is one) */
+    char reason[512];    /* why it failed or could not start ("path: message"); "" otherwise */
+    double wall_seconds; /* also stored in result->wall_seconds */
+} api_run;
+int api_job_run(const api_job *job, const fa_run_opts *opts, api_run *out);
+/* The document of a run that has a result but none yet (a cancelled one): written on
+ * request.  Returns the run's status, or FA_ENOMEM. */
+int api_run_document(const api_job *job, api_run *run);
+void api_run_free(api_run *run);
+
+/* An upper bound, in bytes, of the result document spec s produces (spec_bytes: the length of
+ * the spec's text, which the document echoes), from the counts the spec fixes: samples
+ * (t_final / output_interval), histories (modes, tanks, stations), table times and beam nodes.
+ * *path (may be NULL) names the member that sets most of it. */
+double api_result_size_bound(const fa_spec *s, size_t spec_bytes, const char **path);
+
 /* CSV of the histories: header row "name [unit]", one row per sample.  variables: comma
  * list of history names (NULL or "" = all); stride >= 1.  On an unknown variable returns NULL
  * and adds an issue naming it.  malloc'd (free()). */

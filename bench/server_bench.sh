@@ -50,7 +50,7 @@ echo "load: $(cut -d' ' -f1-3 /proc/loadavg), $(nproc) cores; $("$B/flexascentd"
 
 echo "### submission latency (async POST of a short flight, keep-alive; --workers 2)"
 start "$T/lat" 2
-curl -s -o /dev/null -X POST -H 'Prefer: respond-async' --data-binary @"$T/short.body" "$URL/processes/flight/execution"
+curl -s -o /dev/null -X POST -H 'Prefer: respond-async' -H 'Content-Type: application/json' --data-binary @"$T/short.body" "$URL/processes/flight/execution"
 n1=400; n50=20; rate=4; [ $QUICK = 1 ] && { n1=100; n50=4; }
 echo "1 client:    $("$B/bench/server_bench" "$PORT" 1 $n1 "$T/short.body")"
 echo "50 clients:  $("$B/bench/server_bench" "$PORT" 50 $n50 "$T/short.body")"
@@ -83,7 +83,7 @@ stop
 
 echo "### figure endpoint latency (the example, 1200x800, --workers 2, idle daemon)"
 start "$T/fig" 2
-fid=$(curl -s -H 'Prefer: respond-async' --data-binary @"$T/example.body" "$URL/processes/flight/execution" | jq -r .jobID)
+fid=$(curl -s -H 'Prefer: respond-async' -H 'Content-Type: application/json' --data-binary @"$T/example.body" "$URL/processes/flight/execution" | jq -r .jobID)
 for i in $(seq 1 200); do [ "$(curl -s "$URL/jobs/$fid" | jq -r .status)" = successful ] && break; sleep 0.05; done
 for f in trajectory deformed bending; do
   first=$(curl -s -o /dev/null -w '%{time_total}' "$URL/jobs/$fid/figures/$f.png?width=1200&height=800")

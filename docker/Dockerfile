@@ -28,7 +28,7 @@ COPY ui/ ui/
 RUN make -j"$(nproc)" build/flexascentd build/flexascent
 
 FROM debian:12-slim AS runtime
-ARG RUNTIME_PACKAGES="libmicrohttpd12 libsqlite3-0 libcjson1 liblapacke liblapack3 libblas3 libosmesa6 libpng16-16 libfreetype6 fonts-dejavu-core curl"
+ARG RUNTIME_PACKAGES="libmicrohttpd12 libsqlite3-0 libzstd1 libcjson1 liblapacke liblapack3 libblas3 libosmesa6 libpng16-16 libfreetype6 fonts-dejavu-core curl"
 RUN apt-get update \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends $RUNTIME_PACKAGES \
  && rm -rf /var/lib/apt/lists/* \

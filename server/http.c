@@ -1,18 +1,22 @@
 /* HTTP: libmicrohttpd set-up, the static route table, per-request state, bodies, replies.
  *
- * MHD runs its internal polling threads (a thread pool, epoll where available); they do I/O
- * only.  For each request the access handler is called (1) with the headers: the route, the
- * token and Content-Length are checked and an error is answered at once; (2) with each piece
- * of the body: it is accumulated up to the route's limit, past which the rest is counted and
- * dropped (chunked bodies: 413 once the upload ends); (3) once more with the body complete:
- * the route's handler runs.  A handler that needs a worker suspends the connection; the worker
- * fills rq->reply and resumes it, and MHD calls the handler a last time to send the reply.
- * The request state lives in *req_cls and is freed in the completed callback, which also
- * writes the request's log line and counts it in the metrics.
+ * MHD runs its internal polling threads (a thread pool, epoll); they do I/O only.  For each
+ * request: the URI callback sees the request line first (too many query parameters are cut
+ * off there, before MHD stores them, and refused with 431); the access handler is called
+ * (1) with the headers: Host, Origin, the route, the token, Content-Type and Content-Length
+ * are checked (guard.c) and a refusal is answered at once; (2) with each piece of the body:
+ * it is accumulated up to the route's limit, past which a little more is read and dropped so
+ * the client can read its 413, and then the connection is closed; (3) once more with the body
+ * complete: the route's handler runs.  A handler that needs a worker suspends the connection;
+ * the worker's outcome comes back through srv_http_deliver, which presents it and resumes
+ * the connection, and MHD calls the handler a last time to send the reply.  The request state
+ * lives in *req_cls and is freed in the completed callback, which also writes the request's
+ * log line and counts it in the metrics.  Every connection is registered with conns.c, which
+ * closes one whose request does not arrive whole within --request-timeout.
  */
 #include "server.h"
 
-#include <arpa/inet.h>
+#include <malloc.h>
 #include <netdb.h>
 #include <stdatomic.h>
 #include <stdio.h>
@@ -22,14 +26,16 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
-#include <cjson/cJSON.h>
 #include <microhttpd.h>
 
-srv_ctx srv_g;
-
-/* A chunked body past the limit is read and dropped up to this many extra bytes so the client
- * can read its 413; past it the connection is closed. */
-#define DISCARD_MAX ((size_t)64 << 20)
+/* A body past the limit is read and dropped up to this many extra bytes so the client can
+ * read its 413 (MHD cannot answer before the upload ends); past it the connection is closed. */
+#define DISCARD_MAX ((size_t)1 << 20)
+/* A request whose body was at least this large gives its memory back when it completes. */
+#define TRIM_AFTER_BYTES ((size_t)1 << 20)
+/* Per-connection memory of MHD (request line and headers). */
+#define MHD_POOL_BYTES ((size_t)64 << 10)
+#define JSON_BODY "application/json"
 
 /* ------------------------------------------------------------------------------------------ */
 /* Route table                                                                                  */
@@ -45,7 +51,7 @@ static const srv_route routes[] = {
     {.method = "GET", .path = "/processes", .handler = srv_route_processes},
     {.method = "GET", .path = "/processes/*", .handler = srv_route_process},
     {.method = "POST", .path = "/processes/*/execution", .handler = srv_route_execute,
-     .body_max = BODY_CFG},
+     .body_max = BODY_CFG, .body_type = JSON_BODY},
     {.method = "GET", .path = "/jobs", .handler = srv_route_jobs},
     {.method = "GET", .path = "/jobs/*", .handler = srv_route_job},
     {.method = "DELETE", .path = "/jobs/*", .handler = srv_route_dismiss},
@@ -54,162 +60,46 @@ static const srv_route routes[] = {
 };
 #define N_ROUTES (sizeof routes / sizeof routes[0])
 
-enum { PH_BODY = 1, PH_WAIT, PH_SENT };
+enum { PH_NEW = 0, PH_BODY, PH_WAIT, PH_SENT };
 
 #define MAX_PARAMS 2
 
 struct srv_request {
     srv_http *http;
     struct MHD_Connection *conn;
+    void *slot;              /* the connection's deadline entry (conns.c) */
     const srv_route *route;
     char method[16];
     char path[512];
     char params[MAX_PARAMS][160];
+    size_t query_args;       /* > SRV_QUERY_ARGS_MAX: refused (the query was cut off) */
     char *body;
     size_t body_len, body_cap, body_limit, discarded;
     int too_big;
+    int cors;                /* an allowed cross-origin request: CORS headers on the reply */
+    char origin[SRV_NAME_LEN];
     int phase;
     int was_suspended;       /* counted in srv_http.suspended until completed */
-    _Atomic int ready;       /* set by the worker before it resumes the connection */
+    _Atomic int ready;       /* set by srv_http_deliver before it resumes the connection */
+    srv_outcome outcome;
     srv_reply reply;
     unsigned sent_status;
-    size_t sent_bytes;
+    size_t sent_bytes, body_seen;
     double t0;
 };
 
 struct srv_http {
     struct MHD_Daemon *d;
-    const srv_config *cfg;
+    const srv_ctx *ctx;
+    srv_conns *conns;
     _Atomic size_t suspended; /* requests suspended at some point and not yet completed */
 };
 
 /* ------------------------------------------------------------------------------------------ */
-/* Replies                                                                                      */
-/* ------------------------------------------------------------------------------------------ */
-void srv_reply_clear(srv_reply *r)
-{
-    free(r->body);
-    memset(r, 0, sizeof *r);
-}
-
-int srv_reply_set(srv_reply *r, unsigned status, const char *content_type, char *body,
-                  size_t len)
-{
-    free(r->body);
-    r->body = NULL;
-    r->len = 0;
-    if (!body && len) {
-        r->status = 500;
-        r->content_type = "text/plain; charset=utf-8";
-        return -1;
-    }
-    r->status = status;
-    r->content_type = content_type;
-    r->body = body;
-    r->len = len;
-    return 0;
-}
-
-int srv_reply_copy(srv_reply *r, unsigned status, const char *content_type, const void *data,
-                   size_t len)
-{
-    char *b = malloc(len ? len : 1);
-    if (b && len) memcpy(b, data, len);
-    return srv_reply_set(r, status, content_type, b, len);
-}
-
-void srv_reply_header(srv_reply *r, const char *name, const char *value)
-{
-    if (r->n_headers >= sizeof r->headers / sizeof r->headers[0]) return;
-    snprintf(r->headers[r->n_headers][0], sizeof r->headers[0][0], "%s", name);
-    snprintf(r->headers[r->n_headers][1], sizeof r->headers[0][1], "%s", value);
-    r->n_headers++;
-}
-
-/* OGC API - Processes exception types where the standard defines one; ours otherwise. */
-static void problem_type(const char *slug, char *out, size_t len)
-{
-    static const char *const ogc[] = {"result-not-ready", "no-such-job", "no-such-process",
-                                      NULL};
-    if (strchr(slug, ':')) {
-        snprintf(out, len, "%s", slug);
-        return;
-    }
-    for (int i = 0; ogc[i]; i++) {
-        if (strcmp(slug, ogc[i]) == 0) {
-            snprintf(out, len, "http://www.opengis.net/def/exceptions/ogcapi-processes-1/1.0/%s",
-                     slug);
-            return;
-        }
-    }
-    snprintf(out, len, "/problems/%s", slug);
-}
-
-/* Append text before the closing brace of the JSON object in obj (malloc'd, consumed):
- * splices already-serialized JSON without parsing it again (cJSON's parser writes a global
- * error position, so the daemon never parses JSON itself: the api layer owns parsing). */
-char *srv_json_splice(char *obj, const char *name, const char *json)
-{
-    if (!obj || !json) return obj;
-    size_t lo = strlen(obj), ln = strlen(name), lj = strlen(json);
-    if (lo < 2 || obj[lo - 1] != '}') return obj;
-    char *out = malloc(lo + ln + lj + 8);
-    if (!out) { free(obj); return NULL; }
-    int empty = lo == 2; /* "{}" */
-    memcpy(out, obj, lo - 1);
-    size_t k = lo - 1;
-    if (!empty) out[k++] = ',';
-    out[k++] = '"';
-    memcpy(out + k, name, ln);
-    k += ln;
-    out[k++] = '"';
-    out[k++] = ':';
-    memcpy(out + k, json, lj);
-    k += lj;
-    out[k++] = '}';
-    out[k] = '\0';
-    free(obj);
-    return out;
-}
-
-void srv_reply_problem(srv_reply *r, unsigned status, const char *type, const char *title,
-                       const char *detail, const char *errors_json)
-{
-    char t[200];
-    problem_type(type, t, sizeof t);
-    cJSON *o = cJSON_CreateObject();
-    cJSON_AddStringToObject(o, "type", t);
-    cJSON_AddStringToObject(o, "title", title);
-    cJSON_AddNumberToObject(o, "status", status);
-    cJSON_AddStringToObject(o, "detail", detail ? detail : "");
-    char *text = cJSON_PrintUnformatted(o);
-    cJSON_Delete(o);
-    if (text && errors_json) text = srv_json_splice(text, "errors", errors_json);
-    if (!text) {
-        static const char fallback[] = "{\"type\":\"/problems/no-memory\",\"title\":\"Out of "
-                                       "memory\",\"status\":500}";
-        srv_reply_copy(r, 500, "application/problem+json", fallback, sizeof fallback - 1);
-        return;
-    }
-    srv_reply_set(r, status, "application/problem+json", text, strlen(text));
-}
-
-void srv_reply_issues(srv_reply *r, unsigned status, const char *type, const char *title,
-                      const api_issues *is)
-{
-    char *errs = api_issues_json(is);
-    char detail[600];
-    if (is->n == 1)
-        snprintf(detail, sizeof detail, "%s: %s", is->items[0].path, is->items[0].message);
-    else
-        snprintf(detail, sizeof detail, "%zu problems found (listed in errors)", is->n);
-    srv_reply_problem(r, status, type, title, detail, errs);
-    free(errs);
-}
-
-/* ------------------------------------------------------------------------------------------ */
 /* Request accessors                                                                            */
 /* ------------------------------------------------------------------------------------------ */
+const srv_ctx *srv_req_ctx(const srv_request *rq) { return rq->http->ctx; }
+
 const char *srv_req_param(const srv_request *rq, int i)
 {
     return (i >= 0 && i < MAX_PARAMS) ? rq->params[i] : "";
@@ -232,7 +122,22 @@ const char *srv_req_body(const srv_request *rq, size_t *len)
 }
 
 const char *srv_req_path(const srv_request *rq) { return rq->path; }
-srv_reply *srv_req_reply(srv_request *rq) { return &rq->reply; }
+const char *srv_req_method(const srv_request *rq) { return rq->method; }
+srv_outcome *srv_req_outcome(srv_request *rq) { return &rq->outcome; }
+
+srv_handled srv_req_fail(srv_request *rq, srv_code code, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    srv_outcome_vfail(&rq->outcome, code, fmt, ap);
+    va_end(ap);
+    return SRV_DONE;
+}
+
+void srv_req_header_out(srv_request *rq, const char *name, const char *value)
+{
+    srv_reply_header(&rq->reply, name, value);
+}
 
 void srv_req_suspend(srv_request *rq)
 {
@@ -243,8 +148,10 @@ void srv_req_suspend(srv_request *rq)
     MHD_suspend_connection(rq->conn);
 }
 
-void srv_req_resume(srv_request *rq)
+void srv_http_deliver(void *waiter, srv_outcome *o)
 {
+    srv_request *rq = waiter;
+    srv_present(&rq->reply, o);
     atomic_store(&rq->ready, 1);
     MHD_resume_connection(rq->conn);
 }
@@ -259,7 +166,6 @@ static int match(const char *pattern, const char *path, srv_request *rq)
     const char *p = pattern, *s = path;
     while (*p && *s) {
         if (p[0] == '*' && p[1] == '*') {
-            if (!*s) return 0;
             if (rq && np < MAX_PARAMS) snprintf(rq->params[np], sizeof rq->params[np], "%s", s);
             return 1;
         }
@@ -289,22 +195,99 @@ static int same_method(const char *route_method, const char *method)
     return strcmp(method, "HEAD") == 0 && strcmp(route_method, "GET") == 0;
 }
 
-/* Constant-time comparison of the bearer token: the time depends on the lengths only. */
-static int token_ok(const char *given, const char *want)
+/* Find the route of rq; on failure the outcome (404/405) is set and allow lists the methods
+ * of the path. */
+static int find_route(srv_request *rq, char *allow, size_t allow_len)
 {
-    if (!given) return 0;
-    if (strncasecmp(given, "Bearer ", 7) != 0) return 0;
-    given += 7;
-    while (*given == ' ') given++;
-    size_t lg = strlen(given), lw = strlen(want);
-    size_t n = lg > lw ? lg : lw;
-    volatile unsigned char diff = (unsigned char)(lg != lw);
-    for (size_t i = 0; i < n; i++) {
-        unsigned char a = i < lg ? (unsigned char)given[i] : 0;
-        unsigned char b = i < lw ? (unsigned char)want[i] : 0;
-        diff |= (unsigned char)(a ^ b);
+    int path_known = 0;
+    allow[0] = '\0';
+    for (size_t i = 0; i < N_ROUTES; i++) {
+        if (!match(routes[i].path, rq->path, NULL)) continue;
+        path_known = 1;
+        if (same_method(routes[i].method, rq->method)) {
+            match(routes[i].path, rq->path, rq);
+            rq->route = &routes[i];
+            return 0;
+        }
+        if (!strstr(allow, routes[i].method)) {
+            size_t l = strlen(allow);
+            snprintf(allow + l, allow_len - l, "%s%s%s", l ? ", " : "", routes[i].method,
+                     strcmp(routes[i].method, "GET") == 0 ? ", HEAD" : "");
+        }
     }
-    return diff == 0;
+    if (path_known)
+        srv_outcome_fail(&rq->outcome, SRV_OUT_METHOD_NOT_ALLOWED,
+                         "%s is not allowed here; allowed: %s", rq->method, allow);
+    else
+        srv_outcome_fail(&rq->outcome, SRV_OUT_NOT_FOUND, "no such resource");
+    return path_known ? -2 : -1;
+}
+
+/* The checks on the headers, in order; 0 when the route may run, -1 with rq->outcome set. */
+static int admit(srv_request *rq)
+{
+    const srv_config *cfg = rq->http->ctx->cfg;
+    char *detail = rq->outcome.detail;
+    size_t dl = sizeof rq->outcome.detail;
+    srv_code c;
+    if (rq->query_args > SRV_QUERY_ARGS_MAX) {
+        srv_outcome_fail(&rq->outcome, SRV_OUT_QUERY_TOO_LARGE,
+                         "%zu query parameters; at most %d are read", rq->query_args,
+                         SRV_QUERY_ARGS_MAX);
+        return -1;
+    }
+    const char *host = srv_req_header(rq, "Host");
+    if ((c = srv_guard_host(cfg, host, detail, dl)) != SRV_OUT_OK) {
+        rq->outcome.code = c;
+        return -1;
+    }
+    const char *origin = srv_req_header(rq, "Origin");
+    if ((c = srv_guard_origin(cfg, origin, host, &rq->cors, detail, dl)) != SRV_OUT_OK) {
+        rq->outcome.code = c;
+        return -1;
+    }
+    if (rq->cors) snprintf(rq->origin, sizeof rq->origin, "%s", origin);
+    char allow[80];
+    int found = find_route(rq, allow, sizeof allow);
+    if (found != 0) {
+        if (found == -2 && rq->cors && strcmp(rq->method, "OPTIONS") == 0) {
+            /* a CORS preflight of an allowed origin */
+            srv_outcome_clear(&rq->outcome);
+            rq->outcome.code = SRV_OUT_NO_CONTENT;
+            srv_reply_header(&rq->reply, "Access-Control-Allow-Methods", allow);
+            srv_reply_header(&rq->reply, "Access-Control-Allow-Headers",
+                             "Authorization, Content-Type, Prefer, Accept");
+            srv_reply_header(&rq->reply, "Access-Control-Max-Age", "600");
+        } else if (found == -2) {
+            srv_reply_header(&rq->reply, "Allow", allow);
+        }
+        return -1;
+    }
+    if (cfg->token && !rq->route->open &&
+        !srv_guard_token(srv_req_header(rq, "Authorization"), cfg->token)) {
+        srv_outcome_fail(&rq->outcome, SRV_OUT_UNAUTHORIZED,
+                         "a valid 'Authorization: Bearer <token>' header is required");
+        srv_reply_header(&rq->reply, "WWW-Authenticate", "Bearer realm=\"" SRV_NAME "\"");
+        return -1;
+    }
+    if ((c = srv_guard_type(rq->route->body_type, srv_req_header(rq, "Content-Type"), detail,
+                            dl)) != SRV_OUT_OK) {
+        rq->outcome.code = c;
+        return -1;
+    }
+    rq->body_limit = rq->route->body_max == BODY_CFG ? cfg->body_max : rq->route->body_max;
+    const char *cl = srv_req_header(rq, "Content-Length");
+    if (cl) {
+        char *end = NULL;
+        unsigned long long n = strtoull(cl, &end, 10);
+        if (end == cl || n > rq->body_limit) {
+            srv_outcome_fail(&rq->outcome, SRV_OUT_BODY_TOO_LARGE,
+                             "the request body may have at most %zu bytes%s", rq->body_limit,
+                             rq->body_limit ? "" : " (this resource takes no body)");
+            return -1;
+        }
+    }
+    return 0;
 }
 
 /* ------------------------------------------------------------------------------------------ */
@@ -313,7 +296,13 @@ static int token_ok(const char *given, const char *want)
 static enum MHD_Result send_reply(srv_request *rq)
 {
     srv_reply *r = &rq->reply;
-    if (!r->status) srv_reply_problem(r, 500, "no-reply", "Internal error", "no reply", NULL);
+    if (!r->status) srv_present(r, &rq->outcome);
+    if (rq->cors) {
+        srv_reply_header(r, "Access-Control-Allow-Origin", rq->origin);
+        srv_reply_header(r, "Access-Control-Expose-Headers", "Location, Retry-After, "
+                                                             "Preference-Applied");
+        srv_reply_header(r, "Vary", "Origin");
+    }
     struct MHD_Response *resp =
         MHD_create_response_from_buffer(r->len, r->body, MHD_RESPMEM_MUST_FREE);
     if (!resp) return MHD_NO;
@@ -329,67 +318,87 @@ static enum MHD_Result send_reply(srv_request *rq)
     rq->sent_status = r->status;
     rq->sent_bytes = r->len;
     rq->phase = PH_SENT;
+    srv_conns_received(rq->http->conns, rq->slot);
     enum MHD_Result ret = MHD_queue_response(rq->conn, r->status, resp);
     MHD_destroy_response(resp);
     return ret;
 }
 
-static void route_request(srv_request *rq)
+static srv_request *request_new(srv_http *h, struct MHD_Connection *conn)
 {
-    const srv_config *cfg = rq->http->cfg;
-    int path_known = 0;
-    char allow[64] = "";
-    for (size_t i = 0; i < N_ROUTES; i++) {
-        if (!match(routes[i].path, rq->path, NULL)) continue;
-        path_known = 1;
-        if (same_method(routes[i].method, rq->method)) {
-            match(routes[i].path, rq->path, rq);
-            rq->route = &routes[i];
-            break;
-        }
-        if (!strstr(allow, routes[i].method)) {
-            size_t l = strlen(allow);
-            snprintf(allow + l, sizeof allow - l, "%s%s", l ? ", " : "", routes[i].method);
-            if (strcmp(routes[i].method, "GET") == 0) {
-                l = strlen(allow);
-                snprintf(allow + l, sizeof allow - l, ", HEAD");
-            }
-        }
+    srv_request *rq = calloc(1, sizeof *rq);
+    if (!rq) return NULL;
+    rq->http = h;
+    rq->conn = conn;
+    rq->t0 = srv_mono();
+    srv_outcome_init(&rq->outcome);
+    const union MHD_ConnectionInfo *ci =
+        MHD_get_connection_info(conn, MHD_CONNECTION_INFO_SOCKET_CONTEXT);
+    rq->slot = ci ? ci->socket_context : NULL;
+    return rq;
+}
+
+/* The request line, before MHD parses the query: a query of more than SRV_QUERY_ARGS_MAX
+ * parameters is cut off here (MHD keeps each parameter in the connection's memory pool, and
+ * when that runs out it cannot send its own error), and refused with 431 by admit().  The
+ * URI given is MHD's own writable copy of the request line, and MHD locates the query before
+ * calling this function: ending the string right after '?' leaves it an empty query. */
+static void *on_uri(void *cls, const char *uri, struct MHD_Connection *conn)
+{
+    srv_request *rq = request_new(cls, conn);
+    if (!rq || !uri) return rq;
+    char *q = strchr(uri, '?');
+    if (!q) return rq;
+    size_t n = 1;
+    for (const char *p = q + 1; *p; p++) n += *p == '&';
+    rq->query_args = n;
+    if (n > SRV_QUERY_ARGS_MAX) q[1] = '\0';
+    return rq;
+}
+
+static void on_connection(void *cls, struct MHD_Connection *conn, void **socket_ctx,
+                          enum MHD_ConnectionNotificationCode toe)
+{
+    srv_http *h = cls;
+    if (toe == MHD_CONNECTION_NOTIFY_STARTED) {
+        const union MHD_ConnectionInfo *ci =
+            MHD_get_connection_info(conn, MHD_CONNECTION_INFO_CONNECTION_FD);
+        if (ci) srv_conns_opened(h->conns, ci->connect_fd, socket_ctx);
+    } else {
+        srv_conns_closed(h->conns, socket_ctx);
     }
-    if (!rq->route) {
-        if (path_known) {
-            char detail[128];
-            snprintf(detail, sizeof detail, "%s is not allowed here; allowed: %s", rq->method,
-                     allow);
-            srv_reply_problem(&rq->reply, 405, "method-not-allowed", "Method not allowed",
-                              detail, NULL);
-            srv_reply_header(&rq->reply, "Allow", allow);
-        } else {
-            srv_reply_problem(&rq->reply, 404, "not-found", "Not found",
-                              "no such resource", NULL);
+}
+
+/* Accumulate a piece of the body; MHD_NO closes the connection. */
+static enum MHD_Result take_body(srv_request *rq, const char *data, size_t n)
+{
+    rq->body_seen += n;
+    if (rq->too_big || rq->body_len + n > rq->body_limit) {
+        if (!rq->too_big) {
+            rq->too_big = 1;
+            free(rq->body);
+            rq->body = NULL;
+            rq->body_len = rq->body_cap = 0;
         }
-        return;
+        rq->discarded += n;
+        if (rq->discarded <= DISCARD_MAX) return MHD_YES;
+        srv_log("http %s %s: body over %zu bytes; connection closed", rq->method, rq->path,
+                rq->body_limit);
+        return MHD_NO;
     }
-    if (cfg->token && !rq->route->open &&
-        !token_ok(srv_req_header(rq, "Authorization"), cfg->token)) {
-        srv_reply_problem(&rq->reply, 401, "unauthorized", "Unauthorized",
-                          "a valid 'Authorization: Bearer <token>' header is required", NULL);
-        srv_reply_header(&rq->reply, "WWW-Authenticate", "Bearer realm=\"" SRV_NAME "\"");
-        return;
+    if (rq->body_len + n + 1 > rq->body_cap) {
+        size_t cap = rq->body_cap ? rq->body_cap : 4096;
+        while (cap < rq->body_len + n + 1) cap *= 2;
+        if (cap > rq->body_limit + 1) cap = rq->body_limit + 1;
+        char *nb = realloc(rq->body, cap);
+        if (!nb) return MHD_NO;
+        rq->body = nb;
+        rq->body_cap = cap;
     }
-    rq->body_limit = rq->route->body_max == BODY_CFG ? cfg->body_max : rq->route->body_max;
-    const char *cl = srv_req_header(rq, "Content-Length");
-    if (cl) {
-        char *end = NULL;
-        unsigned long long n = strtoull(cl, &end, 10);
-        if (end == cl || (n > rq->body_limit)) {
-            char detail[160];
-            snprintf(detail, sizeof detail, "the request body may have at most %zu bytes%s",
-                     rq->body_limit, rq->body_limit ? "" : " (this resource takes no body)");
-            srv_reply_problem(&rq->reply, 413, "body-too-large", "Request body too large",
-                              detail, NULL);
-        }
-    }
+    memcpy(rq->body + rq->body_len, data, n);
+    rq->body_len += n;
+    rq->body[rq->body_len] = '\0';
+    return MHD_YES;
 }
 
 static enum MHD_Result on_request(void *cls, struct MHD_Connection *conn, const char *url,
@@ -397,19 +406,16 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *conn, const 
                                   const char *upload_data, size_t *upload_data_size,
                                   void **req_cls)
 {
-    srv_http *h = cls;
     srv_request *rq = *req_cls;
-    if (!rq) { /* headers only */
-        rq = calloc(1, sizeof *rq);
+    if (!rq) { /* no URI callback ran (cannot happen with it installed) */
+        rq = request_new(cls, conn);
         if (!rq) return MHD_NO;
-        rq->http = h;
-        rq->conn = conn;
-        rq->t0 = srv_mono();
+        *req_cls = rq;
+    }
+    if (rq->phase == PH_NEW) { /* headers only */
         snprintf(rq->method, sizeof rq->method, "%s", method);
         snprintf(rq->path, sizeof rq->path, "%s", url);
-        *req_cls = rq;
-        route_request(rq);
-        if (rq->reply.status) return send_reply(rq); /* the body (if any) is dropped */
+        if (admit(rq) != 0) return send_reply(rq); /* the body (if any) is dropped */
         rq->phase = PH_BODY;
         return MHD_YES;
     }
@@ -417,35 +423,12 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *conn, const 
         if (*upload_data_size) {
             size_t n = *upload_data_size;
             *upload_data_size = 0;
-            if (rq->too_big || rq->body_len + n > rq->body_limit) {
-                if (!rq->too_big) {
-                    rq->too_big = 1;
-                    free(rq->body);
-                    rq->body = NULL;
-                    rq->body_len = rq->body_cap = 0;
-                }
-                rq->discarded += n;
-                return rq->discarded > DISCARD_MAX ? MHD_NO : MHD_YES;
-            }
-            if (rq->body_len + n + 1 > rq->body_cap) {
-                size_t cap = rq->body_cap ? rq->body_cap : 4096;
-                while (cap < rq->body_len + n + 1) cap *= 2;
-                char *nb = realloc(rq->body, cap);
-                if (!nb) return MHD_NO;
-                rq->body = nb;
-                rq->body_cap = cap;
-            }
-            memcpy(rq->body + rq->body_len, upload_data, n);
-            rq->body_len += n;
-            rq->body[rq->body_len] = '\0';
-            return MHD_YES;
+            return take_body(rq, upload_data, n);
         }
+        srv_conns_received(rq->http->conns, rq->slot);
         if (rq->too_big) {
-            char detail[160];
-            snprintf(detail, sizeof detail, "the request body may have at most %zu bytes",
-                     rq->body_limit);
-            srv_reply_problem(&rq->reply, 413, "body-too-large", "Request body too large",
-                              detail, NULL);
+            srv_outcome_fail(&rq->outcome, SRV_OUT_BODY_TOO_LARGE,
+                             "the request body may have at most %zu bytes", rq->body_limit);
             return send_reply(rq);
         }
         srv_handled hd = rq->route->handler(rq);
@@ -473,12 +456,16 @@ static void on_completed(void *cls, struct MHD_Connection *conn, void **req_cls,
         srv_log("http %s %s %u %zu %.2fms%s", rq->method, rq->path, rq->sent_status,
                 rq->sent_bytes, ms, toe == MHD_REQUEST_TERMINATED_COMPLETED_OK ? "" : " (aborted)");
     } else {
-        srv_log("http %s %s - 0 %.2fms (closed by the client or on timeout)", rq->method,
-                rq->path, ms);
+        srv_log("http %s %s - 0 %.2fms (closed by the client, on a timeout or by libmicrohttpd)",
+                rq->method[0] ? rq->method : "?", rq->path, ms);
     }
+    srv_conns_answered(h->conns, rq->slot);
+    int trim = rq->body_cap >= TRIM_AFTER_BYTES || rq->body_seen >= TRIM_AFTER_BYTES;
     free(rq->body);
+    srv_outcome_clear(&rq->outcome);
     srv_reply_clear(&rq->reply);
     free(rq);
+    if (trim) malloc_trim(0); /* a big body's pages go back at once: RSS stays flat */
 }
 
 #if defined(__GNUC__)
@@ -493,12 +480,17 @@ static void on_mhd_log(void *cls, const char *fmt, va_list ap)
     srv_log("mhd: %s", msg);
 }
 
-int srv_http_start(const srv_config *cfg, srv_http **out)
+int srv_http_start(const srv_ctx *ctx, srv_http **out)
 {
     *out = NULL;
+    const srv_config *cfg = ctx->cfg;
     srv_http *h = calloc(1, sizeof *h);
     if (!h) return -1;
-    h->cfg = cfg;
+    h->ctx = ctx;
+    if (srv_conns_create(cfg->request_timeout, &h->conns) != 0) {
+        free(h);
+        return -1;
+    }
     struct addrinfo hints, *ai = NULL;
     memset(&hints, 0, sizeof hints);
     hints.ai_family = AF_UNSPEC;
@@ -509,7 +501,7 @@ int srv_http_start(const srv_config *cfg, srv_http **out)
     int gai = getaddrinfo(cfg->host[0] ? cfg->host : NULL, port, &hints, &ai);
     if (gai != 0 || !ai) {
         srv_log("cannot resolve listen address %s: %s", cfg->host, gai_strerror(gai));
-        free(h);
+        srv_http_stop(&h);
         return -1;
     }
     struct sockaddr_storage addr;
@@ -526,14 +518,18 @@ int srv_http_start(const srv_config *cfg, srv_http **out)
         MHD_OPTION_SOCK_ADDR, (struct sockaddr *)&addr,
         MHD_OPTION_THREAD_POOL_SIZE, (unsigned int)cfg->http_threads,
         MHD_OPTION_CONNECTION_LIMIT, (unsigned int)cfg->max_connections,
+        MHD_OPTION_PER_IP_CONNECTION_LIMIT, (unsigned int)cfg->per_ip_connections,
         MHD_OPTION_CONNECTION_TIMEOUT, (unsigned int)cfg->conn_timeout,
+        MHD_OPTION_CONNECTION_MEMORY_LIMIT, MHD_POOL_BYTES,
         MHD_OPTION_LISTEN_BACKLOG_SIZE, (unsigned int)512,
+        MHD_OPTION_URI_LOG_CALLBACK, on_uri, h,
+        MHD_OPTION_NOTIFY_CONNECTION, on_connection, h,
         MHD_OPTION_NOTIFY_COMPLETED, on_completed, h,
         MHD_OPTION_END);
     if (!h->d) {
         srv_log("cannot listen on %s:%u (address in use or not available?)", cfg->host,
                 cfg->port);
-        free(h);
+        srv_http_stop(&h);
         return -1;
     }
     *out = h;
@@ -553,6 +549,7 @@ void srv_http_stop(srv_http **pp)
 {
     if (!pp || !*pp) return;
     if ((*pp)->d) MHD_stop_daemon((*pp)->d);
+    srv_conns_free(&(*pp)->conns);
     free(*pp);
     *pp = NULL;
 }

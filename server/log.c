@@ -21,6 +21,14 @@ double srv_mono(void)
     return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
 }
 
+void srv_deadline(struct timespec *ts, double seconds)
+{
+    clock_gettime(CLOCK_REALTIME, ts);
+    long ns = ts->tv_nsec + (long)(seconds * 1e9);
+    ts->tv_sec += ns / 1000000000L;
+    ts->tv_nsec = ns % 1000000000L;
+}
+
 void srv_rfc3339(double t, char *buf, size_t len)
 {
     if (!buf || len == 0) return;

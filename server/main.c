@@ -2,10 +2,11 @@
  *
  * Start: parse flags; block SIGTERM/SIGINT/SIGHUP (before any thread exists, so every thread
  * inherits the mask and only main's sigwait sees them); open the store (which takes the data
- * directory's lock); restore its jobs into the queue; start the workers; start MHD.
+ * directory's lock); restore its jobs into the schedule; start the workers; start MHD.
  * Stop (first SIGTERM/SIGINT): stop accepting; cancel running flights and put them back to
  * "accepted" in the store; join the workers; answer still-suspended requests; stop MHD; close
- * the store; exit 0.  The whole sequence is bounded by the engine's cancel latency (one step).
+ * the store (a truncating checkpoint: the logs are small); exit 0.  The whole sequence is
+ * bounded by the engine's cancel latency (one step or one beam solve).
  */
 #include "server.h"
 
@@ -32,14 +33,20 @@ void srv_config_init(srv_config *c)
     c->port = 8080;
     long n = sysconf(_SC_NPROCESSORS_ONLN);
     c->workers = n > 0 ? (unsigned)n : 1;
-    c->http_threads = 4;
+    c->task_threads = SRV_TASK_THREADS_DEFAULT;
+    c->http_threads = SRV_HTTP_THREADS_DEFAULT;
     snprintf(c->data_dir, sizeof c->data_dir, "./var");
-    c->queue_max = 1000;
+    c->queue_max = SRV_QUEUE_MAX_DEFAULT;
     c->body_max = SRV_BODY_MAX_DEFAULT;
-    c->max_connections = 1000;
-    c->conn_timeout = 60;
-    c->figure_cache_bytes = (size_t)32 << 20;
-    c->worker_nice = 19;
+    c->max_connections = SRV_MAX_CONNECTIONS_DEFAULT;
+    c->per_ip_connections = SRV_PER_IP_CONNECTIONS_DEFAULT;
+    c->conn_timeout = SRV_IDLE_TIMEOUT_DEFAULT;
+    c->request_timeout = SRV_REQUEST_TIMEOUT_DEFAULT;
+    c->figure_cache_bytes = SRV_FIGURE_CACHE_DEFAULT;
+    c->worker_nice = SRV_WORKER_NICE_DEFAULT;
+    c->result_max = SRV_RESULT_MAX_DEFAULT;
+    c->job_time_max = SRV_JOB_TIME_MAX_DEFAULT;
+    c->retain_jobs = SRV_RETAIN_JOBS_DEFAULT;
 }
 
 static void usage(FILE *f)
@@ -49,7 +56,8 @@ static void usage(FILE *f)
             "The flexascent HTTP job service (OGC API - Processes; see shared/API.md).\n"
             "\n"
             "  --listen HOST:PORT   address to listen on (default 127.0.0.1:8080; [::1]:8080)\n"
-            "  --workers N          worker threads running flights and figures (default: cores)\n"
+            "  --workers N          worker threads flying jobs (default: cores)\n"
+            "  --task-threads N     threads drawing figures and converting results (default 2)\n"
             "  --data DIR           job store directory (default ./var)\n"
             "  --queue-max N        queued jobs before POST answers 503 (default 1000)\n"
             "  --token-file FILE    require 'Authorization: Bearer <token>' (the file's first\n"
@@ -57,10 +65,30 @@ static void usage(FILE *f)
             "  --body-max BYTES     request body limit (default 16777216 = 16 MiB)\n"
             "  --http-threads N     HTTP polling threads (default 4)\n"
             "  --max-connections N  simultaneous connections (default 1000)\n"
+            "  --per-ip-connections N  connections one client address may hold (default 128;\n"
+            "                       0: no limit)\n"
             "  --timeout SECONDS    idle connection timeout (default 60)\n"
+            "  --request-timeout S  a whole request must arrive within S seconds (default 30;\n"
+            "                       0: off)\n"
+            "  --allow-host NAME    also answer requests whose Host is NAME (repeatable; the\n"
+            "                       listen address, loopback names and numeric addresses are\n"
+            "                       always answered)\n"
+            "  --allow-origin URL   accept cross-origin requests from this origin, with CORS\n"
+            "                       headers (repeatable; e.g. http://localhost:3000)\n"
+            "  --result-max BYTES   refuse specs whose result document would be larger\n"
+            "                       (default 256M; suffixes K, M, G)\n"
+            "  --job-time-max S     stop a flight after S seconds of wall time (default 600;\n"
+            "                       0: no limit); it fails with its history so far\n"
+            "  --retain-jobs N      keep at most N finished jobs, removing the oldest first\n"
+            "                       (default 10000; 0: no limit)\n"
+            "  --retain-age T       remove finished jobs older than T (s, m, h or d suffix;\n"
+            "                       default: no limit)\n"
+            "  --retain-bytes B     keep the stored documents of finished jobs under B bytes\n"
+            "                       (K, M, G suffixes; default: no limit)\n"
             "  --figure-cache MB    PNG cache budget (default 32)\n"
-            "  --worker-nice N      nice of the worker threads, 0..19 (default 19: requests are\n"
-            "                       answered first, flights use the rest of the CPU)\n"
+            "  --worker-nice N      nice of the flight workers above the daemon's, 0..19\n"
+            "                       (default 19: requests and figures are answered first,\n"
+            "                       flights use the rest of the CPU)\n"
             "  --store-max-pages N  testing: cap the SQLite database at N pages\n"
             "  --help, --version\n"
             "\n"
@@ -77,6 +105,62 @@ static int parse_uint(const char *s, unsigned long long lo, unsigned long long h
     unsigned long long v = strtoull(s, &end, 10);
     if (*end || errno || s[0] == '-' || v < lo || v > hi) return -1;
     *out = v;
+    return 0;
+}
+
+/* BYTES with an optional K, M or G suffix (powers of 1024). */
+static int parse_size(const char *s, unsigned long long lo, unsigned long long hi,
+                      unsigned long long *out)
+{
+    char num[32];
+    size_t n = strlen(s);
+    if (n == 0 || n >= sizeof num) return -1;
+    memcpy(num, s, n + 1);
+    unsigned shift = 0;
+    switch (num[n - 1]) {
+    case 'K': case 'k': shift = 10; break;
+    case 'M': case 'm': shift = 20; break;
+    case 'G': case 'g': shift = 30; break;
+    default: break;
+    }
+    if (shift) num[n - 1] = '\0';
+    unsigned long long v;
+    if (parse_uint(num, 0, hi >> shift, &v) != 0) return -1;
+    v <<= shift;
+    if (v < lo || v > hi) return -1;
+    *out = v;
+    return 0;
+}
+
+/* Seconds with an optional s, m, h or d suffix; at most a year. */
+static int parse_duration(const char *s, double *out)
+{
+    char *end = NULL;
+    errno = 0;
+    double v = strtod(s, &end);
+    if (end == s || errno || !(v >= 0)) return -1;
+    double unit = 1;
+    if (*end == 'm') unit = 60, end++;
+    else if (*end == 'h') unit = 3600, end++;
+    else if (*end == 'd') unit = 86400, end++;
+    else if (*end == 's') end++;
+    if (*end || v * unit > 366 * 86400.0) return -1;
+    *out = v * unit;
+    return 0;
+}
+
+/* A --allow-host name (no scheme, port or slash) or --allow-origin (scheme://host[:port]). */
+static int add_name(char (*list)[SRV_NAME_LEN], size_t *n, const char *s, int origin)
+{
+    size_t len = strlen(s);
+    if (*n >= SRV_NAMES_MAX || len == 0 || len >= SRV_NAME_LEN) return -1;
+    if (origin) {
+        const char *rest = strncmp(s, "http://", 7) == 0 ? s + 7 : strncmp(s, "https://", 8) == 0 ? s + 8 : NULL;
+        if (!rest || !*rest || strchr(rest, '/')) return -1;
+    } else if (strpbrk(s, "/:@ ")) {
+        return -1;
+    }
+    snprintf(list[(*n)++], SRV_NAME_LEN, "%s", s);
     return 0;
 }
 
@@ -139,7 +223,9 @@ int main(int argc, char **argv)
     srv_config cfg;
     srv_config_init(&cfg);
     enum { O_LISTEN = 1000, O_WORKERS, O_DATA, O_QMAX, O_TOKEN, O_BODY, O_HTHREADS, O_MAXCONN,
-           O_TIMEOUT, O_FIGCACHE, O_MAXPAGES, O_NICE, O_HELP, O_VERSION };
+           O_TIMEOUT, O_FIGCACHE, O_MAXPAGES, O_NICE, O_TASKS, O_PERIP, O_REQTIMEOUT,
+           O_ALLOWHOST, O_ALLOWORIGIN, O_RESULTMAX, O_JOBTIME, O_RETJOBS, O_RETAGE, O_RETBYTES,
+           O_HELP, O_VERSION };
     static const struct option opts[] = {
         {"listen", required_argument, NULL, O_LISTEN},
         {"workers", required_argument, NULL, O_WORKERS},
@@ -153,6 +239,16 @@ int main(int argc, char **argv)
         {"figure-cache", required_argument, NULL, O_FIGCACHE},
         {"store-max-pages", required_argument, NULL, O_MAXPAGES},
         {"worker-nice", required_argument, NULL, O_NICE},
+        {"task-threads", required_argument, NULL, O_TASKS},
+        {"per-ip-connections", required_argument, NULL, O_PERIP},
+        {"request-timeout", required_argument, NULL, O_REQTIMEOUT},
+        {"allow-host", required_argument, NULL, O_ALLOWHOST},
+        {"allow-origin", required_argument, NULL, O_ALLOWORIGIN},
+        {"result-max", required_argument, NULL, O_RESULTMAX},
+        {"job-time-max", required_argument, NULL, O_JOBTIME},
+        {"retain-jobs", required_argument, NULL, O_RETJOBS},
+        {"retain-age", required_argument, NULL, O_RETAGE},
+        {"retain-bytes", required_argument, NULL, O_RETBYTES},
         {"help", no_argument, NULL, O_HELP},
         {"version", no_argument, NULL, O_VERSION},
         {NULL, 0, NULL, 0},
@@ -208,6 +304,48 @@ int main(int argc, char **argv)
             bad = parse_uint(optarg, 0, 19, &v);
             cfg.worker_nice = (int)v;
             break;
+        case O_TASKS:
+            bad = parse_uint(optarg, 1, 256, &v);
+            cfg.task_threads = (unsigned)v;
+            break;
+        case O_PERIP:
+            bad = parse_uint(optarg, 0, 100000, &v);
+            cfg.per_ip_connections = (unsigned)v;
+            break;
+        case O_REQTIMEOUT:
+            bad = parse_uint(optarg, 0, 86400, &v);
+            cfg.request_timeout = (unsigned)v;
+            break;
+        case O_ALLOWHOST:
+            bad = add_name(cfg.allow_hosts, &cfg.n_allow_hosts, optarg, 0);
+            break;
+        case O_ALLOWORIGIN:
+            bad = add_name(cfg.allow_origins, &cfg.n_allow_origins, optarg, 1);
+            break;
+        case O_RESULTMAX:
+            bad = parse_size(optarg, 1024, (unsigned long long)1 << 40, &v);
+            cfg.result_max = (size_t)v;
+            break;
+        case O_JOBTIME: {
+            double d;
+            bad = parse_duration(optarg, &d);
+            cfg.job_time_max = d;
+            break;
+        }
+        case O_RETJOBS:
+            bad = parse_uint(optarg, 0, 1000000000, &v);
+            cfg.retain_jobs = (size_t)v;
+            break;
+        case O_RETAGE: {
+            double d;
+            bad = parse_duration(optarg, &d);
+            cfg.retain_age = d;
+            break;
+        }
+        case O_RETBYTES:
+            bad = parse_size(optarg, 0, (unsigned long long)1 << 50, &v);
+            cfg.retain_bytes = v;
+            break;
         case 'h':
         case O_HELP: usage(stdout); return 0;
         case O_VERSION:
@@ -239,36 +377,41 @@ int main(int argc, char **argv)
     MHD_set_panic_func(on_panic, NULL);
 
     umask(077); /* the store holds every user's specs and results */
-    srv_g.cfg = &cfg;
-    srv_g.started = srv_now();
+    srv_ctx ctx;
+    memset(&ctx, 0, sizeof ctx);
+    ctx.cfg = &cfg;
+    ctx.started = srv_now();
     char err[1200];
-    if (srv_store_open(cfg.data_dir, cfg.store_max_pages, &srv_g.store, err, sizeof err) != 0) {
+    if (srv_store_open(cfg.data_dir, cfg.store_max_pages, &ctx.store, err, sizeof err) != 0) {
         srv_log("cannot open the job store in %s: %s", cfg.data_dir, err);
         return 1;
     }
-    if (srv_queue_create(&cfg, srv_g.store, &srv_g.queue) != 0) {
+    if (srv_figcache_create(cfg.figure_cache_bytes, &ctx.figs) != 0 ||
+        srv_sched_create(&cfg, ctx.store, ctx.figs, srv_http_deliver, &ctx.sched) != 0) {
         srv_log("out of memory");
         return 1;
     }
     size_t requeued = 0;
-    if (srv_queue_restore(srv_g.queue, &requeued) != 0) {
+    if (srv_sched_restore(ctx.sched, &requeued) != 0) {
         srv_log("cannot load the jobs of %s: %s", cfg.data_dir, srv_store_error());
         return 1;
     }
-    if (srv_queue_start(srv_g.queue) != 0) {
+    if (srv_sched_start(ctx.sched) != 0) {
         srv_log("cannot start the worker threads");
         return 1;
     }
     srv_http *http = NULL;
-    if (srv_http_start(&cfg, &http) != 0) {
-        srv_queue_shutdown(srv_g.queue);
-        srv_queue_free(&srv_g.queue);
-        srv_store_close(&srv_g.store);
+    if (srv_http_start(&ctx, &http) != 0) {
+        srv_sched_shutdown(ctx.sched);
+        srv_sched_free(&ctx.sched);
+        srv_store_close(&ctx.store);
+        srv_figcache_free(&ctx.figs);
         return 1;
     }
-    srv_log("listening on %s%s%s:%u; %u workers, queue max %zu, data %s%s; %zu jobs requeued",
+    srv_log("listening on %s%s%s:%u; %u workers, %u task threads, queue max %zu, data %s%s; "
+            "%zu jobs requeued",
             strchr(cfg.host, ':') ? "[" : "", cfg.host, strchr(cfg.host, ':') ? "]" : "",
-            cfg.port, cfg.workers, cfg.queue_max, cfg.data_dir,
+            cfg.port, cfg.workers, cfg.task_threads, cfg.queue_max, cfg.data_dir,
             cfg.token ? ", token required" : "", requeued);
 
     int sig = 0;
@@ -283,13 +426,14 @@ int main(int argc, char **argv)
     double t0 = srv_mono();
     srv_log("%s: shutting down", sig == SIGTERM ? "SIGTERM" : "SIGINT");
     srv_http_quiesce(http);                 /* 1. stop accepting */
-    srv_queue_shutdown(srv_g.queue);        /* 2-3. requeue running jobs, join workers */
+    srv_sched_shutdown(ctx.sched);          /* 2-3. requeue running jobs, join workers */
     for (int i = 0; i < 100 && srv_http_suspended(http) > 0 &&
                     srv_mono() - t0 < DRAIN_SECONDS; i++)
         usleep(5000);                       /* let the 503s to waiting clients go out */
     srv_http_stop(&http);                   /* 4. stop MHD */
-    srv_queue_free(&srv_g.queue);
-    srv_store_close(&srv_g.store);          /* 5. close the store (checkpoints the WAL) */
+    srv_sched_free(&ctx.sched);
+    srv_store_close(&ctx.store);            /* 5. close the store (checkpoints the WAL) */
+    srv_figcache_free(&ctx.figs);
     srv_log("stopped in %.3f s", srv_mono() - t0);
     free(cfg.token);
     return 0;

@@ -1,4 +1,5 @@
-/* Prometheus counters: HTTP requests by code, job durations; gauges read from the queue. */
+/* Prometheus counters: HTTP requests by code, job durations, slow clients closed; the gauges
+ * (schedule, store) are handed in by the /metrics route. */
 #include "server.h"
 
 #include <stdarg.h>
@@ -15,7 +16,7 @@ static _Atomic unsigned long http_by_code[600];
 static _Atomic unsigned long dur_bucket[NBUCKETS];
 static _Atomic unsigned long dur_count;
 static _Atomic unsigned long long dur_sum_us;
-static _Atomic unsigned long store_errors;
+static _Atomic unsigned long slow_clients;
 
 void srv_metrics_http(unsigned status)
 {
@@ -31,7 +32,7 @@ void srv_metrics_job_duration(double seconds)
     atomic_fetch_add(&dur_sum_us, (unsigned long long)(seconds * 1e6));
 }
 
-void srv_metrics_store_error(void) { atomic_fetch_add(&store_errors, 1); }
+void srv_metrics_slow_client(void) { atomic_fetch_add(&slow_clients, 1); }
 
 typedef struct {
     char *p;
@@ -63,14 +64,13 @@ static void put(buf *b, const char *fmt, ...)
     }
 }
 
-char *srv_metrics_text(size_t *len)
+char *srv_metrics_text(const srv_sched_stats *stp, unsigned long store_errors,
+                       unsigned long long disk_bytes, double uptime, size_t *len)
 {
     buf b = {malloc(4096), 0, 4096, 0};
     if (!b.p) return NULL;
     b.p[0] = '\0';
-    srv_queue_stats st;
-    memset(&st, 0, sizeof st);
-    if (srv_g.queue) srv_queue_stats_get(srv_g.queue, &st);
+    const srv_sched_stats st = *stp;
 
     put(&b, "# HELP flexascent_jobs Jobs known to the daemon, by status.\n"
             "# TYPE flexascent_jobs gauge\n");
@@ -85,8 +85,24 @@ char *srv_metrics_text(size_t *len)
             "# TYPE flexascent_tasks_pending gauge\nflexascent_tasks_pending %zu\n", st.tasks);
     put(&b, "# HELP flexascent_workers Worker threads.\n"
             "# TYPE flexascent_workers gauge\nflexascent_workers %zu\n", st.workers);
-    put(&b, "# HELP flexascent_workers_busy Worker threads running a job or a task.\n"
+    put(&b, "# HELP flexascent_workers_busy Worker threads flying a job.\n"
             "# TYPE flexascent_workers_busy gauge\nflexascent_workers_busy %zu\n", st.busy);
+    put(&b, "# HELP flexascent_task_threads Threads for figures and conversions.\n"
+            "# TYPE flexascent_task_threads gauge\nflexascent_task_threads %zu\n",
+        st.task_threads);
+    put(&b, "# HELP flexascent_tasks_busy Task threads drawing a figure or converting.\n"
+            "# TYPE flexascent_tasks_busy gauge\nflexascent_tasks_busy %zu\n", st.tasks_busy);
+    put(&b, "# HELP flexascent_store_bytes Bytes of the store's files (databases, WAL).\n"
+            "# TYPE flexascent_store_bytes gauge\nflexascent_store_bytes %llu\n", disk_bytes);
+    put(&b, "# HELP flexascent_documents_bytes Stored (compressed) specs and results.\n"
+            "# TYPE flexascent_documents_bytes gauge\nflexascent_documents_bytes %llu\n",
+        st.stored_bytes);
+    put(&b, "# HELP flexascent_retention_removed_total Finished jobs removed by retention.\n"
+            "# TYPE flexascent_retention_removed_total counter\n"
+            "flexascent_retention_removed_total %zu\n", st.removed);
+    put(&b, "# HELP flexascent_slow_clients_total Connections closed at --request-timeout.\n"
+            "# TYPE flexascent_slow_clients_total counter\nflexascent_slow_clients_total %lu\n",
+        atomic_load(&slow_clients));
 
     put(&b, "# HELP flexascent_job_duration_seconds Wall time of finished flights.\n"
             "# TYPE flexascent_job_duration_seconds histogram\n");
@@ -107,10 +123,10 @@ char *srv_metrics_text(size_t *len)
     }
     put(&b, "# HELP flexascent_store_errors_total Failed writes or reads of the job store.\n"
             "# TYPE flexascent_store_errors_total counter\nflexascent_store_errors_total %lu\n",
-        atomic_load(&store_errors));
+        store_errors);
     put(&b, "# HELP flexascent_uptime_seconds Seconds since the daemon started.\n"
             "# TYPE flexascent_uptime_seconds gauge\nflexascent_uptime_seconds %.3f\n",
-        srv_g.started > 0 ? srv_now() - srv_g.started : 0.0);
+        uptime);
     if (b.oom) { free(b.p); return NULL; }
     if (len) *len = b.len;
     return b.p;

@@ -1,15 +1,25 @@
-/* The job store: SQLite in WAL mode under --data (jobs.db).
+/* The job store: SQLite in WAL mode under --data.
  *
- * Two database files: jobs.db (id, spec, status, timestamps, message, progress, name) and
- * results.db (id, json), so a result is stored exactly once, status listings never read
- * result pages, and writing a multi-MB result (milliseconds) never holds the write lock that
- * a submission needs.  A result is committed before its job is marked finished: after a crash
- * a job is either finished with its result or still accepted/running (it is then run again
- * and its result replaced).
+ * jobs.db holds jobs(id, status, times, message, progress, name) -- small rows, so a status or
+ * progress update writes a few hundred bytes -- and specs(id, codec, data): a job's spec,
+ * compressed (codec.c), written once at submission and deleted when the job finishes (the
+ * result document echoes the spec as run).  results.db holds results(id, codec, json): each
+ * result document once, compressed, in its own file with its own write lock, so storing a
+ * result never holds the lock a submission needs and listings never read result pages.
+ * A result is committed before its job is marked finished: after a crash a job is either
+ * finished with its result or still accepted/running (it then runs again, its result replaced).
  * synchronous=NORMAL: in WAL mode a commit survives a crash of the process (kill -9); only a
  * power loss can roll back the last transactions, which are then simply run again.
  *
- * One connection per file, each guarded by its own mutex; statements prepared once.
+ * The write-ahead logs stay small: the workers run a passive checkpoint after every job and
+ * the housekeeper a truncating one when the daemon is idle, through connections of their own
+ * (each primed with a read at open: a connection that has never read a WAL database does not
+ * know it is one and checkpoints nothing); journal_size_limit cuts a log back after a
+ * checkpoint; wal_autocheckpoint in the writers is the safety net.  New stores use
+ * auto_vacuum=INCREMENTAL, so pages freed by retention go back to the file system.
+ *
+ * One connection per file for the statements, each guarded by its own mutex; statements
+ * prepared once and reset after every use (a statement left unreset would hold a snapshot).
  */
 #include "server.h"
 
@@ -24,31 +34,44 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+/* A write-ahead log is cut back to this size after a checkpoint resets it. */
+#define WAL_KEEP_BYTES "4194304"
+/* Pages in a write-ahead log before the committing connection checkpoints it itself (only
+ * reached when the workers' checkpoints cannot keep up): 16 MiB of 4 KiB pages. */
+#define WAL_AUTOCHECKPOINT "4096"
+/* A stored document is at most this large when read back (SQLite's own limit). */
+#define DOC_MAX ((size_t)1000000000)
+#define SCHEMA_VERSION 3
+
 enum {
-    ST_INSERT, ST_RUNNING, ST_PROGRESS, ST_SUCCEED, ST_RESULT_PUT, ST_FAIL, ST_DISMISS,
-    ST_RESULT_DEL, ST_REQUEUE, ST_RESULT_GET, ST_SPEC_GET,
+    ST_INSERT, ST_SPEC_PUT, ST_RUNNING, ST_PROGRESS, ST_SUCCEED, ST_FAIL, ST_DISMISS, ST_REQUEUE,
+    ST_SPEC_GET, ST_SPEC_DEL, ST_JOB_DEL,
+    ST_RESULT_PUT, ST_RESULT_DEL, ST_RESULT_GET, /* results.db from here on */
     ST_COUNT
 };
 
 static const char *const sql_text[ST_COUNT] = {
-    [ST_INSERT] = "INSERT INTO jobs(id, spec, status, created, updated, message, progress, name) "
-                  "VALUES(?1, ?2, 'accepted', ?3, ?3, 'queued', 0, ?4)",
+    [ST_INSERT] = "INSERT INTO jobs(id, status, created, updated, message, progress, name) "
+                  "VALUES(?1, 'accepted', ?2, ?2, 'queued', 0, ?3)",
+    [ST_SPEC_PUT] = "INSERT OR REPLACE INTO specs(id, codec, data) VALUES(?1, ?2, ?3)",
     [ST_RUNNING] = "UPDATE jobs SET status='running', started=?2, updated=?2, "
                    "message='running', progress=0 WHERE id=?1 AND status IN "
                    "('accepted','running')",
     [ST_PROGRESS] = "UPDATE jobs SET progress=?2, updated=?3 WHERE id=?1 AND status='running'",
     [ST_SUCCEED] = "UPDATE jobs SET status='successful', finished=?2, updated=?2, message=?3, "
                    "progress=100 WHERE id=?1 AND status IN ('accepted','running')",
-    [ST_RESULT_PUT] = "INSERT OR REPLACE INTO results(id, json) VALUES(?1, ?2)",
     [ST_FAIL] = "UPDATE jobs SET status='failed', finished=?2, updated=?2, message=?3 "
                 "WHERE id=?1 AND status IN ('accepted','running')",
     [ST_DISMISS] = "UPDATE jobs SET status='dismissed', finished=?2, updated=?2, message=?3 "
                    "WHERE id=?1",
-    [ST_RESULT_DEL] = "DELETE FROM results WHERE id=?1",
     [ST_REQUEUE] = "UPDATE jobs SET status='accepted', started=NULL, updated=?2, "
                    "message='queued (requeued)', progress=0 WHERE id=?1 AND status='running'",
-    [ST_RESULT_GET] = "SELECT json FROM results WHERE id=?1",
-    [ST_SPEC_GET] = "SELECT spec FROM jobs WHERE id=?1",
+    [ST_SPEC_GET] = "SELECT codec, data FROM specs WHERE id=?1",
+    [ST_SPEC_DEL] = "DELETE FROM specs WHERE id=?1",
+    [ST_JOB_DEL] = "DELETE FROM jobs WHERE id=?1",
+    [ST_RESULT_PUT] = "INSERT OR REPLACE INTO results(id, codec, json) VALUES(?1, ?2, ?3)",
+    [ST_RESULT_DEL] = "DELETE FROM results WHERE id=?1",
+    [ST_RESULT_GET] = "SELECT codec, json FROM results WHERE id=?1",
 };
 
 struct srv_store {
@@ -60,58 +83,49 @@ struct srv_store {
     sqlite3 *ck[2];          /* checkpoint-only connections to jobs.db and results.db */
     pthread_mutex_t ckmu;    /* one checkpoint at a time */
     sqlite3_stmt *st[ST_COUNT];
-    int failing;
-    char results_path[1100];
+    _Atomic int failing;
+    _Atomic unsigned long errors;
+    char paths[4][1100];     /* jobs.db, jobs.db-wal, results.db, results.db-wal */
 };
 
-/* The results statements run on results.db, every other one on jobs.db. */
-static int on_results(int which)
-{
-    return which == ST_RESULT_PUT || which == ST_RESULT_DEL || which == ST_RESULT_GET;
-}
-
+static int on_results(int which) { return which >= ST_RESULT_PUT; }
 static sqlite3 *conn(const srv_store *s, int which) { return on_results(which) ? s->rdb : s->db; }
 
 static _Thread_local char last_error[512];
 
 const char *srv_store_error(void) { return last_error; }
 int srv_store_failing(const srv_store *s) { return s ? s->failing : 1; }
-
-static const char *const status_names[SRV_NSTATUS] = {
-    "accepted", "running", "successful", "failed", "dismissed"};
-
-const char *srv_status_name(srv_status s)
-{
-    return (s >= 0 && s < SRV_NSTATUS) ? status_names[s] : "unknown";
-}
-
-int srv_status_parse(const char *name, size_t len)
-{
-    for (int i = 0; i < SRV_NSTATUS; i++)
-        if (strlen(status_names[i]) == len && memcmp(status_names[i], name, len) == 0) return i;
-    return -1;
-}
+unsigned long srv_store_errors(const srv_store *s) { return s ? s->errors : 0; }
 
 static int fail_conn(srv_store *s, sqlite3 *c, const char *what)
 {
     snprintf(last_error, sizeof last_error, "job store: %s: %s", what,
              c ? sqlite3_errmsg(c) : "not open");
-    if (s) s->failing = 1;
-    srv_metrics_store_error();
+    if (s) {
+        s->failing = 1;
+        s->errors++;
+    }
     return -1;
 }
-
-static int fail_db(srv_store *s, const char *what) { return fail_conn(s, s ? s->db : NULL, what); }
 
 static int exec_sql(sqlite3 *db, const char *sql, char *err, size_t errlen)
 {
     char *msg = NULL;
     if (sqlite3_exec(db, sql, NULL, NULL, &msg) != SQLITE_OK) {
-        snprintf(err, errlen, "%s: %s", sql, msg ? msg : sqlite3_errmsg(db));
+        snprintf(err, errlen, "%.200s: %s", sql, msg ? msg : sqlite3_errmsg(db));
         sqlite3_free(msg);
         return -1;
     }
     return 0;
+}
+
+/* 1 when the query returns a row. */
+static int has_row(sqlite3 *db, const char *sql)
+{
+    sqlite3_stmt *q = NULL;
+    int yes = sqlite3_prepare_v2(db, sql, -1, &q, NULL) == SQLITE_OK && sqlite3_step(q) == SQLITE_ROW;
+    sqlite3_finalize(q);
+    return yes;
 }
 
 static int mkdir_p(const char *dir, char *err, size_t errlen)
@@ -121,7 +135,7 @@ static int mkdir_p(const char *dir, char *err, size_t errlen)
         snprintf(err, errlen, "data directory path too long");
         return -1;
     }
-    for (char *p = path + 1; ; p++) {
+    for (char *p = path + 1;; p++) {
         if (*p == '/' || *p == '\0') {
             char c = *p;
             *p = '\0';
@@ -136,12 +150,100 @@ static int mkdir_p(const char *dir, char *err, size_t errlen)
     return 0;
 }
 
+static int open_db(const char *path, int flags, sqlite3 **db, char *err, size_t errlen)
+{
+    if (sqlite3_open_v2(path, db, flags | SQLITE_OPEN_FULLMUTEX, NULL) != SQLITE_OK) {
+        snprintf(err, errlen, "cannot open %s: %s", path, *db ? sqlite3_errmsg(*db) : "no memory");
+        return -1;
+    }
+    return 0;
+}
+
+/* The pragmas of a writer connection.  auto_vacuum only takes effect in a new file. */
+static int tune(sqlite3 *db, char *err, size_t errlen)
+{
+    return exec_sql(db, "PRAGMA auto_vacuum=INCREMENTAL", err, errlen) ||
+           exec_sql(db, "PRAGMA journal_mode=WAL", err, errlen) ||
+           exec_sql(db, "PRAGMA synchronous=NORMAL", err, errlen) ||
+           exec_sql(db, "PRAGMA journal_size_limit=" WAL_KEEP_BYTES, err, errlen) ||
+           exec_sql(db, "PRAGMA wal_autocheckpoint=" WAL_AUTOCHECKPOINT, err, errlen);
+}
+
+/* Schema 3 on jobs.db, upgrading the stores of earlier versions in place: results kept inside
+ * jobs.db (moved to results.db), jobs without a name column, and (version 2) the spec in the
+ * jobs row (moved to specs, so that status updates stop rewriting it). */
+static int schema_jobs(srv_store *s, char *err, size_t errlen)
+{
+    sqlite3 *db = s->db;
+    if (exec_sql(db,
+                 "CREATE TABLE IF NOT EXISTS jobs("
+                 " id TEXT PRIMARY KEY, status TEXT NOT NULL,"
+                 " created REAL NOT NULL, started REAL, finished REAL, updated REAL NOT NULL,"
+                 " message TEXT NOT NULL DEFAULT '', progress REAL NOT NULL DEFAULT 0,"
+                 " name TEXT NOT NULL DEFAULT '');"
+                 "CREATE TABLE IF NOT EXISTS specs("
+                 " id TEXT PRIMARY KEY, codec INTEGER NOT NULL, data BLOB NOT NULL);"
+                 "CREATE INDEX IF NOT EXISTS jobs_created ON jobs(created);",
+                 err, errlen))
+        return -1;
+    if (has_row(db, "SELECT 1 FROM sqlite_master WHERE type='table' AND name='results'")) {
+        char *sql = sqlite3_mprintf("ATTACH DATABASE %Q AS r;"
+                                    "INSERT OR IGNORE INTO r.results(id, codec, json) "
+                                    " SELECT id, 0, json FROM main.results;"
+                                    "DROP TABLE main.results; DETACH DATABASE r;",
+                                    s->paths[2]);
+        int bad = !sql || exec_sql(db, sql, err, errlen);
+        sqlite3_free(sql);
+        if (bad) return -1;
+    }
+    if (has_row(db, "SELECT 1 FROM pragma_table_info('jobs') WHERE name='spec'")) {
+        if (!has_row(db, "SELECT 1 FROM pragma_table_info('jobs') WHERE name='name'") &&
+            exec_sql(db, "ALTER TABLE jobs ADD COLUMN name TEXT NOT NULL DEFAULT ''", err, errlen))
+            return -1;
+        /* finished jobs need no spec (their document echoes it) */
+        if (exec_sql(db,
+                     "BEGIN;"
+                     "INSERT OR REPLACE INTO specs(id, codec, data) SELECT id, 0, CAST(spec AS BLOB)"
+                     " FROM jobs WHERE status IN ('accepted','running');"
+                     "CREATE TABLE jobs3("
+                     " id TEXT PRIMARY KEY, status TEXT NOT NULL,"
+                     " created REAL NOT NULL, started REAL, finished REAL, updated REAL NOT NULL,"
+                     " message TEXT NOT NULL DEFAULT '', progress REAL NOT NULL DEFAULT 0,"
+                     " name TEXT NOT NULL DEFAULT '');"
+                     "INSERT INTO jobs3 SELECT id, status, created, started, finished, updated,"
+                     " message, progress, name FROM jobs;"
+                     "DROP TABLE jobs; ALTER TABLE jobs3 RENAME TO jobs;"
+                     "CREATE INDEX IF NOT EXISTS jobs_created ON jobs(created);"
+                     "COMMIT;",
+                     err, errlen)) {
+            sqlite3_exec(db, "ROLLBACK", NULL, NULL, NULL);
+            return -1;
+        }
+        srv_log("job store: upgraded %s to schema %d (specs in their own table)", s->paths[0],
+                SCHEMA_VERSION);
+    }
+    return exec_sql(db, "PRAGMA user_version=3", err, errlen);
+}
+
+static int schema_results(srv_store *s, char *err, size_t errlen)
+{
+    if (exec_sql(s->rdb,
+                 "CREATE TABLE IF NOT EXISTS results(id TEXT PRIMARY KEY, "
+                 " codec INTEGER NOT NULL DEFAULT 0, json BLOB NOT NULL);",
+                 err, errlen))
+        return -1;
+    /* version 2 results were plain text without a codec column */
+    if (!has_row(s->rdb, "SELECT 1 FROM pragma_table_info('results') WHERE name='codec'") &&
+        exec_sql(s->rdb, "ALTER TABLE results ADD COLUMN codec INTEGER NOT NULL DEFAULT 0", err,
+                 errlen))
+        return -1;
+    return 0;
+}
+
 int srv_store_open(const char *dir, long max_pages, srv_store **out, char *err, size_t errlen)
 {
     *out = NULL;
     if (mkdir_p(dir, err, errlen) != 0) return -1;
-    char path[1100];
-    snprintf(path, sizeof path, "%s/jobs.db", dir);
     srv_store *s = calloc(1, sizeof *s);
     if (!s) {
         snprintf(err, errlen, "out of memory");
@@ -151,7 +253,8 @@ int srv_store_open(const char *dir, long max_pages, srv_store **out, char *err, 
     pthread_mutex_init(&s->mu, NULL);
     pthread_mutex_init(&s->rmu, NULL);
     pthread_mutex_init(&s->ckmu, NULL);
-    snprintf(s->results_path, sizeof s->results_path, "%s/results.db", dir);
+    static const char *const names[4] = {"jobs.db", "jobs.db-wal", "results.db", "results.db-wal"};
+    for (int i = 0; i < 4; i++) snprintf(s->paths[i], sizeof s->paths[i], "%s/%s", dir, names[i]);
     char lockpath[1100];
     snprintf(lockpath, sizeof lockpath, "%s/lock", dir);
     s->lockfd = open(lockpath, O_RDWR | O_CREAT | O_CLOEXEC, 0600);
@@ -160,79 +263,21 @@ int srv_store_open(const char *dir, long max_pages, srv_store **out, char *err, 
                  dir, strerror(errno));
         goto fail;
     }
-    if (sqlite3_open_v2(path, &s->db,
-                        SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX,
-                        NULL) != SQLITE_OK) {
-        snprintf(err, errlen, "cannot open %s: %s", path,
-                 s->db ? sqlite3_errmsg(s->db) : "out of memory");
+    int rw = SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE;
+    if (open_db(s->paths[0], rw, &s->db, err, errlen) || open_db(s->paths[2], rw, &s->rdb, err, errlen))
         goto fail;
-    }
     sqlite3_busy_timeout(s->db, 5000);
-    if (exec_sql(s->db, "PRAGMA journal_mode=WAL", err, errlen) ||
-        exec_sql(s->db, "PRAGMA synchronous=NORMAL", err, errlen) ||
-        /* results are MBs: without a limit the WAL file keeps its largest size forever */
-        exec_sql(s->db, "PRAGMA journal_size_limit=67108864", err, errlen) ||
-        exec_sql(s->db,
-                 "CREATE TABLE IF NOT EXISTS jobs("
-                 " id TEXT PRIMARY KEY, spec TEXT NOT NULL, status TEXT NOT NULL,"
-                 " created REAL NOT NULL, started REAL, finished REAL, updated REAL NOT NULL,"
-                 " message TEXT NOT NULL DEFAULT '', progress REAL NOT NULL DEFAULT 0,"
-                 " name TEXT NOT NULL DEFAULT '');"
-                 "CREATE INDEX IF NOT EXISTS jobs_created ON jobs(created);"
-                 "PRAGMA user_version=2;",
-                 err, errlen))
-        goto fail;
-    if (sqlite3_open_v2(s->results_path, &s->rdb,
-                        SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX,
-                        NULL) != SQLITE_OK) {
-        snprintf(err, errlen, "cannot open %s: %s", s->results_path,
-                 s->rdb ? sqlite3_errmsg(s->rdb) : "out of memory");
-        goto fail;
-    }
     sqlite3_busy_timeout(s->rdb, 5000);
-    if (exec_sql(s->rdb, "PRAGMA journal_mode=WAL", err, errlen) ||
-        exec_sql(s->rdb, "PRAGMA synchronous=NORMAL", err, errlen) ||
-        exec_sql(s->rdb, "PRAGMA journal_size_limit=67108864", err, errlen) ||
-        exec_sql(s->rdb, "CREATE TABLE IF NOT EXISTS results(id TEXT PRIMARY KEY, json TEXT NOT NULL);",
-                 err, errlen))
+    if (tune(s->db, err, errlen) || tune(s->rdb, err, errlen) || schema_results(s, err, errlen) ||
+        schema_jobs(s, err, errlen))
         goto fail;
-    {
-        /* a store written before results had their own file: move them over */
-        sqlite3_stmt *q = NULL;
-        int old = sqlite3_prepare_v2(s->db, "SELECT 1 FROM sqlite_master WHERE type='table' "
-                                            "AND name='results'", -1, &q, NULL) == SQLITE_OK &&
-                  sqlite3_step(q) == SQLITE_ROW;
-        sqlite3_finalize(q);
-        if (old) {
-            char *sql = sqlite3_mprintf("ATTACH DATABASE %Q AS r;"
-                                        "INSERT OR IGNORE INTO r.results SELECT id, json FROM main.results;"
-                                        "DROP TABLE main.results; DETACH DATABASE r;",
-                                        s->results_path);
-            int bad = !sql || exec_sql(s->db, sql, err, errlen);
-            sqlite3_free(sql);
-            if (bad) goto fail;
-        }
-    }
-    /* stores made before jobs had a name column get it (an error means it is there) */
-    sqlite3_exec(s->db, "ALTER TABLE jobs ADD COLUMN name TEXT NOT NULL DEFAULT ''", NULL, NULL,
-                 NULL);
-    /* No automatic checkpoints in the committing thread (a submission would pay for copying
-     * the WAL and the fsync, about 1 in 140): the workers checkpoint after each job through
-     * connections of their own (srv_store_checkpoint), without taking the write mutexes. */
-    if (exec_sql(s->db, "PRAGMA wal_autocheckpoint=0", err, errlen) ||
-        exec_sql(s->rdb, "PRAGMA wal_autocheckpoint=0", err, errlen))
-        goto fail;
-    {
-        const char *paths[2] = {path, s->results_path};
-        for (int i = 0; i < 2; i++) {
-            if (sqlite3_open_v2(paths[i], &s->ck[i], SQLITE_OPEN_READWRITE | SQLITE_OPEN_FULLMUTEX,
-                                NULL) != SQLITE_OK) {
-                snprintf(err, errlen, "cannot open %s: %s", paths[i],
-                         s->ck[i] ? sqlite3_errmsg(s->ck[i]) : "out of memory");
-                goto fail;
-            }
-            sqlite3_busy_timeout(s->ck[i], 100);
-        }
+    for (int i = 0; i < 2; i++) {
+        if (open_db(s->paths[2 * i], SQLITE_OPEN_READWRITE, &s->ck[i], err, errlen)) goto fail;
+        sqlite3_busy_timeout(s->ck[i], 100);
+        /* the read makes the connection open the WAL: before it, a checkpoint does nothing */
+        if (exec_sql(s->ck[i], "PRAGMA journal_size_limit=" WAL_KEEP_BYTES, err, errlen) ||
+            exec_sql(s->ck[i], "SELECT count(*) FROM sqlite_master", err, errlen))
+            goto fail;
     }
     if (max_pages > 0) {
         char sql[64];
@@ -258,18 +303,56 @@ void srv_store_close(srv_store **pp)
     if (!pp || !*pp) return;
     srv_store *s = *pp;
     for (int i = 0; i < ST_COUNT; i++) sqlite3_finalize(s->st[i]);
-    if (s->db) sqlite3_close(s->db); /* checkpoints the WAL */
-    if (s->rdb) sqlite3_close(s->rdb);
+    if (s->db && s->ck[0]) srv_store_checkpoint(s, 1);
     for (int i = 0; i < 2; i++)
         if (s->ck[i]) sqlite3_close(s->ck[i]);
+    if (s->db) sqlite3_close(s->db);   /* the last connection checkpoints what is left */
+    if (s->rdb) sqlite3_close(s->rdb);
+    pthread_mutex_destroy(&s->mu);
     pthread_mutex_destroy(&s->rmu);
     pthread_mutex_destroy(&s->ckmu);
     if (s->lockfd >= 0) close(s->lockfd);
-    pthread_mutex_destroy(&s->mu);
     free(s);
     *pp = NULL;
 }
 
+int srv_store_checkpoint(srv_store *s, int truncate)
+{
+    if (!s) return -1;
+    if (pthread_mutex_trylock(&s->ckmu) != 0) return 0; /* another thread is at it */
+    int ret = 0;
+    for (int i = 0; i < 2; i++) {
+        int n_log = 0, n_done = 0;
+        int rc = sqlite3_wal_checkpoint_v2(s->ck[i], NULL,
+                                           truncate ? SQLITE_CHECKPOINT_TRUNCATE
+                                                    : SQLITE_CHECKPOINT_PASSIVE,
+                                           &n_log, &n_done);
+        if (rc != SQLITE_OK && rc != SQLITE_BUSY && rc != SQLITE_LOCKED) {
+            fail_conn(s, s->ck[i], "checkpoint");
+            ret = -1;
+        } else if (rc != SQLITE_OK || n_done < n_log) {
+            ret = -1; /* busy: a reader or a writer is in the way; the next one catches up */
+            snprintf(last_error, sizeof last_error, "job store: checkpoint: %d of %d frames (busy)",
+                     n_done, n_log);
+        }
+    }
+    pthread_mutex_unlock(&s->ckmu);
+    return ret;
+}
+
+unsigned long long srv_store_disk_bytes(const srv_store *s)
+{
+    unsigned long long total = 0;
+    for (int i = 0; s && i < 4; i++) {
+        struct stat sb;
+        if (stat(s->paths[i], &sb) == 0) total += (unsigned long long)sb.st_size;
+    }
+    return total;
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* Statements                                                                                   */
+/* ------------------------------------------------------------------------------------------ */
 /* Run a prepared statement to completion (DML).  Returns sqlite3_changes or -1. */
 static int step_done(srv_store *s, int which, const char *what)
 {
@@ -282,38 +365,88 @@ static int step_done(srv_store *s, int which, const char *what)
     return changes;
 }
 
-static void bind_text(sqlite3_stmt *st, int i, const char *t, size_t len)
-{
-    sqlite3_bind_text64(st, i, t ? t : "", t ? (sqlite3_uint64)len : 0, SQLITE_STATIC, SQLITE_UTF8);
-}
-
 static void bind_str(sqlite3_stmt *st, int i, const char *t)
 {
-    bind_text(st, i, t, t ? strlen(t) : 0);
+    sqlite3_bind_text64(st, i, t ? t : "", t ? strlen(t) : 0, SQLITE_STATIC, SQLITE_UTF8);
 }
 
-int srv_store_insert(srv_store *s, const char *id, const char *spec, const char *name,
-                     double created)
+/* UPDATE jobs ... WHERE id=?1 with ?2 a time and ?3 (when given) a message.  Returns the rows
+ * changed or -1. */
+static int update_job(srv_store *s, int which, const char *what, const char *id, double t,
+                      const char *message)
 {
-    pthread_mutex_lock(&s->mu);
-    sqlite3_stmt *st = s->st[ST_INSERT];
+    sqlite3_stmt *st = s->st[which];
     bind_str(st, 1, id);
-    bind_str(st, 2, spec);
-    sqlite3_bind_double(st, 3, created);
-    bind_str(st, 4, name ? name : "");
-    int rc = step_done(s, ST_INSERT, "insert job");
-    if (rc > 0) s->failing = 0;
+    sqlite3_bind_double(st, 2, t);
+    if (message) bind_str(st, 3, message);
+    return step_done(s, which, what);
+}
+
+/* DELETE ... WHERE id=?1 on either file (caller holds that file's mutex). */
+static int delete_row(srv_store *s, int which, const char *what, const char *id)
+{
+    bind_str(s->st[which], 1, id);
+    return step_done(s, which, what);
+}
+
+/* BEGIN/COMMIT on jobs.db around a few statements (caller holds s->mu). */
+static int begin(srv_store *s) { return sqlite3_exec(s->db, "BEGIN", NULL, NULL, NULL) == SQLITE_OK ? 0 : fail_conn(s, s->db, "begin"); }
+static int commit(srv_store *s, int ok)
+{
+    if (ok && sqlite3_exec(s->db, "COMMIT", NULL, NULL, NULL) == SQLITE_OK) return 0;
+    if (ok) fail_conn(s, s->db, "commit");
+    sqlite3_exec(s->db, "ROLLBACK", NULL, NULL, NULL);
+    return -1;
+}
+
+/* Compress doc and bind it as ?2 (codec) and ?3 (data) of st; the packed bytes are returned
+ * for the caller to free after the step. */
+static void *bind_packed(sqlite3_stmt *st, const char *doc, size_t len, size_t *packed_len)
+{
+    void *packed = NULL;
+    int codec = srv_codec_pack(doc, len, &packed, packed_len);
+    if (codec < 0) return NULL;
+    sqlite3_bind_int(st, 2, codec);
+    sqlite3_bind_blob64(st, 3, packed, *packed_len, SQLITE_STATIC);
+    return packed;
+}
+
+int srv_store_insert(srv_store *s, const char *id, const char *spec, size_t spec_len,
+                     const char *name, double created, unsigned long long *bytes)
+{
+    size_t packed_len = 0;
+    sqlite3_stmt *sp = s->st[ST_SPEC_PUT];
+    pthread_mutex_lock(&s->mu);
+    void *packed = bind_packed(sp, spec, spec_len, &packed_len);
+    if (!packed) {
+        pthread_mutex_unlock(&s->mu);
+        snprintf(last_error, sizeof last_error, "job store: out of memory compressing the spec");
+        return -1;
+    }
+    int ok = begin(s) == 0;
+    if (ok) {
+        sqlite3_stmt *st = s->st[ST_INSERT];
+        bind_str(st, 1, id);
+        sqlite3_bind_double(st, 2, created);
+        bind_str(st, 3, name ? name : "");
+        ok = step_done(s, ST_INSERT, "insert job") > 0;
+        bind_str(sp, 1, id);
+        ok = ok && step_done(s, ST_SPEC_PUT, "store spec") > 0;
+        ok = commit(s, ok) == 0;
+    }
+    sqlite3_reset(sp);
+    sqlite3_clear_bindings(sp);
+    free(packed);
+    if (ok) s->failing = 0;
     pthread_mutex_unlock(&s->mu);
-    return rc > 0 ? 0 : -1;
+    if (bytes) *bytes = packed_len;
+    return ok ? 0 : -1;
 }
 
 int srv_store_running(srv_store *s, const char *id, double started)
 {
     pthread_mutex_lock(&s->mu);
-    sqlite3_stmt *st = s->st[ST_RUNNING];
-    bind_str(st, 1, id);
-    sqlite3_bind_double(st, 2, started);
-    int rc = step_done(s, ST_RUNNING, "mark running");
+    int rc = update_job(s, ST_RUNNING, "mark running", id, started, NULL);
     pthread_mutex_unlock(&s->mu);
     return rc >= 0 ? 0 : -1;
 }
@@ -330,107 +463,109 @@ int srv_store_progress(srv_store *s, const char *id, double progress, double upd
     return rc >= 0 ? 0 : -1;
 }
 
-/* Store a result (results.db, its own lock), then move the job to its final status with
- * statement `mark` (jobs.db).  A job dismissed meanwhile keeps its status and loses the result
- * (*gone = 1). */
-static int finish_with_result(srv_store *s, int mark, const char *what, const char *id,
-                              double finished, const char *message, const char *result,
-                              size_t result_len, int *gone)
+int srv_store_requeue(srv_store *s, const char *id, double updated)
 {
-    *gone = 0;
-    pthread_mutex_lock(&s->rmu);
-    sqlite3_stmt *st = s->st[ST_RESULT_PUT];
-    bind_str(st, 1, id);
-    bind_text(st, 2, result, result_len);
-    int put = step_done(s, ST_RESULT_PUT, "store result");
-    pthread_mutex_unlock(&s->rmu);
-    if (put < 0) return -1; /* the job stays unfinished: it runs again after a restart */
     pthread_mutex_lock(&s->mu);
-    st = s->st[mark];
-    bind_str(st, 1, id);
-    sqlite3_bind_double(st, 2, finished);
-    bind_str(st, 3, message);
-    int changed = step_done(s, mark, what);
+    int rc = update_job(s, ST_REQUEUE, "requeue", id, updated, NULL);
     pthread_mutex_unlock(&s->mu);
-    if (changed < 0) return -1; /* still unfinished in the store: runs again, result replaced */
-    if (changed == 0) {         /* dismissed meanwhile */
-        pthread_mutex_lock(&s->rmu);
-        st = s->st[ST_RESULT_DEL];
-        bind_str(st, 1, id);
-        step_done(s, ST_RESULT_DEL, "delete result");
-        pthread_mutex_unlock(&s->rmu);
-        *gone = 1;
-        return 0;
-    }
-    s->failing = 0;
-    return 0;
+    return rc >= 0 ? 0 : -1;
 }
 
-int srv_store_succeed(srv_store *s, const char *id, double finished, const char *message,
-                      const char *result, size_t result_len, int *gone)
+/* Status change `mark` and the spec's deletion in one transaction.  Returns rows changed by
+ * the status change, or -1. */
+static int mark_final(srv_store *s, int mark, const char *what, const char *id, double t,
+                      const char *message)
 {
-    return finish_with_result(s, ST_SUCCEED, "mark successful", id, finished, message, result,
-                              result_len, gone);
+    pthread_mutex_lock(&s->mu);
+    int changed = -1;
+    if (begin(s) == 0) {
+        changed = update_job(s, mark, what, id, t, message);
+        int ok = changed >= 0 && delete_row(s, ST_SPEC_DEL, "delete spec", id) >= 0;
+        if (commit(s, ok) != 0) changed = -1;
+    }
+    if (changed >= 0) s->failing = 0;
+    pthread_mutex_unlock(&s->mu);
+    return changed;
+}
+
+static int delete_result(srv_store *s, const char *id)
+{
+    pthread_mutex_lock(&s->rmu);
+    int rc = delete_row(s, ST_RESULT_DEL, "delete result", id);
+    pthread_mutex_unlock(&s->rmu);
+    return rc;
+}
+
+int srv_store_finish(srv_store *s, const char *id, srv_status status, double finished,
+                     const char *message, const char *doc, size_t doc_len, int *gone,
+                     unsigned long long *bytes)
+{
+    *gone = 0;
+    size_t packed_len = 0;
+    pthread_mutex_lock(&s->rmu);
+    sqlite3_stmt *st = s->st[ST_RESULT_PUT];
+    void *packed = bind_packed(st, doc, doc_len, &packed_len);
+    int put = -1;
+    if (packed) {
+        bind_str(st, 1, id);
+        put = step_done(s, ST_RESULT_PUT, "store result");
+    } else {
+        snprintf(last_error, sizeof last_error, "job store: out of memory compressing the result");
+    }
+    sqlite3_reset(st);
+    sqlite3_clear_bindings(st);
+    free(packed);
+    pthread_mutex_unlock(&s->rmu);
+    if (put < 0) return -1; /* the job stays unfinished: it runs again after a restart */
+    if (bytes) *bytes = packed_len;
+    int changed = status == SRV_SUCCESSFUL
+                      ? mark_final(s, ST_SUCCEED, "mark successful", id, finished, message)
+                      : mark_final(s, ST_FAIL, "mark failed", id, finished, message);
+    if (changed < 0) return -1; /* still unfinished in the store: runs again, result replaced */
+    if (changed == 0) {         /* dismissed meanwhile */
+        delete_result(s, id);
+        *gone = 1;
+    }
+    return 0;
 }
 
 int srv_store_fail(srv_store *s, const char *id, double finished, const char *message)
 {
-    pthread_mutex_lock(&s->mu);
-    sqlite3_stmt *st = s->st[ST_FAIL];
-    bind_str(st, 1, id);
-    sqlite3_bind_double(st, 2, finished);
-    bind_str(st, 3, message);
-    int rc = step_done(s, ST_FAIL, "mark failed");
-    pthread_mutex_unlock(&s->mu);
-    return rc >= 0 ? 0 : -1;
-}
-
-int srv_store_fail_result(srv_store *s, const char *id, double finished, const char *message,
-                          const char *result, size_t result_len)
-{
-    int gone;
-    return finish_with_result(s, ST_FAIL, "mark failed", id, finished, message, result,
-                              result_len, &gone);
+    return mark_final(s, ST_FAIL, "mark failed", id, finished, message) >= 0 ? 0 : -1;
 }
 
 int srv_store_dismiss(srv_store *s, const char *id, double finished, const char *message)
 {
+    if (mark_final(s, ST_DISMISS, "mark dismissed", id, finished, message) < 0) return -1;
+    return delete_result(s, id) < 0 ? -1 : 0;
+}
+
+int srv_store_remove(srv_store *s, const char *id)
+{
+    if (delete_result(s, id) < 0) return -1; /* first: a crash leaves a job without result */
     pthread_mutex_lock(&s->mu);
-    sqlite3_stmt *st = s->st[ST_DISMISS];
-    bind_str(st, 1, id);
-    sqlite3_bind_double(st, 2, finished);
-    bind_str(st, 3, message);
-    int rc = step_done(s, ST_DISMISS, "mark dismissed");
+    int ok = begin(s) == 0;
+    if (ok) {
+        ok = delete_row(s, ST_SPEC_DEL, "delete spec", id) >= 0 &&
+             delete_row(s, ST_JOB_DEL, "delete job", id) >= 0;
+        ok = commit(s, ok) == 0;
+    }
     pthread_mutex_unlock(&s->mu);
-    if (rc < 0) return -1;
+    return ok ? 0 : -1;
+}
+
+void srv_store_compact(srv_store *s)
+{
     pthread_mutex_lock(&s->rmu);
-    st = s->st[ST_RESULT_DEL];
-    bind_str(st, 1, id);
-    rc = step_done(s, ST_RESULT_DEL, "delete result");
+    sqlite3_exec(s->rdb, "PRAGMA incremental_vacuum", NULL, NULL, NULL);
     pthread_mutex_unlock(&s->rmu);
-    return rc < 0 ? -1 : 0;
-}
-
-void srv_store_checkpoint(srv_store *s)
-{
-    if (!s || pthread_mutex_trylock(&s->ckmu) != 0) return; /* another worker is at it */
-    for (int i = 0; i < 2; i++)
-        if (s->ck[i]) sqlite3_wal_checkpoint_v2(s->ck[i], NULL, SQLITE_CHECKPOINT_PASSIVE, NULL, NULL);
-    pthread_mutex_unlock(&s->ckmu);
-}
-
-int srv_store_requeue(srv_store *s, const char *id, double updated)
-{
     pthread_mutex_lock(&s->mu);
-    sqlite3_stmt *st = s->st[ST_REQUEUE];
-    bind_str(st, 1, id);
-    sqlite3_bind_double(st, 2, updated);
-    int rc = step_done(s, ST_REQUEUE, "requeue");
+    sqlite3_exec(s->db, "PRAGMA incremental_vacuum", NULL, NULL, NULL);
     pthread_mutex_unlock(&s->mu);
-    return rc >= 0 ? 0 : -1;
 }
 
-static int get_text(srv_store *s, int which, const char *id, char **text, size_t *len)
+/* Read and decompress (codec, data) of `which` for id. */
+static int get_doc(srv_store *s, int which, const char *id, char **text, size_t *len)
 {
     *text = NULL;
     if (len) *len = 0;
@@ -441,20 +576,19 @@ static int get_text(srv_store *s, int which, const char *id, char **text, size_t
     bind_str(st, 1, id);
     int rc = sqlite3_step(st);
     if (rc == SQLITE_ROW) {
-        const unsigned char *t = sqlite3_column_text(st, 0);
-        size_t n = (size_t)sqlite3_column_bytes(st, 0);
-        char *copy = t ? malloc(n + 1) : NULL;
-        if (copy) {
-            memcpy(copy, t, n);
-            copy[n] = '\0';
-            *text = copy;
+        char err[200];
+        size_t n = 0;
+        if (srv_codec_unpack(sqlite3_column_int(st, 0), sqlite3_column_blob(st, 1),
+                             (size_t)sqlite3_column_bytes(st, 1), DOC_MAX, text, &n, err,
+                             sizeof err) == 0) {
             if (len) *len = n;
             ret = 0;
         } else {
-            snprintf(last_error, sizeof last_error, "job store: out of memory");
+            snprintf(last_error, sizeof last_error, "job store: %s", err);
+            s->errors++;
         }
     } else if (rc == SQLITE_DONE) {
-        snprintf(last_error, sizeof last_error, "job store: no such row");
+        snprintf(last_error, sizeof last_error, "job store: no such document");
         ret = -2;
     } else {
         fail_conn(s, conn(s, which), "read");
@@ -467,12 +601,12 @@ static int get_text(srv_store *s, int which, const char *id, char **text, size_t
 
 int srv_store_result(srv_store *s, const char *id, char **text, size_t *len)
 {
-    return get_text(s, ST_RESULT_GET, id, text, len);
+    return get_doc(s, ST_RESULT_GET, id, text, len);
 }
 
 int srv_store_spec(srv_store *s, const char *id, char **text, size_t *len)
 {
-    return get_text(s, ST_SPEC_GET, id, text, len);
+    return get_doc(s, ST_SPEC_GET, id, text, len);
 }
 
 int srv_store_load(srv_store *s, int (*fn)(const srv_job_row *row, void *ud), void *ud)
@@ -481,44 +615,46 @@ int srv_store_load(srv_store *s, int (*fn)(const srv_job_row *row, void *ud), vo
     pthread_mutex_lock(&s->rmu);
     sqlite3_stmt *st = NULL;
     int ret = -1;
-    char *attach = sqlite3_mprintf("ATTACH DATABASE %Q AS r", s->results_path);
+    char *attach = sqlite3_mprintf("ATTACH DATABASE %Q AS r", s->paths[2]);
     int attached = attach && sqlite3_exec(s->db, attach, NULL, NULL, NULL) == SQLITE_OK;
     sqlite3_free(attach);
     if (!attached) {
-        fail_db(s, "attach results");
+        fail_conn(s, s->db, "attach results");
         goto out;
     }
     if (sqlite3_prepare_v2(s->db,
-                           "SELECT id, spec, status, created, started, finished, updated, "
-                           "message, progress, name, "
-                           "EXISTS(SELECT 1 FROM r.results rr WHERE rr.id = jobs.id) "
+                           "SELECT id, status, created, started, finished, updated, message, "
+                           "progress, name, "
+                           "(SELECT length(rr.json) FROM r.results rr WHERE rr.id = jobs.id), "
+                           "(SELECT length(sp.data) FROM specs sp WHERE sp.id = jobs.id) "
                            "FROM jobs ORDER BY created, rowid",
                            -1, &st, NULL) != SQLITE_OK) {
-        fail_db(s, "load");
+        fail_conn(s, s->db, "load");
         goto out;
     }
     int rc;
     while ((rc = sqlite3_step(st)) == SQLITE_ROW) {
         srv_job_row row;
-        const char *status = (const char *)sqlite3_column_text(st, 2);
+        const char *status = (const char *)sqlite3_column_text(st, 1);
         row.id = (const char *)sqlite3_column_text(st, 0);
-        row.spec = (const char *)sqlite3_column_text(st, 1);
         int sv = status ? srv_status_parse(status, strlen(status)) : -1;
         row.status = sv < 0 ? SRV_FAILED : (srv_status)sv;
-        row.created = sqlite3_column_double(st, 3);
-        row.started = sqlite3_column_double(st, 4);
-        row.finished = sqlite3_column_double(st, 5);
-        row.updated = sqlite3_column_double(st, 6);
-        row.message = (const char *)sqlite3_column_text(st, 7);
-        row.progress = sqlite3_column_double(st, 8);
-        row.name = (const char *)sqlite3_column_text(st, 9);
-        row.has_result = sqlite3_column_int(st, 10);
+        row.created = sqlite3_column_double(st, 2);
+        row.started = sqlite3_column_double(st, 3);
+        row.finished = sqlite3_column_double(st, 4);
+        row.updated = sqlite3_column_double(st, 5);
+        row.message = (const char *)sqlite3_column_text(st, 6);
+        row.progress = sqlite3_column_double(st, 7);
+        row.name = (const char *)sqlite3_column_text(st, 8);
+        row.has_result = sqlite3_column_type(st, 9) != SQLITE_NULL;
+        row.bytes = (unsigned long long)sqlite3_column_int64(st, 9) +
+                    (unsigned long long)sqlite3_column_int64(st, 10);
+        if (!row.id) continue;
         if (!row.name) row.name = "";
-        if (!row.id || !row.spec) continue;
         if (!row.message) row.message = "";
         if (fn(&row, ud) != 0) break;
     }
-    ret = (rc == SQLITE_ROW || rc == SQLITE_DONE) ? 0 : fail_db(s, "load");
+    ret = (rc == SQLITE_ROW || rc == SQLITE_DONE) ? 0 : fail_conn(s, s->db, "load");
 out:
     sqlite3_finalize(st);
     if (attached) sqlite3_exec(s->db, "DETACH DATABASE r", NULL, NULL, NULL);

@@ -285,7 +285,7 @@ check_jq "failed flight: status links to the partial results" <(curl -s "$A/jobs
 code=$(curl -s -o "$T/nolift.json" -w '%{http_code}' "$A/jobs/$F2/results")
 check "results of a job that never flew: 422" test "$code" = 422
 check_jq "never flew: problem names the reason" "$T/nolift.json" '.type | endswith("/flight-failed")'
-code=$(curl -s -m 60 -o "$T/syncfail.json" -w '%{http_code}' -X POST --data-binary @"$T/bodies/failing" "$A/processes/flight/execution")
+code=$(curl -s -m 60 -o "$T/syncfail.json" -w '%{http_code}' -X POST -H 'Content-Type: application/json' --data-binary @"$T/bodies/failing" "$A/processes/flight/execution")
 check "sync failing flight: 422 problem with the reason" test "$code" = 422
 check_jq "sync failing flight: problem type" "$T/syncfail.json" '.type | endswith("/flight-failed")'
 
@@ -294,7 +294,7 @@ mkdir -p "$T/c50"
 cpids=()
 for i in $(seq 1 50); do
   curl -s -m 30 -o "$T/c50/$i.json" -w '%{http_code}' -X POST -H 'Prefer: respond-async' \
-    --data-binary @"$T/bodies/short" "$A/processes/flight/execution" > "$T/c50/$i.code" &
+    -H 'Content-Type: application/json' --data-binary @"$T/bodies/short" "$A/processes/flight/execution" > "$T/c50/$i.code" &
   cpids+=($!)
 done
 wait "${cpids[@]}"   # bounded by curl -m 30
@@ -333,7 +333,7 @@ printf '%s\n' "$TOKEN" > "$T/token"
 start_daemon B "$T/b" --workers 1 --token-file "$T/token" || fail "start B"
 for f in "$here"/cases/token/*.case; do run_case "$f" "$URL_B"; done
 code=$(curl -s -o /dev/null -w '%{http_code}' -X POST -H "Authorization: Bearer $TOKEN" \
-  -H 'Prefer: respond-async' --data-binary @"$T/bodies/short" "$URL_B/processes/flight/execution")
+  -H 'Prefer: respond-async' -H 'Content-Type: application/json' --data-binary @"$T/bodies/short" "$URL_B/processes/flight/execution")
 check "token: submission with the token: 201" test "$code" = 201
 stop_daemon "$PID_B"
 
@@ -348,11 +348,11 @@ wait_status "$C" "$L1" running 10
 Q1=$(submit "$C" "$T/bodies/short")
 check "queue: second job queued" test "$(job_status "$C" "$Q1")" = accepted
 code=$(curl -s -D "$T/503.hdr" -o "$T/503.json" -w '%{http_code}' -X POST -H 'Prefer: respond-async' \
-  --data-binary @"$T/bodies/short" "$C/processes/flight/execution")
+  -H 'Content-Type: application/json' --data-binary @"$T/bodies/short" "$C/processes/flight/execution")
 check "queue full: 503" test "$code" = 503
 check "queue full: Retry-After" grep -qi '^Retry-After: [0-9]' "$T/503.hdr"
 check_jq "queue full: problem type" "$T/503.json" '.type | endswith("/queue-full")'
-code=$(curl -s -m 10 -o /dev/null -w '%{http_code}' -X POST --data-binary @"$T/bodies/short" "$C/processes/flight/execution")
+code=$(curl -s -m 10 -o /dev/null -w '%{http_code}' -X POST -H 'Content-Type: application/json' --data-binary @"$T/bodies/short" "$C/processes/flight/execution")
 check "queue full: a sync request also gets 503" test "$code" = 503
 code=$(curl -s -o "$T/dq.json" -w '%{http_code}' -X DELETE "$C/jobs/$Q1")
 check "DELETE queued: 200 dismissed" test "$code" = 200 -a "$(jq -r .status "$T/dq.json")" = dismissed
@@ -402,7 +402,7 @@ check "SIGTERM: the job runs after the restart" wait_status "$URL_D3" "$M2" succ
 curl -s -o "$T/d-m2.json" "$URL_D3/jobs/$M2/results"
 check "SIGTERM: its result equals flexascent run" same_result "$T/d-m2.json" "$T/cli-medium.json"
 echo "== SIGTERM with a sync client waiting"
-curl -s -m 20 -o "$T/sync-term.json" -w '%{http_code}' -X POST --data-binary @"$T/bodies/long" \
+curl -s -m 20 -o "$T/sync-term.json" -w '%{http_code}' -X POST -H 'Content-Type: application/json' --data-binary @"$T/bodies/long" \
   "$URL_D3/processes/flight/execution" > "$T/sync-term.code" &
 cpid=$!
 sleep 1
@@ -425,7 +425,7 @@ check_jq "store: a result that cannot be stored fails the job with the reason" <
 got=""
 for i in $(seq 1 200); do
   code=$(curl -s -o "$T/full.json" -w '%{http_code}' -X POST -H 'Prefer: respond-async' \
-    --data-binary @"$T/bodies/example" "$E/processes/flight/execution")
+    -H 'Content-Type: application/json' --data-binary @"$T/bodies/example" "$E/processes/flight/execution")
   case $code in 201) continue ;; *) got=$code; break ;; esac
 done
 check "store full: submission answered 5xx ($got)" test "${got:-0}" -ge 500 -a "${got:-0}" -lt 600

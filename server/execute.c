@@ -1,0 +1,215 @@
+/* The work of a worker, without HTTP: a flight (spec from the store, run by api_job_run, the
+ * rule shared with the CLI), a figure or a CSV/JSON conversion (from the stored result), each
+ * ending in a neutral outcome that the schedule records and present.c turns into a reply.
+ *
+ * Each worker owns one srv_exec: a render context created on its first figure (one GL context
+ * and FreeType library per thread), and the last result read back from the store, so a page
+ * of figures of one job parses its document once.
+ */
+#include "server.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cjson/cJSON.h>
+
+struct srv_exec {
+    srv_store *store;
+    srv_figcache *figs;
+    render_ctx *render;
+    char cached_id[37];
+    fa_result *cached;
+    api_job *cached_job;
+};
+
+int srv_exec_create(srv_store *store, srv_figcache *figs, srv_exec **out)
+{
+    srv_exec *x = calloc(1, sizeof *x);
+    if (!x) return -1;
+    x->store = store;
+    x->figs = figs;
+    *out = x;
+    return 0;
+}
+
+void srv_exec_free(srv_exec **pp)
+{
+    if (!pp || !*pp) return;
+    srv_exec *x = *pp;
+    fa_result_free(&x->cached);
+    api_job_free(&x->cached_job);
+    render_ctx_free(&x->render);
+    free(x);
+    *pp = NULL;
+}
+
+void srv_task_free(srv_task *t)
+{
+    if (!t) return;
+    free(t->variables);
+    free(t);
+}
+
+void srv_flight_clear(srv_flight *f)
+{
+    free(f->document);
+    memset(f, 0, sizeof *f);
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* Flights                                                                                      */
+/* ------------------------------------------------------------------------------------------ */
+void srv_exec_flight(srv_exec *x, const char *id, const atomic_int *cancel,
+                     fa_progress_fn progress, void *progress_ud,
+                     int (*keep_if_cancelled)(void *ud), void *keep_ud, srv_flight *out)
+{
+    memset(out, 0, sizeof *out);
+    out->end = SRV_FLIGHT_FAILED;
+    char *text = NULL;
+    size_t len = 0;
+    api_job *aj = NULL;
+    if (srv_store_spec(x->store, id, &text, &len) != 0) {
+        snprintf(out->message, sizeof out->message, "%s", srv_store_error());
+        return;
+    }
+    api_issues is;
+    api_issues_init(&is);
+    int prc = api_job_parse(text, len, &aj, &is);
+    free(text);
+    if (prc != FA_OK) {
+        snprintf(out->message, sizeof out->message,
+                 "the stored spec is no longer valid: %.100s: %.300s", is.n ? is.items[0].path : "",
+                 is.n ? is.items[0].message : fa_strerror(prc));
+        api_issues_free(&is);
+        return;
+    }
+    api_issues_free(&is);
+
+    fa_run_opts o;
+    memset(&o, 0, sizeof o);
+    o.progress = progress;
+    o.progress_ud = progress_ud;
+    o.cancel = cancel;
+    api_run run;
+    double t0 = srv_mono();
+    int rc = api_job_run(aj, &o, &run);
+    out->wall = run.wall_seconds;
+    if (run.status == FA_CANCELLED) {
+        out->end = SRV_FLIGHT_CANCELLED;
+        if (keep_if_cancelled && keep_if_cancelled(keep_ud)) rc = api_run_document(aj, &run);
+        snprintf(out->message, sizeof out->message, "%s", run.reason);
+    } else if (run.successful) {
+        out->end = SRV_FLIGHT_SUCCESSFUL;
+        snprintf(out->message, sizeof out->message, "successful in %.3f s, %zu samples%s",
+                 run.wall_seconds, run.result->n_out, run.result->n_warnings ? ", with warnings" : "");
+    } else {
+        snprintf(out->message, sizeof out->message, "%s", run.reason);
+    }
+    if (rc == FA_ENOMEM && run.result && !run.document) {
+        out->end = SRV_FLIGHT_FAILED;
+        snprintf(out->message, sizeof out->message, "out of memory writing the result");
+    }
+    out->document = run.document;
+    out->len = run.document ? strlen(run.document) : 0;
+    run.document = NULL;
+    out->write = srv_mono() - t0 - run.wall_seconds;
+    api_run_free(&run);
+    api_job_free(&aj);
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* Tasks                                                                                        */
+/* ------------------------------------------------------------------------------------------ */
+/* Load (or reuse) the stored result of a job for figures and conversions. */
+static int load_result(srv_exec *x, const char *id, srv_outcome *out)
+{
+    if (x->cached && strcmp(x->cached_id, id) == 0) return 0;
+    fa_result_free(&x->cached);
+    api_job_free(&x->cached_job);
+    x->cached_id[0] = '\0';
+    char *text = NULL;
+    size_t len = 0;
+    int got = srv_store_result(x->store, id, &text, &len);
+    if (got == -2) { /* dismissed or removed since the request was accepted */
+        srv_outcome_fail(out, SRV_OUT_JOB_DISMISSED, "the job's results were deleted");
+        return -1;
+    }
+    if (got != 0) {
+        srv_outcome_fail(out, SRV_OUT_STORE_UNAVAILABLE, "%s", srv_store_error());
+        return -1;
+    }
+    api_issues is;
+    api_issues_init(&is);
+    fa_result *res = NULL;
+    api_job *aj = NULL;
+    int rc = api_result_parse(text, len, &res, &aj, &is);
+    free(text);
+    if (rc != FA_OK || !res) {
+        srv_outcome_fail(out, SRV_OUT_RESULT_UNREADABLE,
+                         "the stored result could not be read back: %s%s%.300s", fa_strerror(rc),
+                         is.n ? ": " : "", is.n ? is.items[0].message : "");
+        api_issues_free(&is);
+        fa_result_free(&res);
+        api_job_free(&aj);
+        return -1;
+    }
+    api_issues_free(&is);
+    x->cached = res;
+    x->cached_job = aj;
+    snprintf(x->cached_id, sizeof x->cached_id, "%s", id);
+    return 0;
+}
+
+static void render_task(srv_exec *x, const srv_task *t, srv_outcome *out)
+{
+    fa_error err;
+    memset(&err, 0, sizeof err);
+    if (!x->render && render_ctx_create(&x->render, &err) != FA_OK) {
+        srv_outcome_fail(out, SRV_OUT_RENDERER_UNAVAILABLE, "renderer unavailable: %s",
+                         err.message);
+        return;
+    }
+    unsigned char *png = NULL;
+    size_t len = 0;
+    int rc = render_figure_png(x->render, x->cached, t->figure, &t->params, &png, &len, &err);
+    if (rc == FA_OK && png) {
+        srv_figcache_put(x->figs, t->cache_key, png, len);
+        srv_outcome_payload(out, SRV_OUT_OK, "image/png", (char *)png, len);
+        out->cache_control = "private, max-age=3600";
+        return;
+    }
+    free(png);
+    const char *why = err.message[0] ? err.message : fa_strerror(rc);
+    srv_outcome_fail(out, rc == FA_EINVAL ? SRV_OUT_BAD_FIGURE_PARAMETERS : SRV_OUT_RENDER_FAILED,
+                     "%s", rc == FA_EINVAL && !err.message[0] ? "the figure cannot be drawn" : why);
+    api_issues is;
+    api_issues_init(&is);
+    api_issues_add(&is, err.path[0] ? err.path : "figure", "%s", why);
+    out->errors = api_issues_json(&is);
+    api_issues_free(&is);
+}
+
+void srv_exec_task(srv_exec *x, const srv_task *t, srv_outcome *out)
+{
+    srv_outcome_init(out);
+    if (load_result(x, t->job_id, out) != 0) return;
+    if (t->kind == SRV_TASK_RENDER) {
+        render_task(x, t, out);
+        return;
+    }
+    api_issues is;
+    api_issues_init(&is);
+    char *text = t->kind == SRV_TASK_CSV
+                     ? api_result_csv(x->cached, t->variables, t->stride, &is)
+                     : api_result_json_select(x->cached_job, x->cached, t->variables, t->stride, &is);
+    if (text)
+        srv_outcome_payload(out, SRV_OUT_OK,
+                            t->kind == SRV_TASK_CSV ? "text/csv; charset=utf-8" : "application/json",
+                            text, strlen(text));
+    else if (is.n)
+        srv_outcome_issues(out, SRV_OUT_BAD_PARAMETERS, &is);
+    else
+        srv_outcome_fail(out, SRV_OUT_NO_MEMORY, "the result could not be converted");
+    api_issues_free(&is);
+}
