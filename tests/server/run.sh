@@ -117,7 +117,10 @@ jq '.integration.dt_max = 0.00002' "$T/example.json" > "$T/long.json"
 jq '.integration.dt_min = 0.0009 | .integration.rtol = 1e-13 | .integration.atol = 1e-14' \
   "$T/example.json" > "$T/failing.json"
 jq '.vehicle.propulsion.thrust.value |= map(. * 0.2)' "$T/example.json" > "$T/noliftoff.json"
-for s in short medium long failing noliftoff; do wrap "$T/$s.json" "$T/bodies/$s"; done
+# 900,000 samples without the envelope: ~1 GB of result document (the budget refuses it)
+jq '.integration.output_interval = (.integration.t_final / 900000) | .outputs.envelope = false' \
+  "$T/example.json" > "$T/huge-result.json"
+for s in short medium long failing noliftoff huge-result; do wrap "$T/$s.json" "$T/bodies/$s"; done
 jq -c '{inputs: ., outputs: {}, response: "document"}' "$T/short.json" > "$T/bodies/short-ogc"
 jq -c '{inputs: (.units = "XX" | .vehicle.length = -1 | .integration.rtol = -1 | .bogus = 1)}' \
   "$T/example.json" > "$T/bodies/bad-spec"
@@ -134,7 +137,7 @@ check "cli reference runs" test -s "$T/cli-example.json" -a -s "$T/cli-short.jso
 # Daemon A: the main one (2 workers; FA_TEST_WORKERS overrides, tests/server/stress.sh uses 1)
 # ---------------------------------------------------------------------------------------------
 start_daemon A "$T/a" --workers "${FA_TEST_WORKERS:-2}" || { fail "start A"; summary; exit 1; }
-A=$URL_A
+A=${URL_A:-http://127.0.0.1:9}
 
 echo "== example, async"
 hdr="$T/async.hdr"
@@ -189,7 +192,7 @@ run_case() {
   while IFS= read -r line || [ -n "$line" ]; do
     case "$line" in ''|'#'*) continue ;; esac
     key=${line%%:*}; val=${line#*:}; val=${val# }
-    val=${val//\{ok\}/$OK}; val=${val//\{rigid\}/${RIGID:-}}; val=${val//\{missing\}/$MISSING}; val=${val//\{token\}/${TOKEN:-}}; val=${val//\{workers\}/${FA_TEST_WORKERS:-2}}
+    val=${val//\{ok\}/$OK}; val=${val//\{rigid\}/${RIGID:-}}; val=${val//\{missing\}/$MISSING}; val=${val//\{token\}/${TOKEN:-}}; val=${val//\{workers\}/${FA_TEST_WORKERS:-2}}; val=${val//\{host\}/${base#http://}}
     case "$key" in
       method) method=$val ;;
       path) path=$val ;;
@@ -211,7 +214,8 @@ run_case() {
   if [ -n "$body" ]; then
     if [ "${body:0:1}" = @ ]; then data=(--data-binary @"$T/bodies/${body:1}")
     else printf '%s' "$body" > "$stem.body"; data=(--data-binary @"$stem.body"); fi
-    data+=(-H 'Content-Type: application/json')
+    # JSON unless the case names its own Content-Type (an empty one: none is sent)
+    printf '%s\n' "${hdrs[@]}" | grep -qi '^content-type:' || data+=(-H 'Content-Type: application/json')
   fi
   local code
   code=$(curl -s -m 30 -o "$out" -D "$hdr" -w '%{http_code}' -X "$method" "${hdrs[@]}" "${data[@]}" "$base$path")
@@ -323,6 +327,15 @@ check "log: one line per request (method path status bytes ms)" \
 check "log: job state changes" grep -Eq "job $OK successful" "$T/A.log"
 check "log: no MHD complaints" bash -c "! grep -q 'mhd:' '$T/A.log'"
 
+echo "== the write-ahead logs (daemon A, idle after ~60 jobs)"
+# the workers checkpoint after every job, the housekeeper empties the logs once idle: the
+# stored pages are in the database files, not in an ever-growing log
+wal_bytes() { local t=0 f; for f in "$1"/*.db-wal; do [ -f "$f" ] && t=$((t + $(stat -c %s "$f"))); done; echo $t; }
+for i in $(seq 1 100); do [ "$(wal_bytes "$T/a")" = 0 ] && break; sleep 0.05; done
+check "WAL: both logs emptied when idle ($(wal_bytes "$T/a") bytes left)" test "$(wal_bytes "$T/a")" = 0
+check "WAL: the results are in results.db ($(stat -c %s "$T/a/results.db") bytes)" \
+  test "$(stat -c %s "$T/a/results.db")" -gt 1000000
+
 stop_daemon "$PID_A"; rc=$STOP_RC
 check "daemon A: SIGTERM exits 0" test "$rc" = 0
 
@@ -340,7 +353,7 @@ stop_daemon "$PID_B"
 # ---------------------------------------------------------------------------------------------
 echo "== full queue and dismissed queued job (daemon C: --workers 1 --queue-max 1)"
 start_daemon C "$T/c" --workers 1 --queue-max 1 || fail "start C"
-C=$URL_C
+C=${URL_C:-http://127.0.0.1:9}
 timeout 5 "$DAEMON" --listen "127.0.0.1:$(free_port)" --data "$T/c" >"$T/second.log" 2>&1
 check "a second daemon on the same --data is refused (exit 1)" test $? = 1 -a -n "$(grep 'in use' "$T/second.log")"
 L1=$(submit "$C" "$T/bodies/long")
@@ -416,7 +429,7 @@ echo "== a failing store (daemon E: --store-max-pages)"
 # 120 pages of 4 KiB: the schema and a few specs fit, a result (MBs) never does, and
 # submissions fail once the specs fill it.
 start_daemon E "$T/e" --workers 1 --store-max-pages 120 || fail "start E"
-E=$URL_E
+E=${URL_E:-http://127.0.0.1:9}
 first=$(submit "$E" "$T/bodies/example")
 check "store: a job is accepted while there is room" test -n "$first"
 wait_status "$E" "$first" failed 60
@@ -436,6 +449,180 @@ check "store full: job status still served" test "$(job_status "$E" "$first")" =
 check "store full: the daemon is alive" kill -0 "$PID_E"
 stop_daemon "$PID_E"; rc=$STOP_RC
 check "store full: SIGTERM still exits 0" test "$rc" = 0
+
+# ---------------------------------------------------------------------------------------------
+echo "== disk per job, and progress updates that leave the spec alone (daemon G)"
+start_daemon G "$T/g" --workers 1 || fail "start G"
+G=${URL_G:-http://127.0.0.1:9}
+ids=""
+for i in 1 2 3 4 5; do ids="$ids $(submit "$G" "$T/bodies/example")"; done
+allok=1
+for id in $ids; do wait_status "$G" "$id" successful 120 || allok=0; done
+check "disk: five example jobs successful" test $allok = 1
+for i in $(seq 1 100); do [ "$(wal_bytes "$T/g")" = 0 ] && break; sleep 0.05; done
+disk=$(( $(stat -c %s "$T"/g/* | paste -sd+ | bc) ))
+# zstd level 1 stores the example's 2.7 MB document in 1.24 MB; the goal is 1.5 MB a job
+# with the logs and indexes
+check "disk: $((disk / 5)) bytes per finished example job (<= 1.5 MB, WAL and indexes included)" \
+  test $((disk / 5)) -le 1500000
+# a 1.3 MB spec (a 60,000-level wind table) flown slowly: its progress is written every second
+python3 -c '
+import json, sys
+s = json.load(open(sys.argv[1]))
+n = 60000
+top = s["wind"]["altitude"][-1]
+s["wind"] = {"altitude": [top * i / (n - 1) for i in range(n)], "headwind": [20.0 + (i % 7) for i in range(n)]}
+s["integration"]["dt_max"] = 0.00002
+print(json.dumps({"inputs": s}))' "$T/example.json" > "$T/bodies/bigwind"
+BW=$(submit "$G" "$T/bodies/bigwind")
+wait_status "$G" "$BW" running 30
+w1=$(stat -c %s "$T/g/jobs.db-wal" 2>/dev/null || echo 0)
+sleep 3.5
+w2=$(stat -c %s "$T/g/jobs.db-wal" 2>/dev/null || echo 0)
+check "progress: 3 s of progress updates grew jobs.db-wal by $((w2 - w1)) bytes (< 64 KiB; the spec is $(stat -c %s "$T/bodies/bigwind") bytes)" \
+  test $((w2 - w1)) -lt 65536
+check_jq "progress: the job is still running" <(curl -s "$G/jobs/$BW") '.status == "running" and .progress >= 0'
+curl -s -o /dev/null -X DELETE "$G/jobs/$BW"
+t0=$(now_ms)
+stop_daemon "$PID_G"; rc=$STOP_RC
+check "disk: SIGTERM exits 0 in $(( $(now_ms) - t0 )) ms" test "$rc" = 0
+
+# ---------------------------------------------------------------------------------------------
+echo "== retention (daemons H: --retain-jobs 2, I: --retain-age 2s, J: --retain-bytes 3M)"
+start_daemon H "$T/h" --workers 2 --retain-jobs 2 || fail "start H"
+H=${URL_H:-http://127.0.0.1:9}
+HL=$(submit "$H" "$T/bodies/long")
+wait_status "$H" "$HL" running 10
+hs=()
+for i in 1 2 3 4; do id=$(submit "$H" "$T/bodies/short"); hs+=("$id"); wait_status "$H" "$id" successful 60; done
+gone=""
+for i in $(seq 1 100); do
+  [ "$(curl -s -o /dev/null -w '%{http_code}' "$H/jobs/${hs[1]}")" = 404 ] && { gone=1; break; }
+  sleep 0.05
+done
+check "retain-jobs: the two oldest finished jobs are removed" test -n "$gone" -a \
+  "$(curl -s -o /dev/null -w '%{http_code}' "$H/jobs/${hs[0]}")" = 404
+check "retain-jobs: the two newest are kept, with their results" test \
+  "$(curl -s -o /dev/null -w '%{http_code}' "$H/jobs/${hs[2]}/results")" = 200 -a \
+  "$(curl -s -o /dev/null -w '%{http_code}' "$H/jobs/${hs[3]}/results")" = 200
+check "retain-jobs: the running job (the oldest of all) is never removed" test "$(job_status "$H" "$HL")" = running
+check "retain-jobs: the removed job's results are gone too" test \
+  "$(curl -s -o /dev/null -w '%{http_code}' "$H/jobs/${hs[0]}/results")" = 404
+check "retain-jobs: /metrics counts the removals" grep -q '^flexascent_retention_removed_total 2$' <(curl -s "$H/metrics")
+curl -s -o /dev/null -X DELETE "$H/jobs/$HL"
+stop_daemon "$PID_H"
+start_daemon H2 "$T/h" --workers 1 --retain-jobs 2 || fail "restart H"
+# the dismissed long job is now the newest finished one: one more goes at start-up
+for i in $(seq 1 40); do [ "$(curl -s "$URL_H2/jobs" | jq '.jobs | length')" = 2 ] && break; sleep 0.05; done
+check "retain-jobs: after a restart the policy holds (2 jobs: the dismissed one and the newest)" test \
+  "$(curl -s "$URL_H2/jobs" | jq -c '[.jobs[].jobID] | sort')" = "$(printf '%s\n' "$HL" "${hs[3]}" | jq -R . | jq -sc 'sort')"
+stop_daemon "$PID_H2"
+
+start_daemon I "$T/i" --workers 2 --retain-age 2s || fail "start I"
+I=${URL_I:-http://127.0.0.1:9}
+IL=$(submit "$I" "$T/bodies/long")
+IS=$(submit "$I" "$T/bodies/short")
+wait_status "$I" "$IS" successful 60
+check "retain-age: a finished job is there at first" test "$(job_status "$I" "$IS")" = successful
+gone=""
+for i in $(seq 1 160); do   # up to 8 s for a 2 s age (the housekeeper looks every 0.25 s)
+  [ "$(curl -s -o /dev/null -w '%{http_code}' "$I/jobs/$IS")" = 404 ] && { gone=1; break; }
+  sleep 0.05
+done
+check "retain-age: removed once older than 2 s" test -n "$gone"
+check "retain-age: the running job, older than 2 s, stays" test "$(job_status "$I" "$IL")" = running
+curl -s -o /dev/null -X DELETE "$I/jobs/$IL"
+stop_daemon "$PID_I"
+
+start_daemon J "$T/j" --workers 1 --retain-bytes 3M || fail "start J"
+J=${URL_J:-http://127.0.0.1:9}
+js=()
+for i in 1 2 3 4; do id=$(submit "$J" "$T/bodies/example"); js+=("$id"); wait_status "$J" "$id" successful 120; done
+sleep 0.6
+n_kept=$(curl -s "$J/jobs" | jq '.jobs | length')
+# 1.24 MB a document: two fit in 3 MiB, three do not
+check "retain-bytes: the finished jobs' documents are kept under 3 MiB ($n_kept jobs kept)" test "$n_kept" = 2
+check "retain-bytes: the newest are the ones kept" test "$(job_status "$J" "${js[3]}")" = successful -a \
+  "$(job_status "$J" "${js[2]}")" = successful -a "$(curl -s -o /dev/null -w '%{http_code}' "$J/jobs/${js[0]}")" = 404
+stop_daemon "$PID_J"
+
+# ---------------------------------------------------------------------------------------------
+echo "== cross-origin requests allowed by flag (daemon K: --allow-origin, --allow-host)"
+start_daemon K "$T/k" --workers 1 --allow-origin http://ui.example:3000 --allow-host flexascent.example || fail "start K"
+K=${URL_K:-http://127.0.0.1:9}
+curl -s -D "$T/k1.hdr" -o "$T/k1.json" -H 'Origin: http://ui.example:3000' "$K/jobs"
+check "cors: an allowed origin is answered" grep -q '^HTTP/1.1 200' "$T/k1.hdr"
+check "cors: with Access-Control-Allow-Origin naming it" grep -qi '^Access-Control-Allow-Origin: http://ui.example:3000' "$T/k1.hdr"
+code=$(curl -s -D "$T/k2.hdr" -o /dev/null -w '%{http_code}' -X OPTIONS -H 'Origin: http://ui.example:3000' \
+  -H 'Access-Control-Request-Method: POST' -H 'Access-Control-Request-Headers: content-type' "$K/processes/flight/execution")
+check "cors: the preflight gets 204" test "$code" = 204
+check "cors: the preflight allows POST and Content-Type" bash -c \
+  "grep -qi '^Access-Control-Allow-Methods:.*POST' '$T/k2.hdr' && grep -qi '^Access-Control-Allow-Headers:.*Content-Type' '$T/k2.hdr'"
+code=$(curl -s -o /dev/null -w '%{http_code}' -X OPTIONS -H 'Origin: http://other.example' \
+  -H 'Access-Control-Request-Method: POST' "$K/processes/flight/execution")
+check "cors: another origin's preflight is refused (403)" test "$code" = 403
+check "cors: by default no CORS header at all (daemon A's same-origin answer had none)" \
+  bash -c "! grep -qi '^Access-Control' '$T/cases/origin-same.hdr'"
+code=$(curl -s -o /dev/null -w '%{http_code}' -H 'Host: flexascent.example:8080' "$K/jobs")
+check "allow-host: a name given by the flag is answered" test "$code" = 200
+code=$(curl -s -o /dev/null -w '%{http_code}' -H 'Host: flexascent.example.evil:8080' "$K/jobs")
+check "allow-host: any other name is not (421)" test "$code" = 421
+stop_daemon "$PID_K"
+
+# ---------------------------------------------------------------------------------------------
+echo "== slow clients (daemon L: --max-connections 100 --per-ip-connections 50 --request-timeout 3)"
+start_daemon L "$T/l" --workers 1 --max-connections 100 --per-ip-connections 50 --request-timeout 3 \
+  --body-max 1048576 || fail "start L"
+L=${URL_L:-http://127.0.0.1:9}
+# 150 connections from 127.0.0.2 trickle one header line a second for 7 s; /health is asked
+# from 127.0.0.1 four times a second meanwhile
+out=$(timeout 20 python3 "$here/trickle.py" "${L##*:}" 150 7)
+echo "trickle: $out"
+check_jq "slow clients: every /health probe answered within 2 s" <(echo "$out") '.probes > 10 and .probes_ok == .probes'
+check_jq "slow clients: one address holds at most 50 connections" <(echo "$out") '.opened <= 50 and .opened > 0'
+check_jq "slow clients: every trickling connection closed at the deadline (3 s; within 6 s)" <(echo "$out") \
+  '.closed == .opened and .last_close <= 6'
+check "slow clients: counted in /metrics" grep -Eq '^flexascent_slow_clients_total [1-9]' <(curl -s "$L/metrics")
+# a chunked body far over --body-max is not read to its end: closed after the limit + 1 MiB
+head -c 104857600 /dev/zero > "$T/100m"
+curl -s -m 30 -o /dev/null -w '%{size_upload}' -X POST -H 'Content-Type: application/json' \
+  -H 'Transfer-Encoding: chunked' --data-binary @"$T/100m" "$L/processes/flight/execution" > "$T/up.txt"
+rm -f "$T/100m"
+check "chunked 100 MB over a 1 MiB limit: dropped after $(cat "$T/up.txt") bytes (< 8 MB)" test "$(cut -d. -f1 < "$T/up.txt")" -lt 8000000
+# a chunk of size 2^64-1 that never comes: closed by the request deadline
+out=$(timeout 20 python3 -c '
+import socket, sys, time
+s = socket.create_connection(("127.0.0.1", int(sys.argv[1])))
+s.sendall(b"POST /processes/flight/execution HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\nTransfer-Encoding: chunked\r\n\r\nffffffffffffffff\r\n{\"inputs\":")
+t0 = time.monotonic(); s.settimeout(15)
+try:
+    while s.recv(4096): pass
+except OSError: pass
+print("%.1f" % (time.monotonic() - t0))' "${L##*:}")
+check "a chunk of 2^64-1 bytes that never comes: closed at the deadline ($out s; within 6 s)" \
+  awk -v t="$out" 'BEGIN { exit !(t != "" && t <= 6) }'
+check "slow clients: the daemon still answers" curl -s -f -m 5 -o /dev/null "$L/health"
+stop_daemon "$PID_L"
+
+# ---------------------------------------------------------------------------------------------
+echo "== figures while every worker flies; the run-time limit (daemon M: --workers 1 --job-time-max 4)"
+start_daemon M "$T/m" --workers 1 --job-time-max 4 || fail "start M"
+M=${URL_M:-http://127.0.0.1:9}
+MS=$(submit "$M" "$T/bodies/short")
+wait_status "$M" "$MS" successful 60
+ML=$(submit "$M" "$T/bodies/long")
+wait_status "$M" "$ML" running 10
+code=$(curl -s -m 20 -o "$T/m.png" -w '%{http_code}' "$M/jobs/$MS/figures/trajectory.png?width=320&height=240")
+check "figure: answered while the only worker flies a long job ($code)" test "$code" = 200
+check "figure: the long job was still running meanwhile" test "$(job_status "$M" "$ML")" = running
+code=$(curl -s -m 20 -o /dev/null -w '%{http_code}' "$M/jobs/$MS/results?format=csv&stride=10")
+check "conversion: answered while the only worker flies ($code)" test "$code" = 200
+check "time limit: the long job is stopped and fails" wait_status "$M" "$ML" failed 20
+check_jq "time limit: its message names the limit" <(curl -s "$M/jobs/$ML") '.message | test("run-time limit of 4 s")'
+code=$(curl -s -o "$T/m-partial.json" -w '%{http_code}' "$M/jobs/$ML/results")
+check "time limit: its history up to the stop is kept ($code)" test "$code" = 200
+check_jq "time limit: the partial history has samples" "$T/m-partial.json" '(.histories.t | length) > 1'
+stop_daemon "$PID_M"
 
 # ---------------------------------------------------------------------------------------------
 echo "== Dockerfile packages = deps/debian-packages.txt"

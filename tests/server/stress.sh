@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # The server suite repeated under load (issue 9, item 4): every repetition runs
-# tests/server/run.sh with daemon A at --workers 1 while busy loops keep every CPU busy.
+# tests/server/run.sh with daemon A at --workers 1 while busy loops keep every CPU busy.  The
+# busy loops run at the caller's priority and the suite STRESS_NICE (10) below it, as on a
+# shared machine where the tests are niced and other people's work is not.
 #   tests/server/stress.sh [REPS (50)] [HOGS (2 per CPU)]
 # Not part of `make test` (it takes REPS times the suite's time, several times longer under
 # load).  A failed repetition keeps its logs in build/stress/rep-N/; the last line is
@@ -25,11 +27,11 @@ for i in $(seq 1 "$hogs"); do
   ( while :; do :; done ) &
   HOG_PIDS+=($!)
 done
-echo "stress: $reps repetitions of the server suite, daemon A --workers 1, $hogs busy loops on $(nproc) CPUs"
+echo "stress: $reps repetitions of the server suite ($FA_BIN), daemon A --workers 1, $hogs busy loops on $(nproc) CPUs, the suite at nice +${STRESS_NICE:-10}"
 for r in $(seq 1 "$reps"); do
   t0=$(date +%s)
   FA_ROOT="$FA_ROOT" BUILD="$BUILD/stress/bin" FA_TEST_WORKERS=1 FA_TEST_KEEP="$out/rep-$r" \
-    "$out/snap/tests/server/run.sh" > "$out/rep-$r.log" 2>&1
+    nice -n "${STRESS_NICE:-10}" "$out/snap/tests/server/run.sh" > "$out/rep-$r.log" 2>&1
   rc=$?
   line=$(grep -E '^[0-9]+ passed, [0-9]+ failed' "$out/rep-$r.log" | tail -1)
   if [ "$rc" -eq 0 ]; then
