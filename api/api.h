@@ -1,7 +1,15 @@
 /* flexascent api: JSON job specs in, JSON/CSV results out (cJSON).
  * Data flow: spec JSON --api_job_parse--> api_job (owns an fa_spec and its arrays)
+ *            api_job --api_job_run (fa_flight_run)--> fa_result
  *            fa_result --api_result_json / api_result_csv--> text.
  * Schema: docs/spec.md (job spec) and docs/results.md (result document).
+ *
+ * Threads: every function may be called from any thread on objects no other thread is
+ * changing; a parsed api_job is read-only and may be read by several threads at once.  The
+ * two functions that read JSON text (api_job_parse, api_result_parse) parse under one
+ * process-wide mutex: cJSON 1.7.15 writes a global error position on every parse, so all
+ * JSON parses of the process run one at a time (the parse itself; validation, the echo and
+ * everything else run in parallel).  No function keeps global state otherwise.
  */
 #ifndef FLEXASCENT_API_H
 #define FLEXASCENT_API_H
@@ -48,6 +56,17 @@ const fa_spec *api_job_spec(const api_job *job);
 const char *api_job_spec_json(const api_job *job);
 /* Hex SHA-256 of the canonical spec-as-run JSON (borrowed, 64 chars). */
 const char *api_job_spec_hash(const api_job *job);
+
+/* Fly the job's spec (fa_flight_run) and name the failing field, if any, by its JSON path in
+ * err->path (err may be NULL).  Ownership and return value as fa_flight_run; FA_EINVAL when
+ * job or out is NULL. */
+int api_job_run(const api_job *job, const fa_run_opts *opts, fa_result **out, fa_error *err);
+
+/* The JSON path (docs/spec.md) of a field the engine names in its own terms (fa_error.path,
+ * fa_result warnings: an fa_spec member such as "ode.rtol" or "tanks[1]"), written to buf
+ * (cap bytes) and returned; a name it does not know, JSON paths included, is copied as it
+ * is. */
+const char *api_spec_path(const char *field, char *buf, size_t cap);
 
 /* Result document (docs/results.md).  Returns a malloc'd NUL-terminated string (free()) or
  * NULL on no memory.  job may be NULL (then "spec" is omitted). */

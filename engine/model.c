@@ -1,4 +1,4 @@
-/* Model building: mesh, time-tabulated mass distribution (MODEL.md §4), tank slosh
+/* Model building: mesh (mesh.c), time-tabulated mass distribution (MODEL.md §4), tank slosh
  * parameters (§10.1), bending modes (§9, beam.c), distributed aerodynamics (§5.1).
  * Everything the equations of motion need per table time goes into one row vector, so the
  * right-hand side interpolates one contiguous array. */
@@ -12,8 +12,6 @@
 #define DRAINED_FRACTION 1e-9
 /* First root of J1' (MODEL.md §10.1). */
 #define SLOSH_XI1 1.841184
-/* A node closer than this fraction of an element to an inserted station is reused. */
-#define MESH_MERGE_FRACTION 1e-6
 /* Floor on the structure's mass per length, as a fraction of the mean: the consistent mass
  * matrix must stay positive definite where the spec leaves a gap between segments. */
 #define MASS_FLOOR_FRACTION 1e-6
@@ -24,73 +22,10 @@ static int cmp_double(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-size_t fa_mesh_element(const fa_model *m, double xq)
-{
-    size_t h = 0;
-    return fa_bracket(m->x, m->nn, xq, &h);
-}
-
-void fa_hermite(double s, double l, double N[4], double dN[4])
-{
-    double r = s / l, r2 = r * r, r3 = r2 * r;
-    N[0] = 1 - 3 * r2 + 2 * r3;
-    N[1] = l * (r - 2 * r2 + r3);
-    N[2] = 3 * r2 - 2 * r3;
-    N[3] = l * (-r2 + r3);
-    dN[0] = (-6 * r + 6 * r2) / l;
-    dN[1] = 1 - 4 * r + 3 * r2;
-    dN[2] = (6 * r - 6 * r2) / l;
-    dN[3] = -2 * r + 3 * r2;
-}
-
-void fa_field_eval(const fa_model *m, const double *f, double xq, double *w, double *dw)
-{
-    size_t e = fa_mesh_element(m, xq);
-    double l = m->x[e + 1] - m->x[e], s = xq - m->x[e];
-    if (s < 0) s = 0;
-    if (s > l) s = l;
-    double N[4], dN[4];
-    fa_hermite(s, l, N, dN);
-    const double *v = f + 2 * e;
-    if (w) *w = N[0] * v[0] + N[1] * v[1] + N[2] * v[2] + N[3] * v[3];
-    if (dw) *dw = dN[0] * v[0] + dN[1] * v[1] + dN[2] * v[2] + dN[3] * v[3];
-}
-
 /* ---- mesh ------------------------------------------------------------------------------ */
 
-static int build_mesh(fa_model *m, const fa_spec *s)
-{
-    size_t nu = s->n_elements + 1;
-    size_t extra = s->n_stations + 3 + 2 * s->n_segments;
-    double *xs = fa_malloc(m->alloc, (nu + extra) * sizeof *xs);
-    if (!xs) return FA_ENOMEM;
-    size_t n = 0;
-    for (size_t i = 0; i < nu; i++) xs[n++] = s->length * (double)i / (double)s->n_elements;
-    /* exact nodes at output stations, the gimbal and the sensors, so loads and slopes there
-       need no interpolation across an element */
-    for (size_t i = 0; i < s->n_stations; i++) xs[n++] = s->stations[i];
-    xs[n++] = s->gimbal_station;
-    xs[n++] = s->sensor_attitude_station;
-    xs[n++] = s->sensor_rate_station;
-    qsort(xs, n, sizeof *xs, cmp_double);
-    double tol = MESH_MERGE_FRACTION * s->length / (double)s->n_elements;
-    size_t k = 0;
-    for (size_t i = 0; i < n; i++) {
-        if (xs[i] < 0 || xs[i] > s->length) continue;
-        if (k > 0 && xs[i] - xs[k - 1] <= tol) continue;
-        xs[k++] = xs[i];
-    }
-    /* ensure the ends are exact */
-    xs[0] = 0.0;
-    xs[k - 1] = s->length;
-    m->x = xs;
-    m->nn = k;
-    m->ne = k - 1;
-    return FA_OK;
-}
-
 /* Add mass `mass` spread uniformly over [a, b] to per-length element masses. */
-static void spread(const fa_model *m, double *em, double a, double b, double mass)
+static void spread(const eng_model *m, double *em, double a, double b, double mass)
 {
     if (b <= a || mass == 0) return;
     double lin = mass / (b - a);
@@ -153,18 +88,18 @@ static double aero_component(const fa_aero_component *c, double x, double cn)
 /* Per element, the integrals of c(x) times the two linear hat functions, by 5-point
  * Gauss-Legendre on each piece between component breakpoints (exact for the polynomial
  * components, 1e-10 relative for the exponential on 2-ft elements). */
-static void aero_elements(const fa_model *m, const fa_spec *s, double mach, double *out)
+static void aero_elements(const eng_model *m, const fa_spec *s, double mach, double *out)
 {
     static const double gx[5] = {-0.9061798459386640, -0.5384693101056831, 0.0,
                                  0.5384693101056831, 0.9061798459386640};
     static const double gw[5] = {0.2369268850561891, 0.4786286704993665, 0.5688888888888889,
                                  0.4786286704993665, 0.2369268850561891};
-    double cn[64];
-    size_t na = s->n_aero < 64 ? s->n_aero : 64;
+    double cn[FA_MAX_AERO];
+    size_t na = s->n_aero < FA_MAX_AERO ? s->n_aero : FA_MAX_AERO;
     for (size_t i = 0; i < na; i++) cn[i] = fa_table_eval(&s->aero[i].cn_alpha, mach, NULL);
     for (size_t e = 0; e < m->ne; e++) {
         double xa = m->x[e], xb = m->x[e + 1], l = xb - xa;
-        double brk[2 + 2 * 64];
+        double brk[2 + 2 * FA_MAX_AERO];
         size_t nb = 0;
         brk[nb++] = xa;
         for (size_t i = 0; i < na; i++) {
@@ -193,7 +128,7 @@ static void aero_elements(const fa_model *m, const fa_spec *s, double mach, doub
     }
 }
 
-static int build_mach_grid(fa_model *m, const fa_spec *s)
+static int build_mach_grid(eng_model *m, const fa_spec *s)
 {
     size_t n = 0;
     for (size_t i = 0; i < s->n_aero; i++) n += s->aero[i].cn_alpha.n;
@@ -215,17 +150,17 @@ static int build_mach_grid(fa_model *m, const fa_spec *s)
 
 /* ---- rows ------------------------------------------------------------------------------- */
 
-static void layouts(fa_model *m)
+static void layouts(eng_model *m)
 {
     size_t n = m->n_modes, k = m->n_slosh, o = 0;
-    fa_row_layout *r = &m->rl;
+    eng_row_layout *r = &m->rl;
     r->ms0 = o++; r->ms1 = o++; r->ms2 = o++;
     r->omega = o; o += n; r->zeta = o; o += n; r->gmass = o; o += n;
     r->phi_g = o; o += n; r->dphi_g = o; o += n; r->dphi_att = o; o += n; r->dphi_rate = o; o += n;
     r->sl_mass = o; o += k; r->sl_x = o; o += k; r->sl_k = o; o += k; r->sl_zeta = o; o += k;
     r->sl_phi = o; o += k * n; r->sl_dphi = o; o += k * n;
     r->len = o;
-    fa_aero_layout *a = &m->al;
+    eng_aero_layout *a = &m->al;
     o = 0;
     a->a0 = o++; a->a1 = o++; a->a2 = o++;
     a->b = o; o += n; a->bx = o; o += n; a->c = o; o += n; a->cx = o; o += n;
@@ -233,53 +168,9 @@ static void layouts(fa_model *m)
     a->len = o;
 }
 
-void fa_model_row(const fa_model *m, double tw, size_t *hint, double *out, size_t *j0,
-                  double *wt)
-{
-    size_t L = m->rl.len;
-    if (m->nt == 1) {
-        memcpy(out, m->rows, L * sizeof *out);
-        if (j0) *j0 = 0;
-        if (wt) *wt = 0;
-        return;
-    }
-    size_t j = fa_bracket(m->tt, m->nt, tw, hint);
-    double w = (tw - m->tt[j]) / (m->tt[j + 1] - m->tt[j]);
-    if (w < 0) w = 0;
-    if (w > 1) w = 1;
-    const double *a = m->rows + j * L, *b = a + L;
-    for (size_t i = 0; i < L; i++) out[i] = a[i] + w * (b[i] - a[i]);
-    if (j0) *j0 = j;
-    if (wt) *wt = w;
-}
-
-static void lerp_block(const fa_model *m, const double *base, size_t len, double tw, double *out)
-{
-    if (m->nt == 1) {
-        memcpy(out, base, len * sizeof *out);
-        return;
-    }
-    size_t h = 0, j = fa_bracket(m->tt, m->nt, tw, &h);
-    double w = (tw - m->tt[j]) / (m->tt[j + 1] - m->tt[j]);
-    if (w < 0) w = 0;
-    if (w > 1) w = 1;
-    const double *a = base + j * len, *b = a + len;
-    for (size_t i = 0; i < len; i++) out[i] = a[i] + w * (b[i] - a[i]);
-}
-
-void fa_model_modes_at(const fa_model *m, double tw, double *out)
-{
-    lerp_block(m, m->modes, m->n_modes * 2 * m->nn, tw, out);
-}
-
-void fa_model_elem_mass_at(const fa_model *m, double tw, double *out)
-{
-    lerp_block(m, m->elem_mass, m->ne, tw, out);
-}
-
 /* Totals of structure (elements + points) at one table time: mass, first and second moment
  * about station 0.  Piecewise-constant mass per element: exact integrals. */
-static void structure_totals(const fa_model *m, const double *em, double *M0, double *M1,
+static void structure_totals(const eng_model *m, const double *em, double *M0, double *M1,
                              double *M2)
 {
     double a = 0, b = 0, c = 0;
@@ -298,7 +189,7 @@ static void structure_totals(const fa_model *m, const double *em, double *M0, do
 }
 
 /* Project the given modes (on their own stations) onto the mesh nodes. */
-static void given_modes_at(const fa_model *m, const fa_modes_given *g, size_t j, double *out,
+static void given_modes_at(const eng_model *m, const fa_modes_given *g, size_t j, double *out,
                            double *omega2, double *gmass, double *zeta)
 {
     size_t n = m->n_modes;
@@ -318,21 +209,16 @@ static void given_modes_at(const fa_model *m, const fa_modes_given *g, size_t j,
     }
 }
 
-int fa_model_build(fa_model *m, const fa_spec *s, const fa_alloc *a, fa_error *err)
+/* Sizes and layouts: modes, slosh masses, state and row layouts, table times used. */
+static int dimensions(eng_model *m, const fa_spec *s, fa_error *err)
 {
-    int rc;
-    memset(m, 0, sizeof *m);
-    m->spec = s;
-    m->alloc = a ? a : fa_alloc_default();
-    m->units = s->units;
-    m->g0 = fa_g0(s->units);
     m->n_modes = s->modes_given ? s->modes_given->n_modes : s->n_modes;
     if (m->n_modes > FA_MAX_MODES) m->n_modes = FA_MAX_MODES;
     size_t ns = 0;
     for (size_t i = 0; i < s->n_tanks; i++) ns += s->tanks[i].slosh ? 1 : 0;
     ns += s->n_slosh_given;
     if (ns > FA_MAX_SLOSH) {
-        fa_error_set(err, FA_ESPEC, "vehicle.tanks", "at most %d slosh masses", FA_MAX_SLOSH);
+        fa_error_set(err, FA_ESPEC, "tanks", "at most %d slosh masses", FA_MAX_SLOSH);
         return FA_ESPEC;
     }
     m->n_slosh = ns;
@@ -351,10 +237,158 @@ int fa_model_build(fa_model *m, const fa_spec *s, const fa_alloc *a, fa_error *e
         }
     if (s->frozen) m->nt = 1;
     m->tt = s->table_times;
+    return FA_OK;
+}
 
-    if ((rc = build_mesh(m, s))) goto nomem;
+/* Slosh masses: tanks first, then the given ones; which scale with the axial acceleration. */
+static void slosh_names(eng_model *m, const fa_spec *s)
+{
+    size_t k = 0;
+    for (size_t i = 0; i < s->n_tanks; i++)
+        if (s->tanks[i].slosh) {
+            m->slosh_scaled[k] = 1;
+            memcpy(m->slosh_names[k++], s->tanks[i].name, 32);
+        }
+    for (size_t i = 0; i < s->n_slosh_given; i++)
+        memcpy(m->slosh_names[k++], s->slosh_given[i].name, 32);
+}
+
+/* Mass at table time j (MODEL.md §4): the structure and liquid per element into em, the
+ * totals and the slosh masses (their stations into sx) into row. */
+static void mass_at(const eng_model *m, const fa_spec *s, size_t j, double *em, double *row,
+                    double *sx)
+{
+    size_t ne = m->ne;
+    double t = s->table_times[j];
+    double used = eng_propellant_used(s, t);
+    for (size_t g = 0; g < s->n_segments; g++)
+        spread(m, em, s->segments[g].x0, s->segments[g].x1, s->segments[g].mass);
+    double sm[FA_MAX_SLOSH];
+    size_t k = 0;
+    for (size_t i = 0; i < s->n_tanks; i++) {
+        tank_state ts;
+        tank_at(s, &s->tanks[i], used, &ts);
+        spread(m, em, ts.x0a, ts.x0b, ts.m0);
+        if (s->tanks[i].slosh) {
+            sm[k] = ts.m1;
+            sx[k] = ts.x1;
+            row[m->rl.sl_k + k] = ts.kappa;
+            row[m->rl.sl_zeta + k] = s->tanks[i].slosh_damping;
+            k++;
+        }
+    }
+    for (size_t i = 0; i < s->n_slosh_given; i++) {
+        const fa_slosh_given *g = &s->slosh_given[i];
+        double w = 2 * FA_PI * fa_table_eval(&g->frequency_hz, t, NULL);
+        sm[k] = fa_table_eval(&g->mass, t, NULL);
+        sx[k] = fa_table_eval(&g->station, t, NULL);
+        row[m->rl.sl_k + k] = w * w;
+        row[m->rl.sl_zeta + k] = fa_table_eval(&g->damping, t, NULL);
+        k++;
+    }
+    /* floor for gaps (keeps the consistent mass matrix positive definite) */
+    double mean = 0;
+    for (size_t e = 0; e < ne; e++) mean += em[e] * (m->x[e + 1] - m->x[e]);
+    mean /= s->length;
+    for (size_t e = 0; e < ne; e++)
+        if (em[e] < MASS_FLOOR_FRACTION * mean) em[e] = MASS_FLOOR_FRACTION * mean;
+
+    double M0, M1, M2;
+    structure_totals(m, em, &M0, &M1, &M2);
+    row[m->rl.ms0] = M0;
+    row[m->rl.ms1] = M1;
+    row[m->rl.ms2] = M2;
+    for (size_t i = 0; i < m->n_slosh; i++) {
+        row[m->rl.sl_mass + i] = sm[i];
+        row[m->rl.sl_x + i] = sx[i];
+    }
+}
+
+/* Bending modes at table time j (MODEL.md §9): given, or of the beam (mass em, stiffness
+ * ei per element; tracked from the previous time's), into md; their frequencies, damping,
+ * generalized masses and the shape values the equations read (gimbal, sensors, slosh
+ * stations sx) into row. */
+static int modes_at(const eng_model *m, const fa_spec *s, size_t j, const double *em,
+                    const double *ei, const double *sx, double *md, double *row, fa_error *err)
+{
+    size_t n = m->n_modes, nn = m->nn, ns = m->n_slosh;
+    if (n == 0) return FA_OK;
+    double om2[FA_MAX_MODES], gm[FA_MAX_MODES], zt[FA_MAX_MODES];
+    if (s->modes_given) {
+        size_t jg = j < s->modes_given->n_times ? j : s->modes_given->n_times - 1;
+        given_modes_at(m, s->modes_given, jg, md, om2, gm, zt);
+    } else {
+        const double *prev = j > 0 ? md - n * 2 * nn : NULL;
+        int rc = eng_beam_modes(m, em, ei, n, prev, md, om2, gm, err);
+        if (rc) return rc;
+        for (size_t i = 0; i < n; i++) zt[i] = s->modal_damping;
+    }
+    for (size_t i = 0; i < n; i++) {
+        const double *f = md + i * 2 * nn;
+        double w, dw;
+        row[m->rl.omega + i] = sqrt(fmax(om2[i], 0));
+        row[m->rl.zeta + i] = zt[i];
+        row[m->rl.gmass + i] = gm[i];
+        eng_field_eval(m, f, s->gimbal_station, &w, &dw);
+        row[m->rl.phi_g + i] = w;
+        row[m->rl.dphi_g + i] = dw;
+        eng_field_eval(m, f, s->sensor_attitude_station, NULL, &dw);
+        row[m->rl.dphi_att + i] = dw;
+        eng_field_eval(m, f, s->sensor_rate_station, NULL, &dw);
+        row[m->rl.dphi_rate + i] = dw;
+        for (size_t k2 = 0; k2 < ns; k2++) {
+            eng_field_eval(m, f, sx[k2], &w, &dw);
+            row[m->rl.sl_phi + k2 * n + i] = w;
+            row[m->rl.sl_dphi + k2 * n + i] = dw;
+        }
+    }
+    return FA_OK;
+}
+
+/* Aerodynamic integrals at table time j, per Mach point, with the modes md of that time. */
+static void aero_at(eng_model *m, size_t j, const double *md)
+{
+    size_t n = m->n_modes, nn = m->nn, ne = m->ne;
+    for (size_t im = 0; im < m->nm; im++) {
+        const double *ae = m->aero_elem + im * ne * 2;
+        double *ar = m->aero + (j * m->nm + im) * m->al.len;
+        for (size_t e = 0; e < ne; e++) {
+            for (int side = 0; side < 2; side++) {
+                size_t node = e + (size_t)side;
+                double c = ae[2 * e + (size_t)side], xs = m->x[node];
+                ar[m->al.a0] += c;
+                ar[m->al.a1] += c * xs;
+                ar[m->al.a2] += c * xs * xs;
+                for (size_t i = 0; i < n; i++) {
+                    double pi = md[i * 2 * nn + 2 * node], dpi = md[i * 2 * nn + 2 * node + 1];
+                    ar[m->al.b + i] += c * pi;
+                    ar[m->al.bx + i] += c * xs * pi;
+                    ar[m->al.c + i] += c * dpi;
+                    ar[m->al.cx + i] += c * xs * dpi;
+                    for (size_t q = 0; q < n; q++) {
+                        double pq = md[q * 2 * nn + 2 * node];
+                        double dpq = md[q * 2 * nn + 2 * node + 1];
+                        ar[m->al.d + i * n + q] += c * pi * dpq;
+                        ar[m->al.e + i * n + q] += c * pi * pq;
+                    }
+                }
+            }
+        }
+    }
+}
+
+int eng_model_build(eng_model *m, const fa_spec *s, const fa_alloc *a, fa_error *err)
+{
+    int rc;
+    memset(m, 0, sizeof *m);
+    m->spec = s;
+    m->alloc = a ? a : fa_alloc_default();
+    m->units = s->units;
+    m->g0 = fa_g0(s->units);
+    if ((rc = dimensions(m, s, err))) return rc;
+    if ((rc = eng_mesh_build(m, s))) goto nomem;
     if ((rc = build_mach_grid(m, s))) goto nomem;
-    size_t n = m->n_modes, nn = m->nn, ne = m->ne, nt = m->nt;
+    size_t n = m->n_modes, nn = m->nn, ne = m->ne, nt = m->nt, ns = m->n_slosh;
     m->rows = fa_calloc(m->alloc, nt * m->rl.len, sizeof(double));
     m->elem_mass = fa_calloc(m->alloc, nt * ne, sizeof(double));
     m->modes = fa_calloc(m->alloc, nt * (n ? n : 1) * 2 * nn, sizeof(double));
@@ -369,138 +403,29 @@ int fa_model_build(fa_model *m, const fa_spec *s, const fa_alloc *a, fa_error *e
         rc = FA_ENOMEM;
         goto nomem;
     }
-    for (size_t e = 0; e < ne; e++) {
+    for (size_t e = 0; e < ne; e++) { /* stiffness per element, at its middle */
         double xm = 0.5 * (m->x[e] + m->x[e + 1]);
         ei[e] = s->stiffness.n ? fa_table_eval(&s->stiffness, xm, NULL) : 1.0;
     }
     for (size_t im = 0; im < m->nm; im++)
         aero_elements(m, s, m->mach[im], m->aero_elem + im * ne * 2);
-
-    {
-        size_t k = 0;
-        for (size_t i = 0; i < s->n_tanks; i++)
-            if (s->tanks[i].slosh) {
-                m->slosh_scaled[k] = 1;
-                memcpy(m->slosh_names[k++], s->tanks[i].name, 32);
-            }
-        for (size_t i = 0; i < s->n_slosh_given; i++)
-            memcpy(m->slosh_names[k++], s->slosh_given[i].name, 32);
-    }
+    slosh_names(m, s);
 
     for (size_t j = 0; j < nt; j++) {
-        double t = s->table_times[j];
-        double used = fa_propellant_used(s, t);
         double *em = m->elem_mass + j * ne;
         double *row = m->rows + j * m->rl.len;
-        for (size_t g = 0; g < s->n_segments; g++)
-            spread(m, em, s->segments[g].x0, s->segments[g].x1, s->segments[g].mass);
-        double sx[FA_MAX_SLOSH], sm[FA_MAX_SLOSH];
-        size_t k = 0;
-        for (size_t i = 0; i < s->n_tanks; i++) {
-            tank_state ts;
-            tank_at(s, &s->tanks[i], used, &ts);
-            spread(m, em, ts.x0a, ts.x0b, ts.m0);
-            if (s->tanks[i].slosh) {
-                sm[k] = ts.m1;
-                sx[k] = ts.x1;
-                row[m->rl.sl_k + k] = ts.kappa;
-                row[m->rl.sl_zeta + k] = s->tanks[i].slosh_damping;
-                k++;
-            }
-        }
-        for (size_t i = 0; i < s->n_slosh_given; i++) {
-            const fa_slosh_given *g = &s->slosh_given[i];
-            double w = 2 * FA_PI * fa_table_eval(&g->frequency_hz, t, NULL);
-            sm[k] = fa_table_eval(&g->mass, t, NULL);
-            sx[k] = fa_table_eval(&g->station, t, NULL);
-            row[m->rl.sl_k + k] = w * w;
-            row[m->rl.sl_zeta + k] = fa_table_eval(&g->damping, t, NULL);
-            k++;
-        }
-        /* floor for gaps (keeps the consistent mass matrix positive definite) */
-        double mean = 0;
-        for (size_t e = 0; e < ne; e++) mean += em[e] * (m->x[e + 1] - m->x[e]);
-        mean /= s->length;
-        for (size_t e = 0; e < ne; e++)
-            if (em[e] < MASS_FLOOR_FRACTION * mean) em[e] = MASS_FLOOR_FRACTION * mean;
-
-        double M0, M1, M2;
-        structure_totals(m, em, &M0, &M1, &M2);
-        row[m->rl.ms0] = M0;
-        row[m->rl.ms1] = M1;
-        row[m->rl.ms2] = M2;
-        for (size_t i = 0; i < ns; i++) {
-            row[m->rl.sl_mass + i] = sm[i];
-            row[m->rl.sl_x + i] = sx[i];
-        }
-
-        /* modes */
         double *md = m->modes + j * (n ? n : 1) * 2 * nn;
-        if (n > 0) {
-            double om2[FA_MAX_MODES], gm[FA_MAX_MODES], zt[FA_MAX_MODES];
-            if (s->modes_given) {
-                size_t jg = j < s->modes_given->n_times ? j : s->modes_given->n_times - 1;
-                given_modes_at(m, s->modes_given, jg, md, om2, gm, zt);
-            } else {
-                const double *prev = j > 0 ? md - n * 2 * nn : NULL;
-                rc = fa_beam_modes(m, em, ei, n, prev, md, om2, gm, err);
-                if (rc) {
-                    fa_free(m->alloc, ei);
-                    return rc;
-                }
-                for (size_t i = 0; i < n; i++) zt[i] = s->modal_damping;
-            }
-            for (size_t i = 0; i < n; i++) {
-                const double *f = md + i * 2 * nn;
-                double w, dw;
-                row[m->rl.omega + i] = sqrt(fmax(om2[i], 0));
-                row[m->rl.zeta + i] = zt[i];
-                row[m->rl.gmass + i] = gm[i];
-                fa_field_eval(m, f, s->gimbal_station, &w, &dw);
-                row[m->rl.phi_g + i] = w;
-                row[m->rl.dphi_g + i] = dw;
-                fa_field_eval(m, f, s->sensor_attitude_station, NULL, &dw);
-                row[m->rl.dphi_att + i] = dw;
-                fa_field_eval(m, f, s->sensor_rate_station, NULL, &dw);
-                row[m->rl.dphi_rate + i] = dw;
-                for (size_t k2 = 0; k2 < ns; k2++) {
-                    fa_field_eval(m, f, sx[k2], &w, &dw);
-                    row[m->rl.sl_phi + k2 * n + i] = w;
-                    row[m->rl.sl_dphi + k2 * n + i] = dw;
-                }
-            }
+        double sx[FA_MAX_SLOSH];
+        mass_at(m, s, j, em, row, sx);
+        if ((rc = modes_at(m, s, j, em, ei, sx, md, row, err))) {
+            fa_free(m->alloc, ei);
+            return rc;
         }
-
-        /* aero integrals per Mach point, with the modes of this time */
-        for (size_t im = 0; im < m->nm; im++) {
-            const double *ae = m->aero_elem + im * ne * 2;
-            double *ar = m->aero + (j * m->nm + im) * m->al.len;
-            for (size_t e = 0; e < ne; e++) {
-                for (int side = 0; side < 2; side++) {
-                    size_t node = e + (size_t)side;
-                    double c = ae[2 * e + (size_t)side], xs = m->x[node];
-                    ar[m->al.a0] += c;
-                    ar[m->al.a1] += c * xs;
-                    ar[m->al.a2] += c * xs * xs;
-                    for (size_t i = 0; i < n; i++) {
-                        double pi = md[i * 2 * nn + 2 * node], dpi = md[i * 2 * nn + 2 * node + 1];
-                        ar[m->al.b + i] += c * pi;
-                        ar[m->al.bx + i] += c * xs * pi;
-                        ar[m->al.c + i] += c * dpi;
-                        ar[m->al.cx + i] += c * xs * dpi;
-                        for (size_t q = 0; q < n; q++) {
-                            double pq = md[q * 2 * nn + 2 * node], dpq = md[q * 2 * nn + 2 * node + 1];
-                            ar[m->al.d + i * n + q] += c * pi * dpq;
-                            ar[m->al.e + i * n + q] += c * pi * pq;
-                        }
-                    }
-                }
-            }
-        }
+        aero_at(m, j, md);
     }
     fa_free(m->alloc, ei);
     if (s->pitch_kind == FA_PITCH_ZERO_LIFT) {
-        if ((rc = fa_pitch_reference(m, err))) return rc;
+        if ((rc = eng_pitch_reference(m, err))) return rc;
     }
     return FA_OK;
 nomem:
@@ -508,7 +433,7 @@ nomem:
     return rc;
 }
 
-void fa_model_free(fa_model *m)
+void eng_model_free(eng_model *m)
 {
     if (!m) return;
     const fa_alloc *a = m->alloc;
