@@ -72,7 +72,7 @@ const char *api_spec_path(const char *field, char *buf, size_t cap);
  * NULL on no memory.  job may be NULL (then "spec" is omitted). */
 char *api_result_json(const api_job *job, const fa_result *r);
 
-/* Run a parsed job (fa_flight_run), the one rule shared by `flexascent run` and the daemon:
+/* Run a parsed job (api_job_run), the one rule shared by `flexascent run` and the daemon:
  * the run is successful when the flight reached t_final; a successful run, and a run that
  * failed numerically, get their result document (a failed flight's history up to its last
  * accepted step); a cancelled run gets one only from api_run_document.  A flight that could
@@ -85,9 +85,10 @@ typedef struct {
     int successful;      /* status FA_OK or FA_REACHED_END */
     int status;          /* fa_status of the run (the result's status when there is one) */
     char reason[512];    /* why it failed or could not start ("path: message"); "" otherwise */
+    char path[128];      /* the JSON path of the field that stopped it from starting, or "" */
     double wall_seconds; /* also stored in result->wall_seconds */
 } api_run;
-int api_job_run(const api_job *job, const fa_run_opts *opts, api_run *out);
+int api_run_flight(const api_job *job, const fa_run_opts *opts, api_run *out);
 /* The document of a run that has a result but none yet (a cancelled one): written on
  * request.  Returns the run's status, or FA_ENOMEM. */
 int api_run_document(const api_job *job, api_run *run);

@@ -14,18 +14,19 @@ static double mono(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-int api_job_run(const api_job *job, const fa_run_opts *opts, api_run *out)
+int api_run_flight(const api_job *job, const fa_run_opts *opts, api_run *out)
 {
     memset(out, 0, sizeof *out);
     fa_error err;
     memset(&err, 0, sizeof err);
     double t0 = mono();
-    int rc = fa_flight_run(api_job_spec(job), opts, &out->result, &err);
+    int rc = api_job_run(job, opts, &out->result, &err); /* err.path: a JSON path */
     out->wall_seconds = mono() - t0;
     fa_result *r = out->result;
     if (!r) {
         /* the flight never started (no lift-off, a model that cannot be built, no memory) */
         out->status = rc;
+        snprintf(out->path, sizeof out->path, "%s", err.path);
         if (err.path[0])
             snprintf(out->reason, sizeof out->reason, "%.120s: %.380s", err.path,
                      err.message[0] ? err.message : fa_strerror(rc));

@@ -126,13 +126,6 @@ static void on_sigint(int sig)
     atomic_store_explicit(&cancel_flag, 1, memory_order_relaxed);
 }
 
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 static int cmd_run(int argc, char **argv)
 {
     const char *spec_path = NULL, *out_path = NULL, *csv_path = NULL;
@@ -166,44 +159,38 @@ static int cmd_run(int argc, char **argv)
     sa.sa_handler = on_sigint;
     sigaction(SIGINT, &sa, NULL);
 
-    fa_result *r = NULL;
-    fa_error err;
-    memset(&err, 0, sizeof err);
-    double t0 = now();
-    int st = api_job_run(job, &opts, &r, &err);
-    double wall = now() - t0;
+    /* the daemon's workers run jobs through the same function: one rule for success and for
+     * what a failed (or, here, interrupted) flight keeps */
+    api_run run;
+    int st = api_run_flight(job, &opts, &run);
     if (tty && ps.shown) fputc('\n', stderr);
-    if (!r) {
-        if (err.path[0]) fprintf(stderr, "%s: %s\n", err.path, err.message);
-        else fprintf(stderr, "flexascent: %s\n", err.message[0] ? err.message : fa_strerror(st));
+    if (!run.result) {
+        fprintf(stderr, "%s%s\n", run.path[0] ? "" : "flexascent: ", run.reason);
+        api_run_free(&run);
         api_job_free(&job);
         return st == FA_ESPEC || st == FA_EINVAL ? EXIT_USAGE : EXIT_FLIGHT;
     }
-    r->wall_seconds = wall;
-    int code = (r->status == FA_OK || r->status == FA_REACHED_END) ? EXIT_OK : EXIT_FLIGHT;
-
-    char *doc = api_result_json(job, r);
-    if (!doc) {
+    int code = run.successful ? EXIT_OK : EXIT_FLIGHT;
+    /* interrupted (SIGINT): the history so far is written all the same */
+    if (api_run_document(job, &run) == FA_ENOMEM || !run.document) {
         fprintf(stderr, "flexascent: out of memory writing the result\n");
         code = EXIT_FLIGHT;
-    } else if (cli_write_text(out_path ? out_path : "-", doc)) {
+    } else if (cli_write_text(out_path ? out_path : "-", run.document)) {
         code = EXIT_FLIGHT;
     }
-    free(doc);
     if (csv_path) {
         api_issues is;
         api_issues_init(&is);
-        char *csv = api_result_csv(r, NULL, 1, &is);
+        char *csv = api_result_csv(run.result, NULL, 1, &is);
         if (!csv || cli_write_text(csv_path, csv)) code = EXIT_FLIGHT;
         print_issues(stderr, &is);
         api_issues_free(&is);
         free(csv);
     }
-    if (r->status < 0 || r->status == FA_CANCELLED)
+    if (!run.successful)
         fprintf(stderr, "flexascent: flight %s: %s\n",
-                r->status == FA_CANCELLED ? "cancelled" : "failed",
-                r->reason[0] ? r->reason : fa_strerror(r->status));
-    fa_result_free(&r);
+                run.status == FA_CANCELLED ? "cancelled" : "failed", run.reason);
+    api_run_free(&run);
     api_job_free(&job);
     return code;
 }

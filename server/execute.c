@@ -1,4 +1,4 @@
-/* The work of a worker, without HTTP: a flight (spec from the store, run by api_job_run, the
+/* The work of a worker, without HTTP: a flight (spec from the store, run by api_run_flight, the
  * rule shared with the CLI), a figure or a CSV/JSON conversion (from the stored result), each
  * ending in a neutral outcome that the schedule records and present.c turns into a reply.
  *
@@ -93,7 +93,7 @@ void srv_exec_flight(srv_exec *x, const char *id, const atomic_int *cancel,
     o.cancel = cancel;
     api_run run;
     double t0 = srv_mono();
-    int rc = api_job_run(aj, &o, &run);
+    int rc = api_run_flight(aj, &o, &run);
     out->wall = run.wall_seconds;
     if (run.status == FA_CANCELLED) {
         out->end = SRV_FLIGHT_CANCELLED;

@@ -199,8 +199,8 @@ static int restore_row(const srv_job_row *row, void *ud)
     j->info.updated = row->updated;
     j->info.progress = row->progress;
     j->bytes = row->bytes;
-    snprintf(j->info.message, sizeof j->info.message, "%s", row->message);
-    snprintf(j->info.name, sizeof j->info.name, "%s", row->name);
+    srv_copy_text(j->info.message, sizeof j->info.message, row->message);
+    srv_copy_text(j->info.name, sizeof j->info.name, row->name);
     j->info.has_result = row->has_result;
     srv_status st = row->status;
     if (st == SRV_RUNNING) {

@@ -169,10 +169,19 @@ static void present_problem(srv_reply *r, const code_row *row, const srv_outcome
     cJSON_AddStringToObject(obj, "type", t);
     cJSON_AddStringToObject(obj, "title", row->title);
     cJSON_AddNumberToObject(obj, "status", row->status);
-    cJSON_AddStringToObject(obj, "detail", o->detail);
+    /* the detail and errors may quote what the client sent: well-formed UTF-8 only */
+    char detail[sizeof o->detail];
+    srv_copy_text(detail, sizeof detail, o->detail);
+    cJSON_AddStringToObject(obj, "detail", detail);
     char *text = cJSON_PrintUnformatted(obj);
     cJSON_Delete(obj);
-    if (text && o->errors) text = srv_json_splice(text, "errors", o->errors);
+    if (text && o->errors) {
+        size_t n = strlen(o->errors) + 1;
+        char *errors = malloc(n);
+        if (errors) srv_copy_text(errors, n, o->errors);
+        text = errors ? srv_json_splice(text, "errors", errors) : (free(text), NULL);
+        free(errors);
+    }
     if (!text) {
         static const char fallback[] = "{\"type\":\"/problems/no-memory\",\"title\":\"Out of "
                                        "memory\",\"status\":500}";

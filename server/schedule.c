@@ -8,9 +8,10 @@
  * daemon's priority: a client waiting for a figure never waits behind a flight, nor for a
  * niced thread to get the CPU on a busy machine.
  *
- * The housekeeper thread stops flights at the run-time limit, applies the retention policy
- * (oldest finished first; never a queued or running job) and empties the write-ahead logs when
- * the daemon is idle.
+ * The housekeeper thread (at the daemon's priority) stops flights at the run-time limit,
+ * confirms running jobs' status every second, applies the retention policy (oldest finished
+ * first; never a queued or running job), checkpoints the write-ahead logs after every job and
+ * empties them when the daemon is idle.
  *
  * Lock: q->mu guards every job field, both FIFOs, the index and the finished list.  It is never
  * held while calling the store, the engine, the renderer or the deliver function.
@@ -68,6 +69,7 @@ struct srv_sched {
     pthread_t keeper;
     int keeper_started;
     int dirty;                  /* written since the last truncating checkpoint */
+    int ckpt;                   /* a job ended since the last passive checkpoint */
     double last_busy;
     int base_nice;
 };
@@ -197,7 +199,7 @@ static void record_flight(worker *w, job *j, srv_flight *f)
         j->info.finished = fin;
         j->info.updated = fin;
         if (st == SRV_SUCCESSFUL) j->info.progress = 100;
-        snprintf(j->info.message, sizeof j->info.message, "%.255s", f->message);
+        srv_copy_text(j->info.message, sizeof j->info.message, f->message);
         char extra[160];
         snprintf(extra, sizeof extra, "(flight %.3f s, result %.3f s)", f->wall, f->write);
         log_state(j, st == SRV_SUCCESSFUL ? extra : f->message);
@@ -231,8 +233,6 @@ static void run_flight(worker *w, job *j)
     srv_exec_flight(w->exec, id, &j->cancel, on_progress, w, keep_if_timed_out, w, &f);
     record_flight(w, j, &f);
     srv_flight_clear(&f);
-    malloc_trim(0); /* give the flight's arrays back: RSS stays flat across many jobs */
-    srv_store_checkpoint(q->store, 0);
 }
 
 /* Nice of this thread: base + delta (Linux: per thread), at most 19. */
@@ -282,7 +282,11 @@ static void *flight_main(void *arg)
         j->flying = 0;
         q->busy--;
         q->last_busy = srv_mono();
+        q->ckpt = 1; /* the housekeeper checkpoints, at the daemon's priority */
         pthread_cond_signal(&q->kcv);
+        pthread_mutex_unlock(&q->mu);
+        malloc_trim(0); /* give the flight's arrays back: RSS stays flat across many jobs */
+        pthread_mutex_lock(&q->mu);
     }
     pthread_mutex_unlock(&q->mu);
     return NULL;
@@ -342,10 +346,14 @@ static void *keeper_main(void *arg)
         srv_deadline(&ts, KEEPER_PERIOD);
         pthread_cond_timedwait(&q->kcv, &q->mu, &ts);
         if (q->stopping) break;
-        double mono = srv_mono();
-        for (size_t i = 0; i < q->n_workers && q->cfg->job_time_max > 0; i++) {
+        double mono = srv_mono(), now = srv_now();
+        for (size_t i = 0; i < q->n_workers; i++) {
             job *j = q->workers[i].current;
-            if (j && j->info.status == SRV_RUNNING && j->cancel_why == SRV_WHY_NONE &&
+            if (!j || j->info.status != SRV_RUNNING) continue;
+            /* the status info of a running job is confirmed at least every second, also while
+             * its (niced) worker waits for the CPU on a busy machine */
+            if (now - j->info.updated > 1.0 - KEEPER_PERIOD) j->info.updated = now;
+            if (q->cfg->job_time_max > 0 && j->cancel_why == SRV_WHY_NONE &&
                 mono - j->run_started > q->cfg->job_time_max) {
                 j->cancel_why = SRV_WHY_TIMEOUT;
                 atomic_store_explicit(&j->cancel, 1, memory_order_release);
@@ -356,10 +364,12 @@ static void *keeper_main(void *arg)
         job *victims = srv_jobs_victims(&q->jobs, q->cfg, srv_now());
         int idle = q->busy == 0 && q->tasks_busy == 0 && q->jobs.n_queued == 0 && q->n_tasks == 0 &&
                    mono - q->last_busy > IDLE_TRUNCATE_AFTER;
-        int truncate = idle && q->dirty;
+        int truncate = idle && q->dirty, passive = q->ckpt && !truncate;
         if (truncate) q->dirty = 0;
+        q->ckpt = 0;
         pthread_mutex_unlock(&q->mu);
         if (victims) remove_victims(q, victims);
+        if (passive) srv_store_checkpoint(q->store, 0);
         if (truncate && srv_store_checkpoint(q->store, 1) != 0) {
             pthread_mutex_lock(&q->mu);
             q->dirty = 1; /* busy: try again at the next period */
@@ -506,7 +516,7 @@ srv_code srv_sched_submit(srv_sched *q, const char *spec_text, size_t spec_len,
     job *j = srv_jobs_record(id, created);
     if (!j) return SRV_OUT_NO_MEMORY;
     j->waiter = waiter;
-    snprintf(j->info.name, sizeof j->info.name, "%s", name ? name : "");
+    srv_copy_text(j->info.name, sizeof j->info.name, name ? name : "");
     if (srv_store_insert(q->store, id, spec_text, spec_len, j->info.name, created, &j->bytes) != 0) {
         free(j);
         return SRV_OUT_STORE_UNAVAILABLE;
@@ -593,7 +603,7 @@ srv_code srv_sched_dismiss(srv_sched *q, const char *id, srv_job_info *info)
     j->info.has_result = 0;
     j->info.finished = now;
     j->info.updated = now;
-    snprintf(j->info.message, sizeof j->info.message, "%s", msg);
+    srv_copy_text(j->info.message, sizeof j->info.message, msg);
     *info = j->info;
     q->dirty = 1;
     log_state(j, msg);

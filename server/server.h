@@ -138,6 +138,10 @@ const char *srv_status_name(srv_status s);
 int srv_status_parse(const char *name, size_t len); /* -1 when unknown */
 /* 1 for the states a job never leaves by itself (successful, failed, dismissed). */
 int srv_status_final(srv_status s);
+/* Copy src into dst of cap bytes as well-formed UTF-8: cut at a character boundary when it
+ * does not fit, a byte that is not UTF-8 becomes '?' (status infos are JSON: half a
+ * character would make every listing invalid). */
+void srv_copy_text(char *dst, size_t cap, const char *src);
 
 /* ---------------------------------------------------------------------------------------- */
 /* Outcomes: what a route, a worker or the HTTP layer concluded, without HTTP.  present.c     */
@@ -291,8 +295,9 @@ int srv_store_open(const char *dir, long max_pages, srv_store **out, char *err, 
 /* Checkpoints and truncates the write-ahead logs, then closes. */
 void srv_store_close(srv_store **pp);
 /* Copy the write-ahead logs into the database files.  truncate = 0: passive (never waits for
- * a reader or a writer; run after every job); 1: also empties the log files (waits up to
- * 100 ms for writers; run when the daemon is idle).  Returns 0, or -1 (busy, I/O error). */
+ * a reader or a writer; run by the housekeeper after every job); 1: also empties the log files
+ * (waits up to 100 ms for writers; run when the daemon is idle).  Returns 0, or -1 (busy, I/O
+ * error). */
 int srv_store_checkpoint(srv_store *s, int truncate);
 /* Last error of this thread's call, or "" (thread-local copy). */
 const char *srv_store_error(void);

@@ -121,6 +121,16 @@ jq '.vehicle.propulsion.thrust.value |= map(. * 0.2)' "$T/example.json" > "$T/no
 jq '.integration.output_interval = (.integration.t_final / 900000) | .outputs.envelope = false' \
   "$T/example.json" > "$T/huge-result.json"
 for s in short medium long failing noliftoff huge-result; do wrap "$T/$s.json" "$T/bodies/$s"; done
+# names that are not UTF-8 (a byte 0xff, an overlong '/', an encoded surrogate) and a NUL escape
+python3 - "$T/short.json" "$T/bodies" <<'PY'
+import json, sys
+spec = json.load(open(sys.argv[1]))
+spec["name"] = "NAME-HERE"
+text = json.dumps({"inputs": spec}).encode()
+for name, raw in [("utf8-ff", b"a\xffb"), ("utf8-overlong", b"\xc0\xaf"),
+                  ("utf8-surrogate", b"\xed\xa0\x80"), ("nul-escape", b"a\\u0000b")]:
+    open(sys.argv[2] + "/" + name, "wb").write(text.replace(b"NAME-HERE", raw))
+PY
 jq -c '{inputs: ., outputs: {}, response: "document"}' "$T/short.json" > "$T/bodies/short-ogc"
 jq -c '{inputs: (.units = "XX" | .vehicle.length = -1 | .integration.rtol = -1 | .bogus = 1)}' \
   "$T/example.json" > "$T/bodies/bad-spec"

@@ -407,6 +407,67 @@ static void test_non_finite_and_syntax(void **state)
     api_issues_free(&is);
 }
 
+/* JSON text must be UTF-8: a string with a byte that is not, an overlong form, an encoded
+ * surrogate, a member name that is not, and the \u0000 escape (which would end a C string) are
+ * each refused, by the path of the string. */
+static void test_utf8(void **state)
+{
+    (void)state;
+    static const struct { const char *text, *path, *message; } cases[] = {
+        {"{\"name\": \"a\xff b\"}", "name", "not UTF-8 (byte 0xff"},
+        {"{\"name\": \"\xc0\xaf\"}", "name", "byte 0xc0"},            /* overlong '/' */
+        {"{\"name\": \"x\xed\xa0\x80\"}", "name", "byte 0xed"},        /* U+D800 */
+        {"{\"name\": \"\xf4\x90\x80\x80\"}", "name", "byte 0xf4"},    /* past U+10FFFF */
+        {"{\"name\": \"ok\", \"vehicle\": {\"length\": 1, \"\xfe\": 2}}", "vehicle", "member name"},
+        {"{\"vehicle\": {\"tanks\": [{\"name\": \"\xe2\x82\"}]}}", "vehicle.tanks[0].name", "not UTF-8"},
+        {"{\"name\": \"a\\u0000b\"}", "", "\\u0000"},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        api_job *job = NULL;
+        api_issues is;
+        assert_int_equal(parse_text(cases[i].text, &job, &is), FA_ESPEC);
+        const api_issue *it = find_issue(&is, cases[i].path);
+        if (!it || !strstr(it->message, cases[i].message)) {
+            print_message("  case %zu: no issue at '%s' with \"%s\"\n", i, cases[i].path,
+                          cases[i].message);
+            dump(&is);
+        }
+        assert_non_null(it);
+        assert_non_null(strstr(it->message, cases[i].message));
+        api_issues_free(&is);
+    }
+    /* well-formed multi-byte UTF-8 (2, 3 and 4 bytes) is a string like any other */
+    api_job *job = NULL;
+    api_issues is;
+    parse_text("{\"name\": \"\xc3\xa9 \xe2\x82\xac \xf0\x9f\x9a\x80\"}", &job, &is);
+    assert_null(find_issue(&is, "name"));
+    api_issues_free(&is);
+}
+
+/* A syntax error's message quotes the text near it: never past the length given (the
+ * bytes after it are not the document), and only printable ASCII. */
+static void test_syntax_snippet_bounded(void **state)
+{
+    (void)state;
+    char *buf = malloc(32);
+    assert_non_null(buf);
+    memcpy(buf, "xSECRET-BYTES-AFTER-THE-LENGTH!", 32);
+    api_job *job = NULL;
+    api_issues is;
+    api_issues_init(&is);
+    assert_int_equal(api_job_parse(buf, 1, &job, &is), FA_ESPEC);
+    assert_int_equal(is.n, 1);
+    assert_null(strstr(is.items[0].message, "SECRET"));
+    assert_non_null(strstr(is.items[0].message, "near 'x'"));
+    api_issues_free(&is);
+    api_issues_init(&is);
+    assert_int_equal(api_job_parse("{\"a\": \x01\xff}", 10, &job, &is), FA_ESPEC);
+    assert_non_null(strstr(is.items[0].message, "near '?"));
+    for (const char *c = is.items[0].message; *c; c++) assert_true((unsigned char)*c < 0x80);
+    api_issues_free(&is);
+    free(buf);
+}
+
 /* The same vehicle numbers read as SI: units SI in the spec and the echo. */
 static void test_units(void **state)
 {
@@ -771,6 +832,8 @@ int main(void)
         cmocka_unit_test(test_engine_paths),
         cmocka_unit_test(test_angles),
         cmocka_unit_test(test_non_finite_and_syntax),
+        cmocka_unit_test(test_utf8),
+        cmocka_unit_test(test_syntax_snippet_bounded),
         cmocka_unit_test(test_units),
         cmocka_unit_test(test_wind_forms),
         cmocka_unit_test(test_wind_csv_direct),
