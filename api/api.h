@@ -122,6 +122,10 @@ extern const char *const api_example_names[];
 int api_result_parse(const char *json, size_t len, fa_result **out, api_job **job_out,
                      api_issues *issues);
 
+/* Length of the well-formed UTF-8 sequence at p (n >= 1 bytes left), or 0: overlong forms,
+ * surrogates (U+D800..U+DFFF) and code points past U+10FFFF are not UTF-8 (RFC 3629). */
+size_t api_utf8_seq(const unsigned char *p, size_t n);
+
 /* Issues as a JSON array [{"path":..,"message":..}] (malloc'd). */
 char *api_issues_json(const api_issues *is);
 

@@ -18,9 +18,7 @@ static void line_col(const char *text, size_t pos, size_t *line, size_t *col)
     }
 }
 
-/* Length of the well-formed UTF-8 sequence at p (n bytes left), or 0: overlong forms,
- * surrogates (U+D800..U+DFFF) and code points past U+10FFFF are not UTF-8. */
-static size_t utf8_seq(const unsigned char *p, size_t n)
+size_t api_utf8_seq(const unsigned char *p, size_t n)
 {
     if (p[0] < 0x80) return 1;
     size_t len = p[0] >= 0xF0 ? 4 : p[0] >= 0xE0 ? 3 : p[0] >= 0xC2 ? 2 : 0;
@@ -41,7 +39,7 @@ static long bad_utf8(const char *s)
     const unsigned char *p = (const unsigned char *)s;
     size_t n = strlen(s);
     for (size_t i = 0; i < n;) {
-        size_t k = utf8_seq(p + i, n - i);
+        size_t k = api_utf8_seq(p + i, n - i);
         if (!k) return (long)i;
         i += k;
     }
