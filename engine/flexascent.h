@@ -88,6 +88,11 @@ void fa_error_set(fa_error *err, int status, const char *path, const char *fmt, 
 #define FA_MAX_AERO 64            /* normal-force components */
 #define FA_MIN_ELEMENTS 4         /* beam elements over the length */
 #define FA_MAX_ELEMENTS 2000
+/* Magnitudes beyond any launch vehicle, which keep every derived number representable (an
+ * element's stiffness is EI / l^3; a length of 1e308 merged every station into one node). */
+#define FA_MAX_LENGTH 1e4         /* vehicle length, ft or m */
+#define FA_MAX_STIFFNESS 1e18     /* bending stiffness EI, lbf ft^2 or N m^2 */
+#define FA_MAX_T_FINAL 1e5        /* seconds of flight */
 
 /* ---------------------------------------------------------------------------------------- */
 /* Allocator hook (Lua lua_Alloc style).  realloc semantics: ptr NULL = malloc, size 0 = free.*/

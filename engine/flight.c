@@ -503,7 +503,8 @@ int fa_flight_run(const fa_spec *spec, const fa_run_opts *opts, fa_result **out,
     flight F;
     memset(&F, 0, sizeof F);
     fa_result *r = NULL;
-    if ((rc = eng_model_build(&F.m, &s, a, err))) goto fail;
+    if ((rc = eng_model_build_cancellable(&F.m, &s, a, opts ? opts->cancel : NULL, err)))
+        goto fail;
     F.eom.m = &F.m;
     const eng_model *m = &F.m;
 

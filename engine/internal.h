@@ -73,6 +73,10 @@ typedef struct {
 
 /* Build every table from the spec (mass distribution, slosh, modes, aero). */
 int eng_model_build(eng_model *m, const fa_spec *s, const fa_alloc *a, fa_error *err);
+/* The same, stopping with FA_CANCELLED between two table times once *cancel (may be NULL) is
+ * nonzero (then m must still be freed). */
+int eng_model_build_cancellable(eng_model *m, const fa_spec *s, const fa_alloc *a,
+                                const atomic_int *cancel, fa_error *err);
 void eng_model_free(eng_model *m);
 
 /* Beam modes at one table time: fills modes_out [n * 2 nn] (w, slope per node),

@@ -5,37 +5,64 @@
 
 #include <stdlib.h>
 
-/* A node closer than this fraction of an element to an inserted station is reused. */
-#define MESH_MERGE_FRACTION 1e-6
+/* Nodes closer than this fraction of the uniform element length are merged, so no element is
+ * shorter than 1 - MESH_MERGE_FRACTION of it where a station took the place of a uniform node:
+ * an element's stiffness grows like the inverse cube of its length, and a sliver (a station a
+ * hair from a node) made the beam's stiffness matrix numerically indefinite. */
+#define MESH_MERGE_FRACTION 0.25
 
-static int cmp_double(const void *a, const void *b)
+typedef struct {
+    double x;
+    int rank; /* 2: an end, 1: a station the loads or the autopilot read, 0: a uniform node */
+} node;
+
+static int cmp_node(const void *a, const void *b)
 {
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
+    const node *p = a, *q = b;
+    if (p->x != q->x) return (p->x > q->x) - (p->x < q->x);
+    return q->rank - p->rank;
 }
 
 int eng_mesh_build(eng_model *m, const fa_spec *s)
 {
     size_t nu = s->n_elements + 1;
-    size_t extra = s->n_stations + 3 + 2 * s->n_segments;
+    size_t extra = s->n_stations + 3;
+    node *nd = fa_malloc(m->alloc, (nu + extra) * sizeof *nd);
     double *xs = fa_malloc(m->alloc, (nu + extra) * sizeof *xs);
-    if (!xs) return FA_ENOMEM;
+    if (!nd || !xs) {
+        fa_free(m->alloc, nd);
+        fa_free(m->alloc, xs);
+        return FA_ENOMEM;
+    }
     size_t n = 0;
-    for (size_t i = 0; i < nu; i++) xs[n++] = s->length * (double)i / (double)s->n_elements;
+    for (size_t i = 0; i < nu; i++)
+        nd[n++] = (node){s->length * (double)i / (double)s->n_elements,
+                         i == 0 || i + 1 == nu ? 2 : 0};
     /* exact nodes at output stations, the gimbal and the sensors, so loads and slopes there
        need no interpolation across an element */
-    for (size_t i = 0; i < s->n_stations; i++) xs[n++] = s->stations[i];
-    xs[n++] = s->gimbal_station;
-    xs[n++] = s->sensor_attitude_station;
-    xs[n++] = s->sensor_rate_station;
-    qsort(xs, n, sizeof *xs, cmp_double);
+    for (size_t i = 0; i < s->n_stations; i++) nd[n++] = (node){s->stations[i], 1};
+    nd[n++] = (node){s->gimbal_station, 1};
+    nd[n++] = (node){s->sensor_attitude_station, 1};
+    nd[n++] = (node){s->sensor_rate_station, 1};
+    qsort(nd, n, sizeof *nd, cmp_node);
     double tol = MESH_MERGE_FRACTION * s->length / (double)s->n_elements;
     size_t k = 0;
+    int last_rank = -1;
     for (size_t i = 0; i < n; i++) {
-        if (xs[i] < 0 || xs[i] > s->length) continue;
-        if (k > 0 && xs[i] - xs[k - 1] <= tol) continue;
-        xs[k++] = xs[i];
+        if (nd[i].x < 0 || nd[i].x > s->length) continue;
+        if (k > 0 && nd[i].x - xs[k - 1] <= tol) {
+            /* too close: the node of the higher rank stays (an end over a station over a
+               uniform node; the first of two stations) */
+            if (nd[i].rank > last_rank) {
+                xs[k - 1] = nd[i].x;
+                last_rank = nd[i].rank;
+            }
+            continue;
+        }
+        xs[k++] = nd[i].x;
+        last_rank = nd[i].rank;
     }
+    fa_free(m->alloc, nd);
     /* ensure the ends are exact */
     xs[0] = 0.0;
     xs[k - 1] = s->length;

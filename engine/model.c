@@ -379,6 +379,12 @@ static void aero_at(eng_model *m, size_t j, const double *md)
 
 int eng_model_build(eng_model *m, const fa_spec *s, const fa_alloc *a, fa_error *err)
 {
+    return eng_model_build_cancellable(m, s, a, NULL, err);
+}
+
+int eng_model_build_cancellable(eng_model *m, const fa_spec *s, const fa_alloc *a,
+                                const atomic_int *cancel, fa_error *err)
+{
     int rc;
     memset(m, 0, sizeof *m);
     m->spec = s;
@@ -412,6 +418,14 @@ int eng_model_build(eng_model *m, const fa_spec *s, const fa_alloc *a, fa_error 
     slosh_names(m, s);
 
     for (size_t j = 0; j < nt; j++) {
+        /* a table time takes a beam eigen-solve (milliseconds at 2,000 elements): a model of
+           many table times stops between two of them when asked */
+        if (cancel && atomic_load_explicit(cancel, memory_order_relaxed)) {
+            fa_free(m->alloc, ei);
+            fa_error_set(err, FA_CANCELLED, "", "cancelled while building the model (table time "
+                         "%zu of %zu)", j, nt);
+            return FA_CANCELLED;
+        }
         double *em = m->elem_mass + j * ne;
         double *row = m->rows + j * m->rl.len;
         double *md = m->modes + j * (n ? n : 1) * 2 * nn;

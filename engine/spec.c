@@ -95,8 +95,9 @@ int fa_spec_check_integration(const fa_spec *s, fa_problem_fn fn, void *ud)
         fa_problem(fn, ud, &n, "method", "unknown method '%s'", s->method ? s->method : "");
     prefixed pre = {fn, ud};
     if (fa_ode_opts_check(&s->ode, fn ? ode_problem : NULL, &pre)) n++;
-    if (!(s->t_final > 0 && isfinite(s->t_final)))
-        fa_problem(fn, ud, &n, "t_final", "must be > 0, got %g", s->t_final);
+    if (!(s->t_final > 0 && s->t_final <= FA_MAX_T_FINAL))
+        fa_problem(fn, ud, &n, "t_final", "must be in (0, %g] s, got %g", FA_MAX_T_FINAL,
+                   s->t_final);
     else if (!(s->output_interval > 0))
         fa_problem(fn, ud, &n, "output_interval", "must be > 0, got %g", s->output_interval);
     else if (s->output_interval > s->t_final)
@@ -104,7 +105,7 @@ int fa_spec_check_integration(const fa_spec *s, fa_problem_fn fn, void *ud)
                    s->output_interval);
     else if (s->t_final / s->output_interval > FA_MAX_SAMPLES)
         fa_problem(fn, ud, &n, "output_interval",
-                   "gives %.0f samples over t_final = %g, at most %d",
+                   "gives %.6g samples over t_final = %g, at most %d",
                    s->t_final / s->output_interval, s->t_final, FA_MAX_SAMPLES);
     return n ? FA_ESPEC : FA_OK;
 }
@@ -112,7 +113,8 @@ int fa_spec_check_integration(const fa_spec *s, fa_problem_fn fn, void *ud)
 int fa_spec_check(const fa_spec *s, fa_error *err)
 {
     int rc;
-    REQUIRE(s->length > 0 && isfinite(s->length), "length", "must be > 0, got %g", s->length);
+    REQUIRE(s->length > 0 && s->length <= FA_MAX_LENGTH, "length", "must be in (0, %g], got %g",
+            FA_MAX_LENGTH, s->length);
     REQUIRE(s->diameter > 0 && isfinite(s->diameter), "diameter", "must be > 0, got %g",
             s->diameter);
     REQUIRE(s->nose_length > 0 && s->nose_length < s->length, "nose_length",
@@ -150,8 +152,9 @@ int fa_spec_check(const fa_spec *s, fa_error *err)
     if (s->n_modes > 0 && !s->modes_given) {
         REQUIRE(s->stiffness.n >= 1, "stiffness", "needed to compute modes");
         for (size_t i = 0; i < s->stiffness.n; i++)
-            REQUIRE(s->stiffness.y[i] > 0, "stiffness.y",
-                    "must be > 0 at index %zu", i);
+            REQUIRE(s->stiffness.y[i] > 0 && s->stiffness.y[i] <= FA_MAX_STIFFNESS,
+                    "stiffness.y", "must be in (0, %g] at index %zu, got %g", FA_MAX_STIFFNESS, i,
+                    s->stiffness.y[i]);
     }
     REQUIRE(s->n_elements >= FA_MIN_ELEMENTS && s->n_elements <= FA_MAX_ELEMENTS, "n_elements",
             "must be in [%d, %d], got %zu", FA_MIN_ELEMENTS, FA_MAX_ELEMENTS, s->n_elements);

@@ -627,11 +627,27 @@ check "figure: answered while the only worker flies a long job ($code)" test "$c
 check "figure: the long job was still running meanwhile" test "$(job_status "$M" "$ML")" = running
 code=$(curl -s -m 20 -o /dev/null -w '%{http_code}' "$M/jobs/$MS/results?format=csv&stride=10")
 check "conversion: answered while the only worker flies ($code)" test "$code" = 200
+# a job whose model build alone takes about a minute (1,000 table times of a 2,000-element beam)
+jq '.vehicle.structure.elements = 2000 | .outputs.envelope = false |
+    .vehicle.table_times = [range(0; 1000) | . * 0.15]' "$T/example.json" | jq -c '{inputs: .}' > "$T/bodies/slowbuild"
 check "time limit: the long job is stopped and fails" wait_status "$M" "$ML" failed 20
 check_jq "time limit: its message names the limit" <(curl -s "$M/jobs/$ML") '.message | test("run-time limit of 4 s")'
 code=$(curl -s -o "$T/m-partial.json" -w '%{http_code}' "$M/jobs/$ML/results")
 check "time limit: its history up to the stop is kept ($code)" test "$code" = 200
 check_jq "time limit: the partial history has samples" "$T/m-partial.json" '(.histories.t | length) > 1'
+MB=$(submit "$M" "$T/bodies/slowbuild")
+wait_status "$M" "$MB" running 10
+sleep 1   # inside the model build (progress 0: no step flown yet)
+check_jq "model build: the job is building (progress 0)" <(curl -s "$M/jobs/$MB") '.status == "running" and .progress == 0'
+t0=$(now_ms)
+curl -s -o /dev/null -X DELETE "$M/jobs/$MB"
+stopped=""
+for i in $(seq 1 40); do
+  [ "$(curl -s "$M/health" | jq .busy)" = 0 ] && { stopped=$(( $(now_ms) - t0 )); break; }
+  sleep 0.025
+done
+check "model build: DELETE frees the worker within 1 s (${stopped:-never} ms)" test -n "$stopped" -a "${stopped:-9999}" -lt 1000
+check "model build: the log says where it stopped" grep -q "job $MB flight stopped after dismissal" "$T/M.log"
 stop_daemon "$PID_M"
 
 # ---------------------------------------------------------------------------------------------

@@ -126,6 +126,12 @@ typedef struct {
 
 static const bad_case bad_cases[] = {
     {"negative length", {"vehicle.length=-3"}, {"vehicle.length"}, "must be > 0, got -3"},
+    /* values that validated but could not fly (issue 10): refused, under their own paths */
+    {"huge length", {"vehicle.length=1e308"}, {"vehicle.length"}, "(0, 10000], got 1e+308"},
+    {"huge stiffness", {"vehicle.structure.stiffness.EI[1]=1e308"},
+     {"vehicle.structure.stiffness.EI"}, "(0, 1e+18] at index 1"},
+    {"huge t_final", {"integration.t_final=1e300"}, {"integration.t_final"},
+     "(0, 100000] s, got 1e+300"},
     {"wrong type", {"vehicle.tanks[1].radius=\"big\""}, {"vehicle.tanks[1].radius"},
      "must be a number, got a string"},
     {"missing required", {"-vehicle.diameter"}, {"vehicle.diameter"}, "required"},
@@ -466,6 +472,38 @@ static void test_syntax_snippet_bounded(void **state)
     for (const char *c = is.items[0].message; *c; c++) assert_true((unsigned char)*c < 0x80);
     api_issues_free(&is);
     free(buf);
+}
+
+/* Cancellation reaches the model build: a flight asked to stop before it starts stops between
+ * two table times of the beam model (each an eigen-solve), not after building all of them
+ * (10^6 table times took 41 s to build while a DELETE waited). */
+static void test_cancel_in_model_build(void **state)
+{
+    (void)state;
+    char *text = api_example_spec(NULL);
+    api_job *job = NULL;
+    api_issues is;
+    api_issues_init(&is);
+    assert_int_equal(api_job_parse(text, strlen(text), &job, &is), FA_OK);
+    free(text);
+    api_issues_free(&is);
+    atomic_int cancel = 1;
+    fa_run_opts o = {NULL, NULL, NULL, &cancel};
+    fa_result *r = NULL;
+    fa_error err;
+    memset(&err, 0, sizeof err);
+    assert_int_equal(api_job_run(job, &o, &r, &err), FA_CANCELLED);
+    assert_null(r);
+    if (!strstr(err.message, "building the model (table time 0 of")) fail_msg("%s", err.message);
+    /* the shared run rule: no result, so no document, and the reason says where it stopped */
+    api_run run;
+    assert_int_equal(api_run_flight(job, &o, &run), FA_CANCELLED);
+    assert_null(run.result);
+    assert_null(run.document);
+    assert_false(run.successful);
+    assert_non_null(strstr(run.reason, "building the model"));
+    api_run_free(&run);
+    api_job_free(&job);
 }
 
 /* The same vehicle numbers read as SI: units SI in the spec and the echo. */
@@ -833,6 +871,7 @@ int main(void)
         cmocka_unit_test(test_angles),
         cmocka_unit_test(test_non_finite_and_syntax),
         cmocka_unit_test(test_utf8),
+        cmocka_unit_test(test_cancel_in_model_build),
         cmocka_unit_test(test_syntax_snippet_bounded),
         cmocka_unit_test(test_units),
         cmocka_unit_test(test_wind_forms),

@@ -179,6 +179,49 @@ static void test_beam_uniform(void **st)
     eng_model_free(&m);
 }
 
+/* The documented limits fly and stay accurate: 2,000 elements (the most the spec allows), and
+ * 2,000 elements with 64 output stations (the most), whose nodes split elements unevenly.  The
+ * discretization error at 2,000 elements is (80 / 2000)^4 of the 6e-8 at 80 (3e-13), so what
+ * is left is round-off: the shifted-inverse subspace iteration keeps it near eps times
+ * lambda_4 / lambda_1 (~1e-14); 1e-9 in frequency and 1e-7 of the peak in shape leave a wide
+ * margin, and an eigen-solve that lost eps times the largest eigenvalue (a banded reduction,
+ * ~1e15 here) would miss them by orders of magnitude.  Orthogonal to the rigid-body modes to
+ * 1e-10 of the norms. */
+static void test_beam_uniform_fine(void **st)
+{
+    (void)st;
+    static double stations[64];
+    for (size_t pass = 0; pass < 2; pass++) {
+        beam_vehicle v;
+        uniform(&v, 2000, 4);
+        if (pass == 1) {
+            for (size_t i = 0; i < 64; i++) stations[i] = 0.7 + 1.5537 * (double)i; /* uneven */
+            v.s.stations = stations;
+            v.s.n_stations = 64;
+        }
+        eng_model m;
+        fa_error err;
+        memset(&err, 0, sizeof err);
+        int rc = eng_model_build(&m, &v.s, NULL, &err);
+        if (rc != FA_OK) fail_msg("pass %zu: %s", pass, err.message);
+        for (int k = 0; k < 4; k++) {
+            assert_close(m.rows[m.rl.omega + k], analytic_omega(k), 1e-9 * analytic_omega(k));
+            const double *f = m.modes + (size_t)k * 2 * m.nn;
+            double peak = 0, diff = 0;
+            for (size_t s2 = 0; s2 < m.nn; s2++) {
+                double ph = analytic_phi(k, m.x[s2], NULL) / 2;
+                peak = fmax(peak, fabs(ph));
+                diff = fmax(diff, fabs(f[2 * s2] - ph));
+            }
+            assert_true(diff < 1e-7 * peak);
+            double norm = M_LIN * L_BEAM / 4;
+            assert_true(fabs(mass_product(&m, f, NULL, 0, 2)) < 1e-10 * M_LIN * L_BEAM);
+            assert_true(fabs(mass_product(&m, f, NULL, L_BEAM / 2, 1)) < 1e-10 * norm * L_BEAM);
+        }
+        eng_model_free(&m);
+    }
+}
+
 /* Convergence with element count: the frequency error of the third mode falls like h^4
  * (Hermite cubics, consistent mass); the observed order between 8, 16 and 32 elements must
  * be 4 +- 0.5. */
@@ -758,6 +801,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_beam_uniform),
+        cmocka_unit_test(test_beam_uniform_fine),
         cmocka_unit_test(test_beam_convergence),
         cmocka_unit_test(test_free_vibration),
         cmocka_unit_test(test_slosh_table),
