@@ -73,6 +73,14 @@ void aps_parse_wind(aps_ctx *p, const cJSON *root, cJSON *echo, fa_spec *s)
                 rc = FA_ESPEC;
             } else if (rc == FA_OK && !hd && !have_az) {
                 rc = FA_ESPEC;
+            } else if (rc == FA_OK && hd && aps_get(w, "flight_azimuth")) {
+                aps_pop(p, mc);
+                size_t ma = aps_push(p, "flight_azimuth");
+                aps_issue(p, "used only with speed and direction (the csv gives a headwind, "
+                          "already in-plane)");
+                aps_pop(p, ma);
+                aps_push(p, "csv");
+                rc = FA_ESPEC;
             }
             if (rc == FA_ENOMEM) p->oom = 1;
             if (rc == FA_OK) {

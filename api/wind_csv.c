@@ -13,6 +13,27 @@
 
 enum { C_ALT, C_HEAD, C_SPEED, C_DIR, C_N };
 
+/* A decimal number as JSON writes one, with an optional '+' and a leading or trailing '.':
+ * strtod alone also takes hexadecimal ("0x10"), "inf" and "nan", which the spec does not. */
+static int decimal(const char *c)
+{
+    if (*c == '+' || *c == '-') c++;
+    int digits = 0;
+    while (*c >= '0' && *c <= '9') c++, digits++;
+    if (*c == '.') {
+        c++;
+        while (*c >= '0' && *c <= '9') c++, digits++;
+    }
+    if (!digits) return 0;
+    if (*c == 'e' || *c == 'E') {
+        c++;
+        if (*c == '+' || *c == '-') c++;
+        if (!(*c >= '0' && *c <= '9')) return 0;
+        while (*c >= '0' && *c <= '9') c++;
+    }
+    return *c == '\0';
+}
+
 static const char *const col_names[C_N] = {"altitude", "headwind", "speed", "direction"};
 
 /* Factor from the suffix's unit to the spec's unit; 0 = suffix not allowed for the column. */
@@ -192,14 +213,14 @@ int api_wind_csv(const char *text, fa_units units, const char *path, api_issues 
             if (len > 0 && len < sizeof cell) {
                 memcpy(cell, rb[j], len);
                 cell[len] = 0;
-                v = strtod(cell, &endp);
+                v = decimal(cell) ? strtod(cell, &endp) : NAN;
                 if (*endp) v = NAN;
             }
             if (!isfinite(v)) {
                 col[which[j]][n] = NAN;
                 if (bad++ < CSV_ISSUES)
-                    api_issues_add(is, path, "line %zu, column %zu (%s): not a finite number: "
-                                   "\"%.*s\"", line, j + 1, col_names[which[j]],
+                    api_issues_add(is, path, "line %zu, column %zu (%s): not a finite decimal "
+                                   "number: \"%.*s\"", line, j + 1, col_names[which[j]],
                                    (int)(len > 30 ? 30 : len), rb[j]);
                 continue;
             }

@@ -127,6 +127,9 @@ typedef struct {
 static const bad_case bad_cases[] = {
     {"negative length", {"vehicle.length=-3"}, {"vehicle.length"}, "must be > 0, got -3"},
     /* values that validated but could not fly (issue 10): refused, under their own paths */
+    {"azimuth beside a headwind csv",
+     {"wind={\"csv\":\"altitude,headwind\\n0,1\\n9000,2\\n\",\"flight_azimuth\":90}"},
+     {"wind.flight_azimuth"}, "only with speed and direction"},
     {"huge length", {"vehicle.length=1e308"}, {"vehicle.length"}, "(0, 10000], got 1e+308"},
     {"huge stiffness", {"vehicle.structure.stiffness.EI[1]=1e308"},
      {"vehicle.structure.stiffness.EI"}, "(0, 1e+18] at index 1"},
@@ -644,6 +647,25 @@ static void test_wind_csv_direct(void **state)
                       "wind.csv", &is, &n, &a, &h, &s, &d);
     assert_int_equal(rc, FA_ESPEC);
     assert_int_equal(is.n, 2); /* nan and the overflow, both named */
+    api_issues_free(&is);
+
+    /* decimal numbers only: hexadecimal, "inf" and a bare sign are not (strtod takes the
+     * first two); a leading '+', '.5' and '7.' are decimal */
+    rc = api_wind_csv("altitude,headwind\n0,0x10\n5,inf\n6,-\n7,1e\n", FA_UNITS_US, "wind.csv",
+                      &is, &n, &a, &h, &s, &d);
+    assert_int_equal(rc, FA_ESPEC);
+    assert_int_equal(is.n, 4);
+    assert_non_null(strstr(is.items[0].message, "\"0x10\""));
+    api_issues_free(&is);
+    rc = api_wind_csv("altitude,headwind\n0,+1\n5,.5\n6,7.\n8,-2.5E+1\n", FA_UNITS_US,
+                      "wind.csv", &is, &n, &a, &h, &s, &d);
+    assert_int_equal(rc, FA_OK);
+    assert_int_equal(n, 4);
+    assert_true(h[0] == 1 && h[1] == 0.5 && h[2] == 7 && h[3] == -25);
+    free(a);
+    free(h);
+    free(s);
+    free(d);
     api_issues_free(&is);
 }
 
