@@ -68,7 +68,7 @@ LINK_ALL = $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE) $(RENDER_LIBS) $(CJSON_LIBS) $
 .SECONDARY:
 
 .PHONY: all deps run test check test-unit test-cli test-server test-render test-ui bench \
-        install uninstall clean golden asan ubsan
+        install uninstall clean golden asan ubsan fuzz
 
 all: deps
 	@$(MAKE) --no-print-directory binaries
@@ -115,6 +115,27 @@ $(BUILD)/tests/%: $(BUILD)/obj/tests/unit/%.o $(LIB_RENDER) $(LIB_API) $(LIB_ENG
 $(BUILD)/bench/%: $(BUILD)/obj/bench/%.o $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE)
 	@mkdir -p $(dir $@)
 	$(CC) $(ALL_LDFLAGS) -o $@ $< $(LINK_ALL)
+
+# libFuzzer on the spec parser (tests/fuzz): api and engine rebuilt with clang, AddressSanitizer
+# and UndefinedBehaviorSanitizer; a FUZZ_SECONDS smoke run from the seeds in the tree (copied:
+# the tree's corpus is not changed).  make fuzz FUZZ_SECONDS=3600 for a long run.
+FUZZ_CC ?= clang-14
+FUZZ_SECONDS ?= 25
+FUZZ_DIR := $(BUILD)/fuzz
+FUZZ_FLAGS := -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
+              -fno-omit-frame-pointer -O1 -g
+FUZZ_OBJ := $(patsubst %.c,$(FUZZ_DIR)/obj/%.o,$(API_SRC) $(ENGINE_SRC))
+$(FUZZ_DIR)/obj/%.o: %.c
+	@mkdir -p $(dir $@)
+	$(FUZZ_CC) -std=c11 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -I. $(PKG_CFLAGS) \
+	  $(subst fuzzer$(comma),fuzzer-no-link$(comma),$(FUZZ_FLAGS)) -c $< -o $@
+comma := ,
+$(FUZZ_DIR)/fuzz_spec: tests/fuzz/fuzz_spec.c $(FUZZ_OBJ)
+	$(FUZZ_CC) -std=c11 -I. $(PKG_CFLAGS) $(FUZZ_FLAGS) -o $@ $^ $(CJSON_LIBS) $(LAPACK_LIBS) -lm
+fuzz: deps $(FUZZ_DIR)/fuzz_spec
+	@rm -rf $(FUZZ_DIR)/corpus && mkdir -p $(FUZZ_DIR)/corpus && cp tests/fuzz/seeds/* $(FUZZ_DIR)/corpus/
+	$(FUZZ_DIR)/fuzz_spec -max_total_time=$(FUZZ_SECONDS) -max_len=65536 -timeout=10 \
+	  -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix=$(FUZZ_DIR)/ $(FUZZ_DIR)/corpus
 
 run: all
 	$(SERVER_BIN) --listen 127.0.0.1:8080 --data ./var

@@ -213,8 +213,10 @@ int api_wind_csv(const char *text, fa_units units, const char *path, api_issues 
             if (len > 0 && len < sizeof cell) {
                 memcpy(cell, rb[j], len);
                 cell[len] = 0;
-                v = decimal(cell) ? strtod(cell, &endp) : NAN;
-                if (*endp) v = NAN;
+                if (decimal(cell)) {
+                    v = strtod(cell, &endp);
+                    if (*endp) v = NAN;
+                }
             }
             if (!isfinite(v)) {
                 col[which[j]][n] = NAN;
