@@ -40,11 +40,12 @@ LAPACK_LIBS := $(shell $(PKG_CONFIG) --libs lapacke lapack blas 2>/dev/null || e
 CJSON_LIBS := $(shell $(PKG_CONFIG) --libs libcjson 2>/dev/null || echo -lcjson)
 MHD_LIBS := $(shell $(PKG_CONFIG) --libs libmicrohttpd 2>/dev/null)
 SQLITE_LIBS := $(shell $(PKG_CONFIG) --libs sqlite3 2>/dev/null)
+ZSTD_LIBS := $(shell $(PKG_CONFIG) --libs libzstd 2>/dev/null || echo -lzstd)
 RENDER_LIBS := $(shell $(PKG_CONFIG) --libs osmesa libpng freetype2 2>/dev/null)
 CMOCKA_LIBS := $(shell $(PKG_CONFIG) --libs cmocka 2>/dev/null)
 # one query per package: a package that is not installed (cmocka before make deps-test) must not
 # empty the flags of the others
-PKG_CFLAGS := $(foreach p,lapacke libcjson libmicrohttpd sqlite3 osmesa libpng freetype2 cmocka,\
+PKG_CFLAGS := $(foreach p,lapacke libcjson libmicrohttpd sqlite3 libzstd osmesa libpng freetype2 cmocka,\
                 $(shell $(PKG_CONFIG) --cflags $(p) 2>/dev/null))
 
 ENGINE_SRC := $(wildcard engine/*.c)
@@ -81,7 +82,7 @@ $(CLI_BIN) $(SERVER_BIN) $(UNIT_BINS) $(BENCH_BINS): $(LIB_WIND)
 .SECONDARY:
 
 .PHONY: all deps deps-test run test check test-unit test-cli test-server test-render test-ui bench \
-        install uninstall clean golden asan ubsan
+        install uninstall clean golden asan ubsan fuzz
 
 # Sub-makes build in parallel on every CPU unless the command line gave -j.
 JOBS = $(if $(filter -j%,$(MAKEFLAGS)),,-j$(shell nproc 2>/dev/null || echo 1))
@@ -125,7 +126,7 @@ $(CLI_BIN): $(call obj,$(CLI_SRC)) $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE)
 	$(CC) $(ALL_LDFLAGS) -o $@ $(call obj,$(CLI_SRC)) $(LINK_ALL)
 
 $(SERVER_BIN): $(call obj,$(SERVER_SRC)) $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE)
-	$(CC) $(ALL_LDFLAGS) -o $@ $(call obj,$(SERVER_SRC)) $(LINK_ALL) $(MHD_LIBS) $(SQLITE_LIBS)
+	$(CC) $(ALL_LDFLAGS) -o $@ $(call obj,$(SERVER_SRC)) $(LINK_ALL) $(MHD_LIBS) $(SQLITE_LIBS) $(ZSTD_LIBS)
 
 # Unit tests may reach internal headers of any layer; each links everything it might need.
 # A test of a server file names its object here (the daemon itself is not a library).
@@ -138,6 +139,27 @@ $(BUILD)/tests/%: $(BUILD)/obj/tests/unit/%.o $(LIB_RENDER) $(LIB_API) $(LIB_ENG
 $(BUILD)/bench/%: $(BUILD)/obj/bench/%.o $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE)
 	@mkdir -p $(dir $@)
 	$(CC) $(ALL_LDFLAGS) -o $@ $< $(LINK_ALL)
+
+# libFuzzer on the spec parser (tests/fuzz): api and engine rebuilt with clang, AddressSanitizer
+# and UndefinedBehaviorSanitizer; a FUZZ_SECONDS smoke run from the seeds in the tree (copied:
+# the tree's corpus is not changed).  make fuzz FUZZ_SECONDS=3600 for a long run.
+FUZZ_CC ?= clang-14
+FUZZ_SECONDS ?= 25
+FUZZ_DIR := $(BUILD)/fuzz
+FUZZ_FLAGS := -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
+              -fno-omit-frame-pointer -O1 -g
+FUZZ_OBJ := $(patsubst %.c,$(FUZZ_DIR)/obj/%.o,$(API_SRC) $(ENGINE_SRC) $(WIND_SRC))
+$(FUZZ_DIR)/obj/%.o: %.c
+	@mkdir -p $(dir $@)
+	$(FUZZ_CC) -std=c11 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -I. $(PKG_CFLAGS) \
+	  $(subst fuzzer$(comma),fuzzer-no-link$(comma),$(FUZZ_FLAGS)) -c $< -o $@
+comma := ,
+$(FUZZ_DIR)/fuzz_spec: tests/fuzz/fuzz_spec.c $(FUZZ_OBJ)
+	$(FUZZ_CC) -std=c11 -I. $(PKG_CFLAGS) $(FUZZ_FLAGS) -o $@ $^ $(CJSON_LIBS) $(LAPACK_LIBS) -lm
+fuzz: deps $(FUZZ_DIR)/fuzz_spec
+	@rm -rf $(FUZZ_DIR)/corpus && mkdir -p $(FUZZ_DIR)/corpus && cp tests/fuzz/seeds/* $(FUZZ_DIR)/corpus/
+	$(FUZZ_DIR)/fuzz_spec -max_total_time=$(FUZZ_SECONDS) -max_len=65536 -timeout=10 \
+	  -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix=$(FUZZ_DIR)/ $(FUZZ_DIR)/corpus
 
 run: all
 	$(SERVER_BIN) --listen 127.0.0.1:8080 --data ./var

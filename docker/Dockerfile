@@ -38,7 +38,7 @@ RUN make -j"$(nproc)" build/flexascentd build/flexascent \
  && install -s -m 0755 build/flexascentd build/flexascent /out/
 
 FROM debian:12-slim AS runtime
-ARG RUNTIME_PACKAGES="libmicrohttpd12 libsqlite3-0 libcjson1 liblapacke liblapack3 libblas3 libosmesa6 libpng16-16 libfreetype6 fonts-dejavu-core curl"
+ARG RUNTIME_PACKAGES="libmicrohttpd12 libsqlite3-0 libzstd1 libcjson1 liblapacke liblapack3 libblas3 libosmesa6 libpng16-16 libfreetype6 fonts-dejavu-core curl"
 # uid and gid 999: fixed (a host directory or a token file can be chown'ed to them) and in
 # Debian's system range (SYS_UID_MAX 999), so useradd has nothing to warn about
 RUN apt-get update \

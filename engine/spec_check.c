@@ -127,7 +127,13 @@ static int count(chk *c, const char *field, size_t n, size_t hi)
 /* ---- sections ------------------------------------------------------------------------- */
 static void check_geometry(chk *c, const fa_spec *s)
 {
-    if (num(c, "length", POS, s->length)) c->length = s->length;
+    if (num(c, "length", POS, s->length)) {
+        if (s->length <= FA_MAX_LENGTH)
+            c->length = s->length;
+        else
+            fa_problem(c->fn, c->ud, &c->n, "length", "must be in (0, %g], got %g",
+                       FA_MAX_LENGTH, s->length);
+    }
     num(c, "diameter", POS, s->diameter);
     if (!(s->ref_area >= 0 && isfinite(s->ref_area)))
         fa_problem(c->fn, c->ud, &c->n, "ref_area", "must be >= 0 (0: pi diameter^2 / 4), got %g",
@@ -252,7 +258,16 @@ static void check_modes_given(chk *c, const fa_modes_given *g)
 
 static void check_structure(chk *c, const fa_spec *s)
 {
-    if (s->stiffness.n) table(c, "stiffness", &s->stiffness, 1, STATION, POS);
+    if (s->stiffness.n && table(c, "stiffness", &s->stiffness, 1, STATION, POS)) {
+        for (size_t i = 0; i < s->stiffness.n; i++)
+            if (s->stiffness.y[i] > FA_MAX_STIFFNESS) {
+                char f[48];
+                snprintf(f, sizeof f, "stiffness.y[%zu]", i);
+                fa_problem(c->fn, c->ud, &c->n, f, "must be in (0, %g], got %g",
+                           FA_MAX_STIFFNESS, s->stiffness.y[i]);
+                break;
+            }
+    }
     else if (s->n_modes > 0 && !s->modes_given)
         fa_problem(c->fn, c->ud, &c->n, "stiffness",
                    "required member missing (needed to compute %zu bending mode%s; or give "
@@ -456,8 +471,9 @@ int fa_spec_check_integration(const fa_spec *s, fa_problem_fn fn, void *ud)
         fa_problem(fn, ud, &n, "method", "unknown method '%s'", s->method ? s->method : "");
     prefixed pre = {fn, ud};
     if (fa_ode_opts_check(&s->ode, fn ? ode_problem : NULL, &pre)) n++;
-    if (!(s->t_final > 0 && isfinite(s->t_final)))
-        fa_problem(fn, ud, &n, "t_final", "must be > 0, got %g", s->t_final);
+    if (!(s->t_final > 0 && s->t_final <= FA_MAX_T_FINAL))
+        fa_problem(fn, ud, &n, "t_final", "must be in (0, %g] s, got %g", FA_MAX_T_FINAL,
+                   s->t_final);
     else if (!(s->output_interval > 0))
         fa_problem(fn, ud, &n, "output_interval", "must be > 0, got %g", s->output_interval);
     else if (s->output_interval > s->t_final)

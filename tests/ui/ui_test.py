@@ -769,7 +769,9 @@ def main():
     def _():
         spec = clone(EXAMPLE)
         spec['name'] = 'long job to cancel'
-        spec['integration'].update({'t_final': 140, 'dt_max': 0.0005, 'output_interval': 0.001})
+        # long by its steps (dt_max), not by its samples: 14,000 samples stay inside the daemon's
+        # result budget (--result-max)
+        spec['integration'].update({'t_final': 140, 'dt_max': 0.0005, 'output_interval': 0.01})
         submit_spec(spec)
         wait_css('.titlebar .status[data-status="running"]', 20)
         wait_js('return Number(document.querySelector("#job-progress").getAttribute("aria-valuenow")) > 0;', 20)

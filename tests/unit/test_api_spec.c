@@ -126,6 +126,15 @@ typedef struct {
 
 static const bad_case bad_cases[] = {
     {"negative length", {"vehicle.length=-3"}, {"vehicle.length"}, "must be > 0, got -3"},
+    /* values that validated but could not fly (issue 10): refused, under their own paths */
+    {"azimuth beside a headwind csv",
+     {"wind={\"csv\":\"altitude,headwind\\n0,1\\n9000,2\\n\",\"flight_azimuth\":90}"},
+     {"wind.flight_azimuth"}, "the csv gives the headwind alone"},
+    {"huge length", {"vehicle.length=1e308"}, {"vehicle.length"}, "(0, 10000], got 1e+308"},
+    {"huge stiffness", {"vehicle.structure.stiffness.EI[1]=1e308"},
+     {"vehicle.structure.stiffness.EI[1]"}, "(0, 1e+18], got 1e+308"},
+    {"huge t_final", {"integration.t_final=1e300"}, {"integration.t_final"},
+     "(0, 100000] s, got 1e+300"},
     {"wrong type", {"vehicle.tanks[1].radius=\"big\""}, {"vehicle.tanks[1].radius"},
      "must be a number, got a string"},
     {"missing required", {"-vehicle.diameter"}, {"vehicle.diameter"}, "required"},
@@ -567,6 +576,99 @@ static void test_non_finite_and_syntax(void **state)
     api_issues_free(&is);
 }
 
+/* JSON text must be UTF-8: a string with a byte that is not, an overlong form, an encoded
+ * surrogate, a member name that is not, and the \u0000 escape (which would end a C string) are
+ * each refused, by the path of the string. */
+static void test_utf8(void **state)
+{
+    (void)state;
+    static const struct { const char *text, *path, *message; } cases[] = {
+        {"{\"name\": \"a\xff b\"}", "name", "not UTF-8 (byte 0xff"},
+        {"{\"name\": \"\xc0\xaf\"}", "name", "byte 0xc0"},            /* overlong '/' */
+        {"{\"name\": \"x\xed\xa0\x80\"}", "name", "byte 0xed"},        /* U+D800 */
+        {"{\"name\": \"\xf4\x90\x80\x80\"}", "name", "byte 0xf4"},    /* past U+10FFFF */
+        {"{\"name\": \"ok\", \"vehicle\": {\"length\": 1, \"\xfe\": 2}}", "vehicle", "member name"},
+        {"{\"vehicle\": {\"tanks\": [{\"name\": \"\xe2\x82\"}]}}", "vehicle.tanks[0].name", "not UTF-8"},
+        {"{\"name\": \"a\\u0000b\"}", "", "\\u0000"},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        api_job *job = NULL;
+        api_issues is;
+        assert_int_equal(parse_text(cases[i].text, &job, &is), FA_ESPEC);
+        const api_issue *it = find_issue(&is, cases[i].path);
+        if (!it || !strstr(it->message, cases[i].message)) {
+            print_message("  case %zu: no issue at '%s' with \"%s\"\n", i, cases[i].path,
+                          cases[i].message);
+            dump(&is);
+        }
+        assert_non_null(it);
+        assert_non_null(strstr(it->message, cases[i].message));
+        api_issues_free(&is);
+    }
+    /* well-formed multi-byte UTF-8 (2, 3 and 4 bytes) is a string like any other */
+    api_job *job = NULL;
+    api_issues is;
+    parse_text("{\"name\": \"\xc3\xa9 \xe2\x82\xac \xf0\x9f\x9a\x80\"}", &job, &is);
+    assert_null(find_issue(&is, "name"));
+    api_issues_free(&is);
+}
+
+/* A syntax error's message quotes the text near it: never past the length given (the
+ * bytes after it are not the document), and only printable ASCII. */
+static void test_syntax_snippet_bounded(void **state)
+{
+    (void)state;
+    char *buf = malloc(32);
+    assert_non_null(buf);
+    memcpy(buf, "xSECRET-BYTES-AFTER-THE-LENGTH!", 32);
+    api_job *job = NULL;
+    api_issues is;
+    api_issues_init(&is);
+    assert_int_equal(api_job_parse(buf, 1, &job, &is), FA_ESPEC);
+    assert_int_equal(is.n, 1);
+    assert_null(strstr(is.items[0].message, "SECRET"));
+    assert_non_null(strstr(is.items[0].message, "near 'x'"));
+    api_issues_free(&is);
+    api_issues_init(&is);
+    assert_int_equal(api_job_parse("{\"a\": \x01\xff}", 10, &job, &is), FA_ESPEC);
+    assert_non_null(strstr(is.items[0].message, "near '?"));
+    for (const char *c = is.items[0].message; *c; c++) assert_true((unsigned char)*c < 0x80);
+    api_issues_free(&is);
+    free(buf);
+}
+
+/* Cancellation reaches the model build: a flight asked to stop before it starts stops between
+ * two table times of the beam model (each an eigen-solve), not after building all of them
+ * (10^6 table times took 41 s to build while a DELETE waited). */
+static void test_cancel_in_model_build(void **state)
+{
+    (void)state;
+    char *text = api_example_spec(NULL);
+    api_job *job = NULL;
+    api_issues is;
+    api_issues_init(&is);
+    assert_int_equal(api_job_parse(text, strlen(text), &job, &is), FA_OK);
+    free(text);
+    api_issues_free(&is);
+    atomic_int cancel = 1;
+    fa_run_opts o = {NULL, NULL, NULL, &cancel};
+    fa_result *r = NULL;
+    fa_error err;
+    memset(&err, 0, sizeof err);
+    assert_int_equal(api_job_run(job, &o, &r, &err), FA_CANCELLED);
+    assert_null(r);
+    if (!strstr(err.message, "building the model (table time 0 of")) fail_msg("%s", err.message);
+    /* the shared run rule: no result, so no document, and the reason says where it stopped */
+    api_run run;
+    assert_int_equal(api_run_flight(job, &o, &run), FA_CANCELLED);
+    assert_null(run.result);
+    assert_null(run.document);
+    assert_false(run.successful);
+    assert_non_null(strstr(run.reason, "building the model"));
+    api_run_free(&run);
+    api_job_free(&job);
+}
+
 /* The same vehicle numbers read as SI: units SI in the spec and the echo. */
 static void test_units(void **state)
 {
@@ -736,6 +838,25 @@ static void test_wind_csv_direct(void **state)
                       "wind.csv", &is, &n, &a, &h, &s, &d);
     assert_int_equal(rc, FA_ESPEC);
     assert_int_equal(is.n, 2); /* nan and the overflow, both named */
+    api_issues_free(&is);
+
+    /* decimal numbers only: hexadecimal, "inf" and a bare sign are not (strtod takes the
+     * first two); a leading '+', '.5' and '7.' are decimal */
+    rc = api_wind_csv("altitude,headwind\n0,0x10\n5,inf\n6,-\n7,1e\n", FA_UNITS_US, "wind.csv",
+                      &is, &n, &a, &h, &s, &d);
+    assert_int_equal(rc, FA_ESPEC);
+    assert_int_equal(is.n, 4);
+    assert_non_null(strstr(is.items[0].message, "\"0x10\""));
+    api_issues_free(&is);
+    rc = api_wind_csv("altitude,headwind\n0,+1\n5,.5\n6,7.\n8,-2.5E+1\n", FA_UNITS_US,
+                      "wind.csv", &is, &n, &a, &h, &s, &d);
+    assert_int_equal(rc, FA_OK);
+    assert_int_equal(n, 4);
+    assert_true(h[0] == 1 && h[1] == 0.5 && h[2] == 7 && h[3] == -25);
+    free(a);
+    free(h);
+    free(s);
+    free(d);
     api_issues_free(&is);
 }
 
@@ -1036,6 +1157,9 @@ int main(void)
         cmocka_unit_test(test_engine_check_all),
         cmocka_unit_test(test_angles),
         cmocka_unit_test(test_non_finite_and_syntax),
+        cmocka_unit_test(test_utf8),
+        cmocka_unit_test(test_cancel_in_model_build),
+        cmocka_unit_test(test_syntax_snippet_bounded),
         cmocka_unit_test(test_units),
         cmocka_unit_test(test_wind_forms),
         cmocka_unit_test(test_wind_csv_direct),
