@@ -47,6 +47,7 @@ API_SRC := $(wildcard api/*.c)
 RENDER_SRC := $(wildcard render/*.c)
 SERVER_SRC := $(wildcard server/*.c)
 CLI_SRC := $(wildcard cli/*.c)
+CAMPAIGN_SRC := $(wildcard campaign/*.c)
 UNIT_SRC := $(wildcard tests/unit/test_*.c)
 BENCH_SRC := $(wildcard bench/*.c)
 
@@ -55,13 +56,14 @@ obj = $(patsubst %.c,$(BUILD)/obj/%.o,$(1))
 LIB_ENGINE := $(BUILD)/libfaengine.a
 LIB_API := $(BUILD)/libfaapi.a
 LIB_RENDER := $(BUILD)/libfarender.a
+LIB_CAMPAIGN := $(BUILD)/libfacampaign.a
 CLI_BIN := $(BUILD)/flexascent
 SERVER_BIN := $(BUILD)/flexascentd
 UNIT_BINS := $(patsubst tests/unit/%.c,$(BUILD)/tests/%,$(UNIT_SRC))
 BENCH_BINS := $(patsubst bench/%.c,$(BUILD)/bench/%,$(BENCH_SRC))
 
-# Link order: server/cli -> render -> api -> engine -> system libraries
-LINK_ALL = $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE) $(RENDER_LIBS) $(CJSON_LIBS) $(LAPACK_LIBS) -lpthread -lm
+# Link order: server/cli -> campaign, render -> api -> engine -> system libraries
+LINK_ALL = $(LIB_CAMPAIGN) $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE) $(RENDER_LIBS) $(CJSON_LIBS) $(LAPACK_LIBS) -lpthread -lm
 
 # keep the object files of the test and bench programs (pattern-rule intermediates)
 .SECONDARY:
@@ -91,6 +93,9 @@ $(LIB_API): $(call obj,$(API_SRC))
 $(LIB_RENDER): $(call obj,$(RENDER_SRC))
 	@mkdir -p $(dir $@)
 	$(AR) rcs $@ $^
+$(LIB_CAMPAIGN): $(call obj,$(CAMPAIGN_SRC))
+	@mkdir -p $(dir $@)
+	$(AR) rcs $@ $^
 
 # Browser UI (issue 6): ui/* embedded as byte arrays by scripts/embed.sh into a generated
 # header that server/ui_assets.c includes; editing a file under ui/ rebuilds that one object.
@@ -100,18 +105,18 @@ $(BUILD)/gen/ui_assets.gen.h: scripts/embed.sh $(UI_FILES)
 $(BUILD)/obj/server/ui_assets.o: $(BUILD)/gen/ui_assets.gen.h
 $(BUILD)/obj/server/ui_assets.o: PKG_CFLAGS += -I$(BUILD)/gen
 
-$(CLI_BIN): $(call obj,$(CLI_SRC)) $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE)
+$(CLI_BIN): $(call obj,$(CLI_SRC)) $(LIB_CAMPAIGN) $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE)
 	$(CC) $(ALL_LDFLAGS) -o $@ $(call obj,$(CLI_SRC)) $(LINK_ALL)
 
 $(SERVER_BIN): $(call obj,$(SERVER_SRC)) $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE)
 	$(CC) $(ALL_LDFLAGS) -o $@ $(call obj,$(SERVER_SRC)) $(LINK_ALL) $(MHD_LIBS) $(SQLITE_LIBS)
 
 # Unit tests may reach internal headers of any layer; each links everything it might need.
-$(BUILD)/tests/%: $(BUILD)/obj/tests/unit/%.o $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE)
+$(BUILD)/tests/%: $(BUILD)/obj/tests/unit/%.o $(LIB_CAMPAIGN) $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE)
 	@mkdir -p $(dir $@)
 	$(CC) $(ALL_LDFLAGS) -o $@ $< $(LINK_ALL) $(CMOCKA_LIBS)
 
-$(BUILD)/bench/%: $(BUILD)/obj/bench/%.o $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE)
+$(BUILD)/bench/%: $(BUILD)/obj/bench/%.o $(LIB_CAMPAIGN) $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE)
 	@mkdir -p $(dir $@)
 	$(CC) $(ALL_LDFLAGS) -o $@ $< $(LINK_ALL)
 

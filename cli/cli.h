@@ -8,8 +8,15 @@
  * after it.  Returns the process exit code: 0 ok, 1 rendering failed, 2 bad usage or input. */
 int cli_plot(int argc, char **argv);
 
+/* `flexascent campaign ...` (cli/campaign.c); argv[0] is "campaign".  Returns the exit code:
+ * 0 ok, 1 the run could not complete, 2 bad usage or a bad campaign. */
+int cli_campaign(int argc, char **argv);
+
 /* Whole file (or stdin for "-") into a malloc'd, NUL-terminated buffer of *len bytes; NULL
  * with a message on stderr on failure (cli/flexascent.c). */
 char *cli_read_all(const char *path, size_t *len);
+
+/* Write text to path ("-" = stdout); 0, or -1 with a message on stderr (cli/flexascent.c). */
+int cli_write_file(const char *path, const char *text);
 
 #endif

@@ -33,6 +33,8 @@ static const char usage_text[] =
     "  validate SPEC.json|-               list every problem in the spec (path: message)\n"
     "  plot RESULT.json --figure NAME -o FILE.png [--width W --height H --time T]\n"
     "                                     render a figure of a result\n"
+    "  campaign CAMPAIGN.json [-j N] [--shard K/N] [-o OUT.json] | campaign merge ...\n"
+    "                                     one vehicle through many winds (docs/campaign.md)\n"
     "  --help, --version\n"
     "\n"
     "exit status: 0 success, 1 the flight failed, 2 bad usage or bad spec\n"
@@ -85,7 +87,7 @@ char *cli_read_all(const char *path, size_t *len)
     return buf;
 }
 
-static int write_file(const char *path, const char *text)
+int cli_write_file(const char *path, const char *text)
 {
     FILE *f = strcmp(path, "-") == 0 ? stdout : fopen(path, "wb");
     if (!f) {
@@ -240,7 +242,7 @@ static int cmd_run(int argc, char **argv)
     if (!doc) {
         fprintf(stderr, "flexascent: out of memory writing the result\n");
         code = EXIT_FLIGHT;
-    } else if (write_file(out_path ? out_path : "-", doc)) {
+    } else if (cli_write_file(out_path ? out_path : "-", doc)) {
         code = EXIT_FLIGHT;
     }
     free(doc);
@@ -248,7 +250,7 @@ static int cmd_run(int argc, char **argv)
         api_issues is;
         api_issues_init(&is);
         char *csv = api_result_csv(r, NULL, 1, &is);
-        if (!csv || write_file(csv_path, csv)) code = EXIT_FLIGHT;
+        if (!csv || cli_write_file(csv_path, csv)) code = EXIT_FLIGHT;
         print_issues(stderr, &is);
         api_issues_free(&is);
         free(csv);
@@ -275,7 +277,7 @@ int main(int argc, char **argv)
         return EXIT_OK;
     }
     for (int i = 2; i < argc; i++)
-        if (!strcmp(argv[i], "--help") && strcmp(cmd, "plot") != 0) {
+        if (!strcmp(argv[i], "--help") && strcmp(cmd, "plot") != 0 && strcmp(cmd, "campaign") != 0) {
             fputs(usage_text, stdout);
             return EXIT_OK;
         }
@@ -283,6 +285,7 @@ int main(int argc, char **argv)
     if (!strcmp(cmd, "run")) return cmd_run(argc - 1, argv + 1);
     if (!strcmp(cmd, "validate")) return cmd_validate(argc - 1, argv + 1);
     if (!strcmp(cmd, "plot")) return cli_plot(argc - 1, argv + 1);
+    if (!strcmp(cmd, "campaign")) return cli_campaign(argc - 1, argv + 1);
     fprintf(stderr, "flexascent: unknown command '%s'\n", cmd);
     return usage(NULL);
 }

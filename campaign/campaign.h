@@ -1,0 +1,146 @@
+/* flexascent campaign: one vehicle flown through many winds, and the statistics a loads engineer
+ * draws from them (shared/LOADS.md §6, WINDS.md §5).  Schema: docs/campaign.md.
+ *
+ * Data flow:
+ *   campaign JSON --camp_parse--> camp_campaign (the base job parsed once, member sources,
+ *                                 azimuths, settings)
+ *   camp_campaign --camp_run(threads, shard)--> camp_doc (one row per member, the design
+ *                                 envelope, the flights kept)
+ *   camp_doc... --camp_merge--> camp_doc;  camp_doc --camp_doc_json--> result text (with the
+ *                                 statistics when the document holds every member)
+ *
+ * A member is one flight: an item of a member source (an explicit wind, a synthetic
+ * realisation, one profile of a pair) flown at one of the campaign's azimuths.  Member index
+ * m = item * n_azimuths + azimuth index, items numbered through the sources in order.  Nothing
+ * depends on the thread count or the sharding: random members draw from a seed hashed from
+ * (campaign seed, source seed, item index), rows are kept by index, and the statistics are
+ * computed from the rows sorted by index.
+ *
+ * Uses api/ and engine/ only.  Thread-safe: a camp_campaign is read-only once parsed.
+ */
+#ifndef FLEXASCENT_CAMPAIGN_H
+#define FLEXASCENT_CAMPAIGN_H
+
+#include <stdatomic.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "../api/api.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ---- limits and defaults (their one home; docs/campaign.md quotes them) ------------------ */
+#define CAMP_MAX_MEMBERS 10000000   /* items x azimuths */
+#define CAMP_MAX_AZIMUTHS 360
+#define CAMP_MAX_SOURCES 64         /* entries of "members" */
+#define CAMP_MAX_THREADS 256
+#define CAMP_NAME_MAX 64            /* member names, including the NUL */
+#define CAMP_DEFAULT_WORST 5        /* outputs.worst: flights kept of the worst members */
+#define CAMP_MAX_WORST 100
+#define CAMP_MAX_KEEP 100           /* outputs.flights: members whose flight is kept on request */
+#define CAMP_DEFAULT_BOOTSTRAP 1000 /* outputs.bootstrap: resamples for confidence intervals */
+#define CAMP_MAX_BOOTSTRAP 100000
+#define CAMP_P_DESIGN 0.99865       /* the "3 sigma" design probability */
+/* The design value is the empirical quantile only when the sample reaches that far: the
+ * type-7 quantile at p interpolates between the two largest values unless n (1 - p) >= 1,
+ * i.e. n >= 741; below that the fitted Gumbel value is the design value. */
+#define CAMP_EMPIRICAL_MIN_N 741
+
+/* synthetic members (turbulence realisations on the base wind), docs/campaign.md */
+#define CAMP_MAX_SYNTHETIC 1000000
+#define CAMP_TURB_DEFAULT_POE 1e-3      /* MIL-F-8785C "moderate" (WINDS.md §4 table) */
+#define CAMP_TURB_COMPONENTS 128        /* cosines per wind component */
+#define CAMP_TURB_MAX_COMPONENTS 4096
+#define CAMP_TURB_TOP_M 30000.0         /* top of the generated field above launch, m */
+#define CAMP_TURB_SPACING_M 30.0        /* level spacing (m): shortest wavelength 60 m, the short end
+                                         * of the gust band tuned to bending modes (WINDS.md §4);
+                                         * finer spacing costs integrator steps at every level */
+#define CAMP_TURB_MAX_LEVELS 1000000
+#define CAMP_DRYDEN_L_FT 1750.0         /* scale lengths above 2000 ft, MIL-F-8785C */
+#define CAMP_VON_KARMAN_L_FT 2500.0
+
+/* ---- seeds --------------------------------------------------------------------------------- */
+/* splitmix64 (Steele, Lea, Flood 2014): advances *state and returns the next 64-bit value. */
+uint64_t camp_splitmix64(uint64_t *state);
+/* A seed from two values (order matters): splitmix64 finalisation of a ^ mix(b). */
+uint64_t camp_seed_mix(uint64_t a, uint64_t b);
+
+/* ---- statistics primitives (campaign/stats.c; public for tests and the daemon) ------------ */
+/* Hyndman & Fan (1996) type 7 quantile of sorted[0..n-1] (n >= 1) at p in [0, 1]:
+ * h = (n - 1) p, Q = x[floor h] + (h - floor h) (x[floor h + 1] - x[floor h]). */
+double camp_quantile7(const double *sorted, size_t n, double p);
+/* Wilson score interval of k successes in n trials (n >= 1) at normal deviate z. */
+void camp_wilson(size_t k, size_t n, double z, double *lo, double *hi);
+/* Standard normal quantile Phi^-1(p), 0 < p < 1 (bisection on erfc, to round-off). */
+double camp_normal_quantile(double p);
+/* Gumbel (largest-value) fit by the method of moments: beta = s sqrt(6) / pi,
+ * mu = mean - gamma beta (s: sample standard deviation, n - 1).  Returns 0, or -1 when
+ * n < 2.  Quantile: mu - beta ln(-ln p). */
+int camp_gumbel_moments(const double *x, size_t n, double *mu, double *beta);
+
+/* ---- the campaign -------------------------------------------------------------------------- */
+typedef struct camp_campaign camp_campaign;
+
+/* Parse and validate a campaign (docs/campaign.md).  Every problem is appended to issues with
+ * its JSON path ("base.vehicle.length", "members[1].synthetic.count", "azimuths[2]").  Returns
+ * FA_OK and *out; FA_ESPEC (issues added); FA_ENOMEM.  *out is NULL on failure.  Free with
+ * camp_free.  Paths of files named in the spec are not read here (the text is given). */
+int camp_parse(const char *json, size_t len, camp_campaign **out, api_issues *issues);
+void camp_free(camp_campaign **pp);
+
+/* Number of members (items x azimuths). */
+size_t camp_member_count(const camp_campaign *c);
+/* The base job (borrowed, valid until camp_free). */
+const api_job *camp_base(const camp_campaign *c);
+
+/* The job spec of member `index` as JSON text (the base as run with the member's wind as a
+ * headwind table, no rigid comparison), to fly it alone with `flexascent run`.  malloc'd
+ * (free()); NULL on a bad index or no memory. */
+char *camp_member_spec_json(const camp_campaign *c, size_t index);
+
+/* ---- running ------------------------------------------------------------------------------ */
+typedef struct {
+    unsigned threads;        /* worker threads, 1..CAMP_MAX_THREADS */
+    unsigned shard_index;    /* this process runs the members m with m % shard_count == */
+    unsigned shard_count;    /*   shard_index; 0 <= shard_index < shard_count */
+    void (*progress)(size_t done, size_t total, void *ud); /* may be NULL; called under a lock */
+    void *progress_ud;
+    const atomic_int *cancel; /* may be NULL; nonzero stops the run (FA_CANCELLED) */
+} camp_run_opts;
+
+void camp_run_opts_init(camp_run_opts *o); /* 1 thread, shard 0 of 1 */
+
+typedef struct camp_doc camp_doc;
+
+/* Fly the members of this shard.  Returns FA_OK with *out (failed flights are rows with their
+ * status, not errors), FA_CANCELLED, FA_EINVAL (bad options; err names the field) or
+ * FA_ENOMEM.  Free with camp_doc_free. */
+int camp_run(const camp_campaign *c, const camp_run_opts *o, camp_doc **out, fa_error *err);
+
+/* The result document (docs/campaign.md) as JSON text, malloc'd (free()); NULL on no memory.
+ * The statistics are written only when the document holds every member. */
+char *camp_doc_json(const camp_doc *d);
+
+/* Read a document written by camp_doc_json back (for merging).  Returns FA_OK or FA_ESPEC /
+ * FA_ENOMEM with issues. */
+int camp_doc_parse(const char *json, size_t len, camp_doc **out, api_issues *issues);
+
+/* Combine shard documents of one campaign into one.  Checks that they come from the same
+ * campaign and shard count and that no member is missing or duplicated (issues name the
+ * shard by its position in the list).  Returns FA_OK, FA_ESPEC or FA_ENOMEM. */
+int camp_merge(const camp_doc *const *shards, size_t n, camp_doc **out, api_issues *issues);
+
+/* Members held / members of the campaign. */
+size_t camp_doc_rows(const camp_doc *d);
+size_t camp_doc_members(const camp_doc *d);
+/* Timing (not part of the reproducible content): wall and summed worker CPU seconds. */
+void camp_doc_set_timing(camp_doc *d, double wall_seconds, unsigned threads);
+
+void camp_doc_free(camp_doc **pp);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

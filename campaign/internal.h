@@ -1,0 +1,218 @@
+/* campaign internals shared by its files and its unit tests; not part of campaign.h.
+ * The campaign reads JSON through the api layer's internals (cJSON, the string buffer with
+ * exact numbers, the wind CSV reader) so that its numbers and its wind CSV follow the job
+ * spec's rules exactly. */
+#ifndef FA_CAMPAIGN_INTERNAL_H
+#define FA_CAMPAIGN_INTERNAL_H
+
+#include <stdarg.h>
+#include <stdint.h>
+
+#include "../api/internal.h"
+#include "campaign.h"
+
+/* ---- validation context: the current JSON path and the issue list ------------------------ */
+typedef struct {
+    api_issues *is;
+    char path[256];
+    size_t plen;
+    size_t n_issues;  /* added through this context (capped at API_MAX_ISSUES) */
+    int oom;
+    fa_units units;   /* of the base spec */
+} camp_ctx;
+
+size_t camp_push(camp_ctx *x, const char *key); /* returns the old length for camp_pop */
+size_t camp_pushi(camp_ctx *x, size_t i);
+void camp_pop(camp_ctx *x, size_t old);
+void camp_issue(camp_ctx *x, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+/* "a number", "an object", ... for messages */
+const char *camp_tname(const cJSON *it);
+/* Every member of o must be in keys (NULL-terminated); each other is an issue. */
+void camp_check_keys(camp_ctx *x, const cJSON *o, const char *const keys[]);
+/* o[key] as a finite number in [lo, hi] (integer when integral != 0).  Absent: *out = def and
+ * returns 1 unless req (then an issue).  Returns 1 when *out holds a valid value. */
+int camp_number(camp_ctx *x, const cJSON *o, const char *key, int req, double def, double lo,
+                double hi, int integral, double *out);
+
+/* ---- wind profiles ------------------------------------------------------------------------ */
+/* A profile on n levels: altitude (geometric, spec length units) and any of an in-plane
+ * headwind, a speed and direction (radians, where the wind blows from), east/north components
+ * u, v.  The headwind at flight azimuth A adds the three: head + speed cos(dir - A)
+ * - v cos A - u sin A (WINDS.md §1); only head has no direction. */
+typedef struct {
+    size_t n;
+    double *alt, *head, *speed, *dir, *u, *v;
+    int owned; /* arrays malloc'd by this profile (else borrowed) */
+} camp_wind;
+
+void camp_wind_release(camp_wind *w);
+/* Has a direction (can be flown at several azimuths). */
+int camp_wind_directional(const camp_wind *w);
+/* Headwind and crosswind (positive from the right, WINDS.md §1) at azimuth az (radians) on
+ * the profile's levels; cross may be NULL. */
+void camp_wind_project(const camp_wind *w, double az, double *head, double *cross);
+/* A job-spec wind object (docs/spec.md "wind": headwind, speed + direction, or csv) at the
+ * context's path.  flight_azimuth is accepted only when *azimuth is non-NULL (the base), and
+ * then stored there (*has_azimuth set).  Returns 1 and an owned profile, 0 after issues. */
+int camp_wind_parse(camp_ctx *x, const cJSON *w, double *azimuth, int *has_azimuth,
+                    camp_wind *out);
+
+/* ---- random numbers: xoshiro256** seeded through splitmix64 ------------------------------- */
+typedef struct { uint64_t s[4]; } camp_rng;
+void camp_rng_seed(camp_rng *r, uint64_t seed);
+uint64_t camp_rng_next(camp_rng *r);
+double camp_rng_uniform(camp_rng *r);          /* [0, 1), 53 bits */
+size_t camp_rng_below(camp_rng *r, size_t n);  /* uniform in [0, n), unbiased */
+
+/* ---- turbulence (a small generator of ours until the wind library lands) ------------------ */
+typedef enum { CAMP_DRYDEN = 0, CAMP_VON_KARMAN = 1 } camp_turb_model;
+
+typedef struct {
+    camp_turb_model model;
+    double scale_length;   /* L, spec length units */
+    double sigma;          /* > 0: constant sigma (spec speed units); 0: table by poe */
+    double poe;            /* probability of exceedance row of the sigma table */
+    double top, spacing;   /* field from the launch altitude up to launch + top, every spacing */
+    size_t n_comp;
+    double omega[CAMP_TURB_MAX_COMPONENTS]; /* wavenumbers (rad per length) */
+    double amp[CAMP_TURB_MAX_COMPONENTS];   /* cosine amplitudes for unit sigma */
+    double captured;       /* fraction of the spectrum's variance represented (sum amp^2 / 2) */
+    size_t n_sig;          /* sigma table: height above launch (spec length), sigma (speed) */
+    double sig_h[16], sig_v[16];
+    fa_units units;
+} camp_turb;
+
+/* Spectrum and generator setup; poe must be one of the table's rows (1e-2 .. 1e-6) when
+ * sigma == 0.  Returns FA_OK or FA_EINVAL. */
+int camp_turb_init(camp_turb *t, fa_units units);
+/* One-sided transverse spectrum of unit variance at x = L Omega (per unit x). */
+double camp_turb_spectrum(camp_turb_model model, double x);
+/* sigma at height h above the launch altitude (spec speed units). */
+double camp_turb_sigma(const camp_turb *t, double h);
+/* Both horizontal components of one realisation on n levels z0 + j dz: u, v (spec speed
+ * units, sigma(z) applied). */
+void camp_turb_field(const camp_turb *t, uint64_t seed, double z0, size_t n, double dz,
+                     double launch_altitude, double *u, double *v);
+
+/* ---- member sources ----------------------------------------------------------------------- */
+typedef struct {
+    char name[CAMP_NAME_MAX];
+    char source[128];   /* JSON path of the item in the campaign */
+    uint64_t seed;
+    int has_seed;
+    long pair;          /* pair number (>= 0) for members of a profile pair, else -1 */
+    int pair_role;      /* 0 the earlier profile, 1 the later */
+} camp_item_info;
+
+/* A member source: a small generator of wind profiles.  parse reads the kind's value (at the
+ * context's path) into a state; item(i) gives the i-th profile (thread-safe, state read-only;
+ * the profile may borrow from the state) and its label. */
+typedef struct camp_source_type {
+    const char *kind;
+    int (*parse)(camp_ctx *x, const cJSON *v, const camp_campaign *c, void **state);
+    size_t (*count)(const void *state);
+    int (*item)(const void *state, const camp_campaign *c, size_t i, camp_wind *w,
+                camp_item_info *info);
+    void (*free)(void *state);
+} camp_source_type;
+
+extern const camp_source_type camp_source_winds;
+extern const camp_source_type camp_source_synthetic;
+extern const camp_source_type camp_source_pairs;
+
+typedef struct {
+    const camp_source_type *type;
+    void *state;
+    size_t first_item, n_items;
+    char path[48];      /* "members[2].synthetic" */
+} camp_source;
+
+struct camp_campaign {
+    api_job *base;
+    camp_wind base_wind;     /* empty (n == 0) when the base is calm */
+    double base_azimuth;     /* deg, the base wind's flight_azimuth (0 when none) */
+    int base_has_azimuth;
+    char *name;
+    uint64_t seed;
+    size_t n_az;
+    double *az;              /* deg */
+    size_t n_src;
+    camp_source src[CAMP_MAX_SOURCES];
+    size_t n_items, n_members;
+    size_t worst, bootstrap;
+    size_t n_keep;
+    size_t *keep;            /* sorted member indices whose flight is kept on request */
+    int has_pairs;
+    char hash[65];           /* SHA-256 of the campaign's compact JSON */
+};
+
+/* Item and azimuth of member m, and its profile (release with camp_wind_release). */
+int camp_member_wind(const camp_campaign *c, size_t m, camp_wind *w, camp_item_info *info,
+                     double *azimuth_deg);
+
+/* ---- the document ------------------------------------------------------------------------- */
+typedef struct {
+    size_t index;
+    char *name, *source, *reason;  /* owned; reason NULL on success */
+    double azimuth;                /* deg */
+    uint64_t seed;
+    int has_seed;
+    int status;                    /* fa_status of the flight */
+    int go;
+    int verdict;                   /* -1: the engine gives none yet; 0 NO-GO; 1 GO */
+    long controlling;              /* station index, -1 none */
+    double body_peak, body_peak_station; /* max |M| over the envelope (NaN without) */
+    double max_q, max_q_time, max_qalpha, max_qalpha_time, max_gimbal, max_gimbal_time;
+    long pair;
+    int pair_role;
+    unsigned long steps;
+} camp_row;
+
+typedef struct {
+    size_t index;
+    int asked;  /* kept on request (else among the worst) */
+    char *json; /* the flight's result document, compact, numbers shortest-exact */
+} camp_flight;
+
+struct camp_doc {
+    char *name;
+    char hash[65], spec_hash[65];
+    fa_units units;
+    uint64_t seed;
+    size_t n_members, worst, bootstrap;
+    size_t n_keep;
+    size_t *keep;
+    unsigned shard_index, shard_count;
+    size_t n_st;
+    double *stations;
+    int has_margins;
+    size_t n_rows;
+    camp_row *rows;            /* sorted by index */
+    double *peak, *peak_time;  /* [row * n_st + station]: max |M| and when */
+    double *margin;            /* [row * n_st + station] minimum margin, or NULL */
+    size_t n_env;
+    double *env_station, *env_max, *env_min;
+    long *env_imax, *env_imin; /* member index setting each value, -1 none */
+    size_t n_flights;
+    camp_flight *flights;      /* sorted by index */
+    double wall, cpu;
+    unsigned threads;
+};
+
+camp_doc *camp_doc_alloc(size_t n_rows, size_t n_st, size_t n_env);
+/* The worst-member order: larger is worse; failed flights -inf. */
+double camp_row_severity(const camp_doc *d, size_t row);
+/* 1 when row a ranks worse than row b (severity, then lower index). */
+int camp_row_worse(const camp_doc *d, size_t a, size_t b);
+/* Row positions of the k worst flown members, worst first; returns how many (<= k). */
+size_t camp_worst_rows(const camp_doc *d, size_t k, size_t *out);
+/* The statistics object of a complete document (campaign/stats.c). */
+void camp_stats_write(api_sb *b, const camp_doc *d);
+/* Normalise a JSON text to the compact shortest-exact form (NULL on bad JSON / no memory). */
+char *camp_json_normalise(const char *text, size_t len);
+
+#endif
