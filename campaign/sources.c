@@ -294,11 +294,11 @@ static int synth_parse(camp_ctx *x, const cJSON *v, const camp_campaign *c, void
         ok = 0;
     }
     if (cJSON_HasObjectItem(v, "poe")) {
-        ok &= camp_number(x, v, "poe", 1, 0, 0, 1, 0, &t->poe);
+        ok &= camp_number(x, v, "poe", 1, 0, -INFINITY, INFINITY, 0, &t->poe);
         static const double rows[] = {1e-2, 1e-3, 1e-4, 1e-5, 1e-6};
         int known = 0;
         for (size_t i = 0; i < 5; i++) known |= t->poe == rows[i];
-        if (ok && !known) {
+        if (cJSON_IsNumber(cJSON_GetObjectItemCaseSensitive(v, "poe")) && !known) {
             size_t m = camp_push(x, "poe");
             camp_issue(x, "must be one of 1e-2, 1e-3, 1e-4, 1e-5, 1e-6 (rows of the sigma "
                           "table), got %g", t->poe);
