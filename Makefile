@@ -68,7 +68,8 @@ LINK_ALL = $(LIB_CAMPAIGN) $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE) $(RENDER_LIBS)
 # keep the object files of the test and bench programs (pattern-rule intermediates)
 .SECONDARY:
 
-.PHONY: all deps run test check test-unit test-cli test-server test-render test-ui bench \
+.PHONY: all deps run test check test-unit test-cli test-campaign test-slurm test-server test-render \
+        test-ui bench \
         install uninstall clean golden asan ubsan
 
 all: deps
@@ -132,7 +133,7 @@ test-unit: deps
 	@$(MAKE) --no-print-directory $(UNIT_BINS)
 	@BUILD=$(BUILD) tests/run.sh unit
 
-test-cli test-server test-render test-ui: all
+test-cli test-campaign test-slurm test-server test-render test-ui: all
 	@BUILD=$(BUILD) tests/run.sh $(patsubst test-%,%,$@)
 
 bench: all

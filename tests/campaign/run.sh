@@ -1,0 +1,151 @@
+#!/usr/bin/env bash
+# Campaign suite: `flexascent campaign` end to end.  Usage and exit codes, validation by path,
+# the result's independence of threads and shards (-j1 vs -j2 vs 3 shards merged, equal after
+# deleting the timing fields), merge refusing incomplete or foreign shards, a member flown
+# alone from its own job spec giving the campaign's row, the kept flights being real result
+# documents (one is plotted), and the statistics' structure.  Ends with "N passed, N failed".
+set -u
+here=$(cd "$(dirname "$0")" && pwd)
+. "$here/../lib.sh"
+FA="$FA_BIN/flexascent"
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cd "$work"
+
+expect_rc() {
+  local n=$1 want=$2; shift 2
+  "$@" >"$work/out" 2>"$work/err"; local rc=$?
+  if [ "$rc" -eq "$want" ]; then ok "$n"; else fail "$n" "exit $rc, expected $want: $(head -c 300 "$work/err")"; fi
+}
+grep_file() { if grep -qF -- "$3" "$2"; then ok "$1"; else fail "$1" "$2 lacks '$3': $(head -c 300 "$2")"; fi; }
+# the members of a document that may differ between runs: timing and the flights' wall times
+REPRO='del(.timing) | del(.flights[]?.result.summary.solver.wall_seconds)'
+same_doc() { # NAME A B
+  if cmp -s <(jq -S "$REPRO" "$2") <(jq -S "$REPRO" "$3"); then ok "$1"
+  else fail "$1" "$(diff <(jq -S "$REPRO" "$2") <(jq -S "$REPRO" "$3") | head -c 400)"; fi
+}
+
+[ -x "$FA" ] || { fail "binary" "$FA missing (make first)"; summary; exit 1; }
+"$FA" example > paper.json
+"$FA" example rigid > rigid.json
+
+# ---- usage -------------------------------------------------------------------------------
+expect_rc "campaign without arguments" 2 "$FA" campaign
+expect_rc "campaign --help" 0 "$FA" campaign --help
+grep_file "help names merge and --shard" "$work/out" "--shard K/N"
+expect_rc "campaign with a missing file" 2 "$FA" campaign "$work/none.json"
+echo '{}' > empty.json
+expect_rc "campaign -j 0" 2 "$FA" campaign empty.json -j 0
+expect_rc "campaign --shard 3/3" 2 "$FA" campaign empty.json --shard 3/3
+expect_rc "campaign --shard x" 2 "$FA" campaign empty.json --shard 1
+expect_rc "campaign unknown option" 2 "$FA" campaign empty.json --fast
+expect_rc "merge without shards" 2 "$FA" campaign merge -o x.json
+expect_rc "member without an index" 2 "$FA" campaign member empty.json
+
+# ---- validation ------------------------------------------------------------------------------
+expect_rc "validate an empty object" 2 "$FA" campaign validate empty.json
+grep_file "base is required" "$work/out" "base: required member missing"
+grep_file "members are required" "$work/out" "members: required member missing"
+jq '{base: (.vehicle.diameter = -1), members: [{synthetic: {count: 2, spacing: -5}},
+     {soundings: ["x"]}, {winds: [{wind: {altitude: [0, 100], speed: [1, 2]}}]}],
+     azimuths: [1, "e"], outputs: {worst: -1}}' rigid.json > bad.json
+expect_rc "validate a broken campaign" 2 "$FA" campaign validate bad.json
+for want in "base.vehicle.diameter:" "members[0].synthetic.spacing:" \
+            "members[1].soundings: unknown member kind" "members[2].winds[0].wind.direction: required member missing" \
+            "azimuths[1]: must be a finite number" "outputs.worst: must be in"; do
+  grep_file "validate names $want" "$work/out" "$want"
+done
+expect_rc "run refuses a broken campaign" 2 "$FA" campaign bad.json -o never.json
+check "no document for a broken campaign" test ! -e never.json
+
+# ---- one process, two threads, three shards ---------------------------------------------------
+jq '{name: "det", base: ., seed: 7, azimuths: [90, 120],
+     members: [{synthetic: {count: 4, seed: 2}},
+               {winds: [{name: "jet", wind: {altitude: [0, 20000, 40000, 70000],
+                         speed: [10, 140, 190, 30], direction: [250, 262, 280, 270]}}]}],
+     outputs: {worst: 2, flights: [3], bootstrap: 300}}' paper.json > det.json
+expect_rc "validate the campaign" 0 "$FA" campaign validate det.json
+grep_file "validate counts the members" "$work/out" "ok: 10 members"
+expect_rc "campaign -j1" 0 "$FA" campaign det.json -j1 -o j1.json
+check "nothing on stderr when it is not a terminal" test ! -s "$work/err"
+expect_rc "campaign -j2" 0 "$FA" campaign det.json -j2 -o j2.json
+for k in 0 1 2; do expect_rc "shard $k/3" 0 "$FA" campaign det.json -j2 --shard $k/3 -o sh$k.json; done
+expect_rc "merge 3 shards (any order)" 0 "$FA" campaign merge sh2.json sh0.json sh1.json -o merged.json
+same_doc "-j1 and -j2 give the same document" j1.json j2.json
+same_doc "3 shards merged give the one-process document" j1.json merged.json
+check_jq "a shard has no statistics" sh1.json '(has("statistics") | not) and .shard == {index: 1, count: 3}'
+check_jq "shard 1 holds members 1, 4, 7" sh1.json '[.members[].index] == [1, 4, 7]'
+expect_rc "campaign to stdout" 0 "$FA" campaign det.json -j2
+check_jq "stdout is the document" "$work/out" '.format == "flexascent-campaign"'
+
+# ---- merge refuses what cannot be merged ------------------------------------------------------
+expect_rc "merge with a shard missing" 2 "$FA" campaign merge sh0.json sh1.json -o m2.json
+grep_file "the missing shard is said" "$work/err" "2 shard(s) given, the campaign was run in 3"
+expect_rc "merge with a shard twice" 2 "$FA" campaign merge sh0.json sh1.json sh1.json -o m3.json
+grep_file "the repeated shard is named" "$work/err" "shards[2]: shard 1/3 given twice"
+jq '.seed = 8' det.json > det8.json
+"$FA" campaign det8.json -j2 --shard 2/3 -o other2.json
+expect_rc "merge with a shard of another campaign" 2 "$FA" campaign merge sh0.json sh1.json other2.json -o m4.json
+grep_file "the foreign shard is named" "$work/err" "shards[2]: comes from another campaign"
+echo '{"format": "x"}' > notdoc.json
+expect_rc "merge a file that is not a campaign document" 2 "$FA" campaign merge notdoc.json -o m5.json
+
+# ---- the document -----------------------------------------------------------------------------
+d=j1.json
+check_jq "10 member rows in index order" $d '[.members[].index] == [range(10)]'
+check_jq "member 9 is the explicit wind at azimuth 120" $d \
+  '.members[9] | .name == "jet" and .azimuth == 120 and .source == "members[1].winds[0]"'
+check_jq "synthetic members carry their seed" $d '[.members[0:8][] | .seed | test("^[0-9a-f]{16}$")] | all'
+check_jq "the same realisation at both azimuths" $d '.members[0].seed == .members[1].seed and .members[0].seed != .members[2].seed'
+check_jq "every member has its loads and criteria" $d \
+  '[.members[] | (.peak_moment | length) == 2 and .max_q_alpha.value > 0 and (.max_gimbal.value | type) == "number" and .controlling_station != null] | all'
+check_jq "availability 10 of 10 with its Wilson interval" $d \
+  '.statistics.availability | .go == 10 and .n == 10 and .p == 1 and .wilson95[1] == 1 and .wilson95[0] > 0.69 and .wilson95[0] < 0.73'
+check_jq "quantiles increase and lie in [min, max]" $d \
+  '[.statistics.stations[].peak_moment | [.min, (.quantiles[].value), .max] | . == sort] | all'
+check_jq "the mean lies in [min, max], the Gumbel value above the normal" $d \
+  '[.statistics.stations[].peak_moment | .mean >= .min and .mean <= .max and .design.gumbel.value > .design.normal.value] | all'
+check_jq "below 741 members the design value is the Gumbel fit" $d \
+  '[.statistics.stations[].peak_moment.design | .basis == "gumbel" and .value == .gumbel.value] | all'
+check_jq "bootstrap intervals bracket the fitted values" $d \
+  '[.statistics.stations[].peak_moment.design | (.normal.ci95[0] <= .normal.value and .normal.value <= .normal.ci95[1]) and (.gumbel.ci95[0] <= .gumbel.value and .gumbel.value <= .gumbel.ci95[1])] | all'
+check_jq "the exceedance curve is the sorted peaks" $d \
+  '.statistics.stations[0] as $s | $s.peak_moment.exceedance.value == ([.members[].peak_moment[0]] | sort | reverse)'
+check_jq "the envelope bounds every member's body peak" $d \
+  '.envelope as $e | [.members[] | .body_peak as $b | ($e.station | index($b.station)) as $k | ([$e.max[$k], -$e.min[$k]] | max) >= $b.value] | all'
+check_jq "the worst members are ranked by their peak" $d \
+  '.statistics.worst | length == 2 and .[0].peak_moment >= .[1].peak_moment'
+check_jq "the worst members' flights are kept, and the requested one" $d \
+  '([.flights[].index] | sort) == ([.statistics.worst[].index, 3] | unique) and ([.flights[] | select(.index == 3) | .kept] == ["requested"])'
+check_jq "the quantile definition is stated" $d '.statistics.quantile_definition | test("type 7")'
+
+# a kept flight is a result document: it plots
+jq '.flights[0].result' $d > flight.json
+expect_rc "a kept flight plots" 0 "$FA" plot flight.json --figure bending -o flight.png
+check "the plot is a PNG" sh -c 'head -c 8 flight.png | od -An -tx1 | grep -q "89 50 4e 47"'
+
+# ---- a member flown alone ---------------------------------------------------------------------
+expect_rc "member 9's job spec" 0 "$FA" campaign member det.json 9
+cp "$work/out" m9.json
+check_jq "the member's wind is a headwind table" m9.json '(.wind | keys) == ["altitude", "headwind"] and .outputs.compare_rigid == false'
+expect_rc "flexascent run of member 9" 0 "$FA" run m9.json -o m9r.json
+jq -n --slurpfile c $d --slurpfile r m9r.json '{alone: $r[0].summary.stations, row: $c[0].members[9]}' > m9cmp.json
+check_jq "member 9 flown alone has the campaign's peaks, exactly" m9cmp.json \
+  '[.alone[] | [(.max | fabs), (.min | fabs)] | max] == .row.peak_moment'
+expect_rc "member index beyond the campaign" 2 "$FA" campaign member det.json 10
+
+# ---- profile pairs ----------------------------------------------------------------------------
+jq '{base: ., members: {pairs: [
+       {name: "p1", hours: 3.5, first: {altitude: [0, 30000, 60000], speed: [10, 100, 40], direction: [270, 270, 270]},
+                    second: {altitude: [0, 30000, 60000], speed: [10, 130, 40], direction: [270, 270, 270]}},
+       {name: "p2", first: {altitude: [0, 30000, 60000], speed: [5, 60, 20], direction: [260, 260, 260]},
+                    second: {altitude: [0, 30000, 60000], speed: [5, 50, 20], direction: [260, 260, 260]}}]},
+     azimuths: [90], outputs: {worst: 0, bootstrap: 100}}' rigid.json > pairs.json
+expect_rc "a campaign of profile pairs" 0 "$FA" campaign pairs.json -j2 -o pairs.out
+check_jq "pairs: roles and names" pairs.out \
+  '[.members[] | [.name, .pair_role]] == [["p1.first", "first"], ["p1.second", "second"], ["p2.first", "first"], ["p2.second", "second"]]'
+check_jq "pairs: the load change is later minus earlier" pairs.out \
+  '.statistics.pairs.stations[0].change as $c | [.members[].peak_moment[0]] as $p | ($c.n == 2) and (($c.max - ([$p[1] - $p[0], $p[3] - $p[2]] | max)) | fabs) < 1e-6 * $c.max'
+check_jq "pairs: a stronger later wind raises the load" pairs.out '.members[1].peak_moment[0] > .members[0].peak_moment[0]'
+
+summary
