@@ -1,0 +1,167 @@
+#!/usr/bin/env bash
+# Slurm suite: a single-node Slurm cluster from Debian's packages (munge, slurmctld, slurmd),
+# with its own configuration, key, sockets and state under a temporary directory, on
+# 127.0.0.1 with free ports; scripts/slurm/submit.sh runs a campaign as a job array of 3
+# shards and a dependent merge; the merged result must equal the one-process result (apart
+# from timing).  Every daemon is stopped by its PID at the end; every wait is bounded.
+# Runs as root (SlurmUser=root, as in CI); as another user the daemons run as that user
+# (docs/campaign.md "Slurm").  Ends with "N passed, N failed".
+set -u
+here=$(cd "$(dirname "$0")" && pwd)
+. "$here/../lib.sh"
+FA="$FA_BIN/flexascent"
+root=$FA_ROOT
+T=$(mktemp -d /tmp/fa-slurm.XXXXXX)
+pids=()
+
+stop_all() {
+  local p i
+  for p in "${pids[@]}"; do kill "$p" 2>/dev/null; done
+  for i in $(seq 50); do # 5 s for a clean exit, then SIGKILL
+    local alive=0
+    for p in "${pids[@]}"; do kill -0 "$p" 2>/dev/null && alive=1; done
+    [ $alive -eq 0 ] && break
+    sleep 0.1
+  done
+  for p in "${pids[@]}"; do kill -9 "$p" 2>/dev/null; done
+  pids=()
+}
+cleanup() { stop_all; rm -rf "$T"; }
+trap cleanup EXIT
+
+# wait_for SECONDS CMD... : poll every 0.2 s until CMD succeeds; returns 1 on time-out
+wait_for() {
+  local limit=$1 i; shift
+  for i in $(seq $((limit * 5))); do "$@" >/dev/null 2>&1 && return 0; sleep 0.2; done
+  return 1
+}
+dump_logs() { for f in "$T"/log/*.log; do echo "---- $f"; tail -n 20 "$f"; done; }
+
+[ -x "$FA" ] || { fail "binary" "$FA missing (make first)"; summary; exit 1; }
+for b in munged mungekey slurmctld slurmd sbatch squeue sinfo; do
+  command -v $b >/dev/null 2>&1 || { fail "$b installed" "missing: make deps installs munge, slurmctld, slurmd, slurm-client"; }
+done
+[ "$FAIL" -eq 0 ] || { summary; exit 1; }
+
+user=$(id -un)
+node=$(hostname -s)
+mkdir -p "$T/munge" "$T/log" "$T/state" "$T/spool" "$T/out" "$T/run"
+chmod 700 "$T/munge"
+
+# ---- munge: its own key, socket, pid, seed and log files ----------------------------------
+mungekey --create --keyfile="$T/munge/munge.key" --force >/dev/null 2>&1 \
+  || dd if=/dev/urandom of="$T/munge/munge.key" bs=1024 count=1 2>/dev/null
+chmod 400 "$T/munge/munge.key"
+sock="$T/munge/munge.socket.2"
+munged --foreground --force --socket="$sock" --key-file="$T/munge/munge.key" \
+  --pid-file="$T/munge/munged.pid" --seed-file="$T/munge/munged.seed" \
+  --log-file="$T/log/munged.log" --num-threads=2 >"$T/log/munged.out" 2>&1 &
+pids+=($!)
+if wait_for 10 test -S "$sock" && wait_for 10 sh -c "munge --socket='$sock' -n | unmunge --socket='$sock'"; then
+  ok "munged answers on its own socket"
+else
+  fail "munged answers on its own socket" "$(tail -5 "$T/log/munged.log" 2>/dev/null)"; summary; exit 1
+fi
+
+# ---- slurm.conf: loopback, free ports, state and spool under $T -----------------------------
+ctl_port=$(free_port); d_port=$(free_port)
+while [ "$d_port" = "$ctl_port" ]; do d_port=$(free_port); done
+export SLURM_CONF="$T/slurm.conf"
+cat > "$SLURM_CONF" <<EOF
+ClusterName=fatest
+SlurmctldHost=$node(127.0.0.1)
+SlurmctldPort=$ctl_port
+SlurmdPort=$d_port
+SlurmUser=$user
+SlurmdUser=$user
+AuthType=auth/munge
+CredType=cred/munge
+AuthInfo=socket=$sock
+StateSaveLocation=$T/state
+SlurmdSpoolDir=$T/spool
+SlurmctldPidFile=$T/run/slurmctld.pid
+SlurmdPidFile=$T/run/slurmd.pid
+SlurmctldLogFile=$T/log/slurmctld.log
+SlurmdLogFile=$T/log/slurmd.log
+SlurmctldDebug=info
+SlurmdDebug=info
+ProctrackType=proctrack/linuxproc
+TaskPlugin=task/none
+JobAcctGatherType=jobacct_gather/none
+AccountingStorageType=accounting_storage/none
+JobCompType=jobcomp/none
+SchedulerType=sched/backfill
+SelectType=select/cons_tres
+SelectTypeParameters=CR_CPU
+MpiDefault=none
+CommunicationParameters=NoCtldInAddrAny,NoInAddrAny
+ReturnToService=2
+SlurmctldTimeout=30
+SlurmdTimeout=30
+InactiveLimit=0
+KillWait=5
+MinJobAge=300
+NodeName=$node NodeAddr=127.0.0.1 NodeHostname=$node CPUs=$(nproc) State=UNKNOWN
+PartitionName=fatest Nodes=$node Default=YES MaxTime=INFINITE State=UP
+EOF
+slurmctld -D -i -f "$SLURM_CONF" >"$T/log/slurmctld.out" 2>&1 &
+pids+=($!)
+slurmd -D -f "$SLURM_CONF" -N "$node" >"$T/log/slurmd.out" 2>&1 &
+pids+=($!)
+node_idle() { sinfo -h -N -n "$node" -o %t | grep -qE '^(idle|mix)'; }
+if wait_for 60 node_idle; then
+  ok "slurmctld and slurmd up, node $node idle"
+else
+  fail "slurmctld and slurmd up, node $node idle" "$(sinfo -N 2>&1 | head -3)"; dump_logs; summary; exit 1
+fi
+# loopback only: each daemon's port is bound to 127.0.0.1 and to nothing else
+for port in $ctl_port $d_port; do
+  binds=$(ss -Hltn | awk '{print $4}' | grep -E ":$port\$" | sort -u | tr '\n' ' ')
+  if [ "$binds" = "127.0.0.1:$port " ]; then ok "port $port is bound to 127.0.0.1 only"
+  else fail "port $port is bound to 127.0.0.1 only" "bound to: $binds"; fi
+done
+
+# ---- a campaign: one process, then a job array of 3 shards and a merge ----------------------
+"$FA" example rigid > "$T/rigid.json"
+jq '{name: "slurm", base: ., seed: 5, azimuths: [80, 100],
+     members: {synthetic: {count: 5, seed: 9}}, outputs: {worst: 2, flights: [7], bootstrap: 200}}' \
+  "$T/rigid.json" > "$T/campaign.json"
+"$FA" campaign "$T/campaign.json" -j2 -o "$T/one.json"
+check_jq "the one-process run has 10 members" "$T/one.json" '.members | length == 10'
+
+ids=$(FLEXASCENT="$FA" "$root/scripts/slurm/submit.sh" "$T/campaign.json" 3 "$T/out" --partition=fatest 2>"$T/log/submit.err")
+array=${ids%% *}; merge=${ids##* }
+if [ -n "$array" ] && [ -n "$merge" ] && [ "$array" != "$merge" ]; then
+  ok "submit.sh queued the array ($array) and the merge ($merge)"
+else
+  fail "submit.sh queued the array and the merge" "$(cat "$T/log/submit.err")"; dump_logs; summary; exit 1
+fi
+dep=$(squeue -h -j "$merge" -o %E 2>/dev/null)
+case "$dep" in *afterok:"$array"*|"") ok "the merge depends on the array (afterok)" ;;
+  *) fail "the merge depends on the array (afterok)" "dependency '$dep'" ;; esac
+done_jobs() { [ -z "$(squeue -h -j "$array,$merge" -o %i 2>/dev/null)" ]; }
+if wait_for 300 done_jobs && wait_for 10 test -s "$T/out/result.json"; then
+  ok "the array and the merge finished"
+else
+  fail "the array and the merge finished" "$(squeue 2>&1 | head -5)"; dump_logs; ls "$T/out"
+fi
+check "three shard files" test -s "$T/out/shard-0.json" -a -s "$T/out/shard-1.json" -a -s "$T/out/shard-2.json"
+check_jq "shard 2 holds members 2, 5, 8" "$T/out/shard-2.json" '[.members[].index] == [2, 5, 8] and .shard == {index: 2, count: 3}'
+REPRO='del(.timing) | del(.flights[]?.result.summary.solver.wall_seconds)'
+if [ -s "$T/out/result.json" ] && cmp -s <(jq -S "$REPRO" "$T/one.json") <(jq -S "$REPRO" "$T/out/result.json"); then
+  ok "the merged Slurm result equals the one-process result"
+else
+  fail "the merged Slurm result equals the one-process result" \
+    "$(diff <(jq -S "$REPRO" "$T/one.json") <(jq -S "$REPRO" "$T/out/result.json" 2>&1) | head -c 400)"
+fi
+check_jq "the merged result has the statistics of all 10 members" "$T/out/result.json" \
+  '.statistics.members == 10 and .statistics.availability.n == 10 and (has("shard") | not)'
+check "the array tasks' logs are empty of errors" sh -c "! grep -l -iE 'error|flexascent:' $T/out/slurm-*.out"
+
+stop_all
+alive=0
+for f in "$T/run/slurmctld.pid" "$T/run/slurmd.pid" "$T/munge/munged.pid"; do
+  [ -s "$f" ] && kill -0 "$(cat "$f")" 2>/dev/null && alive=1
+done
+check "every daemon stopped" test $alive -eq 0
+summary
