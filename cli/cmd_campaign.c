@@ -146,7 +146,7 @@ static int cmd_run(int argc, char **argv)
     }
     char *doc = camp_doc_json(d);
     if (!doc) fprintf(stderr, "flexascent campaign: out of memory writing the result\n");
-    code = doc && cli_write_file(out, doc) == 0 ? EXIT_OK : EXIT_RUN;
+    code = doc && cli_write_text(out, doc) == 0 ? EXIT_OK : EXIT_RUN;
     free(doc);
     camp_doc_free(&d);
     camp_free(&c);
@@ -195,7 +195,7 @@ static int cmd_merge(int argc, char **argv)
             code = rc == FA_ESPEC ? EXIT_USAGE : EXIT_RUN;
         } else {
             char *doc = camp_doc_json(m);
-            code = doc && cli_write_file(out, doc) == 0 ? EXIT_OK : EXIT_RUN;
+            code = doc && cli_write_text(out, doc) == 0 ? EXIT_OK : EXIT_RUN;
             free(doc);
         }
         camp_doc_free(&m);
@@ -221,7 +221,7 @@ static int cmd_member(int argc, char **argv)
         return EXIT_USAGE;
     }
     char *spec = camp_member_spec_json(c, (size_t)idx);
-    code = spec && cli_write_file("-", spec) == 0 && cli_write_file("-", "\n") == 0 ? EXIT_OK : EXIT_RUN;
+    code = spec && cli_write_text("-", spec) == 0 && cli_write_text("-", "\n") == 0 ? EXIT_OK : EXIT_RUN;
     free(spec);
     camp_free(&c);
     return code;
