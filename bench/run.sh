@@ -9,6 +9,7 @@ cd "$root"
 echo "# flexascent benchmarks — $(date -u +%Y-%m-%dT%H:%MZ), $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg)"
 echo; echo "## engine"; "$BUILD/bench/engine_bench" "$@"
 if [ -x "$BUILD/bench/render_bench" ]; then echo; echo "## render"; "$BUILD/bench/render_bench"; fi
+echo; echo "## campaign"; BUILD=$BUILD "$here/campaign_bench.sh"
 for s in "$here"/server_bench*.sh; do
   [ -x "$s" ] && { echo; echo "## server"; BUILD=$BUILD "$s"; }
 done
