@@ -46,7 +46,10 @@ ENGINE_SRC := $(wildcard engine/*.c)
 API_SRC := $(wildcard api/*.c)
 RENDER_SRC := $(wildcard render/*.c)
 SERVER_SRC := $(wildcard server/*.c)
-CLI_SRC := $(wildcard cli/*.c)
+# The flexascent binary links no renderer: `plot` runs flexascent-plot (cli/plot_exec.c), so
+# the commands that draw nothing do not map OSMesa/LLVM at start-up.
+PLOT_SRC := cli/cmd_plot.c cli/plot_main.c cli/io.c
+CLI_SRC := $(filter-out cli/cmd_plot.c cli/plot_main.c,$(wildcard cli/*.c))
 CAMPAIGN_SRC := $(wildcard campaign/*.c)
 UNIT_SRC := $(wildcard tests/unit/test_*.c)
 BENCH_SRC := $(wildcard bench/*.c)
@@ -58,12 +61,14 @@ LIB_API := $(BUILD)/libfaapi.a
 LIB_RENDER := $(BUILD)/libfarender.a
 LIB_CAMPAIGN := $(BUILD)/libfacampaign.a
 CLI_BIN := $(BUILD)/flexascent
+PLOT_BIN := $(BUILD)/flexascent-plot
 SERVER_BIN := $(BUILD)/flexascentd
 UNIT_BINS := $(patsubst tests/unit/%.c,$(BUILD)/tests/%,$(UNIT_SRC))
 BENCH_BINS := $(patsubst bench/%.c,$(BUILD)/bench/%,$(BENCH_SRC))
 
 # Link order: server/cli -> campaign, render -> api -> engine -> system libraries
 LINK_ALL = $(LIB_CAMPAIGN) $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE) $(RENDER_LIBS) $(CJSON_LIBS) $(LAPACK_LIBS) -lpthread -lm
+LINK_NORENDER = $(LIB_CAMPAIGN) $(LIB_API) $(LIB_ENGINE) $(CJSON_LIBS) $(LAPACK_LIBS) -lpthread -lm
 
 # keep the object files of the test and bench programs (pattern-rule intermediates)
 .SECONDARY:
@@ -76,7 +81,7 @@ all: deps
 	@$(MAKE) --no-print-directory binaries
 
 .PHONY: binaries
-binaries: $(CLI_BIN) $(SERVER_BIN) $(UNIT_BINS) $(BENCH_BINS)
+binaries: $(CLI_BIN) $(PLOT_BIN) $(SERVER_BIN) $(UNIT_BINS) $(BENCH_BINS)
 
 deps:
 	@scripts/deps.sh
@@ -106,8 +111,11 @@ $(BUILD)/gen/ui_assets.gen.h: scripts/embed.sh $(UI_FILES)
 $(BUILD)/obj/server/ui_assets.o: $(BUILD)/gen/ui_assets.gen.h
 $(BUILD)/obj/server/ui_assets.o: PKG_CFLAGS += -I$(BUILD)/gen
 
-$(CLI_BIN): $(call obj,$(CLI_SRC)) $(LIB_CAMPAIGN) $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE)
-	$(CC) $(ALL_LDFLAGS) -o $@ $(call obj,$(CLI_SRC)) $(LINK_ALL)
+$(CLI_BIN): $(call obj,$(CLI_SRC)) $(LIB_CAMPAIGN) $(LIB_API) $(LIB_ENGINE)
+	$(CC) $(ALL_LDFLAGS) -o $@ $(call obj,$(CLI_SRC)) $(LINK_NORENDER)
+
+$(PLOT_BIN): $(call obj,$(PLOT_SRC)) $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE)
+	$(CC) $(ALL_LDFLAGS) -o $@ $(call obj,$(PLOT_SRC)) $(LINK_ALL)
 
 $(SERVER_BIN): $(call obj,$(SERVER_SRC)) $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE)
 	$(CC) $(ALL_LDFLAGS) -o $@ $(call obj,$(SERVER_SRC)) $(LINK_ALL) $(MHD_LIBS) $(SQLITE_LIBS)
@@ -144,10 +152,10 @@ golden: all
 
 install: all
 	install -d $(DESTDIR)$(BINDIR)
-	install -m 755 $(CLI_BIN) $(SERVER_BIN) $(DESTDIR)$(BINDIR)/
+	install -m 755 $(CLI_BIN) $(PLOT_BIN) $(SERVER_BIN) $(DESTDIR)$(BINDIR)/
 
 uninstall:
-	rm -f $(DESTDIR)$(BINDIR)/flexascent $(DESTDIR)$(BINDIR)/flexascentd
+	rm -f $(DESTDIR)$(BINDIR)/flexascent $(DESTDIR)$(BINDIR)/flexascent-plot $(DESTDIR)$(BINDIR)/flexascentd
 
 clean:
 	rm -rf build

@@ -5,7 +5,8 @@
 
 #include <stddef.h>
 
-/* `flexascent plot ...` (cli/cmd_plot.c).  argv[0] is "plot", argv[1..argc-1] the arguments
+/* `flexascent plot ...`: rendered by cli/cmd_plot.c in flexascent-plot; in flexascent,
+ * cli/plot_exec.c runs flexascent-plot with the same arguments (no return on success).  argv[0] is "plot", argv[1..argc-1] the arguments
  * after it.  Returns the process exit code: 0 ok, 1 rendering failed, 2 bad usage or input. */
 int cli_plot(int argc, char **argv);
 

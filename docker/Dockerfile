@@ -25,7 +25,7 @@ COPY render/ render/
 COPY server/ server/
 COPY cli/ cli/
 COPY ui/ ui/
-RUN make -j"$(nproc)" build/flexascentd build/flexascent
+RUN make -j"$(nproc)" build/flexascentd build/flexascent build/flexascent-plot
 
 FROM debian:12-slim AS runtime
 ARG RUNTIME_PACKAGES="libmicrohttpd12 libsqlite3-0 libcjson1 liblapacke liblapack3 libblas3 libosmesa6 libpng16-16 libfreetype6 fonts-dejavu-core curl"
@@ -34,7 +34,7 @@ RUN apt-get update \
  && rm -rf /var/lib/apt/lists/* \
  && useradd --system --uid 10001 --home-dir /var/lib/flexascent --shell /usr/sbin/nologin flexascent \
  && install -d -o flexascent -g flexascent -m 0700 /var/lib/flexascent
-COPY --from=build /src/build/flexascentd /src/build/flexascent /usr/local/bin/
+COPY --from=build /src/build/flexascentd /src/build/flexascent /src/build/flexascent-plot /usr/local/bin/
 USER flexascent
 WORKDIR /var/lib/flexascent
 VOLUME ["/var/lib/flexascent"]

@@ -1,0 +1,5 @@
+/* flexascent-plot: the figures of a result (cli/cmd_plot.c), the one command that links the
+ * renderer.  `flexascent plot ARGS` runs `flexascent-plot ARGS` (cli/plot_exec.c). */
+#include "cli/cli.h"
+
+int main(int argc, char **argv) { return cli_plot(argc, argv); }
