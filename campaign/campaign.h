@@ -135,9 +135,6 @@ int camp_merge(const camp_doc *const *shards, size_t n, camp_doc **out, api_issu
 /* Members held / members of the campaign. */
 size_t camp_doc_rows(const camp_doc *d);
 size_t camp_doc_members(const camp_doc *d);
-/* Timing (not part of the reproducible content): wall and summed worker CPU seconds. */
-void camp_doc_set_timing(camp_doc *d, double wall_seconds, unsigned threads);
-
 void camp_doc_free(camp_doc **pp);
 
 #ifdef __cplusplus

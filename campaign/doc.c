@@ -73,12 +73,6 @@ void camp_doc_free(camp_doc **pp)
 size_t camp_doc_rows(const camp_doc *d) { return d ? d->n_rows : 0; }
 size_t camp_doc_members(const camp_doc *d) { return d ? d->n_members : 0; }
 
-void camp_doc_set_timing(camp_doc *d, double wall_seconds, unsigned threads)
-{
-    d->wall = wall_seconds;
-    d->threads = threads;
-}
-
 /* Severity: the largest peak moment over the output stations and the body envelope (with
  * margins: the smallest margin, negated).  Failed flights are not ranked. */
 double camp_row_severity(const camp_doc *d, size_t row)
@@ -294,7 +288,8 @@ char *camp_doc_json(const camp_doc *d)
 /* ---- reading ------------------------------------------------------------------------------- */
 typedef struct {
     api_issues *is;
-    int bad;
+    int bad; /* a member missing or of the wrong type (an issue says which) */
+    int oom;
 } rd;
 
 static const cJSON *need(rd *x, const cJSON *o, const char *k, int type, const char *path)
@@ -312,7 +307,7 @@ static double num_or_nan(const cJSON *it) { return cJSON_IsNumber(it) ? it->valu
 static char *dup_str(rd *x, const cJSON *it)
 {
     char *s = strdup(cJSON_IsString(it) && it->valuestring ? it->valuestring : "");
-    if (!s) x->bad++;
+    if (!s) x->oom = 1;
     return s;
 }
 
@@ -388,8 +383,7 @@ static void read_longs(const cJSON *a, long *out, size_t n)
 int camp_doc_parse(const char *json, size_t len, camp_doc **out, api_issues *issues)
 {
     *out = NULL;
-    rd x = {issues, 0};
-    size_t n0 = issues ? issues->n : 0;
+    rd x = {issues, 0, 0};
     cJSON *root = api_json_parse(json, len, issues);
     if (!root) return FA_ESPEC;
     camp_doc *d = NULL;
@@ -412,7 +406,7 @@ int camp_doc_parse(const char *json, size_t len, camp_doc **out, api_issues *iss
                     : 0;
     d = camp_doc_alloc(nr, nst, ne);
     if (!d) {
-        x.bad++;
+        x.oom = 1;
         goto done;
     }
     d->name = dup_str(&x, cJSON_GetObjectItemCaseSensitive(root, "name"));
@@ -426,7 +420,7 @@ int camp_doc_parse(const char *json, size_t len, camp_doc **out, api_issues *iss
     const cJSON *fl = cJSON_GetObjectItemCaseSensitive(set, "flights");
     size_t nk = (size_t)cJSON_GetArraySize(fl);
     if (nk) {
-        if (!(d->keep = malloc(nk * sizeof *d->keep))) x.bad++;
+        if (!(d->keep = malloc(nk * sizeof *d->keep))) x.oom = 1;
         for (const cJSON *c = fl->child; c && d->keep; c = c->next)
             d->keep[d->n_keep++] = (size_t)num_or_nan(c);
     }
@@ -439,11 +433,11 @@ int camp_doc_parse(const char *json, size_t len, camp_doc **out, api_issues *iss
     const cJSON *r0 = mem->child ? mem->child : NULL;
     if (r0 && cJSON_GetObjectItemCaseSensitive(r0, "min_margin") && nr && nst &&
         !(d->margin = calloc(nr * nst, sizeof *d->margin)))
-        x.bad++;
+        x.oom = 1;
     d->has_margins = d->margin != NULL;
     size_t r = 0;
     char path[48];
-    for (const cJSON *c = mem->child; c && !x.bad; c = c->next, r++) {
+    for (const cJSON *c = mem->child; c && !x.bad && !x.oom; c = c->next, r++) {
         snprintf(path, sizeof path, "members[%zu]", r);
         read_row(&x, c, d, r, path);
     }
@@ -456,8 +450,9 @@ int camp_doc_parse(const char *json, size_t len, camp_doc **out, api_issues *iss
     }
     const cJSON *fls = cJSON_GetObjectItemCaseSensitive(root, "flights");
     size_t nf = (size_t)cJSON_GetArraySize(fls);
-    if (nf && !(d->flights = calloc(nf, sizeof *d->flights))) x.bad++;
-    for (const cJSON *c = fls ? fls->child : NULL; c && !x.bad; c = c->next) {
+    if (nf && !(d->flights = calloc(nf, sizeof *d->flights))) x.oom = 1;
+    for (const cJSON *c = fls ? fls->child : NULL; c && d->flights && !x.bad && !x.oom;
+         c = c->next) {
         camp_flight *f = &d->flights[d->n_flights];
         f->index = (size_t)num_or_nan(cJSON_GetObjectItemCaseSensitive(c, "index"));
         const cJSON *k = cJSON_GetObjectItemCaseSensitive(c, "kept");
@@ -466,7 +461,7 @@ int camp_doc_parse(const char *json, size_t len, camp_doc **out, api_issues *iss
         api_sb_init(&b);
         api_sb_cjson(&b, cJSON_GetObjectItemCaseSensitive(c, "result"));
         f->json = api_sb_take(&b);
-        if (!f->json) x.bad++;
+        if (!f->json) x.oom = 1;
         else d->n_flights++;
     }
     const cJSON *tm = cJSON_GetObjectItemCaseSensitive(root, "timing");
@@ -475,28 +470,30 @@ int camp_doc_parse(const char *json, size_t len, camp_doc **out, api_issues *iss
     d->threads = (unsigned)num_or_nan(cJSON_GetObjectItemCaseSensitive(tm, "threads"));
 done:
     cJSON_Delete(root);
-    if (x.bad || (issues && issues->n > n0)) {
-        if (issues && issues->n == n0) api_issues_add(issues, "", "out of memory");
+    if (x.bad || x.oom) {
         camp_doc_free(&d);
-        return issues && issues->n > n0 && d == NULL ? FA_ESPEC : FA_ENOMEM;
+        return x.oom ? FA_ENOMEM : FA_ESPEC;
     }
     *out = d;
     return FA_OK;
 }
 
 /* ---- merging ------------------------------------------------------------------------------- */
-static void move_row(camp_doc *to, size_t r, const camp_doc *from, size_t q)
+static int copy_row(camp_doc *to, size_t r, const camp_doc *from, size_t q)
 {
     camp_row *w = &to->rows[r];
-    *w = from->rows[q];
-    camp_row *src = (camp_row *)&from->rows[q]; /* strings move to the merged document */
-    src->name = src->source = src->reason = NULL;
+    const camp_row *src = &from->rows[q];
+    *w = *src;
+    w->name = strdup(src->name ? src->name : "");
+    w->source = strdup(src->source ? src->source : "");
+    w->reason = src->reason ? strdup(src->reason) : NULL;
     memcpy(to->peak + r * to->n_st, from->peak + q * from->n_st, to->n_st * sizeof *to->peak);
     memcpy(to->peak_time + r * to->n_st, from->peak_time + q * from->n_st,
            to->n_st * sizeof *to->peak_time);
     if (to->margin && from->margin)
         memcpy(to->margin + r * to->n_st, from->margin + q * from->n_st,
                to->n_st * sizeof *to->margin);
+    return w->name && w->source && (w->reason || !src->reason) ? FA_OK : FA_ENOMEM;
 }
 
 static int cmp_flight(const void *a, const void *b)
@@ -576,7 +573,10 @@ int camp_merge(const camp_doc *const *shards, size_t n, camp_doc **out, api_issu
                 continue;
             }
             seen[m] = 1;
-            move_row(d, m, shards[i], q);
+            if (copy_row(d, m, shards[i], q) != FA_OK) {
+                free(seen);
+                goto fail;
+            }
         }
     free(seen);
     if (is->n > n0) {

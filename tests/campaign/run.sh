@@ -148,4 +148,18 @@ check_jq "pairs: the load change is later minus earlier" pairs.out \
   '.statistics.pairs.stations[0].change as $c | [.members[].peak_moment[0]] as $p | ($c.n == 2) and (($c.max - ([$p[1] - $p[0], $p[3] - $p[2]] | max)) | fabs) < 1e-6 * $c.max'
 check_jq "pairs: a stronger later wind raises the load" pairs.out '.members[1].peak_moment[0] > .members[0].peak_moment[0]'
 
+# ---- a csv member wind (the job spec's csv form, in knots and metres) ---------------------------
+jq '{base: ., azimuths: [90, 270], outputs: {worst: 0, bootstrap: 0},
+     members: {winds: [{name: "csv", wind: {csv: "altitude_m,speed_kt,direction_deg\n0,5,270\n9000,120,270\n20000,30,270\n"}}]}}' \
+  rigid.json > csv.json
+expect_rc "a csv wind flown at two azimuths" 0 "$FA" campaign csv.json -j2 -o csv.out
+check_jq "a west wind is a headwind at azimuth 270 and a tailwind at 90" csv.out \
+  '.members[0].azimuth == 90 and .members[1].azimuth == 270 and .members[0].peak_moment != .members[1].peak_moment'
+expect_rc "member 1's job spec" 0 "$FA" campaign member csv.json 1
+check_jq "its headwind at 9000 m is +120 kt in ft/s (1 kt = 1852/3600 m/s)" "$work/out" \
+  '(.wind.altitude[1] - 9000 / 0.3048 | fabs) < 1e-9 and (.wind.headwind[1] - 120 * 1852 / 3600 / 0.3048 | fabs) < 1e-9'
+jq '.members.winds[0].wind.csv = "altitude_m,speed_kt,direction_deg\n0,5,270\n10,x,270\n"' csv.json > csvbad.json
+expect_rc "a broken csv member" 2 "$FA" campaign validate csvbad.json
+grep_file "the csv problem is named with its path" "$work/out" "members.winds[0].wind.csv"
+
 summary

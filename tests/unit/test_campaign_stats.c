@@ -217,6 +217,12 @@ static void turb_ensemble(void **st)
     free(u2);
 }
 
+static int cmp_dbl(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
 /* sigma(h) from the MIL-F-8785C table (WINDS.md §4), 1e-3 row, in US and SI units. */
 static void turb_sigma_table(void **st)
 {
@@ -243,6 +249,90 @@ static void turb_sigma_table(void **st)
     assert_int_equal(camp_turb_init(&t, FA_UNITS_SI), FA_EINVAL);
 }
 
+static const cJSON *item(const cJSON *o, const char *k) { return cJSON_GetObjectItemCaseSensitive(o, k); }
+
+/* The distribution blocks of a document built by hand: peaks 1..n (upper tail) and margins
+ * -0.5 + i / n (lower tail: quantiles at 1 - p, Gumbel of smallest values), and the
+ * availability of k GO out of n with the Wilson interval. */
+static void stats_blocks(void **st)
+{
+    (void)st;
+    enum { N = 20 };
+    camp_doc *d = camp_doc_alloc(N, 1, 0);
+    assert_non_null(d);
+    d->n_members = N;
+    d->worst = 3;
+    d->bootstrap = 100;
+    d->stations[0] = 42;
+    d->margin = calloc(N, sizeof *d->margin);
+    double peaks[N], margins[N];
+    for (size_t i = 0; i < N; i++) {
+        size_t j = (i * 7) % N; /* rows out of value order */
+        d->rows[i].index = i;
+        d->rows[i].status = FA_REACHED_END;
+        d->rows[i].go = j >= 4; /* 16 GO of 20 */
+        d->rows[i].body_peak = NAN;
+        d->peak[i] = peaks[j] = (double)(j + 1);
+        d->margin[i] = margins[j] = -0.5 + (double)j / N;
+    }
+    api_sb b;
+    api_sb_init(&b);
+    camp_stats_write(&b, d);
+    assert_false(b.oom);
+    cJSON *s = cJSON_Parse(b.p);
+    assert_non_null(s);
+    const cJSON *av = item(s, "availability");
+    assert_int_equal((int)item(av, "go")->valuedouble, 16);
+    double lo, hi;
+    camp_wilson(16, 20, 1.959963984540054, &lo, &hi);
+    assert_true(cJSON_GetArrayItem(item(av, "wilson95"), 0)->valuedouble == lo);
+    const cJSON *st0 = cJSON_GetArrayItem(item(s, "stations"), 0);
+    const cJSON *pk = item(st0, "peak_moment"), *mg = item(st0, "min_margin");
+    assert_non_null(mg);
+    qsort(peaks, N, sizeof *peaks, cmp_dbl);
+    qsort(margins, N, sizeof *margins, cmp_dbl);
+    static const double ps[4] = {0.5, 0.95, 0.99, 0.99865};
+    for (int i = 0; i < 4; i++) {
+        const cJSON *qp = cJSON_GetArrayItem(item(pk, "quantiles"), i);
+        const cJSON *qm = cJSON_GetArrayItem(item(mg, "quantiles"), i);
+        assert_close(item(qp, "p")->valuedouble, ps[i], 0);
+        assert_close(item(qp, "value")->valuedouble, camp_quantile7(peaks, N, ps[i]), 1e-12);
+        assert_close(item(qm, "p")->valuedouble, 1 - ps[i], 1e-15);
+        assert_close(item(qm, "value")->valuedouble, camp_quantile7(margins, N, 1 - ps[i]), 1e-12);
+    }
+    /* peaks 1..20: mean 10.5, sd sqrt(35); normal value mean + z sd; Gumbel by moments */
+    assert_close(item(pk, "mean")->valuedouble, 10.5, 1e-12);
+    assert_close(item(pk, "sd")->valuedouble, sqrt(35.0), 1e-12);
+    const cJSON *des = item(pk, "design");
+    double z = camp_normal_quantile(0.99865), beta = sqrt(35.0) * sqrt(6.0) / FA_PI;
+    assert_close(item(item(des, "normal"), "value")->valuedouble, 10.5 + z * sqrt(35.0), 1e-9);
+    assert_close(item(item(des, "gumbel"), "beta")->valuedouble, beta, 1e-12);
+    assert_close(item(item(des, "gumbel"), "value")->valuedouble,
+                 10.5 - 0.57721566490153286 * beta - beta * log(-log(0.99865)), 1e-9);
+    assert_string_equal(item(des, "basis")->valuestring, "gumbel"); /* n < 741 */
+    /* margins: the smallest-value Gumbel is the mirror image: value below the mean */
+    const cJSON *mdes = item(mg, "design");
+    double mm = item(mg, "mean")->valuedouble, ms = item(mg, "sd")->valuedouble;
+    assert_close(item(item(mdes, "gumbel"), "value")->valuedouble,
+                 mm + 0.57721566490153286 * ms * sqrt(6.0) / FA_PI +
+                     ms * sqrt(6.0) / FA_PI * log(-log(0.99865)), 1e-9);
+    const cJSON *ci = item(item(mdes, "normal"), "ci95");
+    double nv = item(item(mdes, "normal"), "value")->valuedouble;
+    assert_true(cJSON_GetArrayItem(ci, 0)->valuedouble <= nv && nv <= cJSON_GetArrayItem(ci, 1)->valuedouble);
+    /* the exceedance curve: from the most severe, P = rank / (n + 1) */
+    const cJSON *ex = item(pk, "exceedance");
+    assert_close(cJSON_GetArrayItem(item(ex, "value"), 0)->valuedouble, 20, 0);
+    assert_close(cJSON_GetArrayItem(item(ex, "p"), 0)->valuedouble, 1.0 / 21, 1e-15);
+    /* the worst three: peaks 20, 19, 18 */
+    const cJSON *w = item(s, "worst");
+    assert_int_equal(cJSON_GetArraySize(w), 3);
+    assert_close(item(cJSON_GetArrayItem(w, 0), "peak_moment")->valuedouble, 20, 0);
+    assert_close(item(cJSON_GetArrayItem(w, 2), "peak_moment")->valuedouble, 18, 0);
+    cJSON_Delete(s);
+    api_sb_free(&b);
+    camp_doc_free(&d);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -256,6 +346,7 @@ int main(void)
         cmocka_unit_test(turb_correlation_closed_form),
         cmocka_unit_test(turb_ensemble),
         cmocka_unit_test(turb_sigma_table),
+        cmocka_unit_test(stats_blocks),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
