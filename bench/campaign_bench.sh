@@ -26,7 +26,7 @@ for method in rk4-richardson dopri5; do
   "$FA" campaign "$c" -j2 -o "$work/j2.json"
   jq -n -r --arg m $method --argjson n "$n" --slurpfile a "$work/j1.json" --slurpfile b "$work/j2.json" '
     ($a[0].timing) as $t1 | ($b[0].timing) as $t2 |
-    "campaign, example vehicle, \($m), \($n) synthetic members: 1 thread \($t1.cpu_ms_per_member | . * 10 | round / 10) ms core/member, \($t1.members_per_second | . * 10 | round / 10) members/s; 2 threads \($t2.cpu_ms_per_member | . * 10 | round / 10) ms core/member, \($t2.members_per_second | . * 10 | round / 10) members/s; parallel efficiency 1->2 threads \(($t1.wall_seconds / $t2.wall_seconds / 2 * 100) | round) %; mean steps \([$b[0].members[].steps] | add / length | round)"'
+    "campaign, example vehicle, \($m), \($n) synthetic members: 1 thread \($t1.cpu_ms_per_member | . * 10 | round / 10) ms core/member, \($t1.members_per_second | . * 10 | round / 10) members/s; 2 threads \($t2.cpu_ms_per_member | . * 10 | round / 10) ms core/member, \($t2.members_per_second | . * 10 | round / 10) members/s; parallel efficiency 1->2 threads \(($t1.wall_seconds / $t2.wall_seconds / 2 * 100) | round) % by wall clock (load-dependent), \(($t1.cpu_ms_per_member / $t2.cpu_ms_per_member * 100) | round) % by core time per member; mean steps \([$b[0].members[].steps] | add / length | round)"'
 done
 
 # 1,000 members with the statistics (bootstrap 1000 per station), 2 threads, wall clock

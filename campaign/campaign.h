@@ -57,7 +57,6 @@ extern "C" {
 #define CAMP_TURB_SPACING_M 30.0        /* level spacing (m): shortest wavelength 60 m, the short end
                                          * of the gust band tuned to bending modes (WINDS.md §4);
                                          * finer spacing costs integrator steps at every level */
-#define CAMP_TURB_MAX_LEVELS 1000000
 #define CAMP_DRYDEN_L_FT 1750.0         /* scale lengths above 2000 ft, MIL-F-8785C */
 #define CAMP_VON_KARMAN_L_FT 2500.0
 

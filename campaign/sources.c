@@ -347,10 +347,10 @@ static int synth_parse(camp_ctx *x, const cJSON *v, const camp_campaign *c, void
     double ztop = s->launch + t->top;
     if (b->n && b->alt[b->n - 1] > ztop) ztop = b->alt[b->n - 1];
     double nl = ceil((ztop - s->z0) / t->spacing) + 1;
-    if (nl > CAMP_TURB_MAX_LEVELS) {
+    if (nl > API_MAX_WIND_LEVELS) {
         size_t m = camp_push(x, "spacing");
         camp_issue(x, "gives %.0f levels from %g to %g, at most %d", nl, s->z0, ztop,
-                   CAMP_TURB_MAX_LEVELS);
+                   API_MAX_WIND_LEVELS);
         camp_pop(x, m);
         return 0;
     }
