@@ -342,6 +342,44 @@ static void failed_members(void **st)
     free(base);
 }
 
+/* Options are checked and named; a raised cancel flag stops the run without a document. */
+static void run_options_and_cancel(void **st)
+{
+    (void)st;
+    camp_campaign *c = parse_ok("rigid", "\"members\": {\"synthetic\": {\"count\": 4}}");
+    camp_run_opts o;
+    camp_run_opts_init(&o);
+    camp_doc *d = NULL;
+    fa_error err;
+    memset(&err, 0, sizeof err);
+    o.threads = 0;
+    assert_int_equal(camp_run(c, &o, &d, &err), FA_EINVAL);
+    assert_string_equal(err.path, "threads");
+    o.threads = 1;
+    o.shard_index = 3;
+    o.shard_count = 3;
+    assert_int_equal(camp_run(c, &o, &d, &err), FA_EINVAL);
+    assert_string_equal(err.path, "shard");
+    assert_null(d);
+    o.shard_index = 0;
+    o.shard_count = 1;
+    atomic_int stop;
+    atomic_init(&stop, 1);
+    o.cancel = &stop;
+    o.threads = 2;
+    assert_int_equal(camp_run(c, &o, &d, &err), FA_CANCELLED);
+    assert_null(d);
+    /* a shard beyond the members flies nothing and is still a document */
+    o.cancel = NULL;
+    o.shard_index = 5;
+    o.shard_count = 6;
+    assert_int_equal(camp_run(c, &o, &d, &err), FA_OK);
+    assert_int_equal(camp_doc_rows(d), 0);
+    assert_int_equal(camp_doc_members(d), 4);
+    camp_doc_free(&d);
+    camp_free(&c);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -350,6 +388,7 @@ int main(void)
         cmocka_unit_test(seeds_by_source),
         cmocka_unit_test(threads_and_shards),
         cmocka_unit_test(failed_members),
+        cmocka_unit_test(run_options_and_cancel),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
