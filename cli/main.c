@@ -7,7 +7,6 @@
 #include "api/api.h"
 #include "cli/cli.h"
 #include "engine/flexascent.h"
-#include "render/render.h"
 
 #include <signal.h>
 #include <stdio.h>
@@ -212,7 +211,6 @@ static int cmd_run(int argc, char **argv)
 
 int main(int argc, char **argv)
 {
-    render_global_init(); /* before any thread (flexascent plot renders) */
     if (argc < 2) return usage("missing COMMAND");
     const char *cmd = argv[1];
     if (!strcmp(cmd, "--help") || !strcmp(cmd, "-h") || !strcmp(cmd, "help")) {
