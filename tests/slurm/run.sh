@@ -158,6 +158,25 @@ check_jq "the merged result has the statistics of all 10 members" "$T/out/result
   '.statistics.members == 10 and .statistics.availability.n == 10 and (has("shard") | not)'
 check "the array tasks' logs are empty of errors" sh -c "! grep -l -iE 'error|flexascent:' $T/out/slurm-*.out"
 
+# ---- a failing shard: the merge never runs (afterok), no result is written -------------------
+cat > "$T/failing-fa.sh" <<EOF
+#!/bin/sh
+# flexascent, except that shard 1 fails
+case " \$* " in *" --shard 1/"*) echo "shard 1 fails on purpose" >&2; exit 1 ;; esac
+exec "$FA" "\$@"
+EOF
+chmod +x "$T/failing-fa.sh"
+ids=$(FLEXASCENT="$T/failing-fa.sh" "$root/scripts/slurm/submit.sh" "$T/campaign.json" 3 "$T/out2" --partition=fatest 2>>"$T/log/submit.err")
+array=${ids%% *}; merge=${ids##* }
+merge_gone() { [ -z "$(squeue -h -j "$array,$merge" -o %i 2>/dev/null)" ]; }
+if wait_for 120 merge_gone; then ok "the failed array ended and the merge left the queue"
+else fail "the failed array ended and the merge left the queue" "$(squeue 2>&1 | head -5)"; fi
+check "no result from a failed shard" test ! -e "$T/out2/result.json"
+check "the other shards were written" test -s "$T/out2/shard-0.json" -a -s "$T/out2/shard-2.json"
+state=$(scontrol show job "$merge" 2>/dev/null | grep -o 'JobState=[A-Z_]*')
+case "$state" in JobState=CANCELLED) ok "the merge was cancelled, not run ($state)" ;;
+  *) fail "the merge was cancelled, not run" "$state" ;; esac
+
 stop_all
 alive=0
 for f in "$T/run/slurmctld.pid" "$T/run/slurmd.pid" "$T/munge/munged.pid"; do
