@@ -3,6 +3,7 @@
  *   flexascent campaign merge SHARD.json... -o OUT.json
  *   flexascent campaign validate CAMPAIGN.json
  *   flexascent campaign member CAMPAIGN.json INDEX      (the member's job spec, to fly alone)
+ *   flexascent campaign example                         (a runnable campaign of the example)
  * Exit codes: 0 success (members that failed or are NO-GO are results, not errors), 1 the run
  * could not complete (I/O, memory, interrupted), 2 bad usage or a bad campaign. */
 #include "campaign/campaign.h"
@@ -22,12 +23,15 @@ static const char campaign_usage[] =
     "       flexascent campaign merge SHARD.json... -o OUT.json\n"
     "       flexascent campaign validate CAMPAIGN.json\n"
     "       flexascent campaign member CAMPAIGN.json INDEX\n"
+    "       flexascent campaign example\n"
     "\n"
     "  -j N          worker threads (default: the online CPUs)\n"
     "  --shard K/N   fly only the members m with m % N == K (0 <= K < N); merge the N\n"
     "                shard documents with 'campaign merge'\n"
     "  -o FILE       the result document (default: stdout)\n"
-    "member prints the job spec of member INDEX (its wind as flown) for 'flexascent run'.\n"
+    "member prints the job spec of member INDEX (its wind as flown) for 'flexascent run';\n"
+    "example prints a campaign: the example vehicle through 20 turbulence realisations\n"
+    "on its wind at two azimuths.\n"
     "docs: docs/campaign.md\n";
 
 static int usage(const char *msg)
@@ -227,6 +231,19 @@ static int cmd_member(int argc, char **argv)
     return code;
 }
 
+static int cmd_example(void)
+{
+    char *base = api_example_spec(NULL);
+    if (!base) return EXIT_RUN;
+    printf("{\"name\": \"example: 20 turbulence realisations at two azimuths\",\n"
+           " \"seed\": 1,\n \"azimuths\": [90, 100],\n"
+           " \"members\": {\"synthetic\": {\"count\": 20, \"seed\": 1}},\n"
+           " \"outputs\": {\"worst\": 3, \"bootstrap\": 1000},\n"
+           " \"base\": %s}\n", base);
+    free(base);
+    return fflush(stdout) == 0 ? EXIT_OK : EXIT_RUN;
+}
+
 int cli_campaign(int argc, char **argv)
 {
     for (int i = 1; i < argc; i++)
@@ -234,9 +251,11 @@ int cli_campaign(int argc, char **argv)
             fputs(campaign_usage, stdout);
             return EXIT_OK;
         }
-    if (argc < 2) return usage("needs CAMPAIGN.json or a subcommand (merge, validate, member)");
+    if (argc < 2)
+        return usage("needs CAMPAIGN.json or a subcommand (merge, validate, member, example)");
     if (!strcmp(argv[1], "merge")) return cmd_merge(argc - 2, argv + 2);
     if (!strcmp(argv[1], "member")) return cmd_member(argc - 2, argv + 2);
+    if (!strcmp(argv[1], "example")) return argc == 2 ? cmd_example() : usage("example takes no argument");
     if (!strcmp(argv[1], "validate")) {
         if (argc != 3) return usage("validate takes one CAMPAIGN.json");
         camp_campaign *c = NULL;

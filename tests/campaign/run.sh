@@ -42,6 +42,11 @@ expect_rc "campaign unknown option" 2 "$FA" campaign empty.json --fast
 expect_rc "merge without shards" 2 "$FA" campaign merge -o x.json
 expect_rc "member without an index" 2 "$FA" campaign member empty.json
 
+expect_rc "campaign example" 0 "$FA" campaign example
+cp "$work/out" example.json
+expect_rc "the example campaign validates" 0 "$FA" campaign validate example.json
+grep_file "the example has 40 members" "$work/out" "ok: 40 members"
+
 # ---- validation ------------------------------------------------------------------------------
 expect_rc "validate an empty object" 2 "$FA" campaign validate empty.json
 grep_file "base is required" "$work/out" "base: required member missing"
