@@ -2,12 +2,16 @@
  * and flexible (issue 3), per integrator, and prints wall time per flight, steps, RHS
  * evaluations, ns per RHS evaluation (measured by itself on a mid-flight state), the
  * eigen-solve time per table time, and a work-precision table against a 1e-11 reference.
+ * Per flight: the median wall time and the least CPU time of the repetitions (the steadier
+ * figure on a loaded machine).
  *   build/bench/engine_bench [--quick]                                                    */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+
+#include <cjson/cJSON.h>
 
 #include "api/api.h"
 #include "engine/flexascent.h"
@@ -19,6 +23,15 @@ static double now(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+/* CPU time of this process: what a flight costs with other processes on the cores (a
+ * loaded machine stretches the wall clock, much less this). */
+static double cpu_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
 static int cmp(const void *a, const void *b)
 {
     double x = *(const double *)a, y = *(const double *)b;
@@ -26,7 +39,7 @@ static int cmp(const void *a, const void *b)
 }
 
 typedef struct {
-    double qmax, h_end, mb[2], wall;
+    double qmax, h_end, mb[2], wall, cpu;
     fa_ode_stats st;
 } outcome;
 
@@ -34,9 +47,10 @@ static int fly(const fa_spec *s, outcome *o)
 {
     fa_result *r = NULL;
     fa_error err;
-    double t0 = now();
+    double t0 = now(), c0 = cpu_now();
     int rc = fa_flight_run(s, NULL, &r, &err);
     o->wall = now() - t0;
+    o->cpu = cpu_now() - c0;
     if (rc != FA_REACHED_END) {
         fprintf(stderr, "flight failed: %d %s %s\n", rc, err.message, r ? r->reason : "");
         fa_result_free(&r);
@@ -110,12 +124,13 @@ static void eigen_cost(const fa_spec *s)
            (flex - rigid) / (double)s->n_table_times * 1e3);
 }
 
-static void bench_case(const char *title, const fa_spec *base, double t_final, int quick)
+static void bench_case(const char *title, const fa_spec *base, double t_final, int quick,
+                       int precision)
 {
     const char *methods[2] = {"rk4-richardson", "dopri5"};
     printf("\n== %s (to %.0f s, rtol 1e-6)\n", title, t_final);
-    printf("  %-15s %10s %8s %8s %10s %10s\n", "method", "ms/flight", "steps", "rejected",
-           "rhs evals", "ns/rhs*");
+    printf("  %-15s %10s %10s %8s %8s %10s %10s\n", "method", "ms/flight", "cpu ms min", "steps",
+           "rejected", "rhs evals", "ns/rhs*");
     for (int mi = 0; mi < 2; mi++) {
         fa_spec s = *base;
         s.method = methods[mi];
@@ -123,15 +138,16 @@ static void bench_case(const char *title, const fa_spec *base, double t_final, i
         s.ode.rtol = 1e-6;
         s.compare_rigid = 0;
         int reps = quick ? 3 : 9;
-        double w[16];
+        double w[16], cpu = INFINITY;
         outcome o;
         for (int k = 0; k < reps; k++) {
             if (fly(&s, &o)) return;
             w[k] = o.wall;
+            cpu = fmin(cpu, o.cpu);
         }
         qsort(w, (size_t)reps, sizeof *w, cmp);
-        printf("  %-15s %10.2f %8lu %8lu %10lu %10.0f\n", methods[mi], w[reps / 2] * 1e3,
-               o.st.steps, o.st.rejected_steps, o.st.rhs_evaluations,
+        printf("  %-15s %10.2f %10.2f %8lu %8lu %10lu %10.0f\n", methods[mi], w[reps / 2] * 1e3,
+               cpu * 1e3, o.st.steps, o.st.rejected_steps, o.st.rhs_evaluations,
                w[reps / 2] / (double)o.st.rhs_evaluations * 1e9);
     }
     double nm = NAN, nsame = NAN;
@@ -140,7 +156,8 @@ static void bench_case(const char *title, const fa_spec *base, double t_final, i
            "time, cached factor)\n  (* ns/rhs above = whole flight / evaluations: includes "
            "model build, output sampling, loads)\n",
            nm, nsame);
-    if (base->n_modes) eigen_cost(base);
+    if (base->n_modes && precision) eigen_cost(base);
+    if (!precision) return;
 
     /* work-precision against a 1e-11 reference (rk4-richardson) */
     fa_spec ref = *base;
@@ -174,25 +191,59 @@ static void bench_case(const char *title, const fa_spec *base, double t_final, i
     }
 }
 
+/* The example's spec with its wind turned 30 deg off the flight azimuth (speed = |headwind|,
+ * direction 30 or 210 deg): a crosswind of half the wind, so both planes fly. */
+static char *crosswind_example(void)
+{
+    char *txt = api_example_spec("paper");
+    cJSON *t = cJSON_Parse(txt);
+    free(txt);
+    if (!t) return NULL;
+    cJSON *w = cJSON_GetObjectItem(t, "wind");
+    cJSON *alt = cJSON_GetObjectItem(w, "altitude"), *hw = cJSON_GetObjectItem(w, "headwind");
+    int n = cJSON_GetArraySize(hw);
+    double *sp = malloc((size_t)n * sizeof *sp), *dir = malloc((size_t)n * sizeof *dir);
+    for (int i = 0; i < n && sp && dir; i++) {
+        double v = cJSON_GetArrayItem(hw, i)->valuedouble;
+        sp[i] = fabs(v);
+        dir[i] = v >= 0 ? 30 : 210;
+    }
+    cJSON *nw = cJSON_CreateObject();
+    cJSON_AddItemToObject(nw, "altitude", cJSON_Duplicate(alt, 1));
+    cJSON_AddItemToObject(nw, "speed", cJSON_CreateDoubleArray(sp, n));
+    cJSON_AddItemToObject(nw, "direction", cJSON_CreateDoubleArray(dir, n));
+    cJSON_AddNumberToObject(nw, "flight_azimuth", 0);
+    cJSON_ReplaceItemInObject(t, "wind", nw);
+    free(sp);
+    free(dir);
+    char *out = cJSON_PrintUnformatted(t);
+    cJSON_Delete(t);
+    return out;
+}
+
 int main(int argc, char **argv)
 {
     int quick = argc > 1 && !strcmp(argv[1], "--quick");
-    const char *names[2] = {"rigid", "paper"};
-    const char *titles[2] = {"rigid example (issue 2)",
+    const char *titles[4] = {"rigid example (issue 2)",
                              "flexible example: 3 modes, 2 slosh, loads at 2 stations + "
-                             "envelope (issue 3)"};
-    double tf[2] = {90, 90};
-    for (int c = 0; c < 2; c++) {
-        char *txt = api_example_spec(names[c]);
+                             "envelope (issue 3)",
+                             "flexible example, wind 30 deg off the azimuth: both planes "
+                             "(issue 12)",
+                             "the same, pitch_only (the pitch plane alone)"};
+    double tf[4] = {90, 90, 90, 90};
+    for (int c = 0; c < 4; c++) {
+        char *txt = c < 2 ? api_example_spec(c ? "paper" : "rigid") : crosswind_example();
         api_issues is;
         api_issues_init(&is);
         api_job *job = NULL;
-        if (api_job_parse(txt, strlen(txt), &job, &is)) {
+        if (!txt || api_job_parse(txt, strlen(txt), &job, &is)) {
             fprintf(stderr, "example does not parse\n");
             return 1;
         }
         free(txt);
-        bench_case(titles[c], api_job_spec(job), tf[c], quick);
+        fa_spec s = *api_job_spec(job);
+        if (c == 3) s.pitch_only = 1;
+        bench_case(titles[c], &s, tf[c], quick, c < 2);
         api_job_free(&job);
         api_issues_free(&is);
     }

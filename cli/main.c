@@ -3,7 +3,9 @@
  *   flexascent run SPEC.json|- [-o RESULT.json] [--csv FILE]
  *   flexascent validate SPEC.json|-
  *   flexascent plot RESULT.json --figure NAME -o FILE.png [--width W --height H --time T]
- * Exit codes: 0 success, 1 the flight failed (reason printed), 2 bad usage or bad spec. */
+ *   flexascent wind FILE [--format F] [--azimuth DEG] [--units US|SI] ...   (cli/wind.c)
+ * Exit codes: 0 success (GO, or no allowables), 1 the flight failed (reason printed), 2 bad
+ * usage or bad spec, 3 the verdict is NO-GO (LOADS.md §5). */
 #include "api/api.h"
 #include "cli/cli.h"
 #include "engine/flexascent.h"
@@ -15,7 +17,7 @@
 #include <time.h>
 #include <unistd.h>
 
-enum { EXIT_OK = 0, EXIT_FLIGHT = 1, EXIT_USAGE = 2 };
+enum { EXIT_OK = 0, EXIT_FLIGHT = 1, EXIT_USAGE = 2, EXIT_NOGO = 3 };
 
 static const char usage_text[] =
     "usage: flexascent COMMAND [ARGS]\n"
@@ -32,11 +34,14 @@ static const char usage_text[] =
     "  validate SPEC.json|-               list every problem in the spec (path: message)\n"
     "  plot RESULT.json --figure NAME -o FILE.png [--width W --height H --time T]\n"
     "                                     render a figure of a result\n"
+    "  wind FILE [--format F] [--azimuth DEG] [--units US|SI] ...\n"
+    "                                     a sounding's QC and profile as JSON (wind --help)\n"
     "  campaign CAMPAIGN.json [-j N] [--shard K/N] [-o OUT.json] | campaign merge ...\n"
     "                                     one vehicle through many winds (docs/campaign.md)\n"
     "  --help, --version\n"
     "\n"
-    "exit status: 0 success, 1 the flight failed, 2 bad usage or bad spec\n"
+    "exit status: 0 success (verdict GO, or no allowables), 1 the flight failed, 2 bad\n"
+    "usage or bad spec, 3 verdict NO-GO (a violation of the spec's allowables)\n"
     "docs: docs/spec.md (job spec), docs/results.md (result document)\n";
 
 static int usage(const char *msg)
@@ -204,6 +209,8 @@ static int cmd_run(int argc, char **argv)
         fprintf(stderr, "flexascent: flight %s: %s\n",
                 r->status == FA_CANCELLED ? "cancelled" : "failed",
                 r->reason[0] ? r->reason : fa_strerror(r->status));
+    /* the verdict on stderr; NO-GO has its own status, unless the flight failed */
+    if (r->verdict.assessed && cli_print_verdict(stderr, r) && code == EXIT_OK) code = EXIT_NOGO;
     fa_result_free(&r);
     api_job_free(&job);
     return code;
@@ -222,7 +229,8 @@ int main(int argc, char **argv)
         return EXIT_OK;
     }
     for (int i = 2; i < argc; i++)
-        if (!strcmp(argv[i], "--help") && strcmp(cmd, "plot") != 0 && strcmp(cmd, "campaign") != 0) {
+        if (!strcmp(argv[i], "--help") && strcmp(cmd, "plot") != 0 && strcmp(cmd, "wind") != 0 &&
+            strcmp(cmd, "campaign") != 0) {
             fputs(usage_text, stdout);
             return EXIT_OK;
         }
@@ -230,6 +238,7 @@ int main(int argc, char **argv)
     if (!strcmp(cmd, "run")) return cmd_run(argc - 1, argv + 1);
     if (!strcmp(cmd, "validate")) return cmd_validate(argc - 1, argv + 1);
     if (!strcmp(cmd, "plot")) return cli_plot(argc - 1, argv + 1);
+    if (!strcmp(cmd, "wind")) return cli_wind(argc - 1, argv + 1);
     if (!strcmp(cmd, "campaign")) return cli_campaign(argc - 1, argv + 1);
     fprintf(stderr, "flexascent: unknown command '%s'\n", cmd);
     return usage(NULL);

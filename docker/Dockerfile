@@ -32,6 +32,7 @@ COPY render/ render/
 COPY server/ server/
 COPY campaign/ campaign/
 COPY cli/ cli/
+COPY wind/ wind/
 COPY ui/ ui/
 RUN make -j"$(nproc)" build/flexascentd build/flexascent build/flexascent-plot \
  && install -d /out \

@@ -1,4 +1,5 @@
-/* Spec defaults (one place) and the state layout; the rules on a spec: spec_check.c. */
+/* Spec defaults (one place), the autopilot of each plane, and the state layout; the rules on
+ * a spec: spec_check.c. */
 #include "flexascent.h"
 
 #include <string.h>
@@ -40,21 +41,92 @@ void fa_spec_init(fa_spec *s)
     s->output_interval = 0.1;
     s->envelope = 1;
     s->compare_rigid = 1;
+    s->axial_share[FA_AXIAL_NOSE] = 1.0; /* LOADS.md §2: all of it on the nose (a choice) */
+    s->allowables.factor_of_safety = FA_DEFAULT_FACTOR_OF_SAFETY;
+}
+
+void fa_spec_autopilot(const fa_spec *s, int plane, fa_autopilot *out)
+{
+    if (plane == FA_PLANE_YAW && s->yaw_control_given) {
+        *out = s->yaw_control;
+        return;
+    }
+    memset(out, 0, sizeof *out);
+    out->gain_a = s->gain_a;
+    out->gain_r = s->gain_r;
+    out->gain_i = s->gain_i;
+    memcpy(out->filter_num, s->filter_num, sizeof out->filter_num);
+    memcpy(out->filter_den, s->filter_den, sizeof out->filter_den);
+    out->actuator_tau = s->actuator_tau;
+    out->actuator_omega = s->actuator_omega;
+    out->actuator_zeta = s->actuator_zeta;
+    out->delta_max = s->delta_max;
+    out->delta_rate_max = s->delta_rate_max;
+}
+
+int fa_spec_flies_yaw(const fa_spec *s, size_t n_modes, size_t n_slosh)
+{
+    if (s->pitch_only) return 0;
+    if (s->crosswind.n > 0) return 1;
+    fa_layout l;
+    fa_layout_init_planes(&l, n_modes, n_slosh, 2);
+    return s->initial_state && s->initial_state_len == l.dim;
 }
 
 void fa_layout_init(fa_layout *l, size_t n_modes, size_t n_slosh)
 {
+    fa_layout_init_planes(l, n_modes, n_slosh, 1);
+}
+
+/* A plane's block: its rigid states at vy, th, thd, the rest in order from o; returns the
+ * offset after it. */
+static size_t plane_block(fa_plane_layout *p, size_t vy, size_t th, size_t thd, size_t o,
+                          size_t n_modes, size_t n_slosh)
+{
+    p->vy = vy;
+    p->th = th;
+    p->thd = thd;
+    p->q = o;
+    p->qdot = p->q + n_modes;
+    p->zeta = p->qdot + n_modes;
+    p->zetadot = p->zeta + n_slosh;
+    p->xf1 = p->zetadot + n_slosh;
+    p->xf2 = p->xf1 + 1;
+    p->xi = p->xf2 + 1;
+    p->delta = p->xi + 1;
+    p->deltadot = p->delta + 1;
+    p->deltaddot = p->deltadot + 1;
+    return p->deltaddot + 1;
+}
+
+void fa_layout_init_planes(fa_layout *l, size_t n_modes, size_t n_slosh, size_t n_planes)
+{
+    memset(l, 0, sizeof *l);
     l->n_modes = n_modes;
     l->n_slosh = n_slosh;
-    l->q = FA_Y_ELASTIC;
-    l->qdot = l->q + n_modes;
-    l->zeta = l->qdot + n_modes;
-    l->zetadot = l->zeta + n_slosh;
-    l->xf1 = l->zetadot + n_slosh;
-    l->xf2 = l->xf1 + 1;
-    l->xi = l->xf2 + 1;
-    l->delta = l->xi + 1;
-    l->deltadot = l->delta + 1;
-    l->deltaddot = l->deltadot + 1;
-    l->dim = l->deltaddot + 1;
+    /* the pitch plane: MODEL.md §2, its rigid states among the trajectory's */
+    fa_plane_layout *p = &l->plane[FA_PLANE_PITCH];
+    l->dim = plane_block(p, FA_Y_VY, FA_Y_THETA, FA_Y_THETADOT, FA_Y_ELASTIC, n_modes, n_slosh);
+    l->q = p->q;
+    l->qdot = p->qdot;
+    l->zeta = p->zeta;
+    l->zetadot = p->zetadot;
+    l->xf1 = p->xf1;
+    l->xf2 = p->xf2;
+    l->xi = p->xi;
+    l->delta = p->delta;
+    l->deltadot = p->deltadot;
+    l->deltaddot = p->deltaddot;
+    l->pitch_dim = l->dim;
+    l->n_planes = 1;
+    if (n_planes >= 2) {
+        size_t o = l->dim;
+        l->dim = plane_block(&l->plane[FA_PLANE_YAW], o, o + 1, o + 2, o + 3, n_modes, n_slosh);
+        l->n_planes = 2;
+    }
+}
+
+const char *fa_plane_name(int plane)
+{
+    return plane == FA_PLANE_PITCH ? "pitch" : plane == FA_PLANE_YAW ? "yaw" : "";
 }

@@ -21,6 +21,10 @@ typedef struct {
     char s[96];
 } fname;
 
+/* The axial shares must add up to 1 within this (they are typed as decimals: 0.3 + 0.6 + 0.1
+ * is 1 - 1.1e-16). */
+#define AXIAL_SHARE_TOL 1e-9
+
 static fname fld(const char *fmt, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 1, 2)))
@@ -189,6 +193,14 @@ static void check_tanks(chk *c, const fa_spec *s)
             fa_problem(c->fn, c->ud, &c->n, "tanks",
                        "tank %zu: liquid column (%g) from the bottom at %g runs past the nose "
                        "(length %g)", i, h, k->x_bottom, c->length);
+        /* the tank's length for its ullage pressure: to its top, above the liquid at
+           lift-off (0: the liquid's top) */
+        if (k->top != 0 && num(c, fld("tanks[%zu].top", i).s, STATION, k->top) && ok &&
+            !(k->top >= k->x_bottom + h))
+            fa_problem(c->fn, c->ud, &c->n, fld("tanks[%zu].top", i).s,
+                       "must be above the liquid at lift-off (%g), got %g", k->x_bottom + h,
+                       k->top);
+        table(c, fld("tanks[%zu].ullage_pressure", i).s, &k->ullage_pressure, 0, ANY, NONNEG);
     }
     if (frac_ok && frac > 1.0 + 1e-12) /* 1e-12: fractions such as 0.7 + 0.3 in binary */
         fa_problem(c->fn, c->ud, &c->n, "tanks",
@@ -302,26 +314,46 @@ static void check_aero(chk *c, const fa_spec *s)
         }
         table(c, fld("aero[%zu].cn_alpha", i).s, &k->cn_alpha, 1, NONNEG, ANY);
     }
+    /* where the axial force acts (LOADS.md §2): shares in [0, 1] adding up to 1 */
+    double share = 0;
+    int share_ok = 1;
+    for (int i = 0; i < FA_AXIAL_PARTS; i++) {
+        share_ok &= num(c, fld("axial_share[%d]", i).s, FRAC, s->axial_share[i]);
+        share += s->axial_share[i];
+    }
+    if (share_ok && fabs(share - 1) > AXIAL_SHARE_TOL)
+        fa_problem(c->fn, c->ud, &c->n, "axial_share",
+                   "nose + body + base must add up to 1, got %.15g", share);
+}
+
+/* One plane's autopilot and actuator; fields prefix + the flat fa_spec member ("delta_max"). */
+static void check_autopilot(chk *c, const char *prefix, const fa_autopilot *a)
+{
+    table(c, fld("%sgain_a", prefix).s, &a->gain_a, 0, ANY, NONNEG);
+    table(c, fld("%sgain_r", prefix).s, &a->gain_r, 0, ANY, NONNEG);
+    table(c, fld("%sgain_i", prefix).s, &a->gain_i, 0, ANY, NONNEG);
+    for (int i = 0; i < 3; i++) num(c, fld("%sfilter_num[%d]", prefix, i).s, ANY, a->filter_num[i]);
+    num(c, fld("%sfilter_den[0]", prefix).s, POS, a->filter_den[0]);
+    /* with d0 > 0: a stable, damped filter */
+    num(c, fld("%sfilter_den[1]", prefix).s, POS, a->filter_den[1]);
+    num(c, fld("%sactuator_tau", prefix).s, POS, a->actuator_tau);
+    num(c, fld("%sactuator_omega", prefix).s, POS, a->actuator_omega);
+    num(c, fld("%sactuator_zeta", prefix).s, POS, a->actuator_zeta);
+    /* angles: radians here, degrees to the user */
+    if (!(a->delta_max > 0 && isfinite(a->delta_max)))
+        fa_problem(c->fn, c->ud, &c->n, fld("%sdelta_max", prefix).s,
+                   "must be > 0 deg, got %g deg", a->delta_max / FA_DEG);
+    if (!(a->delta_rate_max >= 0 && isfinite(a->delta_rate_max)))
+        fa_problem(c->fn, c->ud, &c->n, fld("%sdelta_rate_max", prefix).s,
+                   "must be >= 0 deg/s, got %g deg/s", a->delta_rate_max / FA_DEG);
 }
 
 static void check_control(chk *c, const fa_spec *s)
 {
-    table(c, "gain_a", &s->gain_a, 0, ANY, NONNEG);
-    table(c, "gain_r", &s->gain_r, 0, ANY, NONNEG);
-    table(c, "gain_i", &s->gain_i, 0, ANY, NONNEG);
-    for (int i = 0; i < 3; i++) num(c, fld("filter_num[%d]", i).s, ANY, s->filter_num[i]);
-    num(c, "filter_den[0]", POS, s->filter_den[0]);
-    num(c, "filter_den[1]", POS, s->filter_den[1]); /* with d0 > 0: a stable, damped filter */
-    num(c, "actuator_tau", POS, s->actuator_tau);
-    num(c, "actuator_omega", POS, s->actuator_omega);
-    num(c, "actuator_zeta", POS, s->actuator_zeta);
-    /* angles: radians here, degrees to the user */
-    if (!(s->delta_max > 0 && isfinite(s->delta_max)))
-        fa_problem(c->fn, c->ud, &c->n, "delta_max", "must be > 0 deg, got %g deg",
-                   s->delta_max / FA_DEG);
-    if (!(s->delta_rate_max >= 0 && isfinite(s->delta_rate_max)))
-        fa_problem(c->fn, c->ud, &c->n, "delta_rate_max", "must be >= 0 deg/s, got %g deg/s",
-                   s->delta_rate_max / FA_DEG);
+    fa_autopilot ap;
+    fa_spec_autopilot(s, FA_PLANE_PITCH, &ap);
+    check_autopilot(c, "", &ap);
+    if (s->yaw_control_given) check_autopilot(c, "yaw_control.", &s->yaw_control);
     num(c, "sensor_attitude_station", STATION, s->sensor_attitude_station);
     num(c, "sensor_rate_station", STATION, s->sensor_rate_station);
 }
@@ -337,6 +369,12 @@ static void check_trajectory(chk *c, const fa_spec *s)
         num(c, "kick_duration", POS, s->kick_duration);
     }
     table(c, "wind", &s->wind, 0, ANY, ANY);
+    table(c, "crosswind", &s->crosswind, 0, ANY, ANY);
+    /* the full equations are the pitch plane's (MODEL.md §6.2) */
+    if (s->crosswind.n && !s->pitch_only && s->equations == FA_EQ_FULL)
+        fa_problem(c->fn, c->ud, &c->n, "equations",
+                   "the full equations are the pitch plane's (MODEL.md §6.2): with a crosswind "
+                   "fly them pitch_only");
     if (s->nominal_mach) table(c, "nominal_mach_table", &s->nominal_mach_table, 1, ANY, NONNEG);
 }
 
@@ -344,6 +382,57 @@ static void check_outputs(chk *c, const fa_spec *s)
 {
     if (count(c, "stations", s->n_stations, FA_MAX_STATIONS) && s->stations)
         array(c, "stations", -1, s->stations, s->n_stations, 1, STATION, 0);
+}
+
+/* The allowables (LOADS.md §3-5): station ranges on the vehicle with from < to, values > 0,
+ * a line-load range with at least one of its two allowables, a window 0 <= from < to (a time
+ * window ending by t_final). */
+static void check_allowables(chk *c, const fa_spec *s)
+{
+    const fa_allowables *a = &s->allowables;
+    if (!a->given) return;
+    num(c, "allowables.factor_of_safety", POS, a->factor_of_safety);
+    for (size_t i = 0; i < a->n_line && a->line; i++) {
+        const fa_line_allowable *l = &a->line[i];
+        int ok = num(c, fld("allowables.line[%zu].x0", i).s, STATION, l->x0);
+        ok &= num(c, fld("allowables.line[%zu].x1", i).s, STATION, l->x1);
+        if (ok && !(l->x1 > l->x0))
+            fa_problem(c->fn, c->ud, &c->n, fld("allowables.line[%zu].x1", i).s,
+                       "must be > from (%g), got %g", l->x0, l->x1);
+        if (l->compression != 0)
+            num(c, fld("allowables.line[%zu].compression", i).s, POS, l->compression);
+        if (l->tension != 0) num(c, fld("allowables.line[%zu].tension", i).s, POS, l->tension);
+        if (l->compression == 0 && l->tension == 0)
+            fa_problem(c->fn, c->ud, &c->n, fld("allowables.line[%zu]", i).s,
+                       "needs a compression or a tension allowable");
+    }
+    for (size_t i = 0; i < a->n_moment && a->moment; i++) {
+        const fa_moment_allowable *b = &a->moment[i];
+        int ok = num(c, fld("allowables.moment[%zu].x0", i).s, STATION, b->x0);
+        ok &= num(c, fld("allowables.moment[%zu].x1", i).s, STATION, b->x1);
+        if (ok && !(b->x1 > b->x0))
+            fa_problem(c->fn, c->ud, &c->n, fld("allowables.moment[%zu].x1", i).s,
+                       "must be > from (%g), got %g", b->x0, b->x1);
+        num(c, fld("allowables.moment[%zu].value", i).s, POS, b->value);
+    }
+    /* 0: the default (delta_max, the actuator's rate limit, none); angles in degrees */
+    if (!(a->gimbal >= 0 && isfinite(a->gimbal)))
+        fa_problem(c->fn, c->ud, &c->n, "allowables.gimbal", "must be > 0 deg, got %g deg",
+                   a->gimbal / FA_DEG);
+    if (!(a->gimbal_rate >= 0 && isfinite(a->gimbal_rate)))
+        fa_problem(c->fn, c->ud, &c->n, "allowables.gimbal_rate",
+                   "must be > 0 deg/s, got %g deg/s", a->gimbal_rate / FA_DEG);
+    if (!(a->q_alpha >= 0 && isfinite(a->q_alpha)))
+        fa_problem(c->fn, c->ud, &c->n, "allowables.q_alpha", "must be > 0, got %g", a->q_alpha);
+    if (a->window == FA_WINDOW_FLIGHT) return;
+    if (!(isfinite(a->window_lo) && isfinite(a->window_hi) && a->window_lo >= 0 &&
+          a->window_lo < a->window_hi))
+        fa_problem(c->fn, c->ud, &c->n, "allowables.window",
+                   "must satisfy 0 <= from < to, got [%g, %g]", a->window_lo, a->window_hi);
+    else if (a->window == FA_WINDOW_TIME && !(a->window_hi <= s->t_final))
+        fa_problem(c->fn, c->ud, &c->n, "allowables.window",
+                   "the time window [%g, %g] s must end by t_final (%g s)", a->window_lo,
+                   a->window_hi, s->t_final);
 }
 
 /* fa_problem_fn prefixing the field with "ode." (the fa_spec member holding the options). */
@@ -394,6 +483,7 @@ int fa_spec_check_all(const fa_spec *s, fa_problem_fn fn, void *ud)
     check_trajectory(&c, s);
     if (fa_spec_check_integration(s, fn, ud)) c.n++;
     check_outputs(&c, s);
+    check_allowables(&c, s);
     return c.n ? FA_ESPEC : FA_OK;
 }
 

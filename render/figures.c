@@ -355,6 +355,13 @@ static int fig_slosh(rnd_fig *f, figctx *c, fa_error *err)
     return FA_OK;
 }
 
+/* Nonzero when the result carries the yaw plane's loads (LOADS.md §1): the bending figures
+ * then show both planes and the resultant. */
+static int two_planes(const fa_result *r)
+{
+    return r->n_planes > 1 && r->bending_yaw && r->bending_res;
+}
+
 static int fig_bending(rnd_fig *f, figctx *c, fa_error *err)
 {
     const fa_result *r = c->r;
@@ -363,33 +370,42 @@ static int fig_bending(rnd_fig *f, figctx *c, fa_error *err)
                      "figure 'bending': the result has no bending-moment stations");
         return FA_EINVAL;
     }
+    /* panels: the pitch plane alone, or the pitch plane, the yaw plane and the resultant */
+    int np = two_planes(r) ? 3 : 1;
+    const double *src[3] = {r->bending, r->bending_yaw, r->bending_res};
+    static const char *const pname[3] = {"M pitch", "M yaw", "|M| resultant"};
     size_t k0 = c->k0, n = c->k1 - c->k0 + 1, nst = r->n_stations;
     if (nst > MAXSER) nst = MAXSER;
-    c->tmp = malloc(nst * n * sizeof(double));
+    c->tmp = malloc((size_t)np * nst * n * sizeof(double));
     if (!c->tmp) { fa_error_set(err, FA_ENOMEM, "render", "out of memory"); return FA_ENOMEM; }
-    pdef pd;
-    memset(&pd, 0, sizeof pd);
+    pdef pd[3];
+    memset(pd, 0, sizeof pd);
     char mu[48];
     moment_unit(r, mu, sizeof mu);
-    snprintf(pd.yname, sizeof pd.yname,
-             c->p->normalize ? "Bending moment / peak" : "Bending moment");
-    snprintf(pd.yunit, sizeof pd.yunit, "%s", c->p->normalize ? "" : mu);
     char lu[32];
     rnd_unit_pretty(lu, sizeof lu, len_unit(r));
-    for (size_t i = 0; i < nst; i++) {
-        double peak = 0;
-        for (size_t k = 0; k < n; k++) {
-            double v = fa_result_bending(r, i, k0 + k);
-            c->tmp[i * n + k] = v;
-            if (fabs(v) > peak) peak = fabs(v);
+    for (int v = 0; v < np; v++) {
+        const char *nm = c->p->normalize ? "Bending moment / peak" : "Bending moment";
+        if (np > 1)
+            snprintf(pd[v].yname, sizeof pd[v].yname, "%s%s", pname[v],
+                     c->p->normalize ? " / peak" : "");
+        else snprintf(pd[v].yname, sizeof pd[v].yname, "%s", nm);
+        snprintf(pd[v].yunit, sizeof pd[v].yunit, "%s", c->p->normalize ? "" : mu);
+        for (size_t i = 0; i < nst; i++) {
+            double *out = c->tmp + ((size_t)v * nst + i) * n, peak = 0;
+            for (size_t k = 0; k < n; k++) {
+                double val = src[v][i * r->cap_out + k0 + k];
+                out[k] = val;
+                if (fabs(val) > peak) peak = fabs(val);
+            }
+            if (c->p->normalize && peak > 0)
+                for (size_t k = 0; k < n; k++) out[k] /= peak;
+            char lab[64];
+            snprintf(lab, sizeof lab, "x = %.4g %s", r->stations ? r->stations[i] : 0.0, lu);
+            add_ser(&pd[v], r->hist[FA_H_T] + k0, out, n, lab, (int)i, (int)(i % 4));
         }
-        if (c->p->normalize && peak > 0)
-            for (size_t k = 0; k < n; k++) c->tmp[i * n + k] /= peak;
-        char lab[64];
-        snprintf(lab, sizeof lab, "x = %.4g %s", r->stations ? r->stations[i] : 0.0, lu);
-        add_ser(&pd, r->hist[FA_H_T] + k0, c->tmp + i * n, n, lab, (int)i, (int)(i % 4));
+        pd[v].legend = 1;
     }
-    pd.legend = 1;
     char sub[192];
     int win = isfinite(c->p->t0) || isfinite(c->p->t1);
     double ta = r->hist[FA_H_T][c->k0], tb = r->hist[FA_H_T][c->k1];
@@ -398,10 +414,165 @@ static int fig_bending(rnd_fig *f, figctx *c, fa_error *err)
                  "Each station normalized to its peak |M| over %s%.1f\xe2\x80\x93%.1f s",
                  win ? "the window " : "", ta, tb);
     else
-        snprintf(sub, sizeof sub, "Force-summation bending moment%s, t = %.1f\xe2\x80\x93%.1f s",
+        snprintf(sub, sizeof sub, "Force-summation bending moment%s%s, t = %.1f\xe2\x80\x93%.1f s",
+                 np > 1 ? " in both planes and their resultant" : "",
                  win ? " (expanded view)" : "", ta, tb);
-    draw_stack(f, "Bending moment at the stations", sub, &pd, 1, "Time", "s",
+    draw_stack(f, "Bending moment at the stations", sub, pd, np, "Time", "s",
                win ? ta : NAN, win ? tb : NAN, 0, top_of(f, 1));
+    return FA_OK;
+}
+
+/* Vertical marker at x in a rnd_panel (the controlling station), dashed, in colour col. */
+static void panel_vline(rnd_fig *f, const rnd_panel *p, double x, rnd_rgba col)
+{
+    if (!(x >= p->xa.lo && x <= p->xa.hi)) return;
+    float X = rnd_panel_px(p, x), d[4];
+    int nd = rnd_dash_pattern(1, f->lw, d);
+    float xs[2] = {X, X}, ys[2] = {p->y0, p->y1};
+    rnd_cv_polyline(&f->ctx->cv, xs, ys, 2, f->lw * 1.3f, col, d, nd, NULL);
+}
+
+static const rnd_rgba C_CONTROL = {200, 30, 30, 255}; /* the controlling station's marker */
+
+/* The controlling station of an assessed flight (NaN when none). */
+static double controlling_station(const fa_result *r)
+{
+    return r->verdict.assessed && isfinite(r->verdict.controlling.margin)
+               ? r->verdict.controlling.station
+               : NAN;
+}
+
+/* Margins along the body (LOADS.md §3): the applied line loads against the allowables (each
+ * divided by the factor of safety, so a margin >= 0 is a curve below its allowable), then each
+ * node's least margin of safety over the assessment window, the controlling station marked. */
+static int fig_margins(rnd_fig *f, figctx *c, fa_error *err)
+{
+    const fa_result *r = c->r;
+    size_t n = r->n_env;
+    if (!r->verdict.assessed || !r->env_margins || n < 2 || !r->env_line_comp ||
+        !r->env_line_tens) {
+        fa_error_set(err, FA_EINVAL, "figure",
+                     "figure 'margins': the result has no margins (the spec gives no allowables)");
+        return FA_EINVAL;
+    }
+    double fs = r->verdict.factor_of_safety > 0 ? r->verdict.factor_of_safety : 1.0;
+    c->tmp = malloc(3 * n * sizeof(double));
+    if (!c->tmp) { fa_error_set(err, FA_ENOMEM, "render", "out of memory"); return FA_ENOMEM; }
+    double *ac = c->tmp, *at = c->tmp + n, *ms = c->tmp + 2 * n;
+    /* lightly loaded stations have margins in the thousands: the curve is clipped one unit
+       above the least margin (at least at MS = 1) so the critical region stays readable */
+    double mmin = INFINITY;
+    for (size_t s = 0; s < n; s++)
+        if (isfinite(r->env_margins[s].margin)) mmin = fmin(mmin, r->env_margins[s].margin);
+    double cap = isfinite(mmin) ? fmax(1.0, mmin + 1.0) : 1.0;
+    int clipped = 0;
+    for (size_t s = 0; s < n; s++) {
+        ac[s] = r->allow_line_comp ? r->allow_line_comp[s] / fs : NAN;
+        at[s] = r->allow_line_tens ? r->allow_line_tens[s] / fs : NAN;
+        double v = r->env_margins[s].margin;
+        ms[s] = isfinite(v) ? fmin(v, cap) : v == INFINITY ? cap : NAN;
+        clipped |= v > cap;
+    }
+    pdef pd[2];
+    memset(pd, 0, sizeof pd);
+    char ll[48];
+    snprintf(ll, sizeof ll, "%s", fa_unit_label("F/L", r->units));
+    snprintf(pd[0].yname, sizeof pd[0].yname, "Line load");
+    snprintf(pd[0].yunit, sizeof pd[0].yunit, "%s", ll);
+    char la[64], lb[64];
+    add_ser(&pd[0], r->env_station, r->env_line_comp, n, "compression side, max", 0, 0);
+    add_ser(&pd[0], r->env_station, r->env_line_tens, n, "tension side, max", 1, 0);
+    snprintf(la, sizeof la, "compression allowable / %.3g", fs);
+    snprintf(lb, sizeof lb, "tension allowable / %.3g", fs);
+    add_ser(&pd[0], r->env_station, ac, n, la, 0, 1);
+    add_ser(&pd[0], r->env_station, at, n, lb, 1, 1);
+    pd[0].legend = 1;
+    snprintf(pd[1].yname, sizeof pd[1].yname, "Least margin of safety");
+    add_ser(&pd[1], r->env_station, ms, n, "MS = allowable / (FS applied) \xe2\x88\x92 1", 2, 0);
+    pd[1].legend = 1;
+    double xc = controlling_station(r);
+    const fa_margin *g = &r->verdict.controlling;
+    char sub[256], lu[32];
+    rnd_unit_pretty(lu, sizeof lu, len_unit(r));
+    if (isfinite(xc))
+        snprintf(sub, sizeof sub,
+                 "%s: least margin %+.3f at x = %.4g %s (%s, t = %.1f s, %s plane); FS %.3g",
+                 r->verdict.go ? "GO" : "NO-GO", g->margin, xc, lu, fa_criterion_name(g->criterion),
+                 g->time, fa_plane_name(g->plane), fs);
+    else
+        snprintf(sub, sizeof sub, "%s: no structural allowable is loaded; FS %.3g",
+                 r->verdict.go ? "GO" : "NO-GO", fs);
+    size_t sl = strlen(sub);
+    if (clipped && sl < sizeof sub)
+        snprintf(sub + sl, sizeof sub - sl, "; margins above %.3g drawn at %.3g", cap, cap);
+    draw_stack(f, "Margins of safety along the vehicle", sub, pd, 2, "Station from the aft end",
+               len_unit(r), 0.0, r->length > 0 ? r->length : NAN, 0, top_of(f, 1));
+    render_panel_info pi[2];
+    if (render_last_layout(f->ctx, pi, 2) == 2 && isfinite(xc)) {
+        for (int i = 0; i < 2; i++) {
+            rnd_panel pp;
+            memset(&pp, 0, sizeof pp);
+            pp.x0 = (float)pi[i].x0;
+            pp.x1 = (float)pi[i].x1;
+            pp.y0 = (float)pi[i].y0;
+            pp.y1 = (float)pi[i].y1;
+            pp.xa.lo = pi[i].xlo; pp.xa.hi = pi[i].xhi; pp.ya.lo = pi[i].ylo; pp.ya.hi = pi[i].yhi;
+            panel_vline(f, &pp, xc, C_CONTROL);
+            if (i == 1) {
+                rnd_plot_hline(f, &pp, 0.0, (rnd_rgba){90, 90, 90, 255}, 1);
+                char lab[96];
+                snprintf(lab, sizeof lab, "controlling station x = %.4g %s", xc, lu);
+                rnd_fig_text(f, rnd_panel_px(&pp, xc) + f->fs * 0.4f, pp.y0 + f->fs * 0.4f, lab,
+                             0.85f, FONT_REGULAR, C_CONTROL, 0.0f, 0.0f);
+            }
+        }
+    }
+    return FA_OK;
+}
+
+/* The classic design-load indicator (LOADS.md §4): q times the total angle of attack, its
+ * limit when the allowables give one; the angles of both planes; the dynamic pressure. */
+static int fig_qalpha(rnd_fig *f, figctx *c, fa_error *err)
+{
+    const fa_result *r = c->r;
+    if (need_hist(r, FA_H_Q_ALPHA, err) || need_hist(r, FA_H_ALPHA_TOTAL, err) ||
+        need_hist(r, FA_H_Q, err) || need_hist(r, FA_H_ALPHA, err))
+        return FA_EINVAL;
+    const double *t = r->hist[FA_H_T];
+    size_t n = r->n_out;
+    pdef pd[3];
+    memset(pd, 0, sizeof pd);
+    snprintf(pd[0].yname, sizeof pd[0].yname, "q \xc2\xb7 \xce\xb1\xe2\x82\x9c");
+    snprintf(pd[0].yunit, sizeof pd[0].yunit, "%s", ulabel(r, FA_H_Q_ALPHA));
+    add_ser(&pd[0], t, r->hist[FA_H_Q_ALPHA], n, "q \xce\xb1\xe2\x82\x9c", 0, 0);
+    double lim = r->verdict.assessed ? r->verdict.q_alpha_allowable : 0;
+    double *limit = NULL;
+    if (lim > 0) {
+        limit = c->tmp = malloc(n * sizeof(double));
+        if (!limit) { fa_error_set(err, FA_ENOMEM, "render", "out of memory"); return FA_ENOMEM; }
+        for (size_t k = 0; k < n; k++) limit[k] = lim;
+        add_ser(&pd[0], t, limit, n, "limit", 7, 1);
+    }
+    pd[0].legend = 1;
+    snprintf(pd[1].yname, sizeof pd[1].yname, "Angles");
+    snprintf(pd[1].yunit, sizeof pd[1].yunit, "deg");
+    add_ser(&pd[1], t, r->hist[FA_H_ALPHA], n, "\xce\xb1 (pitch)", 1, 0);
+    if (r->n_planes > 1 && r->hist[FA_H_BETA])
+        add_ser(&pd[1], t, r->hist[FA_H_BETA], n, "\xce\xb2 (yaw)", 3, 0);
+    add_ser(&pd[1], t, r->hist[FA_H_ALPHA_TOTAL], n, "\xce\xb1\xe2\x82\x9c (total)", 2, 1);
+    pd[1].legend = 1;
+    snprintf(pd[2].yname, sizeof pd[2].yname, "Dynamic pressure");
+    snprintf(pd[2].yunit, sizeof pd[2].yunit, "%s", ulabel(r, FA_H_Q));
+    add_ser(&pd[2], t, r->hist[FA_H_Q], n, "q", 4, 0);
+    char sub[192], uq[48];
+    rnd_unit_pretty(uq, sizeof uq, ulabel(r, FA_H_Q_ALPHA));
+    int o =
+        snprintf(sub, sizeof sub, "max q \xce\xb1\xe2\x82\x9c %.0f %s at t = %.1f s (Mach %.2f)",
+                 r->max_q_alpha.value, uq, r->max_q_alpha.time, r->max_q_alpha.mach);
+    if (lim > 0 && o > 0 && (size_t)o < sizeof sub)
+        snprintf(sub + o, sizeof sub - (size_t)o, "; limit %.0f", lim);
+    draw_stack(f, "q \xc2\xb7 \xce\xb1 (dynamic pressure times the total angle of attack)", sub, pd,
+               3, "Time", "s", NAN, NAN, 0, top_of(f, 1));
     return FA_OK;
 }
 
@@ -414,32 +585,50 @@ static int fig_envelope(rnd_fig *f, figctx *c, fa_error *err)
             "figure 'bending-envelope': the result has no envelope (outputs.envelope off)");
         return FA_EINVAL;
     }
-    pdef pd;
-    memset(&pd, 0, sizeof pd);
+    /* the pitch plane; with two planes also the yaw plane's envelope and the resultant's */
+    int two = r->n_planes > 1 && r->env_yaw_max && r->env_yaw_min && r->env_res_max;
+    pdef pdv[3];
+    memset(pdv, 0, sizeof pdv);
+    pdef *p0 = &pdv[0];
     char mu[48];
     moment_unit(r, mu, sizeof mu);
-    snprintf(pd.yname, sizeof pd.yname, "Bending moment");
-    snprintf(pd.yunit, sizeof pd.yunit, "%s", mu);
-    pd.fx = r->env_station; pd.flo = r->env_min; pd.fhi = r->env_max; pd.fn = r->n_env;
-    pd.fcolor = 0; pd.fill_legend = 1;
-    snprintf(pd.fill_label, sizeof pd.fill_label, "flight envelope");
-    add_ser(&pd, r->env_station, r->env_max, r->n_env, "max over the flight", 0, 0);
-    add_ser(&pd, r->env_station, r->env_min, r->n_env, "min over the flight", 0, 1);
+    snprintf(p0->yname, sizeof p0->yname, two ? "M pitch" : "Bending moment");
+    snprintf(p0->yunit, sizeof p0->yunit, "%s", mu);
+    p0->fx = r->env_station; p0->flo = r->env_min; p0->fhi = r->env_max; p0->fn = r->n_env;
+    p0->fcolor = 0; p0->fill_legend = 1;
+    snprintf(p0->fill_label, sizeof p0->fill_label, "flight envelope");
+    add_ser(p0, r->env_station, r->env_max, r->n_env, "max over the flight", 0, 0);
+    add_ser(p0, r->env_station, r->env_min, r->n_env, "min over the flight", 0, 1);
     char lab[64];
     snprintf(lab, sizeof lab, "at max q (t = %.1f s)", r->max_q.time);
-    if (r->env_at_maxq) add_ser(&pd, r->env_station, r->env_at_maxq, r->n_env, lab, 1, 0);
+    if (r->env_at_maxq) add_ser(p0, r->env_station, r->env_at_maxq, r->n_env, lab, 1, 0);
+    if (two) {
+        pdef *y = &pdv[1], *res = &pdv[2];
+        snprintf(y->yname, sizeof y->yname, "M yaw");
+        snprintf(y->yunit, sizeof y->yunit, "%s", mu);
+        y->fx = r->env_station; y->flo = r->env_yaw_min; y->fhi = r->env_yaw_max; y->fn = r->n_env;
+        y->fcolor = 3; y->fill_legend = 1;
+        snprintf(y->fill_label, sizeof y->fill_label, "flight envelope");
+        add_ser(y, r->env_station, r->env_yaw_max, r->n_env, "max over the flight", 3, 0);
+        add_ser(y, r->env_station, r->env_yaw_min, r->n_env, "min over the flight", 3, 1);
+        snprintf(res->yname, sizeof res->yname, "|M| resultant");
+        snprintf(res->yunit, sizeof res->yunit, "%s", mu);
+        add_ser(res, r->env_station, r->env_res_max, r->n_env, "max over the flight", 2, 0);
+        res->legend = 1;
+    }
     double mx = 0, xs = 0;
     for (size_t s = 0; s < r->n_env; s++) {
         if (fabs(r->env_max[s]) > mx) { mx = fabs(r->env_max[s]); xs = r->env_station[s]; }
         if (fabs(r->env_min[s]) > mx) { mx = fabs(r->env_min[s]); xs = r->env_station[s]; }
+        if (two && r->env_res_max[s] > mx) { mx = r->env_res_max[s]; xs = r->env_station[s]; }
     }
     char sub[192], mu2[48], lu[32];
     rnd_unit_pretty(mu2, sizeof mu2, mu);
     rnd_unit_pretty(lu, sizeof lu, len_unit(r));
     snprintf(sub, sizeof sub,
-             mx >= 1000 ? "Peak |M| %.0f %s at x = %.4g %s" : "Peak |M| %.4g %s at x = %.4g %s", mx,
-             mu2, xs, lu);
-    draw_stack(f, "Bending-moment envelope along the vehicle", sub, &pd, 1,
+             mx >= 1000 ? "Peak |M|%s %.0f %s at x = %.4g %s" : "Peak |M|%s %.4g %s at x = %.4g %s",
+             two ? " (resultant)" : "", mx, mu2, xs, lu);
+    draw_stack(f, "Bending-moment envelope along the vehicle", sub, pdv, two ? 3 : 1,
                "Station from the aft end", len_unit(r), NAN, NAN, 0, top_of(f, 1));
     return FA_OK;
 }
@@ -497,6 +686,16 @@ typedef struct {
     char mu[48];          /* moment unit */
     rnd_panel scene, side;    /* the vehicle above, the bending distribution below */
     double ppu;           /* scene pixels per length unit */
+    /* the planes: the pitch plane, and the yaw plane when it was flown (one scene each); the
+       fields above (nm, qk, delta, bd, scene) are the plane being drawn (deformed_plane) */
+    int np, yaw;          /* planes drawn; the one being drawn is the yaw plane */
+    const char *name;     /* its label ("pitch plane"; NULL with one plane) */
+    const double *slosh;  /* its slosh histories */
+    size_t nmv[2];
+    double qkv[2][16], deltav[2];
+    double *bdv[2];
+    rnd_panel scenes[2];
+    double xc;            /* the controlling station of an assessed flight (NaN: none) */
 } deformed;
 
 static double def_u(const deformed *d, double x)
@@ -536,71 +735,89 @@ static void deformed_time(deformed *d, const render_params *p)
     d->w = w;
 }
 
-/* Exaggeration factors: flight-wide max deflection to 5 % of the length (unless given), max
- * slosh displacement to 30 % of the diameter; the modal coordinates at t. */
+/* The flight-wide largest elastic deflection of a plane's modal history mode_q. */
+static double max_deflection(const fa_result *r, size_t nm, const double *mode_q)
+{
+    const double *T = r->hist[FA_H_T];
+    size_t ns = r->n_shape_stations;
+    double umax = 0;
+    for (size_t kk = 0; kk < r->n_out && nm; kk++) {
+        size_t j;
+        double ww;
+        mode_time_bracket(r, T[kk], &j, &ww);
+        if (ww < 0.5 && j + 1 < r->n_mode_times) j++;
+        for (size_t s = 0; s < ns; s++) {
+            double u = 0;
+            for (size_t i = 0; i < nm; i++)
+                u += r->shapes[(j * r->n_modes + i) * ns + s] * mode_q[i * r->cap_out + kk];
+            if (fabs(u) > umax) umax = fabs(u);
+        }
+    }
+    return umax;
+}
+
+/* Exaggeration factors (over the planes drawn): flight-wide max deflection to 5 % of the
+ * length (unless given), max slosh displacement to 30 % of the diameter; each plane's modal
+ * coordinates at t. */
 static void deformed_scales(deformed *d, const render_params *p)
 {
     const fa_result *r = d->r;
-    const double *T = r->hist[FA_H_T];
-    size_t n = d->n, nm = d->nm;
+    size_t n = d->n;
+    const double *mq[2] = {r->mode_q, r->mode_q_yaw};
+    const double *sl[2] = {r->slosh, r->slosh_yaw};
     double fac = p->exaggeration;
     if (!(fac > 0)) {
         double umax = 0;
-        if (nm) {
-            size_t ns = r->n_shape_stations;
-            for (size_t kk = 0; kk < n; kk++) {
-                size_t j; double ww;
-                mode_time_bracket(r, T[kk], &j, &ww);
-                if (ww < 0.5 && j + 1 < r->n_mode_times) j++;
-                for (size_t s = 0; s < ns; s++) {
-                    double u = 0;
-                    for (size_t i = 0; i < nm; i++)
-                        u += r->shapes[(j * r->n_modes + i) * ns + s] * fa_result_mode(r, i, kk);
-                    if (fabs(u) > umax) umax = fabs(u);
-                }
-            }
-        }
+        for (int v = 0; v < d->np; v++) umax = fmax(umax, max_deflection(r, d->nmv[v], mq[v]));
         fac = umax > 0 ? nice_floor(0.05 * d->L / umax) : 1.0;
         if (fac < 1) fac = 1;
     }
     d->fac = fac;
-    for (size_t i = 0; i < nm && i < 16; i++)
-        d->qk[i] = arr_at(r->mode_q + i * r->cap_out, d->k, d->w, n);
-    if (d->nm > 16) d->nm = 16;
-
+    for (int v = 0; v < d->np; v++) {
+        if (d->nmv[v] > 16) d->nmv[v] = 16;
+        for (size_t i = 0; i < d->nmv[v]; i++)
+            d->qkv[v][i] = arr_at(mq[v] + i * r->cap_out, d->k, d->w, n);
+    }
     double sfac = 1.0;
     if (r->n_slosh && r->slosh) {
         double zmax = 0;
-        for (size_t i = 0; i < r->n_slosh; i++)
-            for (size_t kk = 0; kk < n; kk++) {
-                double z = fabs(fa_result_slosh(r, i, kk));
-                if (z > zmax) zmax = z;
-            }
+        for (int v = 0; v < d->np; v++)
+            for (size_t i = 0; sl[v] && i < r->n_slosh; i++)
+                for (size_t kk = 0; kk < n; kk++) {
+                    double z = fabs(sl[v][i * r->cap_out + kk]);
+                    if (z > zmax) zmax = z;
+                }
         sfac = zmax > 0 ? nice_floor(0.3 * d->D / zmax) : 1.0;
         if (sfac < 1) sfac = 1;
     }
     d->sfac = sfac;
 }
 
-/* The bending distribution at t (into scratch the caller frees) and its colour scale. */
+/* Each plane's bending distribution at t (into scratch the caller frees) and the colour
+ * scale of both. */
 static int deformed_bending(deformed *d, figctx *c, fa_error *err)
 {
     const fa_result *r = d->r;
     size_t k = d->k, n = d->n;
     double w = d->w;
+    const double *dist[2] = {r->bend_dist, r->bend_dist_yaw};
     d->has_bd = r->bend_dist && r->n_env >= 2 && r->env_station;
     d->mref = 0;
-    d->bd = NULL;
+    d->bdv[0] = d->bdv[1] = NULL;
     if (!d->has_bd) return FA_OK;
-    double *bd = d->bd = c->tmp = malloc(r->n_env * sizeof(double));
-    if (!bd) { fa_error_set(err, FA_ENOMEM, "render", "out of memory"); return FA_ENOMEM; }
-    for (size_t s = 0; s < r->n_env; s++) {
-        double a = r->bend_dist[k * r->n_env + s];
-        double b = k + 1 < n ? r->bend_dist[(k + 1) * r->n_env + s] : a;
-        bd[s] = (1 - w) * a + w * b;
+    c->tmp = malloc((size_t)d->np * r->n_env * sizeof(double));
+    if (!c->tmp) { fa_error_set(err, FA_ENOMEM, "render", "out of memory"); return FA_ENOMEM; }
+    for (int v = 0; v < d->np; v++) {
+        if (!dist[v]) continue;
+        double *bd = d->bdv[v] = c->tmp + (size_t)v * r->n_env;
+        for (size_t s = 0; s < r->n_env; s++) {
+            double a = dist[v][k * r->n_env + s];
+            double b = k + 1 < n ? dist[v][(k + 1) * r->n_env + s] : a;
+            bd[s] = (1 - w) * a + w * b;
+        }
+        for (size_t i = 0; i < n * r->n_env; i++)
+            if (fabs(dist[v][i]) > d->mref) d->mref = fabs(dist[v][i]);
     }
-    for (size_t i = 0; i < n * r->n_env; i++)
-        if (fabs(r->bend_dist[i]) > d->mref) d->mref = fabs(r->bend_dist[i]);
     if (!(d->mref > 0)) d->mref = 1;
     return FA_OK;
 }
@@ -616,15 +833,27 @@ static void deformed_title(deformed *d)
     rnd_unit_pretty(uq, sizeof uq, ulabel(r, FA_H_Q));
     moment_unit(r, d->mu, sizeof d->mu);
     double alpha = hist_at(r, FA_H_ALPHA, k, w);
-    d->delta = hist_at(r, FA_H_DELTA, k, w);
+    d->deltav[0] = hist_at(r, FA_H_DELTA, k, w);
+    if (d->np > 1) d->deltav[1] = hist_at(r, FA_H_DELTA_YAW, k, w);
     snprintf(title, sizeof title, "Deformed vehicle at t = %.2f s", d->t);
+    /* the second angle: the gimbal's with one plane, the sideslip with two */
+    int two = d->np > 1;
     int o = snprintf(sub, sizeof sub,
-                     "h = %.0f %s    Mach %.2f    q = %.0f %s    \xce\xb1 = %.2f\xc2\xb0    "
-                     "\xce\xb4 = %.2f\xc2\xb0    deflection \xc3\x97%g",
+                     two ? "h = %.0f %s    Mach %.2f    q = %.0f %s    \xce\xb1 = %.2f\xc2\xb0    "
+                           "\xce\xb2 = %.2f\xc2\xb0    deflection \xc3\x97%g"
+                         : "h = %.0f %s    Mach %.2f    q = %.0f %s    \xce\xb1 = %.2f\xc2\xb0    "
+                           "\xce\xb4 = %.2f\xc2\xb0    deflection \xc3\x97%g",
                      hist_at(r, FA_H_ALTITUDE, k, w), uh, hist_at(r, FA_H_MACH, k, w),
-                     hist_at(r, FA_H_Q, k, w), uq, alpha, d->delta, d->fac);
+                     hist_at(r, FA_H_Q, k, w), uq, alpha,
+                     two ? hist_at(r, FA_H_BETA, k, w) : d->deltav[0], d->fac);
     if (r->n_slosh && o > 0 && (size_t)o < sizeof sub)
-        snprintf(sub + o, sizeof sub - (size_t)o, ", slosh \xc3\x97%g", d->sfac);
+        o += snprintf(sub + o, sizeof sub - (size_t)o, ", slosh \xc3\x97%g", d->sfac);
+    if (isfinite(d->xc) && o > 0 && (size_t)o < sizeof sub) {
+        char lu[32];
+        rnd_unit_pretty(lu, sizeof lu, len_unit(r));
+        snprintf(sub + o, sizeof sub - (size_t)o, "    controlling station x = %.4g %s (MS %+.2f)",
+                 d->xc, lu, r->verdict.controlling.margin);
+    }
     rnd_fig_title(d->f, title, sub);
 }
 
@@ -642,7 +871,8 @@ static void deformed_layout(deformed *d)
     rnd_axis_nice(&side->xa, xlo, xhi, targets((float)f->W * 0.7f, f->fs * 6.5f), 1);
     if (d->has_bd) {
         double lo = INFINITY, hi = -INFINITY;
-        minmax(d->bd, r->n_env, &lo, &hi);
+        for (int v = 0; v < d->np; v++)
+            if (d->bdv[v]) minmax(d->bdv[v], r->n_env, &lo, &hi);
         if (r->env_max) minmax(r->env_max, r->n_env, &lo, &hi);
         if (r->env_min) minmax(r->env_min, r->n_env, &lo, &hi);
         rnd_axis_nice(&side->ya, lo, hi, targets((float)f->H * 0.3f, f->fs * 2.6f), 0);
@@ -653,20 +883,29 @@ static void deformed_layout(deformed *d)
     float left = d->has_bd ? rnd_fig_left_margin(f, side, 1) : f->fs * 2.0f;
     float right = f->fs * 7.5f;
     float bottom = (float)f->H - f->fs * 0.4f;
-    memset(scene, 0, sizeof *scene);
-    scene->x0 = floorf(left) + 0.5f;
-    scene->x1 = floorf(f->W - right) + 0.5f;
-    scene->y0 = floorf(top) + 0.5f;
-    float scene_h = d->has_bd ? 0.52f * (bottom - top - f->fs * 3.2f) : bottom - top - f->fs * 3.2f;
-    scene->y1 = floorf(top + scene_h) + 0.5f;
-    scene->xa = side->xa;
-    double ppu = (scene->x1 - scene->x0) / (xhi - xlo);
-    scene->xa.lo = xlo; scene->xa.hi = xhi;
-    double half = 0.5 * (scene->y1 - scene->y0) / ppu;
-    scene->ya.lo = -half; scene->ya.hi = half; scene->ya.step = half; scene->ya.exp10 = 0;
+    /* one scene per plane, stacked, sharing the height of the one scene */
+    float scenes_h =
+        d->has_bd ? 0.52f * (bottom - top - f->fs * 3.2f) : bottom - top - f->fs * 3.2f;
+    float gap = d->np > 1 ? f->fs * 0.6f : 0.0f;
+    float one_h = (scenes_h - gap * (float)(d->np - 1)) / (float)d->np;
+    double ppu = 0;
+    for (int v = 0; v < d->np; v++) {
+        rnd_panel *sc = &d->scenes[v];
+        memset(sc, 0, sizeof *sc);
+        sc->x0 = floorf(left) + 0.5f;
+        sc->x1 = floorf(f->W - right) + 0.5f;
+        sc->y0 = floorf(top + (float)v * (one_h + gap)) + 0.5f;
+        sc->y1 = floorf(top + (float)v * (one_h + gap) + one_h) + 0.5f;
+        sc->xa = side->xa;
+        ppu = (sc->x1 - sc->x0) / (xhi - xlo);
+        sc->xa.lo = xlo; sc->xa.hi = xhi;
+        double half = 0.5 * (sc->y1 - sc->y0) / ppu;
+        sc->ya.lo = -half; sc->ya.hi = half; sc->ya.step = half; sc->ya.exp10 = 0;
+    }
+    *scene = d->scenes[0];
     side->xa.lo = xlo; side->xa.hi = xhi;
     side->x0 = scene->x0; side->x1 = scene->x1;
-    side->y0 = floorf(scene->y1 + f->fs * 1.2f) + 0.5f;
+    side->y0 = floorf(d->scenes[d->np - 1].y1 + f->fs * 1.2f) + 0.5f;
     side->y1 = floorf(bottom - f->fs * 3.2f) + 0.5f;
     side->xlabels = 1;
     d->ppu = ppu;
@@ -749,7 +988,7 @@ static void deformed_engine(deformed *d)
                ec);
     rnd_cv_circle(cv, SX(xg), SY(yg), f->lw * 2.0f, RND_C_BLACK);
     char lab[64];
-    snprintf(lab, sizeof lab, "engine \xce\xb4 = %.2f\xc2\xb0", delta);
+    snprintf(lab, sizeof lab, "engine \xce\xb4%s = %.2f\xc2\xb0", d->yaw ? " yaw" : "", delta);
     rnd_fig_text(f, SX(xg + dx * ln - 0.02 * L), SY(-R) + f->fs * 1.7f, lab, 0.85f,
                  FONT_REGULAR, RND_C_TEXT, 0.0f, 0.0f);
 }
@@ -761,9 +1000,9 @@ static void deformed_slosh(deformed *d)
     const fa_result *r = d->r;
     rnd_canvas *cv = &f->ctx->cv;
     double D = d->D, R = d->R;
-    for (size_t i = 0; r->slosh && r->slosh_station && i < r->n_slosh; i++) {
+    for (size_t i = 0; d->slosh && r->slosh_station && i < r->n_slosh; i++) {
         double xs = arr_at(r->slosh_station + i * r->cap_out, d->k, d->w, d->n);
-        double z = arr_at(r->slosh + i * r->cap_out, d->k, d->w, d->n);
+        double z = arr_at(d->slosh + i * r->cap_out, d->k, d->w, d->n);
         if (!isfinite(xs)) continue;
         double y = def_u(d, xs) + d->sfac * z;
         rnd_rgba sc = rnd_series_rgba(4 + (int)i);
@@ -778,8 +1017,9 @@ static void deformed_slosh(deformed *d)
     }
 }
 
-/* Velocity, wind and air-relative velocity at the c.g. (body axes: inertial vectors rotated
- * by -theta), with their legend. */
+/* Velocity, wind and air-relative velocity at the c.g. in body axes, with their legend: in
+ * pitch the inertial vectors rotated by -theta; in yaw the body components (the crosswind
+ * along the lateral axis, turned by psi). */
 static void deformed_velocities(deformed *d)
 {
     rnd_fig *f = d->f;
@@ -787,16 +1027,33 @@ static void deformed_velocities(deformed *d)
     rnd_canvas *cv = &f->ctx->cv;
     size_t k = d->k;
     double w = d->w, L = d->L;
-    double V = hist_at(r, FA_H_VELOCITY, k, w), gam = hist_at(r, FA_H_GAMMA, k, w) * FA_DEG;
-    double th = hist_at(r, FA_H_THETA, k, w) * FA_DEG, Vw = hist_at(r, FA_H_WIND, k, w);
-    if (!(isfinite(V) && V > 0 && isfinite(gam) && isfinite(th))) return;
-    if (!isfinite(Vw)) Vw = 0;
-    double vi[2] = {V * cos(gam), V * sin(gam)}, wi[2] = {-Vw, 0.0};
-    double ai[2] = {vi[0] - wi[0], vi[1] - wi[1]};
-    double c0 = cos(-th), s0 = sin(-th);
-    double vb[2] = {c0 * vi[0] - s0 * vi[1], s0 * vi[0] + c0 * vi[1]};
-    double ab[2] = {c0 * ai[0] - s0 * ai[1], s0 * ai[0] + c0 * ai[1]};
-    double sc = 0.42 * L / fmax(V, sqrt(ab[0] * ab[0] + ab[1] * ab[1]));
+    double vb[2], ab[2], Vw;
+    if (!d->yaw) {
+        double V = hist_at(r, FA_H_VELOCITY, k, w), gam = hist_at(r, FA_H_GAMMA, k, w) * FA_DEG;
+        double th = hist_at(r, FA_H_THETA, k, w) * FA_DEG;
+        Vw = hist_at(r, FA_H_WIND, k, w);
+        if (!(isfinite(V) && V > 0 && isfinite(gam) && isfinite(th))) return;
+        if (!isfinite(Vw)) Vw = 0;
+        double vi[2] = {V * cos(gam), V * sin(gam)}, wi[2] = {-Vw, 0.0};
+        double ai[2] = {vi[0] - wi[0], vi[1] - wi[1]};
+        double c0 = cos(-th), s0 = sin(-th);
+        vb[0] = c0 * vi[0] - s0 * vi[1];
+        vb[1] = s0 * vi[0] + c0 * vi[1];
+        ab[0] = c0 * ai[0] - s0 * ai[1];
+        ab[1] = s0 * ai[0] + c0 * ai[1];
+    } else {
+        double vx = hist_at(r, FA_H_VX, k, w), vz = hist_at(r, FA_H_VZ, k, w);
+        double psi = hist_at(r, FA_H_PSI, k, w) * FA_DEG;
+        Vw = hist_at(r, FA_H_CROSSWIND, k, w);
+        if (!(isfinite(vx) && vx > 0 && isfinite(vz) && isfinite(psi))) return;
+        if (!isfinite(Vw)) Vw = 0;
+        vb[0] = vx;
+        vb[1] = vz;
+        ab[0] = vx - Vw * sin(psi);
+        ab[1] = vz - Vw * cos(psi);
+    }
+    double V = hypot(vb[0], vb[1]), A = hypot(ab[0], ab[1]);
+    double sc = 0.42 * L / fmax(V, A);
     double x0 = r->hist[FA_H_XCG] ? hist_at(r, FA_H_XCG, k, w) : 0.5 * L;
     if (!isfinite(x0)) x0 = 0.5 * L;
     double y0 = def_u(d, x0);
@@ -813,8 +1070,8 @@ static void deformed_velocities(deformed *d)
     char l0[80], l1[80], l2[80], uv[32];
     rnd_unit_pretty(uv, sizeof uv, ulabel(r, FA_H_VELOCITY));
     snprintf(l0, sizeof l0, "velocity %.0f %s", V, uv);
-    snprintf(l1, sizeof l1, "air-relative %.0f %s", sqrt(ai[0] * ai[0] + ai[1] * ai[1]), uv);
-    snprintf(l2, sizeof l2, "wind %.0f %s", Vw, uv);
+    snprintf(l1, sizeof l1, "air-relative %.0f %s", A, uv);
+    snprintf(l2, sizeof l2, "%s %.0f %s", d->yaw ? "crosswind" : "wind", Vw, uv);
     it[0].label = l0; it[1].label = l1; it[2].label = l2;
     rnd_plot_legend(f, &d->scene, it, 3, 2);
 }
@@ -831,10 +1088,10 @@ static void deformed_frame(deformed *d)
     rnd_cv_seg(cv, scene->x0, scene->y1, scene->x1, scene->y1, fw, e);
     rnd_cv_seg(cv, scene->x0, scene->y0, scene->x0, scene->y1, fw, e);
     rnd_cv_seg(cv, scene->x1, scene->y0, scene->x1, scene->y1, fw, e);
-    char note[160];
+    char note[200];
     snprintf(note, sizeof note,
-             "body axes, nose to the right; lateral deflection \xc3\x97%g; undeformed axis dashed",
-             d->fac);
+             "%s%sbody axes, nose to the right; lateral deflection \xc3\x97%g; undeformed axis "
+             "dashed", d->name ? d->name : "", d->name ? ": " : "", d->fac);
     rnd_fig_text(f, scene->x0 + f->fs * 0.5f, scene->y0 + f->fs * 0.5f, note, 0.85f, FONT_REGULAR,
                  RND_C_TEXT, 0.0f, 0.0f);
     rnd_panel_record(f, &d->scene);
@@ -879,7 +1136,8 @@ static void deformed_colour_bar(deformed *d)
     rnd_fig_text(f, cx, scene->y0 + f->fs * 0.3f, ct, 0.85f, FONT_REGULAR, RND_C_TEXT, 0.5f, 0.0f);
 }
 
-/* The side plot: the distribution at t, the flight envelope dashed. */
+/* The side plot: each plane's distribution at t, the pitch plane's flight envelope dashed,
+ * the controlling station. */
 static void deformed_side(deformed *d)
 {
     rnd_fig *f = d->f;
@@ -888,12 +1146,30 @@ static void deformed_side(deformed *d)
     rnd_panel_grid(f, side);
     if (r->env_max) rnd_plot_series(f, side, r->env_station, r->env_max, r->n_env, 7, 1, 0.8f);
     if (r->env_min) rnd_plot_series(f, side, r->env_station, r->env_min, r->n_env, 7, 1, 0.8f);
-    rnd_plot_series(f, side, r->env_station, d->bd, r->n_env, 1, 0, 1.2f);
+    for (int v = 0; v < d->np; v++)
+        if (d->bdv[v])
+            rnd_plot_series(f, side, r->env_station, d->bdv[v], r->n_env, v ? 3 : 1, 0, 1.2f);
+    if (isfinite(d->xc)) panel_vline(f, side, d->xc, C_CONTROL);
     rnd_panel_frame(f, side);
-    char l0[64];
-    snprintf(l0, sizeof l0, "at t = %.2f s", d->t);
-    rnd_legend_item it[2] = {{l0, 1, 0, 0}, {"flight envelope", 7, 1, 0}};
-    rnd_plot_legend(f, side, it, r->env_max ? 2 : 1, 0);
+    char l0[64], l1[64];
+    snprintf(l0, sizeof l0, d->np > 1 ? "pitch plane at t = %.2f s" : "at t = %.2f s", d->t);
+    snprintf(l1, sizeof l1, "yaw plane at t = %.2f s", d->t);
+    rnd_legend_item it[3] = {{l0, 1, 0, 0}, {l1, 3, 0, 0}, {"flight envelope", 7, 1, 0}};
+    if (d->np < 2) it[1] = it[2];
+    rnd_plot_legend(f, side, it, d->np + (r->env_max ? 1 : 0), 0);
+}
+
+/* Make plane v the one the scene steps draw. */
+static void deformed_plane(deformed *d, int v)
+{
+    d->yaw = v == 1;
+    d->name = d->np > 1 ? (v ? "yaw plane" : "pitch plane") : NULL;
+    d->scene = d->scenes[v];
+    d->nm = d->nmv[v];
+    memcpy(d->qk, d->qkv[v], sizeof d->qk);
+    d->delta = d->deltav[v];
+    d->bd = d->bdv[v];
+    d->slosh = v ? d->r->slosh_yaw : d->r->slosh;
 }
 
 static int fig_deformed(rnd_fig *f, figctx *c, fa_error *err)
@@ -913,7 +1189,12 @@ static int fig_deformed(rnd_fig *f, figctx *c, fa_error *err)
     d->D = r->diameter;
     d->R = 0.5 * d->D;
     d->nose = r->nose_length > 0 && r->nose_length < d->L ? r->nose_length : 0.0;
-    d->nm = (r->mode_q && have_shapes(r)) ? r->n_modes : 0;
+    size_t nm = (r->mode_q && have_shapes(r)) ? r->n_modes : 0;
+    /* the planes drawn: the pitch plane, and the yaw plane when it was flown */
+    d->np = r->n_planes > 1 && r->mode_q_yaw && r->hist[FA_H_DELTA_YAW] && r->hist[FA_H_VZ] ? 2 : 1;
+    d->nmv[0] = nm;
+    d->nmv[1] = r->mode_q_yaw ? nm : 0;
+    d->xc = controlling_station(r);
     deformed_time(d, c->p);
     deformed_scales(d, c->p);
     int rc = deformed_bending(d, c, err);
@@ -922,13 +1203,21 @@ static int fig_deformed(rnd_fig *f, figctx *c, fa_error *err)
     deformed_layout(d);
     rnd_canvas *cv = &f->ctx->cv;
     rnd_rgba sky = {247, 249, 252, 255};
-    rnd_cv_rect(cv, d->scene.x0, d->scene.y0, d->scene.x1, d->scene.y1, sky);
-    deformed_body(d);
-    deformed_engine(d);
-    deformed_slosh(d);
-    deformed_velocities(d);
-    deformed_frame(d);
+    for (int v = 0; v < d->np; v++) {
+        deformed_plane(d, v);
+        rnd_cv_rect(cv, d->scene.x0, d->scene.y0, d->scene.x1, d->scene.y1, sky);
+        deformed_body(d);
+        deformed_engine(d);
+        deformed_slosh(d);
+        deformed_velocities(d);
+        if (isfinite(d->xc)) panel_vline(f, &d->scene, d->xc, C_CONTROL);
+        deformed_frame(d);
+    }
+    /* the colour bar spans the scenes */
+    d->scene = d->scenes[0];
+    d->scene.y1 = d->scenes[d->np - 1].y1;
     if (d->has_bd) {
+        d->bd = d->bdv[0];
         deformed_colour_bar(d);
         deformed_side(d);
     } else {
@@ -953,7 +1242,9 @@ static int fig_deformed(rnd_fig *f, figctx *c, fa_error *err)
     X("slosh", fig_slosh)                                                                     \
     X("bending", fig_bending)                                                                 \
     X("bending-envelope", fig_envelope)                                                       \
-    X("deformed", fig_deformed)
+    X("deformed", fig_deformed)                                                               \
+    X("margins", fig_margins)                                                                 \
+    X("q-alpha", fig_qalpha)
 
 const char *const render_figure_names[] = {
 #define FIG_NAME(name, build) name,

@@ -312,8 +312,9 @@ def set_spec(spec):
 NEW_JOB_SHOWN = ('return [...document.querySelectorAll("a, button")].some('
                  '(e) => e.textContent.includes("New job") && e.getClientRects().length > 0);')
 EDITOR_HAS_EXAMPLE = 'const s = document.querySelector("#spec"); return !!s && s.value.includes(\'"vehicle"\');'
-ALL_8_FIGURES = ('const imgs = [...document.querySelectorAll("#figures img")];'
-                 'return imgs.length === 8 && imgs.every((i) => i.complete && i.naturalWidth > 0);')
+# the job page's figures: 9 without allowables (no margins), 10 for an assessed flight
+ALL_FIGURES = ('const imgs = [...document.querySelectorAll("#figures img")];'
+               'return imgs.length === arg && imgs.every((i) => i.complete && i.naturalWidth > 0);')
 
 
 def submit_spec(spec):
@@ -431,14 +432,27 @@ def main():
         if (EXAMPLE['integration'].get('method') or 'rk4-richardson') not in solver or 'RHS evaluations' not in solver:
             return 'solver table: ' + solver
 
-    @check('every figure loads (8 PNGs, naturalWidth > 0)')
+    @check('every figure loads (9 PNGs, naturalWidth > 0; no margins without allowables)')
     def _():
-        wait_js(ALL_8_FIGURES, 90)
+        wait_js(ALL_FIGURES, 90, 9)
         names = js('return [...document.querySelectorAll("#figures img")].map((i) => `${i.dataset.figure}:${i.naturalWidth}x${i.naturalHeight}`);')
         print('  figures', ' '.join(names), flush=True)
-        for w in ('wind', 'trajectory', 'attitude', 'modes', 'slosh', 'bending', 'bending-envelope', 'deformed'):
+        for w in ('wind', 'trajectory', 'attitude', 'modes', 'slosh', 'bending', 'bending-envelope', 'deformed',
+                  'q-alpha'):
             if not any(n.startswith(w + ':') for n in names):
                 return 'missing ' + w
+        if any(n.startswith('margins:') for n in names):
+            return 'margins figure without allowables'
+
+    @check('verdict first on the job page: not assessed without allowables')
+    def _():
+        first = js('const r = document.querySelector("#results"); return r.firstElementChild && r.firstElementChild.id;')
+        if first != 'verdict':
+            return f'first element of the results: {first}'
+        if attr('#verdict', 'data-go') != 'none':
+            return 'data-go ' + str(attr('#verdict', 'data-go'))
+        if 'not assessed' not in text('#verdict h2'):
+            return 'heading: ' + text('#verdict h2')
 
     screenshot('job-wide.png', full=True)
     # the README picture (copied by hand to docs/ui.png): the job page at 80 % zoom
@@ -500,6 +514,75 @@ def main():
             return 'not a result document'
         if len(doc['histories']['t']) != 1001:
             return f'decimated: {len(doc["histories"]["t"])}'
+
+    # The verdict: the example with a crosswind (its wind 30 deg off the azimuth) and allowables
+    # the flight cannot meet, then generous ones.
+    phase = 'verdict'
+
+    def assessed(allow):
+        spec = clone(EXAMPLE)
+        spec['name'] = 'UI verdict'
+        w = spec['wind']
+        spec['wind'] = {'altitude': w['altitude'], 'speed': [abs(v) for v in w['headwind']],
+                        'direction': [30 if v >= 0 else 210 for v in w['headwind']], 'flight_azimuth': 0}
+        spec['allowables'] = allow
+        return spec
+
+    @check('NO-GO verdict shown first: word, controlling station, violations table')
+    def _():
+        submit_spec(assessed({'line_load': [{'from': 0, 'to': 180, 'compression': 10000, 'tension': 40000}],
+                              'q_alpha': 2000}))
+        wait_css('#verdict', 60)
+        first = js('const r = document.querySelector("#results"); return r.firstElementChild && r.firstElementChild.id;')
+        if first != 'verdict':
+            return f'first element of the results: {first}'
+        if text('#verdict-word') != 'NO-GO':
+            return 'word: ' + text('#verdict-word')
+        if attr('#verdict', 'data-go') != 'nogo':
+            return 'data-go'
+        crit = js('return [...document.querySelectorAll("#violations tbody tr")].map((r) => r.dataset.criterion);')
+        if 'line_load_compression' not in crit or 'q_alpha' not in crit:
+            return 'violations: ' + ','.join(crit)
+        ctl = text('#controlling')
+        if not re.search(r'controlling station x = \d', ctl) or 'ft' not in ctl:
+            return 'controlling: ' + ctl
+        ms = js('return [...document.querySelectorAll(\'#violations td[data-label="Margin"]\')].map((t) => parseFloat(t.textContent));')
+        if not ms or any(not (m < 0) for m in ms):
+            return 'margins: ' + ','.join(map(str, ms))
+
+    @check('the controlling station is highlighted on the deformed-vehicle figure; margins figure loads')
+    def _():
+        wait_js(ALL_FIGURES, 90, 10)
+        # the red dashed marker (200, 30, 30): a tall column of red pixels in the figure
+        red = js('''
+            const img = document.querySelector('img[data-figure="deformed"]');
+            const c = document.createElement('canvas');
+            c.width = img.naturalWidth; c.height = img.naturalHeight;
+            const g = c.getContext('2d');
+            g.drawImage(img, 0, 0);
+            const d = g.getImageData(0, 0, c.width, c.height).data;
+            const cols = new Array(c.width).fill(0);
+            for (let y = 0; y < c.height; y++)
+              for (let x = 0; x < c.width; x++) {
+                const i = 4 * (y * c.width + x);
+                if (d[i] > 170 && d[i + 1] < 80 && d[i + 2] < 80) cols[x]++;
+              }
+            return Math.max(...cols) / c.height;''')
+        if not (red > 0.2):
+            return f'no controlling-station marker (tallest red column {red:.3f} of the height)'
+        screenshot('verdict-nogo.png')
+
+    @check('GO verdict with generous allowables')
+    def _():
+        submit_spec(assessed({'line_load': [{'from': 0, 'to': 180, 'compression': 1e6, 'tension': 1e6}],
+                              'factor_of_safety': 1.4}))
+        wait_css('#verdict', 60)
+        if text('#verdict-word') != 'GO':
+            return 'word: ' + text('#verdict-word')
+        if js('return !!document.querySelector("#violations");'):
+            return 'violations table shown for GO'
+        if not re.search(r'\+\d', text('#controlling')):
+            return 'least margin not positive: ' + text('#controlling')
 
     phase = 'list'
 
@@ -707,7 +790,7 @@ def main():
     def _():
         set_viewport(390, 844)
         goto(BASE + '/#/jobs/' + state['job'])
-        wait_js(ALL_8_FIGURES, 90)
+        wait_js(ALL_FIGURES, 90, 9)
         w = js('return document.documentElement.scrollWidth;')
         if w > 392:
             return f'page is {w} px wide'
@@ -774,7 +857,7 @@ def main():
         click('#submit')
         wait_url(UUID, 15)
         wait_css('.titlebar .status[data-status="successful"]', 60)
-        wait_js(ALL_8_FIGURES, 90)
+        wait_js(ALL_FIGURES, 90, 9)
         _, data = download('#dl-csv')
         header = data.decode('utf-8').split('\n')[0]
         if not header.startswith('t [s],'):
