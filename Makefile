@@ -74,10 +74,11 @@ LINK_NORENDER = $(LIB_CAMPAIGN) $(LIB_API) $(LIB_ENGINE) $(CJSON_LIBS) $(LAPACK_
 WIND_SRC := $(wildcard wind/*.c)
 LIB_WIND := $(BUILD)/libfawind.a
 LINK_ALL += $(LIB_WIND) -lm
+LINK_NORENDER += $(LIB_WIND) -lm
 $(LIB_WIND): $(call obj,$(WIND_SRC))
 	@mkdir -p $(dir $@)
 	$(AR) rcs $@ $^
-$(CLI_BIN) $(SERVER_BIN) $(UNIT_BINS) $(BENCH_BINS): $(LIB_WIND)
+$(CLI_BIN) $(PLOT_BIN) $(SERVER_BIN) $(UNIT_BINS) $(BENCH_BINS): $(LIB_WIND)
 
 # keep the object files of the test and bench programs (pattern-rule intermediates)
 .SECONDARY:

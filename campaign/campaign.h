@@ -16,7 +16,7 @@
  * (campaign seed, source seed, item index), rows are kept by index, and the statistics are
  * computed from the rows sorted by index.
  *
- * Uses api/ and engine/ only.  Thread-safe: a camp_campaign is read-only once parsed.
+ * Uses api/, wind/ and engine/.  Thread-safe: a camp_campaign is read-only once parsed.
  */
 #ifndef FLEXASCENT_CAMPAIGN_H
 #define FLEXASCENT_CAMPAIGN_H
@@ -48,22 +48,17 @@ extern "C" {
  * i.e. n >= 741; below that the fitted Gumbel value is the design value. */
 #define CAMP_EMPIRICAL_MIN_N 741
 
-/* synthetic members (turbulence realisations on the base wind), docs/campaign.md */
+/* synthetic members (turbulence realisations of the wind library on the base wind) */
 #define CAMP_MAX_SYNTHETIC 1000000
-#define CAMP_TURB_DEFAULT_POE 1e-3      /* MIL-F-8785C "moderate" (WINDS.md §4 table) */
-#define CAMP_TURB_COMPONENTS 128        /* cosines per wind component */
-#define CAMP_TURB_MAX_COMPONENTS 4096
 #define CAMP_TURB_TOP_M 30000.0         /* top of the generated field above launch, m */
 #define CAMP_TURB_SPACING_M 30.0        /* level spacing (m): shortest wavelength 60 m, the short end
                                          * of the gust band tuned to bending modes (WINDS.md §4);
                                          * finer spacing costs integrator steps at every level */
-#define CAMP_DRYDEN_L_FT 1750.0         /* scale lengths above 2000 ft, MIL-F-8785C */
-#define CAMP_VON_KARMAN_L_FT 2500.0
+/* design-wind sweeps: NASA synthetic profile x 1-cos gust wavelength x direction */
+#define CAMP_MAX_DESIGN 100000          /* cases of one sweep */
 
 /* ---- seeds --------------------------------------------------------------------------------- */
-/* splitmix64 (Steele, Lea, Flood 2014): advances *state and returns the next 64-bit value. */
-uint64_t camp_splitmix64(uint64_t *state);
-/* A seed from two values (order matters): splitmix64 finalisation of a ^ mix(b). */
+/* A seed from two values (order matters): the wind library's splitmix64 of a ^ splitmix64(b). */
 uint64_t camp_seed_mix(uint64_t a, uint64_t b);
 
 /* ---- statistics primitives (campaign/stats.c; public for tests and the daemon) ------------ */

@@ -9,6 +9,7 @@
 #include <stdint.h>
 
 #include "../api/internal.h"
+#include "../wind/wind.h"
 #include "campaign.h"
 
 /* ---- validation context: the current JSON path and the issue list ------------------------ */
@@ -46,7 +47,8 @@ int camp_number(camp_ctx *x, const cJSON *o, const char *key, int req, double de
 typedef struct {
     size_t n;
     double *alt, *head, *speed, *dir, *u, *v;
-    int owned; /* arrays malloc'd by this profile (else borrowed) */
+    int owned;    /* arrays malloc'd by this profile (else borrowed) */
+    int relative; /* directions are relative to the flight (design winds: 0 = headwind) */
 } camp_wind;
 
 void camp_wind_release(camp_wind *w);
@@ -60,43 +62,14 @@ void camp_wind_project(const camp_wind *w, double az, double *head, double *cros
  * then stored there (*has_azimuth set).  Returns 1 and an owned profile, 0 after issues. */
 int camp_wind_parse(camp_ctx *x, const cJSON *w, double *azimuth, int *has_azimuth,
                     camp_wind *out);
-
-/* ---- random numbers: xoshiro256** seeded through splitmix64 ------------------------------- */
-typedef struct { uint64_t s[4]; } camp_rng;
-void camp_rng_seed(camp_rng *r, uint64_t seed);
-uint64_t camp_rng_next(camp_rng *r);
-double camp_rng_uniform(camp_rng *r);          /* [0, 1), 53 bits */
-size_t camp_rng_below(camp_rng *r, size_t n);  /* uniform in [0, n), unbiased */
-
-/* ---- turbulence (a small generator of ours until the wind library lands) ------------------ */
-typedef enum { CAMP_DRYDEN = 0, CAMP_VON_KARMAN = 1 } camp_turb_model;
-
-typedef struct {
-    camp_turb_model model;
-    double scale_length;   /* L, spec length units */
-    double sigma;          /* > 0: constant sigma (spec speed units); 0: table by poe */
-    double poe;            /* probability of exceedance row of the sigma table */
-    double top, spacing;   /* field from the launch altitude up to launch + top, every spacing */
-    size_t n_comp;
-    double omega[CAMP_TURB_MAX_COMPONENTS]; /* wavenumbers (rad per length) */
-    double amp[CAMP_TURB_MAX_COMPONENTS];   /* cosine amplitudes for unit sigma */
-    double captured;       /* fraction of the spectrum's variance represented (sum amp^2 / 2) */
-    size_t n_sig;          /* sigma table: height above launch (spec length), sigma (speed) */
-    double sig_h[16], sig_v[16];
-    fa_units units;
-} camp_turb;
-
-/* Spectrum and generator setup; poe must be one of the table's rows (1e-2 .. 1e-6) when
- * sigma == 0.  Returns FA_OK or FA_EINVAL. */
-int camp_turb_init(camp_turb *t, fa_units units);
-/* One-sided transverse spectrum of unit variance at x = L Omega (per unit x). */
-double camp_turb_spectrum(camp_turb_model model, double x);
-/* sigma at height h above the launch altitude (spec speed units). */
-double camp_turb_sigma(const camp_turb *t, double h);
-/* Both horizontal components of one realisation on n levels z0 + j dz: u, v (spec speed
- * units, sigma(z) applied). */
-void camp_turb_field(const camp_turb *t, uint64_t seed, double z0, size_t n, double dz,
-                     double launch_altitude, double *u, double *v);
+/* A wind library profile (SI) as a campaign profile in the spec's units (owned arrays).
+ * FA_OK or FA_ENOMEM. */
+int camp_wind_from_profile(const wind_profile *p, fa_units units, camp_wind *out);
+/* One sounding read from a JSON string (the file's text) with ro; problems are issues at the
+ * context's path with the file's line.  *keep (may be NULL) receives the profile (caller
+ * frees).  Returns 1 on success. */
+int camp_wind_sounding(camp_ctx *x, const cJSON *text, const wind_read_opts *ro,
+                       camp_wind *out, wind_profile **keep);
 
 /* ---- member sources ----------------------------------------------------------------------- */
 typedef struct {
@@ -123,6 +96,9 @@ typedef struct camp_source_type {
 extern const camp_source_type camp_source_winds;
 extern const camp_source_type camp_source_synthetic;
 extern const camp_source_type camp_source_pairs;
+extern const camp_source_type camp_source_soundings;
+extern const camp_source_type camp_source_igra;
+extern const camp_source_type camp_source_design;
 
 typedef struct {
     const camp_source_type *type;

@@ -9,7 +9,9 @@
 #include <string.h>
 
 static const camp_source_type *const source_types[] = {
-    &camp_source_winds, &camp_source_synthetic, &camp_source_pairs, NULL};
+    &camp_source_winds, &camp_source_soundings, &camp_source_igra, &camp_source_synthetic,
+    &camp_source_design, &camp_source_pairs, NULL};
+#define KINDS "winds, soundings, igra, synthetic, design, pairs"
 
 void camp_free(camp_campaign **pp)
 {
@@ -114,8 +116,7 @@ static void parse_azimuths(camp_ctx *x, const cJSON *root, camp_campaign *c)
 static void parse_source(camp_ctx *x, const cJSON *e, camp_campaign *c)
 {
     if (!cJSON_IsObject(e) || !e->child || e->child->next) {
-        camp_issue(x, "must be an object with one member naming its kind (winds, synthetic, "
-                      "pairs), got %s",
+        camp_issue(x, "must be an object with one member naming its kind (" KINDS "), got %s",
                    !cJSON_IsObject(e) ? camp_tname(e) : e->child ? "several" : "an empty object");
         return;
     }
@@ -124,7 +125,7 @@ static void parse_source(camp_ctx *x, const cJSON *e, camp_campaign *c)
         if (strcmp(source_types[i]->kind, e->child->string) == 0) t = source_types[i];
     size_t m = camp_push(x, e->child->string);
     if (!t) {
-        camp_issue(x, "unknown member kind (known: winds, synthetic, pairs)");
+        camp_issue(x, "unknown member kind (known: " KINDS ")");
     } else {
         camp_source *s = &c->src[c->n_src++];
         s->type = t;
@@ -179,6 +180,15 @@ static void check_directions(camp_ctx *x, camp_campaign *c)
     for (size_t s = 0; s < c->n_src; s++) {
         const camp_source *src = &c->src[s];
         if (!src->state || src->type == &camp_source_synthetic) continue;
+        if (src->type == &camp_source_design && src->n_items) {
+            camp_ctx at = *x;
+            at.plen = 0;
+            camp_push(&at, src->path);
+            camp_issue(&at, "design winds are relative to the flight: fly them at one azimuth, "
+                            "not %zu", c->n_az);
+            x->n_issues = at.n_issues;
+            continue;
+        }
         for (size_t i = 0; i < src->n_items; i++) {
             camp_wind w;
             camp_item_info info;
@@ -188,10 +198,16 @@ static void check_directions(camp_ctx *x, camp_campaign *c)
             if (!camp_wind_directional(&w)) {
                 camp_ctx at = *x; /* the item's own path */
                 at.plen = 0;
-                camp_push(&at, info.source);
-                camp_issue(&at, "a headwind table has no direction: give speed and direction "
-                                "to fly it at the %zu azimuths", c->n_az);
+                camp_push(&at, w.relative ? src->path : info.source);
+                if (w.relative)
+                    camp_issue(&at, "design winds are relative to the flight: fly them at one "
+                                    "azimuth, not %zu", c->n_az);
+                else
+                    camp_issue(&at, "a headwind table has no direction: give speed and "
+                                    "direction to fly it at the %zu azimuths", c->n_az);
                 x->n_issues = at.n_issues;
+                camp_wind_release(&w);
+                if (w.relative || src->type == &camp_source_design) break;
             }
             camp_wind_release(&w);
         }

@@ -79,6 +79,15 @@ int camp_gumbel_moments(const double *x, size_t n, double *mu, double *beta)
     return 0;
 }
 
+/* Uniform index in [0, n), unbiased (the incomplete last block of 2^64 is rejected). */
+static size_t rng_below(wind_rng *r, size_t n)
+{
+    uint64_t lim = UINT64_MAX - UINT64_MAX % (uint64_t)n, x;
+    do x = wind_rng_next(r);
+    while (x >= lim);
+    return (size_t)(x % (uint64_t)n);
+}
+
 static int cmp_double(const void *a, const void *b)
 {
     double x = *(const double *)a, y = *(const double *)b;
@@ -141,11 +150,11 @@ static void block(api_sb *b, double *x, size_t n, int lower, uint64_t seed, size
     double emp = camp_quantile7(x, n, p), nv = m + z * s, gv = m + kg * s;
     double nlo = NAN, nhi = NAN, glo = NAN, ghi = NAN;
     if (n > 1 && boot > 0) {
-        camp_rng r;
-        camp_rng_seed(&r, seed);
+        wind_rng r;
+        wind_rng_seed(&r, seed);
         double *bn = work, *bg = work + boot, *y = work + 2 * boot;
         for (size_t k = 0; k < boot; k++) {
-            for (size_t i = 0; i < n; i++) y[i] = x[camp_rng_below(&r, n)];
+            for (size_t i = 0; i < n; i++) y[i] = x[rng_below(&r, n)];
             double bm, bs;
             mean_sd(y, n, &bm, &bs);
             bn[k] = bm + z * bs;

@@ -1,5 +1,4 @@
-/* Campaign helpers: the validation context (JSON paths, typed members) and the seeded random
- * numbers (splitmix64 seeding xoshiro256**). */
+/* Campaign helpers: the validation context (JSON paths, typed members) and member seeds. */
 #include "internal.h"
 
 #include <math.h>
@@ -103,53 +102,10 @@ int camp_number(camp_ctx *x, const cJSON *o, const char *key, int req, double de
     return ok;
 }
 
-/* ---- seeds and random numbers ---------------------------------------------------------------- */
-uint64_t camp_splitmix64(uint64_t *state)
-{
-    uint64_t z = (*state += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-}
-
+/* ---- seeds ------------------------------------------------------------------------------------ */
 uint64_t camp_seed_mix(uint64_t a, uint64_t b)
 {
     uint64_t sb = b;
-    uint64_t s = a ^ camp_splitmix64(&sb);
-    return camp_splitmix64(&s);
-}
-
-static inline uint64_t rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
-
-void camp_rng_seed(camp_rng *r, uint64_t seed)
-{
-    uint64_t s = seed;
-    for (int i = 0; i < 4; i++) r->s[i] = camp_splitmix64(&s);
-}
-
-/* xoshiro256** 1.0 (Blackman and Vigna 2018) */
-uint64_t camp_rng_next(camp_rng *r)
-{
-    uint64_t *s = r->s;
-    uint64_t out = rotl(s[1] * 5, 7) * 9;
-    uint64_t t = s[1] << 17;
-    s[2] ^= s[0];
-    s[3] ^= s[1];
-    s[1] ^= s[2];
-    s[0] ^= s[3];
-    s[2] ^= t;
-    s[3] = rotl(s[3], 45);
-    return out;
-}
-
-double camp_rng_uniform(camp_rng *r) { return (double)(camp_rng_next(r) >> 11) * 0x1.0p-53; }
-
-size_t camp_rng_below(camp_rng *r, size_t n)
-{
-    /* rejection of the incomplete last block of 2^64 (unbiased) */
-    uint64_t lim = UINT64_MAX - UINT64_MAX % (uint64_t)n;
-    uint64_t x;
-    do x = camp_rng_next(r);
-    while (x >= lim);
-    return (size_t)(x % (uint64_t)n);
+    uint64_t s = a ^ wind_splitmix64(&sb);
+    return wind_splitmix64(&s);
 }

@@ -22,10 +22,11 @@ void camp_wind_release(camp_wind *w)
     memset(w, 0, sizeof *w);
 }
 
-int camp_wind_directional(const camp_wind *w) { return w->speed || w->u; }
+int camp_wind_directional(const camp_wind *w) { return (w->speed || w->u) && !w->relative; }
 
 void camp_wind_project(const camp_wind *w, double az, double *head, double *cross)
 {
+    if (w->relative) az = 0; /* directions already relative to the flight */
     double ca = cos(az), sa = sin(az);
     for (size_t i = 0; i < w->n; i++) {
         double h = w->head ? w->head[i] : 0, c = 0;
@@ -105,6 +106,80 @@ static int same_len(camp_ctx *x, const char *key, size_t n, size_t nref)
     return 0;
 }
 
+int camp_wind_from_profile(const wind_profile *p, fa_units units, camp_wind *out)
+{
+    double len = units == FA_UNITS_SI ? 1 : 1 / FA_FT; /* spec length (and speed) per m */
+    memset(out, 0, sizeof *out);
+    out->owned = 1;
+    out->n = p->n;
+    out->alt = malloc(p->n * sizeof *out->alt);
+    if (p->in_plane_only) out->head = malloc(p->n * sizeof *out->head);
+    else {
+        out->u = malloc(p->n * sizeof *out->u);
+        out->v = malloc(p->n * sizeof *out->v);
+    }
+    if (!out->alt || (p->in_plane_only ? !out->head : !out->u || !out->v)) {
+        camp_wind_release(out);
+        return FA_ENOMEM;
+    }
+    for (size_t i = 0; i < p->n; i++) {
+        out->alt[i] = p->alt[i] * len;
+        if (p->in_plane_only) {
+            out->head[i] = -p->v[i] * len; /* stored as a wind from 0 deg (wind.h) */
+        } else {
+            out->u[i] = p->u[i] * len;
+            out->v[i] = p->v[i] * len;
+        }
+    }
+    return FA_OK;
+}
+
+/* Read options of a sounding object: format, index (the n-th sounding of the file). */
+static int sounding_opts(camp_ctx *x, const cJSON *o, wind_read_opts *ro)
+{
+    wind_read_opts_init(ro);
+    int ok = 1;
+    const cJSON *f = cJSON_GetObjectItemCaseSensitive(o, "format");
+    if (f) {
+        size_t m = camp_push(x, "format");
+        wind_error e;
+        if (!cJSON_IsString(f) || wind_format_parse(f->valuestring, &ro->format, &e) != WIND_OK) {
+            camp_issue(x, "must be auto, csv, uwyo, esc, sharppy or igra, got %s%s",
+                       cJSON_IsString(f) ? f->valuestring : "", cJSON_IsString(f) ? "" : camp_tname(f));
+            ok = 0;
+        }
+        camp_pop(x, m);
+    }
+    double idx = 0;
+    ok &= camp_number(x, o, "index", 0, 0, 1, 1e9, 1, &idx);
+    ro->index = (size_t)idx;
+    return ok;
+}
+
+int camp_wind_sounding(camp_ctx *x, const cJSON *text, const wind_read_opts *ro,
+                       camp_wind *out, wind_profile **keep)
+{
+    if (!cJSON_IsString(text) || !text->valuestring) {
+        camp_issue(x, "must be the text of a sounding file, got %s", camp_tname(text));
+        return 0;
+    }
+    wind_profile *p = NULL;
+    wind_error e;
+    memset(&e, 0, sizeof e);
+    int rc = wind_read(text->valuestring, strlen(text->valuestring), ro, &p, &e);
+    if (rc != WIND_OK) {
+        if (e.line) camp_issue(x, "line %zu: %s", e.line, e.message[0] ? e.message : wind_strerror(rc));
+        else camp_issue(x, "%s", e.message[0] ? e.message : wind_strerror(rc));
+        if (rc == WIND_ENOMEM) x->oom = 1;
+        wind_profile_free(&p);
+        return 0;
+    }
+    if (camp_wind_from_profile(p, x->units, out) != FA_OK) x->oom = 1;
+    if (keep && !x->oom) *keep = p;
+    else wind_profile_free(&p);
+    return !x->oom;
+}
+
 static int parse_csv(camp_ctx *x, const cJSON *c, camp_wind *out)
 {
     size_t m = camp_push(x, "csv");
@@ -143,11 +218,23 @@ int camp_wind_parse(camp_ctx *x, const cJSON *w, double *azimuth, int *has_azimu
 {
     static const char *const keys[] = {"altitude", "headwind", "speed", "direction",
                                        "flight_azimuth", "csv", NULL};
+    static const char *const skeys[] = {"sounding", "format", "index", NULL};
     memset(out, 0, sizeof *out);
     out->owned = 1;
     if (!cJSON_IsObject(w)) {
         camp_issue(x, "must be a wind object (docs/spec.md \"wind\"), got %s", camp_tname(w));
         return 0;
+    }
+    if (!azimuth && cJSON_HasObjectItem(w, "sounding")) {
+        /* a sounding file's text in any format the wind library reads (WINDS.md §2) */
+        camp_check_keys(x, w, skeys);
+        wind_read_opts ro;
+        if (!sounding_opts(x, w, &ro)) return 0;
+        size_t m = camp_push(x, "sounding");
+        int ok = camp_wind_sounding(x, cJSON_GetObjectItemCaseSensitive(w, "sounding"), &ro, out,
+                                    NULL);
+        camp_pop(x, m);
+        return ok;
     }
     camp_check_keys(x, w, keys);
     int f_csv = cJSON_HasObjectItem(w, "csv");
@@ -156,7 +243,7 @@ int camp_wind_parse(camp_ctx *x, const cJSON *w, double *azimuth, int *has_azimu
     if (f_csv + f_head + f_polar != 1) {
         camp_issue(x, f_csv + f_head + f_polar == 0
                           ? "needs \"altitude\" with \"headwind\" or with \"speed\" and "
-                            "\"direction\", or \"csv\""
+                            "\"direction\", or \"csv\", or (in a member) \"sounding\""
                           : "give one form only: \"headwind\", \"speed\" + \"direction\", or \"csv\"");
         return 0;
     }

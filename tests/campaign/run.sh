@@ -52,11 +52,11 @@ expect_rc "validate an empty object" 2 "$FA" campaign validate empty.json
 grep_file "base is required" "$work/out" "base: required member missing"
 grep_file "members are required" "$work/out" "members: required member missing"
 jq '{base: (.vehicle.diameter = -1), members: [{synthetic: {count: 2, spacing: -5}},
-     {soundings: ["x"]}, {winds: [{wind: {altitude: [0, 100], speed: [1, 2]}}]}],
+     {balloons: ["x"]}, {winds: [{wind: {altitude: [0, 100], speed: [1, 2]}}]}],
      azimuths: [1, "e"], outputs: {worst: -1}}' rigid.json > bad.json
 expect_rc "validate a broken campaign" 2 "$FA" campaign validate bad.json
 for want in "base.vehicle.diameter:" "members[0].synthetic.spacing:" \
-            "members[1].soundings: unknown member kind" "members[2].winds[0].wind.direction: required member missing" \
+            "members[1].balloons: unknown member kind" "members[2].winds[0].wind.direction: required member missing" \
             "azimuths[1]: must be a finite number" "outputs.worst: must be in"; do
   grep_file "validate names $want" "$work/out" "$want"
 done

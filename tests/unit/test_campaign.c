@@ -64,7 +64,7 @@ static void validation_paths(void **st)
     memcpy(p, "\"length\":-", 10);
     const char *rest =
         "\"members\": [{\"synthetic\": {\"count\": 0, \"model\": \"gauss\", \"poe\": 0.5}},"
-        " {\"soundings\": []},"
+        " {\"balloons\": []},"
         " {\"winds\": [{\"name\": \"w\", \"wind\": {\"altitude\": [0, 10, 5], \"speed\": [1, -2, 3],"
         "   \"direction\": [0, 0, 0], \"flight_azimuth\": 90}}]},"
         " {\"winds\": [{\"wind\": {\"altitude\": [0, 1000], \"headwind\": [1, 2]}}]}],"
@@ -81,8 +81,8 @@ static void validation_paths(void **st)
     assert_true(has_issue(&is, "base.vehicle.length", NULL));
     assert_true(has_issue(&is, "members[0].synthetic.count", "must be in [1"));
     assert_true(has_issue(&is, "members[0].synthetic.model", "dryden"));
-    assert_true(has_issue(&is, "members[0].synthetic.poe", "one of"));
-    assert_true(has_issue(&is, "members[1].soundings", "unknown member kind"));
+    assert_true(has_issue(&is, "members[0].synthetic.poe", "must be in ["));
+    assert_true(has_issue(&is, "members[1].balloons", "unknown member kind"));
     assert_true(has_issue(&is, "members[2].winds[0].wind.altitude[2]", "strictly increasing"));
     assert_true(has_issue(&is, "members[2].winds[0].wind.speed[1]", ">= 0"));
     assert_true(has_issue(&is, "members[2].winds[0].wind.flight_azimuth", "azimuths"));

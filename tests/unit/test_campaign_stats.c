@@ -1,7 +1,7 @@
 /* Campaign statistics and random numbers against published and closed-form values:
  * Wilson intervals (Newcombe 1998), type-7 quantiles by hand, the normal quantile, a Gumbel
- * fit on a generated sample of known parameters, splitmix64's reference outputs, and the
- * turbulence generator's spectrum, variance and correlation (Dryden closed forms). */
+ * fit on a generated sample of known parameters, the member seeds, and the distribution blocks of
+ * a hand-built document.  (The turbulence is the wind library's, tested in test_wind_*.) */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -71,10 +71,10 @@ static void gumbel_fit(void **st)
     enum { N = 20000 };
     double *x = malloc(N * sizeof *x);
     assert_non_null(x);
-    camp_rng r;
-    camp_rng_seed(&r, 20260101);
+    wind_rng r;
+    wind_rng_seed(&r, 20260101);
     for (size_t i = 0; i < N; i++) {
-        double u = camp_rng_uniform(&r);
+        double u = wind_rng_uniform(&r);
         if (u == 0) u = 0x1p-53;
         x[i] = 100 - 10 * log(-log(u));
     }
@@ -90,163 +90,19 @@ static void gumbel_fit(void **st)
     free(x);
 }
 
-/* splitmix64 reference outputs (Vigna's splitmix64.c; also Java's SplittableRandom):
- * seed 1234567 -> 6457827717110365317, 3203168211198807973; seed 0 -> 0xe220a8397b1dcdaf. */
-static void splitmix_reference(void **st)
+/* Member seeds: deterministic, dependent on both values and their order. */
+static void seed_mix(void **st)
 {
     (void)st;
-    uint64_t s = 1234567;
-    assert_true(camp_splitmix64(&s) == 6457827717110365317ULL);
-    assert_true(camp_splitmix64(&s) == 3203168211198807973ULL);
-    s = 0;
-    assert_true(camp_splitmix64(&s) == 0xe220a8397b1dcdafULL);
-    /* the member seed depends on both values and their order */
     assert_true(camp_seed_mix(1, 2) != camp_seed_mix(2, 1));
     assert_true(camp_seed_mix(1, 2) == camp_seed_mix(1, 2));
-    camp_rng r;
-    camp_rng_seed(&r, 7);
-    for (int i = 0; i < 1000; i++) assert_true(camp_rng_below(&r, 3) < 3);
-}
-
-/* Both spectra have unit variance: integral over 0..inf of S(x) dx = 1, by the trapezoid rule
- * in ln x over 1e-8..1e8 (200,000 points; the integrand is smooth in ln x).  The tails left
- * out hold < 1e-7 for Dryden (x/pi below, 3/(pi x) above); for von Karman the upper tail
- * decays as x^(-2/3) (~3e-6 beyond 1e8) and the constant 1.339 is a rounding of
- * sqrt(pi) Gamma(5/6) / Gamma(1/3) = 1.33904 (~1e-4 in the variance): tolerance 2e-4. */
-static void spectra_unit_variance(void **st)
-{
-    (void)st;
-    for (int m = 0; m < 2; m++) {
-        const int K = 200000;
-        double a = log(1e-8), b = log(1e8), h = (b - a) / K, sum = 0;
-        for (int i = 0; i <= K; i++) {
-            double x = exp(a + i * h), f = camp_turb_spectrum((camp_turb_model)m, x) * x;
-            sum += (i == 0 || i == K) ? 0.5 * f : f;
-        }
-        assert_close(sum * h, 1.0, m == 0 ? 1e-6 : 2e-4);
-    }
-}
-
-static void turb_setup(camp_turb *t, camp_turb_model m, double spacing)
-{
-    memset(t, 0, sizeof *t);
-    t->model = m;
-    t->scale_length = 533.4; /* 1750 ft in m */
-    t->sigma = 1;
-    t->top = 30000;
-    t->spacing = spacing;
-    t->n_comp = CAMP_TURB_COMPONENTS;
-    assert_int_equal(camp_turb_init(t, FA_UNITS_SI), FA_OK);
-}
-
-/* The represented variance is the Dryden spectrum integrated up to the Nyquist wavenumber,
- * exactly: (2 atan X - X / (1 + X^2)) / pi with X = L pi / spacing. */
-static void turb_captured_variance(void **st)
-{
-    (void)st;
-    camp_turb t;
-    turb_setup(&t, CAMP_DRYDEN, 30);
-    double X = 533.4 * FA_PI / 30;
-    assert_close(t.captured, (2 * atan(X) - X / (1 + X * X)) / FA_PI, 1e-12);
-    double sum = 0;
-    for (size_t k = 0; k < t.n_comp; k++) sum += 0.5 * t.amp[k] * t.amp[k];
-    assert_close(sum, t.captured, 1e-12);
-    /* von Karman by Simpson: close to its own integral to Nyquist (~1 - 3 (1.339 X)^(-2/3)
-     * ... simply below 1 and above Dryden's share, the spectrum being heavier-tailed) */
-    camp_turb v;
-    turb_setup(&v, CAMP_VON_KARMAN, 30);
-    assert_true(v.captured < 1 && v.captured > 0.9);
-}
-
-/* The discretised correlation sum_k var_k cos(Omega_k r) against the Dryden transverse
- * correlation exp(-r/L) (1 - r/(2L)) (the Fourier pair of Phi_v): deterministic; tolerance
- * 0.02 covers the bins' width (ratio 1.07: cos varies within a bin) and the 1.7 % above
- * Nyquist. */
-static void turb_correlation_closed_form(void **st)
-{
-    (void)st;
-    camp_turb t;
-    turb_setup(&t, CAMP_DRYDEN, 30);
-    double L = 533.4;
-    for (double r = 0; r <= 3 * L; r += L / 4) {
-        double c = 0;
-        for (size_t k = 0; k < t.n_comp; k++) c += 0.5 * t.amp[k] * t.amp[k] * cos(t.omega[k] * r);
-        assert_close(c, exp(-r / L) * (1 - r / (2 * L)), 0.02);
-    }
-}
-
-/* Ensemble of generated fields: sample covariance at lags 0, L/2, L, 2L over 40 realisations
- * of 200 km (375 L) each against the closed form.  Standard error of such an estimate ~
- * sqrt(2 L_c / (T R)) = sqrt(2 * 533 / (2e5 * 40)) = 0.012; tolerance 0.06 (4-5 standard
- * errors plus the 0.02 discretisation).  Each field must also differ by seed and repeat for
- * the same seed. */
-static void turb_ensemble(void **st)
-{
-    (void)st;
-    camp_turb t;
-    turb_setup(&t, CAMP_DRYDEN, 30);
-    enum { N = 6667, R = 40 }; /* 200 km every 30 m */
-    double *u = malloc(N * sizeof *u), *v = malloc(N * sizeof *v), *u2 = malloc(N * sizeof *u2);
-    assert_true(u && v && u2);
-    const double L = 533.4;
-    const size_t lags[4] = {0, 9, 18, 36}; /* 0, ~L/2, ~L, ~2L in 30 m steps */
-    double cov[4] = {0, 0, 0, 0}, covv = 0;
-    for (int r = 0; r < R; r++) {
-        camp_turb_field(&t, camp_seed_mix(99, (uint64_t)r), 0, N, 30, 0, u, v);
-        for (int l = 0; l < 4; l++) {
-            double s = 0;
-            for (size_t j = 0; j + lags[l] < N; j++) s += u[j] * u[j + lags[l]];
-            cov[l] += s / (double)(N - lags[l]) / R;
-        }
-        double s = 0;
-        for (size_t j = 0; j < N; j++) s += v[j] * v[j];
-        covv += s / N / R;
-    }
-    for (int l = 0; l < 4; l++) {
-        double rr = 30.0 * (double)lags[l];
-        assert_close(cov[l], exp(-rr / L) * (1 - rr / (2 * L)), 0.06);
-    }
-    assert_close(covv, t.captured, 0.06);
-    camp_turb_field(&t, 5, 0, N, 30, 0, u, v);
-    camp_turb_field(&t, 5, 0, N, 30, 0, u2, v);
-    assert_memory_equal(u, u2, N * sizeof *u);
-    camp_turb_field(&t, 6, 0, N, 30, 0, u2, v);
-    assert_true(memcmp(u, u2, N * sizeof *u) != 0);
-    free(u);
-    free(v);
-    free(u2);
+    assert_true(camp_seed_mix(1, 2) != camp_seed_mix(1, 3));
 }
 
 static int cmp_dbl(const void *a, const void *b)
 {
     double x = *(const double *)a, y = *(const double *)b;
     return x < y ? -1 : x > y;
-}
-
-/* sigma(h) from the MIL-F-8785C table (WINDS.md §4), 1e-3 row, in US and SI units. */
-static void turb_sigma_table(void **st)
-{
-    (void)st;
-    camp_turb t;
-    memset(&t, 0, sizeof t);
-    t.model = CAMP_DRYDEN;
-    t.scale_length = 1750;
-    t.poe = 1e-3;
-    t.top = 98425;
-    t.spacing = 100;
-    t.n_comp = 16;
-    assert_int_equal(camp_turb_init(&t, FA_UNITS_US), FA_OK);
-    assert_close(camp_turb_sigma(&t, 3750), 10.6, 1e-12);
-    assert_close(camp_turb_sigma(&t, 2750), 10.1, 1e-12);  /* halfway 1750 .. 3750 */
-    assert_close(camp_turb_sigma(&t, 100), 8.6, 1e-12);    /* held below 500 ft */
-    assert_close(camp_turb_sigma(&t, 70000), 0, 1e-12);
-    t.scale_length = 533.4;
-    t.top = 30000;
-    t.spacing = 30;
-    assert_int_equal(camp_turb_init(&t, FA_UNITS_SI), FA_OK);
-    assert_close(camp_turb_sigma(&t, 3750 * FA_FT), 10.6 * FA_FT, 1e-12);
-    t.poe = 0.5; /* not a row of the table */
-    assert_int_equal(camp_turb_init(&t, FA_UNITS_SI), FA_EINVAL);
 }
 
 static const cJSON *item(const cJSON *o, const char *k) { return cJSON_GetObjectItemCaseSensitive(o, k); }
@@ -340,12 +196,7 @@ int main(void)
         cmocka_unit_test(quantile_type7),
         cmocka_unit_test(normal_quantile),
         cmocka_unit_test(gumbel_fit),
-        cmocka_unit_test(splitmix_reference),
-        cmocka_unit_test(spectra_unit_variance),
-        cmocka_unit_test(turb_captured_variance),
-        cmocka_unit_test(turb_correlation_closed_form),
-        cmocka_unit_test(turb_ensemble),
-        cmocka_unit_test(turb_sigma_table),
+        cmocka_unit_test(seed_mix),
         cmocka_unit_test(stats_blocks),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
