@@ -12,7 +12,7 @@
 static void name_member(camp_ctx *x, const cJSON *o, const char *def, char out[CAMP_NAME_MAX])
 {
     const cJSON *n = cJSON_GetObjectItemCaseSensitive(o, "name");
-    snprintf(out, CAMP_NAME_MAX, "%s", def);
+    if (out != def) snprintf(out, CAMP_NAME_MAX, "%s", def);
     if (!n) return;
     size_t m = camp_push(x, "name");
     if (!cJSON_IsString(n) || !n->valuestring)
@@ -567,15 +567,16 @@ static int synth_parse(camp_ctx *x, const cJSON *v, const camp_campaign *c, void
     s->seed = (uint64_t)seed;
     t->sigma = sigma * to_m;
     t->scale_length = L * to_m;
-    t->step = dz * to_m;
+    /* defaults exactly in metres (a US spec's ft value times 0.3048 is off by an ulp) */
+    t->step = cJSON_HasObjectItem(v, "spacing") ? dz * to_m : CAMP_TURB_SPACING_M;
+    double top_m = cJSON_HasObjectItem(v, "top") ? top * to_m : CAMP_TURB_TOP_M;
     if (!ok || !c->base) return ok; /* the field's extent needs a valid base */
     const fa_spec *bs = api_job_spec(c->base);
     const camp_wind *b = &c->base_wind;
     double z0 = b->n && b->alt[0] < bs->launch_altitude ? b->alt[0] : bs->launch_altitude;
-    double z1 = bs->launch_altitude + top;
-    if (b->n && b->alt[b->n - 1] > z1) z1 = b->alt[b->n - 1];
     t->bottom = z0 * to_m;
-    t->top = z1 * to_m;
+    t->top = bs->launch_altitude * to_m + top_m;
+    if (b->n && b->alt[b->n - 1] * to_m > t->top) t->top = b->alt[b->n - 1] * to_m;
     wind_error e;
     if (wind_turb_validate(t, &e) != WIND_OK) {
         camp_issue(x, "%s", e.message);

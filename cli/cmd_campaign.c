@@ -9,6 +9,8 @@
 #include "campaign/campaign.h"
 #include "cli/cli.h"
 
+#include <cjson/cJSON.h>
+#include <dirent.h>
 #include <errno.h>
 #include <signal.h>
 #include <stdio.h>
@@ -48,11 +50,151 @@ static void report(FILE *f, const api_issues *is)
                 is->items[i].message);
 }
 
+/* ---- files named in the campaign: read here, the library takes texts ----------------------- */
+/* dir/name, or name when absolute (malloc'd). */
+static char *join(const char *dir, const char *name)
+{
+    size_t n = strlen(dir) + strlen(name) + 2;
+    char *p = malloc(n);
+    if (p) snprintf(p, n, "%s%s%s", name[0] == '/' ? "" : dir, name[0] == '/' ? "" : "/", name);
+    return p;
+}
+
+static int cmp_str(const void *a, const void *b)
+{
+    return strcmp(*(char *const *)a, *(char *const *)b);
+}
+
+/* {"name": base name, "text": contents} of file `path` appended to arr. */
+static int add_file(cJSON *arr, const char *path, const char *where)
+{
+    size_t len;
+    char *text = cli_read_all(path, &len);
+    if (!text) {
+        fprintf(stderr, "flexascent campaign: %s: cannot read %s\n", where, path);
+        return -1;
+    }
+    const char *base = strrchr(path, '/');
+    cJSON *e = cJSON_CreateObject();
+    int ok = e && cJSON_AddStringToObject(e, "name", base ? base + 1 : path) &&
+             cJSON_AddStringToObject(e, "text", text) && cJSON_AddItemToArray(arr, e);
+    if (!ok) cJSON_Delete(e);
+    free(text);
+    return ok ? 0 : -1;
+}
+
+/* "soundings": {"directory": D} or {"files": [...]} -> [{"name", "text"}, ...] (a directory's
+ * regular files, not hidden, in name order); "igra": {"file": F, ...} -> {"text": ..., ...}. */
+static int expand_source(cJSON *src, const char *dir, const char *where)
+{
+    cJSON *v = src->child;
+    if (!v || !cJSON_IsObject(v)) return 0;
+    char at[128];
+    snprintf(at, sizeof at, "%s.%s", where, v->string);
+    if (!strcmp(v->string, "igra")) {
+        cJSON *f = cJSON_GetObjectItemCaseSensitive(v, "file");
+        if (!f) return 0;
+        char *path = cJSON_IsString(f) ? join(dir, f->valuestring) : NULL;
+        size_t len;
+        char *text = path ? cli_read_all(path, &len) : NULL;
+        if (!text) fprintf(stderr, "flexascent campaign: %s.file: cannot read it\n", at);
+        free(path);
+        if (!text) return -1;
+        cJSON_DeleteItemFromObjectCaseSensitive(v, "file");
+        int ok = cJSON_AddStringToObject(v, "text", text) != NULL;
+        free(text);
+        return ok ? 0 : -1;
+    }
+    if (strcmp(v->string, "soundings")) return 0;
+    cJSON *d = cJSON_GetObjectItemCaseSensitive(v, "directory");
+    cJSON *files = cJSON_GetObjectItemCaseSensitive(v, "files");
+    cJSON *arr = cJSON_CreateArray();
+    if (!arr) return -1;
+    int rc = 0;
+    if (cJSON_IsString(d)) {
+        char *path = join(dir, d->valuestring);
+        DIR *dd = path ? opendir(path) : NULL;
+        char **names = NULL;
+        size_t n = 0, cap = 0;
+        struct dirent *de;
+        while (dd && (de = readdir(dd)))
+            if (de->d_name[0] != '.') {
+                if (n == cap) {
+                    char **nn = realloc(names, (cap = cap ? 2 * cap : 64) * sizeof *names);
+                    if (!nn) break;
+                    names = nn;
+                }
+                names[n++] = join(path, de->d_name);
+            }
+        if (!dd) {
+            fprintf(stderr, "flexascent campaign: %s.directory: cannot open %s: %s\n", at,
+                    path ? path : d->valuestring, strerror(errno));
+            rc = -1;
+        } else {
+            closedir(dd);
+            qsort(names, n, sizeof *names, cmp_str);
+            for (size_t i = 0; i < n && rc == 0; i++) rc = names[i] ? add_file(arr, names[i], at) : -1;
+            if (rc == 0 && n == 0) {
+                fprintf(stderr, "flexascent campaign: %s.directory: %s holds no file\n", at, path);
+                rc = -1;
+            }
+        }
+        for (size_t i = 0; i < n; i++) free(names[i]);
+        free(names);
+        free(path);
+    } else if (cJSON_IsArray(files)) {
+        for (cJSON *f = files->child; f && rc == 0; f = f->next) {
+            char *path = cJSON_IsString(f) ? join(dir, f->valuestring) : NULL;
+            rc = path ? add_file(arr, path, at) : -1;
+            if (!path) fprintf(stderr, "flexascent campaign: %s.files: names must be strings\n", at);
+            free(path);
+        }
+    } else {
+        cJSON_Delete(arr);
+        return 0; /* not ours: the library says what is wrong */
+    }
+    if (rc != 0) {
+        cJSON_Delete(arr);
+        return -1;
+    }
+    cJSON_ReplaceItemInObjectCaseSensitive(src, "soundings", arr);
+    return 0;
+}
+
+/* The campaign text with the files it names read in (malloc'd; NULL after a message).  A text
+ * that is not JSON is returned as it is, for the library to report. */
+static char *expand_files(const char *path, char *text, size_t *len)
+{
+    cJSON *root = cJSON_ParseWithLength(text, *len);
+    cJSON *mem = root ? cJSON_GetObjectItemCaseSensitive(root, "members") : NULL;
+    if (!mem) {
+        cJSON_Delete(root);
+        return text;
+    }
+    const char *slash = strrchr(path, '/');
+    char *dir = slash ? strndup(path, (size_t)(slash - path)) : strdup(".");
+    int rc = dir ? 0 : -1;
+    if (cJSON_IsObject(mem) && rc == 0) rc = expand_source(mem, dir, "members");
+    size_t i = 0;
+    for (cJSON *e = cJSON_IsArray(mem) ? mem->child : NULL; e && rc == 0; e = e->next, i++) {
+        char where[32];
+        snprintf(where, sizeof where, "members[%zu]", i);
+        if (cJSON_IsObject(e)) rc = expand_source(e, dir, where);
+    }
+    free(dir);
+    char *out = rc == 0 ? cJSON_PrintUnformatted(root) : NULL;
+    cJSON_Delete(root);
+    free(text);
+    if (out) *len = strlen(out);
+    return out;
+}
+
 /* Read and parse a campaign; problems go to `to`.  Returns an exit code. */
 static int load(const char *path, camp_campaign **c, FILE *to)
 {
     size_t len = 0;
     char *text = cli_read_all(path, &len);
+    if (text) text = expand_files(path, text, &len);
     if (!text) return EXIT_USAGE;
     api_issues is;
     api_issues_init(&is);

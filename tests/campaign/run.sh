@@ -153,6 +153,60 @@ check_jq "pairs: the load change is later minus earlier" pairs.out \
   '.statistics.pairs.stations[0].change as $c | [.members[].peak_moment[0]] as $p | ($c.n == 2) and (($c.max - ([$p[1] - $p[0], $p[3] - $p[2]] | max)) | fabs) < 1e-6 * $c.max'
 check_jq "pairs: a stronger later wind raises the load" pairs.out '.members[1].peak_moment[0] > .members[0].peak_moment[0]'
 
+# ---- member kinds of the wind library: soundings, IGRA, design sweeps, directories ----------
+fx="$FA_ROOT/tests/fixtures/wind"
+jq --rawfile u "$fx/uwyo_oun.txt" --rawfile s "$fx/spc_bna.txt" --rawfile e "$fx/esc_two.cls" \
+  '{base: ., azimuths: [90], outputs: {worst: 1, bootstrap: 50},
+    members: [{soundings: [$u, {name: "BNA", text: $s}, {text: $e, format: "esc", index: 2}]},
+              {pairs: [{name: "xmr", hours: 12, first: {sounding: $e, index: 1}, second: {sounding: $e, index: 2}}]}]}' \
+  rigid.json > snd.json
+expect_rc "soundings in three formats and a pair of soundings" 0 "$FA" campaign snd.json -j2 -o snd.out
+check_jq "sounding members named from their files" snd.out \
+  '[.members[].name] == ["72357 OUN Norman 2011-05-22 12Z", "BNA", (.members[2].name), "xmr.first", "xmr.second"] and (.members[2].name | test("^XMR .* 2011-05-23 00Z$"))'
+check_jq "every sounding member flew" snd.out '[.members[].status] | all(. == "successful")'
+check_jq "the pair of ESC soundings gives a load change" snd.out '.statistics.pairs.n == 1'
+expect_rc "the UWyo member's job spec" 0 "$FA" campaign member snd.json 0
+check_jq "UWyo heights are geometric (above the geopotential 12250 m)" "$work/out" \
+  '[.wind.altitude[] | . * 0.3048 | select(. > 12250 and . < 12280)] | length == 1'
+jq '.members[0].soundings[1].text = "%TITLE%\n BNA 140728/0000\n%RAW%\n 1000, x\n%END%\n"' snd.json > sndbad.json
+expect_rc "a broken sounding" 2 "$FA" campaign validate sndbad.json
+grep_file "the broken sounding is named by its path" "$work/out" "members[0].soundings[1].text:"
+
+jq --rawfile g "$fx/igra_usm00072357.txt" '{base: ., azimuths: [0],
+    members: {igra: {text: $g, month: 5, hour: 12}}, outputs: {worst: 0, bootstrap: 0}}' rigid.json > igra.json
+expect_rc "an IGRA station file filtered by month and hour" 0 "$FA" campaign igra.json -o igra.out
+check_jq "the May 12Z soundings of the file" igra.out \
+  '[.members[].name] == ["USM00072357 2011-05-21 12Z", "USM00072357 2011-05-22 12Z"]'
+jq '.members.igra.month = 2' igra.json > igra2.json
+expect_rc "no IGRA sounding in February" 2 "$FA" campaign validate igra2.json
+grep_file "the empty selection is said" "$work/out" "no sounding of the file matches"
+
+mkdir -p snddir && cp "$fx/uwyo_oun.txt" "$fx/spc_bna.txt" snddir/ && cp "$fx/igra_usm00072357.txt" .
+jq '{base: ., azimuths: [90], outputs: {worst: 0, bootstrap: 0},
+     members: [{soundings: {directory: "snddir"}}, {igra: {file: "igra_usm00072357.txt", month: 6}}]}' rigid.json > dir.json
+expect_rc "a directory of soundings and an IGRA file named in the campaign" 0 "$FA" campaign dir.json -o dir.out
+check_jq "the directory's files in name order, then the June sounding" dir.out \
+  '[.members[].name] == ["spc_bna.txt", "uwyo_oun.txt", "USM00072357 2011-06-01 12Z"]'
+jq '.members[0].soundings.directory = "nodir"' dir.json > dirbad.json
+expect_rc "a missing directory" 2 "$FA" campaign dirbad.json -o never.json
+grep_file "the missing directory is named" "$work/err" "members[0].soundings.directory: cannot open"
+
+jq '{base: ., azimuths: [90], outputs: {worst: 2, bootstrap: 0},
+     members: {design: {ref_altitudes: [32808, 39370], wavelengths: [200, 600], directions: [0, 180]}}}' rigid.json > des.json
+expect_rc "a design-wind sweep" 0 "$FA" campaign des.json -j2 -o des.out
+check_jq "2 altitudes x 2 wavelengths x 2 directions" des.out \
+  '[.members[].name] == ["design H32808 L200 D0", "design H32808 L200 D180", "design H32808 L600 D0", "design H32808 L600 D180", "design H39370 L200 D0", "design H39370 L200 D180", "design H39370 L600 D0", "design H39370 L600 D180"]'
+expect_rc "a design member's job spec (headwind)" 0 "$FA" campaign member des.json 0
+cp "$work/out" d0.json
+expect_rc "the same case as a tailwind" 0 "$FA" campaign member des.json 1
+jq -n --slurpfile a d0.json --slurpfile b "$work/out" '[$a[0].wind.headwind, $b[0].wind.headwind] | transpose | map(.[0] + .[1] | fabs) | max' > dsum.json
+check_jq "direction 180 is the headwind case reversed" dsum.json '. < 1e-9'
+check_jq "the headwind case peaks at ~76 m/s (250 ft/s) near the reference altitude" d0.json \
+  '(.wind.headwind | max) > 240 and (.wind.headwind | max) < 290'
+jq '.azimuths = [0, 90]' des.json > des2.json
+expect_rc "design winds at two azimuths are refused" 2 "$FA" campaign validate des2.json
+grep_file "relative to the flight" "$work/out" "members.design: design winds are relative to the flight"
+
 # ---- a csv member wind (the job spec's csv form, in knots and metres) ---------------------------
 jq '{base: ., azimuths: [90, 270], outputs: {worst: 0, bootstrap: 0},
      members: {winds: [{name: "csv", wind: {csv: "altitude_m,speed_kt,direction_deg\n0,5,270\n9000,120,270\n20000,30,270\n"}}]}}' \

@@ -192,6 +192,55 @@ static void seeds_by_source(void **st)
     camp_free(&c);
 }
 
+/* A synthetic member on a calm base is the wind library's turbulence for the member's seed,
+ * on 0..30 km every 30 m, converted to the spec's units (US: ft, ft/s). */
+static void synthetic_is_wind_library_turbulence(void **st)
+{
+    (void)st;
+    char *base = api_example_spec("rigid");
+    cJSON *root = cJSON_Parse(base);
+    cJSON_DeleteItemFromObjectCaseSensitive(root, "wind");
+    char *b2 = cJSON_PrintUnformatted(root);
+    cJSON_Delete(root);
+    size_t n = strlen(b2) + 200;
+    char *t = malloc(n);
+    snprintf(t, n, "{\"base\": %s, \"seed\": 4, \"members\": {\"synthetic\": {\"count\": 2, "
+                   "\"sigma\": 10, \"model\": \"von_karman\"}}}", b2);
+    api_issues is;
+    api_issues_init(&is);
+    camp_campaign *c = NULL;
+    assert_int_equal(camp_parse(t, strlen(t), &c, &is), FA_OK);
+    camp_wind w;
+    camp_item_info info;
+    double az;
+    assert_int_equal(camp_member_wind(c, 1, &w, &info, &az), FA_OK);
+    wind_turb_params p;
+    wind_turb_init(&p);
+    p.model = WIND_TURB_VON_KARMAN;
+    p.sigma = 10 * FA_FT;
+    p.bottom = 0;
+    p.top = 30000;
+    p.step = 30;
+    p.seed = info.seed;
+    wind_profile *prof = NULL;
+    wind_error e;
+    assert_int_equal(wind_turbulence(&p, &prof, &e), WIND_OK);
+    assert_int_equal(w.n, prof->n);
+    for (size_t i = 0; i < w.n; i++) {
+        assert_true(w.alt[i] == prof->alt[i] * (1 / FA_FT));
+        if (w.u[i] != prof->u[i] * (1 / FA_FT)) fail_msg("level %zu: %.17g vs %.17g", i, w.u[i], prof->u[i] * (1 / FA_FT));
+        assert_true(w.v[i] == prof->v[i] * (1 / FA_FT));
+    }
+    assert_true(info.seed == camp_seed_mix(camp_seed_mix(4, 0), 1));
+    wind_profile_free(&prof);
+    camp_wind_release(&w);
+    camp_free(&c);
+    api_issues_free(&is);
+    free(t);
+    free(b2);
+    free(base);
+}
+
 /* The text before "timing" (the only part that may differ). */
 static char *reproducible(const camp_doc *d)
 {
@@ -386,6 +435,7 @@ int main(void)
         cmocka_unit_test(validation_paths),
         cmocka_unit_test(member_flies_its_spec),
         cmocka_unit_test(seeds_by_source),
+        cmocka_unit_test(synthetic_is_wind_library_turbulence),
         cmocka_unit_test(threads_and_shards),
         cmocka_unit_test(failed_members),
         cmocka_unit_test(run_options_and_cancel),
