@@ -168,6 +168,9 @@ static void write_row(api_sb *b, const camp_doc *d, size_t r)
     if (w->pair >= 0)
         api_sb_printf(b, ",\"pair\":%ld,\"pair_role\":\"%s\"", w->pair,
                       w->pair_role ? "second" : "first");
+    if (w->has_qc)
+        api_sb_printf(b, ",\"qc\":{\"levels_read\":%zu,\"levels_used\":%zu,\"dropped\":%zu,"
+                         "\"gaps\":%zu}", w->qc_read, w->qc_used, w->qc_dropped, w->qc_gaps);
     api_sb_printf(b, ",\"status\":\"%s\",\"status_code\":%d", status_name(w->status), w->status);
     if (w->reason) {
         api_sb_puts(b, ",\"reason\":");
@@ -340,6 +343,14 @@ static void read_row(rd *x, const cJSON *o, camp_doc *d, size_t r, char *path)
     }
     const cJSON *pr = cJSON_GetObjectItemCaseSensitive(o, "pair");
     w->pair = cJSON_IsNumber(pr) ? (long)pr->valuedouble : -1;
+    const cJSON *qc = cJSON_GetObjectItemCaseSensitive(o, "qc");
+    if (cJSON_IsObject(qc)) {
+        w->has_qc = 1;
+        w->qc_read = (size_t)num_or_nan(cJSON_GetObjectItemCaseSensitive(qc, "levels_read"));
+        w->qc_used = (size_t)num_or_nan(cJSON_GetObjectItemCaseSensitive(qc, "levels_used"));
+        w->qc_dropped = (size_t)num_or_nan(cJSON_GetObjectItemCaseSensitive(qc, "dropped"));
+        w->qc_gaps = (size_t)num_or_nan(cJSON_GetObjectItemCaseSensitive(qc, "gaps"));
+    }
     const cJSON *role = cJSON_GetObjectItemCaseSensitive(o, "pair_role");
     w->pair_role = cJSON_IsString(role) && strcmp(role->valuestring, "second") == 0;
     const cJSON *sc = need(x, o, "status_code", cJSON_Number, path);

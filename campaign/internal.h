@@ -49,6 +49,8 @@ typedef struct {
     double *alt, *head, *speed, *dir, *u, *v;
     int owned;    /* arrays malloc'd by this profile (else borrowed) */
     int relative; /* directions are relative to the flight (design winds: 0 = headwind) */
+    int has_qc;   /* read from a sounding file: its quality control in numbers */
+    size_t qc_read, qc_used, qc_dropped, qc_gaps;
 } camp_wind;
 
 void camp_wind_release(camp_wind *w);
@@ -146,6 +148,8 @@ typedef struct {
     long pair;
     int pair_role;
     unsigned long steps;
+    int has_qc; /* the member's wind came from a sounding file */
+    size_t qc_read, qc_used, qc_dropped, qc_gaps;
 } camp_row;
 
 typedef struct {

@@ -231,6 +231,13 @@ static void *worker(void *arg)
         row->has_seed = info.has_seed;
         row->pair = info.pair;
         row->pair_role = info.pair_role;
+        if (rc == FA_OK && w.has_qc) {
+            row->has_qc = 1;
+            row->qc_read = w.qc_read;
+            row->qc_used = w.qc_used;
+            row->qc_dropped = w.qc_dropped;
+            row->qc_gaps = w.qc_gaps;
+        }
         row->name = strdup(info.name);
         row->source = strdup(info.source);
         if (rc == FA_OK && (!row->name || !row->source)) rc = FA_ENOMEM;

@@ -164,6 +164,9 @@ expect_rc "soundings in three formats and a pair of soundings" 0 "$FA" campaign 
 check_jq "sounding members named from their files" snd.out \
   '[.members[].name] == ["72357 OUN Norman 2011-05-22 12Z", "BNA", (.members[2].name), "xmr.first", "xmr.second"] and (.members[2].name | test("^XMR .* 2011-05-23 00Z$"))'
 check_jq "every sounding member flew" snd.out '[.members[].status] | all(. == "successful")'
+check_jq "sounding members carry their quality control" snd.out \
+  '([.members[] | .qc | .levels_read >= .levels_used and .levels_used >= 2] | all) and (.members[0].qc.dropped > 0)'
+check_jq "synthetic and explicit members carry none" j1.json '[.members[] | has("qc")] | any | not'
 check_jq "the pair of ESC soundings gives a load change" snd.out '.statistics.pairs.n == 1'
 expect_rc "the UWyo member's job spec" 0 "$FA" campaign member snd.json 0
 check_jq "UWyo heights are geometric (above the geopotential 12250 m)" "$work/out" \
