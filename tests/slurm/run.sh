@@ -129,7 +129,7 @@ jq '{name: "slurm", base: ., seed: 5, azimuths: [80, 100],
 "$FA" campaign "$T/campaign.json" -j2 -o "$T/one.json"
 check_jq "the one-process run has 10 members" "$T/one.json" '.members | length == 10'
 
-ids=$(FLEXASCENT="$FA" "$root/scripts/slurm/submit.sh" "$T/campaign.json" 3 "$T/out" --partition=fatest 2>"$T/log/submit.err")
+ids=$(FLEXASCENT="$FA" bash "$root/scripts/slurm/submit.sh" "$T/campaign.json" 3 "$T/out" --partition=fatest 2>"$T/log/submit.err")
 array=${ids%% *}; merge=${ids##* }
 if [ -n "$array" ] && [ -n "$merge" ] && [ "$array" != "$merge" ]; then
   ok "submit.sh queued the array ($array) and the merge ($merge)"
@@ -166,7 +166,7 @@ case " \$* " in *" --shard 1/"*) echo "shard 1 fails on purpose" >&2; exit 1 ;; 
 exec "$FA" "\$@"
 EOF
 chmod +x "$T/failing-fa.sh"
-ids=$(FLEXASCENT="$T/failing-fa.sh" "$root/scripts/slurm/submit.sh" "$T/campaign.json" 3 "$T/out2" --partition=fatest 2>>"$T/log/submit.err")
+ids=$(FLEXASCENT="$T/failing-fa.sh" bash "$root/scripts/slurm/submit.sh" "$T/campaign.json" 3 "$T/out2" --partition=fatest 2>>"$T/log/submit.err")
 array=${ids%% *}; merge=${ids##* }
 merge_gone() { [ -z "$(squeue -h -j "$array,$merge" -o %i 2>/dev/null)" ]; }
 if wait_for 120 merge_gone; then ok "the failed array ended and the merge left the queue"
