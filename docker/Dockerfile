@@ -30,6 +30,7 @@ COPY engine/ engine/
 COPY api/ api/
 COPY render/ render/
 COPY server/ server/
+COPY wind/ wind/
 COPY campaign/ campaign/
 COPY cli/ cli/
 COPY ui/ ui/
