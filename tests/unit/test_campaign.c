@@ -64,7 +64,7 @@ static void validation_paths(void **st)
     memcpy(p, "\"length\":-", 10);
     const char *rest =
         "\"members\": [{\"synthetic\": {\"count\": 0, \"model\": \"gauss\", \"poe\": 0.5}},"
-        " {\"soundings\": []},"
+        " {\"balloons\": []},"
         " {\"winds\": [{\"name\": \"w\", \"wind\": {\"altitude\": [0, 10, 5], \"speed\": [1, -2, 3],"
         "   \"direction\": [0, 0, 0], \"flight_azimuth\": 90}}]},"
         " {\"winds\": [{\"wind\": {\"altitude\": [0, 1000], \"headwind\": [1, 2]}}]}],"
@@ -81,8 +81,8 @@ static void validation_paths(void **st)
     assert_true(has_issue(&is, "base.vehicle.length", NULL));
     assert_true(has_issue(&is, "members[0].synthetic.count", "must be in [1"));
     assert_true(has_issue(&is, "members[0].synthetic.model", "dryden"));
-    assert_true(has_issue(&is, "members[0].synthetic.poe", "one of"));
-    assert_true(has_issue(&is, "members[1].soundings", "unknown member kind"));
+    assert_true(has_issue(&is, "members[0].synthetic.poe", "must be in ["));
+    assert_true(has_issue(&is, "members[1].balloons", "unknown member kind"));
     assert_true(has_issue(&is, "members[2].winds[0].wind.altitude[2]", "strictly increasing"));
     assert_true(has_issue(&is, "members[2].winds[0].wind.speed[1]", ">= 0"));
     assert_true(has_issue(&is, "members[2].winds[0].wind.flight_azimuth", "azimuths"));
@@ -190,6 +190,55 @@ static void seeds_by_source(void **st)
     camp_free(&a);
     camp_free(&b);
     camp_free(&c);
+}
+
+/* A synthetic member on a calm base is the wind library's turbulence for the member's seed,
+ * on 0..30 km every 30 m, converted to the spec's units (US: ft, ft/s). */
+static void synthetic_is_wind_library_turbulence(void **st)
+{
+    (void)st;
+    char *base = api_example_spec("rigid");
+    cJSON *root = cJSON_Parse(base);
+    cJSON_DeleteItemFromObjectCaseSensitive(root, "wind");
+    char *b2 = cJSON_PrintUnformatted(root);
+    cJSON_Delete(root);
+    size_t n = strlen(b2) + 200;
+    char *t = malloc(n);
+    snprintf(t, n, "{\"base\": %s, \"seed\": 4, \"members\": {\"synthetic\": {\"count\": 2, "
+                   "\"sigma\": 10, \"model\": \"von_karman\"}}}", b2);
+    api_issues is;
+    api_issues_init(&is);
+    camp_campaign *c = NULL;
+    assert_int_equal(camp_parse(t, strlen(t), &c, &is), FA_OK);
+    camp_wind w;
+    camp_item_info info;
+    double az;
+    assert_int_equal(camp_member_wind(c, 1, &w, &info, &az), FA_OK);
+    wind_turb_params p;
+    wind_turb_init(&p);
+    p.model = WIND_TURB_VON_KARMAN;
+    p.sigma = 10 * FA_FT;
+    p.bottom = 0;
+    p.top = 30000;
+    p.step = 30;
+    p.seed = info.seed;
+    wind_profile *prof = NULL;
+    wind_error e;
+    assert_int_equal(wind_turbulence(&p, &prof, &e), WIND_OK);
+    assert_int_equal(w.n, prof->n);
+    for (size_t i = 0; i < w.n; i++) {
+        assert_true(w.alt[i] == prof->alt[i] * (1 / FA_FT));
+        if (w.u[i] != prof->u[i] * (1 / FA_FT)) fail_msg("level %zu: %.17g vs %.17g", i, w.u[i], prof->u[i] * (1 / FA_FT));
+        assert_true(w.v[i] == prof->v[i] * (1 / FA_FT));
+    }
+    assert_true(info.seed == camp_seed_mix(camp_seed_mix(4, 0), 1));
+    wind_profile_free(&prof);
+    camp_wind_release(&w);
+    camp_free(&c);
+    api_issues_free(&is);
+    free(t);
+    free(b2);
+    free(base);
 }
 
 /* The text before "timing" (the only part that may differ). */
@@ -386,6 +435,7 @@ int main(void)
         cmocka_unit_test(validation_paths),
         cmocka_unit_test(member_flies_its_spec),
         cmocka_unit_test(seeds_by_source),
+        cmocka_unit_test(synthetic_is_wind_library_turbulence),
         cmocka_unit_test(threads_and_shards),
         cmocka_unit_test(failed_members),
         cmocka_unit_test(run_options_and_cancel),
