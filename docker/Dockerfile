@@ -30,7 +30,6 @@ COPY engine/ engine/
 COPY api/ api/
 COPY render/ render/
 COPY server/ server/
-COPY wind/ wind/
 COPY campaign/ campaign/
 COPY cli/ cli/
 COPY wind/ wind/
