@@ -29,16 +29,18 @@ camp_doc *camp_doc_alloc(size_t n_rows, size_t n_st, size_t n_env)
         d->env_min = calloc(n_env, sizeof *d->env_min);
         d->env_imax = calloc(n_env, sizeof *d->env_imax);
         d->env_imin = calloc(n_env, sizeof *d->env_imin);
+        d->env_res = calloc(n_env, sizeof *d->env_res);
+        d->env_ires = calloc(n_env, sizeof *d->env_ires);
     }
     if (!d->rows || !d->stations || !d->peak || !d->peak_time ||
         (n_env && (!d->env_station || !d->env_max || !d->env_min || !d->env_imax ||
-                   !d->env_imin))) {
+                   !d->env_imin || !d->env_res || !d->env_ires))) {
         camp_doc_free(&d);
         return NULL;
     }
     for (size_t i = 0; i < n_rows; i++) {
         d->rows[i].pair = -1;
-        d->rows[i].controlling = -1;
+        d->rows[i].controlling_station = d->rows[i].min_margin = NAN;
     }
     return d;
 }
@@ -64,6 +66,8 @@ void camp_doc_free(camp_doc **pp)
     free(d->env_min);
     free(d->env_imax);
     free(d->env_imin);
+    free(d->env_res);
+    free(d->env_ires);
     free(d->keep);
     free(d->name);
     free(d);
@@ -73,12 +77,13 @@ void camp_doc_free(camp_doc **pp)
 size_t camp_doc_rows(const camp_doc *d) { return d ? d->n_rows : 0; }
 size_t camp_doc_members(const camp_doc *d) { return d ? d->n_members : 0; }
 
-/* Severity: the largest peak moment over the output stations and the body envelope (with
- * margins: the smallest margin, negated).  Failed flights are not ranked. */
+/* Severity: with allowables the least margin, negated; else the largest peak moment over the
+ * output stations and the body envelope.  Failed flights are not ranked. */
 double camp_row_severity(const camp_doc *d, size_t row)
 {
     const camp_row *w = &d->rows[row];
     if (!(w->status == FA_OK || w->status == FA_REACHED_END)) return -INFINITY;
+    if (d->has_margins && isfinite(w->min_margin)) return -w->min_margin;
     double s = isfinite(w->body_peak) ? w->body_peak : -INFINITY;
     for (size_t k = 0; k < d->n_st; k++)
         if (d->peak[row * d->n_st + k] > s) s = d->peak[row * d->n_st + k];
@@ -187,8 +192,11 @@ static void write_row(api_sb *b, const camp_doc *d, size_t r)
         num_array(b, d->margin + r * d->n_st, d->n_st, 1);
     }
     api_sb_puts(b, ",\"controlling_station\":");
-    if (w->controlling >= 0) api_sb_num(b, d->stations[w->controlling]);
-    else api_sb_puts(b, "null");
+    api_sb_num(b, w->controlling_station);
+    if (d->has_margins) {
+        api_sb_puts(b, ",\"min_margin_flight\":");
+        api_sb_num(b, w->min_margin);
+    }
     api_sb_puts(b, ",\"body_peak\":{\"value\":");
     api_sb_num(b, w->body_peak);
     api_sb_puts(b, ",\"station\":");
@@ -256,6 +264,10 @@ char *camp_doc_json(const camp_doc *d)
         long_array(&b, d->env_imax, d->n_env);
         api_sb_puts(&b, ",\"member_of_min\":");
         long_array(&b, d->env_imin, d->n_env);
+        api_sb_puts(&b, ",\"resultant\":");
+        num_array(&b, d->env_res, d->n_env, 1);
+        api_sb_puts(&b, ",\"member_of_resultant\":");
+        long_array(&b, d->env_ires, d->n_env);
         api_sb_putc(&b, '}');
     }
     if (d->n_rows == d->n_members) {
@@ -367,13 +379,8 @@ static void read_row(rd *x, const cJSON *o, camp_doc *d, size_t r, char *path)
     if (d->margin)
         read_array(cJSON_GetObjectItemCaseSensitive(o, "min_margin"), d->margin + r * d->n_st,
                    d->n_st, 1);
-    const cJSON *cs = cJSON_GetObjectItemCaseSensitive(o, "controlling_station");
-    w->controlling = -1;
-    for (size_t k = 0; cJSON_IsNumber(cs) && k < d->n_st; k++)
-        if (d->stations[k] == cs->valuedouble) {
-            w->controlling = (long)k;
-            break;
-        }
+    w->controlling_station = num_or_nan(cJSON_GetObjectItemCaseSensitive(o, "controlling_station"));
+    w->min_margin = num_or_nan(cJSON_GetObjectItemCaseSensitive(o, "min_margin_flight"));
     const cJSON *bp = cJSON_GetObjectItemCaseSensitive(o, "body_peak");
     w->body_peak = num_or_nan(cJSON_GetObjectItemCaseSensitive(bp, "value"));
     w->body_peak_station = num_or_nan(cJSON_GetObjectItemCaseSensitive(bp, "station"));
@@ -458,6 +465,8 @@ int camp_doc_parse(const char *json, size_t len, camp_doc **out, api_issues *iss
         read_array(cJSON_GetObjectItemCaseSensitive(env, "min"), d->env_min, ne, 1);
         read_longs(cJSON_GetObjectItemCaseSensitive(env, "member_of_max"), d->env_imax, ne);
         read_longs(cJSON_GetObjectItemCaseSensitive(env, "member_of_min"), d->env_imin, ne);
+        read_array(cJSON_GetObjectItemCaseSensitive(env, "resultant"), d->env_res, ne, 1);
+        read_longs(cJSON_GetObjectItemCaseSensitive(env, "member_of_resultant"), d->env_ires, ne);
     }
     const cJSON *fls = cJSON_GetObjectItemCaseSensitive(root, "flights");
     size_t nf = (size_t)cJSON_GetArraySize(fls);
@@ -595,9 +604,9 @@ int camp_merge(const camp_doc *const *shards, size_t n, camp_doc **out, api_issu
         goto fail;
     }
     for (size_t k = 0; k < ne; k++) {
-        d->env_max[k] = -INFINITY;
+        d->env_max[k] = d->env_res[k] = -INFINITY;
         d->env_min[k] = INFINITY;
-        d->env_imax[k] = d->env_imin[k] = -1;
+        d->env_imax[k] = d->env_imin[k] = d->env_ires[k] = -1;
     }
     for (size_t i = 0; i < n; i++) {
         const camp_doc *s = shards[i];
@@ -614,6 +623,12 @@ int camp_merge(const camp_doc *const *shards, size_t n, camp_doc **out, api_issu
                  (s->env_min[k] == d->env_min[k] && s->env_imin[k] < d->env_imin[k]))) {
                 d->env_min[k] = s->env_min[k];
                 d->env_imin[k] = s->env_imin[k];
+            }
+            if (s->env_ires[k] >= 0 &&
+                (s->env_res[k] > d->env_res[k] ||
+                 (s->env_res[k] == d->env_res[k] && s->env_ires[k] < d->env_ires[k]))) {
+                d->env_res[k] = s->env_res[k];
+                d->env_ires[k] = s->env_ires[k];
             }
         }
     }

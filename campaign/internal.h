@@ -40,10 +40,9 @@ int camp_number(camp_ctx *x, const cJSON *o, const char *key, int req, double de
                 double hi, int integral, double *out);
 
 /* ---- wind profiles ------------------------------------------------------------------------ */
-/* A profile on n levels: altitude (geometric, spec length units) and any of an in-plane
- * headwind, a speed and direction (radians, where the wind blows from), east/north components
- * u, v.  The headwind at flight azimuth A adds the three: head + speed cos(dir - A)
- * - v cos A - u sin A (WINDS.md §1); only head has no direction. */
+/* A profile on n levels: altitude (geometric, spec length units) and one of: an in-plane
+ * headwind (no direction); a speed and direction (degrees, where the wind blows from);
+ * east/north components u, v, optionally on top of an in-plane headwind (WINDS.md §1). */
 typedef struct {
     size_t n;
     double *alt, *head, *speed, *dir, *u, *v;
@@ -56,9 +55,13 @@ typedef struct {
 void camp_wind_release(camp_wind *w);
 /* Has a direction (can be flown at several azimuths). */
 int camp_wind_directional(const camp_wind *w);
-/* Headwind and crosswind (positive from the right, WINDS.md §1) at azimuth az (radians) on
- * the profile's levels; cross may be NULL. */
-void camp_wind_project(const camp_wind *w, double az, double *head, double *cross);
+/* The wind as flown at azimuth az_deg, on the profile's levels: speed and direction (deg) and
+ * from them, with the job spec's own expressions, the headwind and the crosswind (positive
+ * from the right, WINDS.md §1), so that a job spec of that speed and direction flies the same
+ * numbers.  Returns 1; or 0 for a headwind table (head only; speed, dir, cross untouched).
+ * cross may be NULL. */
+int camp_wind_flown(const camp_wind *w, double az_deg, double *speed, double *dir_deg,
+                    double *head, double *cross);
 /* A job-spec wind object (docs/spec.md "wind": headwind, speed + direction, or csv) at the
  * context's path.  flight_azimuth is accepted only when *azimuth is non-NULL (the base), and
  * then stored there (*has_azimuth set).  Returns 1 and an owned profile, 0 after issues. */
@@ -142,8 +145,10 @@ typedef struct {
     int status;                    /* fa_status of the flight */
     int go;
     int verdict;                   /* -1: the engine gives none yet; 0 NO-GO; 1 GO */
-    long controlling;              /* station index, -1 none */
-    double body_peak, body_peak_station; /* max |M| over the envelope (NaN without) */
+    double controlling_station;    /* of the least margin (with allowables), else of the largest
+                                      peak moment among the output stations; NaN none */
+    double min_margin;             /* the flight's least structural margin (NaN: none) */
+    double body_peak, body_peak_station; /* max resultant |M| over the envelope (NaN without) */
     double max_q, max_q_time, max_qalpha, max_qalpha_time, max_gimbal, max_gimbal_time;
     long pair;
     int pair_role;
@@ -175,8 +180,9 @@ struct camp_doc {
     double *peak, *peak_time;  /* [row * n_st + station]: max |M| and when */
     double *margin;            /* [row * n_st + station] minimum margin, or NULL */
     size_t n_env;
-    double *env_station, *env_max, *env_min;
-    long *env_imax, *env_imin; /* member index setting each value, -1 none */
+    double *env_station, *env_max, *env_min; /* pitch-plane moment, signed */
+    double *env_res;           /* resultant moment (both planes) */
+    long *env_imax, *env_imin, *env_ires; /* member index setting each value, -1 none */
     size_t n_flights;
     camp_flight *flights;      /* sorted by index */
     double wall, cpu;

@@ -71,48 +71,63 @@ static int fill_row(camp_doc *d, size_t p, const fa_result *r, int status, const
                                                     : fa_strerror(w->status);
         if (!(w->reason = strdup(why))) return FA_ENOMEM;
     }
-    w->controlling = -1;
+    w->controlling_station = w->min_margin = NAN;
     w->body_peak = w->body_peak_station = NAN;
-    for (size_t s = 0; s < d->n_st; s++) pk[s] = pt[s] = NAN;
+    for (size_t s = 0; s < d->n_st; s++) {
+        pk[s] = pt[s] = NAN;
+        if (d->margin) d->margin[p * d->n_st + s] = NAN;
+    }
     w->max_q = w->max_q_time = w->max_qalpha = w->max_qalpha_time = NAN;
     w->max_gimbal = w->max_gimbal_time = NAN;
     if (!r) return FA_OK;
     w->steps = r->stats.steps;
     if (r->n_out == 0) return FA_OK;
-    /* peak |M| per station (today the pitch plane's moment; the resultant when both fly) */
-    for (size_t s = 0; s < d->n_st && s < r->n_stations; s++) {
-        const fa_station_peak *q = &r->peaks[s];
-        int hi = fabs(q->max) >= fabs(q->min);
-        pk[s] = hi ? fabs(q->max) : fabs(q->min);
-        pt[s] = hi ? q->time_of_max : q->time_of_min;
-        if (w->controlling < 0 || pk[s] > pk[w->controlling]) w->controlling = (long)s;
+    const fa_verdict *v = &r->verdict;
+    if (v->assessed) { /* GO needs the verdict too */
+        w->verdict = v->go != 0;
+        w->go = ok && v->go;
     }
-    for (size_t k = 0; k < r->n_env && r->env_max; k++) {
-        double v = fmax(r->env_max[k], -r->env_min[k]);
-        if (isfinite(v) && !(v <= w->body_peak)) {
-            w->body_peak = v;
+    /* peak resultant |M| per station (hypot of both planes; the pitch plane's alone when the
+     * yaw plane is not flown) and, with allowables, the least margin of safety */
+    double best = -INFINITY;
+    for (size_t s = 0; s < d->n_st && s < r->n_stations; s++) {
+        const fa_station_peak *q = &r->peaks_res[s];
+        pk[s] = q->max;
+        pt[s] = q->time_of_max;
+        if (pk[s] > best) {
+            best = pk[s];
+            w->controlling_station = d->stations[s];
+        }
+        /* +inf (not loaded) and NaN (no allowable) are both "no margin" here, as in JSON */
+        if (d->margin && r->margins && isfinite(r->margins[s].margin))
+            d->margin[p * d->n_st + s] = r->margins[s].margin;
+    }
+    for (size_t k = 0; k < r->n_env && r->env_res_max; k++) {
+        double x = r->env_res_max[k];
+        if (isfinite(x) && !(x <= w->body_peak)) {
+            w->body_peak = x;
             w->body_peak_station = r->env_station[k];
         }
     }
+    if (v->assessed && isfinite(v->controlling.margin)) {
+        /* with allowables the controlling station is that of the least margin (any node) */
+        w->min_margin = v->controlling.margin;
+        w->controlling_station = v->controlling.station;
+    }
     w->max_q = r->max_q.value;
     w->max_q_time = r->max_q.time;
-    w->max_gimbal = r->max_gimbal.value;
-    w->max_gimbal_time = r->max_gimbal.time;
-    const double *q = r->hist[FA_H_Q], *a = r->hist[FA_H_ALPHA], *t = r->hist[FA_H_T];
-    w->max_qalpha = 0;
-    w->max_qalpha_time = t[0];
-    for (size_t k = 0; k < r->n_out; k++)
-        if (fabs(q[k] * a[k]) > w->max_qalpha) {
-            w->max_qalpha = fabs(q[k] * a[k]);
-            w->max_qalpha_time = t[k];
-        }
+    const fa_peak *g = isfinite(r->max_gimbal_total.value) ? &r->max_gimbal_total : &r->max_gimbal;
+    w->max_gimbal = g->value;
+    w->max_gimbal_time = g->time;
+    w->max_qalpha = fabs(r->max_q_alpha.value); /* q alpha_t (F/L2 deg) */
+    w->max_qalpha_time = r->max_q_alpha.time;
     return FA_OK;
 }
 
 /* Under the lock: the member's envelope into the design envelope (ties: the lower index). */
 static int fold_envelope(camp_doc *d, const fa_result *r, size_t m)
 {
-    if (!r->env_max || r->n_env == 0) return FA_OK;
+    if (!r->env_max || !r->env_res_max || r->n_env == 0) return FA_OK;
     if (d->n_env == 0) {
         size_t n = r->n_env;
         d->env_station = malloc(n * sizeof *d->env_station);
@@ -120,13 +135,16 @@ static int fold_envelope(camp_doc *d, const fa_result *r, size_t m)
         d->env_min = malloc(n * sizeof *d->env_min);
         d->env_imax = malloc(n * sizeof *d->env_imax);
         d->env_imin = malloc(n * sizeof *d->env_imin);
-        if (!d->env_station || !d->env_max || !d->env_min || !d->env_imax || !d->env_imin)
+        d->env_res = malloc(n * sizeof *d->env_res);
+        d->env_ires = malloc(n * sizeof *d->env_ires);
+        if (!d->env_station || !d->env_max || !d->env_min || !d->env_imax || !d->env_imin ||
+            !d->env_res || !d->env_ires)
             return FA_ENOMEM;
         for (size_t k = 0; k < n; k++) {
             d->env_station[k] = r->env_station[k];
-            d->env_max[k] = -INFINITY;
+            d->env_max[k] = d->env_res[k] = -INFINITY;
             d->env_min[k] = INFINITY;
-            d->env_imax[k] = d->env_imin[k] = -1;
+            d->env_imax[k] = d->env_imin[k] = d->env_ires[k] = -1;
         }
         d->n_env = n;
     }
@@ -139,6 +157,11 @@ static int fold_envelope(camp_doc *d, const fa_result *r, size_t m)
         if (lo < d->env_min[k] || (lo == d->env_min[k] && (long)m < d->env_imin[k])) {
             d->env_min[k] = lo;
             d->env_imin[k] = (long)m;
+        }
+        double rs = r->env_res_max[k];
+        if (rs > d->env_res[k] || (rs == d->env_res[k] && (long)m < d->env_ires[k])) {
+            d->env_res[k] = rs;
+            d->env_ires[k] = (long)m;
         }
     }
     return FA_OK;
@@ -184,7 +207,7 @@ static void *worker(void *arg)
     const camp_campaign *c = x->c;
     camp_doc *d = x->d;
     double cpu0 = thread_cpu();
-    double *head = NULL;
+    double *buf = NULL; /* head, cross, speed, direction: 4 x cap */
     size_t cap = 0;
     fa_run_opts ro = {NULL, NULL, NULL, x->o->cancel};
     for (;;) {
@@ -202,9 +225,9 @@ static void *worker(void *arg)
         double az;
         int rc = camp_member_wind(c, m, &w, &info, &az);
         if (rc == FA_OK && w.n > cap) {
-            double *nh = realloc(head, w.n * sizeof *head);
-            if (nh) {
-                head = nh;
+            double *nb = realloc(buf, 4 * w.n * sizeof *buf);
+            if (nb) {
+                buf = nb;
                 cap = w.n;
             } else {
                 rc = FA_ENOMEM;
@@ -216,11 +239,12 @@ static void *worker(void *arg)
         int st = rc;
         double t0 = monotonic();
         if (rc == FA_OK) {
-            camp_wind_project(&w, az * FA_DEG, head, NULL);
+            double *head = buf, *cross = buf + cap;
+            int both = camp_wind_flown(&w, az, buf + 2 * cap, buf + 3 * cap, head, cross);
             fa_spec s = *api_job_spec(c->base);
-            s.wind.n = w.n;
-            s.wind.x = w.alt;
-            s.wind.y = head;
+            s.wind = (fa_table){w.n, w.alt, head};
+            /* the crosswind, which the yaw plane flies (none for a headwind table) */
+            s.crosswind = both ? (fa_table){w.n, w.alt, cross} : (fa_table){0, NULL, NULL};
             s.compare_rigid = 0;
             st = fa_flight_run(&s, &ro, &r, &err);
             if (r) r->wall_seconds = monotonic() - t0;
@@ -260,7 +284,7 @@ static void *worker(void *arg)
         if (!taken) fa_result_free(&r);
         if (stop) break;
     }
-    free(head);
+    free(buf);
     double cpu = thread_cpu() - cpu0;
     pthread_mutex_lock(&x->lock);
     x->cpu += cpu;
@@ -319,6 +343,11 @@ int camp_run(const camp_campaign *c, const camp_run_opts *o, camp_doc **out, fa_
                    ? (c->n_members - o->shard_index + o->shard_count - 1) / o->shard_count
                    : 0;
     camp_doc *d = camp_doc_alloc(n, bs->n_stations, 0);
+    if (d && bs->allowables.given && bs->n_stations) { /* margins per station */
+        d->margin = calloc(n && bs->n_stations ? n * bs->n_stations : 1, sizeof *d->margin);
+        d->has_margins = 1;
+        if (!d->margin) camp_doc_free(&d);
+    }
     run_ctx x;
     memset(&x, 0, sizeof x);
     x.c = c;

@@ -590,8 +590,8 @@ static int synth_parse(camp_ctx *x, const cJSON *v, const camp_campaign *c, void
             return 0;
         }
         for (size_t i = 0; i < b->n; i++) {
-            s->base_u[i] = -b->speed[i] * sin(b->dir[i]);
-            s->base_v[i] = -b->speed[i] * cos(b->dir[i]);
+            s->base_u[i] = -b->speed[i] * sin(b->dir[i] * FA_DEG);
+            s->base_v[i] = -b->speed[i] * cos(b->dir[i] * FA_DEG);
         }
     }
     return 1;

@@ -214,6 +214,36 @@ static void check_directions(camp_ctx *x, camp_campaign *c)
     }
 }
 
+/* The full equations fly the pitch plane only (docs/spec.md "model"): members whose wind has a
+ * crosswind need model.pitch_only, as a job spec with a crosswind does. */
+static void check_planes(camp_ctx *x, camp_campaign *c)
+{
+    if (!c->base) return;
+    const fa_spec *s = api_job_spec(c->base);
+    if (s->equations != FA_EQ_FULL || s->pitch_only) return;
+    for (size_t k = 0; k < c->n_src; k++) {
+        const camp_source *src = &c->src[k];
+        int directional = src->type == &camp_source_synthetic || src->type == &camp_source_design ||
+                          src->type == &camp_source_igra || src->type == &camp_source_soundings;
+        for (size_t i = 0; !directional && src->state && i < src->n_items; i++) {
+            camp_wind w;
+            camp_item_info info;
+            memset(&info, 0, sizeof info);
+            if (src->type->item(src->state, c, i, &w, &info) == FA_OK)
+                directional = w.speed || w.u;
+            camp_wind_release(&w);
+        }
+        if (directional && src->n_items) {
+            size_t m = camp_push(x, "base.model.equations");
+            camp_issue(x, "the full equations fly the pitch plane only, and the winds of %s have "
+                          "a crosswind: set model.pitch_only to fly them in the pitch plane",
+                       src->path);
+            camp_pop(x, m);
+            return;
+        }
+    }
+}
+
 static int cmp_size(const void *a, const void *b)
 {
     size_t x = *(const size_t *)a, y = *(const size_t *)b;
@@ -311,6 +341,7 @@ int camp_parse(const char *json, size_t len, camp_campaign **out, api_issues *is
         parse_azimuths(&x, root, c);
         parse_members(&x, root, c);
         check_directions(&x, c);
+        check_planes(&x, c);
         parse_outputs(&x, root, c);
         if (c->n_members == 0 && x.n_issues == 0) {
             size_t m = camp_push(&x, "members");
@@ -363,14 +394,22 @@ char *camp_member_spec_json(const camp_campaign *c, size_t index)
     if (camp_member_wind(c, index, &w, &info, &az) != FA_OK) return NULL;
     const char *base = api_job_spec_json(c->base);
     cJSON *root = base ? cJSON_Parse(base) : NULL;
-    double *head = malloc((w.n ? w.n : 1) * sizeof *head);
+    double *buf = malloc((w.n ? 4 * w.n : 1) * sizeof *buf);
     char *out = NULL;
-    if (root && head) {
-        camp_wind_project(&w, az * FA_DEG, head, NULL);
+    if (root && buf) {
+        double *head = buf, *cross = buf + w.n, *speed = buf + 2 * w.n, *dir = buf + 3 * w.n;
+        int both = camp_wind_flown(&w, az, speed, dir, head, cross);
         cJSON *wind = cJSON_CreateObject();
         cJSON *outputs = cJSON_GetObjectItemCaseSensitive(root, "outputs");
-        if (wind && cJSON_AddItemToObject(wind, "altitude", cJSON_CreateDoubleArray(w.alt, (int)w.n)) &&
-            cJSON_AddItemToObject(wind, "headwind", cJSON_CreateDoubleArray(head, (int)w.n))) {
+        int ok = wind && cJSON_AddItemToObject(wind, "altitude",
+                                               cJSON_CreateDoubleArray(w.alt, (int)w.n));
+        if (ok && both) /* as flown: speed and direction, the flight azimuth (0: relative) */
+            ok = cJSON_AddItemToObject(wind, "speed", cJSON_CreateDoubleArray(speed, (int)w.n)) &&
+                 cJSON_AddItemToObject(wind, "direction", cJSON_CreateDoubleArray(dir, (int)w.n)) &&
+                 cJSON_AddNumberToObject(wind, "flight_azimuth", w.relative ? 0 : az);
+        else if (ok)
+            ok = cJSON_AddItemToObject(wind, "headwind", cJSON_CreateDoubleArray(head, (int)w.n));
+        if (ok) {
             cJSON_DeleteItemFromObjectCaseSensitive(root, "wind");
             cJSON_AddItemToObject(root, "wind", wind);
             wind = NULL;
@@ -384,7 +423,7 @@ char *camp_member_spec_json(const camp_campaign *c, size_t index)
         cJSON_Delete(wind);
     }
     cJSON_Delete(root);
-    free(head);
+    free(buf);
     camp_wind_release(&w);
     return out;
 }

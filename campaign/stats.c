@@ -365,10 +365,9 @@ void camp_stats_write(api_sb *b, const camp_doc *d)
         api_sb_printf(b, "%s{\"rank\":%zu,\"index\":%zu,\"name\":", i ? "," : "", i + 1, w->index);
         api_sb_str(b, w->name ? w->name : "");
         kv(b, "azimuth", w->azimuth, 1);
-        kv(b, "peak_moment", camp_row_severity(d, worst[i]), 1);
-        api_sb_puts(b, ",\"controlling_station\":");
-        if (w->controlling >= 0) api_sb_num(b, d->stations[w->controlling]);
-        else api_sb_puts(b, "null");
+        if (d->has_margins && isfinite(w->min_margin)) kv(b, "min_margin", w->min_margin, 1);
+        else kv(b, "peak_moment", camp_row_severity(d, worst[i]), 1);
+        kv(b, "controlling_station", w->controlling_station, 1);
         api_sb_printf(b, ",\"flight\":%s}", kept ? "true" : "false");
     }
     api_sb_puts(b, "],\"failed_members\":[");

@@ -24,25 +24,36 @@ void camp_wind_release(camp_wind *w)
 
 int camp_wind_directional(const camp_wind *w) { return (w->speed || w->u) && !w->relative; }
 
-void camp_wind_project(const camp_wind *w, double az, double *head, double *cross)
+int camp_wind_flown(const camp_wind *w, double az_deg, double *speed, double *dir_deg,
+                    double *head, double *cross)
 {
-    if (w->relative) az = 0; /* directions already relative to the flight */
-    double ca = cos(az), sa = sin(az);
-    for (size_t i = 0; i < w->n; i++) {
-        double h = w->head ? w->head[i] : 0, c = 0;
-        /* speed cos(dir - az) written exactly as the job spec computes it (api/spec_parse.c),
-         * so a member and `flexascent run` of the same wind fly the same numbers */
-        if (w->speed) {
-            h += w->speed[i] * cos(w->dir[i] - az);
-            c += w->speed[i] * sin(w->dir[i] - az);
-        }
-        if (w->u) {
-            h += -w->v[i] * ca - w->u[i] * sa;
-            c += -w->u[i] * ca + w->v[i] * sa;
-        }
-        head[i] = h;
-        if (cross) cross[i] = c;
+    if (!w->speed && !w->u) { /* a headwind table: in-plane only, no crosswind */
+        memcpy(head, w->head, w->n * sizeof *head);
+        return 0;
     }
+    double a = w->relative ? 0 : az_deg * FA_DEG, ca = cos(a), sa = sin(a);
+    for (size_t i = 0; i < w->n; i++) {
+        double sp, dd;
+        if (w->speed) { /* as given: speed and direction in degrees */
+            sp = w->speed[i];
+            dd = w->dir[i];
+        } else if (!w->head) { /* components: their speed and meteorological direction */
+            sp = hypot(w->u[i], w->v[i]);
+            dd = atan2(-w->u[i], -w->v[i]) / FA_DEG;
+            if (dd < 0) dd += 360;
+        } else { /* a headwind table plus components: both, relative to the azimuth */
+            double h = w->head[i] - w->v[i] * ca - w->u[i] * sa, c = -w->u[i] * ca + w->v[i] * sa;
+            sp = hypot(h, c);
+            dd = (w->relative ? 0 : az_deg) + atan2(c, h) / FA_DEG;
+        }
+        speed[i] = sp;
+        dir_deg[i] = dd;
+        /* exactly the job spec's W cos(dir - A), W sin(dir - A) (api/spec_wind.c) */
+        double az = (w->relative ? 0 : az_deg) * FA_DEG;
+        head[i] = sp * cos(dd * FA_DEG - az);
+        if (cross) cross[i] = sp * sin(dd * FA_DEG - az);
+    }
+    return 1;
 }
 
 /* o[key]: an array of 2..API_MAX_WIND_LEVELS finite numbers (>= 0 when nonneg, strictly
@@ -207,7 +218,6 @@ static int parse_csv(camp_ctx *x, const cJSON *c, camp_wind *out)
             out->head = head;
             out->speed = speed;
             out->dir = dir;
-            for (size_t i = 0; dir && i < n; i++) dir[i] *= FA_DEG; /* as the job spec does */
             ok = 1;
         } else {
             free(alt);
@@ -286,7 +296,7 @@ int camp_wind_parse(camp_ctx *x, const cJSON *w, double *azimuth, int *has_azimu
             ok &= okh && (!out->alt || same_len(x, "headwind", n1, na));
         } else {
             int oks = levels(x, w, "speed", 1, 0, 1, &out->speed, &n1);
-            int okd = levels(x, w, "direction", 0, 0, FA_DEG, &out->dir, &n2);
+            int okd = levels(x, w, "direction", 0, 0, 1, &out->dir, &n2);
             ok &= oks && okd;
             if (oks && out->alt) ok &= same_len(x, "speed", n1, na);
             if (okd && out->alt) ok &= same_len(x, "direction", n2, na);

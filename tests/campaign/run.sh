@@ -116,8 +116,10 @@ check_jq "bootstrap intervals bracket the fitted values" $d \
   '[.statistics.stations[].peak_moment.design | (.normal.ci95[0] <= .normal.value and .normal.value <= .normal.ci95[1]) and (.gumbel.ci95[0] <= .gumbel.value and .gumbel.value <= .gumbel.ci95[1])] | all'
 check_jq "the exceedance curve is the sorted peaks" $d \
   '.statistics.stations[0] as $s | $s.peak_moment.exceedance.value == ([.members[].peak_moment[0]] | sort | reverse)'
-check_jq "the envelope bounds every member's body peak" $d \
-  '.envelope as $e | [.members[] | .body_peak as $b | ($e.station | index($b.station)) as $k | ([$e.max[$k], -$e.min[$k]] | max) >= $b.value] | all'
+check_jq "the resultant envelope bounds every member's body peak" $d \
+  '.envelope as $e | [.members[] | .body_peak as $b | ($e.station | index($b.station)) as $k | $e.resultant[$k] >= $b.value] | all'
+check_jq "the resultant envelope is at least the pitch plane's" $d \
+  '.envelope | [range(.station | length) as $k | .resultant[$k] >= ([.max[$k], -.min[$k]] | max) - 1e-6 * .resultant[$k]] | all'
 check_jq "the worst members are ranked by their peak" $d \
   '.statistics.worst | length == 2 and .[0].peak_moment >= .[1].peak_moment'
 check_jq "the worst members' flights are kept, and the requested one" $d \
@@ -132,11 +134,12 @@ check "the plot is a PNG" sh -c 'head -c 8 flight.png | od -An -tx1 | grep -q "8
 # ---- a member flown alone ---------------------------------------------------------------------
 expect_rc "member 9's job spec" 0 "$FA" campaign member det.json 9
 cp "$work/out" m9.json
-check_jq "the member's wind is a headwind table" m9.json '(.wind | keys) == ["altitude", "headwind"] and .outputs.compare_rigid == false'
+check_jq "the member's wind is its speed and direction at its azimuth" m9.json \
+  '(.wind | keys) == ["altitude", "direction", "flight_azimuth", "speed"] and .wind.flight_azimuth == 120 and .wind.speed == [10, 140, 190, 30] and .outputs.compare_rigid == false'
 expect_rc "flexascent run of member 9" 0 "$FA" run m9.json -o m9r.json
-jq -n --slurpfile c $d --slurpfile r m9r.json '{alone: $r[0].summary.stations, row: $c[0].members[9]}' > m9cmp.json
+jq -n --slurpfile c $d --slurpfile r m9r.json '{alone: $r[0].summary.stations_resultant, row: $c[0].members[9]}' > m9cmp.json
 check_jq "member 9 flown alone has the campaign's peaks, exactly" m9cmp.json \
-  '[.alone[] | [(.max | fabs), (.min | fabs)] | max] == .row.peak_moment'
+  '[.alone[] | .max] == .row.peak_moment'
 expect_rc "member index beyond the campaign" 2 "$FA" campaign member det.json 10
 
 # ---- profile pairs ----------------------------------------------------------------------------
@@ -202,13 +205,35 @@ check_jq "2 altitudes x 2 wavelengths x 2 directions" des.out \
 expect_rc "a design member's job spec (headwind)" 0 "$FA" campaign member des.json 0
 cp "$work/out" d0.json
 expect_rc "the same case as a tailwind" 0 "$FA" campaign member des.json 1
-jq -n --slurpfile a d0.json --slurpfile b "$work/out" '[$a[0].wind.headwind, $b[0].wind.headwind] | transpose | map(.[0] + .[1] | fabs) | max' > dsum.json
-check_jq "direction 180 is the headwind case reversed" dsum.json '. < 1e-9'
-check_jq "the headwind case peaks at ~76 m/s (250 ft/s) near the reference altitude" d0.json \
-  '(.wind.headwind | max) > 240 and (.wind.headwind | max) < 290'
+jq -n --slurpfile a d0.json --slurpfile b "$work/out" '{a: $a[0].wind, b: $b[0].wind}' > dsum.json
+check_jq "direction 180 is the same profile from behind, relative to the flight" dsum.json \
+  '.a.speed == .b.speed and (.a.direction | all(. == 0)) and (.b.direction | all(. == 180)) and .a.flight_azimuth == 0'
+check_jq "the headwind case peaks at ~76 m/s (250 ft/s) plus its gust" d0.json \
+  '(.wind.speed | max) > 240 and (.wind.speed | max) < 290'
 jq '.azimuths = [0, 90]' des.json > des2.json
 expect_rc "design winds at two azimuths are refused" 2 "$FA" campaign validate des2.json
 grep_file "relative to the flight" "$work/out" "members.design: design winds are relative to the flight"
+
+# ---- allowables: margins, verdict, availability on the verdict --------------------------------
+# a bending-moment allowable between the members' peaks: some GO, some NO-GO
+jq '{base: (.allowables = {factor_of_safety: 1.4, bending_moment: [{from: 0, to: 180, value: 5400000}]}),
+     azimuths: [90], seed: 3, outputs: {worst: 2, bootstrap: 200},
+     members: {synthetic: {count: 12, poe: 1e-4}}}' rigid.json > allow.json
+expect_rc "a campaign with allowables" 0 "$FA" campaign allow.json -j2 -o allow.out
+check_jq "every member has a verdict and margins per station" allow.out \
+  '[.members[] | (.verdict == "GO" or .verdict == "NO-GO") and (.min_margin | length) == 2 and (.min_margin_flight | type) == "number"] | all'
+check_jq "GO is the verdict's GO" allow.out '[.members[] | .go == (.verdict == "GO")] | all'
+check_jq "a NO-GO member has a negative least margin, a GO member none" allow.out \
+  '[.members[] | if .verdict == "GO" then .min_margin_flight >= 0 else true end] | all'
+check_jq "availability counts the GO verdicts" allow.out \
+  '.statistics.availability.go == ([.members[] | select(.go)] | length) and .statistics.availability.n == 12'
+check_jq "margin statistics: the low tail (p 0.5, 0.05, 0.01, 0.00135; values falling)" allow.out \
+  '[.statistics.stations[].min_margin.quantiles | ([.[].p] | (.[0] - 0.5 | fabs) < 1e-12 and (.[1] - 0.05 | fabs) < 1e-12 and (.[2] - 0.01 | fabs) < 1e-12 and (.[3] - 0.00135 | fabs) < 1e-12) and ([.[].value] | . == (sort | reverse))] | all'
+check_jq "the worst members are those of the least margin" allow.out \
+  '.statistics.worst as $w | [.members[].min_margin_flight] | min as $m | $w[0].min_margin == $m'
+for k in 0 1; do "$FA" campaign allow.json -j1 --shard $k/2 -o ash$k.json; done
+"$FA" campaign merge ash1.json ash0.json -o amerged.json
+same_doc "with allowables, 2 shards merged give the one-process document" allow.out amerged.json
 
 # ---- a csv member wind (the job spec's csv form, in knots and metres) ---------------------------
 jq '{base: ., azimuths: [90, 270], outputs: {worst: 0, bootstrap: 0},
@@ -218,8 +243,8 @@ expect_rc "a csv wind flown at two azimuths" 0 "$FA" campaign csv.json -j2 -o cs
 check_jq "a west wind is a headwind at azimuth 270 and a tailwind at 90" csv.out \
   '.members[0].azimuth == 90 and .members[1].azimuth == 270 and .members[0].peak_moment != .members[1].peak_moment'
 expect_rc "member 1's job spec" 0 "$FA" campaign member csv.json 1
-check_jq "its headwind at 9000 m is +120 kt in ft/s (1 kt = 1852/3600 m/s)" "$work/out" \
-  '(.wind.altitude[1] - 9000 / 0.3048 | fabs) < 1e-9 and (.wind.headwind[1] - 120 * 1852 / 3600 / 0.3048 | fabs) < 1e-9'
+check_jq "its speed at 9000 m is 120 kt in ft/s (1 kt = 1852/3600 m/s), from 270 at azimuth 270" "$work/out" \
+  '(.wind.altitude[1] - 9000 / 0.3048 | fabs) < 1e-9 and (.wind.speed[1] - 120 * 1852 / 3600 / 0.3048 | fabs) < 1e-9 and .wind.direction[1] == 270 and .wind.flight_azimuth == 270'
 jq '.members.winds[0].wind.csv = "altitude_m,speed_kt,direction_deg\n0,5,270\n10,x,270\n"' csv.json > csvbad.json
 expect_rc "a broken csv member" 2 "$FA" campaign validate csvbad.json
 grep_file "the csv problem is named with its path" "$work/out" "members.winds[0].wind.csv"

@@ -140,14 +140,15 @@ static void member_flies_its_spec(void **st)
         int rcf = fa_flight_run(api_job_spec(job), NULL, &r, &err);
         assert_true(rcf == FA_OK || rcf == FA_REACHED_END);
         assert_true(d->rows[m].azimuth == (m ? 120 : 90));
-        for (size_t s = 0; s < d->n_st; s++) {
-            double pk = fmax(fabs(r->peaks[s].max), fabs(r->peaks[s].min));
-            assert_true(d->peak[m * d->n_st + s] == pk); /* bit for bit */
-        }
-        assert_true(d->rows[m].max_gimbal == r->max_gimbal.value);
+        assert_int_equal(r->n_planes, 2); /* the crosswind flies the yaw plane */
+        for (size_t s = 0; s < d->n_st; s++) /* the resultant peak, bit for bit */
+            assert_true(d->peak[m * d->n_st + s] == r->peaks_res[s].max);
+        assert_true(d->rows[m].max_gimbal == r->max_gimbal_total.value);
+        assert_true(d->rows[m].max_qalpha == fabs(r->max_q_alpha.value));
         /* headwind = speed cos(direction - azimuth): at 40000 ft, 180 cos(280 - az) */
         const fa_spec *sp = api_job_spec(job);
         assert_close(sp->wind.y[2], 180 * cos((280.0 - (m ? 120 : 90)) * FA_DEG), 1e-12);
+        assert_close(sp->crosswind.y[2], 180 * sin((280.0 - (m ? 120 : 90)) * FA_DEG), 1e-12);
         fa_result_free(&r);
         api_job_free(&job);
         free(spec);
