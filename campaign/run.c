@@ -62,7 +62,7 @@ static int fill_row(camp_doc *d, size_t p, const fa_result *r, int status, const
     double *pk = d->peak + p * d->n_st, *pt = d->peak_time + p * d->n_st;
     w->status = r ? r->status : status;
     int ok = w->status == FA_OK || w->status == FA_REACHED_END;
-    /* GO: the flight succeeded and, when the engine gives a verdict, the verdict is GO */
+    /* GO: the flight succeeded and, with allowables, its verdict is GO */
     w->verdict = -1;
     w->go = ok;
     if (!ok) {

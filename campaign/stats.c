@@ -322,8 +322,8 @@ void camp_stats_write(api_sb *b, const camp_doc *d)
     api_sb_num(b, n ? (double)go / (double)n : NAN);
     api_sb_puts(b, ",\"wilson95\":");
     pair_array(b, lo, hi);
-    api_sb_puts(b, ",\"rule\":\"GO = the flight succeeded (and, when the engine gives a "
-                   "verdict, the verdict is GO); Wilson score interval, z = 1.96\"}");
+    api_sb_puts(b, ",\"rule\":\"GO = the flight succeeded and, with allowables, its verdict "
+                   "is GO; Wilson score interval, z = 1.96\"}");
     api_sb_puts(b, ",\"quantile_definition\":");
     api_sb_str(b, quantile_rule);
     api_sb_puts(b, ",\"fit\":");
