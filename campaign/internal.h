@@ -1,7 +1,6 @@
 /* campaign internals shared by its files and its unit tests; not part of campaign.h.
  * The campaign reads JSON through the api layer's internals (cJSON, the string buffer with
- * exact numbers, the wind CSV reader) so that its numbers and its wind CSV follow the job
- * spec's rules exactly. */
+ * exact numbers) so that its numbers follow the job spec's rules exactly. */
 #ifndef FA_CAMPAIGN_INTERNAL_H
 #define FA_CAMPAIGN_INTERNAL_H
 
@@ -62,11 +61,14 @@ int camp_wind_directional(const camp_wind *w);
  * cross may be NULL. */
 int camp_wind_flown(const camp_wind *w, double az_deg, double *speed, double *dir_deg,
                     double *head, double *cross);
-/* A job-spec wind object (docs/spec.md "wind": headwind, speed + direction, or csv) at the
- * context's path.  flight_azimuth is accepted only when *azimuth is non-NULL (the base), and
- * then stored there (*has_azimuth set).  Returns 1 and an owned profile, 0 after issues. */
-int camp_wind_parse(camp_ctx *x, const cJSON *w, double *azimuth, int *has_azimuth,
-                    camp_wind *out);
+/* A member's job-spec wind object (docs/spec.md "wind") at the context's path, without
+ * flight_azimuth (the campaign's azimuths apply): headwind or speed + direction tables read
+ * here; csv or sounding texts read by the job spec parser on a copy of c's base (the same
+ * formats and options as `flexascent run`).  Returns 1 and an owned profile, 0 after issues. */
+int camp_wind_parse(camp_ctx *x, const cJSON *w, const camp_campaign *c, camp_wind *out);
+/* The wind of a parsed job spec (headwind and, when given, crosswind at azimuth az_deg) as a
+ * profile: east/north components, or a headwind table without direction.  FA_OK, FA_ENOMEM. */
+int camp_wind_from_spec(const fa_spec *sp, double az_deg, camp_wind *out);
 /* A wind library profile (SI) as a campaign profile in the spec's units (owned arrays).
  * FA_OK or FA_ENOMEM. */
 int camp_wind_from_profile(const wind_profile *p, fa_units units, camp_wind *out);

@@ -94,7 +94,7 @@ static int winds_parse(camp_ctx *x, const cJSON *v, const camp_campaign *c, void
                 camp_issue(x, "required member missing");
                 ok = 0;
             } else {
-                ok &= camp_wind_parse(x, w, NULL, NULL, &s->winds[i]);
+                ok &= camp_wind_parse(x, w, c, &s->winds[i]);
             }
             camp_pop(x, mw);
         }
@@ -163,7 +163,7 @@ static int pairs_parse(camp_ctx *x, const cJSON *v, const camp_campaign *c, void
                                r ? "later" : "earlier");
                     ok = 0;
                 } else {
-                    ok &= camp_wind_parse(x, w, NULL, NULL, &s->winds[2 * i + (size_t)r]);
+                    ok &= camp_wind_parse(x, w, c, &s->winds[2 * i + (size_t)r]);
                 }
                 camp_pop(x, mw);
             }
@@ -582,7 +582,7 @@ static int synth_parse(camp_ctx *x, const cJSON *v, const camp_campaign *c, void
         camp_issue(x, "%s", e.message);
         return 0;
     }
-    if (b->speed) { /* the base's speed and direction as (u, v): interpolated linearly */
+    if (b->speed || b->u) { /* the base's (u, v): interpolated linearly */
         s->base_u = malloc(b->n * sizeof *s->base_u);
         s->base_v = malloc(b->n * sizeof *s->base_v);
         if (!s->base_u || !s->base_v) {
@@ -590,8 +590,8 @@ static int synth_parse(camp_ctx *x, const cJSON *v, const camp_campaign *c, void
             return 0;
         }
         for (size_t i = 0; i < b->n; i++) {
-            s->base_u[i] = -b->speed[i] * sin(b->dir[i] * FA_DEG);
-            s->base_v[i] = -b->speed[i] * cos(b->dir[i] * FA_DEG);
+            s->base_u[i] = b->u ? b->u[i] : -b->speed[i] * sin(b->dir[i] * FA_DEG);
+            s->base_v[i] = b->u ? b->v[i] : -b->speed[i] * cos(b->dir[i] * FA_DEG);
         }
     }
     return 1;

@@ -56,14 +56,17 @@ static void parse_base(camp_ctx *x, const cJSON *root, camp_campaign *c)
         if (rc == FA_ENOMEM) x->oom = 1;
         if (rc == FA_OK) {
             x->units = api_job_spec(c->base)->units;
+            /* the base wind as the job spec read it (any of its forms: tables, csv, a
+             * sounding file, an extension above its top), back in east/north components */
             const cJSON *w = cJSON_GetObjectItemCaseSensitive(b, "wind");
-            if (w) {
-                size_t mw = camp_push(x, "wind");
-                if (!camp_wind_parse(x, w, &c->base_azimuth, &c->base_has_azimuth,
-                                     &c->base_wind))
-                    api_job_free(&c->base);
-                camp_pop(x, mw);
+            const cJSON *fa = w ? cJSON_GetObjectItemCaseSensitive(w, "flight_azimuth") : NULL;
+            if (cJSON_IsNumber(fa)) {
+                c->base_azimuth = fa->valuedouble;
+                c->base_has_azimuth = 1;
             }
+            if (camp_wind_from_spec(api_job_spec(c->base), c->base_azimuth, &c->base_wind) !=
+                FA_OK)
+                x->oom = 1;
         }
     }
     camp_pop(x, m);

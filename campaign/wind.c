@@ -152,25 +152,92 @@ int camp_wind_from_profile(const wind_profile *p, fa_units units, camp_wind *out
     return FA_OK;
 }
 
-/* Read options of a sounding object: format, index (the n-th sounding of the file). */
-static int sounding_opts(camp_ctx *x, const cJSON *o, wind_read_opts *ro)
+int camp_wind_from_spec(const fa_spec *sp, double az_deg, camp_wind *out)
 {
-    wind_read_opts_init(ro);
-    int ok = 1;
-    const cJSON *f = cJSON_GetObjectItemCaseSensitive(o, "format");
-    if (f) {
-        size_t m = camp_push(x, "format");
-        wind_error e;
-        if (!cJSON_IsString(f) || wind_format_parse(f->valuestring, &ro->format, &e) != WIND_OK) {
-            camp_issue(x, "must be auto, csv, uwyo, esc, sharppy or igra, got %s%s",
-                       cJSON_IsString(f) ? f->valuestring : "", cJSON_IsString(f) ? "" : camp_tname(f));
-            ok = 0;
-        }
-        camp_pop(x, m);
+    memset(out, 0, sizeof *out);
+    out->owned = 1;
+    size_t n = sp->wind.n;
+    if (n == 0) return FA_OK; /* calm */
+    int both = sp->crosswind.n == n;
+    out->n = n;
+    out->alt = malloc(n * sizeof *out->alt);
+    if (both) {
+        out->u = malloc(n * sizeof *out->u);
+        out->v = malloc(n * sizeof *out->v);
+    } else {
+        out->head = malloc(n * sizeof *out->head);
     }
-    double idx = 0;
-    ok &= camp_number(x, o, "index", 0, 0, 1, 1e9, 1, &idx);
-    ro->index = (size_t)idx;
+    if (!out->alt || (both ? !out->u || !out->v : !out->head)) {
+        camp_wind_release(out);
+        return FA_ENOMEM;
+    }
+    double a = az_deg * FA_DEG, ca = cos(a), sa = sin(a);
+    for (size_t i = 0; i < n; i++) {
+        out->alt[i] = sp->wind.x[i];
+        double h = sp->wind.y[i];
+        if (!both) {
+            out->head[i] = h;
+            continue;
+        }
+        /* head = -v cos A - u sin A, cross = -u cos A + v sin A, inverted */
+        double cr = sp->crosswind.y[i];
+        out->u[i] = -(h * sa + cr * ca);
+        out->v[i] = -(h * ca - cr * sa);
+    }
+    return FA_OK;
+}
+
+/* A member wind in a file form (a sounding or csv text, docs/spec.md "wind") read by the job
+ * spec parser itself, on a copy of the base spec: the same formats, options and quality
+ * control as `flexascent run`.  Its problems are reported at the member's path. */
+static int wind_via_job(camp_ctx *x, const cJSON *w, const camp_campaign *c, camp_wind *out)
+{
+    if (!c || !c->base) return 0; /* the base is broken: already reported */
+    cJSON *root = cJSON_Parse(api_job_spec_json(c->base));
+    cJSON *wind = cJSON_Duplicate(w, 1);
+    int rc = FA_ENOMEM, tries = 0;
+    api_issues sub;
+    api_issues_init(&sub);
+    api_job *job = NULL;
+    if (root && wind) {
+        cJSON_DeleteItemFromObjectCaseSensitive(root, "wind");
+        cJSON_AddItemToObject(root, "wind", wind);
+        /* components at azimuth 0 (the campaign's azimuths apply); a headwind-only csv takes
+         * no azimuth: then read again without it */
+        cJSON_AddNumberToObject(wind, "flight_azimuth", 0);
+        for (; tries < 2; tries++) {
+            char *text = cJSON_PrintUnformatted(root);
+            if (!text) break;
+            api_issues_free(&sub);
+            api_issues_init(&sub);
+            rc = api_job_parse(text, strlen(text), &job, &sub);
+            free(text);
+            if (rc != FA_ESPEC || sub.n != 1 || strcmp(sub.items[0].path, "wind.flight_azimuth"))
+                break;
+            cJSON_DeleteItemFromObjectCaseSensitive(wind, "flight_azimuth");
+        }
+    }
+    int ok = 0;
+    if (rc == FA_OK) {
+        ok = camp_wind_from_spec(api_job_spec(job), 0, out) == FA_OK;
+        if (!ok) x->oom = 1;
+    } else if (rc == FA_ENOMEM) {
+        x->oom = 1;
+    } else {
+        for (size_t i = 0; i < sub.n; i++) { /* "wind.sounding" -> "<member path>.sounding" */
+            const char *pth = sub.items[i].path;
+            size_t m = x->plen;
+            if (!strncmp(pth, "wind", 4) && (pth[4] == '.' || pth[4] == 0))
+                m = pth[4] ? camp_push(x, pth + 5) : x->plen;
+            else
+                m = camp_push(x, pth[0] ? pth : "base");
+            camp_issue(x, "%s", sub.items[i].message);
+            camp_pop(x, m);
+        }
+    }
+    api_issues_free(&sub);
+    api_job_free(&job);
+    cJSON_Delete(root);
     return ok;
 }
 
@@ -198,111 +265,47 @@ int camp_wind_sounding(camp_ctx *x, const cJSON *text, const wind_read_opts *ro,
     return !x->oom;
 }
 
-static int parse_csv(camp_ctx *x, const cJSON *c, camp_wind *out)
+int camp_wind_parse(camp_ctx *x, const cJSON *w, const camp_campaign *c, camp_wind *out)
 {
-    size_t m = camp_push(x, "csv");
-    int ok = 0;
-    if (!cJSON_IsString(c) || !c->valuestring) {
-        camp_issue(x, "must be a string (CSV text with a header row), got %s", camp_tname(c));
-    } else {
-        size_t before = x->is->n;
-        size_t n = 0;
-        double *alt = NULL, *head = NULL, *speed = NULL, *dir = NULL;
-        int rc = api_wind_csv(c->valuestring, x->units, x->path, x->is, &n, &alt, &head, &speed,
-                              &dir);
-        x->n_issues += x->is->n - before;
-        if (rc == FA_ENOMEM) x->oom = 1;
-        if (rc == FA_OK) {
-            out->n = n;
-            out->alt = alt;
-            out->head = head;
-            out->speed = speed;
-            out->dir = dir;
-            ok = 1;
-        } else {
-            free(alt);
-            free(head);
-            free(speed);
-            free(dir);
-        }
-    }
-    camp_pop(x, m);
-    return ok;
-}
-
-int camp_wind_parse(camp_ctx *x, const cJSON *w, double *azimuth, int *has_azimuth,
-                    camp_wind *out)
-{
-    static const char *const keys[] = {"altitude", "headwind", "speed", "direction",
-                                       "flight_azimuth", "csv", NULL};
-    static const char *const skeys[] = {"sounding", "format", "index", NULL};
+    static const char *const keys[] = {"altitude", "headwind", "speed", "direction", NULL};
     memset(out, 0, sizeof *out);
     out->owned = 1;
     if (!cJSON_IsObject(w)) {
         camp_issue(x, "must be a wind object (docs/spec.md \"wind\"), got %s", camp_tname(w));
         return 0;
     }
-    if (!azimuth && cJSON_HasObjectItem(w, "sounding")) {
-        /* a sounding file's text in any format the wind library reads (WINDS.md §2) */
-        camp_check_keys(x, w, skeys);
-        wind_read_opts ro;
-        if (!sounding_opts(x, w, &ro)) return 0;
-        size_t m = camp_push(x, "sounding");
-        int ok = camp_wind_sounding(x, cJSON_GetObjectItemCaseSensitive(w, "sounding"), &ro, out,
-                                    NULL);
-        camp_pop(x, m);
-        return ok;
-    }
-    camp_check_keys(x, w, keys);
-    int f_csv = cJSON_HasObjectItem(w, "csv");
-    int f_head = cJSON_HasObjectItem(w, "headwind");
-    int f_polar = cJSON_HasObjectItem(w, "speed") || cJSON_HasObjectItem(w, "direction");
-    if (f_csv + f_head + f_polar != 1) {
-        camp_issue(x, f_csv + f_head + f_polar == 0
-                          ? "needs \"altitude\" with \"headwind\" or with \"speed\" and "
-                            "\"direction\", or \"csv\", or (in a member) \"sounding\""
-                          : "give one form only: \"headwind\", \"speed\" + \"direction\", or \"csv\"");
-        return 0;
-    }
-    int ok = 1;
     if (cJSON_HasObjectItem(w, "flight_azimuth")) {
         size_t m = camp_push(x, "flight_azimuth");
-        if (!azimuth) {
-            camp_issue(x, "not used in a campaign member: the campaign's \"azimuths\" apply");
-            ok = 0;
-        } else if (f_head) {
-            camp_issue(x, "used only with speed and direction (headwind is already in-plane)");
-            ok = 0;
-        }
+        camp_issue(x, "not used in a campaign member: the campaign's \"azimuths\" apply");
         camp_pop(x, m);
-        if (ok && azimuth) {
-            ok = camp_number(x, w, "flight_azimuth", 1, 0, -INFINITY, INFINITY, 0, azimuth);
-            if (ok && has_azimuth) *has_azimuth = 1;
-        }
+        return 0;
     }
-    if (f_csv) {
-        if (cJSON_HasObjectItem(w, "altitude")) {
-            size_t m = camp_push(x, "altitude");
-            camp_issue(x, "not allowed with \"csv\" (the altitudes are a csv column)");
-            camp_pop(x, m);
-            ok = 0;
-        }
-        ok &= parse_csv(x, cJSON_GetObjectItemCaseSensitive(w, "csv"), out);
+    if (cJSON_HasObjectItem(w, "sounding") || cJSON_HasObjectItem(w, "csv"))
+        return wind_via_job(x, w, c, out); /* a file's text: the job spec's own reader */
+    camp_check_keys(x, w, keys);
+    int f_head = cJSON_HasObjectItem(w, "headwind");
+    int f_polar = cJSON_HasObjectItem(w, "speed") || cJSON_HasObjectItem(w, "direction");
+    if (f_head + f_polar != 1) {
+        camp_issue(x, f_head + f_polar == 0
+                          ? "needs \"altitude\" with \"headwind\" or with \"speed\" and "
+                            "\"direction\", or \"csv\", or \"sounding\""
+                          : "give one form only: \"headwind\", \"speed\" + \"direction\", \"csv\" or "
+                            "\"sounding\"");
+        return 0;
+    }
+    size_t na = 0, n1 = 0, n2 = 0;
+    int ok = levels(x, w, "altitude", 0, 1, 1, &out->alt, &na);
+    if (f_head) {
+        int okh = levels(x, w, "headwind", 0, 0, 1, &out->head, &n1);
+        ok &= okh && (!out->alt || same_len(x, "headwind", n1, na));
     } else {
-        size_t na = 0, n1 = 0, n2 = 0;
-        ok &= levels(x, w, "altitude", 0, 1, 1, &out->alt, &na);
-        if (f_head) {
-            int okh = levels(x, w, "headwind", 0, 0, 1, &out->head, &n1);
-            ok &= okh && (!out->alt || same_len(x, "headwind", n1, na));
-        } else {
-            int oks = levels(x, w, "speed", 1, 0, 1, &out->speed, &n1);
-            int okd = levels(x, w, "direction", 0, 0, 1, &out->dir, &n2);
-            ok &= oks && okd;
-            if (oks && out->alt) ok &= same_len(x, "speed", n1, na);
-            if (okd && out->alt) ok &= same_len(x, "direction", n2, na);
-        }
-        out->n = na;
+        int oks = levels(x, w, "speed", 1, 0, 1, &out->speed, &n1);
+        int okd = levels(x, w, "direction", 0, 0, 1, &out->dir, &n2);
+        ok &= oks && okd;
+        if (oks && out->alt) ok &= same_len(x, "speed", n1, na);
+        if (okd && out->alt) ok &= same_len(x, "direction", n2, na);
     }
+    out->n = na;
     if (!ok || x->oom) {
         camp_wind_release(out);
         return 0;

@@ -161,14 +161,14 @@ fx="$FA_ROOT/tests/fixtures/wind"
 jq --rawfile u "$fx/uwyo_oun.txt" --rawfile s "$fx/spc_bna.txt" --rawfile e "$fx/esc_two.cls" \
   '{base: ., azimuths: [90], outputs: {worst: 1, bootstrap: 50},
     members: [{soundings: [$u, {name: "BNA", text: $s}, {text: $e, format: "esc", index: 2}]},
-              {pairs: [{name: "xmr", hours: 12, first: {sounding: $e, index: 1}, second: {sounding: $e, index: 2}}]}]}' \
+              {pairs: [{name: "xmr", hours: 12, first: {sounding: $e, select: {index: 1}}, second: {sounding: $e, select: {index: 2}}}]}]}' \
   rigid.json > snd.json
 expect_rc "soundings in three formats and a pair of soundings" 0 "$FA" campaign snd.json -j2 -o snd.out
 check_jq "sounding members named from their files" snd.out \
   '[.members[].name] == ["72357 OUN Norman 2011-05-22 12Z", "BNA", (.members[2].name), "xmr.first", "xmr.second"] and (.members[2].name | test("^XMR .* 2011-05-23 00Z$"))'
 check_jq "every sounding member flew" snd.out '[.members[].status] | all(. == "successful")'
-check_jq "sounding members carry their quality control" snd.out \
-  '([.members[] | .qc | .levels_read >= .levels_used and .levels_used >= 2] | all) and (.members[0].qc.dropped > 0)'
+check_jq "members of the soundings kind carry their quality control" snd.out \
+  '([.members[0:3][] | .qc | .levels_read >= .levels_used and .levels_used >= 2] | all) and (.members[0].qc.dropped > 0)'
 check_jq "synthetic and explicit members carry none" j1.json '[.members[] | has("qc")] | any | not'
 check_jq "the pair of ESC soundings gives a load change" snd.out '.statistics.pairs.n == 1'
 expect_rc "the UWyo member's job spec" 0 "$FA" campaign member snd.json 0
@@ -178,6 +178,14 @@ jq '.members[0].soundings[1].text = "%TITLE%\n BNA 140728/0000\n%RAW%\n 1000, x\
 expect_rc "a broken sounding" 2 "$FA" campaign validate sndbad.json
 grep_file "the broken sounding is named by its path" "$work/out" "members[0].soundings[1].text:"
 
+jq --rawfile u "$fx/uwyo_oun.txt" '{base: (.wind = {sounding: $u, flight_azimuth: 90}), azimuths: [90, 180],
+    members: {synthetic: {count: 2, sigma: 0.001}}, outputs: {worst: 0, bootstrap: 0}}' rigid.json > sbase.json
+expect_rc "a base whose wind is a sounding file (the job spec's form)" 0 "$FA" campaign sbase.json -o sbase.out
+jq --rawfile u "$fx/uwyo_oun.txt" '.wind = {sounding: $u, flight_azimuth: 90} | .outputs.compare_rigid = false' rigid.json > sbase-run.json
+"$FA" run sbase-run.json -o sbase-run.out
+jq -n --slurpfile c sbase.out --slurpfile r sbase-run.out '{c: $c[0].members[0].peak_moment, r: [$r[0].summary.stations_resultant[].max]}' > sbcmp.json
+check_jq "with turbulence of 0.001 ft/s the member flies the base's sounding (peaks within 1e-3)" sbcmp.json \
+  '[.c, .r] | transpose | map(((.[0] - .[1]) / .[1]) | fabs) | max < 1e-3'
 jq --rawfile g "$fx/igra_usm00072357.txt" '{base: ., azimuths: [0],
     members: {igra: {text: $g, month: 5, hour: 12}}, outputs: {worst: 0, bootstrap: 0}}' rigid.json > igra.json
 expect_rc "an IGRA station file filtered by month and hour" 0 "$FA" campaign igra.json -o igra.out

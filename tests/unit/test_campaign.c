@@ -66,7 +66,8 @@ static void validation_paths(void **st)
         "\"members\": [{\"synthetic\": {\"count\": 0, \"model\": \"gauss\", \"poe\": 0.5}},"
         " {\"balloons\": []},"
         " {\"winds\": [{\"name\": \"w\", \"wind\": {\"altitude\": [0, 10, 5], \"speed\": [1, -2, 3],"
-        "   \"direction\": [0, 0, 0], \"flight_azimuth\": 90}}]},"
+        "   \"direction\": [0, 0, 0]}}, {\"wind\": {\"altitude\": [0, 1], \"speed\": [1, 1],"
+        "   \"direction\": [0, 0], \"flight_azimuth\": 90}}]},"
         " {\"winds\": [{\"wind\": {\"altitude\": [0, 1000], \"headwind\": [1, 2]}}]}],"
         " \"azimuths\": [90, 180, 90], \"seed\": -1,"
         " \"outputs\": {\"worst\": 1000, \"bootstrap\": 1.5, \"extra\": 1}, \"colour\": 1";
@@ -85,7 +86,8 @@ static void validation_paths(void **st)
     assert_true(has_issue(&is, "members[1].balloons", "unknown member kind"));
     assert_true(has_issue(&is, "members[2].winds[0].wind.altitude[2]", "strictly increasing"));
     assert_true(has_issue(&is, "members[2].winds[0].wind.speed[1]", ">= 0"));
-    assert_true(has_issue(&is, "members[2].winds[0].wind.flight_azimuth", "azimuths"));
+    assert_true(has_issue(&is, "members[2].winds[1].wind.flight_azimuth", "azimuths"));
+
     assert_true(has_issue(&is, "azimuths[2]", "duplicate"));
     assert_true(has_issue(&is, "seed", "must be in"));
     assert_true(has_issue(&is, "outputs.worst", "must be in"));
@@ -105,6 +107,19 @@ static void validation_paths(void **st)
     assert_int_equal(camp_parse(t2, strlen(t2), &c, &is), FA_ESPEC);
     assert_true(has_issue(&is, "members.winds[0]", "no direction"));
     assert_true(has_issue(&is, "outputs.flights[0]", "member index 0..1"));
+    api_issues_free(&is);
+    free(t2);
+
+    /* a sounding text is read by the job spec's reader: its problem at the member's path */
+    t2 = campaign_text("rigid", "\"members\": {\"winds\": [{\"wind\": {\"sounding\": "
+                                "\"%TITLE%\\n BNA 140728/0000\\n%RAW%\\n 1000, x\\n%END%\\n\"}}]}");
+    api_issues_init(&is);
+    assert_int_equal(camp_parse(t2, strlen(t2), &c, &is), FA_ESPEC);
+    int snd = 0;
+    for (size_t i = 0; i < is.n; i++)
+        snd |= strncmp(is.items[i].path, "members.winds[0].wind.sounding", 30) == 0;
+    if (!snd) fail_msg("no issue at the sounding: %s: %s", is.n ? is.items[0].path : "",
+                       is.n ? is.items[0].message : "");
     api_issues_free(&is);
     free(t2);
 
