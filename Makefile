@@ -52,7 +52,11 @@ ENGINE_SRC := $(wildcard engine/*.c)
 API_SRC := $(wildcard api/*.c)
 RENDER_SRC := $(wildcard render/*.c)
 SERVER_SRC := $(wildcard server/*.c)
-CLI_SRC := $(wildcard cli/*.c)
+# The flexascent binary links no renderer: `plot` runs flexascent-plot (cli/plot_exec.c), so
+# the commands that draw nothing do not map OSMesa/LLVM at start-up.
+PLOT_SRC := cli/cmd_plot.c cli/plot_main.c cli/io.c
+CLI_SRC := $(filter-out cli/cmd_plot.c cli/plot_main.c,$(wildcard cli/*.c))
+CAMPAIGN_SRC := $(wildcard campaign/*.c)
 UNIT_SRC := $(wildcard tests/unit/test_*.c)
 BENCH_SRC := $(wildcard bench/*.c)
 
@@ -61,27 +65,32 @@ obj = $(patsubst %.c,$(BUILD)/obj/%.o,$(1))
 LIB_ENGINE := $(BUILD)/libfaengine.a
 LIB_API := $(BUILD)/libfaapi.a
 LIB_RENDER := $(BUILD)/libfarender.a
+LIB_CAMPAIGN := $(BUILD)/libfacampaign.a
 CLI_BIN := $(BUILD)/flexascent
+PLOT_BIN := $(BUILD)/flexascent-plot
 SERVER_BIN := $(BUILD)/flexascentd
 UNIT_BINS := $(patsubst tests/unit/%.c,$(BUILD)/tests/%,$(UNIT_SRC))
 BENCH_BINS := $(patsubst bench/%.c,$(BUILD)/bench/%,$(BENCH_SRC))
 
-# Link order: server/cli -> render -> api -> engine -> system libraries
-LINK_ALL = $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE) $(RENDER_LIBS) $(CJSON_LIBS) $(LAPACK_LIBS) -lpthread -lm
+# Link order: server/cli -> campaign, render -> api -> engine -> system libraries
+LINK_ALL = $(LIB_CAMPAIGN) $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE) $(RENDER_LIBS) $(CJSON_LIBS) $(LAPACK_LIBS) -lpthread -lm
+LINK_NORENDER = $(LIB_CAMPAIGN) $(LIB_API) $(LIB_ENGINE) $(CJSON_LIBS) $(LAPACK_LIBS) -lpthread -lm
 
 # Wind library (issue 11, wind/wind.h): pure C11 on libc/libm, linked into every program.
 WIND_SRC := $(wildcard wind/*.c)
 LIB_WIND := $(BUILD)/libfawind.a
 LINK_ALL += $(LIB_WIND) -lm
+LINK_NORENDER += $(LIB_WIND) -lm
 $(LIB_WIND): $(call obj,$(WIND_SRC))
 	@mkdir -p $(dir $@)
 	$(AR) rcs $@ $^
-$(CLI_BIN) $(SERVER_BIN) $(UNIT_BINS) $(BENCH_BINS): $(LIB_WIND)
+$(CLI_BIN) $(PLOT_BIN) $(SERVER_BIN) $(UNIT_BINS) $(BENCH_BINS): $(LIB_WIND)
 
 # keep the object files of the test and bench programs (pattern-rule intermediates)
 .SECONDARY:
 
-.PHONY: all deps deps-test run test check test-unit test-cli test-server test-render test-ui bench \
+.PHONY: all deps deps-test run test check test-unit test-cli test-campaign test-slurm \
+        test-server test-render test-ui bench \
         install uninstall clean golden asan ubsan fuzz
 
 # Sub-makes build in parallel on every CPU unless the command line gave -j.
@@ -92,7 +101,7 @@ all: deps
 
 # programs and benchmarks need deps/build.txt; the unit tests need cmocka from deps/test.txt
 .PHONY: binaries test-binaries
-binaries: $(CLI_BIN) $(SERVER_BIN) $(BENCH_BINS)
+binaries: $(CLI_BIN) $(PLOT_BIN) $(SERVER_BIN) $(BENCH_BINS)
 test-binaries: binaries $(UNIT_BINS)
 
 deps:
@@ -113,6 +122,9 @@ $(LIB_API): $(call obj,$(API_SRC))
 $(LIB_RENDER): $(call obj,$(RENDER_SRC))
 	@mkdir -p $(dir $@)
 	$(AR) rcs $@ $^
+$(LIB_CAMPAIGN): $(call obj,$(CAMPAIGN_SRC))
+	@mkdir -p $(dir $@)
+	$(AR) rcs $@ $^
 
 # Browser UI (issue 6): ui/* embedded as byte arrays by scripts/embed.sh into a generated
 # header that server/ui_assets.c includes; editing a file under ui/ rebuilds that one object.
@@ -122,8 +134,11 @@ $(BUILD)/gen/ui_assets.gen.h: scripts/embed.sh $(UI_FILES)
 $(BUILD)/obj/server/ui_assets.o: $(BUILD)/gen/ui_assets.gen.h
 $(BUILD)/obj/server/ui_assets.o: PKG_CFLAGS += -I$(BUILD)/gen
 
-$(CLI_BIN): $(call obj,$(CLI_SRC)) $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE)
-	$(CC) $(ALL_LDFLAGS) -o $@ $(call obj,$(CLI_SRC)) $(LINK_ALL)
+$(CLI_BIN): $(call obj,$(CLI_SRC)) $(LIB_CAMPAIGN) $(LIB_API) $(LIB_ENGINE)
+	$(CC) $(ALL_LDFLAGS) -o $@ $(call obj,$(CLI_SRC)) $(LINK_NORENDER)
+
+$(PLOT_BIN): $(call obj,$(PLOT_SRC)) $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE)
+	$(CC) $(ALL_LDFLAGS) -o $@ $(call obj,$(PLOT_SRC)) $(LINK_ALL)
 
 $(SERVER_BIN): $(call obj,$(SERVER_SRC)) $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE)
 	$(CC) $(ALL_LDFLAGS) -o $@ $(call obj,$(SERVER_SRC)) $(LINK_ALL) $(MHD_LIBS) $(SQLITE_LIBS) $(ZSTD_LIBS)
@@ -132,11 +147,11 @@ $(SERVER_BIN): $(call obj,$(SERVER_SRC)) $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE)
 # A test of a server file names its object here (the daemon itself is not a library).
 $(BUILD)/tests/test_cpus: UNIT_SERVER_OBJS := $(BUILD)/obj/server/cpus.o
 $(BUILD)/tests/test_cpus: $(BUILD)/obj/server/cpus.o
-$(BUILD)/tests/%: $(BUILD)/obj/tests/unit/%.o $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE)
+$(BUILD)/tests/%: $(BUILD)/obj/tests/unit/%.o $(LIB_CAMPAIGN) $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE)
 	@mkdir -p $(dir $@)
 	$(CC) $(ALL_LDFLAGS) -o $@ $< $(UNIT_SERVER_OBJS) $(LINK_ALL) $(CMOCKA_LIBS)
 
-$(BUILD)/bench/%: $(BUILD)/obj/bench/%.o $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE)
+$(BUILD)/bench/%: $(BUILD)/obj/bench/%.o $(LIB_CAMPAIGN) $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE)
 	@mkdir -p $(dir $@)
 	$(CC) $(ALL_LDFLAGS) -o $@ $< $(LINK_ALL)
 
@@ -174,7 +189,7 @@ test-unit: deps-test
 	@$(MAKE) --no-print-directory $(JOBS) $(UNIT_BINS)
 	@BUILD=$(BUILD) bash tests/run.sh unit
 
-test-cli test-server test-render test-ui: deps-test
+test-cli test-campaign test-slurm test-server test-render test-ui: deps-test
 	@$(MAKE) --no-print-directory $(JOBS) binaries
 	@BUILD=$(BUILD) bash tests/run.sh $(patsubst test-%,%,$@)
 
@@ -186,10 +201,10 @@ golden: all
 
 install: all
 	install -d $(DESTDIR)$(BINDIR)
-	install -m 755 $(CLI_BIN) $(SERVER_BIN) $(DESTDIR)$(BINDIR)/
+	install -m 755 $(CLI_BIN) $(PLOT_BIN) $(SERVER_BIN) $(DESTDIR)$(BINDIR)/
 
 uninstall:
-	rm -f $(DESTDIR)$(BINDIR)/flexascent $(DESTDIR)$(BINDIR)/flexascentd
+	rm -f $(DESTDIR)$(BINDIR)/flexascent $(DESTDIR)$(BINDIR)/flexascent-plot $(DESTDIR)$(BINDIR)/flexascentd
 
 clean:
 	rm -rf build

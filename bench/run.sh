@@ -15,6 +15,7 @@ if [ -x "$BUILD/bench/wind_bench" ]; then  # issue 11: a 10^6-record ESC file, g
     "  flexascent wind on that file (read + JSON of 7 arrays to /dev/null): %e s, peak RSS %M KB" \
     "$BUILD/flexascent" wind "$f" --azimuth 90 >/dev/null; rm -f "$f"
 fi
+echo; echo "## campaign"; BUILD=$BUILD bash "$here/campaign_bench.sh"
 for s in "$here"/server_bench*.sh; do
   [ -f "$s" ] && { echo; echo "## server"; BUILD=$BUILD bash "$s"; }
 done

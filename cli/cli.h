@@ -8,9 +8,14 @@
 
 #include "engine/flexascent.h"
 
-/* `flexascent plot ...` (cli/cmd_plot.c).  argv[0] is "plot", argv[1..argc-1] the arguments
+/* `flexascent plot ...`: rendered by cli/cmd_plot.c in flexascent-plot; in flexascent,
+ * cli/plot_exec.c runs flexascent-plot with the same arguments (no return on success).  argv[0] is "plot", argv[1..argc-1] the arguments
  * after it.  Returns the process exit code: 0 ok, 1 rendering failed, 2 bad usage or input. */
 int cli_plot(int argc, char **argv);
+
+/* `flexascent campaign ...` (cli/cmd_campaign.c); argv[0] is "campaign".  Returns the exit
+ * code: 0 ok, 1 the run could not complete, 2 bad usage or a bad campaign. */
+int cli_campaign(int argc, char **argv);
 
 /* `flexascent wind FILE ...` (cli/wind.c): a sounding's QC report and profile as JSON.
  * Returns the exit code: 0 usable, 1 unusable (too few levels, refused), 2 bad usage/file. */

@@ -9,7 +9,6 @@
 #include "api/api.h"
 #include "cli/cli.h"
 #include "engine/flexascent.h"
-#include "render/render.h"
 
 #include <cjson/cJSON.h>
 #include <math.h>
@@ -45,6 +44,8 @@ static const char usage_text[] =
     "                                     render a figure of a result\n"
     "  wind FILE [--format F] [--azimuth DEG] [--units US|SI] ...\n"
     "                                     a sounding's QC and profile as JSON (wind --help)\n"
+    "  campaign CAMPAIGN.json [-j N] [--shard K/N] [-o OUT.json] | campaign merge ...\n"
+    "                                     one vehicle through many winds (docs/campaign.md)\n"
     "  --help, --version\n"
     "\n"
     "exit status: 0 success (verdict GO, or no allowables), 1 the flight failed, 2 bad\n"
@@ -324,7 +325,6 @@ static int cmd_run(int argc, char **argv)
 
 int main(int argc, char **argv)
 {
-    render_global_init(); /* before any thread (flexascent plot renders) */
     if (argc < 2) return usage("missing COMMAND");
     const char *cmd = argv[1];
     if (!strcmp(cmd, "--help") || !strcmp(cmd, "-h") || !strcmp(cmd, "help")) {
@@ -336,7 +336,8 @@ int main(int argc, char **argv)
         return EXIT_OK;
     }
     for (int i = 2; i < argc; i++)
-        if (!strcmp(argv[i], "--help") && strcmp(cmd, "plot") != 0 && strcmp(cmd, "wind") != 0) {
+        if (!strcmp(argv[i], "--help") && strcmp(cmd, "plot") != 0 && strcmp(cmd, "wind") != 0 &&
+            strcmp(cmd, "campaign") != 0) {
             fputs(usage_text, stdout);
             return EXIT_OK;
         }
@@ -345,6 +346,7 @@ int main(int argc, char **argv)
     if (!strcmp(cmd, "validate")) return cmd_validate(argc - 1, argv + 1);
     if (!strcmp(cmd, "plot")) return cli_plot(argc - 1, argv + 1);
     if (!strcmp(cmd, "wind")) return cli_wind(argc - 1, argv + 1);
+    if (!strcmp(cmd, "campaign")) return cli_campaign(argc - 1, argv + 1);
     fprintf(stderr, "flexascent: unknown command '%s'\n", cmd);
     return usage(NULL);
 }

@@ -30,12 +30,14 @@ COPY engine/ engine/
 COPY api/ api/
 COPY render/ render/
 COPY server/ server/
+COPY campaign/ campaign/
 COPY cli/ cli/
 COPY wind/ wind/
 COPY ui/ ui/
-RUN make -j"$(nproc)" build/flexascentd build/flexascent \
+RUN make -j"$(nproc)" build/flexascentd build/flexascent build/flexascent-plot \
  && install -d /out \
- && install -s -m 0755 build/flexascentd build/flexascent /out/
+ && install -s -m 0755 build/flexascentd build/flexascent /out/ \
+ && install -s -m 0755 build/flexascent-plot /out/
 
 FROM debian:12-slim AS runtime
 ARG RUNTIME_PACKAGES="libmicrohttpd12 libsqlite3-0 libzstd1 libcjson1 liblapacke liblapack3 libblas3 libosmesa6 libpng16-16 libfreetype6 fonts-dejavu-core curl"
@@ -49,6 +51,8 @@ RUN apt-get update \
       --shell /usr/sbin/nologin flexascent \
  && install -d -o 999 -g 999 -m 0700 /var/lib/flexascent
 COPY --from=build /out/flexascentd /out/flexascent /usr/local/bin/
+# the renderer's program: `flexascent plot` runs it (docs/render.md)
+COPY --from=build /out/flexascent-plot /usr/local/bin/
 USER 999:999
 WORKDIR /var/lib/flexascent
 VOLUME ["/var/lib/flexascent"]
