@@ -17,7 +17,7 @@ int cli_plot(int argc, char **argv);
  * code: 0 ok, 1 the run could not complete, 2 bad usage or a bad campaign. */
 int cli_campaign(int argc, char **argv);
 
-/* `flexascent wind FILE ...` (cli/wind.c): a sounding's QC report and profile as JSON.
+/* `flexascent wind FILE ...` (cli/cmd_wind.c): a sounding's QC report and profile as JSON.
  * Returns the exit code: 0 usable, 1 unusable (too few levels, refused), 2 bad usage/file. */
 int cli_wind(int argc, char **argv);
 /* Prints the QC summary of a result's wind_qc object (JSON text, api_result_wind_qc) to f;

@@ -3,7 +3,7 @@
  *   flexascent run SPEC.json|- [-o RESULT.json] [--csv FILE] [--wind FILE --azimuth DEG ...]
  *   flexascent validate SPEC.json|-
  *   flexascent plot RESULT.json --figure NAME -o FILE.png [--width W --height H --time T]
- *   flexascent wind FILE [--format F] [--azimuth DEG] [--units US|SI] ...   (cli/wind.c)
+ *   flexascent wind FILE [--format F] [--azimuth DEG] [--units US|SI] ...   (cli/cmd_wind.c)
  * Exit codes: 0 success (GO, or no allowables), 1 the flight failed (reason printed), 2 bad
  * usage or bad spec, 3 the verdict is NO-GO (LOADS.md §5). */
 #include "api/api.h"

@@ -539,8 +539,10 @@ static int fig_margins(rnd_fig *f, figctx *c, fa_error *err)
         snprintf(sub + sl, sizeof sub - sl, "; margins above %.3g drawn at %.3g", cap, cap);
     draw_stack(f, "Margins of safety along the vehicle", sub, pd, 2, "Station from the aft end",
                len_unit(r), 0.0, r->length > 0 ? r->length : NAN, 0, top_of(f, 1));
-    render_panel_info pi[2];
-    if (render_last_layout(f->ctx, pi, 2) == 2 && isfinite(xc)) {
+    /* the layout draw_stack just made (the context's own record; render_last_layout is the
+     * public face of the same array) */
+    const render_panel_info *pi = f->ctx->panels;
+    if (f->ctx->n_panels == 2 && isfinite(xc)) {
         for (int i = 0; i < 2; i++) {
             rnd_panel pp;
             memset(&pp, 0, sizeof pp);
