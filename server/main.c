@@ -12,6 +12,7 @@
 
 #include <errno.h>
 #include <getopt.h>
+#include <malloc.h>
 #include <pthread.h>
 #include <signal.h>
 #include <stdio.h>
@@ -23,6 +24,8 @@
 #include <microhttpd.h>
 #include <sqlite3.h>
 
+/* Allocations this large are mmapped (see main). */
+#define MMAP_THRESHOLD (256 * 1024)
 /* How long shutdown waits for replies to suspended requests to leave before stopping MHD. */
 #define DRAIN_SECONDS 0.5
 
@@ -366,6 +369,13 @@ int main(int argc, char **argv)
         usage(stderr);
         return 2;
     }
+
+    /* Memory: every allocation of at least MMAP_THRESHOLD (request bodies, specs, result
+     * documents, their compressed copies) gets pages of its own, given back when it is freed.
+     * Left to itself glibc raises the threshold to the largest block freed so far (up to 32
+     * MiB), after which 11 MB bodies came from the heap arenas and stayed there: RSS ratcheted
+     * up with every round of large submissions. */
+    mallopt(M_MMAP_THRESHOLD, MMAP_THRESHOLD);
 
     /* Signals: blocked before any thread exists; only sigwait below receives them. */
     sigset_t sigs;

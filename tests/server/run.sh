@@ -498,6 +498,39 @@ stop_daemon "$PID_G"; rc=$STOP_RC
 check "disk: SIGTERM exits 0 in $(( $(now_ms) - t0 )) ms" test "$rc" = 0
 
 # ---------------------------------------------------------------------------------------------
+echo "== memory after 8 concurrent 11 MB submissions (daemon R)"
+python3 - "$T/example.json" > "$T/bodies/big11" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+n = 700000
+top = s["wind"]["altitude"][-1]
+s["wind"] = {"altitude": [round(top * i / (n - 1), 3) for i in range(n)],
+             "headwind": [round(20.0 + 10.0 * ((i * 7919) % 1000) / 1000.0, 3) for i in range(n)]}
+s["integration"]["t_final"] = 2
+print(json.dumps({"inputs": s}, separators=(",", ":")))
+PY
+start_daemon R "$T/r" --workers 2 || fail "start R"
+R=${URL_R:-http://127.0.0.1:9}
+curl -s -o /dev/null "$R/jobs"; sleep 0.5
+rss_of() { awk '/VmRSS/{print $2}' "/proc/$1/status"; }
+r0=$(rss_of "$PID_R")
+cpids=()
+for i in $(seq 1 8); do
+  curl -s -m 120 -o /dev/null -w '%{http_code}\n' -H 'Prefer: respond-async' -H 'Content-Type: application/json' \
+    --data-binary @"$T/bodies/big11" "$R/processes/flight/execution" > "$T/r$i.code" &
+  cpids+=($!)
+done
+wait "${cpids[@]}"
+check "memory: 8 concurrent $(( $(stat -c %s "$T/bodies/big11") / 1000000 )) MB submissions accepted" test "$(cat "$T"/r*.code | grep -c '^201$')" = 8
+for i in $(seq 1 600); do [ "$(curl -s "$R/health" | jq '.jobs.successful')" = 8 ] && break; sleep 0.1; done
+sleep 2
+r1=$(rss_of "$PID_R")
+# the pages of a freed 11 MB body or spec go back (mmapped): idle RSS returns near the start
+# (it stayed ~2.4 x the start, and grew with every round, when they came from the heap)
+check "memory: idle RSS $((r1 / 1024)) MB after them, start $((r0 / 1024)) MB (within 30 %)" test $((r1 * 10)) -le $((r0 * 13))
+stop_daemon "$PID_R"
+
+# ---------------------------------------------------------------------------------------------
 echo "== retention (daemons H: --retain-jobs 2, I: --retain-age 2s, J: --retain-bytes 3M)"
 start_daemon H "$T/h" --workers 2 --retain-jobs 2 || fail "start H"
 H=${URL_H:-http://127.0.0.1:9}
