@@ -79,7 +79,7 @@ static void usage(FILE *f)
             "  --allow-origin URL   accept cross-origin requests from this origin, with CORS\n"
             "                       headers (repeatable; e.g. http://localhost:3000)\n"
             "  --result-max BYTES   refuse specs whose result document would be larger\n"
-            "                       (default 256M; suffixes K, M, G)\n"
+            "                       (default 512M; suffixes K, M, G)\n"
             "  --job-time-max S     stop a flight after S seconds of wall time (default 600;\n"
             "                       0: no limit); it fails with its history so far\n"
             "  --retain-jobs N      keep at most N finished jobs, removing the oldest first\n"

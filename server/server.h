@@ -59,10 +59,12 @@ extern "C" {
 #define SRV_WORKER_NICE_DEFAULT 19
 /* Threads for figures and conversions (a browser asks for several figures at once). */
 #define SRV_TASK_THREADS_DEFAULT 2
-/* The largest result document a job may produce, estimated from its spec at submission:
- * SQLite keeps a value of at most 1e9 bytes (SQLITE_MAX_LENGTH); a quarter of it leaves room
- * for the worker's copies while writing it. */
-#define SRV_RESULT_MAX_DEFAULT ((size_t)256 << 20)
+/* The largest result document a job may produce, estimated from its spec at submission
+ * (api_result_size_bound).  SQLite stores a value of at most 1e9 bytes (SQLITE_MAX_LENGTH),
+ * and a document is built, compressed and served whole in memory: half of that limit keeps
+ * the storable ones a worker or a reader holds at a few hundred MB.  (140,000 samples of the
+ * example with its envelope, ~380 MB, still fly.) */
+#define SRV_RESULT_MAX_DEFAULT ((size_t)512 << 20)
 /* Wall-clock seconds one flight may run before it is stopped (failed, history kept). */
 #define SRV_JOB_TIME_MAX_DEFAULT 600.0
 /* Retention: finished jobs kept (0 = no limit); age and bytes are off by default. */
