@@ -102,6 +102,16 @@ wrap() { jq -c '{inputs: .}' "$1" > "$2"; }
 
 now_ms() { date +%s%3N; }
 
+# idle_since URL T0_MS: the milliseconds from T0 until /health says no worker flies (polled for
+# up to ~1 s; empty when it never did)
+idle_since() {
+  local i
+  for i in $(seq 1 40); do
+    [ "$(curl -s "$1/health" | jq .busy)" = 0 ] && { echo $(( $(now_ms) - $2 )); return; }
+    sleep 0.025
+  done
+}
+
 # ---------------------------------------------------------------------------------------------
 # Specs
 # ---------------------------------------------------------------------------------------------
@@ -270,11 +280,7 @@ t0=$(now_ms)
 code=$(curl -s -o "$T/del.json" -w '%{http_code}' -X DELETE "$A/jobs/$L")
 check "DELETE running: 200" test "$code" = 200
 check_jq "DELETE running: status dismissed" "$T/del.json" '.status == "dismissed"'
-stopped=""
-for i in $(seq 1 40); do
-  [ "$(curl -s "$A/health" | jq .busy)" = 0 ] && { stopped=$(( $(now_ms) - t0 )); break; }
-  sleep 0.025
-done
+stopped=$(idle_since "$A" "$t0")
 check "DELETE running: the flight stops within 1 s (${stopped:-never} ms)" test -n "$stopped" -a "${stopped:-9999}" -lt 1000
 check "DELETE running: status stays dismissed" test "$(job_status "$A" "$L")" = dismissed
 code=$(curl -s -o "$T/gone.json" -w '%{http_code}' "$A/jobs/$L/results")
@@ -674,11 +680,7 @@ sleep 1   # inside the model build (progress 0: no step flown yet)
 check_jq "model build: the job is building (progress 0)" <(curl -s "$M/jobs/$MB") '.status == "running" and .progress == 0'
 t0=$(now_ms)
 curl -s -o /dev/null -X DELETE "$M/jobs/$MB"
-stopped=""
-for i in $(seq 1 40); do
-  [ "$(curl -s "$M/health" | jq .busy)" = 0 ] && { stopped=$(( $(now_ms) - t0 )); break; }
-  sleep 0.025
-done
+stopped=$(idle_since "$M" "$t0")
 check "model build: DELETE frees the worker within 1 s (${stopped:-never} ms)" test -n "$stopped" -a "${stopped:-9999}" -lt 1000
 check "model build: the log says where it stopped" grep -q "job $MB flight stopped after dismissal" "$T/M.log"
 stop_daemon "$PID_M"
