@@ -8,8 +8,16 @@ ok()   { PASS=$((PASS + 1)); echo "ok   $1"; }
 fail() { FAIL=$((FAIL + 1)); echo "FAIL $1: ${2:-}"; }
 # check NAME CMD... : passes when CMD exits 0
 check() { local n=$1; shift; if "$@"; then ok "$n"; else fail "$n" "command failed: $*"; fi; }
-# check_jq NAME FILE EXPR : passes when jq -e EXPR on FILE is true
-check_jq() { if jq -e "$3" "$2" >/dev/null 2>&1; then ok "$1"; else fail "$1" "jq '$3' is false: $(jq -c "$3" "$2" 2>&1 | head -c 300)"; fi; }
+# check_jq NAME FILE FILTER: FILE holds at least one JSON value and FILTER is true of every one
+# (jq 1.6's -e exits 0 on empty input, so a missing document would pass).  FILE may be a
+# process substitution: it is read once, into a temporary copy.
+check_jq() {
+  local f; f=$(mktemp "${TMPDIR:-/tmp}/fa-check.XXXXXX"); cat "$2" > "$f" 2>/dev/null
+  if jq -e -s "length > 0 and (map($3) | all)" "$f" >/dev/null 2>&1; then ok "$1"
+  elif [ ! -s "$f" ]; then fail "$1" "jq '$3': no input"
+  else fail "$1" "jq '$3' is false: $(jq -c "$3" "$f" 2>&1 | head -c 300)"; fi
+  rm -f "$f"
+}
 summary() { echo "$PASS passed, $FAIL failed"; [ "$FAIL" -eq 0 ]; }
 # A free TCP port on 127.0.0.1 (the kernel picks it).
 free_port() { python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1]); s.close()'; }
