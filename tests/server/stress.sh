@@ -15,10 +15,15 @@ hogs=${2:-$(( $(nproc) * 2 ))}
 out="$FA_ROOT/$BUILD/stress"
 rm -rf "$out"; mkdir -p "$out/snap/tests/server" "$out/bin"
 # run a snapshot of the suite and the binaries: editing or rebuilding meanwhile changes nothing
+# (the whole suite directory: its helpers, trickle.py and the rest, come with it; the rest of
+# the tree, which check-docker.sh reads, is linked)
 cp "$FA_ROOT/tests/lib.sh" "$out/snap/tests/"
-cp -r "$here"/run.sh "$here"/cases "$here"/check-docker.sh "$out/snap/tests/server/"
+cp -r "$here"/. "$out/snap/tests/server/"
 cp "$FA_BIN/flexascent" "$FA_BIN/flexascentd" "$out/bin/" || exit 1
-for d in deps docker scripts "$BUILD"; do mkdir -p "$(dirname "$out/snap/$d")"; ln -sfn "$FA_ROOT/$d" "$out/snap/$d"; done
+for d in "$FA_ROOT"/* "$FA_ROOT"/.dockerignore; do
+  case ${d##*/} in tests|"${BUILD%%/*}") ;; *) ln -sfn "$d" "$out/snap/${d##*/}" ;; esac
+done
+mkdir -p "$(dirname "$out/snap/$BUILD")"; ln -sfn "$FA_ROOT/$BUILD" "$out/snap/$BUILD"
 HOG_PIDS=()
 stop_hogs() { local p; for p in "${HOG_PIDS[@]}"; do kill "$p" 2>/dev/null; done; for p in "${HOG_PIDS[@]}"; do wait "$p" 2>/dev/null; done; }
 trap stop_hogs EXIT
