@@ -51,7 +51,7 @@ static const srv_route routes[] = {
     {.method = "GET", .path = "/processes", .handler = srv_route_processes},
     {.method = "GET", .path = "/processes/*", .handler = srv_route_process},
     {.method = "POST", .path = "/processes/*/execution", .handler = srv_route_execute,
-     .body_max = BODY_CFG, .body_type = JSON_BODY},
+     .body_max = BODY_CFG, .body_type = JSON_BODY, .offload = 1},
     {.method = "GET", .path = "/jobs", .handler = srv_route_jobs},
     {.method = "GET", .path = "/jobs/*", .handler = srv_route_job},
     {.method = "DELETE", .path = "/jobs/*", .handler = srv_route_dismiss},
@@ -141,11 +141,30 @@ void srv_req_header_out(srv_request *rq, const char *name, const char *value)
 
 void srv_req_suspend(srv_request *rq)
 {
+    if (rq->phase == PH_WAIT && !atomic_load(&rq->ready)) return; /* suspended already */
     rq->phase = PH_WAIT;
     atomic_store(&rq->ready, 0);
     if (!rq->was_suspended) atomic_fetch_add(&rq->http->suspended, 1);
     rq->was_suspended = 1;
     MHD_suspend_connection(rq->conn);
+}
+
+srv_handled srv_req_to_task(srv_request *rq, srv_task *t)
+{
+    t->waiter = rq;
+    srv_req_suspend(rq);
+    srv_code c = srv_sched_task(rq->http->ctx->sched, t);
+    if (c != SRV_OUT_OK) {
+        srv_task_free(t);
+        srv_outcome o;
+        srv_outcome_init(&o);
+        srv_outcome_fail(&o, c, c == SRV_OUT_BUSY
+                                    ? "too many requests (submissions, figures, conversions) "
+                                      "are waiting for a task thread; retry later"
+                                    : "the daemon is shutting down; retry after it restarts");
+        srv_http_deliver(rq, &o);
+    }
+    return SRV_SUSPENDED;
 }
 
 void srv_http_deliver(void *waiter, srv_outcome *o)
@@ -401,6 +420,32 @@ static enum MHD_Result take_body(srv_request *rq, const char *data, size_t n)
     return MHD_YES;
 }
 
+/* A handler with a large body to parse (an execute request: up to --body-max of JSON to check,
+ * validate and store) runs on a task thread.  On the MHD thread it would hold every other
+ * connection that thread serves (their bodies unread, their deadlines running) for as long as
+ * the parse takes, which on a loaded machine is many seconds.  MHD leaves a suspended
+ * connection's request (headers, arguments) untouched until it is resumed, so the handler
+ * reads them from the task thread; the body is ours. */
+static void run_offloaded(void *waiter)
+{
+    srv_request *rq = waiter;
+    if (rq->route->handler(rq) == SRV_DONE) srv_http_deliver(rq, &rq->outcome);
+    /* SRV_SUSPENDED: the handler handed the request on (a synchronous job's end delivers) */
+}
+
+static enum MHD_Result offload(srv_request *rq)
+{
+    srv_task *t = calloc(1, sizeof *t);
+    if (!t) {
+        srv_outcome_fail(&rq->outcome, SRV_OUT_NO_MEMORY, "no memory for the request");
+        return send_reply(rq);
+    }
+    t->kind = SRV_TASK_CALL;
+    t->call = run_offloaded;
+    srv_req_to_task(rq, t);
+    return MHD_YES;
+}
+
 static enum MHD_Result on_request(void *cls, struct MHD_Connection *conn, const char *url,
                                   const char *method, const char *version,
                                   const char *upload_data, size_t *upload_data_size,
@@ -431,6 +476,7 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *conn, const 
                              "the request body may have at most %zu bytes", rq->body_limit);
             return send_reply(rq);
         }
+        if (rq->route->offload) return offload(rq);
         srv_handled hd = rq->route->handler(rq);
         if (hd == SRV_SUSPENDED) return MHD_YES;
         return send_reply(rq);

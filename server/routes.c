@@ -383,24 +383,6 @@ static int parse_stride(const char *s, size_t *out, api_issues *is)
     return 0;
 }
 
-/* Suspend rq and hand t (owned) to a task thread, which delivers its outcome. */
-static srv_handled hand_to_worker(srv_request *rq, srv_task *t)
-{
-    t->waiter = rq;
-    srv_req_suspend(rq);
-    srv_code c = srv_sched_task(srv_req_ctx(rq)->sched, t);
-    if (c != SRV_OUT_OK) {
-        srv_task_free(t);
-        srv_outcome o;
-        srv_outcome_init(&o);
-        srv_outcome_fail(&o, c, c == SRV_OUT_BUSY
-                                    ? "too many figure or conversion requests are waiting; "
-                                      "retry later"
-                                    : "the daemon is shutting down; retry after it restarts");
-        srv_http_deliver(rq, &o);
-    }
-    return SRV_SUSPENDED;
-}
 
 srv_handled srv_route_results(srv_request *rq)
 {
@@ -439,7 +421,7 @@ srv_handled srv_route_results(srv_request *rq)
     memcpy(t->job_id, info.id, sizeof t->job_id);
     t->variables = vars && *vars ? strdup(vars) : NULL;
     t->stride = stride;
-    return hand_to_worker(rq, t);
+    return srv_req_to_task(rq, t);
 }
 
 /* Figure parameters: every bad one is listed. */
@@ -529,7 +511,7 @@ srv_handled srv_route_figure(srv_request *rq)
     snprintf(t->figure, sizeof t->figure, "%s", name);
     t->params = p;
     snprintf(t->cache_key, sizeof t->cache_key, "%s", key);
-    return hand_to_worker(rq, t);
+    return srv_req_to_task(rq, t);
 }
 
 /* ------------------------------------------------------------------------------------------ */

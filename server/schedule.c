@@ -306,9 +306,13 @@ static void *task_main(void *arg)
         q->n_tasks--;
         q->tasks_busy++;
         pthread_mutex_unlock(&q->mu);
-        srv_outcome o;
-        srv_exec_task(w->exec, t, &o);
-        deliver(q, t->waiter, &o);
+        if (t->kind == SRV_TASK_CALL) {
+            t->call(t->waiter);
+        } else {
+            srv_outcome o;
+            srv_exec_task(w->exec, t, &o);
+            deliver(q, t->waiter, &o);
+        }
         srv_task_free(t);
         pthread_mutex_lock(&q->mu);
         q->tasks_busy--;

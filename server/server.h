@@ -371,8 +371,9 @@ void srv_figcache_forget(srv_figcache *c, const char *job_id);
 /* ---------------------------------------------------------------------------------------- */
 typedef struct srv_exec srv_exec;   /* one per worker: its renderer and last result read */
 
-/* Work other than a flight, run on a worker ahead of queued flights. */
-typedef enum { SRV_TASK_RENDER = 0, SRV_TASK_CSV, SRV_TASK_SELECT } srv_task_kind;
+/* Work other than a flight, run on a task thread.  SRV_TASK_CALL runs call(waiter), which
+ * delivers to the waiter itself (a request handler moved off the MHD threads). */
+typedef enum { SRV_TASK_RENDER = 0, SRV_TASK_CSV, SRV_TASK_SELECT, SRV_TASK_CALL } srv_task_kind;
 typedef struct srv_task {
     srv_task_kind kind;
     char job_id[37];
@@ -382,6 +383,7 @@ typedef struct srv_task {
     size_t stride;
     char cache_key[160];      /* figures: the PNG cache key */
     void *waiter;             /* the suspended request to deliver the outcome to */
+    void (*call)(void *waiter); /* SRV_TASK_CALL: the work */
     struct srv_task *next;
 } srv_task;
 void srv_task_free(srv_task *t);
@@ -501,6 +503,7 @@ typedef struct {
     size_t body_max;      /* 0: no body; SIZE_MAX: --body-max */
     int open;             /* 1: no token needed (health, UI) */
     const char *body_type; /* the Content-Type a body must have (NULL: no body) */
+    int offload;          /* 1: the handler runs on a task thread, not on the MHD thread */
 } srv_route;
 
 /* Request accessors (http.c). */
@@ -523,6 +526,9 @@ srv_handled srv_req_fail(srv_request *rq, srv_code code, const char *fmt, ...)
 void srv_req_header_out(srv_request *rq, const char *name, const char *value);
 /* Suspend the connection (call from a handler, before handing rq to a worker as a waiter). */
 void srv_req_suspend(srv_request *rq);
+/* Suspend rq and queue t (owned) on a task thread, which delivers the outcome to rq; when the
+ * task queue is full or the daemon stops, rq gets that refusal (503) at once. */
+srv_handled srv_req_to_task(srv_request *rq, srv_task *t);
 
 /* The deliver function of the schedule (srv_deliver_fn): waiter is a suspended srv_request. */
 void srv_http_deliver(void *waiter, srv_outcome *o);
