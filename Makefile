@@ -133,6 +133,11 @@ $(BUILD)/gen/ui_assets.gen.h: scripts/embed.sh $(UI_FILES)
 	sh scripts/embed.sh $@ $(UI_FILES)
 $(BUILD)/obj/server/ui_assets.o: $(BUILD)/gen/ui_assets.gen.h
 $(BUILD)/obj/server/ui_assets.o: PKG_CFLAGS += -I$(BUILD)/gen
+# The OpenAPI document (GET /api): its one home is server/openapi.json, embedded the same way.
+$(BUILD)/gen/openapi.gen.h: scripts/embed.sh server/openapi.json
+	sh scripts/embed.sh -m OPENAPI_ASSET_TABLE -p /api/ $@ server/openapi.json
+$(BUILD)/obj/server/openapi.o: $(BUILD)/gen/openapi.gen.h
+$(BUILD)/obj/server/openapi.o: PKG_CFLAGS += -I$(BUILD)/gen
 
 $(CLI_BIN): $(call obj,$(CLI_SRC)) $(LIB_CAMPAIGN) $(LIB_API) $(LIB_ENGINE)
 	$(CC) $(ALL_LDFLAGS) -o $@ $(call obj,$(CLI_SRC)) $(LINK_NORENDER)
@@ -147,6 +152,8 @@ $(SERVER_BIN): $(call obj,$(SERVER_SRC)) $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE)
 # A test of a server file names its object here (the daemon itself is not a library).
 $(BUILD)/tests/test_cpus: UNIT_SERVER_OBJS := $(BUILD)/obj/server/cpus.o
 $(BUILD)/tests/test_cpus: $(BUILD)/obj/server/cpus.o
+$(BUILD)/tests/test_negotiate: UNIT_SERVER_OBJS := $(BUILD)/obj/server/negotiate.o
+$(BUILD)/tests/test_negotiate: $(BUILD)/obj/server/negotiate.o
 $(BUILD)/tests/%: $(BUILD)/obj/tests/unit/%.o $(LIB_CAMPAIGN) $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE)
 	@mkdir -p $(dir $@)
 	$(CC) $(ALL_LDFLAGS) -o $@ $< $(UNIT_SERVER_OBJS) $(LINK_ALL) $(CMOCKA_LIBS)

@@ -45,6 +45,7 @@
 static const srv_route routes[] = {
     {.method = "GET", .path = "/", .handler = srv_route_root, .open = 1},
     {.method = "GET", .path = "/ui/**", .handler = srv_route_ui, .open = 1},
+    {.method = "GET", .path = "/api", .handler = srv_route_api, .open = 1},
     {.method = "GET", .path = "/health", .handler = srv_route_health, .open = 1},
     {.method = "GET", .path = "/metrics", .handler = srv_route_metrics},
     {.method = "GET", .path = "/conformance", .handler = srv_route_conformance},

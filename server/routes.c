@@ -144,44 +144,122 @@ static srv_handled send_asset(srv_request *rq, const srv_asset *a)
     return SRV_DONE;
 }
 
-static int wants_json(srv_request *rq)
+/* Which representation of GET / the client asked for: f=json or f=html, else the one its
+ * Accept prefers -- the UI page only when text/html is strictly preferred to
+ * application/json (a browser); JSON to everything else (no Accept, any type, JSON: the OGC
+ * clients).  -1 with the outcome set for a bad f. */
+static int root_wants_html(srv_request *rq)
 {
     const char *f = srv_req_arg(rq, "f");
-    if (f) return strcmp(f, "json") == 0;
+    if (f) {
+        if (strcmp(f, "json") == 0) return 0;
+        if (strcmp(f, "html") == 0) return 1;
+        api_issues is;
+        api_issues_init(&is);
+        api_issues_add(&is, "f", "'%.40s' is not a format (json, html)", f);
+        fail_issues(rq, SRV_OUT_BAD_PARAMETERS, &is);
+        return -1;
+    }
     const char *acc = srv_req_header(rq, "Accept");
-    if (!acc) return 0;
-    const char *j = strstr(acc, "application/json");
-    const char *h = strstr(acc, "text/html");
-    return j && (!h || j < h);
+    return srv_accept_quality(acc, "text/html") > srv_accept_quality(acc, JSON_TYPE);
 }
 
 srv_handled srv_route_root(srv_request *rq)
 {
-    if (!wants_json(rq)) {
-        const srv_asset *a = find_asset("/");
-        if (a) {
-            srv_handled hd = send_asset(rq, a);
-            srv_req_header_out(rq, "Vary", "Accept");
-            return hd;
-        }
-    }
+    srv_req_header_out(rq, "Vary", "Accept");
+    int html = root_wants_html(rq);
+    if (html < 0) return SRV_DONE;
+    const srv_asset *a = html ? find_asset("/") : NULL;
+    if (a) return send_asset(rq, a);
     cJSON *o = cJSON_CreateObject();
     cJSON_AddStringToObject(o, "title", "flexascent");
     cJSON_AddStringToObject(o, "description",
                             "Launch-vehicle pitch-plane response and bending loads in detailed "
                             "wind profiles, as an OGC API - Processes service.");
     cJSON_AddStringToObject(o, "version", FA_VERSION);
+    /* absolute links (OWSLib follows service-desc as given): http:// and the Host the guard
+     * let through (this daemon's name); relative without a Host */
+    const char *host = srv_req_header(rq, "Host");
+    char base[SRV_NAME_LEN + 8] = "";
+    if (host && *host) snprintf(base, sizeof base, "http://%s", host);
+    static const struct {
+        const char *path, *rel, *type, *title;
+    } landing[] = {
+        {"/?f=json", "self", JSON_TYPE, "this document"},
+        {"/?f=html", "alternate", "text/html", "the browser UI"},
+        {"/api", "service-desc", SRV_OPENAPI_TYPE_31, "the API definition (OpenAPI 3.1)"},
+        {"/api?version=3.0", "service-desc", SRV_OPENAPI_TYPE_30,
+         "the API definition (OpenAPI 3.0)"},
+        {"/conformance", REL_OGC "conformance", JSON_TYPE, "conformance classes"},
+        {"/processes", REL_OGC "processes", JSON_TYPE, "the processes"},
+        {"/jobs", REL_OGC "job-list", JSON_TYPE, "the jobs"},
+        {"/health", "status", JSON_TYPE, "health"},
+        {"/metrics", "monitor", "text/plain", "Prometheus metrics"},
+    };
     cJSON *links = cJSON_AddArrayToObject(o, "links");
-    add_link(links, "/", "self", JSON_TYPE, "this document");
-    add_link(links, "/", "alternate", "text/html", "the browser UI");
-    add_link(links, "/conformance", REL_OGC "conformance", JSON_TYPE, "conformance classes");
-    add_link(links, "/processes", REL_OGC "processes", JSON_TYPE, "the processes");
-    add_link(links, "/jobs", REL_OGC "job-list", JSON_TYPE, "the jobs");
-    add_link(links, "/health", "status", JSON_TYPE, "health");
-    add_link(links, "/metrics", "monitor", "text/plain", "Prometheus metrics");
-    srv_handled hd = reply_json(rq, SRV_OUT_OK, o);
+    for (size_t i = 0; i < sizeof landing / sizeof landing[0]; i++) {
+        char href[sizeof base + 32];
+        snprintf(href, sizeof href, "%s%s", base, landing[i].path);
+        add_link(links, href, landing[i].rel, landing[i].type, landing[i].title);
+    }
+    return reply_json(rq, SRV_OUT_OK, o);
+}
+
+/* Copy of text with each occurrence of from replaced by to (malloc'd), NULL on no memory. */
+static char *replace_all(const char *text, size_t len, const char *from, const char *to,
+                         size_t *out_len)
+{
+    size_t fl = strlen(from), tl = strlen(to), n = 0;
+    for (const char *p = text; (p = strstr(p, from)) != NULL; p += fl) n++;
+    size_t cap = len - n * fl + n * tl;
+    char *out = malloc(cap + 1), *w = out;
+    if (!out) return NULL;
+    const char *p = text, *q;
+    while ((q = strstr(p, from)) != NULL) {
+        memcpy(w, p, (size_t)(q - p));
+        w += q - p;
+        memcpy(w, to, tl);
+        w += tl;
+        p = q + fl;
+    }
+    memcpy(w, p, (size_t)(text + len - p));
+    out[cap] = '\0';
+    *out_len = cap;
+    return out;
+}
+
+srv_handled srv_route_api(srv_request *rq)
+{
+    api_issues is;
+    api_issues_init(&is);
+    const char *v = srv_req_arg(rq, "version");
+    int v30 = v && strcmp(v, "3.0") == 0;
+    if (v && !v30 && strcmp(v, "3.1") != 0)
+        api_issues_add(&is, "version", "'%.40s' is not an OpenAPI version served here (3.1, 3.0)", v);
+    const char *f = srv_req_arg(rq, "f");
+    if (f && strcmp(f, "json") != 0)
+        api_issues_add(&is, "f", "'%.40s' is not a format (json)", f);
+    if (is.n) return fail_issues(rq, SRV_OUT_BAD_PARAMETERS, &is);
+    api_issues_free(&is);
+    const char *otype = v30 ? SRV_OPENAPI_TYPE_30 : SRV_OPENAPI_TYPE_31;
+    const char *acc = srv_req_header(rq, "Accept");
+    const char *type = f || srv_accept_quality(acc, JSON_TYPE) > srv_accept_quality(acc, otype)
+                           ? JSON_TYPE : otype;
+    const srv_asset *doc = &srv_openapi_doc[0];
+    size_t len = 0;
+    char *text = replace_all((const char *)doc->data, doc->len, SRV_OPENAPI_VERSION_MARK,
+                             FA_VERSION, &len);
+    if (text && v30) {
+        /* the same document as OpenAPI 3.0.3: its schemas use only the keywords that both
+         * versions read alike (tests/openapi checks it) */
+        char *t30 = replace_all(text, len, SRV_OPENAPI_MEMBER, SRV_OPENAPI_MEMBER_30, &len);
+        free(text);
+        text = t30;
+    }
     srv_req_header_out(rq, "Vary", "Accept");
-    return hd;
+    srv_outcome_payload(srv_req_outcome(rq), SRV_OUT_OK, type, text, len);
+    srv_req_outcome(rq)->cache_control = "no-cache";
+    return SRV_DONE;
 }
 
 srv_handled srv_route_ui(srv_request *rq)
@@ -256,6 +334,8 @@ static const struct {
     {"integration", "Method, tolerances, step limits, t_final, output_interval", "object", 0},
     {"outputs", "Body stations for bending moment and shear histories", "object", 0},
     {"model", "Physics switches", "object", 0},
+    {"allowables", "Allowables, criteria and the assessment window (a verdict in the result)",
+     "object", 0},
 };
 
 srv_handled srv_route_process(srv_request *rq)

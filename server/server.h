@@ -14,6 +14,7 @@
  *   store.c     the SQLite (WAL) job store under --data; codec.c compression of documents
  *   metrics.c   Prometheus counters; log.c one line per event; uuid.c job IDs;
  *   status.c    the names of the job states; ui_assets.c the static browser UI
+ *   openapi.c   the OpenAPI document (server/openapi.json, embedded); negotiate.c Accept
  *
  * Threads: MHD's polling threads do I/O only (parse, store, reply); simulations, CSV
  * conversion and figure rendering run on the schedule's worker threads.  A request that needs a
@@ -562,6 +563,7 @@ srv_handled srv_route_results(srv_request *rq);
 srv_handled srv_route_figure(srv_request *rq);
 srv_handled srv_route_health(srv_request *rq);
 srv_handled srv_route_metrics(srv_request *rq);
+srv_handled srv_route_api(srv_request *rq);
 
 /* ---------------------------------------------------------------------------------------- */
 /* ui_assets.c: static files of the browser UI.  path "/" is the page for GET /.             */
@@ -573,6 +575,25 @@ typedef struct {
     size_t len;
 } srv_asset;
 extern const srv_asset srv_ui_assets[]; /* terminated by an entry with path NULL */
+
+/* openapi.c: the OpenAPI 3.1 document of every route (server/openapi.json, embedded at build
+ * time like the UI; GET /api serves it).  Its "openapi" member is written exactly as
+ * SRV_OPENAPI_MEMBER, and its info.version as SRV_OPENAPI_VERSION_MARK, which GET /api
+ * replaces by FA_VERSION. */
+extern const srv_asset srv_openapi_doc[1];
+#define SRV_OPENAPI_MEMBER "\"openapi\": \"3.1.0\""
+#define SRV_OPENAPI_MEMBER_30 "\"openapi\": \"3.0.3\""
+#define SRV_OPENAPI_VERSION_MARK "@FA_VERSION@"
+#define SRV_OPENAPI_TYPE_31 "application/vnd.oai.openapi+json;version=3.1"
+#define SRV_OPENAPI_TYPE_30 "application/vnd.oai.openapi+json;version=3.0"
+
+/* negotiate.c: the quality (0..1) that the Accept field value accept gives the media type
+ * type ("text/html", or with parameters "application/vnd.oai.openapi+json;version=3.0"):
+ * the q of the most specific matching range (type/subtype with parameters the type carries
+ * too, then type/subtype, then the type with any subtype, then any type; RFC 9110 12.5.1),
+ * 0 when none matches.  A range with a malformed q is ignored.  accept NULL or empty (no
+ * preference): 1. */
+double srv_accept_quality(const char *accept, const char *type);
 
 #ifdef __cplusplus
 }
