@@ -90,7 +90,7 @@ $(CLI_BIN) $(PLOT_BIN) $(SERVER_BIN) $(UNIT_BINS) $(BENCH_BINS): $(LIB_WIND)
 .SECONDARY:
 
 .PHONY: all deps deps-test run test check test-unit test-cli test-campaign test-slurm \
-        test-server test-render test-ui bench \
+        test-server test-openapi test-render test-ui bench \
         install uninstall clean golden asan ubsan fuzz
 
 # Sub-makes build in parallel on every CPU unless the command line gave -j.
@@ -196,7 +196,7 @@ test-unit: deps-test
 	@$(MAKE) --no-print-directory $(JOBS) $(UNIT_BINS)
 	@BUILD=$(BUILD) bash tests/run.sh unit
 
-test-cli test-campaign test-slurm test-server test-render test-ui: deps-test
+test-cli test-campaign test-slurm test-server test-openapi test-render test-ui: deps-test
 	@$(MAKE) --no-print-directory $(JOBS) binaries
 	@BUILD=$(BUILD) bash tests/run.sh $(patsubst test-%,%,$@)
 

@@ -13,3 +13,28 @@ check_jq() { if jq -e "$3" "$2" >/dev/null 2>&1; then ok "$1"; else fail "$1" "j
 summary() { echo "$PASS passed, $FAIL failed"; [ "$FAIL" -eq 0 ]; }
 # A free TCP port on 127.0.0.1 (the kernel picks it).
 free_port() { python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1]); s.close()'; }
+# start_daemon NAME DATA_DIR [flags...]: a daemon ($DAEMON) on a free loopback port, its PID
+# appended to PIDS (the caller's EXIT trap stops them); sets PID_<NAME>, URL_<NAME>; log in
+# $T/NAME.log
+start_daemon() {
+  local name=$1 data=$2; shift 2
+  local port i
+  for i in 1 2 3; do
+    port=$(free_port)
+    "$DAEMON" --listen "127.0.0.1:$port" --data "$data" "$@" >>"$T/$name.log" 2>&1 &
+    local pid=$!
+    PIDS+=("$pid")
+    local k
+    for k in $(seq 1 100); do     # up to 5 s for /health
+      if curl -s -m 1 -o /dev/null "http://127.0.0.1:$port/health"; then
+        printf -v "PID_$name" '%s' "$pid"; printf -v "URL_$name" '%s' "http://127.0.0.1:$port"
+        return 0
+      fi
+      kill -0 "$pid" 2>/dev/null || break
+      sleep 0.05
+    done
+    kill -9 "$pid" 2>/dev/null; wait "$pid" 2>/dev/null
+  done
+  echo "daemon $name did not start; log:"; tail -20 "$T/$name.log"
+  return 1
+}

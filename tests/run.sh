@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Runs test suites and sums their results.  Usage: tests/run.sh all|unit|cli|campaign|slurm|server|render|ui
+# Runs test suites and sums their results.  Usage: tests/run.sh all|unit|cli|campaign|slurm|server|openapi|render|ui
 # Unit tests are cmocka binaries (build/tests/test_*); every other suite is a script
 # tests/SUITE/run.sh that ends with a line "N passed, N failed".
 set -u
@@ -7,7 +7,7 @@ here=$(cd "$(dirname "$0")" && pwd)
 export BUILD=${BUILD:-build}
 export FA_ROOT=$(cd "$here/.." && pwd)
 suites=${1:-all}
-[ "$suites" = all ] && suites="unit cli campaign slurm render server ui"
+[ "$suites" = all ] && suites="unit cli campaign slurm render server openapi ui"
 total_pass=0; total_fail=0
 log_dir="$FA_ROOT/$BUILD/test-logs"; mkdir -p "$log_dir"
 

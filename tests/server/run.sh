@@ -36,30 +36,6 @@ trap 'exit 130' INT TERM
 # ---------------------------------------------------------------------------------------------
 # Helpers
 # ---------------------------------------------------------------------------------------------
-# start_daemon NAME DATA_DIR [flags...]: sets PID_<NAME>, URL_<NAME>; log in $T/NAME.log
-start_daemon() {
-  local name=$1 data=$2; shift 2
-  local port i
-  for i in 1 2 3; do
-    port=$(free_port)
-    "$DAEMON" --listen "127.0.0.1:$port" --data "$data" "$@" >>"$T/$name.log" 2>&1 &
-    local pid=$!
-    PIDS+=("$pid")
-    local k
-    for k in $(seq 1 100); do     # up to 5 s for /health
-      if curl -s -m 1 -o /dev/null "http://127.0.0.1:$port/health"; then
-        printf -v "PID_$name" '%s' "$pid"; printf -v "URL_$name" '%s' "http://127.0.0.1:$port"
-        return 0
-      fi
-      kill -0 "$pid" 2>/dev/null || break
-      sleep 0.05
-    done
-    kill -9 "$pid" 2>/dev/null; wait "$pid" 2>/dev/null
-  done
-  echo "daemon $name did not start; log:"; tail -20 "$T/$name.log"
-  return 1
-}
-
 # stop_daemon PID [SIGNAL]: signal (TERM), wait up to 5 s, then kill -9; the exit status is
 # left in STOP_RC (not echoed: `wait` must run in this shell, the daemon's parent)
 stop_daemon() {

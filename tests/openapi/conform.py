@@ -1,0 +1,646 @@
+#!/usr/bin/python3
+"""The daemon against its own OpenAPI document (GET /api), both ways.
+
+  conform.py URL TOKEN_URL TOKEN CLI WORK_DIR REPO  (tests/openapi/run.sh starts the daemons)
+
+1. The document itself: OpenAPI 3.1.0 (3.0.3 with ?version=3.0, otherwise the same bytes),
+   every $ref resolves, every operation has responses with descriptions, path parameters
+   declared and used alike, every schema a valid JSON Schema 2020-12 that keeps to the
+   keywords OpenAPI 3.0 and 3.1 read alike (so the 3.0 variant is honest).
+2. Every answer of the daemon -- success and error, on every documented operation -- is
+   checked against the document: its status must be documented for that operation (or fall
+   under `default`), its Content-Type one of that response's media types, its required headers
+   present, and a JSON body valid against the response's schema (python3-jsonschema, Draft
+   2020-12, $refs resolved inside the document).  Every documented operation must be probed
+   and every status it documents observed (save the few listed in UNPROVOKED, with why).
+3. The reverse: the route table of server/http.c and the document's paths are the same set
+   (method and pattern), every process of GET /processes has its own two paths and is in
+   ProcessID; every documented path answers 405 (with Allow = exactly the documented
+   methods, plus HEAD with GET) to every other method, paths the document does not list answer
+   404, and the token daemon asks for the token exactly on the operations whose `security`
+   is not empty.
+4. The job spec's schema against the validator (`flexascent validate`, the parser the daemon
+   runs): the examples validate; removing a required member, adding an unknown one or giving
+   a member the wrong type is refused by both; removing an optional member is accepted by
+   both.
+
+Prints "ok NAME" / "FAIL NAME: why" lines (run.sh counts them).
+"""
+import copy
+import http.client
+import json
+import os
+import re
+import subprocess
+import sys
+import threading
+import time
+import urllib.parse
+
+import jsonschema
+
+URL, TOKEN_URL, TOKEN, CLI, WORK, ROOT = sys.argv[1:7]
+failures = 0
+
+
+def ok(name):
+    print("ok   " + name, flush=True)
+
+
+def fail(name, why):
+    global failures
+    failures += 1
+    print("FAIL %s: %s" % (name, str(why)[:600]), flush=True)
+
+
+def check(name, cond, why=""):
+    if cond:
+        ok(name)
+    else:
+        fail(name, why or "false")
+    return cond
+
+
+def request(base, method, path, headers=None, body=None, timeout=60, chunked=False):
+    """(status, {lower-case header: value}, body bytes) of one request on its own connection.
+    chunked: the body is sent in chunks of 64 KiB without a Content-Length (a body over the
+    limit is then read before the 413, so the client can send it whole)."""
+    u = urllib.parse.urlsplit(base)
+    c = http.client.HTTPConnection(u.hostname, u.port, timeout=timeout)
+    h = dict(headers or {})
+    if body is not None and not isinstance(body, bytes):
+        body = json.dumps(body).encode()
+    if body is not None and "Content-Type" not in h:
+        h["Content-Type"] = "application/json"
+    if chunked:
+        pieces = [body[i:i + 65536] for i in range(0, len(body), 65536)]
+        c.request(method, path, body=iter(pieces), headers=h, encode_chunked=True)
+    else:
+        c.request(method, path, body=body, headers=h)
+    r = c.getresponse()
+    data = r.read()
+    hdrs = {k.lower(): v for k, v in r.getheaders()}
+    c.close()
+    return r.status, hdrs, data
+
+
+# ------------------------------------------------------------------------------------------
+# 1. The document
+# ------------------------------------------------------------------------------------------
+st, hd, raw = request(URL, "GET", "/api")
+doc = json.loads(raw)
+st30, hd30, raw30 = request(URL, "GET", "/api?version=3.0")
+check("document: openapi 3.1.0, served as the OpenAPI 3.1 media type",
+      doc.get("openapi") == "3.1.0" and hd.get("content-type") == "application/vnd.oai.openapi+json;version=3.1",
+      (doc.get("openapi"), hd.get("content-type")))
+doc30 = json.loads(raw30)
+check("document: ?version=3.0 is the same document as OpenAPI 3.0.3",
+      doc30.get("openapi") == "3.0.3" and dict(doc30, openapi="3.1.0") == doc
+      and hd30.get("content-type") == "application/vnd.oai.openapi+json;version=3.0")
+check("document: info.version is the daemon's version",
+      doc["info"]["version"] == json.loads(request(URL, "GET", "/health")[2])["version"])
+
+METHODS = ["get", "put", "post", "delete", "options", "head", "patch", "trace"]
+
+
+def resolve(ref):
+    assert ref.startswith("#/"), ref
+    node = doc
+    for part in ref[2:].split("/"):
+        node = node[part.replace("~1", "/").replace("~0", "~")]
+    return node
+
+
+def walk(node, path=""):
+    if isinstance(node, dict):
+        yield path, node
+        for k, v in node.items():
+            yield from walk(v, path + "/" + k)
+    elif isinstance(node, list):
+        for i, v in enumerate(node):
+            yield from walk(v, path + "/" + str(i))
+
+
+bad_refs = []
+for where, node in walk(doc):
+    if "$ref" in node:
+        try:
+            resolve(node["$ref"])
+        except Exception:
+            bad_refs.append("%s -> %s" % (where, node["$ref"]))
+        if set(node) != {"$ref"}:
+            bad_refs.append("%s: siblings of $ref (3.0 ignores them): %s" % (where, sorted(node)))
+check("document: every $ref resolves and stands alone", not bad_refs, bad_refs[:5])
+
+ops = []  # (method, template, operation)
+problems = []
+op_ids = set()
+for template, item in doc["paths"].items():
+    names = re.findall(r"\{([^}]+)\}", template)
+    for m, op in item.items():
+        if m not in METHODS:
+            problems.append("%s: %s is not a method" % (template, m))
+            continue
+        ops.append((m.upper(), template, op))
+        if not op.get("responses"):
+            problems.append("%s %s: no responses" % (m, template))
+        for code, r in op.get("responses", {}).items():
+            r = resolve(r["$ref"]) if "$ref" in r else r
+            if not r.get("description"):
+                problems.append("%s %s %s: no description" % (m, template, code))
+            if code != "default" and not re.fullmatch(r"[1-5][0-9][0-9]", code):
+                problems.append("%s %s: status %s" % (m, template, code))
+        if op.get("operationId") in op_ids or not op.get("operationId"):
+            problems.append("%s %s: operationId missing or repeated" % (m, template))
+        op_ids.add(op.get("operationId"))
+        params = [resolve(p["$ref"]) if "$ref" in p else p for p in item.get("parameters", []) + op.get("parameters", [])]
+        declared = sorted(p["name"] for p in params if p["in"] == "path")
+        if declared != sorted(names):
+            problems.append("%s %s: path parameters %s declared as %s" % (m, template, names, declared))
+check("document: every operation has responses (described, valid statuses), a unique "
+      "operationId and its path parameters declared", not problems and ops, problems[:5])
+
+# every schema: valid JSON Schema 2020-12, within the keywords OpenAPI 3.0 and 3.1 share
+COMMON = {"type", "properties", "required", "additionalProperties", "items", "enum", "minimum",
+          "maximum", "minItems", "maxItems", "minLength", "maxLength", "pattern", "format",
+          "description", "title", "default", "allOf", "anyOf", "oneOf", "not", "$ref",
+          "minProperties", "maxProperties", "uniqueItems", "multipleOf"}
+schemas = []
+for where, node in walk(doc):
+    if where.startswith("/components/schemas/") and where.count("/") == 3:
+        schemas.append((where, node))
+    elif "schema" in node and isinstance(node["schema"], dict) and "/properties/" not in where:
+        schemas.append((where + "/schema", node["schema"]))
+bad = []
+
+
+def subset(s, where):
+    if not isinstance(s, dict):
+        bad.append("%s: not an object" % where)
+        return
+    extra = set(s) - COMMON
+    if extra:
+        bad.append("%s: keywords %s" % (where, sorted(extra)))
+    if "type" in s and not isinstance(s["type"], str):
+        bad.append("%s: type %r (3.0 takes one type name)" % (where, s["type"]))
+    if s.get("type") == "null":
+        bad.append("%s: type null" % where)
+    for k, v in s.get("properties", {}).items():
+        subset(v, where + "/properties/" + k)
+    for k in ("items", "not"):
+        if k in s:
+            subset(s[k], where + "/" + k)
+    if isinstance(s.get("additionalProperties"), dict):
+        subset(s["additionalProperties"], where + "/additionalProperties")
+    for k in ("allOf", "anyOf", "oneOf"):
+        for i, v in enumerate(s.get(k, [])):
+            subset(v, "%s/%s/%d" % (where, k, i))
+
+
+for where, s in schemas:
+    try:
+        jsonschema.Draft202012Validator.check_schema(s)
+    except jsonschema.SchemaError as e:
+        bad.append("%s: %s" % (where, e.message))
+    subset(s, where)
+check("document: %d schemas, each valid Draft 2020-12 within the keywords of OpenAPI 3.0 "
+      "and 3.1" % len(schemas), not bad and len(schemas) > 40, bad[:5])
+
+schemes = doc["components"]["securitySchemes"]
+sec_bad = [r for _, _, op in ops for req in op.get("security", doc.get("security", [])) for r in req
+           if r not in schemes]
+check("document: every security requirement names a scheme", not sec_bad, sec_bad)
+
+
+# ------------------------------------------------------------------------------------------
+# 2. Answers against the document
+# ------------------------------------------------------------------------------------------
+def validator(schema):
+    return jsonschema.Draft202012Validator(schema, resolver=jsonschema.RefResolver("", doc))
+
+
+def template_regex(t):
+    return re.compile("^" + re.sub(r"\\\{[^}]+\\\}", "[^/]+", re.escape(t)) + "$")
+
+
+TEMPLATES = sorted(doc["paths"], key=lambda t: (t.count("{"), t))  # concrete paths first
+
+
+def find_template(path):
+    p = urllib.parse.urlsplit(path).path
+    for t in TEMPLATES:
+        if template_regex(t).match(p):
+            return t
+    return None
+
+
+def media_matches(got, key):
+    g = [x.strip().lower() for x in got.split(";")]
+    k = [x.strip().lower() for x in key.split(";")]
+    return g[0] == k[0] and all(x in g[1:] for x in k[1:])
+
+
+seen = {}  # (METHOD, template) -> set of statuses
+# the refusals any route may give, which `default` covers (guard.c, out of memory, the store):
+# every other status an operation answers must be listed for it
+DEFAULT_ONLY = {403, 421, 431, 500, 503}
+
+
+def conform(name, response, status, hdrs, body):
+    """Check one answer against a response object of the document."""
+    r = resolve(response["$ref"]) if "$ref" in response else response
+    why = []
+    for h, spec in r.get("headers", {}).items():
+        if spec.get("required") and h.lower() not in hdrs:
+            why.append("header %s missing" % h)
+        elif h.lower() in hdrs and "schema" in spec:
+            v = hdrs[h.lower()]
+            if spec["schema"].get("type") == "integer":
+                v = int(v) if v.isdigit() else v
+            errs = [e.message for e in validator(spec["schema"]).iter_errors(v)]
+            if errs:
+                why.append("header %s: %s" % (h, errs[0]))
+    content = r.get("content")
+    ctype = hdrs.get("content-type", "")
+    if content:
+        keys = [k for k in content if media_matches(ctype, k)]
+        if not keys:
+            why.append("Content-Type %r is not one of %s" % (ctype, list(content)))
+        else:
+            schema = content[keys[0]].get("schema")
+            essence = ctype.split(";")[0].strip()
+            if schema is not None and (essence.endswith("/json") or essence.endswith("+json")):
+                try:
+                    inst = json.loads(body)
+                except ValueError as e:
+                    why.append("body is not JSON: %s" % e)
+                else:
+                    errs = sorted(validator(schema).iter_errors(inst), key=lambda e: list(e.absolute_path))
+                    why += ["body%s: %s" % ("".join("[%r]" % p for p in e.absolute_path), e.message[:200])
+                            for e in errs[:3]]
+                    if isinstance(inst, dict) and essence.endswith("problem+json") and inst.get("status") != status:
+                        why.append("problem status %s != %s" % (inst.get("status"), status))
+            elif essence == "image/png" and not body.startswith(b"\x89PNG\r\n\x1a\n"):
+                why.append("not a PNG")
+    elif body and status != 204:
+        why.append("a body where the document gives no content")
+    if why:
+        fail(name, "; ".join(why))
+    else:
+        ok(name)
+
+
+def probe(name, method, path, want, headers=None, body=None, base=None, chunked=False):
+    """One request: the status must be `want` and the answer must conform to the document."""
+    base = base or URL
+    status, hdrs, data = request(base, method, path, headers, body, chunked=chunked)
+    if status != want:
+        fail(name, "status %d, expected %d: %s" % (status, want, data[:300]))
+        return status, hdrs, data
+    t = find_template(path)
+    if t is None:
+        conform(name + " (404 of a path the document does not list)",
+                doc["components"]["responses"]["NotFound"], status, hdrs, data)
+        return status, hdrs, data
+    item = doc["paths"][t]
+    m = method.lower()
+    if m == "head" and "head" not in item and "get" in item:
+        m = "get"
+        data = None
+    if m not in item:
+        conform(name + " (405 of %s)" % t, doc["components"]["responses"]["MethodNotAllowed"], status, hdrs, data)
+        documented = [x.upper() for x in item if x in METHODS]
+        if "GET" in documented:
+            documented.append("HEAD")
+        allow = sorted(x.strip() for x in hdrs.get("allow", "").split(","))
+        check(name + ": Allow lists exactly the documented methods", allow == sorted(documented),
+              (allow, sorted(documented)))
+        return status, hdrs, data
+    responses = item[m]["responses"]
+    seen.setdefault((m.upper(), t), set()).add(status)
+    resp = responses.get(str(status)) or responses.get("default")
+    if resp is None or (str(status) not in responses and status not in DEFAULT_ONLY):
+        fail(name, "status %d is not documented for %s %s" % (status, m.upper(), t))
+    elif data is None:
+        ok(name)
+    else:
+        conform("%s (%s %s %d)" % (name, m.upper(), t, status), resp, status, hdrs, data)
+    return status, hdrs, data
+
+
+def wait_status(job, want, seconds):
+    end = time.time() + seconds
+    while time.time() < end:
+        s = json.loads(request(URL, "GET", "/jobs/" + job)[2]).get("status")
+        if s == want:
+            return True
+        if s in ("successful", "failed", "dismissed"):
+            return False
+        time.sleep(0.05)
+    return False
+
+
+example = json.loads(subprocess.run([CLI, "example"], check=True, capture_output=True).stdout)
+rigid = json.loads(subprocess.run([CLI, "example", "rigid"], check=True, capture_output=True).stdout)
+
+
+def variant(f):
+    s = copy.deepcopy(example)
+    f(s)
+    return s
+
+
+ALLOWABLES = {"factor_of_safety": 1.25, "line_load": [{"from": 0, "to": 180, "compression": 1e6}],
+              "bending_moment": [{"from": 0, "to": 180, "value": 1e9}], "gimbal": 7, "q_alpha": 5000,
+              "window": {"mach": [0.5, 2]}}
+# a short flight with allowables (so that every figure, margins too, can be drawn)
+short = variant(lambda s: (s["integration"].__setitem__("t_final", 2), s.__setitem__("allowables", ALLOWABLES)))
+long_ = variant(lambda s: s["integration"].__setitem__("dt_max", 0.00002))
+noliftoff = variant(lambda s: s["vehicle"]["propulsion"]["thrust"].__setitem__(
+    "value", [v * 0.2 for v in s["vehicle"]["propulsion"]["thrust"]["value"]]))
+failing = variant(lambda s: s["integration"].update({"dt_min": 0.0009, "rtol": 1e-13, "atol": 1e-14}))
+ASYNC = {"Prefer": "respond-async"}
+MISSING = "0b1d0e8a-0000-4000-8000-000000000000"
+
+# capabilities
+probe("landing page, no Accept", "GET", "/", 200)
+probe("landing page, Accept */*", "GET", "/", 200, {"Accept": "*/*"})
+probe("landing page, Accept application/json", "GET", "/", 200, {"Accept": "application/json"})
+_, h, b = probe("landing page, a browser's Accept: the UI", "GET", "/", 200,
+                {"Accept": "text/html,application/xhtml+xml,application/xml;q=0.9,*/*;q=0.8"})
+check("a browser gets the HTML page", h.get("content-type", "").startswith("text/html") and b"<html" in b.lower())
+probe("landing page, f=html", "GET", "/?f=html", 200)
+probe("landing page, bad f", "GET", "/?f=xml", 400)
+probe("landing page, HEAD", "HEAD", "/", 200)
+probe("UI file", "GET", "/ui/app.js", 200)
+probe("UI file, unknown", "GET", "/ui/nope.js", 404)
+probe("API definition", "GET", "/api", 200)
+probe("API definition 3.0", "GET", "/api?version=3.0", 200)
+probe("API definition as application/json", "GET", "/api", 200, {"Accept": "application/json"})
+probe("API definition, bad version", "GET", "/api?version=2", 400)
+probe("conformance", "GET", "/conformance", 200)
+probe("processes", "GET", "/processes", 200)
+_, _, pd = probe("process flight", "GET", "/processes/flight", 200)
+probe("process, unknown", "GET", "/processes/nope", 404)
+probe("health", "GET", "/health", 200)
+probe("metrics", "GET", "/metrics", 200)
+pdoc = json.loads(pd)
+check("process description: the inputs are the job spec's top-level members",
+      sorted(pdoc["inputs"]) == sorted(doc["components"]["schemas"]["FlightSpec"]["properties"]),
+      (sorted(pdoc["inputs"]), sorted(doc["components"]["schemas"]["FlightSpec"]["properties"])))
+
+# execution
+_, h, b = probe("execute async", "POST", "/processes/flight/execution", 201, ASYNC, {"inputs": short})
+OK = json.loads(b)["jobID"]
+_, _, b = probe("execute async, rigid", "POST", "/processes/flight/execution", 201, ASYNC, {"inputs": rigid})
+RIGID = json.loads(b)["jobID"]
+probe("execute sync (the result document)", "POST", "/processes/flight/execution", 200, None,
+      {"inputs": short, "response": "document", "outputs": {}})
+probe("execute sync, the vehicle never lifts off", "POST", "/processes/flight/execution", 422, None, {"inputs": noliftoff})
+probe("execute, bad JSON", "POST", "/processes/flight/execution", 400, None, b'{"inputs": ')
+probe("execute, bad request", "POST", "/processes/flight/execution", 400, None, {"inputs": short, "extra": 1})
+_, _, b = probe("execute, invalid spec", "POST", "/processes/flight/execution", 400, None,
+                {"inputs": variant(lambda s: (s["vehicle"].__setitem__("length", -1), s.__setitem__("units", "XX")))})
+check("invalid spec: every problem by path", {"vehicle.length", "units"} <= {e["path"] for e in json.loads(b).get("errors", [])}, b[:300])
+probe("execute, not JSON", "POST", "/processes/flight/execution", 415, {"Content-Type": "text/plain"}, b"hello")
+probe("execute, body over --body-max", "POST", "/processes/flight/execution", 413, None,
+      b'{"inputs": "' + b"x" * (1 << 20) + b'"}', chunked=True)
+probe("execute, unknown process", "POST", "/processes/nope/execution", 404, None, {"inputs": short})
+probe("execute, unknown process, not JSON", "POST", "/processes/nope/execution", 415, {"Content-Type": "text/plain"}, b"x")
+_, _, b = probe("execute async, never lifts off", "POST", "/processes/flight/execution", 201, ASYNC, {"inputs": noliftoff})
+NOLIFT = json.loads(b)["jobID"]
+_, _, b = probe("execute async, fails in flight", "POST", "/processes/flight/execution", 201, ASYNC, {"inputs": failing})
+FAILING = json.loads(b)["jobID"]
+
+# a synchronous request whose job is dismissed meanwhile: 410
+sync_answer = {}
+
+
+def sync_long():
+    sync_answer["r"] = request(URL, "POST", "/processes/flight/execution", None, {"inputs": long_}, timeout=60)
+
+
+th = threading.Thread(target=sync_long)
+th.start()
+sync_job = None
+for _ in range(200):
+    jobs = [j["jobID"] for j in json.loads(request(URL, "GET", "/jobs?status=accepted,running")[2])["jobs"]
+            if j["jobID"] not in (OK, RIGID, NOLIFT, FAILING)]
+    if jobs:
+        sync_job = jobs[0]
+        break
+    time.sleep(0.05)
+if sync_job:
+    probe("dismiss the sync job's flight", "DELETE", "/jobs/" + sync_job, 200)
+th.join(60)
+if "r" in sync_answer:
+    s, h, b = sync_answer["r"]
+    resp = doc["paths"]["/processes/flight/execution"]["post"]["responses"]
+    check("sync execute, dismissed meanwhile: 410", s == 410, (s, b[:200]))
+    if s == 410:
+        seen.setdefault(("POST", "/processes/flight/execution"), set()).add(410)
+        conform("sync execute, dismissed meanwhile (POST 410)", resp["410"], s, h, b)
+else:
+    fail("sync execute, dismissed meanwhile", "no answer")
+
+# jobs
+_, _, b = probe("execute async, long", "POST", "/processes/flight/execution", 201, ASYNC, {"inputs": long_})
+LONG = json.loads(b)["jobID"]
+check("long job runs", wait_status(LONG, "running", 30))
+probe("job list", "GET", "/jobs", 200)
+probe("job list, filtered", "GET", "/jobs?status=successful,failed&limit=5", 200)
+probe("job list, bad parameters", "GET", "/jobs?limit=0&status=bogus", 400)
+probe("status, running", "GET", "/jobs/" + LONG, 200)
+probe("status, unknown", "GET", "/jobs/" + MISSING, 404)
+probe("status, not a UUID", "GET", "/jobs/nope", 404)
+probe("results, not ready", "GET", "/jobs/%s/results" % LONG, 404)
+probe("figure, not ready", "GET", "/jobs/%s/figures/wind.png" % LONG, 404)
+probe("dismiss, running", "DELETE", "/jobs/" + LONG, 200)
+probe("dismiss, again", "DELETE", "/jobs/" + LONG, 200)
+probe("dismiss, unknown", "DELETE", "/jobs/" + MISSING, 404)
+probe("results, dismissed", "GET", "/jobs/%s/results" % LONG, 410)
+probe("figure, dismissed", "GET", "/jobs/%s/figures/wind.png" % LONG, 410)
+for job, want in [(OK, "successful"), (RIGID, "successful"), (NOLIFT, "failed"), (FAILING, "failed")]:
+    check("job %s ends %s" % (job[:8], want), wait_status(job, want, 60))
+probe("status, successful", "GET", "/jobs/" + OK, 200)
+probe("status, failed", "GET", "/jobs/" + FAILING, 200)
+probe("results", "GET", "/jobs/%s/results" % OK, 200)
+probe("results, rigid", "GET", "/jobs/%s/results" % RIGID, 200)
+probe("results, failed flight: its partial history", "GET", "/jobs/%s/results" % FAILING, 200)
+probe("results, never flew", "GET", "/jobs/%s/results" % NOLIFT, 422)
+probe("results as CSV", "GET", "/jobs/%s/results?format=csv&variables=t,altitude" % OK, 200)
+probe("results as CSV (f)", "GET", "/jobs/%s/results?f=csv&stride=5" % OK, 200)
+probe("results, selected and decimated", "GET", "/jobs/%s/results?variables=altitude,mode_q&stride=3" % OK, 200)
+probe("results, bad parameters", "GET", "/jobs/%s/results?format=xml&stride=0" % OK, 400)
+probe("results, unknown variable", "GET", "/jobs/%s/results?variables=nope" % OK, 400)
+probe("results, unknown job", "GET", "/jobs/%s/results" % MISSING, 404)
+for fig in doc["components"]["schemas"]["FigureName"]["enum"]:
+    probe("figure " + fig, "GET", "/jobs/%s/figures/%s?width=320&height=240" % (OK, fig), 200)
+probe("figure, every parameter", "GET", "/jobs/%s/figures/deformed.png?width=200&height=150&time=1&exaggeration=50" % OK, 200)
+probe("figure, bending window", "GET", "/jobs/%s/figures/bending.png?t0=0&t1=2&normalize=true" % OK, 200)
+probe("figure, bad parameters", "GET", "/jobs/%s/figures/wind.png?width=1&time=x&normalize=2" % OK, 400)
+probe("figure, unknown", "GET", "/jobs/%s/figures/nope.png" % OK, 404)
+probe("figure, needs modes (rigid job)", "GET", "/jobs/%s/figures/modes.png" % RIGID, 400)
+probe("figure, unknown job", "GET", "/jobs/%s/figures/wind.png" % MISSING, 404)
+probe("figure, never flew", "GET", "/jobs/%s/figures/wind.png" % NOLIFT, 422)
+
+# the queue full: a daemon of one worker and a queue of one (QUEUE_URL)
+QUEUE_URL = os.environ.get("QUEUE_URL")
+if QUEUE_URL:
+    ids = []
+    for i in range(2):
+        s, _, b = request(QUEUE_URL, "POST", "/processes/flight/execution", ASYNC, {"inputs": long_})
+        if s == 201:
+            ids.append(json.loads(b)["jobID"])
+    probe("execute, queue full", "POST", "/processes/flight/execution", 503, ASYNC, {"inputs": short}, base=QUEUE_URL)
+    for j in ids:
+        request(QUEUE_URL, "DELETE", "/jobs/" + j)
+
+# every documented operation probed, and every status it documents seen
+UNPROVOKED = {
+    # a store that fails while a dismissal is written: tests/server's failing-store scenario
+    ("DELETE", "/jobs/{jobID}", 503),
+    # figure or conversion lanes full, or a store failing: tests/server ("figures while every
+    # worker flies", the failing store)
+    ("GET", "/jobs/{jobID}/results", 503), ("GET", "/jobs/{jobID}/figures/{figure}", 503),
+    # 401 is probed on the token daemon below
+}
+for m, t, op in ops:
+    got = seen.get((m, t), set())
+    want = {int(c) for c in op["responses"] if c != "default"} - {c for (mm, tt, c) in UNPROVOKED if (mm, tt) == (m, t)} - {401}
+    check("operation %s %s probed, every documented status seen" % (m, t), got and want <= got,
+          "seen %s, documented %s" % (sorted(got), sorted(want)))
+
+# ------------------------------------------------------------------------------------------
+# 3. The reverse: what the document does not list is not served
+# ------------------------------------------------------------------------------------------
+SAMPLE = {"jobID": OK, "figure": "wind.png", "processID": "nope", "file": "app.js"}
+
+
+def sample_path(t):
+    return re.sub(r"\{([^}]+)\}", lambda m: SAMPLE[m.group(1)], t)
+
+
+for t, item in doc["paths"].items():
+    for m in ["GET", "POST", "PUT", "DELETE", "PATCH", "OPTIONS"]:
+        if m.lower() in item:
+            continue
+        probe("%s %s: 405" % (m, t), m, sample_path(t), 405, None, {} if m in ("POST", "PUT", "PATCH") else None)
+for p in ["/nope", "/api/x", "/apis", "/processes/flight/x", "/processes/flight/execution/x",
+          "/jobs/%s/other" % OK, "/jobs/%s/figures" % OK, "/jobs/%s/results/x" % OK, "/ui",
+          "/healthz", "/metrics/x", "/conformance/x", "/jobs/%s/figures/wind.png/x" % OK, "/index.html"]:
+    probe("undocumented %s: 404" % p, "GET", p, 404)
+
+# the route table itself (server/http.c): {.method = "GET", .path = "/jobs/*", ...}; '*' is
+# one segment, a final '**' the rest
+src = open(os.path.join(ROOT, "server", "http.c")).read()
+table = src[src.index("static const srv_route routes[]"):]
+table = table[:table.index("};")]
+routes = set(re.findall(r'\.method = "([A-Z]+)", \.path = "([^"]+)"', table))
+check("route table read from server/http.c (%d routes)" % len(routes), len(routes) >= 10)
+
+
+def route_matches(pattern, template):
+    """Does the route pattern serve the document's path template?"""
+    rx = "^" + re.escape(pattern).replace(r"/\*\*", "/.+").replace(r"\*", "[^/]+") + "$"
+    return re.match(rx, re.sub(r"\{[^}]+\}", "X", template)) is not None
+
+
+documented = {(m, t) for m, t, _ in ops}
+generic = {(m, re.sub(r"\{[^}]+\}", "*", t)) for m, t in documented}
+missing = sorted((m, p) for m, p in routes if (m, p.replace("**", "*")) not in generic)
+check("every route of server/http.c is a path of the document", not missing, missing)
+unserved = sorted((m, t) for m, t in documented if not any(rm == m and route_matches(rp, t) for rm, rp in routes))
+check("every path of the document is served by a route", not unserved, unserved)
+listed = sorted(x["id"] for x in json.loads(request(URL, "GET", "/processes")[2])["processes"])
+check("ProcessID lists exactly the processes of GET /processes",
+      sorted(doc["components"]["schemas"]["ProcessID"]["enum"]) == listed, listed)
+for pid in listed:
+    check("process %s has its own paths (description, execution)" % pid,
+          ("GET", "/processes/" + pid) in documented and ("POST", "/processes/%s/execution" % pid) in documented)
+
+# the token daemon: the token is asked for exactly where the document's security says
+for m, t, op in ops:
+    # an operation without its own empty `security` needs the token when the daemon has one
+    needs = op.get("security", doc.get("security")) != []
+    body = {"inputs": short} if m == "POST" else None
+    s, h, b = request(TOKEN_URL, m, sample_path(t), None, body)
+    if needs:
+        if check("token daemon: %s %s without the token: 401" % (m, t), s == 401, (s, b[:200])):
+            conform("token daemon: %s %s 401" % (m, t), op["responses"]["401"], s, h, b)
+    else:
+        check("token daemon: %s %s is open (%d)" % (m, t, s), s != 401, b[:200])
+s, h, b = request(TOKEN_URL, "GET", "/conformance", {"Authorization": "Bearer " + TOKEN})
+check("token daemon: with the token: 200", s == 200, (s, b[:200]))
+
+# ------------------------------------------------------------------------------------------
+# 4. The job spec's schema against the validator
+# ------------------------------------------------------------------------------------------
+spec_validator = validator({"$ref": "#/components/schemas/FlightSpec"})
+result_doc = json.loads(request(URL, "GET", "/jobs/%s/results" % OK)[2])
+allow = variant(lambda s: s.__setitem__("allowables", ALLOWABLES))
+samples = {"example": example, "rigid": rigid, "echo of a run": result_doc["spec"], "allowables": allow}
+
+
+def cli_valid(spec, tag):
+    f = os.path.join(WORK, "spec-%s.json" % tag)
+    with open(f, "w") as fh:
+        json.dump(spec, fh)
+    return subprocess.run([CLI, "validate", f], capture_output=True).returncode == 0
+
+
+for name, s in samples.items():
+    errs = [e.message for e in spec_validator.iter_errors(s)]
+    check("spec schema: %s is valid (and the validator agrees)" % name, not errs and cli_valid(s, "sample"), errs[:3])
+
+
+def mutations(schema, inst, path):
+    """(description, mutate(spec), must the schema refuse it) for each member the schema
+    describes at this point: removed, given as a string, and an unknown member beside them."""
+    while "$ref" in schema:
+        schema = resolve(schema["$ref"])
+    if schema.get("type") != "object" or not isinstance(inst, dict):
+        return
+    props = schema.get("properties", {})
+    req = set(schema.get("required", []))
+    if schema.get("additionalProperties") is False:
+        yield ("unknown member %sbogus" % path, lambda d: d.__setitem__("bogus", 1), True)
+    for k, v in inst.items():
+        sub = props.get(k)
+        if sub is None:
+            continue
+        yield (("required" if k in req else "optional") + " member %s%s removed" % (path, k),
+               lambda d, k=k: d.pop(k), k in req)
+        while "$ref" in sub:
+            sub = resolve(sub["$ref"])
+        if sub.get("type") in ("number", "integer", "array", "object"):
+            yield ("%s%s given as a string" % (path, k), lambda d, k=k: d.__setitem__(k, "x"), True)
+        for desc, f, must_fail in mutations(sub, v, path + k + "."):
+            yield (desc, lambda d, k=k, f=f: f(d[k]), must_fail)
+        if sub.get("type") == "array" and isinstance(v, list) and v:  # the first entry's members
+            for desc, f, must_fail in mutations(sub["items"], v[0], path + k + "[0]."):
+                yield (desc, lambda d, k=k, f=f: f(d[k][0]), must_fail)
+
+
+# Cross-field rules the schema does not state (docs/spec.md): the validator alone refuses these.
+VALIDATOR_ONLY = {
+    # stiffness is required when the beam has modes (structure.modes > 0) and none are given
+    "optional member vehicle.structure.stiffness removed",
+}
+disagree = []
+count = 0
+for desc, f, must_fail in mutations(doc["components"]["schemas"]["FlightSpec"], example, ""):
+    s = copy.deepcopy(example)
+    f(s)
+    schema_ok = not any(True for _ in spec_validator.iter_errors(s))
+    cli_ok = cli_valid(s, "m")
+    count += 1
+    if must_fail and schema_ok:
+        disagree.append("%s: the schema accepts it" % desc)
+    elif schema_ok != cli_ok and desc not in VALIDATOR_ONLY:
+        disagree.append("%s: the schema says %s, flexascent validate %s" % (desc, schema_ok, cli_ok))
+check("spec schema: %d mutations of the example, the schema and the validator agree on each"
+      % count, not disagree and count > 100, disagree[:8])
+
+print("conform: %d failed" % failures)
+sys.exit(1 if failures else 0)
