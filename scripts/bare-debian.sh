@@ -167,7 +167,7 @@ run_case() {   # run_case NAME USER
     echo "FAIL $name: '$run_cmd' did not serve /health ($t_run)"; tail -30 "$work/$name-run.log"; ok=0
   else
     echo "  '$run_cmd': /health answered after $t_run: $(jq -c '{status, workers, store}' "$work/$name-health.json")"
-    code=$(curl -s -m 10 -o "$work/$name-ui.html" -w '%{http_code}' http://127.0.0.1:8080/)
+    code=$(curl -s -m 10 -H 'Accept: text/html' -o "$work/$name-ui.html" -w '%{http_code}' http://127.0.0.1:8080/)
     if [ "$code" = 200 ] && grep -q '<title>.*flexascent' "$work/$name-ui.html"; then
       echo "  GET / serves the UI"
     else echo "FAIL $name: GET / answered $code"; ok=0; fi

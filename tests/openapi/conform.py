@@ -3,7 +3,8 @@
 
   conform.py URL TOKEN_URL TOKEN CLI WORK_DIR REPO  (tests/openapi/run.sh starts the daemons)
 
-1. The document itself: OpenAPI 3.1.0 (3.0.3 with ?version=3.0, otherwise the same bytes),
+1. The document itself: OpenAPI 3.1.0 (3.0.3 with ?version=3.0, otherwise the same bytes;
+   that one valid against the official OpenAPI 3.0 schema, Debian's openapi-specification),
    every $ref resolves, every operation has responses with descriptions, path parameters
    declared and used alike, every schema a valid JSON Schema 2020-12 that keeps to the
    keywords OpenAPI 3.0 and 3.1 read alike (so the 3.0 variant is honest).
@@ -97,6 +98,13 @@ doc30 = json.loads(raw30)
 check("document: ?version=3.0 is the same document as OpenAPI 3.0.3",
       doc30.get("openapi") == "3.0.3" and dict(doc30, openapi="3.1.0") == doc
       and hd30.get("content-type") == "application/vnd.oai.openapi+json;version=3.0")
+# the official schema of OpenAPI 3.0 (Debian's openapi-specification; it has none of 3.1):
+# the 3.0.3 variant validated against it; the 3.1.0 one differs only in its version string
+OAS30 = "/usr/share/openapi-specification/schemas/v3.0/schema.json"
+meta = json.load(open(OAS30))
+errs = sorted(jsonschema.Draft4Validator(meta).iter_errors(doc30), key=lambda e: list(e.absolute_path))
+check("document: the 3.0.3 variant is valid against the official OpenAPI 3.0 schema (%s)" % OAS30,
+      not errs, ["%s: %s" % ("/".join(map(str, e.absolute_path)), e.message[:200]) for e in errs[:3]])
 check("document: info.version is the daemon's version",
       doc["info"]["version"] == json.loads(request(URL, "GET", "/health")[2])["version"])
 
@@ -388,6 +396,18 @@ pdoc = json.loads(pd)
 check("process description: the inputs are the job spec's top-level members",
       sorted(pdoc["inputs"]) == sorted(doc["components"]["schemas"]["FlightSpec"]["properties"]),
       (sorted(pdoc["inputs"]), sorted(doc["components"]["schemas"]["FlightSpec"]["properties"])))
+fs = doc["components"]["schemas"]["FlightSpec"]
+
+
+def schema_type(sch):
+    while "$ref" in sch:
+        sch = resolve(sch["$ref"])
+    return sch.get("type")
+
+
+mism = [k for k, v in pdoc["inputs"].items() if k in fs["properties"] and
+        ((v["minOccurs"] == 1) != (k in fs["required"]) or v["schema"].get("type") != schema_type(fs["properties"][k]))]
+check("process description: each input's type and minOccurs agree with FlightSpec", not mism, mism)
 
 # execution
 _, h, b = probe("execute async", "POST", "/processes/flight/execution", 201, ASYNC, {"inputs": short})

@@ -18,6 +18,7 @@ PY=/usr/bin/python3
 for b in "$DAEMON" "$CLI"; do
   [ -x "$b" ] || { fail "binaries" "$b is missing (make first)"; summary; exit 1; }
 done
+[ -f /usr/share/openapi-specification/schemas/v3.0/schema.json ] || { fail "openapi-specification" "the OpenAPI 3.0 schema is missing (sh scripts/deps.sh test)"; summary; exit 1; }
 for m in jsonschema owslib; do
   "$PY" -c "import $m" 2>/dev/null || { fail "python3-$m" "not importable by $PY (sh scripts/deps.sh test)"; summary; exit 1; }
 done
