@@ -235,14 +235,19 @@ srv_handled srv_route_api(srv_request *rq)
     const char *v = srv_req_arg(rq, "version");
     int v30 = v && strcmp(v, "3.0") == 0;
     if (v && !v30 && strcmp(v, "3.1") != 0)
-        api_issues_add(&is, "version", "'%.40s' is not an OpenAPI version served here (3.1, 3.0)", v);
+        api_issues_add(&is, "version", "'%.40s' is not an OpenAPI version served here (3.1, 3.0)",
+                       v);
     const char *f = srv_req_arg(rq, "f");
     if (f && strcmp(f, "json") != 0)
         api_issues_add(&is, "f", "'%.40s' is not a format (json)", f);
     if (is.n) return fail_issues(rq, SRV_OUT_BAD_PARAMETERS, &is);
     api_issues_free(&is);
-    const char *otype = v30 ? SRV_OPENAPI_TYPE_30 : SRV_OPENAPI_TYPE_31;
     const char *acc = srv_req_header(rq, "Accept");
+    /* without ?version, an Accept that prefers the 3.0 media type gets 3.0 */
+    if (!v && srv_accept_quality(acc, SRV_OPENAPI_TYPE_30) >
+                  srv_accept_quality(acc, SRV_OPENAPI_TYPE_31))
+        v30 = 1;
+    const char *otype = v30 ? SRV_OPENAPI_TYPE_30 : SRV_OPENAPI_TYPE_31;
     const char *type = f || srv_accept_quality(acc, JSON_TYPE) > srv_accept_quality(acc, otype)
                            ? JSON_TYPE : otype;
     const srv_asset *doc = &srv_openapi_doc[0];
