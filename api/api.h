@@ -75,6 +75,31 @@ char *api_result_json(const api_job *job, const fa_result *r);
  * the job's wind was not read from a file (wind.sounding, wind.csv) or on no memory. */
 char *api_result_wind_qc(const api_job *job, const fa_result *r);
 
+/* The QC report of a sounding file (docs/wind.md "Command line"): the JSON document that
+ * `flexascent wind FILE` prints and POST /winds/qc returns, one code path for both.  buf: the
+ * file's text (len bytes, need not be NUL-terminated).  Options: n name/value pairs, the CLI's
+ * long options without the dashes, '-' as '_' (format, azimuth, units, csv_units,
+ * station_elevation, heights, columns, date, hour, month, index, gap, launch_altitude,
+ * max_altitude, above, list = true for the listing of the file's soundings).
+ * Returns and sets r->status: API_WIND_USABLE (r->json: the document), API_WIND_UNUSABLE
+ * (r->json with "usable": false; r->message says why: fewer than 2 levels, or refused above
+ * its top), API_WIND_BAD_OPTION (r->option names it, r->message the rule), API_WIND_BAD_FILE
+ * (unreadable: r->message names the line and rule), API_WIND_NO_MEMORY.  r->notes: lines
+ * worth telling the user that are not failures ("no azimuth: ...").  Free r->json with
+ * api_wind_report_free. */
+enum { API_WIND_USABLE = 0, API_WIND_UNUSABLE, API_WIND_BAD_OPTION, API_WIND_BAD_FILE,
+       API_WIND_NO_MEMORY };
+typedef struct {
+    char *json;
+    int status;
+    char option[32];
+    char message[400];
+    char notes[200];
+} api_wind_report;
+int api_wind_report_make(const char *buf, size_t len, const char *const *names,
+                         const char *const *values, size_t n, api_wind_report *r);
+void api_wind_report_free(api_wind_report *r);
+
 /* Run a parsed job (api_job_run), the one rule shared by `flexascent run` and the daemon:
  * the run is successful when the flight reached t_final; a successful run, and a run that
  * failed numerically, get their result document (a failed flight's history up to its last

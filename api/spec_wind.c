@@ -71,7 +71,8 @@ static char *qc_members(const wind_profile *w, double az, double held_below, int
         api_sb_str(&b, m);
         api_sb_putc(&b, '}');
     }
-    api_sb_puts(&b, "],\"gaps\":[");
+    api_sb_printf(&b, "],\"dropped_total\":%zu,\"dropped_truncated\":%s,\"gaps\":[",
+                  q->dropped_total, q->dropped_total > q->n_dropped ? "true" : "false");
     for (size_t i = 0; i < q->n_gaps; i++) {
         api_sb_printf(&b, "%s{\"bottom\":", i ? "," : "");
         api_sb_num(&b, q->gaps[i].bottom * f);
@@ -226,7 +227,7 @@ static int parse_file(aps_ctx *p, const cJSON *w, cJSON *ew, fa_spec *s, const c
             wind_drop_message(wp, &wp->qc.dropped[i], m, sizeof m);
             api_sb_printf(&b, "%sline %zu: %s", i ? "; " : "", wp->qc.dropped[i].line, m);
         }
-        if (wp->qc.n_dropped > 5) api_sb_printf(&b, "; and %zu more", wp->qc.n_dropped - 5);
+        if (wp->qc.dropped_total > 5) api_sb_printf(&b, "; and %zu more", wp->qc.dropped_total - 5);
         aps_issue(p, "fewer than 2 usable levels (%zu read, %zu used)%s%s", wp->qc.levels_read,
                   wp->qc.levels_used, b.p ? ": " : "", b.p ? b.p : "");
         api_sb_free(&b);

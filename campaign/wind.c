@@ -137,7 +137,7 @@ int camp_wind_from_profile(const wind_profile *p, fa_units units, camp_wind *out
         out->has_qc = 1;
         out->qc_read = p->qc.levels_read;
         out->qc_used = p->qc.levels_used;
-        out->qc_dropped = p->qc.n_dropped;
+        out->qc_dropped = p->qc.dropped_total;
         out->qc_gaps = p->qc.n_gaps;
     }
     for (size_t i = 0; i < p->n; i++) {

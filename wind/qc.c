@@ -50,17 +50,32 @@ static int count_read(wl_build *b)
     return WIND_OK;
 }
 
+static int cmp_drop(const void *a, const void *b)
+{
+    const wind_drop *x = a, *y = b;
+    return (x->line > y->line) - (x->line < y->line);
+}
+
+/* Counts drop d and keeps it among the first WIND_QC_MAX_DROPPED by line: the list grows to
+ * twice the limit, then is sorted and cut back to it (drops arrive in line order within each
+ * of the three passes of wl_finish, not across them), so memory stays bounded. */
 static int push_drop(wind_qc *q, size_t *cap, const wind_drop *d)
 {
+    q->dropped_total++;
+    q->dropped_by_reason[d->reason]++;
+    if (q->n_dropped == 2 * WIND_QC_MAX_DROPPED) {
+        qsort(q->dropped, q->n_dropped, sizeof *q->dropped, cmp_drop);
+        q->n_dropped = WIND_QC_MAX_DROPPED;
+    }
     if (q->n_dropped == *cap) {
         size_t nc = *cap ? *cap * 2 : 16;
+        if (nc > 2 * WIND_QC_MAX_DROPPED) nc = 2 * WIND_QC_MAX_DROPPED;
         wind_drop *x = realloc(q->dropped, nc * sizeof *x);
         if (!x) return WIND_ENOMEM;
         q->dropped = x;
         *cap = nc;
     }
     q->dropped[q->n_dropped++] = *d;
-    q->dropped_by_reason[d->reason]++;
     return WIND_OK;
 }
 
@@ -241,12 +256,6 @@ static void move_level(wl_build *b, size_t m, size_t i)
     b->qc[m] = b->qc[i];
 }
 
-static int cmp_drop(const void *a, const void *b)
-{
-    const wind_drop *x = a, *y = b;
-    return (x->line > y->line) - (x->line < y->line);
-}
-
 int wl_finish(wl_build *b, wind_error *err)
 {
     wind_profile *p = b->p;
@@ -353,6 +362,7 @@ int wl_finish(wl_build *b, wind_error *err)
     }
 
     if (q->n_dropped > 1) qsort(q->dropped, q->n_dropped, sizeof *q->dropped, cmp_drop);
+    if (q->n_dropped > WIND_QC_MAX_DROPPED) q->n_dropped = WIND_QC_MAX_DROPPED;
 
     /* give back what the drops left unused */
     if (n > 0 && n < b->cap / 2 + 1) {

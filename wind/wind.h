@@ -43,6 +43,11 @@ extern "C" {
 /* Data records read per sounding, at most (10^6: one per second for 11 days; the bench
  * reads a 10^6-level ESC file). */
 #define WIND_MAX_LEVELS 1000000
+/* Dropped levels listed in a QC report, at most (the first ones by line).  Every drop is
+ * still counted (wind_qc.dropped_total, dropped_by_reason): a file of 10^6 missing rows
+ * reports its counts exactly but lists 200 lines, more than anyone reads, and the report
+ * stays small (about 25 KB of JSON) wherever it goes (CLI output, result, UI). */
+#define WIND_QC_MAX_DROPPED 200
 /* A calm surface record followed, within 100 m, by a wind faster than this (m/s) is noted:
  * sondes and surface stations often report 0/0 as "no measurement" (an ESC quirk). */
 #define WIND_SURFACE_JUMP 5.0
@@ -185,9 +190,10 @@ typedef struct {
 typedef struct {
     size_t levels_read;      /* data records of the sounding */
     size_t levels_used;      /* levels in the profile (== profile n) */
-    size_t n_dropped;
-    wind_drop *dropped;      /* every dropped level, in line order */
-    size_t dropped_by_reason[WIND_DROP_COUNT];
+    size_t n_dropped;        /* levels listed in dropped (<= WIND_QC_MAX_DROPPED) */
+    wind_drop *dropped;      /* the first n_dropped dropped levels, in line order */
+    size_t dropped_total;    /* every dropped level (> n_dropped: the list was truncated) */
+    size_t dropped_by_reason[WIND_DROP_COUNT]; /* every dropped level, by reason */
     double gap_threshold;    /* m, as applied */
     size_t n_gaps;
     wind_gap *gaps;

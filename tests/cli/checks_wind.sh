@@ -50,7 +50,7 @@ PY
 
 # no azimuth: no components, said on stderr
 expect_rc "wind without --azimuth" 0 "$FA" wind "$W/uwyo_oun.txt"
-grep_err "wind without --azimuth says so" "no --azimuth"
+grep_err "wind without --azimuth says so" "no azimuth"
 check_jq "wind without --azimuth: null components" "$work/out" '.headwind == null and .crosswind == null and .azimuth == null'
 
 # HTML with two soundings: ambiguity, selection, the station block
@@ -154,3 +154,16 @@ grep_err "run: refuse says where and when" "wind.csv: the profile ends at 9842.5
 jq '.wind = {"altitude": [0, 10000], "headwind": [10, 50]}' ex.json >topwind.json
 expect_rc "run: a wind table ending below the flight" 0 "$FA" run topwind.json -o /dev/null
 grep_err "run prints the leaving-the-table warning with where and when" "warning: wind.altitude: flight went above the top of the wind table (10000 ft) at t = "
+# a file of many bad rows: the list is capped (WIND_QC_MAX_DROPPED = 200), every row counted
+{ echo altitude_m,speed_mps,direction_deg; echo 0,5,270
+  for i in $(seq 1 1500); do echo "$((i * 10)),,270"; done; echo 20000,30,270; } >manybad.csv
+expect_rc "wind: a file of 1500 bad rows" 0 "$FA" wind manybad.csv --azimuth 90
+cp "$work/out" manybad.json
+check_jq "wind: dropped capped at 200, total 1500, truncated" manybad.json \
+  '(.dropped | length) == 200 and .dropped_total == 1500 and .dropped_truncated == true and .dropped_by_reason.missing == 1500 and .dropped[0].line == 3 and .dropped[199].line == 202'
+expect_rc "wind esc (a few dropped)" 0 "$FA" wind "$W/esc_two.cls" --index 1 --azimuth 45
+check_jq "wind: a short list is not truncated" "$work/out" '.dropped_truncated == false and .dropped_total == (.dropped | length) and .dropped_total > 0'
+jq --rawfile c manybad.csv '.wind = {"csv": $c, "flight_azimuth": 90}' ex.json >manybad-spec.json
+expect_rc "run: a csv of 1500 bad rows" 0 "$FA" run manybad-spec.json -o manybad-run.json
+check_jq "run: wind_qc.dropped capped, total and truncation reported" manybad-run.json \
+  '(.wind_qc.dropped | length) == 200 and .wind_qc.dropped_total == 1500 and .wind_qc.dropped_truncated == true'

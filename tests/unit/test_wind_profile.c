@@ -170,7 +170,7 @@ static void test_height_order_random(void **state)
         assert_int_equal(wind_read(text, off, &o, &p, &err), WIND_OK);
         assert_int_equal(p->n, (size_t)L);
         assert_int_equal(wind_profile_check(p, &err), WIND_OK);
-        assert_int_equal(p->qc.n_dropped, (size_t)(N - L));
+        assert_int_equal(p->qc.dropped_total, (size_t)(N - L));
         wind_profile_free(&p);
         free(text);
     }

@@ -123,7 +123,7 @@ static void check_sorted(const wind_profile *p)
     for (size_t i = 1; i < p->qc.n_dropped; i++)
         assert_true(p->qc.dropped[i].line > p->qc.dropped[i - 1].line);
     assert_int_equal(p->n, p->qc.levels_used);
-    assert_int_equal(p->qc.levels_read, p->qc.levels_used + p->qc.n_dropped);
+    assert_int_equal(p->qc.levels_read, p->qc.levels_used + p->qc.dropped_total);
 }
 
 /* ---------------------------------------------------------------------------------------- */
@@ -715,6 +715,46 @@ static void test_too_few_and_too_many(void **state)
 /* Every prefix of every fixture (cut every 37 bytes, and a byte of garbage written at the
  * cut) reads without a crash to a valid status; an unterminated buffer is never overread
  * (ASan runs check the last part). */
+/* WIND_QC_MAX_DROPPED: a file of many bad rows lists the first ones by line and counts every
+ * one.  The out-of-order rows come first in the file but are found last (height pass), after
+ * the missing speeds further down (value pass): the list must still be the lowest lines. */
+static void test_dropped_capped(void **state)
+{
+    (void)state;
+    enum { GOOD = 10, ORDER = 300, MISSING = 500, TAIL = 10 };
+    char *t = malloc(64 + (GOOD + ORDER + MISSING + TAIL) * 32);
+    assert_non_null(t);
+    size_t off = (size_t)sprintf(t, "altitude_m,speed_mps,direction_deg\n"), line = 1;
+    for (int i = 0; i < GOOD; i++, line++) off += (size_t)sprintf(t + off, "%d,5,270\n", i * 100);
+    size_t first_order = line + 1;
+    for (int i = 0; i < ORDER; i++, line++) off += (size_t)sprintf(t + off, "50,5,270\n");
+    for (int i = 0; i < MISSING; i++, line++)
+        off += (size_t)sprintf(t + off, "%d,,270\n", 1000 + i);
+    for (int i = 0; i < TAIL; i++, line++)
+        off += (size_t)sprintf(t + off, "%d,5,270\n", 2000 + i * 100);
+    wind_read_opts o;
+    wind_read_opts_init(&o);
+    wind_profile *p = NULL;
+    wind_error err;
+    assert_int_equal(wind_read(t, off, &o, &p, &err), WIND_OK);
+    assert_int_equal(p->n, GOOD + TAIL);
+    assert_int_equal(p->qc.dropped_total, ORDER + MISSING);
+    assert_int_equal(p->qc.dropped_by_reason[WIND_DROP_ORDER], ORDER);
+    assert_int_equal(p->qc.dropped_by_reason[WIND_DROP_MISSING], MISSING);
+    assert_int_equal(p->qc.n_dropped, WIND_QC_MAX_DROPPED);
+    for (size_t i = 0; i < p->qc.n_dropped; i++) {
+        assert_int_equal(p->qc.dropped[i].line, first_order + i);
+        assert_int_equal(p->qc.dropped[i].reason, WIND_DROP_ORDER);
+    }
+    wind_profile *c = NULL;
+    assert_int_equal(wind_profile_copy(p, &c, &err), WIND_OK);
+    assert_int_equal(c->qc.dropped_total, ORDER + MISSING);
+    assert_int_equal(c->qc.n_dropped, WIND_QC_MAX_DROPPED);
+    wind_profile_free(&c);
+    wind_profile_free(&p);
+    free(t);
+}
+
 static void test_truncations(void **state)
 {
     (void)state;
@@ -762,6 +802,7 @@ int main(void)
         cmocka_unit_test(test_csv_compatible_with_api),
         cmocka_unit_test(test_heights_and_elevation),
         cmocka_unit_test(test_too_few_and_too_many),
+        cmocka_unit_test(test_dropped_capped),
         cmocka_unit_test(test_truncations),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
