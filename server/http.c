@@ -57,6 +57,8 @@ static const srv_route routes[] = {
     {.method = "DELETE", .path = "/jobs/*", .handler = srv_route_dismiss},
     {.method = "GET", .path = "/jobs/*/results", .handler = srv_route_results},
     {.method = "GET", .path = "/jobs/*/figures/*", .handler = srv_route_figure},
+    {.method = "POST", .path = "/winds/qc", .handler = srv_route_winds_qc, .body_max = BODY_CFG,
+     .body_type = "text/plain"},
 };
 #define N_ROUTES (sizeof routes / sizeof routes[0])
 
@@ -108,6 +110,26 @@ const char *srv_req_param(const srv_request *rq, int i)
 const char *srv_req_arg(const srv_request *rq, const char *name)
 {
     return MHD_lookup_connection_value(rq->conn, MHD_GET_ARGUMENT_KIND, name);
+}
+
+typedef struct {
+    void (*fn)(void *cls, const char *name, const char *value);
+    void *cls;
+} args_walk;
+
+static enum MHD_Result on_arg(void *cls, enum MHD_ValueKind kind, const char *key, const char *value)
+{
+    (void)kind;
+    args_walk *w = cls;
+    w->fn(w->cls, key, value);
+    return MHD_YES;
+}
+
+void srv_req_args(const srv_request *rq, void (*fn)(void *cls, const char *name, const char *value),
+                  void *cls)
+{
+    args_walk w = {fn, cls};
+    MHD_get_connection_values(rq->conn, MHD_GET_ARGUMENT_KIND, on_arg, &w);
 }
 
 const char *srv_req_header(const srv_request *rq, const char *name)

@@ -171,6 +171,7 @@ void srv_copy_text(char *dst, size_t cap, const char *src);
     X(INVALID_SPEC, 400, "invalid-spec", "Invalid job spec", 0)                                 \
     X(BAD_PARAMETERS, 400, "bad-parameters", "Bad query parameters", 0)                         \
     X(BAD_FIGURE_PARAMETERS, 400, "bad-figure-parameters", "Bad figure parameters", 0)          \
+    X(BAD_SOUNDING, 400, "bad-sounding", "Sounding file not readable", 0)                       \
     X(UNAUTHORIZED, 401, "unauthorized", "Unauthorized", 0)                                     \
     X(FORBIDDEN_ORIGIN, 403, "forbidden-origin", "Cross-origin request refused", 0)             \
     X(NO_SUCH_JOB, 404, "no-such-job", "No such job", 0)                                        \
@@ -509,6 +510,10 @@ const char *srv_req_param(const srv_request *rq, int i); /* i-th '*' segment */
 const char *srv_req_arg(const srv_request *rq, const char *name);  /* query argument */
 const char *srv_req_header(const srv_request *rq, const char *name);
 const char *srv_req_body(const srv_request *rq, size_t *len);
+/* Calls fn for every query argument, in order (at most SRV_QUERY_ARGS_MAX: admit() refuses
+ * more); value is NULL for an argument without '='. */
+void srv_req_args(const srv_request *rq, void (*fn)(void *cls, const char *name, const char *value),
+                  void *cls);
 const char *srv_req_path(const srv_request *rq);
 const char *srv_req_method(const srv_request *rq);
 /* The request's outcome (filled by the handler; presented by http.c when it returns DONE). */
@@ -562,6 +567,7 @@ srv_handled srv_route_results(srv_request *rq);
 srv_handled srv_route_figure(srv_request *rq);
 srv_handled srv_route_health(srv_request *rq);
 srv_handled srv_route_metrics(srv_request *rq);
+srv_handled srv_route_winds_qc(srv_request *rq); /* winds.c */
 
 /* ---------------------------------------------------------------------------------------- */
 /* ui_assets.c: static files of the browser UI.  path "/" is the page for GET /.             */

@@ -686,6 +686,11 @@ check "model build: the log says where it stopped" grep -q "job $MB flight stopp
 stop_daemon "$PID_M"
 
 # ---------------------------------------------------------------------------------------------
+echo "== winds: POST /winds/qc, wind specs flown"
+# ---------------------------------------------------------------------------------------------
+. "$here/checks_winds.sh"
+
+# ---------------------------------------------------------------------------------------------
 echo "== Dockerfile packages = deps/build.txt"
 check "docker: package lists agree" "$here/check-docker.sh"
 sed 's/^ARG RUNTIME_PACKAGES="/&vim /' "$FA_ROOT/docker/Dockerfile" > "$T/Dockerfile.extra"
