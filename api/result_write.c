@@ -357,6 +357,9 @@ static void wind_qc(api_sb *b, const api_job *job, const fa_result *r)
     api_sb_puts(b, ",\"above_top_length\":");
     api_sb_num(b, hmax > job->wind_top ? hmax - job->wind_top : 0.0);
     size_t k = first_above(r, job->wind_top);
+    /* above_top "refuse" and the flight left the profile: NO-GO (a wind_table violation) */
+    api_sb_printf(b, ",\"refused\":%s",
+                  job->spec.allowables.wind_cover_flight && k < r->n_out ? "true" : "false");
     api_sb_puts(b, ",\"left_table\":");
     if (k < r->n_out) {
         api_sb_puts(b, "{\"time\":");

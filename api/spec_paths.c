@@ -3,7 +3,6 @@
  * (docs/spec.md). */
 #include "internal.h"
 #include "spec_job.h"
-#include "wind/wind.h"
 
 #include <stdio.h>
 #include <string.h>
@@ -233,19 +232,5 @@ int api_job_run(const api_job *job, const fa_run_opts *opts, fa_result **out, fa
     char path[sizeof err->path];
     api_spec_path(err->path, path, sizeof path);
     memcpy(err->path, path, sizeof path);
-    if (*out && job->wind_qc_json && job->wind_above == WIND_ABOVE_REFUSE) {
-        /* "above_top": "refuse": the flight must not leave the file's profile */
-        const fa_result *r = *out;
-        for (size_t k = 0; k < r->n_out; k++)
-            if (r->hist[FA_H_ALTITUDE][k] > job->wind_top) {
-                const char *L = job->spec.units == FA_UNITS_SI ? "m" : "ft";
-                fa_error_set(err, FA_ESPEC, job->wind_src,
-                             "the profile ends at %.6g %s, below the flight, which passed it at "
-                             "t = %.4g s (altitude %.6g %s); \"above_top\" is \"refuse\"",
-                             job->wind_top, L, r->hist[FA_H_T][k], r->hist[FA_H_ALTITUDE][k], L);
-                fa_result_free(out);
-                return FA_ESPEC;
-            }
-    }
     return rc;
 }

@@ -285,6 +285,9 @@ static int parse_file(aps_ctx *p, const cJSON *w, cJSON *ew, fa_spec *s, const c
                 j->wind_bottom = a[0];
                 j->wind_top = a[k - 1];
                 j->wind_above = above;
+                /* refuse: a flight leaving the profile is flown on (the top wind held) and is
+                 * NO-GO, a wind_table violation wherever it leaves (docs/spec.md) */
+                s->allowables.wind_cover_flight = above == WIND_ABOVE_REFUSE;
                 if (!j->wind_qc_json) p->oom = 1;
                 *alt = a;
                 *head = h;

@@ -52,6 +52,11 @@ int cli_print_verdict(FILE *f, const fa_result *r)
             if (x->station_to > x->station_from)
                 fprintf(f, " (%g-%g %s)", x->station_from, x->station_to, L);
         }
+        if (x->criterion == FA_CRIT_WIND_TABLE) {
+            fprintf(f, ": the wind ended at %g %s, the flight passed it at t = %.2f s "
+                    "(altitude %g %s)\n", x->allowable, u, x->time, x->applied, u);
+            continue;
+        }
         if (x->plane >= 0) fprintf(f, ", %s plane", fa_plane_name(x->plane));
         fprintf(f, ", t = %.2f s: applied ", x->time);
         value(f, x->applied, u);

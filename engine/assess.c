@@ -163,7 +163,7 @@ void eng_assess_init(const eng_model *m, fa_result *r)
     const fa_allowables *a = &m->spec->allowables;
     fa_verdict *v = &r->verdict;
     memset(v, 0, sizeof *v);
-    v->assessed = a->given;
+    v->assessed = a->given || a->wind_cover_flight;
     v->factor_of_safety = a->factor_of_safety;
     v->window_t0 = v->window_t1 = NAN;
     v->saturation_time = NAN;
@@ -346,14 +346,17 @@ int eng_assess_finish(const eng_model *m, fa_result *r, const size_t *station_no
                       failed ? NAN : s->allowables.window_hi, NAN);
         if (add_violation(m, v, &cap, &x)) return FA_ENOMEM;
     }
-    /* the wind tables must cover the window: the first sample in it above their top */
+    /* the wind tables must cover the window (the whole flight with wind_cover_flight): the
+     * first sample in it above their top */
+    int anywhere = s->allowables.wind_cover_flight;
     double top = -INFINITY;
     if (s->wind.n) top = s->wind.x[s->wind.n - 1];
     if (s->crosswind.n) top = fmax(top, s->crosswind.x[s->crosswind.n - 1]);
     if (isfinite(top))
         for (size_t k = 0; k < n; k++) {
             double h = r->hist[FA_H_ALTITUDE][k];
-            if (!(h > top) || !eng_assess_in_window(s, T[k], r->hist[FA_H_MACH][k])) continue;
+            if (!(h > top) || (!anywhere && !eng_assess_in_window(s, T[k], r->hist[FA_H_MACH][k])))
+                continue;
             x = violation(FA_CRIT_WIND_TABLE, -1, T[k], h, top, top / h - 1);
             if (add_violation(m, v, &cap, &x)) return FA_ENOMEM;
             break;

@@ -370,6 +370,11 @@ typedef struct {
     fa_window_kind window;       /* assessment window: the whole flight, or [lo, hi] in time
                                     (s) or Mach, both ends included */
     double window_lo, window_hi;
+    int wind_cover_flight;       /* nonzero: the wind tables must cover the whole flight (a
+                                    measured profile with wind.above_top "refuse"): the first
+                                    sample above their top, anywhere in the flight, is a
+                                    wind_table violation, and the flight is assessed (a
+                                    verdict) even when given is 0 */
 } fa_allowables;
 #define FA_DEFAULT_FACTOR_OF_SAFETY 1.4 /* ultimate on limit loads (LOADS.md §3, a choice) */
 
@@ -661,7 +666,8 @@ typedef struct {
 } fa_violation;
 
 typedef struct {
-    int assessed;      /* allowables were given */
+    int assessed;      /* allowables were given, or the wind must cover the flight
+                          (fa_allowables.wind_cover_flight) */
     double factor_of_safety;    /* as applied to the structural allowables */
     int go;            /* assessed, the flight succeeded and nothing is violated */
     double window_t0, window_t1; /* the assessment window as flown (s; NaN: empty) */

@@ -640,6 +640,7 @@ static void rigid_comparison(fa_result *r, const fa_spec *s, const fa_alloc *a,
     rs.compare_rigid = 0;
     rs.envelope = 0;
     rs.allowables.given = 0;
+    rs.allowables.wind_cover_flight = 0;
     fa_run_opts ro = {a, NULL, NULL, opts ? opts->cancel : NULL};
     fa_result *rr = NULL;
     fa_error rerr;

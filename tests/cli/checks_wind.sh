@@ -148,8 +148,20 @@ check_jq "run --wind esc: wind_qc.left_table" runesc.json '.wind_qc.left_table.t
 expect_rc "run --wind igra by date and hour" 0 "$FA" run ex.json --wind "$W/igra_usm00072357.txt" --azimuth 90 --date 2011-05-22 --hour 0 -o runigra.json
 check_jq "run --wind igra: the 00Z sounding" runigra.json '.wind_qc.format == "igra" and .wind_qc.levels_used == 13 and (.wind_qc.time | startswith("2011-05-22T00"))'
 jq '.wind = {"csv": "altitude_m,speed_mps,direction_deg\n0,5,270\n3000,20,270\n", "flight_azimuth": 90, "above_top": "refuse"}' ex.json >refuse.json
-expect_rc "run: above_top refuse refuses a profile ending below the flight" 2 "$FA" run refuse.json -o /dev/null
-grep_err "run: refuse says where and when" "wind.csv: the profile ends at 9842.52 ft, below the flight, which passed it at t = "
+expect_rc "validate: above_top refuse is a valid spec (it runs)" 0 "$FA" validate refuse.json
+expect_rc "run: above_top refuse, a profile ending below the flight: flown, NO-GO (exit 3)" 3 "$FA" run refuse.json -o refuse-out.json
+grep_err "run: the NO-GO says where the wind ended and when" "wind_table: the wind ended at 9842.52 ft, the flight passed it at t = "
+check_jq "run: refuse: flown to the end, verdict NO-GO by wind_table at the time it left" refuse-out.json \
+  '.summary.verdict.assessed and .summary.verdict.go == false and ([.summary.verdict.violations[] | select(.criterion == "wind_table")] | length) == 1 and .summary.verdict.violations[0].time == .wind_qc.left_table.time and .summary.verdict.violations[0].allowable == .wind_qc.top and .wind_qc.refused == true and (.histories.t | last) >= .spec.integration.t_final - 1e-6'
+# the same profile held: flown, not assessed (no allowables), refused false
+jq '.wind.above_top = "hold"' refuse.json >hold.json
+expect_rc "run: the same profile held is not refused" 0 "$FA" run hold.json -o hold-out.json
+check_jq "run: held: not assessed, refused false, same histories as refused" hold-out.json '.summary.verdict.assessed == false and .wind_qc.refused == false'
+check "run: refuse flies the same histories as hold (the top wind held)" bash -c "cmp -s <(jq -c .histories refuse-out.json) <(jq -c .histories hold-out.json)"
+# a profile covering the flight with refuse: GO is not blocked
+jq '.wind = {"csv": "altitude_m,speed_mps,direction_deg\n0,5,270\n40000,20,270\n", "flight_azimuth": 90, "above_top": "refuse"}' ex.json >refuse-ok.json
+expect_rc "run: refuse with a profile above the flight: GO (exit 0)" 0 "$FA" run refuse-ok.json -o refuse-ok-out.json
+check_jq "run: refuse covered: assessed, GO, refused false" refuse-ok-out.json '.summary.verdict.assessed and .summary.verdict.go == true and .wind_qc.refused == false and .wind_qc.left_table == null' 
 # a table ending below the flight: run says so on stderr, with the top, the time and the altitude
 jq '.wind = {"altitude": [0, 10000], "headwind": [10, 50]}' ex.json >topwind.json
 expect_rc "run: a wind table ending below the flight" 0 "$FA" run topwind.json -o /dev/null

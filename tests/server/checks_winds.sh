@@ -68,4 +68,15 @@ check "winds/qc: GET is 405 ($code)" test "$code" = 405
 qc "" "azimuth=90" "$T/wq-manybad.csv"
 check_jq "winds/qc: 1500 bad rows: 200 listed, 1500 counted, truncated" "$T/wq.out" \
   '(.dropped | length) == 200 and .dropped_total == 1500 and .dropped_truncated == true'
+# above_top "refuse": the daemon flies a profile ending below the flight and says NO-GO
+jq -c '{inputs: (.wind = {"sounding": "altitude_m,speed_mps,direction_deg\n0,5,270\n3000,20,270\n", "flight_azimuth": 90, "above_top": "refuse"})}' \
+  "$T/example.json" >"$T/wq-refuse.json"
+RJ=$(submit "$URL_WQ" "$T/wq-refuse.json")
+check "refuse: the daemon accepts the spec and flies it to the end" wait_status "$URL_WQ" "$RJ" successful 120
+curl -s "$URL_WQ/jobs/$RJ/results" >"$T/wq-refuse-res.json"
+check_jq "refuse: the daemon's verdict is NO-GO by wind_table, at the time the flight left the profile" "$T/wq-refuse-res.json" \
+  '.summary.verdict.go == false and .summary.verdict.violations[0].criterion == "wind_table" and .summary.verdict.violations[0].time == .wind_qc.left_table.time and .wind_qc.refused == true and .wind_qc.above_top == "refuse"'
+jq '.inputs' "$T/wq-refuse.json" >"$T/wq-refuse-spec.json"
+"$CLI" run "$T/wq-refuse-spec.json" -o "$T/wq-refuse-cli.json" 2>/dev/null
+check "refuse: the daemon's verdict is the CLI's" bash -c "cmp -s <(jq -c .summary.verdict '$T/wq-refuse-res.json') <(jq -c .summary.verdict '$T/wq-refuse-cli.json')"
 stop_daemon "$PID_WQ"
