@@ -464,6 +464,16 @@ int api_result_parse(const char *json, size_t len, fa_result **out, api_job **jo
                                                                          : FA_UNITS_US;
     r->n_out = r->cap_out = count(t);
     read_summary(&x, cJSON_GetObjectItemCaseSensitive(doc, "summary"), r);
+    /* wind_qc.gaps: the interpolated stretches the wind figure marks */
+    const cJSON *qc = cJSON_GetObjectItemCaseSensitive(doc, "wind_qc");
+    const cJSON *gaps = cJSON_GetObjectItemCaseSensitive(qc, "gaps");
+    for (const cJSON *g = cJSON_IsArray(gaps) ? gaps->child : NULL;
+         g && r->n_wind_gaps < FA_WIND_GAPS_MAX; g = g->next) {
+        double gb = get_num(g, "bottom"), gt = get_num(g, "top");
+        if (!(isfinite(gb) && isfinite(gt) && gt > gb)) continue;
+        r->wind_gaps[r->n_wind_gaps][0] = gb;
+        r->wind_gaps[r->n_wind_gaps++][1] = gt;
+    }
     read_layout(&x, doc, r);
     if (!x.oom) read_histories(&x, hist, r);
     if (!x.oom) read_modes(&x, doc, r);

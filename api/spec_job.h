@@ -23,6 +23,9 @@ struct api_job {
     char *wind_stats_json;     /* members of result.summary.wind from wind_profile_stats */
     double wind_bottom, wind_top; /* spec length units, geometric MSL */
     int wind_above;            /* wind_above_policy */
+    size_t n_wind_gaps;        /* the profile's interpolated gaps (spec length units), the
+                                * first FA_WIND_GAPS_MAX: copied into the result's */
+    double wind_gaps[FA_WIND_GAPS_MAX][2];
 };
 
 /* Hand mem (malloc'd) to the job, which frees it with itself; NULL (mem freed) on no memory. */

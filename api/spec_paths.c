@@ -229,6 +229,10 @@ int api_job_run(const api_job *job, const fa_run_opts *opts, fa_result **out, fa
         return FA_EINVAL;
     }
     int rc = fa_flight_run(api_job_spec(job), opts, out, err);
+    if (*out) { /* the profile's interpolated gaps, for the wind figure */
+        (*out)->n_wind_gaps = job->n_wind_gaps;
+        memcpy((*out)->wind_gaps, job->wind_gaps, sizeof job->wind_gaps);
+    }
     char path[sizeof err->path];
     api_spec_path(err->path, path, sizeof path);
     memcpy(err->path, path, sizeof path);

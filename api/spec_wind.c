@@ -288,6 +288,12 @@ static int parse_file(aps_ctx *p, const cJSON *w, cJSON *ew, fa_spec *s, const c
                 /* refuse: a flight leaving the profile is flown on (the top wind held) and is
                  * NO-GO, a wind_table violation wherever it leaves (docs/spec.md) */
                 s->allowables.wind_cover_flight = above == WIND_ABOVE_REFUSE;
+                j->n_wind_gaps = 0;
+                for (size_t g = 0; g < wp->qc.n_gaps && g < FA_WIND_GAPS_MAX; g++) {
+                    j->wind_gaps[g][0] = wp->qc.gaps[g].bottom * per_m(p->units);
+                    j->wind_gaps[g][1] = wp->qc.gaps[g].top * per_m(p->units);
+                    j->n_wind_gaps++;
+                }
                 if (!j->wind_qc_json) p->oom = 1;
                 *alt = a;
                 *head = h;

@@ -690,6 +690,10 @@ typedef struct {
     double saturation_duration; /* s: output samples at the limit times the interval */
 } fa_verdict;
 
+/* Interpolated wind gaps a result carries for its wind figure, at most (fa_result.wind_gaps):
+ * a sounding with more gaps than this is mostly gaps, and the figure marks the first 32. */
+#define FA_WIND_GAPS_MAX 32
+
 typedef struct {
     const fa_alloc *alloc;
     fa_units units;
@@ -770,6 +774,12 @@ typedef struct {
     double wind_bottom, wind_top; /* the wind table's lowest and highest altitude (L); NaN
                                      without a wind table: the figures mark the held
                                      stretches below and above them */
+    /* Stretches of the wind table interpolated across a gap between a measured profile's
+     * levels (bottom, top in L), the first FA_WIND_GAPS_MAX of them, for the wind figure.  The
+     * engine leaves none: the caller that read the profile sets them (api_job_run from the
+     * wind library's QC, api_result_parse from wind_qc.gaps). */
+    size_t n_wind_gaps;
+    double wind_gaps[FA_WIND_GAPS_MAX][2];
 
     /* warnings: the fa_spec member concerned (as fa_error.path: "wind.x", "tanks") and the
        message; the result document names the JSON path (api_spec_path) */

@@ -155,7 +155,8 @@ static int need_hist(const fa_result *r, int id, fa_error *err)
 
 /* The wind as flown against altitude: headwind, and crosswind when the yaw plane was flown,
  * each dashed where the flight was below the table's bottom or above its top (the end value
- * held there). */
+ * held there); the stretches interpolated across a gap between a measured profile's levels
+ * (r->wind_gaps) shaded across the panel.  The legend names every line and the shading. */
 static int fig_wind(rnd_fig *f, figctx *c, fa_error *err)
 {
     const fa_result *r = c->r;
@@ -172,15 +173,17 @@ static int fig_wind(rnd_fig *f, figctx *c, fa_error *err)
     int yaw = r->n_planes == 2 && r->hist[FA_H_CROSSWIND];
     pdef pd;
     memset(&pd, 0, sizeof pd);
+    pd.legend = 1;
     snprintf(pd.yname, sizeof pd.yname, "Altitude");
     snprintf(pd.yunit, sizeof pd.yunit, "%s", ulabel(r, FA_H_ALTITUDE));
     for (int comp = 0; comp < 1 + yaw; comp++) {
         const double *w = r->hist[comp ? FA_H_CROSSWIND : FA_H_WIND];
-        const char *name = comp ? "crosswind" : "headwind";
+        const char *name = comp ? "crosswind (from the right)" : "headwind";
         char lab[64];
-        if (ka > kb) add_ser(&pd, w + kb, h + kb, ka - kb, name, comp, 0);
+        snprintf(lab, sizeof lab, "%s as flown", name);
+        if (ka > kb) add_ser(&pd, w + kb, h + kb, ka - kb, lab, comp, 0);
         /* the held stretches share a sample with the measured part, so the line is unbroken */
-        snprintf(lab, sizeof lab, "%s held (outside the table)", name);
+        snprintf(lab, sizeof lab, "%s held (outside the table)", comp ? "crosswind" : name);
         if (kb > 0) add_ser(&pd, w, h, kb < n ? kb + 1 : kb, lab, comp, 1);
         if (ka < n) {
             if (kb > 0) lab[0] = 0; /* one legend entry for both held stretches */
@@ -188,7 +191,33 @@ static int fig_wind(rnd_fig *f, figctx *c, fa_error *err)
             add_ser(&pd, w + k0, h + k0, n - k0, lab, comp, 1);
         }
     }
-    char sub[200];
+    /* the gaps: one band each across the panel (x clamped to the plot area), NaN between */
+    size_t ng = r->n_wind_gaps < FA_WIND_GAPS_MAX ? r->n_wind_gaps : FA_WIND_GAPS_MAX;
+    if (ng) {
+        size_t m = 3 * ng;
+        c->tmp = malloc(3 * m * sizeof *c->tmp);
+        if (!c->tmp) {
+            fa_error_set(err, FA_ENOMEM, "render", "out of memory");
+            return FA_ENOMEM;
+        }
+        double *fx = c->tmp, *lo = fx + m, *hi = lo + m;
+        for (size_t i = 0; i < ng; i++) {
+            fx[3 * i] = -1e30;
+            fx[3 * i + 1] = 1e30;
+            fx[3 * i + 2] = NAN;
+            lo[3 * i] = lo[3 * i + 1] = r->wind_gaps[i][0];
+            hi[3 * i] = hi[3 * i + 1] = r->wind_gaps[i][1];
+            lo[3 * i + 2] = hi[3 * i + 2] = NAN;
+        }
+        pd.fx = fx;
+        pd.flo = lo;
+        pd.fhi = hi;
+        pd.fn = m - 1;
+        pd.fcolor = RENDER_WIND_GAP_COLOR;
+        pd.fill_legend = 1;
+        snprintf(pd.fill_label, sizeof pd.fill_label, "interpolated across a gap");
+    }
+    char sub[240];
     double wmax = 0, hmax = 0; /* the largest headwind or tailwind, signed */
     for (size_t k = 0; k < n; k++)
         if (fabs(r->hist[FA_H_WIND][k]) > fabs(wmax)) {
@@ -201,7 +230,10 @@ static int fig_wind(rnd_fig *f, figctx *c, fa_error *err)
     int m = snprintf(sub, sizeof sub, "%s as flown; largest headwind %.1f %s at %.0f %s",
                      yaw ? "Headwind and crosswind" : "Headwind", wmax, u1, hmax, u2);
     if (ka < n && m > 0 && (size_t)m < sizeof sub)
-        snprintf(sub + m, sizeof sub - (size_t)m, "; held above %.0f %s", r->wind_top, u2);
+        m += snprintf(sub + m, sizeof sub - (size_t)m, "; held above %.0f %s", r->wind_top, u2);
+    if (ng && m > 0 && (size_t)m < sizeof sub)
+        snprintf(sub + m, sizeof sub - (size_t)m, "; %zu gap%s interpolated", r->n_wind_gaps,
+                 r->n_wind_gaps == 1 ? "" : "s");
     draw_stack(f, "Wind vs altitude", sub, &pd, 1,
                yaw ? "Headwind, crosswind (from the right)" : "Headwind", ulabel(r, FA_H_WIND),
                NAN, NAN, 1, top_of(f, 1));

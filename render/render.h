@@ -67,6 +67,10 @@ int render_last_layout(const render_ctx *ctx, render_panel_info *panels, int max
 
 /* Colour of series i (0-based, cycles through 10) as 8-bit RGB. */
 void render_series_color(int i, unsigned char rgb[3]);
+/* The wind figure shades each interpolated gap (fa_result.wind_gaps) across its panel in
+ * series colour RENDER_WIND_GAP_COLOR (orange) mixed 65 % toward white, as every shaded band
+ * of the figures is; the held stretches are dashed in the line's own colour. */
+#define RENDER_WIND_GAP_COLOR 3
 
 /* Write PNG bytes to a file (helper for the CLI and tools). */
 int render_write_file(const char *path, const unsigned char *png, size_t len, fa_error *err);

@@ -65,6 +65,57 @@ done
 "$cli" plot "$tmp/result.json" --figure q-alpha -o "$tmp/qa.png" 2>"$tmp/err" \
   && ok "plot q-alpha without allowables" || fail "plot q-alpha without allowables" "$(cat "$tmp/err")"
 
+# a sounding with a 3 km gap, flown and plotted: the real PNG has the gap's band (orange, 65 %
+# toward white: RENDER_WIND_GAP_COLOR, render.h) over the gap's rows and nowhere else but the
+# legend swatch; and the same result without the gap has no band colour at all
+python3 - "$tmp/spec.json" "$tmp/gap.json" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+rows = ['altitude_m,speed_mps,direction_deg'] + [f'{h},{10 + h / 1000},270' for h in range(0, 3001, 250)] \
+     + [f'{h},{13 + h / 2000},270' for h in range(6000, 40001, 250)]
+s['wind'] = {'csv': '\n'.join(rows) + '\n', 'flight_azimuth': 90}
+json.dump(s, open(sys.argv[2], 'w'))
+PY
+band_rows() { python3 - "$1" <<'PY'
+import struct, sys, zlib, json
+d = open(sys.argv[1], 'rb').read()
+pos, idat, w = 8, b'', 0
+while pos < len(d):
+    n, t = struct.unpack('>I4s', d[pos:pos + 8]); c = d[pos + 8:pos + 8 + n]; pos += 12 + n
+    if t == b'IHDR': w, h, bd, ct = struct.unpack('>IIBB', c[:10]); bpp = {2: 3, 6: 4}[ct]
+    elif t == b'IDAT': idat += c
+raw = zlib.decompress(idat); stride = w * bpp; prev = bytearray(stride); rows = []; i = 0
+for y in range(h):
+    f = raw[i]; line = bytearray(raw[i + 1:i + 1 + stride]); i += 1 + stride
+    for x in range(stride):
+        a = line[x - bpp] if x >= bpp else 0; b = prev[x]; cc = prev[x - bpp] if x >= bpp else 0
+        if f == 1: line[x] = (line[x] + a) & 255
+        elif f == 2: line[x] = (line[x] + b) & 255
+        elif f == 3: line[x] = (line[x] + (a + b) // 2) & 255
+        elif f == 4:
+            p = a + b - cc; pa, pb, pc = abs(p - a), abs(p - b), abs(p - cc)
+            line[x] = (line[x] + (a if pa <= pb and pa <= pc else b if pb <= pc else cc)) & 255
+    rows.append(line); prev = line
+band = (255, 210, 171)
+def isband(px): return all(abs(px[k] - band[k]) <= 6 for k in range(3))
+wide = [y for y in range(h) if sum(isband(rows[y][x * bpp:x * bpp + 3]) for x in range(w)) > w // 2]
+small = [y for y in range(h) if 0 < sum(isband(rows[y][x * bpp:x * bpp + 3]) for x in range(w)) <= w // 2]
+print(json.dumps({'wide': len(wide), 'wide_span': (wide[-1] - wide[0] + 1) if wide else 0, 'small': len(small)}))
+PY
+}
+"$cli" run "$tmp/gap.json" -o "$tmp/gap-result.json" 2>"$tmp/err" && ok "a sounding with a 3 km gap flies" || fail "gap sounding flies" "$(head -c 300 "$tmp/err")"
+check_jq "the result's wind_qc has the gap" "$tmp/gap-result.json" '.wind_qc.gaps | length == 1 and (.[0].bottom - 3000 / 0.3048 | fabs) < 1e-6 and (.[0].top - 6000 / 0.3048 | fabs) < 1e-6'
+"$cli" plot "$tmp/gap-result.json" --figure wind -o "$tmp/gap.png" 2>"$tmp/err"
+band_rows "$tmp/gap.png" >"$tmp/gap-band.json"
+# the altitude axis spans about 0..80 kft in ~640 plot rows: the 3 km (9843 ft) band is ~80 rows, all
+# of them wide (across the panel, >= 15 asked), the swatch a few short rows in the legend
+check_jq "wind figure: the gap is a band across the panel, the legend swatch the only other" "$tmp/gap-band.json" \
+  '.wide >= 15 and .wide == .wide_span and .small >= 3 and .small <= 20'
+jq '.wind_qc.gaps = []' "$tmp/gap-result.json" >"$tmp/nogap-result.json"
+"$cli" plot "$tmp/nogap-result.json" --figure wind -o "$tmp/nogap.png" 2>"$tmp/err"
+band_rows "$tmp/nogap.png" >"$tmp/nogap-band.json"
+check_jq "wind figure: no gap, no band colour" "$tmp/nogap-band.json" '.wide == 0 and .small == 0'
+
 bad() { # NAME EXPECTED_WORD ARGS...
   local name=$1 word=$2; shift 2
   "$cli" plot "$tmp/result.json" "$@" 2>"$tmp/err" >/dev/null

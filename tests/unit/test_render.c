@@ -456,7 +456,7 @@ static void test_pixels_step_wind(void **state)
         render_panel_info pi[4];
         assert_int_equal(render_last_layout(g_ctx, pi, 4), 1);
         const double probe[4][2] = {{0, 5000}, {0, 15000}, {100, 25000}, {100, 35000}};
-        check_curve(&im, &pi[0], 0, wind_dist, 3.0, probe, 4);
+        check_curve_in(&im, &pi[0], 0, wind_dist, 3.0, probe, 4, 1); /* the legend names it */
         free(im.px);
     }
 }
@@ -503,6 +503,60 @@ static void test_pixels_wind_held(void **state)
     if (!(low > 0.97 && solid > 0.97 && dashed < 0.85 && dashed > 0.2))
         fail_msg("solid %.2f and %.2f of rows coloured (want > 0.97), held %.2f (want 0.2 .. "
                  "0.85)", low, solid, dashed);
+    free(im.px);
+}
+
+/* Interpolated gaps (fa_result.wind_gaps): each shaded across the panel in the band colour
+ * (RENDER_WIND_GAP_COLOR mixed 65 % toward white, render.h), nothing of it between them but
+ * the legend's swatch (which names it), and the curve still drawn over the band. */
+static void test_pixels_wind_gaps(void **state)
+{
+    (void)state;
+    g_res->n_wind_gaps = 2;
+    g_res->wind_gaps[0][0] = 5000;
+    g_res->wind_gaps[0][1] = 9000;
+    g_res->wind_gaps[1][0] = 25000;
+    g_res->wind_gaps[1][1] = 28000;
+    render_params p;
+    render_params_init(&p);
+    image im;
+    render_ok(g_ctx, g_res, "wind", &p, &im);
+    g_res->n_wind_gaps = 0;
+    render_panel_info pi[4];
+    assert_int_equal(render_last_layout(g_ctx, pi, 4), 1);
+    unsigned char s[3], band[3];
+    render_series_color(RENDER_WIND_GAP_COLOR, s);
+    for (int k = 0; k < 3; k++) band[k] = (unsigned char)lround(s[k] + (255 - s[k]) * 0.65);
+    /* a column at headwind 50 (the curve is at 0 and 100 there, the jump at 20 kft) */
+    int X = (int)lround(px_of(&pi[0], 50.0));
+    const double in[2][2] = {{5300, 8700}, {25300, 27700}};
+    for (int g = 0; g < 2; g++) {
+        int ya = (int)lround(py_of(&pi[0], in[g][1])), yb = (int)lround(py_of(&pi[0], in[g][0])), hit = 0;
+        for (int y = ya; y <= yb; y++) hit += near_col(pix(&im, X, y), band, 6);
+        if (hit < (yb - ya + 1) * 95 / 100) /* grid lines may cross the band */
+            fail_msg("gap %d: %d of %d rows in the band colour at x = %d", g, hit, yb - ya + 1, X);
+    }
+    int fx0 = INT32_MAX, fx1 = -1, fy0 = INT32_MAX, fy1 = -1, stray = 0;
+    int g0a = (int)lround(py_of(&pi[0], 9000)), g0b = (int)lround(py_of(&pi[0], 5000));
+    int g1a = (int)lround(py_of(&pi[0], 28000)), g1b = (int)lround(py_of(&pi[0], 25000));
+    for (int y = pi[0].y0 + 1; y < pi[0].y1; y++)
+        if ((y < g0a - 1 || y > g0b + 1) && (y < g1a - 1 || y > g1b + 1))
+            for (int x = pi[0].x0 + 1; x < pi[0].x1; x++)
+                if (near_col(pix(&im, x, y), band, 6)) {
+                    stray++;
+                    if (x < fx0) fx0 = x;
+                    if (x > fx1) fx1 = x;
+                    if (y < fy0) fy0 = y;
+                    if (y > fy1) fy1 = y;
+                }
+    /* outside the gaps only the legend swatch: a small box (the default 1200x800 figure's font
+     * is about 16 px: the swatch is 2.4 fs wide, under one line high) */
+    if (stray == 0 || fx1 - fx0 > 60 || fy1 - fy0 > 24)
+        fail_msg("band colour outside the gaps: %d pixels in x %d..%d, y %d..%d (want the legend "
+                 "swatch only)", stray, fx0, fx1, fy0, fy1);
+    /* the curve over the band: the headwind (0) inside the lower gap */
+    const double probe[2][2] = {{0, 7000}, {100, 26500}};
+    check_curve_in(&im, &pi[0], 0, wind_dist, 3.0, probe, 2, 1);
     free(im.px);
 }
 
@@ -956,6 +1010,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_every_figure_sizes),
         cmocka_unit_test(test_pixels_step_wind),
         cmocka_unit_test(test_pixels_wind_held),
+        cmocka_unit_test(test_pixels_wind_gaps),
         cmocka_unit_test(test_pixels_sine_q),
         cmocka_unit_test(test_pixels_assessment),
         cmocka_unit_test(test_pixels_two_planes),
