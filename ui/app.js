@@ -535,6 +535,230 @@
     return { problems, cols: parsed, levels: lines.length - 1 };
   }
 
+  /* ------------------------------------------------ wind sounding: drop, QC, profile */
+  /* A sounding file dropped or picked on the new-job page: POST /winds/qc (the daemon reads it
+   * with the wind library, the same report as `flexascent wind FILE`), its QC and profile shown
+   * before submission; the flight azimuth is asked for (required: there is no default); the
+   * spec's wind becomes {"sounding": placeholder, format, flight_azimuth, ...} and the text is
+   * put in at submission. */
+  function soundingPanel(parseSpec, writeSpec, gen) {
+    let file = null;     /* {name, text} */
+    let qc = null;       /* the last /winds/qc document */
+    let seq = 0, timer = 0;
+    const drop = h('div', { class: 'drop', id: 'wind-drop', tabindex: '0', role: 'button',
+      'aria-label': 'Drop a wind sounding file here, or press Enter to choose one' },
+      h('strong', null, 'Drop a sounding file here'), h('br'),
+      h('span', { class: 'small muted' }, 'UWyo TEXT:LIST (text or HTML), NCAR/EOL ESC, SPC/SHARPpy, IGRA v2, CSV — or use “Wind sounding…”'));
+    const fmt = h('select', { id: 'snd-format' }, ['auto', 'uwyo', 'esc', 'sharppy', 'igra', 'csv'].map((v) => h('option', { value: v }, v)));
+    const az = h('input', { id: 'snd-azimuth', type: 'number', step: 'any', inputmode: 'decimal', placeholder: 'required', 'aria-describedby': 'snd-azimuth-help' });
+    const elev = h('input', { id: 'snd-elevation', type: 'number', step: 'any', inputmode: 'decimal', placeholder: 'the file’s' });
+    const heights = h('select', { id: 'snd-heights' }, h('option', { value: 'msl' }, 'MSL'), h('option', { value: 'agl' }, 'above the station (csv)'));
+    const above = h('select', { id: 'snd-above' }, h('option', { value: 'hold' }, 'hold the top wind'),
+      h('option', { value: 'refuse' }, 'refuse: NO-GO if the flight leaves it'), h('option', { value: 'extend' }, 'extend (NASA synthetic)'));
+    const index = h('input', { id: 'snd-index', type: 'number', min: '1', step: '1', placeholder: 'the only one' });
+    const remove = h('button', { type: 'button', id: 'snd-remove', class: 'link' }, 'Remove sounding');
+    const status = h('p', { id: 'snd-status', class: 'small', 'aria-live': 'polite' });
+    const qcBox = h('div', { id: 'snd-qc' });
+    const plotBox = h('div', { id: 'snd-plot' });
+    const lenUnit = () => { const p = parseSpec(); return p.spec && p.spec.units === 'SI' ? 'm' : 'ft'; };
+    const row = (label, ctl, help) => h('div', { class: 'snd-row' }, h('label', { for: ctl.id }, label), ctl, help || null);
+    const azHelp = h('span', { id: 'snd-azimuth-help', class: 'small muted' }, '° clockwise from north, the heading of the trajectory plane');
+    const controls = h('div', { class: 'snd-controls' },
+      row('Flight azimuth', az, azHelp), row('Format', fmt),
+      row('Station elevation', elev, h('span', { class: 'small muted', id: 'snd-elev-unit' }, '')),
+      row('Heights', heights), row('Above its top', above), row('Sounding no.', index));
+    const body = h('div', { id: 'snd-body', hidden: true },
+      h('p', { id: 'snd-file' }), controls, status, plotBox, qcBox, remove);
+    const panel = h('div', { class: 'snd', id: 'sounding' }, drop, body);
+
+    function query() {
+      const q = new URLSearchParams();
+      const us = lenUnit() === 'ft';
+      q.set('units', us ? 'US' : 'SI');
+      if (fmt.value !== 'auto') q.set('format', fmt.value);
+      if (az.value.trim() !== '') q.set('azimuth', az.value.trim());
+      if (elev.value.trim() !== '') q.set('station_elevation', elev.value.trim() + (us ? 'ft' : ''));
+      if (heights.value !== 'msl') q.set('heights', heights.value);
+      if (index.value.trim() !== '') q.set('index', index.value.trim());
+      return q.toString();
+    }
+    /* the spec's wind from the controls (the editor shows it; the text goes in at submission) */
+    function writeWind() {
+      const p = parseSpec();
+      if (!file || p.error || !p.spec || typeof p.spec !== 'object') return;
+      const w = { sounding: CSV_PLACEHOLDER + file.name, format: fmt.value };
+      const a = az.value.trim();
+      if (a !== '' && !(qc && qc.in_plane_only)) w.flight_azimuth = Number(a);
+      if (elev.value.trim() !== '') w.station_elevation = Number(elev.value);
+      if (heights.value !== 'msl') w.heights = heights.value;
+      if (above.value !== 'hold') w.above_top = above.value;
+      if (index.value.trim() !== '') w.select = { index: Number(index.value) };
+      p.spec.wind = w;
+      writeSpec(p.spec);
+    }
+    async function check() {
+      if (!file) return;
+      const my = ++seq;
+      status.className = 'small muted';
+      status.textContent = 'Reading the sounding on the server…';
+      let res, b;
+      try {
+        ({ res, body: b } = await apiJson('/winds/qc?' + query(), { method: 'POST', headers: { 'Content-Type': 'text/plain; charset=utf-8' }, body: file.text }));
+      } catch (e) { if (my === seq) { status.className = 'small error'; status.textContent = 'cannot reach the daemon: ' + e.message; } return; }
+      if (my !== seq || gen !== viewGen) return;
+      if (!res.ok) {
+        qc = null;
+        status.className = 'small error';
+        const ers = (b && Array.isArray(b.errors)) ? b.errors : [];
+        status.replaceChildren(problemText(b, res), ...ers.map((e) => h('span', { class: 'snd-err', 'data-path': e.path }, h('br'), h('code', null, e.path === 'body' ? file.name : e.path), ': ', e.message)));
+        qcBox.replaceChildren();
+        plotBox.replaceChildren();
+        panel.dataset.state = 'error';
+        return;
+      }
+      qc = b;
+      az.disabled = !!qc.in_plane_only;
+      az.required = !qc.in_plane_only;
+      azHelp.textContent = qc.in_plane_only ? 'not used: the csv gives the headwind alone (already in-plane)' : '° clockwise from north, the heading of the trajectory plane';
+      status.className = qc.usable ? 'small muted' : 'small error';
+      status.textContent = qc.usable ? (qc.headwind ? 'Profile as it will be flown:' : 'Enter the flight azimuth to see the headwind and crosswind; speed shown meanwhile.')
+        : 'Not usable: fewer than 2 levels survived the quality control (below).';
+      panel.dataset.state = qc.usable ? 'ok' : 'unusable';
+      showQc();
+      drawProfile();
+      writeWind();
+    }
+    function schedule() { clearTimeout(timer); timer = setTimeout(check, 300); }
+    function showQc() {
+      const q = qc, L = q.units.altitude, sp = q.units.speed;
+      const p = parseSpec();
+      const launch = p.spec && p.spec.trajectory && typeof p.spec.trajectory.launch_altitude === 'number' ? p.spec.trajectory.launch_altitude : 0;
+      const items = [];
+      const dl = (k, v, id) => items.push(h('dt', null, k), h('dd', id ? { id } : null, v));
+      dl('Format', `${q.format}${q.station ? ' · ' + q.station : ''}${q.time ? ' · ' + q.time : ''}`, 'qc-format');
+      dl('Levels', `${q.levels_read.toLocaleString('en-US')} read, ${q.levels_used.toLocaleString('en-US')} used, ${q.dropped_total.toLocaleString('en-US')} dropped`, 'qc-levels');
+      dl('Bottom', q.bottom === null ? '—' : `${num(q.bottom)} ${L} MSL` + (q.bottom > launch ? ` — ${num(q.bottom - launch)} ${L} above the launch altitude (${num(launch)} ${L}): its lowest wind is held down to the pad` : ` (launch altitude ${num(launch)} ${L})`), 'qc-bottom');
+      dl('Top', q.top === null ? '—' : `${num(q.top)} ${L} MSL — above it: ${above.options[above.selectedIndex].text} (the flight's highest altitude is known after the flight)`, 'qc-top');
+      dl('Station elevation', q.station_elevation === null ? 'unknown' : `${num(q.station_elevation)} ${L} (${q.station_elevation_source})`, 'qc-elevation');
+      dl('Heights', `${q.file_units.geopotential ? 'geopotential, converted to geometric' : 'geometric'} · file units ${q.file_units.height}, ${q.file_units.speed}`);
+      const gaps = h('ul', { id: 'qc-gaps', class: 'qc-list' }, q.gaps.map((g) => h('li', null,
+        `${num(g.bottom)}–${num(g.top)} ${L} (${num(g.size)} ${L}, lines ${g.line_bottom}–${g.line_top}): interpolated`)));
+      const drops = h('table', { id: 'qc-dropped', class: 'qc-table' },
+        h('thead', null, h('tr', null, h('th', { scope: 'col' }, 'Line'), h('th', { scope: 'col' }, 'Why dropped'))),
+        h('tbody', null, q.dropped.map((d) => h('tr', { 'data-line': d.line, 'data-code': d.code }, h('td', { class: 'num' }, d.line), h('td', null, d.reason)))));
+      const more = q.dropped_truncated ? h('p', { class: 'small muted', id: 'qc-dropped-more' },
+        `${(q.dropped_total - q.dropped.length).toLocaleString('en-US')} more dropped levels not listed (${q.dropped.length} shown of ${q.dropped_total.toLocaleString('en-US')}); by reason: ` +
+        Object.entries(q.dropped_by_reason).map(([k, v]) => `${k} ${v.toLocaleString('en-US')}`).join(', ')) : null;
+      const notes = q.notes.length ? h('ul', { class: 'qc-list', id: 'qc-notes' }, q.notes.map((n) => h('li', null, (n.line ? `line ${n.line}: ` : '') + n.text))) : null;
+      const st = q.stats && q.stats.peak_headwind ? h('p', { class: 'small', id: 'qc-stats' },
+        `Peak headwind ${num(q.stats.peak_headwind.value)} ${sp} at ${num(q.stats.peak_headwind.altitude)} ${L}; peak crosswind ${num(q.stats.peak_crosswind.value)} ${sp} at ${num(q.stats.peak_crosswind.altitude)} ${L}; largest shear over 1 km ${num(q.stats.shear_1km.value)} ${sp}`) : null;
+      qcBox.replaceChildren(h('h3', null, 'Quality control'), h('dl', { class: 'qc' }, items), st,
+        h('h4', null, `Gaps over ${num(q.gap_threshold)} ${L}: ${q.gaps.length}`), q.gaps.length ? gaps : null,
+        h('h4', null, `Dropped levels: ${q.dropped_total.toLocaleString('en-US')}`), q.dropped.length ? h('div', { class: 'scroll qc-scroll' }, drops) : null, more,
+        notes ? h('h4', null, 'Notes') : null, notes);
+    }
+    /* headwind and crosswind (or the speed before an azimuth is given) against altitude, in SVG */
+    function drawProfile() {
+      const q = qc;
+      const alt = q.altitude || [];
+      if (alt.length < 2) { plotBox.replaceChildren(); return; }
+      const series = q.headwind ? [['headwind', q.headwind, '#1f77b4', 'headwind'], ['crosswind', q.crosswind, '#d62728', 'crosswind (from the right)']]
+        : [['speed', q.speed, '#1f77b4', 'speed']];
+      const W = 320, H = 260, ml = 46, mr = 8, mt = 8, mb = 30;
+      let lo = 0, hi = 0;
+      for (const [, v] of series) for (const x of v) { if (x < lo) lo = x; if (x > hi) hi = x; }
+      if (hi - lo < 1e-9) { hi = lo + 1; }
+      const a0 = alt[0], a1 = alt[alt.length - 1];
+      const X = (v) => ml + (v - lo) / (hi - lo) * (W - ml - mr), Y = (z) => H - mb - (z - a0) / (a1 - a0) * (H - mt - mb);
+      const NS = 'http://www.w3.org/2000/svg';
+      const el = (tag, attrs, text) => { const e = document.createElementNS(NS, tag); for (const [k, v] of Object.entries(attrs)) e.setAttribute(k, v); if (text !== undefined) e.textContent = text; return e; };
+      const svg = el('svg', { viewBox: `0 0 ${W} ${H}`, width: W, height: H, role: 'img', id: 'snd-svg',
+        'aria-label': `${series.map((s) => s[3]).join(' and ')} [${q.units.speed}] against altitude [${q.units.altitude}], ${num(a0)} to ${num(a1)}` });
+      svg.append(el('rect', { x: ml, y: mt, width: W - ml - mr, height: H - mt - mb, fill: '#fff', stroke: '#888' }));
+      for (const g of q.gaps) svg.append(el('rect', { class: 'gap', x: ml, y: Y(g.top), width: W - ml - mr, height: Math.max(1, Y(g.bottom) - Y(g.top)), fill: '#ffd2ab' }));
+      if (lo < 0 && hi > 0) svg.append(el('line', { x1: X(0), x2: X(0), y1: mt, y2: H - mb, stroke: '#bbb' }));
+      /* at most ~2000 points drawn: a 10^5-level ESC file decimated evenly (the QC is exact) */
+      const step = Math.max(1, Math.floor(alt.length / 2000));
+      for (const [name, v, col] of series) {
+        let d = '';
+        for (let i = 0; i < alt.length; i += step) d += (d ? 'L' : 'M') + X(v[i]).toFixed(1) + ' ' + Y(alt[i]).toFixed(1);
+        const last = alt.length - 1;
+        d += 'L' + X(v[last]).toFixed(1) + ' ' + Y(alt[last]).toFixed(1);
+        svg.append(el('path', { d, fill: 'none', stroke: col, 'stroke-width': 1.5, 'data-series': name }));
+      }
+      svg.append(el('text', { x: ml, y: H - 8, 'font-size': 10 }, num(lo)));
+      svg.append(el('text', { x: W - mr, y: H - 8, 'font-size': 10, 'text-anchor': 'end' }, num(hi)));
+      svg.append(el('text', { x: (ml + W - mr) / 2, y: H - 8, 'font-size': 10, 'text-anchor': 'middle' }, `[${q.units.speed}]`));
+      svg.append(el('text', { x: ml - 4, y: H - mb, 'font-size': 10, 'text-anchor': 'end' }, num(a0)));
+      svg.append(el('text', { x: ml - 4, y: mt + 8, 'font-size': 10, 'text-anchor': 'end' }, num(a1)));
+      svg.append(el('text', { x: 10, y: (mt + H - mb) / 2, 'font-size': 10, transform: `rotate(-90 10 ${(mt + H - mb) / 2})`, 'text-anchor': 'middle' }, `altitude [${q.units.altitude}]`));
+      const legend = h('p', { class: 'small', id: 'snd-legend' }, series.map(([, , col, label]) => h('span', { class: 'key' }, h('span', { class: 'swatch', style: `background:${col}` }), label)),
+        q.gaps.length ? h('span', { class: 'key' }, h('span', { class: 'swatch', style: 'background:#ffd2ab' }), 'interpolated across a gap') : null);
+      plotBox.replaceChildren(svg, legend);
+    }
+    async function load(f) {
+      const text = await f.text();
+      if (gen !== viewGen) return;
+      file = { name: f.name, text };
+      qc = null;
+      drop.hidden = true;
+      body.hidden = false;
+      document.getElementById('snd-elev-unit').textContent = lenUnit() + ' MSL';
+      body.querySelector('#snd-file').replaceChildren(h('strong', null, f.name), ` · ${text.length.toLocaleString('en-US')} bytes`);
+      /* keep an azimuth the spec already had (stated by the user, not a default) */
+      const p = parseSpec();
+      const old = p.spec && p.spec.wind;
+      if (old && typeof old.flight_azimuth === 'number' && az.value === '') az.value = String(old.flight_azimuth);
+      writeWind();
+      toast(`Wind sounding ${f.name}: reading its quality control`);
+      await check();
+      if (!az.disabled && az.value === '') az.focus();
+    }
+    for (const c of [fmt, az, elev, heights, index]) c.addEventListener('input', () => { writeWind(); schedule(); });
+    above.addEventListener('change', () => { writeWind(); if (qc) showQc(); });
+    remove.addEventListener('click', () => {
+      file = null; qc = null; seq++;
+      body.hidden = true; drop.hidden = false;
+      const p = parseSpec();
+      if (!p.error && p.spec && p.spec.wind && typeof p.spec.wind.sounding === 'string' && p.spec.wind.sounding.startsWith(CSV_PLACEHOLDER)) { delete p.spec.wind; writeSpec(p.spec); }
+      drop.focus();
+    });
+    drop.addEventListener('click', () => document.getElementById('wind-file').click());
+    drop.addEventListener('keydown', (e) => { if (e.key === 'Enter' || e.key === ' ') { e.preventDefault(); document.getElementById('wind-file').click(); } });
+    /* on the whole panel (the zone is inside it: one listener, one load per drop) */
+    panel.addEventListener('dragover', (e) => { e.preventDefault(); drop.classList.add('over'); });
+    panel.addEventListener('dragleave', () => drop.classList.remove('over'));
+    panel.addEventListener('drop', (e) => {
+      e.preventDefault();
+      drop.classList.remove('over');
+      const f = e.dataTransfer && e.dataTransfer.files && e.dataTransfer.files[0];
+      if (f) load(f);
+    });
+    return {
+      panel, load,
+      current: () => file,
+      /* The problems that stop submission (path, message); fills w (the spec's wind) with the
+       * text and the panel's values when there are none. */
+      complete(w) {
+        const out = [];
+        if (!file || w.sounding.slice(CSV_PLACEHOLDER.length) !== file.name) {
+          out.push({ path: 'wind.sounding', message: `the attached file ${w.sounding.slice(CSV_PLACEHOLDER.length)} is gone (page reloaded?): drop or choose it again` });
+          return out;
+        }
+        if (qc && !qc.in_plane_only && az.value.trim() === '')
+          out.push({ path: 'wind.flight_azimuth', message: 'required: enter the flight azimuth (deg clockwise from north) — the headwind and crosswind of the sounding depend on it, and it has no default' });
+        else if (az.value.trim() !== '' && !Number.isFinite(Number(az.value)))
+          out.push({ path: 'wind.flight_azimuth', message: `not a number: "${az.value}"` });
+        if (qc && !qc.usable) out.push({ path: 'wind.sounding', message: 'the sounding is not usable (see its quality control)' });
+        if (out.length) return out;
+        w.sounding = file.text;
+        if (!(qc && qc.in_plane_only)) w.flight_azimuth = Number(az.value);
+        return out;
+      },
+      focusFirstProblem() { if (!az.disabled && az.value.trim() === '') az.focus(); },
+    };
+  }
+
   function viewNew(gen) {
     markNav('new');
     document.title = 'New job — flexascent';
@@ -547,10 +771,11 @@
     const errHead = h('p', { class: 'small muted', id: 'errors-summary' }, 'Submit to validate the spec on the server; problems are listed here by field path.');
     const windInfo = h('div', { class: 'winfo', id: 'wind-info' });
     const specFile = h('input', { type: 'file', id: 'spec-file', accept: '.json,application/json' });
-    const windFile = h('input', { type: 'file', id: 'wind-file', accept: '.csv,text/csv,text/plain' });
+    const windFile = h('input', { type: 'file', id: 'wind-file' });
     const submit = h('button', { type: 'button', class: 'primary', id: 'submit' }, 'Submit job');
     const exampleBtn = h('button', { type: 'button', id: 'load-example' }, 'Load built-in example');
     const formatBtn = h('button', { type: 'button', id: 'format' }, 'Format');
+    const snd = soundingPanel(() => parse(), (spec) => setText(pretty(spec)), gen);
     main.replaceChildren(h('div', { class: 'sheet' },
       h('div', { class: 'crumbs' }, h('a', { href: '#/' }, 'Jobs'), ' / new job'),
       h('div', { class: 'titlebar' }, h('h1', null, 'New job')),
@@ -558,14 +783,14 @@
         h('div', { class: 'editor' },
           h('div', { class: 'toolbar', style: 'margin-bottom:.5rem' }, exampleBtn,
             h('label', { class: 'file', for: 'spec-file' }, 'Open spec file…', specFile),
-            h('label', { class: 'file', for: 'wind-file' }, 'Wind profile CSV…', windFile),
+            h('label', { class: 'file', for: 'wind-file' }, 'Wind sounding…', windFile),
             formatBtn),
           h('label', { for: 'spec' }, 'Job spec ', h('span', { class: 'muted small' }, '(JSON; members: docs/spec.md; Tab indents, Esc then Tab leaves the editor)')),
           ta,
           h('div', { class: 'below' }, status, submit)),
         h('aside', { class: 'side', 'aria-labelledby': 'val-title' },
           h('h2', { id: 'val-title' }, 'Validation'), errHead, errList,
-          h('h2', null, 'Wind profile'), windInfo))));
+          h('h2', null, 'Wind profile'), snd.panel, windInfo))));
 
     let attached = null; /* {name, text}: a large wind CSV kept out of the editor */
     function saveDraft() { try { sessionStorage.setItem(DRAFT_KEY, ta.value); } catch (e) { /* large draft */ } }
@@ -595,7 +820,15 @@
       const w = p.spec && p.spec.wind;
       if (!w) { windInfo.replaceChildren(h('p', { class: 'muted' }, p.error ? 'fix the JSON first' : 'none: calm air')); return; }
       let kind, levels;
-      if (typeof w.csv === 'string' && w.csv.startsWith(CSV_PLACEHOLDER)) {
+      if (typeof w.sounding === 'string' && w.sounding.startsWith(CSV_PLACEHOLDER)) {
+        const nm = w.sounding.slice(CSV_PLACEHOLDER.length);
+        const q = snd.current();
+        windInfo.replaceChildren(h('p', { class: 'small muted' }, q && q.name === nm
+          ? `Sounding ${nm}: attached, sent at submission as wind.sounding.`
+          : `Sounding ${nm}: missing (page reloaded?): drop or choose it again.`));
+        return;
+      } else if (typeof w.sounding === 'string') { kind = 'sounding text in the spec'; levels = w.sounding.split('\n').length; }
+      else if (typeof w.csv === 'string' && w.csv.startsWith(CSV_PLACEHOLDER)) {
         const nm = w.csv.slice(CSV_PLACEHOLDER.length);
         const inf = attached && attached.name === nm ? windCsvInfo(attached.text) : null;
         kind = `CSV file ${nm} (attached, ${inf ? 'sent at submission' : 'missing: choose it again'})` + (inf ? ': ' + inf.cols.map((c) => c.name + ' [' + c.unit + ']').join(', ') : '');
@@ -608,7 +841,7 @@
       windInfo.replaceChildren(h('p', null, kind, h('br'),
         `${levels.toLocaleString('en-US')} levels`,
         alt && alt.length ? ` · ${num(alt[0])} to ${num(alt[alt.length - 1])} ${p.spec.units === 'SI' ? 'm' : 'ft'}` : ''),
-      h('p', { class: 'small muted' }, 'Upload a CSV whose header names the columns with units, e.g. ', h('code', null, 'altitude_ft,speed_fps,direction_deg'), ' or ', h('code', null, 'altitude_m,headwind_mps'), '; it replaces the spec’s ', h('code', null, 'wind'), '.'));
+      h('p', { class: 'small muted' }, 'Drop a sounding file above (University of Wyoming TEXT:LIST, NCAR/EOL ESC, SPC/SHARPpy, IGRA v2, or a CSV whose header names the columns with units, e.g. ', h('code', null, 'altitude_ft,speed_fps,direction_deg'), '): its quality control and profile are shown here before you submit, and it replaces the spec’s ', h('code', null, 'wind'), '.'));
     }
     function showErrors(errors, detail) {
       errList.replaceChildren();
@@ -681,39 +914,22 @@
     });
     windFile.addEventListener('change', async () => {
       const f = windFile.files[0];
-      if (!f) return;
-      const text = await f.text();
       windFile.value = '';
-      const inf = windCsvInfo(text);
-      const p = parse();
-      if (p.error || !p.spec || typeof p.spec !== 'object') { toast('Fix the spec JSON first: the CSV goes into its wind member.'); return; }
-      const old = p.spec.wind || {};
-      if (text.length > CSV_INLINE_MAX) {
-        attached = { name: f.name, text };
-        p.spec.wind = { csv: CSV_PLACEHOLDER + f.name };
-      } else {
-        attached = null;
-        p.spec.wind = { csv: text };
-      }
-      /* speed + direction need the flight azimuth: keep the one the spec had, else say so */
-      let note = '';
-      if (inf.cols.some((c) => c.name === 'direction')) {
-        if (typeof old.flight_azimuth === 'number') p.spec.wind.flight_azimuth = old.flight_azimuth;
-        else { p.spec.wind.flight_azimuth = 90; note = ' · flight_azimuth set to 90°: edit it to the launch azimuth'; }
-      }
-      setText(pretty(p.spec));
-      const tableRows = inf.cols.map((c) => h('tr', null, h('td', null, h('code', null, c.name)), h('td', null, c.unit)));
-      windInfo.prepend(h('div', null,
-        h('p', null, h('strong', null, f.name), ` · ${inf.levels.toLocaleString('en-US')} levels`),
-        h('table', null, h('thead', null, h('tr', null, h('th', null, 'Column'), h('th', null, 'Unit'))), h('tbody', null, tableRows)),
-        inf.problems.length ? h('ul', { class: 'errors' }, inf.problems.map((m) => h('li', null, h('span', { class: 'path' }, 'wind.csv'), h('span', { class: 'msg' }, m)))) : null));
-      toast(`Wind profile ${f.name}: ${inf.levels} levels${note}`);
+      if (f) snd.load(f);
     });
     submit.addEventListener('click', async () => {
       const spec = checkSyntax();
       if (spec === null) { ta.focus(); return; }
       const w = spec && spec.wind;
-      if (w && typeof w.csv === 'string' && w.csv.startsWith(CSV_PLACEHOLDER)) {
+      if (w && typeof w.sounding === 'string' && w.sounding.startsWith(CSV_PLACEHOLDER)) {
+        /* a sounding from the panel: its text, and the azimuth it asks for (no default) */
+        const problems = snd.complete(w);
+        if (problems.length) {
+          showErrors(problems, 'Not submitted: the wind sounding needs ' + (problems.length > 1 ? 'these' : 'this'));
+          snd.focusFirstProblem();
+          return;
+        }
+      } else if (w && typeof w.csv === 'string' && w.csv.startsWith(CSV_PLACEHOLDER)) {
         if (!attached || attached.name !== w.csv.slice(CSV_PLACEHOLDER.length)) {
           showErrors([{ path: 'wind.csv', message: `the attached file ${w.csv.slice(CSV_PLACEHOLDER.length)} is gone (page reloaded?): choose it again with Wind profile CSV…` }], 'Not submitted');
           return;
@@ -923,6 +1139,7 @@
         h('h2', null, 'Summary'),
         h('div', { class: 'summary', id: 'summary' },
           [peaks, stations, solver, ...extra].map((t) => h('div', { class: 'scroll' }, t))),
+        doc.wind_qc ? windQcBox(doc.wind_qc, L) : null,
         warns.length ? h('div', { id: 'warnings' }, h('h3', null, 'Warnings'), h('ul', { class: 'warnings' }, warns.map((w) => h('li', null, h('code', null, w.path || ''), ' ', w.message)))) : null,
         h('h2', null, 'Figures'), figs].filter(Boolean));
       results.hidden = false;
@@ -931,6 +1148,18 @@
 
     /* The verdict (LOADS.md §5), first on the page: GO / NO-GO, the least margin and the
      * controlling station (marked on the deformed-vehicle figure), every violation. */
+    /* wind_qc of a wind read from a file (docs/results.md): what was flown and where it ended */
+    function windQcBox(q, L) {
+      const lt = q.left_table;
+      return h('section', { id: 'wind-qc', 'aria-label': 'Wind quality control' },
+        h('h3', null, 'Wind sounding'),
+        h('p', { class: 'small' }, `${q.format}${q.station ? ' · ' + q.station : ''}${q.time ? ' · ' + q.time : ''}: `,
+          `${q.levels_read} read, ${q.levels_used} used, ${q.dropped_total ?? q.dropped.length} dropped; `,
+          `${q.gaps.length} gap${q.gaps.length === 1 ? '' : 's'} interpolated; profile ${num(q.bottom)}–${num(q.top)} ${L} MSL`,
+          q.flight_azimuth !== null && q.flight_azimuth !== undefined ? `, flight azimuth ${num(q.flight_azimuth)}°` : '', '. ',
+          lt ? `The flight left it at t = ${num(lt.time, 4)} s (${num(lt.altitude)} ${L}); above it: ${q.above_top}${q.refused ? ' — NO-GO (wind_table)' : ''}.`
+            : `The flight stayed below its top (highest ${num(q.max_altitude)} ${L}).`));
+    }
     function verdictBox(V, L) {
       if (!V.assessed) {
         return h('section', { id: 'verdict', class: 'verdict none', 'data-go': 'none', 'aria-label': 'Verdict' },

@@ -691,7 +691,32 @@ def main():
 
     phase = 'uploads'
 
-    @check('upload a spec file and a wind CSV (header with units), run it')
+    # Wind soundings (issue 11): fixtures written here, in two native formats
+    def uwyo_text():
+        """A University of Wyoming TEXT:LIST table (7-character columns): a below-ground row
+        without wind (line 7), a row without wind (line 10), a height out of order (line 15:
+        3100 m after 3200 m) and a 2.5 km gap between 6700 and 9200 m (every other step at most
+        900 geopotential m: under the 1 km geometric threshold)."""
+        def row(p, hgt, drct, sknt, t):
+            cells = [f'{p:7.1f}', f'{hgt:7d}', f'{t:7.1f}', f'{t - 5:7.1f}', f'{60:7d}', f'{5.0:7.2f}',
+                     '       ' if drct is None else f'{drct:7d}', '       ' if sknt is None else f'{sknt:7d}',
+                     f'{300.0:7.1f}', f'{320.0:7.1f}', f'{301.0:7.1f}']
+            return ''.join(cells).rstrip()
+        lines = ['72357 OUN Norman Observations at 12Z 22 May 2011', '',
+                 '-' * 77,
+                 '   PRES   HGHT   TEMP   DWPT   RELH   MIXR   DRCT   SKNT   THTA   THTE   THTV',
+                 '    hPa      m      C      C      %   g/kg    deg   knot      K      K      K',
+                 '-' * 77,
+                 ' 1000.0    104']
+        hs = [357, 600, 1000, 1500, 2000, 2600, 3200, 3100, 4000, 4900, 5800, 6700, 9200, 10100,
+              11000, 11900, 12800, 13700, 14600, 15500]
+        for i, hgt in enumerate(hs):
+            p = 1013.25 * (1 - 2.25577e-5 * hgt) ** 5.25588
+            wind = (None, None) if i == 2 else (250, int(10 + 90 * math.exp(-((hgt - 11500) / 4000) ** 2)))
+            lines.append(row(p, hgt, wind[0], wind[1], 15.0 - 0.0065 * hgt))
+        return '\n'.join(lines) + '\n'
+
+    @check('a sounding by the file picker: QC and profile shown before submission, no submission without the azimuth, then flown')
     def _():
         click('#load-example')
         wait_js(EDITOR_HAS_EXAMPLE, 20)
@@ -699,31 +724,123 @@ def main():
         spec['name'] = 'uploaded spec'
         upload('#spec-file', 'spec.json', json.dumps(spec).encode())
         wait_js('return document.querySelector("#spec").value.includes("uploaded spec");', 20)
-        csv = 'altitude_m,speed_mps,direction_deg\n'
-        for i in range(41):
-            csv += f'{i * 500},{20 + 40 * math.exp(-(((i * 500 - 11000) / 3000) ** 2)):.2f},270\n'
-        upload('#wind-file', 'jet.csv', csv.encode())
-        wait_js(r'return /altitude \[m\]/.test(document.querySelector("#wind-info").textContent);', 20)
-        info = text('#wind-info')
-        if not re.search('41 levels', info) or not re.search(r'speed \[m/s\]', info) or not re.search(r'direction \[deg\]', info):
-            return 'wind info: ' + info
+        upload('#wind-file', 'oun.txt', uwyo_text().encode())
+        wait_js('return !!document.querySelector("#qc-levels");', 20)
+        screenshot('sounding-qc.png')
+        if 'uwyo' not in text('#qc-format'):
+            return 'format: ' + text('#qc-format')
+        # 21 data rows: the below-ground one and the windless one missing, 3100 after 3200 out of order
+        if not re.search(r'21 read, 18 used, 3 dropped', text('#qc-levels')):
+            return 'levels: ' + text('#qc-levels')
+        rows = js('return [...document.querySelectorAll("#qc-dropped tbody tr")].map((r) => [+r.dataset.line, r.dataset.code, r.textContent]);')
+        if [r[:2] for r in rows] != [[7, 'missing'], [10, 'missing'], [15, 'order']] or '3100 m follows 3200 m' not in rows[2][2]:
+            return f'dropped rows: {rows}'
+        gaps = js('return [...document.querySelectorAll("#qc-gaps li")].map((l) => l.textContent);')
+        if len(gaps) != 1 or 'interpolated' not in gaps[0]:
+            return f'gaps: {gaps}'
+        for sel, want in (('#qc-bottom', 'MSL'), ('#qc-top', 'MSL'), ('#qc-elevation', 'ft')):
+            if want not in text(sel):
+                return f'{sel}: {text(sel)}'
+        # before an azimuth: the speed is drawn, the editor holds the placeholder and no azimuth
+        n_speed = js('const p = document.querySelector("#snd-svg path[data-series=speed]"); return p ? p.getAttribute("d").split(/[ML]/).length - 1 : 0;')
+        if n_speed < 18:
+            return f'speed profile has {n_speed} points (18 levels)'
         v = json.loads(value('#spec'))
-        if v.get('name') != 'uploaded spec' or not isinstance(v['wind'].get('csv'), str) or not v['wind']['csv'].startswith('altitude_m'):
-            return 'editor spec not updated'
+        if v['wind'].get('sounding') != '@attached:oun.txt' or 'flight_azimuth' in v['wind']:
+            return f'editor wind before the azimuth: {v["wind"]}'
+        # submitting without the azimuth is refused in the page, naming the member
+        click('#submit')
+        wait_js('return !!document.querySelector("#errors li[data-path=\'wind.flight_azimuth\']");', 10)
+        if UUID.search(url()):
+            return 'submitted without an azimuth'
+        if js('return document.activeElement && document.activeElement.id;') != 'snd-azimuth':
+            return 'the azimuth field is not focused after the refusal'
+        fill('#snd-azimuth', '90')
+        wait_js('return !!document.querySelector("#snd-svg path[data-series=headwind]") && !!document.querySelector("#snd-svg path[data-series=crosswind]");', 20)
+        if not js('return document.querySelectorAll("#snd-svg rect.gap").length === 1;'):
+            return 'the gap is not shaded on the profile'
+        v = json.loads(value('#spec'))
         if v['wind'].get('flight_azimuth') != 90:
-            return 'speed/direction CSV without flight_azimuth'
+            return f'editor wind after the azimuth: {v["wind"]}'
+        screenshot('sounding-profile.png')
         click('#submit')
         t0 = time.monotonic()
         while not UUID.search(url()) and time.monotonic() - t0 < 10:
-            if js('return !!document.querySelector("#errors li");'):
+            if js('return !!document.querySelector("#errors li[data-path]") && !document.querySelector("#errors").dataset.stale && document.querySelector("#errors-summary").textContent.includes("Invalid");'):
                 return 'server rejected: ' + text('#errors')
             time.sleep(0.1)
         if not UUID.search(url()):
-            return 'did not land on the job page'
+            return 'did not land on the job page: ' + text('#errors-summary') + ' ' + text('#errors')
+        jid = UUID.search(url()).group(1)
         wait_css('.titlebar .status[data-status="successful"]', 60)
+        wait_css('#summary', 30)
         wait_css('#fig-wind img[data-loaded]', 60)
+        st, body = api(f'/jobs/{jid}/results?variables=t')
+        res = json.loads(body)
+        qc = res.get('wind_qc') or {}
+        if qc.get('format') != 'uwyo' or qc.get('levels_used') != 18 or res['spec']['wind'].get('flight_azimuth') != 90 \
+                or not res['spec']['wind'].get('sounding', '').startswith('72357 OUN'):
+            return f'the job did not fly the file: wind_qc {qc.get("format")} {qc.get("levels_used")}, spec wind azimuth {res["spec"]["wind"].get("flight_azimuth")}'
+        wait_js('return !!document.querySelector("#wind-qc");', 20)
+        if '18 used' not in text('#wind-qc') or 'uwyo' not in text('#wind-qc'):
+            return 'the job page wind QC: ' + text('#wind-qc')
 
-    @check('a large wind CSV (20,000 levels) stays attached, not in the editor, and runs')
+    def esc_text(bad):
+        """An NCAR/EOL ESC file: 15 header lines, 1 s records every 5 m, `bad` records with QC
+        code 3 on Qu (dropped as QC bad) and one (record 50) with 9999 wind markers."""
+        hdr = ['Data Type:                         High Resolution Sounding/Ascending',
+               'Project ID:                        FLEXASCENT-UI',
+               'Release Site Type/Site ID:         XMR Cape Canaveral, FL',
+               "Release Location (lon,lat,alt):    080 33.00'W, 28 28.80'N, -80.550, 28.480, 3.0",
+               'UTC Release Time (y,m,d,h,m,s):    2011, 05, 22, 11:00:00'] + ['/'] * 6 + \
+              ['Nominal Release Time (y,m,d,h,m,s):2011, 05, 22, 12:00:00',
+               ' Time  Press  Temp  Dewpt  RH    Ucmp   Vcmp   spd   dir   Wcmp     Lon     Lat    Ele   Azi    Alt    Qp   Qt   Qrh  Qu   Qv   QdZ',
+               '  sec    mb     C     C     %     m/s    m/s   m/s   deg   m/s      deg     deg    deg   deg     m    code code code code code code',
+               '------ ------ ----- ----- ----- ------ ------ ----- ----- ----- -------- ------- ----- ----- ------- ---- ---- ---- ---- ---- ----']
+        rows = []
+        for i in range(600):
+            alt = 3.0 + 5 * i
+            u, v = 5 + alt / 200, -2.0
+            qu = 3.0 if 100 <= i < 100 + bad else 1.0
+            if i == 50:
+                u = v = 9999.0
+            spd = math.hypot(u, v) if u < 9000 else 999.0
+            dr = (math.degrees(math.atan2(-u, -v)) % 360) if u < 9000 else 999.0
+            rows.append(f'{i:6.1f} {1000 - i * 0.5:6.1f} {15.0:5.1f} {10.0:5.1f} {70.0:5.1f} {u:6.1f} {v:6.1f} {spd:5.1f} {dr:5.1f} {999.0:5.1f} {-80.55:8.3f} {28.48:7.3f} {999.0:5.1f} {999.0:5.1f} {alt:7.1f} {1.0:4.1f} {1.0:4.1f} {1.0:4.1f} {qu:4.1f} {1.0:4.1f} {9.0:4.1f}')
+        return '\n'.join(hdr + rows) + '\n'
+
+    @check('a sounding by drag and drop: ESC QC codes and markers dropped, a long list capped, removable')
+    def _():
+        goto(BASE + '/#/new')
+        wait_js(EDITOR_HAS_EXAMPLE, 20)
+        js('const dt = new DataTransfer();'
+           'dt.items.add(new File([arguments[0]], "cape.cls", {type: "text/plain"}));'
+           'const z = document.querySelector("#wind-drop");'
+           'z.dispatchEvent(new DragEvent("dragover", {dataTransfer: dt, bubbles: true, cancelable: true}));'
+           'z.dispatchEvent(new DragEvent("drop", {dataTransfer: dt, bubbles: true, cancelable: true}));', esc_text(250))
+        wait_js('return !!document.querySelector("#qc-levels");', 20)
+        if 'esc' not in text('#qc-format'):
+            return 'format: ' + text('#qc-format')
+        if not re.search(r'600 read, 349 used, 251 dropped', text('#qc-levels')):
+            return 'levels: ' + text('#qc-levels')
+        n = js('return document.querySelectorAll("#qc-dropped tbody tr").length;')
+        first = js('return [...document.querySelectorAll("#qc-dropped tbody tr")].slice(0, 2).map((r) => r.dataset.code);')
+        if n != 200 or first != ['missing', 'qc_bad']:
+            return f'{n} dropped rows listed (want the first 200), first codes {first}'
+        more = text('#qc-dropped-more')
+        if '51 more' not in more or 'qc_bad 250' not in more or 'missing 1' not in more:
+            return 'truncation note: ' + more
+        if 'header' not in text('#qc-elevation'):
+            return 'station elevation: ' + text('#qc-elevation')
+        fill('#snd-azimuth', '45')
+        wait_js('return !!document.querySelector("#snd-svg path[data-series=crosswind]");', 20)
+        click('#snd-remove')
+        wait_js('return document.querySelector("#snd-body").hidden;', 10)
+        v = json.loads(value('#spec'))
+        if 'wind' in v and str(v['wind'].get('sounding', '')).startswith('@attached:'):
+            return 'the placeholder stayed in the spec after removal'
+
+    @check('a large headwind-only CSV (20,000 levels) by the picker: no azimuth asked, attached, runs')
     def _():
         goto(BASE + '/#/new')
         wait_js(EDITOR_HAS_EXAMPLE, 20)
@@ -731,11 +848,16 @@ def main():
         for i in range(20000):
             lines.append(f'{i * 5},{100 * math.sin(i / 700) + 30 * math.sin(i / 37):.3f}')
         upload('#wind-file', 'dense.csv', ('\n'.join(lines) + '\n').encode())
+        wait_js('return !!document.querySelector("#qc-levels") && document.querySelector("#qc-levels").textContent.includes("20,000");', 30)
         wait_js('return document.querySelector("#spec").value.includes("@attached:dense.csv");', 20)
         if len(value('#spec')) > 100_000:
             return 'the CSV went into the editor'
-        if not re.search('20,000 levels', text('#wind-info')):
-            return 'wind info: ' + text('#wind-info')
+        if not re.search('20,000 read, 20,000 used', text('#qc-levels')):
+            return 'levels: ' + text('#qc-levels')
+        if not js('return document.querySelector("#snd-azimuth").disabled;'):
+            return 'the azimuth is asked for a headwind-only csv'
+        if not js('return !!document.querySelector("#snd-svg path[data-series=headwind]");'):
+            return 'no headwind drawn'
         click('#submit')
         wait_url(UUID, 15)
         wait_css('.titlebar .status[data-status="successful"]', 60)
