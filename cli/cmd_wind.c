@@ -137,12 +137,15 @@ int cli_print_wind_qc(FILE *f, const char *qc_json, const char *L)
     fprintf(f, "wind: %s", jstr(q, "format"));
     if (*jstr(q, "station")) fprintf(f, " \"%s\"", jstr(q, "station"));
     if (*jstr(q, "time")) fprintf(f, " %s", jstr(q, "time"));
-    fprintf(f, ": %.0f of %.0f levels used, %d dropped\n", jnum(q, "levels_used"),
-            jnum(q, "levels_read"), nd);
+    /* the list holds the first WIND_QC_MAX_DROPPED; dropped_total counts them all */
+    double total = jnum(q, "dropped_total");
+    if (!isfinite(total)) total = nd;
+    fprintf(f, ": %.0f of %.0f levels used, %.0f dropped\n", jnum(q, "levels_used"),
+            jnum(q, "levels_read"), total);
     const cJSON *it;
     cJSON_ArrayForEach(it, dropped) {
         if (i++ == QC_LINES) {
-            fprintf(f, "  ... and %d more dropped\n", nd - QC_LINES);
+            fprintf(f, "  ... and %.0f more dropped\n", total - QC_LINES);
             break;
         }
         fprintf(f, "  line %.0f: %s\n", jnum(it, "line"), jstr(it, "reason"));

@@ -177,5 +177,7 @@ expect_rc "wind esc (a few dropped)" 0 "$FA" wind "$W/esc_two.cls" --index 1 --a
 check_jq "wind: a short list is not truncated" "$work/out" '.dropped_truncated == false and .dropped_total == (.dropped | length) and .dropped_total > 0'
 jq --rawfile c manybad.csv '.wind = {"csv": $c, "flight_azimuth": 90}' ex.json >manybad-spec.json
 expect_rc "run: a csv of 1500 bad rows" 0 "$FA" run manybad-spec.json -o manybad-run.json
+grep_err "run: the QC summary counts every dropped row" "levels used, 1500 dropped"
+grep_err "run: and lists ten of them, the rest counted" "... and 1490 more dropped"
 check_jq "run: wind_qc.dropped capped, total and truncation reported" manybad-run.json \
   '(.wind_qc.dropped | length) == 200 and .wind_qc.dropped_total == 1500 and .wind_qc.dropped_truncated == true'
