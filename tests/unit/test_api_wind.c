@@ -279,14 +279,30 @@ static void test_profile_below_flight(void **state)
     assert_non_null(strstr(job->wind_qc_json, "\"extended_with\":\"nasa\""));
     api_job_free(&job);
 
-    /* refuse: the run is refused, at the member, with where and when */
+    /* refuse: flown to the end (the top wind held, as with hold) and NO-GO: one wind_table
+       violation at the first sample above the top, its altitude against the top; assessed
+       although the spec has no allowables; the profile's gap (0 to 3 km) carried for the
+       wind figure */
     job = parse_ok(spec_with("US", cJSON_Parse(CSV3K ", \"above_top\": \"refuse\"}")));
     memset(&err, 0, sizeof err);
-    assert_int_equal(api_job_run(job, NULL, &r, &err), FA_ESPEC);
-    assert_null(r);
-    assert_string_equal(err.path, "wind.csv");
-    assert_non_null(strstr(err.message, "ends at 9842.52 ft"));
-    assert_non_null(strstr(err.message, "t = "));
+    assert_int_equal(api_job_run(job, NULL, &r, &err), FA_REACHED_END);
+    assert_non_null(r);
+    assert_true(r->verdict.assessed);
+    assert_false(r->verdict.go);
+    assert_int_equal(r->verdict.n_violations, 1);
+    const fa_violation *x = &r->verdict.violations[0];
+    assert_int_equal(x->criterion, FA_CRIT_WIND_TABLE);
+    k = 0;
+    while (!(r->hist[FA_H_ALTITUDE][k] > top)) k++;
+    assert_true(x->time == r->hist[FA_H_T][k] && x->applied == r->hist[FA_H_ALTITUDE][k]);
+    assert_close(x->allowable, top, 1e-9);
+    assert_int_equal(r->n_wind_gaps, 1);
+    assert_close(r->wind_gaps[0][0], 0, 0);
+    assert_close(r->wind_gaps[0][1], top, 1e-9);
+    doc = api_result_json(job, r);
+    assert_non_null(strstr(doc, "\"refused\":true"));
+    free(doc);
+    fa_result_free(&r);
     api_job_free(&job);
 }
 
