@@ -71,7 +71,8 @@ static char *qc_members(const wind_profile *w, double az, double held_below, int
         api_sb_str(&b, m);
         api_sb_putc(&b, '}');
     }
-    api_sb_puts(&b, "],\"gaps\":[");
+    api_sb_printf(&b, "],\"dropped_total\":%zu,\"dropped_truncated\":%s,\"gaps\":[",
+                  q->dropped_total, q->dropped_total > q->n_dropped ? "true" : "false");
     for (size_t i = 0; i < q->n_gaps; i++) {
         api_sb_printf(&b, "%s{\"bottom\":", i ? "," : "");
         api_sb_num(&b, q->gaps[i].bottom * f);
@@ -226,7 +227,7 @@ static int parse_file(aps_ctx *p, const cJSON *w, cJSON *ew, fa_spec *s, const c
             wind_drop_message(wp, &wp->qc.dropped[i], m, sizeof m);
             api_sb_printf(&b, "%sline %zu: %s", i ? "; " : "", wp->qc.dropped[i].line, m);
         }
-        if (wp->qc.n_dropped > 5) api_sb_printf(&b, "; and %zu more", wp->qc.n_dropped - 5);
+        if (wp->qc.dropped_total > 5) api_sb_printf(&b, "; and %zu more", wp->qc.dropped_total - 5);
         aps_issue(p, "fewer than 2 usable levels (%zu read, %zu used)%s%s", wp->qc.levels_read,
                   wp->qc.levels_used, b.p ? ": " : "", b.p ? b.p : "");
         api_sb_free(&b);
@@ -284,6 +285,15 @@ static int parse_file(aps_ctx *p, const cJSON *w, cJSON *ew, fa_spec *s, const c
                 j->wind_bottom = a[0];
                 j->wind_top = a[k - 1];
                 j->wind_above = above;
+                /* refuse: a flight leaving the profile is flown on (the top wind held) and is
+                 * NO-GO, a wind_table violation wherever it leaves (docs/spec.md) */
+                s->allowables.wind_cover_flight = above == WIND_ABOVE_REFUSE;
+                j->n_wind_gaps = 0;
+                for (size_t g = 0; g < wp->qc.n_gaps && g < FA_WIND_GAPS_MAX; g++) {
+                    j->wind_gaps[g][0] = wp->qc.gaps[g].bottom * per_m(p->units);
+                    j->wind_gaps[g][1] = wp->qc.gaps[g].top * per_m(p->units);
+                    j->n_wind_gaps++;
+                }
                 if (!j->wind_qc_json) p->oom = 1;
                 *alt = a;
                 *head = h;

@@ -370,6 +370,11 @@ typedef struct {
     fa_window_kind window;       /* assessment window: the whole flight, or [lo, hi] in time
                                     (s) or Mach, both ends included */
     double window_lo, window_hi;
+    int wind_cover_flight;       /* nonzero: the wind tables must cover the whole flight (a
+                                    measured profile with wind.above_top "refuse"): the first
+                                    sample above their top, anywhere in the flight, is a
+                                    wind_table violation, and the flight is assessed (a
+                                    verdict) even when given is 0 */
 } fa_allowables;
 #define FA_DEFAULT_FACTOR_OF_SAFETY 1.4 /* ultimate on limit loads (LOADS.md §3, a choice) */
 
@@ -661,7 +666,8 @@ typedef struct {
 } fa_violation;
 
 typedef struct {
-    int assessed;      /* allowables were given */
+    int assessed;      /* allowables were given, or the wind must cover the flight
+                          (fa_allowables.wind_cover_flight) */
     double factor_of_safety;    /* as applied to the structural allowables */
     int go;            /* assessed, the flight succeeded and nothing is violated */
     double window_t0, window_t1; /* the assessment window as flown (s; NaN: empty) */
@@ -683,6 +689,10 @@ typedef struct {
                                    none) */
     double saturation_duration; /* s: output samples at the limit times the interval */
 } fa_verdict;
+
+/* Interpolated wind gaps a result carries for its wind figure, at most (fa_result.wind_gaps):
+ * a sounding with more gaps than this is mostly gaps, and the figure marks the first 32. */
+#define FA_WIND_GAPS_MAX 32
 
 typedef struct {
     const fa_alloc *alloc;
@@ -764,6 +774,12 @@ typedef struct {
     double wind_bottom, wind_top; /* the wind table's lowest and highest altitude (L); NaN
                                      without a wind table: the figures mark the held
                                      stretches below and above them */
+    /* Stretches of the wind table interpolated across a gap between a measured profile's
+     * levels (bottom, top in L), the first FA_WIND_GAPS_MAX of them, for the wind figure.  The
+     * engine leaves none: the caller that read the profile sets them (api_job_run from the
+     * wind library's QC, api_result_parse from wind_qc.gaps). */
+    size_t n_wind_gaps;
+    double wind_gaps[FA_WIND_GAPS_MAX][2];
 
     /* warnings: the fa_spec member concerned (as fa_error.path: "wind.x", "tanks") and the
        message; the result document names the JSON path (api_spec_path) */
