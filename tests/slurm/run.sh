@@ -7,6 +7,8 @@
 # Runs as root (SlurmUser=root, as in CI); as another user the daemons run as that user
 # (docs/campaign.md "Slurm").  Ends with "N passed, N failed".
 set -u
+# munged, mungekey, slurmctld and slurmd live in /usr/sbin, which a user's login PATH lacks
+PATH=$PATH:/usr/sbin:/sbin
 here=$(cd "$(dirname "$0")" && pwd)
 . "$here/../lib.sh"
 FA="$FA_BIN/flexascent"
