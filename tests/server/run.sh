@@ -511,7 +511,11 @@ for i in $(seq 1 8); do
 done
 wait "${cpids[@]}"
 check "memory: 8 concurrent $(( $(stat -c %s "$T/bodies/big11") / 1000000 )) MB submissions accepted by one HTTP thread ($(sort "$T"/r*.code | uniq -c | xargs))" test "$(cat "$T"/r*.code | grep -c '^201$')" = 8
-for i in $(seq 1 600); do [ "$(curl -s "$R/health" | jq '.jobs.successful')" = 8 ] && break; sleep 0.1; done
+# (each flight builds its model from a 700,000-level wind table on a niced worker: on a loaded
+# machine the eight take minutes; the RSS means nothing until they have all ended)
+deadline=$(( $(date +%s) + 900 ))
+while [ "$(curl -s -m 5 "$R/health" | jq '.jobs.successful')" != 8 ] && [ "$(date +%s)" -lt "$deadline" ]; do sleep 0.2; done
+check_jq "memory: the eight jobs ended successful before the RSS is read" <(curl -s "$R/health") '.jobs.successful == 8'
 sleep 2
 r1=$(rss_of "$PID_R")
 # the pages of a freed 11 MB body or spec go back (mmapped): idle RSS returns near the start
@@ -637,8 +641,10 @@ check "slow clients: the daemon still answers" curl -s -f -m 5 -o /dev/null "$L/
 stop_daemon "$PID_L"
 
 # ---------------------------------------------------------------------------------------------
-echo "== figures while every worker flies; the run-time limit (daemon M: --workers 1 --job-time-max 4)"
-start_daemon M "$T/m" --workers 1 --job-time-max 4 || fail "start M"
+echo "== figures while every worker flies; the run-time limit (daemon M: --workers 1 --worker-nice 0 --job-time-max 10)"
+# (the worker at the daemon's priority and 10 s: on a loaded machine a niced worker could spend
+# a 4 s limit before the long job's first step, and a stop with no step has no history to keep)
+start_daemon M "$T/m" --workers 1 --worker-nice 0 --job-time-max 10 || fail "start M"
 M=${URL_M:-http://127.0.0.1:9}
 MS=$(submit "$M" "$T/bodies/short")
 wait_status "$M" "$MS" successful 60
@@ -652,8 +658,8 @@ check "conversion: answered while the only worker flies ($code)" test "$code" = 
 # a job whose model build alone takes about a minute (1,000 table times of a 2,000-element beam)
 jq '.vehicle.structure.elements = 2000 | .outputs.envelope = false |
     .vehicle.table_times = [range(0; 1000) | . * 0.15]' "$T/example.json" | jq -c '{inputs: .}' > "$T/bodies/slowbuild"
-check "time limit: the long job is stopped and fails" wait_status "$M" "$ML" failed 20
-check_jq "time limit: its message names the limit" <(curl -s "$M/jobs/$ML") '.message | test("run-time limit of 4 s")'
+check "time limit: the long job is stopped and fails" wait_status "$M" "$ML" failed 60
+check_jq "time limit: its message names the limit" <(curl -s "$M/jobs/$ML") '.message | test("run-time limit of 10 s")'
 code=$(curl -s -o "$T/m-partial.json" -w '%{http_code}' "$M/jobs/$ML/results")
 check "time limit: its history up to the stop is kept ($code)" test "$code" = 200
 check_jq "time limit: the partial history has samples" "$T/m-partial.json" '(.histories.t | length) > 1'
