@@ -84,6 +84,11 @@ typedef struct camp_campaign camp_campaign;
 int camp_parse(const char *json, size_t len, camp_campaign **out, api_issues *issues);
 void camp_free(camp_campaign **pp);
 
+/* A runnable campaign of the example vehicle (`flexascent campaign example`, the daemon's
+ * process description): 20 turbulence realisations at two azimuths.  malloc'd text ending in
+ * a newline; NULL on no memory. */
+char *camp_example_json(void);
+
 /* Number of members (items x azimuths). */
 size_t camp_member_count(const camp_campaign *c);
 /* The base job (borrowed, valid until camp_free). */
@@ -102,6 +107,18 @@ typedef struct {
     void (*progress)(size_t done, size_t total, void *ud); /* may be NULL; called under a lock */
     void *progress_ud;
     const atomic_int *cancel; /* may be NULL; nonzero stops the run (FA_CANCELLED) */
+    /* may be NULL; skip[m] nonzero (m < camp_member_count): member m is not flown (it is held
+     * elsewhere: the daemon's stored members after a restart) */
+    const unsigned char *skip;
+    /* may be NULL: called as each member finishes (from the thread that flew it, outside the
+     * run's lock) with that member alone as a document: camp_doc_json of a one-member
+     * document holding its row, its envelope along the body and, when it is among the worst
+     * so far or asked for in outputs.flights, its flight.  Every member of the final worst
+     * comes with its flight (it was among the worst of what had finished when it finished),
+     * so camp_assemble of all the members' documents equals the one-process document.  A
+     * nonzero return stops the run (FA_EINVAL, err "member"). */
+    int (*member_done)(size_t index, const char *doc, size_t len, void *ud);
+    void *member_ud;
 } camp_run_opts;
 
 void camp_run_opts_init(camp_run_opts *o); /* 1 thread, shard 0 of 1 */
@@ -125,6 +142,26 @@ int camp_doc_parse(const char *json, size_t len, camp_doc **out, api_issues *iss
  * campaign and shard count and that no member is missing or duplicated (issues name the
  * shard by its position in the list).  Returns FA_OK, FA_ESPEC or FA_ENOMEM. */
 int camp_merge(const camp_doc *const *shards, size_t n, camp_doc **out, api_issues *issues);
+
+/* Combine one-member documents (camp_run_opts.member_done), or any documents of one campaign
+ * that together hold every member once, whatever their shards, into the complete document
+ * (rows by index, the envelope, the worst members' flights; statistics when written).  Timing:
+ * the documents' CPU time summed; wall time and threads as camp_doc_set_timing sets them.
+ * Returns FA_OK, FA_ESPEC (issues: another campaign, a member missing or repeated) or
+ * FA_ENOMEM. */
+int camp_assemble(const camp_doc *const *docs, size_t n, camp_doc **out, api_issues *issues);
+void camp_doc_set_timing(camp_doc *d, double wall_seconds, unsigned threads);
+
+/* The member table as CSV (docs/results.md "Campaign member table"): a header row, then one
+ * row per member by index; numbers shortest-exact, empty where null.  malloc'd; NULL on no
+ * memory. */
+char *camp_doc_csv(const camp_doc *d);
+
+/* An upper bound (bytes) of the campaign's result document: the member rows and their
+ * statistics, plus the flights kept (outputs.worst + outputs.flights, each bounded by
+ * api_result_size_bound of the base).  *path names the member that sets most of it
+ * ("members", "outputs.worst" or "outputs.flights"). */
+double camp_result_size_bound(const camp_campaign *c, const char **path);
 
 /* Members held / members of the campaign. */
 size_t camp_doc_rows(const camp_doc *d);

@@ -462,7 +462,7 @@ done:
 }
 
 /* ---- merging ------------------------------------------------------------------------------- */
-static int copy_row(camp_doc *to, size_t r, const camp_doc *from, size_t q)
+int camp_doc_copy_row(camp_doc *to, size_t r, const camp_doc *from, size_t q)
 {
     camp_row *w = &to->rows[r];
     const camp_row *src = &from->rows[q];
@@ -479,13 +479,60 @@ static int copy_row(camp_doc *to, size_t r, const camp_doc *from, size_t q)
     return w->name && w->source && (w->reason || !src->reason) ? FA_OK : FA_ENOMEM;
 }
 
+int camp_doc_copy_header(camp_doc *d, const camp_doc *a)
+{
+    d->name = strdup(a->name ? a->name : "");
+    if (!d->name) return FA_ENOMEM;
+    memcpy(d->hash, a->hash, sizeof d->hash);
+    memcpy(d->spec_hash, a->spec_hash, sizeof d->spec_hash);
+    d->units = a->units;
+    d->seed = a->seed;
+    d->n_members = a->n_members;
+    d->worst = a->worst;
+    d->bootstrap = a->bootstrap;
+    if (a->n_st) memcpy(d->stations, a->stations, a->n_st * sizeof *d->stations);
+    if (a->n_keep) {
+        if (!(d->keep = malloc(a->n_keep * sizeof *d->keep))) return FA_ENOMEM;
+        memcpy(d->keep, a->keep, a->n_keep * sizeof *d->keep);
+        d->n_keep = a->n_keep;
+    }
+    if (a->margin && !(d->margin = calloc(d->n_rows && a->n_st ? d->n_rows * a->n_st : 1,
+                                          sizeof *d->margin)))
+        return FA_ENOMEM;
+    d->has_margins = a->has_margins;
+    return FA_OK;
+}
+
+void camp_doc_set_timing(camp_doc *d, double wall_seconds, unsigned threads)
+{
+    if (!d) return;
+    d->wall = wall_seconds;
+    d->threads = threads;
+}
+
 static int cmp_flight(const void *a, const void *b)
 {
     size_t x = ((const camp_flight *)a)->index, y = ((const camp_flight *)b)->index;
     return x < y ? -1 : x > y;
 }
 
+static int combine(const camp_doc *const *shards, size_t n, int as_shards, camp_doc **out,
+                   api_issues *is);
+
 int camp_merge(const camp_doc *const *shards, size_t n, camp_doc **out, api_issues *is)
+{
+    return combine(shards, n, 1, out, is);
+}
+
+int camp_assemble(const camp_doc *const *docs, size_t n, camp_doc **out, api_issues *is)
+{
+    return combine(docs, n, 0, out, is);
+}
+
+/* Shards (as_shards: each a shard K/N of the same N, each once) or any documents of one
+ * campaign that hold every member once, into one document. */
+static int combine(const camp_doc *const *shards, size_t n, int as_shards, camp_doc **out,
+                   api_issues *is)
 {
     *out = NULL;
     if (n == 0) {
@@ -501,18 +548,18 @@ int camp_merge(const camp_doc *const *shards, size_t n, camp_doc **out, api_issu
         if (strcmp(s->hash, a->hash) || strcmp(s->spec_hash, a->spec_hash))
             api_issues_add(is, p, "comes from another campaign (campaign_hash %.12s..., the "
                                   "first shard has %.12s...)", s->hash, a->hash);
-        else if (s->shard_count != a->shard_count || s->n_st != a->n_st ||
+        else if ((as_shards && s->shard_count != a->shard_count) || s->n_st != a->n_st ||
                  s->n_members != a->n_members)
             api_issues_add(is, p, "is shard %u/%u of %zu members; the first is %u/%u of %zu",
                            s->shard_index, s->shard_count, s->n_members, a->shard_index,
                            a->shard_count, a->n_members);
-        for (size_t j = 0; j < i; j++)
+        for (size_t j = 0; as_shards && j < i; j++)
             if (shards[j]->shard_index == s->shard_index && shards[j]->shard_count == s->shard_count)
                 api_issues_add(is, p, "shard %u/%u given twice (also shards[%zu])",
                                s->shard_index, s->shard_count, j);
         total += s->n_rows;
     }
-    if (is->n == n0 && n != a->shard_count)
+    if (as_shards && is->n == n0 && n != a->shard_count)
         api_issues_add(is, "", "%zu shard(s) given, the campaign was run in %u", n,
                        a->shard_count);
     if (is->n == n0 && total != a->n_members)
@@ -525,25 +572,7 @@ int camp_merge(const camp_doc *const *shards, size_t n, camp_doc **out, api_issu
     camp_doc *d = camp_doc_alloc(total, a->n_st, ne);
     if (!d) return FA_ENOMEM;
     int rc = FA_ENOMEM;
-    d->name = strdup(a->name ? a->name : "");
-    if (!d->name) goto fail;
-    memcpy(d->hash, a->hash, sizeof d->hash);
-    memcpy(d->spec_hash, a->spec_hash, sizeof d->spec_hash);
-    d->units = a->units;
-    d->seed = a->seed;
-    d->n_members = a->n_members;
-    d->worst = a->worst;
-    d->bootstrap = a->bootstrap;
-    memcpy(d->stations, a->stations, a->n_st * sizeof *d->stations);
-    if (a->n_keep) {
-        if (!(d->keep = malloc(a->n_keep * sizeof *d->keep))) goto fail;
-        memcpy(d->keep, a->keep, a->n_keep * sizeof *d->keep);
-        d->n_keep = a->n_keep;
-    }
-    if (a->margin && !(d->margin = calloc(total && a->n_st ? total * a->n_st : 1,
-                                          sizeof *d->margin)))
-        goto fail;
-    d->has_margins = a->has_margins;
+    if (camp_doc_copy_header(d, a) != FA_OK) goto fail;
     /* rows by index: member m sits at position m; each must come exactly once */
     unsigned char *seen = calloc(total ? total : 1, 1);
     if (!seen) goto fail;
@@ -556,7 +585,7 @@ int camp_merge(const camp_doc *const *shards, size_t n, camp_doc **out, api_issu
                 continue;
             }
             seen[m] = 1;
-            if (copy_row(d, m, shards[i], q) != FA_OK) {
+            if (camp_doc_copy_row(d, m, shards[i], q) != FA_OK) {
                 free(seen);
                 goto fail;
             }
@@ -627,9 +656,93 @@ int camp_merge(const camp_doc *const *shards, size_t n, camp_doc **out, api_issu
         d->cpu += shards[i]->cpu;
         d->threads += shards[i]->threads;
     }
+    if (!as_shards) d->threads = 1; /* camp_doc_set_timing says how they were flown */
     *out = d;
     return FA_OK;
 fail:
     camp_doc_free(&d);
     return rc;
+}
+
+/* ---- the member table as CSV --------------------------------------------------------------- */
+static void csv_num(api_sb *b, double v)
+{
+    api_sb_putc(b, ',');
+    if (isfinite(v)) api_sb_num(b, v);
+}
+
+/* A CSV field (RFC 4180): quoted when it holds a comma, a quote or a line break. */
+static void csv_str(api_sb *b, const char *s)
+{
+    api_sb_putc(b, ',');
+    if (!s) return;
+    if (!strpbrk(s, ",\"\r\n")) {
+        api_sb_puts(b, s);
+        return;
+    }
+    api_sb_putc(b, '"');
+    for (; *s; s++) {
+        if (*s == '"') api_sb_putc(b, '"');
+        api_sb_putc(b, *s);
+    }
+    api_sb_putc(b, '"');
+}
+
+char *camp_doc_csv(const camp_doc *d)
+{
+    api_sb b;
+    api_sb_init(&b);
+    const char *L = fa_unit_label("L", d->units), *M = fa_unit_label("F*L", d->units);
+    const char *Q = fa_unit_label("F/L2", d->units);
+    api_sb_printf(&b, "index,name,source,azimuth [deg],seed,pair,pair_role,status,reason,go,"
+                      "verdict,controlling_station [%s],min_margin_flight,body_peak [%s],"
+                      "body_peak_station [%s],max_q [%s],max_q_time [s],max_q_alpha [%s*deg],"
+                      "max_q_alpha_time [s],max_gimbal [deg],max_gimbal_time [s],steps",
+                  L, M, L, Q, Q);
+    for (size_t k = 0; k < d->n_st; k++) {
+        api_sb_puts(&b, ",peak_moment@");
+        api_sb_num(&b, d->stations[k]);
+        api_sb_printf(&b, " [%s]", M);
+    }
+    for (size_t k = 0; k < d->n_st; k++) {
+        api_sb_puts(&b, ",peak_time@");
+        api_sb_num(&b, d->stations[k]);
+        api_sb_puts(&b, " [s]");
+    }
+    for (size_t k = 0; d->margin && k < d->n_st; k++) {
+        api_sb_puts(&b, ",min_margin@");
+        api_sb_num(&b, d->stations[k]);
+    }
+    api_sb_putc(&b, '\n');
+    for (size_t r = 0; r < d->n_rows; r++) {
+        const camp_row *w = &d->rows[r];
+        api_sb_printf(&b, "%zu", w->index);
+        csv_str(&b, w->name);
+        csv_str(&b, w->source);
+        csv_num(&b, w->azimuth);
+        if (w->has_seed) api_sb_printf(&b, ",%016" PRIx64, w->seed);
+        else api_sb_putc(&b, ',');
+        if (w->pair >= 0) api_sb_printf(&b, ",%ld,%s", w->pair, w->pair_role ? "second" : "first");
+        else api_sb_puts(&b, ",,");
+        csv_str(&b, status_name(w->status));
+        csv_str(&b, w->reason);
+        api_sb_puts(&b, w->go ? ",true" : ",false");
+        csv_str(&b, w->verdict < 0 ? NULL : w->verdict ? "GO" : "NO-GO");
+        csv_num(&b, w->controlling_station);
+        csv_num(&b, w->min_margin);
+        csv_num(&b, w->body_peak);
+        csv_num(&b, w->body_peak_station);
+        csv_num(&b, w->max_q);
+        csv_num(&b, w->max_q_time);
+        csv_num(&b, w->max_qalpha);
+        csv_num(&b, w->max_qalpha_time);
+        csv_num(&b, w->max_gimbal);
+        csv_num(&b, w->max_gimbal_time);
+        api_sb_printf(&b, ",%lu", w->steps);
+        for (size_t k = 0; k < d->n_st; k++) csv_num(&b, d->peak[r * d->n_st + k]);
+        for (size_t k = 0; k < d->n_st; k++) csv_num(&b, d->peak_time[r * d->n_st + k]);
+        for (size_t k = 0; d->margin && k < d->n_st; k++) csv_num(&b, d->margin[r * d->n_st + k]);
+        api_sb_putc(&b, '\n');
+    }
+    return api_sb_take(&b);
 }

@@ -192,6 +192,12 @@ struct camp_doc {
 };
 
 camp_doc *camp_doc_alloc(size_t n_rows, size_t n_st, size_t n_env);
+/* The campaign's identity and settings (name, hashes, units, seed, members, worst,
+ * bootstrap, kept indices, stations, margins) from one document to another of as many
+ * stations; the margin table is allocated for to's rows.  FA_OK or FA_ENOMEM. */
+int camp_doc_copy_header(camp_doc *to, const camp_doc *from);
+/* Row q of from into row r of to (names copied).  FA_OK or FA_ENOMEM. */
+int camp_doc_copy_row(camp_doc *to, size_t r, const camp_doc *from, size_t q);
 /* The worst-member order: larger is worse; failed flights -inf. */
 double camp_row_severity(const camp_doc *d, size_t row);
 /* 1 when row a ranks worse than row b (severity, then lower index). */

@@ -201,6 +201,38 @@ static int consider(run_ctx *x, size_t p, fa_result *r)
     return 1;
 }
 
+/* Member p alone as a document (camp_run_opts.member_done): its row, its envelope and, when
+ * with_flight, its flight.  Called under the lock when the flight is one the run keeps (another
+ * thread may free it once the lock is released).  malloc'd text, NULL on no memory. */
+static char *member_doc(const run_ctx *x, size_t p, const fa_result *r, int with_flight,
+                        double cpu, double wall)
+{
+    const camp_doc *d = x->d;
+    camp_doc *u = camp_doc_alloc(1, d->n_st, 0);
+    char *text = NULL;
+    if (!u || camp_doc_copy_header(u, d) != FA_OK || camp_doc_copy_row(u, 0, d, p) != FA_OK)
+        goto done;
+    size_t m = d->rows[p].index;
+    if (r && d->rows[p].go && fold_envelope(u, r, m) != FA_OK) goto done;
+    if (with_flight && r) {
+        if (!(u->flights = calloc(1, sizeof *u->flights))) goto done;
+        char *doc = api_result_json(NULL, r);
+        u->flights[0].json = doc ? camp_json_normalise(doc, strlen(doc)) : NULL;
+        free(doc);
+        if (!u->flights[0].json) goto done;
+        u->flights[0].index = m;
+        u->flights[0].asked = find_keep(x->c, m) >= 0;
+        u->n_flights = 1;
+    }
+    u->cpu = cpu;
+    u->wall = wall;
+    u->threads = 1;
+    text = camp_doc_json(u);
+done:
+    camp_doc_free(&u);
+    return text;
+}
+
 static void *worker(void *arg)
 {
     run_ctx *x = arg;
@@ -237,7 +269,7 @@ static void *worker(void *arg)
         fa_error err;
         memset(&err, 0, sizeof err);
         int st = rc;
-        double t0 = monotonic();
+        double t0 = monotonic(), c0 = thread_cpu();
         if (rc == FA_OK) {
             double *head = buf, *cross = buf + cap;
             int both = camp_wind_flown(&w, az, buf + 2 * cap, buf + 3 * cap, head, cross);
@@ -268,15 +300,31 @@ static void *worker(void *arg)
         if (rc == FA_OK) rc = fill_row(d, p, r, st, &err);
         camp_wind_release(&w);
         if (r && r->status == FA_CANCELLED) rc = FA_CANCELLED;
+        double mcpu = thread_cpu() - c0, mwall = monotonic() - t0;
         pthread_mutex_lock(&x->lock);
         int taken = 0;
+        char *piece = NULL;
         if (rc != FA_OK) {
             if (!x->failed) x->failed = rc;
         } else {
             if (row->go && r) rc = fold_envelope(d, r, m);
             if (rc != FA_OK) x->failed = rc;
             else if (r) taken = consider(x, p, r);
+            /* a kept flight is written now: once the lock is released another thread may
+             * push it out of the worst and free it */
+            if (rc == FA_OK && x->o->member_done && taken &&
+                !(piece = member_doc(x, p, r, 1, mcpu, mwall)))
+                x->failed = rc = FA_ENOMEM;
         }
+        pthread_mutex_unlock(&x->lock);
+        if (rc == FA_OK && x->o->member_done) {
+            if (!piece && !(piece = member_doc(x, p, r, 0, mcpu, mwall))) rc = FA_ENOMEM;
+            else if (x->o->member_done(m, piece, strlen(piece), x->o->member_ud) != 0)
+                rc = FA_EINVAL;
+        }
+        free(piece);
+        pthread_mutex_lock(&x->lock);
+        if (rc != FA_OK && !x->failed) x->failed = rc;
         x->done++;
         if (x->o->progress) x->o->progress(x->done, d->n_rows, x->o->progress_ud);
         int stop = x->failed != 0;
@@ -339,9 +387,8 @@ int camp_run(const camp_campaign *c, const camp_run_opts *o, camp_doc **out, fa_
         return FA_EINVAL;
     }
     const fa_spec *bs = api_job_spec(c->base);
-    size_t n = c->n_members > o->shard_index
-                   ? (c->n_members - o->shard_index + o->shard_count - 1) / o->shard_count
-                   : 0;
+    size_t n = 0; /* the members this run flies: of its shard, not skipped */
+    for (size_t m = o->shard_index; m < c->n_members; m += o->shard_count) n += !(o->skip && o->skip[m]);
     camp_doc *d = camp_doc_alloc(n, bs->n_stations, 0);
     if (d && bs->allowables.given && bs->n_stations) { /* margins per station */
         d->margin = calloc(n && bs->n_stations ? n * bs->n_stations : 1, sizeof *d->margin);
@@ -376,7 +423,8 @@ int camp_run(const camp_campaign *c, const camp_run_opts *o, camp_doc **out, fa_
         d->n_keep = c->n_keep;
     }
     if (d->n_st) memcpy(d->stations, bs->stations, d->n_st * sizeof *d->stations);
-    for (size_t p = 0; p < n; p++) d->rows[p].index = o->shard_index + p * o->shard_count;
+    for (size_t m = o->shard_index, p = 0; m < c->n_members; m += o->shard_count)
+        if (!(o->skip && o->skip[m])) d->rows[p++].index = m;
     atomic_init(&x.next, 0);
     double t0 = monotonic();
     unsigned nt = o->threads < n ? o->threads : (unsigned)(n ? n : 1);
@@ -402,6 +450,7 @@ fail:
         camp_doc_free(&d);
         if (rc == FA_ENOMEM) fa_error_set(err, rc, "", "out of memory");
         else if (rc == FA_CANCELLED) fa_error_set(err, rc, "", "cancelled");
+        else if (rc == FA_EINVAL) fa_error_set(err, rc, "member", "a finished member could not be kept");
         return rc;
     }
     *out = d;

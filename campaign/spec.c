@@ -430,3 +430,43 @@ char *camp_member_spec_json(const camp_campaign *c, size_t index)
     camp_wind_release(&w);
     return out;
 }
+
+/* The widest number the writers print and its comma (as api_result_size_bound counts). */
+#define CAMP_NUMBER_BYTES 25.0
+/* A member row's names, labels and fixed members: below this. */
+#define CAMP_ROW_FIXED_BYTES 1024.0
+
+double camp_result_size_bound(const camp_campaign *c, const char **path)
+{
+    const fa_spec *bs = api_job_spec(c->base);
+    double n_st = (double)bs->n_stations, n = (double)c->n_members;
+    /* a row: peak, time and margin per station; the statistics: the exceedance curve (value
+     * and probability) of the peak and of the margin per station */
+    double rows = n * (CAMP_ROW_FIXED_BYTES + n_st * (3 + 4) * CAMP_NUMBER_BYTES);
+    double flight = api_result_size_bound(bs, 0, NULL);
+    double worst = (double)c->worst * flight, asked = (double)c->n_keep * flight;
+    /* the envelope along the body and the statistics' fixed parts */
+    double fixed = 65536.0 + 8.0 * (double)(bs->n_elements + 1) * CAMP_NUMBER_BYTES;
+    if (path)
+        *path = rows >= worst && rows >= asked ? "members"
+                : worst >= asked               ? "outputs.worst"
+                                               : "outputs.flights";
+    return rows + worst + asked + fixed;
+}
+
+char *camp_example_json(void)
+{
+    char *base = api_example_spec(NULL);
+    if (!base) return NULL;
+    api_sb b;
+    api_sb_init(&b);
+    api_sb_puts(&b, "{\"name\": \"example: 20 turbulence realisations at two azimuths\",\n"
+                    " \"seed\": 1,\n \"azimuths\": [90, 100],\n"
+                    " \"members\": {\"synthetic\": {\"count\": 20, \"seed\": 1}},\n"
+                    " \"outputs\": {\"worst\": 3, \"bootstrap\": 1000},\n"
+                    " \"base\": ");
+    api_sb_puts(&b, base);
+    api_sb_puts(&b, "}\n");
+    free(base);
+    return api_sb_take(&b);
+}

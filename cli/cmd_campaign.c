@@ -375,15 +375,11 @@ static int cmd_member(int argc, char **argv)
 
 static int cmd_example(void)
 {
-    char *base = api_example_spec(NULL);
-    if (!base) return EXIT_RUN;
-    printf("{\"name\": \"example: 20 turbulence realisations at two azimuths\",\n"
-           " \"seed\": 1,\n \"azimuths\": [90, 100],\n"
-           " \"members\": {\"synthetic\": {\"count\": 20, \"seed\": 1}},\n"
-           " \"outputs\": {\"worst\": 3, \"bootstrap\": 1000},\n"
-           " \"base\": %s}\n", base);
-    free(base);
-    return fflush(stdout) == 0 ? EXIT_OK : EXIT_RUN;
+    char *text = camp_example_json();
+    if (!text) return EXIT_RUN;
+    int ok = fputs(text, stdout) >= 0;
+    free(text);
+    return ok && fflush(stdout) == 0 ? EXIT_OK : EXIT_RUN;
 }
 
 int cli_campaign(int argc, char **argv)
