@@ -137,10 +137,10 @@ $(BUILD)/obj/server/ui_assets.o: PKG_CFLAGS += -I$(BUILD)/gen
 $(CLI_BIN): $(call obj,$(CLI_SRC)) $(LIB_CAMPAIGN) $(LIB_API) $(LIB_ENGINE)
 	$(CC) $(ALL_LDFLAGS) -o $@ $(call obj,$(CLI_SRC)) $(LINK_NORENDER)
 
-$(PLOT_BIN): $(call obj,$(PLOT_SRC)) $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE)
+$(PLOT_BIN): $(call obj,$(PLOT_SRC)) $(LIB_CAMPAIGN) $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE)
 	$(CC) $(ALL_LDFLAGS) -o $@ $(call obj,$(PLOT_SRC)) $(LINK_ALL)
 
-$(SERVER_BIN): $(call obj,$(SERVER_SRC)) $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE)
+$(SERVER_BIN): $(call obj,$(SERVER_SRC)) $(LIB_CAMPAIGN) $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE)
 	$(CC) $(ALL_LDFLAGS) -o $@ $(call obj,$(SERVER_SRC)) $(LINK_ALL) $(MHD_LIBS) $(SQLITE_LIBS) $(ZSTD_LIBS)
 
 # Unit tests may reach internal headers of any layer; each links everything it might need.

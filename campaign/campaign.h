@@ -163,6 +163,12 @@ char *camp_doc_csv(const camp_doc *d);
  * ("members", "outputs.worst" or "outputs.flights"). */
 double camp_result_size_bound(const camp_campaign *c, const char **path);
 
+/* The document as the renderer's campaign figures read it (render/render.h): fills *out,
+ * which borrows from d (keep d until camp_plot_free).  FA_OK or FA_ENOMEM. */
+struct render_campaign;
+int camp_doc_plot(const camp_doc *d, struct render_campaign *out);
+void camp_plot_free(struct render_campaign *p);
+
 /* Members held / members of the campaign. */
 size_t camp_doc_rows(const camp_doc *d);
 size_t camp_doc_members(const camp_doc *d);

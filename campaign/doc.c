@@ -61,6 +61,7 @@ void camp_doc_free(camp_doc **pp)
     free(d->peak_time);
     free(d->margin);
     free(d->stations);
+    free(d->allow_moment);
     free(d->env_station);
     free(d->env_max);
     free(d->env_min);
@@ -210,6 +211,10 @@ char *camp_doc_json(const camp_doc *d)
                       d->shard_count);
     api_sb_puts(&b, ",\"stations\":");
     num_array(&b, d->stations, d->n_st, 1);
+    if (d->allow_moment) {
+        api_sb_puts(&b, ",\"allowable_moment\":");
+        num_array(&b, d->allow_moment, d->n_st, 1);
+    }
     api_sb_puts(&b, ",\"members\":[");
     for (size_t r = 0; r < d->n_rows; r++) {
         if (r) api_sb_putc(&b, ',');
@@ -411,6 +416,11 @@ int camp_doc_parse(const char *json, size_t len, camp_doc **out, api_issues *iss
         d->shard_count = (unsigned)num_or_nan(cJSON_GetObjectItemCaseSensitive(shard, "count"));
     }
     read_array(st, d->stations, nst, 1);
+    const cJSON *am = cJSON_GetObjectItemCaseSensitive(root, "allowable_moment");
+    if (cJSON_IsArray(am) && nst) {
+        if (!(d->allow_moment = malloc(nst * sizeof *d->allow_moment))) x.oom = 1;
+        else read_array(am, d->allow_moment, nst, 1);
+    }
     const cJSON *r0 = mem->child ? mem->child : NULL;
     if (r0 && cJSON_GetObjectItemCaseSensitive(r0, "min_margin") && nr && nst &&
         !(d->margin = calloc(nr * nst, sizeof *d->margin)))
@@ -491,6 +501,10 @@ int camp_doc_copy_header(camp_doc *d, const camp_doc *a)
     d->worst = a->worst;
     d->bootstrap = a->bootstrap;
     if (a->n_st) memcpy(d->stations, a->stations, a->n_st * sizeof *d->stations);
+    if (a->allow_moment && a->n_st) {
+        if (!(d->allow_moment = malloc(a->n_st * sizeof *d->allow_moment))) return FA_ENOMEM;
+        memcpy(d->allow_moment, a->allow_moment, a->n_st * sizeof *d->allow_moment);
+    }
     if (a->n_keep) {
         if (!(d->keep = malloc(a->n_keep * sizeof *d->keep))) return FA_ENOMEM;
         memcpy(d->keep, a->keep, a->n_keep * sizeof *d->keep);

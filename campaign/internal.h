@@ -176,6 +176,8 @@ struct camp_doc {
     unsigned shard_index, shard_count;
     size_t n_st;
     double *stations;
+    double *allow_moment;      /* [n_st] bending-moment allowable / factor of safety (the
+                                  largest resultant moment with MS >= 0), NaN none; or NULL */
     int has_margins;
     size_t n_rows;
     camp_row *rows;            /* sorted by index */
@@ -204,6 +206,9 @@ double camp_row_severity(const camp_doc *d, size_t row);
 int camp_row_worse(const camp_doc *d, size_t a, size_t b);
 /* Row positions of the k worst flown members, worst first; returns how many (<= k). */
 size_t camp_worst_rows(const camp_doc *d, size_t k, size_t *out);
+/* The design value of sorted[0..n-1] (n >= 1) at CAMP_P_DESIGN: the empirical quantile when
+ * n >= CAMP_EMPIRICAL_MIN_N, else the moments-fitted Gumbel value; *empirical says which. */
+double camp_design_value(const double *sorted, size_t n, int *empirical);
 /* The statistics object of a complete document (campaign/stats.c). */
 void camp_stats_write(api_sb *b, const camp_doc *d);
 /* Normalise a JSON text to the compact shortest-exact form (NULL on bad JSON / no memory). */

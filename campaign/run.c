@@ -423,6 +423,17 @@ int camp_run(const camp_campaign *c, const camp_run_opts *o, camp_doc **out, fa_
         d->n_keep = c->n_keep;
     }
     if (d->n_st) memcpy(d->stations, bs->stations, d->n_st * sizeof *d->stations);
+    const fa_allowables *al = &bs->allowables;
+    if (al->given && al->n_moment && d->n_st) { /* the smallest allowable covering a station */
+        if (!(d->allow_moment = malloc(d->n_st * sizeof *d->allow_moment))) goto fail;
+        for (size_t k = 0; k < d->n_st; k++) {
+            double v = NAN, at = d->stations[k];
+            for (size_t i = 0; i < al->n_moment; i++)
+                if (at >= al->moment[i].x0 && at <= al->moment[i].x1 && !(v <= al->moment[i].value))
+                    v = al->moment[i].value;
+            d->allow_moment[k] = v / al->factor_of_safety;
+        }
+    }
     for (size_t m = o->shard_index, p = 0; m < c->n_members; m += o->shard_count)
         if (!(o->skip && o->skip[m])) d->rows[p++].index = m;
     atomic_init(&x.next, 0);

@@ -117,6 +117,15 @@ static void pair_array(api_sb *b, double lo, double hi)
     api_sb_putc(b, ']');
 }
 
+double camp_design_value(const double *x, size_t n, int *empirical)
+{
+    double m, s, p = CAMP_P_DESIGN;
+    mean_sd(x, n, &m, &s);
+    double kg = sqrt(6.0) / FA_PI * (-EULER_GAMMA - log(-log(p))); /* Gumbel: mean + kg sd */
+    *empirical = n >= CAMP_EMPIRICAL_MIN_N;
+    return *empirical ? camp_quantile7(x, n, p) : m + kg * s;
+}
+
 /* The distribution of x[0..n-1] (destroyed: sorted).  lower: the low tail is the design side
  * (margins): quantiles at 1 - p and the fits of smallest values, done on -x. */
 static void block(api_sb *b, double *x, size_t n, int lower, uint64_t seed, size_t boot,

@@ -9,6 +9,25 @@
 #include <stdlib.h>
 #include <time.h>
 
+static int check_size(const render_params *p, fa_error *err)
+{
+    if (p->width < RENDER_SIZE_MIN || p->width > RENDER_SIZE_MAX) {
+        fa_error_set(err, FA_EINVAL, "width", "width %d is outside %d..%d", p->width,
+                     RENDER_SIZE_MIN, RENDER_SIZE_MAX);
+        return FA_EINVAL;
+    }
+    if (p->height < RENDER_SIZE_MIN || p->height > RENDER_SIZE_MAX) {
+        fa_error_set(err, FA_EINVAL, "height", "height %d is outside %d..%d", p->height,
+                     RENDER_SIZE_MIN, RENDER_SIZE_MAX);
+        return FA_EINVAL;
+    }
+    return FA_OK;
+}
+
+static int draw_png(render_ctx *ctx, const fa_result *r, const render_campaign *c,
+                    const char *figure, const render_params *p, unsigned char **png,
+                    size_t *png_len, fa_error *err);
+
 int render_figure_png(render_ctx *ctx, const fa_result *r, const char *figure,
                       const render_params *p, unsigned char **png, size_t *png_len,
                       fa_error *err)
@@ -23,16 +42,7 @@ int render_figure_png(render_ctx *ctx, const fa_result *r, const char *figure,
     if (rnd_fig_index(figure, err) < 0) return FA_EINVAL;
     render_params def;
     if (!p) { render_params_init(&def); p = &def; }
-    if (p->width < RENDER_SIZE_MIN || p->width > RENDER_SIZE_MAX) {
-        fa_error_set(err, FA_EINVAL, "width", "width %d is outside %d..%d", p->width,
-                     RENDER_SIZE_MIN, RENDER_SIZE_MAX);
-        return FA_EINVAL;
-    }
-    if (p->height < RENDER_SIZE_MIN || p->height > RENDER_SIZE_MAX) {
-        fa_error_set(err, FA_EINVAL, "height", "height %d is outside %d..%d", p->height,
-                     RENDER_SIZE_MIN, RENDER_SIZE_MAX);
-        return FA_EINVAL;
-    }
+    if (check_size(p, err) != FA_OK) return FA_EINVAL;
     if (!r) { fa_error_set(err, FA_EINVAL, "result", "no result"); return FA_EINVAL; }
     if (r->n_out < 2 || !r->hist[FA_H_T]) {
         fa_error_set(err, FA_EINVAL, "result", "the result holds %zu samples (at least 2 needed)",
@@ -60,15 +70,43 @@ int render_figure_png(render_ctx *ctx, const fa_result *r, const char *figure,
                      "time window bounds must be finite");
         return FA_EINVAL;
     }
+    return draw_png(ctx, r, NULL, figure, p, png, png_len, err);
+}
+
+int render_campaign_png(render_ctx *ctx, const render_campaign *c, const char *figure,
+                        const render_params *p, unsigned char **png, size_t *png_len,
+                        fa_error *err)
+{
+    if (png) *png = NULL;
+    if (png_len) *png_len = 0;
+    if (!ctx) { fa_error_set(err, FA_EINVAL, "ctx", "no render context"); return FA_EINVAL; }
+    if (!png || !png_len) {
+        fa_error_set(err, FA_EINVAL, "png", "NULL output pointer");
+        return FA_EINVAL;
+    }
+    if (rnd_campaign_fig_index(figure, err) < 0) return FA_EINVAL;
+    render_params def;
+    if (!p) { render_params_init(&def); p = &def; }
+    if (check_size(p, err) != FA_OK) return FA_EINVAL;
+    if (!c) { fa_error_set(err, FA_EINVAL, "result", "no campaign"); return FA_EINVAL; }
+    return draw_png(ctx, NULL, c, figure, p, png, png_len, err);
+}
+
+/* Build figure (of flight r, or of campaign c), draw it and encode it. */
+static int draw_png(render_ctx *ctx, const fa_result *r, const render_campaign *c,
+                    const char *figure, const render_params *p, unsigned char **png,
+                    size_t *png_len, fa_error *err)
+{
     int rc = rnd_backend_make_current(ctx->gl, err);
     if (rc != FA_OK) return rc;
 
     struct timespec ts0, ts1, ts2, ts3;
     clock_gettime(CLOCK_MONOTONIC, &ts0);
-    rc = rnd_fig_build(ctx, r, figure, p, err);
+    rc = r ? rnd_fig_build(ctx, r, figure, p, err) : rnd_campaign_fig_build(ctx, c, figure, p, err);
     if (rc == FA_OK && ctx->atlas_full) { /* the glyph atlas overflowed: start it afresh */
         rnd_text_atlas_clear(ctx);
-        rc = rnd_fig_build(ctx, r, figure, p, err);
+        rc = r ? rnd_fig_build(ctx, r, figure, p, err)
+               : rnd_campaign_fig_build(ctx, c, figure, p, err);
     }
     if (rc != FA_OK) return rc;
 

@@ -42,11 +42,13 @@ static void moment_unit(const fa_result *r, char *buf, size_t n)
     snprintf(buf, n, "%s*%s", F ? F : "", L ? L : "");
 }
 
-static const char *len_unit(const fa_result *r)
+static const char *len_unit_of(int units)
 {
-    const char *L = fa_unit_label("L", r->units);
+    const char *L = fa_unit_label("L", (fa_units)units);
     return L ? L : "";
 }
+
+static const char *len_unit(const fa_result *r) { return len_unit_of((int)r->units); }
 
 static void minmax(const double *y, size_t n, double *lo, double *hi)
 {
@@ -64,9 +66,22 @@ static int targets(float pix, float per)
 }
 
 /* Stacked panels sharing x.  xlo/xhi NaN: from the data (nice, not tight). */
+static void draw_stack_p(rnd_fig *f, const char *title, const char *sub, pdef *pd, int np,
+                         const char *xname, const char *xunit, double xlo, double xhi, int xpad,
+                         float top, rnd_panel *out);
+
 static void draw_stack(rnd_fig *f, const char *title, const char *sub, pdef *pd, int np,
                        const char *xname, const char *xunit, double xlo, double xhi, int xpad,
                        float top)
+{
+    draw_stack_p(f, title, sub, pd, np, xname, xunit, xlo, xhi, xpad, top, NULL);
+}
+
+/* draw_stack, the panels as laid out copied to out[0..np-1] (may be NULL) for marks drawn on
+ * top of them. */
+static void draw_stack_p(rnd_fig *f, const char *title, const char *sub, pdef *pd, int np,
+                         const char *xname, const char *xunit, double xlo, double xhi, int xpad,
+                         float top, rnd_panel *out)
 {
     rnd_panel ps[RENDER_MAX_PANELS];
     memset(ps, 0, sizeof ps);
@@ -122,6 +137,7 @@ static void draw_stack(rnd_fig *f, const char *title, const char *sub, pdef *pd,
             rnd_plot_legend(f, &ps[i], it, n, 0);
         }
     }
+    if (out) memcpy(out, ps, (size_t)np * sizeof *ps);
 }
 
 static void add_ser(pdef *p, const double *x, const double *y, size_t n, const char *label,
@@ -1344,6 +1360,283 @@ int rnd_fig_build(render_ctx *ctx, const fa_result *r, const char *figure, const
     rnd_fig_begin(&f, ctx, p->width, p->height);
     int rc = figures[i].build(&f, &c, err);
     free(c.tmp);
+    if (rc == FA_OK && ctx->cv.oom) {
+        fa_error_set(err, FA_ENOMEM, "render", "out of memory building the figure");
+        rc = FA_ENOMEM;
+    }
+    return rc;
+}
+
+/* ---------------------------------- campaign figures ---------------------------------- */
+
+static const char *c_moment_unit(const render_campaign *c, char *buf, size_t n)
+{
+    const char *F = fa_unit_label("F", c->units), *L = fa_unit_label("L", c->units);
+    snprintf(buf, n, "%s*%s", F ? F : "", L ? L : "");
+    return buf;
+}
+
+static int need_flown(const render_campaign *c, const char *figure, fa_error *err)
+{
+    if (c->flown > 0 && c->n_st > 0) return FA_OK;
+    fa_error_set(err, FA_EINVAL, "figure", "figure '%s': %s", figure,
+                 c->n_st ? "no member of the campaign flew" : "the campaign has no stations");
+    return FA_EINVAL;
+}
+
+/* P(peak > M) per station on a log scale, with the 99.865 % level and each station's design
+ * value on it. */
+static int cfig_exceedance(rnd_fig *f, const render_campaign *c, fa_error *err)
+{
+    if (need_flown(c, "exceedance", err)) return FA_EINVAL;
+    size_t nst = c->n_st < MAXSER ? c->n_st : MAXSER, tot = 0;
+    for (size_t s = 0; s < nst; s++) tot += c->st[s].n;
+    double *lp = malloc((tot ? tot : 1) * sizeof *lp);
+    if (!lp) { fa_error_set(err, FA_ENOMEM, "render", "out of memory"); return FA_ENOMEM; }
+    pdef pd;
+    memset(&pd, 0, sizeof pd);
+    char mu[48], lab[64];
+    c_moment_unit(c, mu, sizeof mu);
+    snprintf(pd.yname, sizeof pd.yname, "log\xe2\x82\x81\xe2\x82\x80 P(peak > M)");
+    double *y = lp;
+    for (size_t s = 0; s < nst; s++) {
+        const render_campaign_station *q = &c->st[s];
+        for (size_t i = 0; i < q->n; i++) y[i] = log10(q->exc_p[i]);
+        snprintf(lab, sizeof lab, "x = %.4g %s", q->station, len_unit_of(c->units));
+        add_ser(&pd, q->exc_value, y, q->n, lab, (int)s, 0);
+        y += q->n;
+    }
+    pd.legend = 1;
+    char sub[192], mu2[48];
+    rnd_unit_pretty(mu2, sizeof mu2, mu);
+    const render_campaign_station *w = &c->st[0];
+    for (size_t s = 1; s < c->n_st; s++)
+        if (c->st[s].design > w->design) w = &c->st[s];
+    snprintf(sub, sizeof sub, "%zu members flown; dashed: the %.3f %% level; largest design "
+             "value (%s) %.4g %s at x = %.4g", c->flown, 100 * c->p_design,
+             w->design_empirical ? "empirical" : "Gumbel", w->design, mu2, w->station);
+    rnd_panel ps[1];
+    draw_stack_p(f, "Exceedance of the peak bending moment per station", sub, &pd, 1,
+                 "Peak resultant bending moment", mu, NAN, NAN, 1, top_of(f, 1), ps);
+    double l3 = log10(1 - c->p_design);
+    rnd_plot_hline(f, &ps[0], l3, rnd_series_rgba(7), 1);
+    for (size_t s = 0; s < nst; s++)
+        rnd_plot_annotate(f, &ps[0], c->st[s].design, l3, "", (int)s);
+    free(lp);
+    return FA_OK;
+}
+
+/* A bar of pixels from y0 to y1 (data) over [x0, x1] (data) in panel p. */
+static void panel_bar(rnd_fig *f, const rnd_panel *p, double x0, double x1, double y0, double y1,
+                      rnd_rgba col)
+{
+    rnd_cv_rect(&f->ctx->cv, rnd_panel_px(p, x0), rnd_panel_py(p, y1), rnd_panel_px(p, x1),
+                rnd_panel_py(p, y0), col);
+}
+
+/* Bars in one panel: heights h[0..n-1] over [i + 0.15, i + 0.85] with error bars [lo, hi]
+ * (NULL: none) and a label under each; the y axis from 0. */
+static void draw_bars(rnd_fig *f, const char *title, const char *sub, const char *yname,
+                      const char *yunit, const double *xs, double width, const double *h,
+                      const double *lo, const double *hi, const int *colors, size_t n,
+                      const char *xname, const char *xunit, int category_labels,
+                      const char *const *labels, rnd_panel *out)
+{
+    rnd_panel ps[1];
+    memset(ps, 0, sizeof ps);
+    double ymax = 0, xlo = INFINITY, xhi = -INFINITY;
+    for (size_t i = 0; i < n; i++) {
+        if (h[i] > ymax) ymax = h[i];
+        if (hi && hi[i] > ymax) ymax = hi[i];
+        if (xs[i] - width / 2 < xlo) xlo = xs[i] - width / 2;
+        if (xs[i] + width / 2 > xhi) xhi = xs[i] + width / 2;
+    }
+    if (!(ymax > 0)) ymax = 1;
+    if (!(xhi > xlo)) { xlo = 0; xhi = 1; }
+    float top = top_of(f, sub != NULL);
+    rnd_axis_nice(&ps[0].ya, 0, ymax * 1.08, targets((float)f->H * 0.6f, f->fs * 2.6f), 0);
+    rnd_axis_nice(&ps[0].xa, xlo, xhi, targets((float)f->W * 0.8f, f->fs * 6.5f),
+                  category_labels);
+    rnd_axis_title(ps[0].ytitle, sizeof ps[0].ytitle, yname, yunit, ps[0].ya.exp10);
+    rnd_axis_title(ps[0].xtitle, sizeof ps[0].xtitle, xname, xunit, ps[0].xa.exp10);
+    rnd_fig_title(f, title, sub);
+    rnd_fig_stack(f, ps, 1, top, (float)f->H - f->fs * 0.4f, f->fs * 1.5f);
+    if (category_labels) ps[0].xlabels = 0;
+    rnd_panel_grid(f, &ps[0]);
+    for (size_t i = 0; i < n; i++) {
+        panel_bar(f, &ps[0], xs[i] - width / 2, xs[i] + width / 2, 0, h[i],
+                  rnd_rgba_mix(rnd_series_rgba(colors[i]), (rnd_rgba){255, 255, 255, 255}, 0.3f));
+        if (lo && hi && isfinite(lo[i]) && isfinite(hi[i])) {
+            float x = rnd_panel_px(&ps[0], xs[i]), a = rnd_panel_py(&ps[0], lo[i]),
+                  b = rnd_panel_py(&ps[0], hi[i]), e = f->fs * 0.6f;
+            rnd_cv_seg(&f->ctx->cv, x, a, x, b, f->lw * 1.5f, RND_C_BLACK);
+            rnd_cv_seg(&f->ctx->cv, x - e, a, x + e, a, f->lw * 1.5f, RND_C_BLACK);
+            rnd_cv_seg(&f->ctx->cv, x - e, b, x + e, b, f->lw * 1.5f, RND_C_BLACK);
+        }
+        if (labels && labels[i])
+            rnd_fig_text(f, rnd_panel_px(&ps[0], xs[i]), ps[0].y1 + f->fs * 0.5f, labels[i], 1.0f,
+                         FONT_BOLD, RND_C_TEXT, 0.5f, 0.0f);
+    }
+    rnd_panel_frame(f, &ps[0]);
+    if (out) *out = ps[0];
+}
+
+/* Launch availability: the GO and NO-GO fractions with their 95 % Wilson intervals. */
+static int cfig_availability(rnd_fig *f, const render_campaign *c, fa_error *err)
+{
+    if (c->members == 0) {
+        fa_error_set(err, FA_EINVAL, "figure", "figure 'availability': the campaign has no member");
+        return FA_EINVAL;
+    }
+    double n = (double)c->members, p = (double)c->go / n;
+    double xs[2] = {0, 1}, h[2] = {p, 1 - p}, lo[2] = {c->wilson_lo, 1 - c->wilson_hi},
+           hi[2] = {c->wilson_hi, 1 - c->wilson_lo};
+    int colors[2] = {2, 3};
+    static const char *const labels[2] = {"GO", "NO-GO"};
+    char sub[192];
+    snprintf(sub, sizeof sub, "%zu GO of %zu members: p = %.3f, 95 %% Wilson interval [%.3f, %.3f]%s",
+             c->go, c->members, p, c->wilson_lo, c->wilson_hi,
+             c->has_verdict ? "" : " (no allowables: GO = the flight succeeded)");
+    draw_bars(f, "Launch availability", sub, "Fraction of members", "", xs, 0.6, h, lo, hi,
+              colors, 2, "", "", 1, labels, NULL);
+    return FA_OK;
+}
+
+/* The design envelope of envelopes along the body: the largest resultant moment over the
+ * members at every beam node, and at the output stations the quantiles of the peak moment,
+ * the design value and the allowable. */
+static int cfig_design_envelope(rnd_fig *f, const render_campaign *c, fa_error *err)
+{
+    if (need_flown(c, "design-envelope", err)) return FA_EINVAL;
+    size_t n = c->n_st;
+    double *buf = malloc(8 * n * sizeof *buf);
+    if (!buf) { fa_error_set(err, FA_ENOMEM, "render", "out of memory"); return FA_ENOMEM; }
+    double *x = buf, *q50 = x + n, *q95 = q50 + n, *q99 = q95 + n, *qd = q99 + n, *mx = qd + n,
+           *des = mx + n, *al = des + n;
+    int any_allow = 0;
+    for (size_t s = 0; s < n; s++) {
+        const render_campaign_station *q = &c->st[s];
+        x[s] = q->station; q50[s] = q->q50; q95[s] = q->q95; q99[s] = q->q99; qd[s] = q->q99865;
+        mx[s] = q->max; des[s] = q->design; al[s] = q->allowable;
+        any_allow |= isfinite(q->allowable);
+    }
+    pdef pd;
+    memset(&pd, 0, sizeof pd);
+    char mu[48];
+    c_moment_unit(c, mu, sizeof mu);
+    snprintf(pd.yname, sizeof pd.yname, "Resultant bending moment");
+    snprintf(pd.yunit, sizeof pd.yunit, "%s", mu);
+    if (c->n_env > 1 && c->env_station && c->env_res)
+        add_ser(&pd, c->env_station, c->env_res, c->n_env, "envelope of envelopes (max over members)",
+                0, 0);
+    add_ser(&pd, x, mx, n, "max at the stations", 0, 1);
+    char ld[48], le[48];
+    snprintf(ld, sizeof ld, "design value (%.3f %%)", 100 * c->p_design);
+    snprintf(le, sizeof le, "empirical %.3f %%", 100 * c->p_design);
+    add_ser(&pd, x, des, n, ld, 3, 0);
+    add_ser(&pd, x, qd, n, le, 4, 2);
+    add_ser(&pd, x, q99, n, "99 %", 1, 2);
+    add_ser(&pd, x, q95, n, "95 %", 2, 2);
+    add_ser(&pd, x, q50, n, "50 %", 5, 3);
+    if (any_allow) add_ser(&pd, x, al, n, "allowable / FS", 7, 1);
+    pd.legend = 1;
+    char sub[192];
+    snprintf(sub, sizeof sub, "%zu members flown; quantiles of the peak moment at the %zu output "
+             "stations%s", c->flown, n, any_allow ? ", allowable divided by the factor of safety" : "");
+    rnd_panel ps[1];
+    draw_stack_p(f, "Design envelope along the body", sub, &pd, 1, "Station from the aft end",
+                 len_unit_of(c->units), NAN, NAN, 0, top_of(f, 1), ps);
+    for (size_t s = 0; s < n; s++) rnd_plot_annotate(f, &ps[0], x[s], des[s], "", 3);
+    free(buf);
+    return FA_OK;
+}
+
+/* The distribution of the flights' least margin of safety, MS = 0 marked. */
+static int cfig_margin_histogram(rnd_fig *f, const render_campaign *c, fa_error *err)
+{
+    if (c->n_margin == 0 || !c->margin) {
+        fa_error_set(err, FA_EINVAL, "figure", "figure 'margin-histogram': no member has a "
+                     "structural margin (the base spec has no allowables, or no member flew)");
+        return FA_EINVAL;
+    }
+    double lo = INFINITY, hi = -INFINITY;
+    size_t neg = 0;
+    for (size_t i = 0; i < c->n_margin; i++) {
+        if (c->margin[i] < lo) lo = c->margin[i];
+        if (c->margin[i] > hi) hi = c->margin[i];
+        neg += c->margin[i] < 0;
+    }
+    /* Sturges' rule for the bin count, at least 5 and at most 40 */
+    size_t nb = (size_t)ceil(log2((double)c->n_margin) + 1);
+    nb = nb < 5 ? 5 : nb > 40 ? 40 : nb;
+    double w = hi > lo ? (hi - lo) / (double)nb : 0.1;
+    if (!(hi > lo)) lo -= w * (double)nb / 2;
+    double xs[40], h[40];
+    int colors[40];
+    for (size_t b = 0; b < nb; b++) {
+        xs[b] = lo + w * ((double)b + 0.5);
+        h[b] = 0;
+        colors[b] = xs[b] < 0 ? 3 : 0;
+    }
+    for (size_t i = 0; i < c->n_margin; i++) {
+        size_t b = (size_t)((c->margin[i] - lo) / w);
+        if (b >= nb) b = nb - 1;
+        h[b] += 1;
+    }
+    char sub[192];
+    snprintf(sub, sizeof sub, "%zu flown members; %zu with a negative margin; least %.3f",
+             c->n_margin, neg, lo + (hi > lo ? 0 : w * (double)nb / 2));
+    rnd_panel p;
+    draw_bars(f, "Least margin of safety of each flight", sub, "Members", "", xs, w * 0.92, h,
+              NULL, NULL, colors, nb, "Least margin of safety (MS)", "", 0, NULL, &p);
+    if (0 >= p.xa.lo && 0 <= p.xa.hi) panel_vline(f, &p, 0, C_CONTROL);
+    return FA_OK;
+}
+
+#define CAMPAIGN_FIGURES(X)                                                                   \
+    X("exceedance", cfig_exceedance)                                                          \
+    X("availability", cfig_availability)                                                      \
+    X("design-envelope", cfig_design_envelope)                                                \
+    X("margin-histogram", cfig_margin_histogram)
+
+const char *const render_campaign_figure_names[] = {
+#define CFIG_NAME(name, build) name,
+    CAMPAIGN_FIGURES(CFIG_NAME)
+#undef CFIG_NAME
+    NULL};
+
+static const struct {
+    const char *name;
+    int (*build)(rnd_fig *f, const render_campaign *c, fa_error *err);
+} campaign_figures[] = {
+#define CFIG_ENTRY(name, build) {name, build},
+    CAMPAIGN_FIGURES(CFIG_ENTRY)
+#undef CFIG_ENTRY
+};
+
+int rnd_campaign_fig_index(const char *name, fa_error *err)
+{
+    size_t n = sizeof campaign_figures / sizeof campaign_figures[0];
+    for (size_t i = 0; name && i < n; i++)
+        if (!strcmp(campaign_figures[i].name, name)) return (int)i;
+    char known[256] = "";
+    size_t o = 0;
+    for (size_t i = 0; i < n && o < sizeof known; i++)
+        o += (size_t)snprintf(known + o, sizeof known - o, "%s%s", i ? ", " : "",
+                              campaign_figures[i].name);
+    fa_error_set(err, FA_EINVAL, "figure", "unknown campaign figure '%s' (known: %s)",
+                 name ? name : "(null)", known);
+    return -1;
+}
+
+int rnd_campaign_fig_build(render_ctx *ctx, const render_campaign *c, const char *figure,
+                           const render_params *p, fa_error *err)
+{
+    int i = rnd_campaign_fig_index(figure, err);
+    if (i < 0) return FA_EINVAL;
+    rnd_fig f;
+    rnd_fig_begin(&f, ctx, p->width, p->height);
+    int rc = campaign_figures[i].build(&f, c, err);
     if (rc == FA_OK && ctx->cv.oom) {
         fa_error_set(err, FA_ENOMEM, "render", "out of memory building the figure");
         rc = FA_ENOMEM;

@@ -176,5 +176,9 @@ int rnd_png_encode_rgb(const unsigned char *rgb_bottom_up, int w, int h, unsigne
 int rnd_fig_index(const char *name, fa_error *err);
 int rnd_fig_build(render_ctx *ctx, const fa_result *r, const char *figure, const render_params *p,
                   fa_error *err);
+/* The same for the campaign figures (render_campaign_figure_names). */
+int rnd_campaign_fig_index(const char *name, fa_error *err);
+int rnd_campaign_fig_build(render_ctx *ctx, const render_campaign *c, const char *figure,
+                           const render_params *p, fa_error *err);
 
 #endif

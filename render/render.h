@@ -55,6 +55,47 @@ int render_figure_png(render_ctx *ctx, const fa_result *r, const char *figure,
                       fa_error *err);
 
 
+/* ---- Campaign figures (docs/render.md): a campaign result as plain arrays (render never
+ * reads JSON; the campaign library fills this from a result document, camp_doc_plot). ---- */
+typedef struct {
+    double station;
+    size_t n;                  /* flown members */
+    const double *exc_value;   /* [n] peak resultant moment, the most severe first */
+    const double *exc_p;       /* [n] P(peak beyond), Weibull plotting position i / (n + 1) */
+    double q50, q95, q99, q99865, max; /* type-7 quantiles of the peak moment (q99865: at
+                                          p_design), its largest */
+    double design;             /* the design value (at p_design), its basis below */
+    int design_empirical;      /* 1 empirical quantile, 0 fitted Gumbel */
+    double allowable;          /* moment allowable / factor of safety; NaN none */
+} render_campaign_station;
+
+typedef struct render_campaign {
+    char name[128];
+    int units;                 /* fa_units of the campaign's base */
+    double p_design;           /* the design probability (0.99865) */
+    size_t members, flown;
+    size_t go;                 /* GO members of `members` */
+    double wilson_lo, wilson_hi; /* 95 % Wilson score interval of go / members */
+    int has_verdict;           /* the base has allowables (GO needs the verdict) */
+    size_t n_st;
+    render_campaign_station *st;
+    size_t n_env;              /* the design envelope along the body: per beam node */
+    const double *env_station, *env_res; /* the largest resultant moment over the members */
+    size_t n_margin;           /* flown members with a structural margin (allowables) */
+    const double *margin;      /* [n_margin] each one's least margin of safety */
+    void *owned;               /* the filler's storage */
+} render_campaign;
+
+/* The campaign figures' names, NULL-terminated, in documentation order: exceedance,
+ * availability, design-envelope, margin-histogram. */
+extern const char *const render_campaign_figure_names[];
+/* Render a campaign figure to PNG bytes, as render_figure_png (width and height are the only
+ * parameters used).  A campaign without what the figure needs (no member flown; no margins
+ * for margin-histogram) is FA_EINVAL with err naming it. */
+int render_campaign_png(render_ctx *ctx, const render_campaign *c, const char *figure,
+                        const render_params *p, unsigned char **png, size_t *png_len,
+                        fa_error *err);
+
 /* ---- Introspection (tests, tools): where the last figure put its panels. ---------------- */
 typedef struct {
     int x0, y0, x1, y1;       /* plot area in pixels, y down from the top edge */

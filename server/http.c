@@ -57,6 +57,7 @@ static const srv_route routes[] = {
     {.method = "DELETE", .path = "/jobs/*", .handler = srv_route_dismiss},
     {.method = "GET", .path = "/jobs/*/results", .handler = srv_route_results},
     {.method = "GET", .path = "/jobs/*/figures/*", .handler = srv_route_figure},
+    {.method = "GET", .path = "/jobs/*/members/*/spec", .handler = srv_route_member_spec},
 };
 #define N_ROUTES (sizeof routes / sizeof routes[0])
 

@@ -202,6 +202,9 @@ static int restore_row(const srv_job_row *row, void *ud)
     srv_copy_text(j->info.message, sizeof j->info.message, row->message);
     srv_copy_text(j->info.name, sizeof j->info.name, row->name);
     j->info.has_result = row->has_result;
+    j->info.campaign = row->campaign;
+    j->info.members_total = row->members_total;
+    j->info.members_done = row->members_done;
     srv_status st = row->status;
     if (st == SRV_RUNNING) {
         if (grow((void **)&rc->running, &rc->cap_running, rc->n_running, sizeof *rc->running)) {
@@ -215,6 +218,8 @@ static int restore_row(const srv_job_row *row, void *ud)
         j->info.status = SRV_ACCEPTED;
         j->info.started = 0;
         j->info.progress = 0;
+        /* a campaign resumes from its stored members */
+        j->info.members_done = row->members_stored;
         snprintf(j->info.message, sizeof j->info.message, "queued (restored at start-up)");
     } else {
         j->info.status = st;

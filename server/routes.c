@@ -4,6 +4,7 @@
  * request to a task thread (CSV and selections, figures) and suspend it.  No status code is
  * written here: every answer is an outcome (present.c). */
 #include "server.h"
+#include "../campaign/campaign.h"
 
 #include <ctype.h>
 #include <errno.h>
@@ -56,7 +57,7 @@ static cJSON *status_info(const srv_job_info *in)
     cJSON *o = cJSON_CreateObject();
     char buf[64], href[96];
     cJSON_AddStringToObject(o, "jobID", in->id);
-    cJSON_AddStringToObject(o, "processID", SRV_PROCESS_ID);
+    cJSON_AddStringToObject(o, "processID", in->campaign ? SRV_PROCESS_CAMPAIGN : SRV_PROCESS_ID);
     cJSON_AddStringToObject(o, "type", "process");
     cJSON_AddStringToObject(o, "status", srv_status_name(in->status));
     if (in->name[0]) cJSON_AddStringToObject(o, "name", in->name);
@@ -71,6 +72,11 @@ static cJSON *status_info(const srv_job_info *in)
     if (buf[0]) cJSON_AddStringToObject(o, "updated", buf);
     double p = floor(in->progress);
     cJSON_AddNumberToObject(o, "progress", p < 0 ? 0 : p > 100 ? 100 : p);
+    if (in->campaign) {
+        cJSON *m = cJSON_AddObjectToObject(o, "members");
+        cJSON_AddNumberToObject(m, "done", (double)in->members_done);
+        cJSON_AddNumberToObject(m, "total", (double)in->members_total);
+    }
     cJSON *links = cJSON_AddArrayToObject(o, "links");
     snprintf(href, sizeof href, "/jobs/%s", in->id);
     add_link(links, href, "self", JSON_TYPE, "job status");
@@ -207,15 +213,38 @@ srv_handled srv_route_conformance(srv_request *rq)
 /* ------------------------------------------------------------------------------------------ */
 /* Processes                                                                                    */
 /* ------------------------------------------------------------------------------------------ */
-static cJSON *process_summary(void)
+/* The two processes: id, title, description, the inputs' document. */
+static const struct {
+    const char *id, *title, *description, *result_title;
+} processes[] = {
+    {SRV_PROCESS_ID, "Flexible launch-vehicle ascent",
+     "Flies a job spec (vehicle, control, trajectory, wind, integration, outputs) and returns "
+     "the result document: summary, histories, modes as flown and warnings.",
+     "Result document (docs/results.md)"},
+    {SRV_PROCESS_CAMPAIGN, "Loads campaign: one vehicle through many winds",
+     "Flies a base job spec through many winds (soundings, IGRA station files, turbulence "
+     "realisations, design-wind sweeps, profile pairs) at one or more azimuths, and returns "
+     "the member table, launch availability, per-station design loads and the design "
+     "envelope (docs/campaign.md).",
+     "Campaign result document (docs/campaign.md)"},
+};
+#define N_PROCESSES (sizeof processes / sizeof processes[0])
+
+/* The index of process `id` in processes[], or -1. */
+static int process_index(const char *id)
+{
+    for (size_t i = 0; i < N_PROCESSES; i++)
+        if (strcmp(processes[i].id, id) == 0) return (int)i;
+    return -1;
+}
+
+static cJSON *process_summary(size_t k)
 {
     cJSON *o = cJSON_CreateObject();
-    cJSON_AddStringToObject(o, "id", SRV_PROCESS_ID);
-    cJSON_AddStringToObject(o, "title", "Flexible launch-vehicle ascent");
-    cJSON_AddStringToObject(o, "description",
-                            "Flies a job spec (vehicle, control, trajectory, wind, integration, "
-                            "outputs) and returns the result document: summary, histories, "
-                            "modes as flown and warnings.");
+    char href[96];
+    cJSON_AddStringToObject(o, "id", processes[k].id);
+    cJSON_AddStringToObject(o, "title", processes[k].title);
+    cJSON_AddStringToObject(o, "description", processes[k].description);
     cJSON_AddStringToObject(o, "version", FA_VERSION);
     cJSON *jc = cJSON_AddArrayToObject(o, "jobControlOptions");
     cJSON_AddItemToArray(jc, cJSON_CreateString("sync-execute"));
@@ -224,9 +253,10 @@ static cJSON *process_summary(void)
     cJSON *ot = cJSON_AddArrayToObject(o, "outputTransmission");
     cJSON_AddItemToArray(ot, cJSON_CreateString("value"));
     cJSON *links = cJSON_AddArrayToObject(o, "links");
-    add_link(links, "/processes/" SRV_PROCESS_ID, "self", JSON_TYPE, "process description");
-    add_link(links, "/processes/" SRV_PROCESS_ID "/execution", REL_OGC "execute", JSON_TYPE,
-             "execute the process");
+    snprintf(href, sizeof href, "/processes/%s", processes[k].id);
+    add_link(links, href, "self", JSON_TYPE, "process description");
+    snprintf(href, sizeof href, "/processes/%s/execution", processes[k].id);
+    add_link(links, href, REL_OGC "execute", JSON_TYPE, "execute the process");
     return o;
 }
 
@@ -234,7 +264,7 @@ srv_handled srv_route_processes(srv_request *rq)
 {
     cJSON *o = cJSON_CreateObject();
     cJSON *ps = cJSON_AddArrayToObject(o, "processes");
-    cJSON_AddItemToArray(ps, process_summary());
+    for (size_t k = 0; k < N_PROCESSES; k++) cJSON_AddItemToArray(ps, process_summary(k));
     cJSON *links = cJSON_AddArrayToObject(o, "links");
     add_link(links, "/processes", "self", JSON_TYPE, "process list");
     return reply_json(rq, SRV_OUT_OK, o);
@@ -256,37 +286,69 @@ static const struct {
     {"integration", "Method, tolerances, step limits, t_final, output_interval", "object", 0},
     {"outputs", "Body stations for bending moment and shear histories", "object", 0},
     {"model", "Physics switches", "object", 0},
+    {"allowables", "Allowables, criteria and the assessment window (the verdict)", "object", 0},
+    {NULL, NULL, NULL, 0},
+};
+
+/* The campaign spec's top-level members (docs/campaign.md). */
+static const struct {
+    const char *name, *title, *type;
+    int required;
+} campaign_members[] = {
+    {"name", "Free label, echoed in the result", "string", 0},
+    {"base", "The job spec of the vehicle (docs/spec.md); its wind is the base of synthetic "
+             "members, its outputs.stations the campaign's stations", "object", 1},
+    {"members", "One member source or an array of them: winds, soundings, igra, synthetic, "
+                "design, pairs", "object", 1},
+    {"azimuths", "Flight azimuths (deg) every item is flown at", "array", 0},
+    {"seed", "Campaign seed (integer 0 ... 2^53 - 1)", "integer", 0},
+    {"outputs", "worst (flights kept of the worst members), flights (member indices whose "
+                "flight is kept), bootstrap (resamples)", "object", 0},
+    {NULL, NULL, NULL, 0},
 };
 
 srv_handled srv_route_process(srv_request *rq)
 {
-    if (strcmp(srv_req_param(rq, 0), SRV_PROCESS_ID) != 0) {
-        char detail[200];
-        snprintf(detail, sizeof detail, "no process '%.64s' (the only one is '%s')",
-                 srv_req_param(rq, 0), SRV_PROCESS_ID);
-        return srv_req_fail(rq, SRV_OUT_NO_SUCH_PROCESS, "%s", detail);
-    }
-    cJSON *o = process_summary();
+    int k = process_index(srv_req_param(rq, 0));
+    if (k < 0)
+        return srv_req_fail(rq, SRV_OUT_NO_SUCH_PROCESS,
+                            "no process '%.64s' (the processes are '%s' and '%s')",
+                            srv_req_param(rq, 0), SRV_PROCESS_ID, SRV_PROCESS_CAMPAIGN);
+    int campaign = strcmp(processes[k].id, SRV_PROCESS_CAMPAIGN) == 0;
+    cJSON *o = process_summary((size_t)k);
     cJSON *inputs = cJSON_AddObjectToObject(o, "inputs");
-    for (size_t i = 0; i < sizeof spec_members / sizeof spec_members[0]; i++) {
-        cJSON *in = cJSON_AddObjectToObject(inputs, spec_members[i].name);
-        cJSON_AddStringToObject(in, "title", spec_members[i].title);
-        cJSON_AddStringToObject(in, "description", "See docs/spec.md.");
-        cJSON_AddNumberToObject(in, "minOccurs", spec_members[i].required);
+    for (size_t i = 0;; i++) {
+        const char *name = campaign ? campaign_members[i].name : spec_members[i].name;
+        if (!name) break;
+        cJSON *in = cJSON_AddObjectToObject(inputs, name);
+        cJSON_AddStringToObject(in, "title",
+                                campaign ? campaign_members[i].title : spec_members[i].title);
+        cJSON_AddStringToObject(in, "description",
+                                campaign ? "See docs/campaign.md." : "See docs/spec.md.");
+        cJSON_AddNumberToObject(in, "minOccurs", campaign ? campaign_members[i].required
+                                                          : spec_members[i].required);
         cJSON_AddNumberToObject(in, "maxOccurs", 1);
         cJSON *schema = cJSON_AddObjectToObject(in, "schema");
-        cJSON_AddStringToObject(schema, "type", spec_members[i].type);
+        cJSON_AddStringToObject(schema, "type",
+                                campaign ? campaign_members[i].type : spec_members[i].type);
     }
     cJSON *outputs = cJSON_AddObjectToObject(o, "outputs");
     cJSON *res = cJSON_AddObjectToObject(outputs, "result");
-    cJSON_AddStringToObject(res, "title", "Result document (docs/results.md)");
+    cJSON_AddStringToObject(res, "title", processes[k].result_title);
     cJSON *schema = cJSON_AddObjectToObject(res, "schema");
     cJSON_AddStringToObject(schema, "type", "object");
     cJSON_AddStringToObject(schema, "contentMediaType", JSON_TYPE);
+    if (campaign) {
+        cJSON *table = cJSON_AddObjectToObject(outputs, "members");
+        cJSON_AddStringToObject(table, "title", "Member table (results?format=csv)");
+        cJSON *ts = cJSON_AddObjectToObject(table, "schema");
+        cJSON_AddStringToObject(ts, "type", "string");
+        cJSON_AddStringToObject(ts, "contentMediaType", "text/csv");
+    }
     /* the example spec is spliced in as text: the daemon never parses JSON (see http.c) */
     char *text = cJSON_PrintUnformatted(o);
     cJSON_Delete(o);
-    char *example = api_example_spec(NULL);
+    char *example = campaign ? camp_example_json() : api_example_spec(NULL);
     if (text && example) {
         char *wrap = srv_json_splice(strdup("{}"), "inputs", example);
         text = srv_json_splice(text, "example", wrap);
@@ -419,6 +481,11 @@ srv_handled srv_route_results(srv_request *rq)
     const char *stride_s = srv_req_arg(rq, "stride");
     size_t stride = 1;
     parse_stride(stride_s, &stride, &is);
+    if (info.campaign && vars)
+        api_issues_add(&is, "variables", "a campaign result has no histories to select (its "
+                       "member table is ?format=csv)");
+    if (info.campaign && stride_s && stride != 1)
+        api_issues_add(&is, "stride", "a campaign result has no histories to decimate");
     if (is.n) return fail_issues(rq, SRV_OUT_BAD_PARAMETERS, &is);
     api_issues_free(&is);
     if (require_result(rq, &info) != 0) return SRV_DONE;
@@ -436,6 +503,7 @@ srv_handled srv_route_results(srv_request *rq)
     srv_task *t = calloc(1, sizeof *t);
     if (!t) return srv_req_fail(rq, SRV_OUT_NO_MEMORY, "no memory for the task");
     t->kind = csv ? SRV_TASK_CSV : SRV_TASK_SELECT;
+    t->campaign = info.campaign;
     memcpy(t->job_id, info.id, sizeof t->job_id);
     t->variables = vars && *vars ? strdup(vars) : NULL;
     t->stride = stride;
@@ -478,17 +546,19 @@ srv_handled srv_route_figure(srv_request *rq)
     size_t fl = strlen(file);
     char name[32] = "";
     int known = 0;
+    /* a campaign has its own figures */
+    const char *const *names = info.campaign ? render_campaign_figure_names : render_figure_names;
     if (fl > 4 && fl - 4 < sizeof name && strcmp(file + fl - 4, ".png") == 0) {
         memcpy(name, file, fl - 4);
         name[fl - 4] = '\0';
-        for (const char *const *n = render_figure_names; *n; n++)
+        for (const char *const *n = names; *n; n++)
             if (strcmp(*n, name) == 0) known = 1;
     }
     if (!known) {
         char detail[600] = "";
-        size_t off = (size_t)snprintf(detail, sizeof detail, "no figure '%.64s'; figures are",
-                                      file);
-        for (const char *const *n = render_figure_names; *n && off < sizeof detail; n++)
+        size_t off = (size_t)snprintf(detail, sizeof detail, "no figure '%.64s'; %s figures are",
+                                      file, info.campaign ? "a campaign's" : "a flight's");
+        for (const char *const *n = names; *n && off < sizeof detail; n++)
             off += (size_t)snprintf(detail + off, sizeof detail - off, " %s.png", *n);
         return srv_req_fail(rq, SRV_OUT_NO_SUCH_FIGURE, "%s", detail);
     }
@@ -525,11 +595,51 @@ srv_handled srv_route_figure(srv_request *rq)
     srv_task *t = calloc(1, sizeof *t);
     if (!t) return srv_req_fail(rq, SRV_OUT_NO_MEMORY, "no memory for the task");
     t->kind = SRV_TASK_RENDER;
+    t->campaign = info.campaign;
     memcpy(t->job_id, info.id, sizeof t->job_id);
     snprintf(t->figure, sizeof t->figure, "%s", name);
     t->params = p;
     snprintf(t->cache_key, sizeof t->cache_key, "%s", key);
     return hand_to_worker(rq, t);
+}
+
+/* GET /jobs/ID/members/K/spec: the flight job spec of member K of a campaign, derived from
+ * the campaign's stored spec (camp_member_spec_json: the base with that member's wind). */
+srv_handled srv_route_member_spec(srv_request *rq)
+{
+    srv_job_info info;
+    if (lookup_job(rq, &info) != 0) return SRV_DONE;
+    if (!info.campaign)
+        return srv_req_fail(rq, SRV_OUT_NOT_FOUND, "job %s is a flight, not a campaign: it has "
+                            "no members", info.id);
+    if (info.status == SRV_DISMISSED)
+        return srv_req_fail(rq, SRV_OUT_JOB_DISMISSED, "job %s was dismissed", info.id);
+    const char *ks = srv_req_param(rq, 1);
+    char *end = NULL;
+    errno = 0;
+    unsigned long long k = strtoull(ks, &end, 10);
+    if (!*ks || *end || errno || !isdigit((unsigned char)ks[0]) || k >= info.members_total)
+        return srv_req_fail(rq, SRV_OUT_NOT_FOUND, "no member '%.40s' in job %s (members 0 to "
+                            "%zu)", ks, info.id, info.members_total ? info.members_total - 1 : 0);
+    char *text = NULL;
+    size_t len = 0;
+    int got = srv_store_spec(srv_req_ctx(rq)->store, info.id, &text, &len);
+    if (got == -2) return srv_req_fail(rq, SRV_OUT_JOB_DISMISSED, "the job's spec was deleted");
+    if (got != 0) return srv_req_fail(rq, SRV_OUT_STORE_UNAVAILABLE, "%s", srv_store_error());
+    api_issues is;
+    api_issues_init(&is);
+    camp_campaign *c = NULL;
+    int rc = camp_parse(text, len, &c, &is);
+    free(text);
+    api_issues_free(&is);
+    if (rc != FA_OK)
+        return srv_req_fail(rq, rc == FA_ENOMEM ? SRV_OUT_NO_MEMORY : SRV_OUT_INTERNAL,
+                            "the stored campaign could not be read: %s", fa_strerror(rc));
+    char *spec = camp_member_spec_json(c, (size_t)k);
+    camp_free(&c);
+    if (!spec) return srv_req_fail(rq, SRV_OUT_NO_MEMORY, "no memory for the member's spec");
+    srv_outcome_payload(srv_req_outcome(rq), SRV_OUT_OK, JSON_TYPE, spec, strlen(spec));
+    return SRV_DONE;
 }
 
 /* ------------------------------------------------------------------------------------------ */

@@ -123,6 +123,34 @@ static void on_progress(double t, double t_final, void *ud)
     if (write) srv_store_progress(q->store, id, pct, now);
 }
 
+/* A campaign's members: the status info follows every member; the store at most every
+ * STORE_PROGRESS_PERIOD (the members themselves are stored as they finish); the run-time
+ * limit counts from the last member that finished. */
+static void on_members(size_t done, size_t total, void *ud)
+{
+    worker *w = ud;
+    srv_sched *q = w->q;
+    double now = srv_now(), pct = total ? 100.0 * (double)done / (double)total : 100.0;
+    int write = 0;
+    char id[37];
+    pthread_mutex_lock(&q->mu);
+    job *j = w->current;
+    if (j && j->info.status == SRV_RUNNING) {
+        j->info.members_done = done;
+        j->info.members_total = total;
+        j->info.progress = pct;
+        j->info.updated = now;
+        j->run_started = srv_mono();
+        if (now - j->store_progress_at >= STORE_PROGRESS_PERIOD || done == total) {
+            j->store_progress_at = now;
+            write = 1;
+            memcpy(id, j->info.id, sizeof id);
+        }
+    }
+    pthread_mutex_unlock(&q->mu);
+    if (write) srv_store_members_progress(q->store, id, done, pct, now);
+}
+
 /* A flight stopped at the run-time limit keeps its history (it is failed with a reason); one
  * stopped by DELETE or shutdown does not. */
 static int keep_if_timed_out(void *ud)
@@ -149,6 +177,8 @@ static void record_flight(worker *w, job *j, srv_flight *f)
 
     if (dismissed) { /* DELETE already set the status (memory and store) and answered */
         srv_log("job %s flight stopped after dismissal (%.3f s)", id, f->wall);
+        /* a campaign member that finished while DELETE cleared its members */
+        if (j->info.campaign) srv_store_members_clear(q->store, id);
         return;
     }
     if (f->end == SRV_FLIGHT_CANCELLED && why == SRV_WHY_SHUTDOWN) {
@@ -166,7 +196,11 @@ static void record_flight(worker *w, job *j, srv_flight *f)
         if (wt) deliver_shutdown(q, wt);
         return;
     }
-    if (f->end == SRV_FLIGHT_CANCELLED) /* the run-time limit */
+    if (f->end == SRV_FLIGHT_CANCELLED && j->info.campaign) /* the run-time limit */
+        snprintf(f->message, sizeof f->message,
+                 "stopped at the run-time limit: no member finished in %g s (--job-time-max)",
+                 q->cfg->job_time_max);
+    else if (f->end == SRV_FLIGHT_CANCELLED)
         snprintf(f->message, sizeof f->message,
                  "stopped at the run-time limit of %g s (--job-time-max) after %.3f s", 
                  q->cfg->job_time_max, f->wall);
@@ -200,8 +234,10 @@ static void record_flight(worker *w, job *j, srv_flight *f)
         j->info.updated = fin;
         if (st == SRV_SUCCESSFUL) j->info.progress = 100;
         srv_copy_text(j->info.message, sizeof j->info.message, f->message);
+        if (st == SRV_SUCCESSFUL && j->info.campaign) j->info.members_done = j->info.members_total;
         char extra[160];
-        snprintf(extra, sizeof extra, "(flight %.3f s, result %.3f s)", f->wall, f->write);
+        snprintf(extra, sizeof extra, "(%s %.3f s, result %.3f s)",
+                 j->info.campaign ? "campaign" : "flight", f->wall, f->write);
         log_state(j, st == SRV_SUCCESSFUL ? extra : f->message);
         wt = j->waiter;
         j->waiter = NULL;
@@ -230,7 +266,10 @@ static void run_flight(worker *w, job *j)
     memcpy(id, j->info.id, sizeof id);
     srv_store_running(q->store, id, j->info.started);
     srv_flight f;
-    srv_exec_flight(w->exec, id, &j->cancel, on_progress, w, keep_if_timed_out, w, &f);
+    if (j->info.campaign) /* one worker, the flights' threads (niced like it: inherited) */
+        srv_exec_campaign(w->exec, id, (unsigned)q->n_workers, &j->cancel, on_members, w, &f);
+    else
+        srv_exec_flight(w->exec, id, &j->cancel, on_progress, w, keep_if_timed_out, w, &f);
     record_flight(w, j, &f);
     srv_flight_clear(&f);
 }
@@ -503,7 +542,8 @@ void srv_sched_free(srv_sched **pp)
 /* Requests                                                                                     */
 /* ------------------------------------------------------------------------------------------ */
 srv_code srv_sched_submit(srv_sched *q, const char *spec_text, size_t spec_len,
-                          const char *name, void *waiter, srv_job_info *info)
+                          const char *name, int campaign, size_t members_total, void *waiter,
+                          srv_job_info *info)
 {
     char id[37];
     if (srv_uuid_v4(id) != 0) return SRV_OUT_NO_MEMORY;
@@ -517,7 +557,11 @@ srv_code srv_sched_submit(srv_sched *q, const char *spec_text, size_t spec_len,
     if (!j) return SRV_OUT_NO_MEMORY;
     j->waiter = waiter;
     srv_copy_text(j->info.name, sizeof j->info.name, name ? name : "");
-    if (srv_store_insert(q->store, id, spec_text, spec_len, j->info.name, created, &j->bytes) != 0) {
+    j->info.campaign = campaign;
+    j->info.members_total = members_total;
+    if (srv_store_insert(q->store, id, spec_text, spec_len, j->info.name,
+                         campaign ? SRV_PROCESS_CAMPAIGN : SRV_PROCESS_ID, members_total,
+                         created, &j->bytes) != 0) {
         free(j);
         return SRV_OUT_STORE_UNAVAILABLE;
     }

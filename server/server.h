@@ -42,6 +42,7 @@ extern "C" {
 
 #define SRV_NAME "flexascentd"
 #define SRV_PROCESS_ID "flight"
+#define SRV_PROCESS_CAMPAIGN "campaign"
 
 /* ---------------------------------------------------------------------------------------- */
 /* Limits and defaults: their one home (docs/server.md lists them with the flags).            */
@@ -69,6 +70,10 @@ extern "C" {
 #define SRV_JOB_TIME_MAX_DEFAULT 600.0
 /* Retention: finished jobs kept (0 = no limit); age and bytes are off by default. */
 #define SRV_RETAIN_JOBS_DEFAULT 10000
+/* Members (items x azimuths) of one campaign job: a campaign is one job of one worker, its
+ * members' rows and the statistics are built in memory (about 2 KB a member); larger studies
+ * run with `flexascent campaign --shard` on a cluster (docs/campaign.md). */
+#define SRV_CAMPAIGN_MEMBERS_MAX 100000
 /* Query parameters in one request (the most any endpoint takes is 8). */
 #define SRV_QUERY_ARGS_MAX 32
 /* Names given by --allow-host and origins given by --allow-origin. */
@@ -300,6 +305,8 @@ typedef struct {
     double created, started, finished, updated, progress;
     int has_result;           /* a result document is stored */
     unsigned long long bytes; /* stored bytes of its spec and result */
+    int campaign;             /* process "campaign" (else "flight") */
+    size_t members_done, members_total, members_stored; /* campaigns */
 } srv_job_row;
 
 /* Open (creating or upgrading when needed) dir/jobs.db and dir/results.db; dir is created
@@ -324,10 +331,23 @@ unsigned long long srv_store_disk_bytes(const srv_store *s);
 /* A new accepted job and its spec (compressed), in one transaction; *bytes gets the stored
  * size. */
 int srv_store_insert(srv_store *s, const char *id, const char *spec, size_t spec_len,
-                     const char *name, double created, unsigned long long *bytes);
+                     const char *name, const char *process, size_t members_total,
+                     double created, unsigned long long *bytes);
 /* Status updates: narrow UPDATEs of the jobs row (the spec is written once, at insert). */
 int srv_store_running(srv_store *s, const char *id, double started);  /* accepted -> running */
 int srv_store_progress(srv_store *s, const char *id, double progress, double updated);
+/* Campaigns: progress and members done (a narrow UPDATE of the jobs row); each finished
+ * member's one-member document (compressed) in results.db, replacing a row of the same member
+ * (INSERT OR REPLACE: a member flown again after a restart); the stored members in index order
+ * (fn gets each text, borrowed; a nonzero return stops: 1); the stored members deleted (done
+ * by finish, fail, dismiss and remove too). */
+int srv_store_members_progress(srv_store *s, const char *id, size_t done, double progress,
+                               double updated);
+int srv_store_member_put(srv_store *s, const char *id, size_t member, const char *doc,
+                         size_t len);
+int srv_store_members(srv_store *s, const char *id,
+                      int (*fn)(size_t member, const char *doc, size_t len, void *ud), void *ud);
+int srv_store_members_clear(srv_store *s, const char *id);
 /* running -> successful (keep = 1) or failed with the result document (compressed) stored
  * first; the spec is deleted with the status change (the document echoes the spec as run).
  * *gone = 1 when the job was no longer accepted/running (dismissed meanwhile): the document is
@@ -381,6 +401,7 @@ typedef struct srv_task {
     char *variables;          /* malloc'd or NULL */
     size_t stride;
     char cache_key[160];      /* figures: the PNG cache key */
+    int campaign;             /* the job is a campaign: its document is a campaign result */
     void *waiter;             /* the suspended request to deliver the outcome to */
     struct srv_task *next;
 } srv_task;
@@ -409,6 +430,15 @@ void srv_exec_flight(srv_exec *x, const char *id, const atomic_int *cancel,
                      fa_progress_fn progress, void *progress_ud,
                      int (*keep_if_cancelled)(void *ud), void *keep_ud, srv_flight *out);
 void srv_flight_clear(srv_flight *f);
+/* Fly campaign job id from its stored spec on `threads` threads: only the members not stored
+ * yet (a restart resumes), each stored as it finishes; then the result document assembled from
+ * the stored members (camp_assemble: identical to an uninterrupted run).  progress(done, total)
+ * counts the stored members (called as each finishes).  A cancelled campaign ends
+ * SRV_FLIGHT_CANCELLED without a document, its members stored so far kept (a shutdown resumes
+ * from them). */
+void srv_exec_campaign(srv_exec *x, const char *id, unsigned threads, const atomic_int *cancel,
+                       void (*progress)(size_t done, size_t total, void *ud), void *progress_ud,
+                       srv_flight *out);
 /* Run a figure or conversion task into *out. */
 void srv_exec_task(srv_exec *x, const srv_task *t, srv_outcome *out);
 
@@ -425,6 +455,8 @@ typedef struct {
     char name[128];  /* the spec's "name" (may be empty) */
     int has_result;  /* a result document is stored: successful, or a failed flight's partial
                         history up to the failure */
+    int campaign;    /* process "campaign" (else "flight") */
+    size_t members_done, members_total; /* campaigns: members flown (stored) and all */
 } srv_job_info;
 
 typedef struct srv_sched srv_sched;
@@ -448,7 +480,8 @@ void srv_sched_free(srv_sched **pp);
  * job ends (sync execution) or NULL.  Returns OK (info filled), QUEUE_FULL, STORE_UNAVAILABLE
  * (detail in srv_store_error()), NO_MEMORY or SHUTTING_DOWN. */
 srv_code srv_sched_submit(srv_sched *q, const char *spec_text, size_t spec_len,
-                          const char *name, void *waiter, srv_job_info *info);
+                          const char *name, int campaign, size_t members_total, void *waiter,
+                          srv_job_info *info);
 /* 0 and info filled, or -1 for an unknown job. */
 int srv_sched_info(srv_sched *q, const char *id, srv_job_info *info);
 /* Newest first, filtered by a status bit mask (bit i = srv_status i); returns the count. */
@@ -560,6 +593,7 @@ srv_handled srv_route_job(srv_request *rq);
 srv_handled srv_route_dismiss(srv_request *rq);
 srv_handled srv_route_results(srv_request *rq);
 srv_handled srv_route_figure(srv_request *rq);
+srv_handled srv_route_member_spec(srv_request *rq);
 srv_handled srv_route_health(srv_request *rq);
 srv_handled srv_route_metrics(srv_request *rq);
 

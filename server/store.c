@@ -45,14 +45,15 @@
 
 enum {
     ST_INSERT, ST_SPEC_PUT, ST_RUNNING, ST_PROGRESS, ST_SUCCEED, ST_FAIL, ST_DISMISS, ST_REQUEUE,
-    ST_SPEC_GET, ST_SPEC_DEL, ST_JOB_DEL,
+    ST_SPEC_GET, ST_SPEC_DEL, ST_SPEC_DEL_DONE, ST_JOB_DEL, ST_MEMBERS_DONE,
     ST_RESULT_PUT, ST_RESULT_DEL, ST_RESULT_GET, /* results.db from here on */
+    ST_MEMBER_PUT, ST_MEMBER_DEL, ST_MEMBER_GET,
     ST_COUNT
 };
 
 static const char *const sql_text[ST_COUNT] = {
-    [ST_INSERT] = "INSERT INTO jobs(id, status, created, updated, message, progress, name) "
-                  "VALUES(?1, 'accepted', ?2, ?2, 'queued', 0, ?3)",
+    [ST_INSERT] = "INSERT INTO jobs(id, status, created, updated, message, progress, name, "
+                  "process, members_total) VALUES(?1, 'accepted', ?2, ?2, 'queued', 0, ?3, ?4, ?5)",
     [ST_SPEC_PUT] = "INSERT OR REPLACE INTO specs(id, codec, data) VALUES(?1, ?2, ?3)",
     [ST_RUNNING] = "UPDATE jobs SET status='running', started=?2, updated=?2, "
                    "message='running', progress=0 WHERE id=?1 AND status IN "
@@ -68,10 +69,19 @@ static const char *const sql_text[ST_COUNT] = {
                    "message='queued (requeued)', progress=0 WHERE id=?1 AND status='running'",
     [ST_SPEC_GET] = "SELECT codec, data FROM specs WHERE id=?1",
     [ST_SPEC_DEL] = "DELETE FROM specs WHERE id=?1",
+    /* a finished campaign keeps its spec: its members' job specs are derived from it */
+    [ST_SPEC_DEL_DONE] = "DELETE FROM specs WHERE id=?1 AND "
+                         "(SELECT process FROM jobs WHERE id=?1) IS NOT 'campaign'",
+    [ST_MEMBERS_DONE] = "UPDATE jobs SET progress=?2, updated=?3, members_done=?4 "
+                        "WHERE id=?1 AND status='running'",
     [ST_JOB_DEL] = "DELETE FROM jobs WHERE id=?1",
     [ST_RESULT_PUT] = "INSERT OR REPLACE INTO results(id, codec, json) VALUES(?1, ?2, ?3)",
     [ST_RESULT_DEL] = "DELETE FROM results WHERE id=?1",
     [ST_RESULT_GET] = "SELECT codec, json FROM results WHERE id=?1",
+    [ST_MEMBER_PUT] = "INSERT OR REPLACE INTO members(id, member, codec, data) "
+                      "VALUES(?1, ?4, ?2, ?3)",
+    [ST_MEMBER_DEL] = "DELETE FROM members WHERE id=?1",
+    [ST_MEMBER_GET] = "SELECT member, codec, data FROM members WHERE id=?1 ORDER BY member",
 };
 
 struct srv_store {
@@ -236,6 +246,14 @@ static int schema_jobs(srv_store *s, char *err, size_t errlen)
         srv_log("job store: upgraded %s to schema %d (specs in their own table)", s->paths[0],
                 SCHEMA_VERSION);
     }
+    /* campaigns (a second process): the process of each job and its members' progress */
+    if (!has_row(db, "SELECT 1 FROM pragma_table_info('jobs') WHERE name='process'") &&
+        exec_sql(db,
+                 "ALTER TABLE jobs ADD COLUMN process TEXT NOT NULL DEFAULT 'flight';"
+                 "ALTER TABLE jobs ADD COLUMN members_done INTEGER NOT NULL DEFAULT 0;"
+                 "ALTER TABLE jobs ADD COLUMN members_total INTEGER NOT NULL DEFAULT 0;",
+                 err, errlen))
+        return -1;
     return exec_sql(db, "PRAGMA user_version=3", err, errlen);
 }
 
@@ -243,7 +261,10 @@ static int schema_results(srv_store *s, char *err, size_t errlen)
 {
     if (exec_sql(s->rdb,
                  "CREATE TABLE IF NOT EXISTS results(id TEXT PRIMARY KEY, "
-                 " codec INTEGER NOT NULL DEFAULT 0, json BLOB NOT NULL);",
+                 " codec INTEGER NOT NULL DEFAULT 0, json BLOB NOT NULL);"
+                 "CREATE TABLE IF NOT EXISTS members(id TEXT NOT NULL, member INTEGER NOT NULL,"
+                 " codec INTEGER NOT NULL, data BLOB NOT NULL, PRIMARY KEY(id, member))"
+                 " WITHOUT ROWID;",
                  err, errlen))
         return -1;
     /* version 2 results were plain text without a codec column */
@@ -433,7 +454,8 @@ static void *bind_packed(sqlite3_stmt *st, const char *doc, size_t len, size_t *
 }
 
 int srv_store_insert(srv_store *s, const char *id, const char *spec, size_t spec_len,
-                     const char *name, double created, unsigned long long *bytes)
+                     const char *name, const char *process, size_t members_total,
+                     double created, unsigned long long *bytes)
 {
     size_t packed_len = 0;
     sqlite3_stmt *sp = s->st[ST_SPEC_PUT];
@@ -450,6 +472,8 @@ int srv_store_insert(srv_store *s, const char *id, const char *spec, size_t spec
         bind_str(st, 1, id);
         sqlite3_bind_double(st, 2, created);
         bind_str(st, 3, name ? name : "");
+        bind_str(st, 4, process);
+        sqlite3_bind_int64(st, 5, (sqlite3_int64)members_total);
         ok = step_done(s, ST_INSERT, "insert job") > 0;
         bind_str(sp, 1, id);
         ok = ok && step_done(s, ST_SPEC_PUT, "store spec") > 0;
@@ -484,6 +508,84 @@ int srv_store_progress(srv_store *s, const char *id, double progress, double upd
     return rc >= 0 ? 0 : -1;
 }
 
+int srv_store_members_progress(srv_store *s, const char *id, size_t done, double progress,
+                               double updated)
+{
+    pthread_mutex_lock(&s->mu);
+    sqlite3_stmt *st = s->st[ST_MEMBERS_DONE];
+    bind_str(st, 1, id);
+    sqlite3_bind_double(st, 2, progress);
+    sqlite3_bind_double(st, 3, updated);
+    sqlite3_bind_int64(st, 4, (sqlite3_int64)done);
+    int rc = step_done(s, ST_MEMBERS_DONE, "members progress");
+    pthread_mutex_unlock(&s->mu);
+    return rc >= 0 ? 0 : -1;
+}
+
+int srv_store_member_put(srv_store *s, const char *id, size_t member, const char *doc,
+                         size_t len)
+{
+    size_t packed_len = 0;
+    pthread_mutex_lock(&s->rmu);
+    sqlite3_stmt *st = s->st[ST_MEMBER_PUT];
+    void *packed = bind_packed(st, doc, len, &packed_len);
+    int put = -1;
+    if (packed) {
+        bind_str(st, 1, id);
+        sqlite3_bind_int64(st, 4, (sqlite3_int64)member);
+        put = step_done(s, ST_MEMBER_PUT, "store member");
+    } else {
+        snprintf(last_error, sizeof last_error, "job store: out of memory compressing a member");
+    }
+    sqlite3_reset(st);
+    sqlite3_clear_bindings(st);
+    free(packed);
+    if (put >= 0) s->failing = 0;
+    pthread_mutex_unlock(&s->rmu);
+    return put >= 0 ? 0 : -1;
+}
+
+int srv_store_members(srv_store *s, const char *id,
+                      int (*fn)(size_t member, const char *doc, size_t len, void *ud), void *ud)
+{
+    pthread_mutex_lock(&s->rmu);
+    sqlite3_stmt *st = s->st[ST_MEMBER_GET];
+    bind_str(st, 1, id);
+    int rc, ret = 0;
+    while ((rc = sqlite3_step(st)) == SQLITE_ROW) {
+        char err[200], *text = NULL;
+        size_t n = 0;
+        if (srv_codec_unpack(sqlite3_column_int(st, 1), sqlite3_column_blob(st, 2),
+                             (size_t)sqlite3_column_bytes(st, 2), DOC_MAX, &text, &n, err,
+                             sizeof err) != 0) {
+            snprintf(last_error, sizeof last_error, "job store: member %lld: %s",
+                     (long long)sqlite3_column_int64(st, 0), err);
+            s->errors++;
+            ret = -1;
+            break;
+        }
+        int stop = fn((size_t)sqlite3_column_int64(st, 0), text, n, ud);
+        free(text);
+        if (stop) {
+            ret = 1;
+            break;
+        }
+    }
+    if (ret == 0 && rc != SQLITE_DONE) ret = fail_conn(s, s->rdb, "read members");
+    sqlite3_reset(st);
+    sqlite3_clear_bindings(st);
+    pthread_mutex_unlock(&s->rmu);
+    return ret;
+}
+
+int srv_store_members_clear(srv_store *s, const char *id)
+{
+    pthread_mutex_lock(&s->rmu);
+    int rc = delete_row(s, ST_MEMBER_DEL, "delete members", id);
+    pthread_mutex_unlock(&s->rmu);
+    return rc >= 0 ? 0 : -1;
+}
+
 int srv_store_requeue(srv_store *s, const char *id, double updated)
 {
     pthread_mutex_lock(&s->mu);
@@ -501,7 +603,8 @@ static int mark_final(srv_store *s, int mark, const char *what, const char *id, 
     int changed = -1;
     if (begin(s) == 0) {
         changed = update_job(s, mark, what, id, t, message);
-        int ok = changed >= 0 && delete_row(s, ST_SPEC_DEL, "delete spec", id) >= 0;
+        int del = mark == ST_DISMISS ? ST_SPEC_DEL : ST_SPEC_DEL_DONE;
+        int ok = changed >= 0 && delete_row(s, del, "delete spec", id) >= 0;
         if (commit(s, ok) != 0) changed = -1;
     }
     if (changed >= 0) s->failing = 0;
@@ -547,23 +650,27 @@ int srv_store_finish(srv_store *s, const char *id, srv_status status, double fin
         delete_result(s, id);
         *gone = 1;
     }
+    srv_store_members_clear(s, id); /* a campaign's members are in its result now */
     return 0;
 }
 
 int srv_store_fail(srv_store *s, const char *id, double finished, const char *message)
 {
-    return mark_final(s, ST_FAIL, "mark failed", id, finished, message) >= 0 ? 0 : -1;
+    if (mark_final(s, ST_FAIL, "mark failed", id, finished, message) < 0) return -1;
+    srv_store_members_clear(s, id);
+    return 0;
 }
 
 int srv_store_dismiss(srv_store *s, const char *id, double finished, const char *message)
 {
     if (mark_final(s, ST_DISMISS, "mark dismissed", id, finished, message) < 0) return -1;
-    return delete_result(s, id) < 0 ? -1 : 0;
+    return delete_result(s, id) < 0 || srv_store_members_clear(s, id) < 0 ? -1 : 0;
 }
 
 int srv_store_remove(srv_store *s, const char *id)
 {
-    if (delete_result(s, id) < 0) return -1; /* first: a crash leaves a job without result */
+    if (delete_result(s, id) < 0 || srv_store_members_clear(s, id) < 0)
+        return -1; /* first: a crash leaves a job without result */
     pthread_mutex_lock(&s->mu);
     int ok = begin(s) == 0;
     if (ok) {
@@ -647,7 +754,9 @@ int srv_store_load(srv_store *s, int (*fn)(const srv_job_row *row, void *ud), vo
                            "SELECT id, status, created, started, finished, updated, message, "
                            "progress, name, "
                            "(SELECT length(rr.json) FROM r.results rr WHERE rr.id = jobs.id), "
-                           "(SELECT length(sp.data) FROM specs sp WHERE sp.id = jobs.id) "
+                           "(SELECT length(sp.data) FROM specs sp WHERE sp.id = jobs.id), "
+                           "process, members_done, members_total, "
+                           "(SELECT count(*) FROM r.members m WHERE m.id = jobs.id) "
                            "FROM jobs ORDER BY created, rowid",
                            -1, &st, NULL) != SQLITE_OK) {
         fail_conn(s, s->db, "load");
@@ -670,6 +779,11 @@ int srv_store_load(srv_store *s, int (*fn)(const srv_job_row *row, void *ud), vo
         row.has_result = sqlite3_column_type(st, 9) != SQLITE_NULL;
         row.bytes = (unsigned long long)sqlite3_column_int64(st, 9) +
                     (unsigned long long)sqlite3_column_int64(st, 10);
+        const char *proc = (const char *)sqlite3_column_text(st, 11);
+        row.campaign = proc && strcmp(proc, "campaign") == 0;
+        row.members_done = (size_t)sqlite3_column_int64(st, 12);
+        row.members_total = (size_t)sqlite3_column_int64(st, 13);
+        row.members_stored = (size_t)sqlite3_column_int64(st, 14);
         if (!row.id) continue;
         if (!row.name) row.name = "";
         if (!row.message) row.message = "";

@@ -1,10 +1,11 @@
-/* POST /processes/flight/execution: the execute request's body is checked by a strict JSON
+/* POST /processes/{flight,campaign}/execution: the execute request's body is checked by a strict JSON
  * scanner that also finds the top-level members' value spans, so the job spec ("inputs") is
  * handed to api_job_parse and stored as the very text the client sent (no DOM is built here);
  * the spec is validated, its result document's size estimated and refused above --result-max,
  * and the job is queued (async: 201 with its status info; sync: the request waits suspended
  * for the schedule to deliver the job's end). */
 #include "server.h"
+#include "../campaign/campaign.h"
 
 #include <ctype.h>
 #include <stdarg.h>
@@ -295,9 +296,51 @@ static int check_spec(srv_request *rq, const char *spec, size_t len)
     return -1;
 }
 
+/* A campaign: validated by the campaign library's own parser (every bad field by its path),
+ * then this service's limits: the member count and the result document's size.  0 and
+ * *members, or -1 with the outcome set. */
+static int check_campaign(srv_request *rq, const char *spec, size_t len, size_t *members)
+{
+    const srv_config *cfg = srv_req_ctx(rq)->cfg;
+    api_issues is;
+    api_issues_init(&is);
+    camp_campaign *c = NULL;
+    int rc = camp_parse(spec, len, &c, &is);
+    if (rc == FA_OK) {
+        *members = camp_member_count(c);
+        if (*members > SRV_CAMPAIGN_MEMBERS_MAX)
+            api_issues_add(&is, "members",
+                           "%zu members (items x azimuths) is over this service's limit of %d "
+                           "a campaign; split it, or run it with `flexascent campaign --shard`",
+                           *members, SRV_CAMPAIGN_MEMBERS_MAX);
+        const char *path = NULL;
+        double bound = camp_result_size_bound(c, &path);
+        if (bound > (double)cfg->result_max)
+            api_issues_add(&is, path,
+                           "the campaign's result document would be up to %.0f MB, over this "
+                           "service's limit of %.0f MB (--result-max): fewer members, fewer "
+                           "flights kept (outputs.worst, outputs.flights) or flights with fewer "
+                           "samples", bound / 1e6, (double)cfg->result_max / 1e6);
+    }
+    camp_free(&c);
+    if (rc == FA_OK && !is.n) {
+        api_issues_free(&is);
+        return 0;
+    }
+    if (is.n)
+        srv_outcome_issues(srv_req_outcome(rq), SRV_OUT_INVALID_SPEC, &is);
+    else
+        srv_outcome_fail(srv_req_outcome(rq), rc == FA_ENOMEM ? SRV_OUT_NO_MEMORY
+                                                              : SRV_OUT_INVALID_SPEC,
+                         "%s", fa_strerror(rc));
+    api_issues_free(&is);
+    return -1;
+}
+
 srv_handled srv_route_execute(srv_request *rq)
 {
-    if (strcmp(srv_req_param(rq, 0), SRV_PROCESS_ID) != 0) return srv_route_process(rq);
+    int campaign = strcmp(srv_req_param(rq, 0), SRV_PROCESS_CAMPAIGN) == 0;
+    if (!campaign && strcmp(srv_req_param(rq, 0), SRV_PROCESS_ID) != 0) return srv_route_process(rq);
     const srv_ctx *ctx = srv_req_ctx(rq);
     size_t len;
     const char *body = srv_req_body(rq, &len);
@@ -305,7 +348,7 @@ srv_handled srv_route_execute(srv_request *rq)
     size_t nm = 0, err_off = 0;
     int is_object = 0;
     if (len == 0)
-        return srv_req_fail(rq, SRV_OUT_BAD_JSON, "the request body is empty; send {\"inputs\": <job spec>}");
+        return srv_req_fail(rq, SRV_OUT_BAD_JSON, "the request body is empty; send {\"inputs\": <job spec>} (a campaign spec for the campaign process)");
     if (scan_body(body, len, m, 16, &nm, &is_object, &err_off) != 0) {
         int line, col;
         line_col(body, len, err_off, &line, &col);
@@ -347,14 +390,17 @@ srv_handled srv_route_execute(srv_request *rq)
     api_issues_free(&is);
     /* the spec is a span of the body: it is parsed there and stored from there */
     const char *spec = inputs->val;
-    size_t spec_len = inputs->val_len;
-    if (check_spec(rq, spec, spec_len) != 0) return SRV_DONE;
+    size_t spec_len = inputs->val_len, members = 0;
+    if (campaign ? check_campaign(rq, spec, spec_len, &members) != 0
+                 : check_spec(rq, spec, spec_len) != 0)
+        return SRV_DONE;
     char name[128];
     spec_name(spec, spec_len, name, sizeof name);
 
     srv_job_info info;
     if (prefer_async(srv_req_header(rq, "Prefer"))) {
-        srv_code c = srv_sched_submit(ctx->sched, spec, spec_len, name, NULL, &info);
+        srv_code c = srv_sched_submit(ctx->sched, spec, spec_len, name, campaign, members, NULL,
+                                      &info);
         if (c != SRV_OUT_OK) {
             submit_failed(srv_req_outcome(rq), c, ctx->cfg);
             return SRV_DONE;
@@ -370,7 +416,7 @@ srv_handled srv_route_execute(srv_request *rq)
     }
     /* Synchronous: same queue; the connection waits suspended until the job ends. */
     srv_req_suspend(rq);
-    srv_code c = srv_sched_submit(ctx->sched, spec, spec_len, name, rq, &info);
+    srv_code c = srv_sched_submit(ctx->sched, spec, spec_len, name, campaign, members, rq, &info);
     if (c != SRV_OUT_OK) {
         srv_outcome o;
         srv_outcome_init(&o);
