@@ -46,6 +46,7 @@ int camp_doc_plot(const camp_doc *d, render_campaign *out)
     if (!mem) return FA_ENOMEM;
     out->owned = mem;
     out->st = (render_campaign_station *)mem;
+    out->n_st = n_st;
     double *v = (double *)(mem + n_st * sizeof *out->st), *marg = v + 2 * n_st * nf;
     for (size_t s = 0; s < n_st; s++) {
         render_campaign_station *q = &out->st[s];

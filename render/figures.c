@@ -1391,7 +1391,7 @@ static int cfig_exceedance(rnd_fig *f, const render_campaign *c, fa_error *err)
     if (need_flown(c, "exceedance", err)) return FA_EINVAL;
     size_t nst = c->n_st < MAXSER ? c->n_st : MAXSER, tot = 0;
     for (size_t s = 0; s < nst; s++) tot += c->st[s].n;
-    double *lp = malloc((tot ? tot : 1) * sizeof *lp);
+    double *lp = malloc((tot + 4 * nst) * sizeof *lp);
     if (!lp) { fa_error_set(err, FA_ENOMEM, "render", "out of memory"); return FA_ENOMEM; }
     pdef pd;
     memset(&pd, 0, sizeof pd);
@@ -1406,19 +1406,29 @@ static int cfig_exceedance(rnd_fig *f, const render_campaign *c, fa_error *err)
         add_ser(&pd, q->exc_value, y, q->n, lab, (int)s, 0);
         y += q->n;
     }
+    /* from the most severe member to the design value at the design level: the tail beyond
+     * the sample, where the fitted distribution speaks */
+    double l3 = log10(1 - c->p_design);
+    for (size_t s = 0; s < nst && MAXSER - pd.ns > 0; s++) {
+        const render_campaign_station *q = &c->st[s];
+        if (q->n == 0 || !isfinite(q->design)) continue;
+        double *xy = lp + tot + 4 * s;
+        xy[0] = q->exc_value[0]; xy[1] = q->design;
+        xy[2] = log10(q->exc_p[0]); xy[3] = l3;
+        add_ser(&pd, xy, xy + 2, 2, "", (int)s, 1);
+    }
     pd.legend = 1;
     char sub[192], mu2[48];
     rnd_unit_pretty(mu2, sizeof mu2, mu);
     const render_campaign_station *w = &c->st[0];
     for (size_t s = 1; s < c->n_st; s++)
         if (c->st[s].design > w->design) w = &c->st[s];
-    snprintf(sub, sizeof sub, "%zu members flown; dashed: the %.3f %% level; largest design "
-             "value (%s) %.4g %s at x = %.4g", c->flown, 100 * c->p_design,
+    snprintf(sub, sizeof sub, "%zu members flown; dashed: to the design value at the %.3f %% "
+             "level; largest (%s) %.4g %s at x = %.4g", c->flown, 100 * c->p_design,
              w->design_empirical ? "empirical" : "Gumbel", w->design, mu2, w->station);
     rnd_panel ps[1];
     draw_stack_p(f, "Exceedance of the peak bending moment per station", sub, &pd, 1,
                  "Peak resultant bending moment", mu, NAN, NAN, 1, top_of(f, 1), ps);
-    double l3 = log10(1 - c->p_design);
     rnd_plot_hline(f, &ps[0], l3, rnd_series_rgba(7), 1);
     for (size_t s = 0; s < nst; s++)
         rnd_plot_annotate(f, &ps[0], c->st[s].design, l3, "", (int)s);
