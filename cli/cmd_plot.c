@@ -1,7 +1,7 @@
 /* flexascent plot RESULT.json --figure NAME -o FILE.png
  *     [--width W --height H --time T --t0 T0 --t1 T1 --normalize --exaggeration X]
- * Reads a result document (api_result_parse), renders one figure off-screen (render/) and
- * writes the PNG.  RESULT.json may be "-" for standard input.
+ * Reads a result document (api_result_parse), or a campaign result (camp_doc_parse: its own
+ * figures), renders one figure off-screen (render/) and writes the PNG.  RESULT.json may be "-" for standard input.
  * Exit status: 0 ok, 1 rendering failed, 2 bad usage or bad input. */
 #include "cli/cli.h"
 
@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "api/api.h"
+#include "campaign/campaign.h"
 #include "render/render.h"
 
 #define STR_(x) #x
@@ -24,6 +25,8 @@ static void usage(FILE *f)
           "         [--exaggeration X]\n"
           "figures:", f);
     for (const char *const *n = render_figure_names; *n; n++) fprintf(f, " %s", *n);
+    fputs("\nfigures of a campaign result (flexascent campaign -o OUT.json):", f);
+    for (const char *const *n = render_campaign_figure_names; *n; n++) fprintf(f, " %s", *n);
     fputs("\n"
           "  --width/--height  pixels, " STR(RENDER_SIZE_MIN) ".." STR(RENDER_SIZE_MAX)
           " (default " STR(RENDER_DEFAULT_WIDTH) "x" STR(RENDER_DEFAULT_HEIGHT) ")\n"
@@ -102,6 +105,43 @@ int cli_plot(int argc, char **argv)
     if (!json) return 2;
     api_issues is;
     api_issues_init(&is);
+    /* a campaign result begins {"format":"flexascent-campaign" (camp_doc_json) */
+    char head[65];
+    snprintf(head, sizeof head, "%.*s", (int)(len < 64 ? len : 64), json);
+    if (strstr(head, "\"flexascent-campaign\"")) {
+        camp_doc *d = NULL;
+        int crc = camp_doc_parse(json, len, &d, &is);
+        free(json);
+        if (crc != FA_OK) {
+            fprintf(stderr, "flexascent plot: %s is not a campaign result:\n", in);
+            for (size_t i = 0; i < is.n && i < 20; i++)
+                fprintf(stderr, "  %s: %s\n", is.items[i].path, is.items[i].message);
+            api_issues_free(&is);
+            return 2;
+        }
+        api_issues_free(&is);
+        render_campaign cp;
+        render_ctx *ctx = NULL;
+        fa_error err = {0};
+        unsigned char *png = NULL;
+        size_t png_len = 0;
+        crc = camp_doc_plot(d, &cp);
+        if (crc == FA_OK) crc = render_ctx_create(&ctx, &err);
+        else fa_error_set(&err, crc, "render", "out of memory");
+        if (crc == FA_OK) crc = render_campaign_png(ctx, &cp, figure, &p, &png, &png_len, &err);
+        if (crc == FA_OK) crc = render_write_file(out, png, png_len, &err);
+        int code = 0;
+        if (crc != FA_OK) {
+            fprintf(stderr, "flexascent plot: %s: %s\n", err.path[0] ? err.path : "render",
+                    err.message);
+            code = (crc == FA_EINVAL && strncmp(err.path, "render", 6) != 0) ? 2 : 1;
+        }
+        free(png);
+        render_ctx_free(&ctx);
+        camp_plot_free(&cp);
+        camp_doc_free(&d);
+        return code;
+    }
     fa_result *r = NULL;
     int rc = api_result_parse(json, len, &r, NULL, &is);
     free(json);

@@ -1463,6 +1463,7 @@ static void draw_bars(rnd_fig *f, const char *title, const char *sub, const char
     }
     if (!(ymax > 0)) ymax = 1;
     if (!(xhi > xlo)) { xlo = 0; xhi = 1; }
+    if (category_labels) { xlo -= width / 2; xhi += width / 2; } /* room beside the bars */
     float top = top_of(f, sub != NULL);
     rnd_axis_nice(&ps[0].ya, 0, ymax * 1.08, targets((float)f->H * 0.6f, f->fs * 2.6f), 0);
     rnd_axis_nice(&ps[0].xa, xlo, xhi, targets((float)f->W * 0.8f, f->fs * 6.5f),

@@ -148,10 +148,20 @@ jq -c '{inputs: (.units = "XX" | .vehicle.length = -1 | .integration.rtol = -1 |
 { printf '{"inputs": "'; head -c $((16 * 1024 * 1024 - 13)) /dev/zero | tr '\0' x; printf '"}'; } > "$T/bodies/big"
 [ "$(stat -c %s "$T/bodies/big")" -eq $((16 * 1024 * 1024 + 1)) ] || echo "note: big body size $(stat -c %s "$T/bodies/big")"
 
+# campaigns: every kind of bad field at once; more members than the service flies; a directory
+"$CLI" campaign example > "$T/campaign-example.json"
+jq -c '{inputs: (.members.synthetic.count = 0 | .azimuths = [90, 90] | .base.vehicle.length = -1 | .outputs.worst = 1000)}' \
+  "$T/campaign-example.json" > "$T/bodies/campaign-bad"
+jq -c '{inputs: (.members.synthetic.count = 100000)}' "$T/campaign-example.json" > "$T/bodies/campaign-too-many"
+jq -c '{inputs: (.members = {soundings: {directory: "/tmp"}})}' "$T/campaign-example.json" > "$T/bodies/campaign-directory"
+
 "$CLI" run "$T/example.json" -o "$T/cli-example.json" 2>/dev/null
 "$CLI" run "$T/short.json" -o "$T/cli-short.json" 2>/dev/null
 "$CLI" run "$T/medium.json" -o "$T/cli-medium.json" 2>/dev/null
 check "cli reference runs" test -s "$T/cli-example.json" -a -s "$T/cli-short.json" -a -s "$T/cli-medium.json"
+
+# FA_SERVER_ONLY=campaign: only the campaign scenarios (tests/server/campaign.sh)
+if [ "${FA_SERVER_ONLY:-}" = campaign ]; then . "$here/campaign.sh"; summary; exit; fi
 
 # ---------------------------------------------------------------------------------------------
 # Daemon A: the main one (2 workers; FA_TEST_WORKERS overrides, tests/server/stress.sh uses 1)
@@ -686,6 +696,8 @@ check "model build: the log says where it stopped" grep -q "job $MB flight stopp
 stop_daemon "$PID_M"
 
 # ---------------------------------------------------------------------------------------------
+. "$here/campaign.sh"
+
 echo "== Dockerfile packages = deps/build.txt"
 check "docker: package lists agree" "$here/check-docker.sh"
 sed 's/^ARG RUNTIME_PACKAGES="/&vim /' "$FA_ROOT/docker/Dockerfile" > "$T/Dockerfile.extra"
