@@ -242,6 +242,16 @@ check_jq "the worst members are those of the least margin" allow.out \
 for k in 0 1; do "$FA" campaign allow.json -j1 --shard $k/2 -o ash$k.json; done
 "$FA" campaign merge ash1.json ash0.json -o amerged.json
 same_doc "with allowables, 2 shards merged give the one-process document" allow.out amerged.json
+check_jq "the moment allowable over the factor of safety at each station" allow.out \
+  '.allowable_moment == [5400000 / 1.4, 5400000 / 1.4]'
+# the campaign figures from the result file (the daemon draws the same ones)
+for f in exceedance availability design-envelope margin-histogram; do
+  expect_rc "campaign figure $f from the result file" 0 "$FA" plot allow.out --figure $f -o "c-$f.png" --width 500 --height 300
+  check "campaign figure $f is a 500x300 PNG" sh -c \
+    "head -c 8 c-$f.png | od -An -tx1 | grep -q '89 50 4e 47' && test \"\$(od -An -tu1 -j16 -N8 c-$f.png | awk '{ print \$3 * 256 + \$4, \$7 * 256 + \$8 }')\" = '500 300'"
+done
+expect_rc "a flight's figure of a campaign result is refused" 2 "$FA" plot allow.out --figure wind -o c-wind.png
+grep_file "the refusal names the campaign figures" "$work/err" "known: exceedance, availability, design-envelope, margin-histogram"
 
 # ---- a csv member wind (the job spec's csv form, in knots and metres) ---------------------------
 jq '{base: ., azimuths: [90, 270], outputs: {worst: 0, bootstrap: 0},

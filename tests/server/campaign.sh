@@ -119,5 +119,14 @@ check "campaign DELETE: its stored members are deleted" \
   test "$(sqlite3 "$T/n/results.db" "SELECT count(*) FROM members WHERE id = '$CB'")" = 0
 code=$(curl -s -o /dev/null -w '%{http_code}' "$N/jobs/$CB/results")
 check "campaign DELETE: results 410" test "$code" = 410
+echo "== campaign: synchronous execution"
+jq '.members.synthetic.count = 1' "$T/camp.json" > "$T/camp-one.json"
+jq -c '{inputs: .}' "$T/camp-one.json" > "$T/bodies/camp-one"
+"$CLI" campaign "$T/camp-one.json" -j 2 -o "$T/camp-one-cli.json" 2>/dev/null
+code=$(curl -s -m 300 -o "$T/camp-one-d.json" -w '%{http_code}' -X POST -H 'Content-Type: application/json' \
+  --data-binary @"$T/bodies/camp-one" "$N/processes/campaign/execution")
+check "campaign sync: 200 with the campaign result once every member flew" test "$code" = 200
+check "campaign sync: the result equals flexascent campaign" \
+  cmp -s <(camp_norm "$T/camp-one-d.json") <(camp_norm "$T/camp-one-cli.json")
 stop_daemon "$PID_N"
 check "campaign: daemon N stops on SIGTERM (exit 0)" test "$STOP_RC" = 0

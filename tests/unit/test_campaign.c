@@ -445,6 +445,100 @@ static void run_options_and_cancel(void **st)
     camp_free(&c);
 }
 
+/* Members reported one by one (camp_run_opts.member_done), the daemon's way to keep them. */
+typedef struct {
+    char *doc[16];
+    size_t calls;
+} pieces;
+
+static int keep_piece(size_t index, const char *doc, size_t len, void *ud)
+{
+    pieces *p = ud;
+    assert_true(index < 16);
+    assert_int_equal(strlen(doc), len);
+    assert_null(p->doc[index]); /* each member once */
+    p->doc[index] = strdup(doc);
+    p->calls++;
+    return 0;
+}
+
+static camp_doc *assemble(pieces *p, size_t n)
+{
+    api_issues is;
+    api_issues_init(&is);
+    camp_doc *docs[16], *out = NULL;
+    for (size_t i = 0; i < n; i++)
+        assert_int_equal(camp_doc_parse(p->doc[i], strlen(p->doc[i]), &docs[i], &is), FA_OK);
+    assert_int_equal(camp_assemble((const camp_doc *const *)docs, n, &out, &is), FA_OK);
+    for (size_t i = 0; i < n; i++) camp_doc_free(&docs[i]);
+    api_issues_free(&is);
+    return out;
+}
+
+/* One-member documents assembled equal the one-process document; a run that skips the members
+ * already held (a restart) flies only the others, and the assembly is again the same. */
+static void members_one_by_one(void **st)
+{
+    (void)st;
+    camp_campaign *c = parse_ok(
+        "rigid", "\"name\": \"r\", \"seed\": 5, \"azimuths\": [80, 100], \"members\": "
+                 "{\"synthetic\": {\"count\": 4}}, "
+                 "\"outputs\": {\"worst\": 2, \"flights\": [6], \"bootstrap\": 100}");
+    size_t n = camp_member_count(c);
+    assert_int_equal(n, 8);
+    camp_run_opts o;
+    camp_run_opts_init(&o);
+    fa_error err;
+    camp_doc *whole = NULL, *run = NULL;
+    assert_int_equal(camp_run(c, &o, &whole, &err), FA_OK);
+    pieces all = {{0}, 0};
+    o.threads = 3;
+    o.member_done = keep_piece;
+    o.member_ud = &all;
+    assert_int_equal(camp_run(c, &o, &run, &err), FA_OK);
+    assert_int_equal(all.calls, n);
+    camp_doc_free(&run);
+    camp_doc *a = assemble(&all, n);
+    char *ref = reproducible(whole), *got = reproducible(a);
+    assert_string_equal(ref, got);
+    free(got);
+    camp_doc_free(&a);
+    /* resume: members 0, 3 and 5 held; the others flown and reported */
+    unsigned char skip[8] = {1, 0, 0, 1, 0, 1, 0, 0};
+    pieces rest = {{0}, 0};
+    rest.doc[0] = strdup(all.doc[0]);
+    rest.doc[3] = strdup(all.doc[3]);
+    rest.doc[5] = strdup(all.doc[5]);
+    o.skip = skip;
+    o.member_ud = &rest;
+    assert_int_equal(camp_run(c, &o, &run, &err), FA_OK);
+    assert_int_equal(rest.calls, 5);        /* only the members not held flew */
+    assert_int_equal(camp_doc_rows(run), 5);
+    camp_doc_free(&run);
+    a = assemble(&rest, n);
+    got = reproducible(a);
+    assert_string_equal(ref, got);
+    free(got);
+    camp_doc_free(&a);
+    /* a member missing is refused by name */
+    api_issues is;
+    api_issues_init(&is);
+    camp_doc *docs[7], *bad = NULL;
+    for (size_t i = 0; i < 7; i++)
+        assert_int_equal(camp_doc_parse(all.doc[i], strlen(all.doc[i]), &docs[i], &is), FA_OK);
+    assert_int_equal(camp_assemble((const camp_doc *const *)docs, 7, &bad, &is), FA_ESPEC);
+    assert_true(has_issue(&is, "", "hold 7 members, the campaign has 8"));
+    for (size_t i = 0; i < 7; i++) camp_doc_free(&docs[i]);
+    api_issues_free(&is);
+    for (size_t i = 0; i < n; i++) {
+        free(all.doc[i]);
+        free(rest.doc[i]);
+    }
+    free(ref);
+    camp_doc_free(&whole);
+    camp_free(&c);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -455,6 +549,7 @@ int main(void)
         cmocka_unit_test(threads_and_shards),
         cmocka_unit_test(failed_members),
         cmocka_unit_test(run_options_and_cancel),
+        cmocka_unit_test(members_one_by_one),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
