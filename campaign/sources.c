@@ -27,6 +27,13 @@ static void name_member(camp_ctx *x, const cJSON *o, const char *def, char out[C
 
 static const cJSON *array_of(camp_ctx *x, const cJSON *v, size_t *n)
 {
+    if (cJSON_IsObject(v) && (cJSON_GetObjectItemCaseSensitive(v, "directory") ||
+                              cJSON_GetObjectItemCaseSensitive(v, "files"))) {
+        /* the command line reads them into texts before the campaign is parsed */
+        camp_issue(x, "a directory or a list of files is read by `flexascent campaign` "
+                      "only; give the files' texts here ([{\"name\", \"text\"}, ...])");
+        return NULL;
+    }
     if (!cJSON_IsArray(v) || cJSON_GetArraySize(v) < 1) {
         camp_issue(x, "must be a non-empty array, got %s",
                    cJSON_IsArray(v) ? "an empty array" : camp_tname(v));
@@ -299,7 +306,10 @@ static int igra_parse(camp_ctx *x, const cJSON *v, const camp_campaign *c, void 
     size_t m = camp_push(x, "text");
     if (!cJSON_IsString(text) || !text->valuestring) {
         camp_issue(x, text ? "must be the text of an IGRA v2 station file, got %s"
-                           : "required member missing%s", text ? camp_tname(text) : "");
+                   : cJSON_GetObjectItemCaseSensitive(v, "file")
+                       ? "required member missing%s (a \"file\" is read by `flexascent "
+                         "campaign` only: give its text here)"
+                       : "required member missing%s", text ? camp_tname(text) : "");
         ok = 0;
     }
     camp_pop(x, m);

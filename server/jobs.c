@@ -220,6 +220,8 @@ static int restore_row(const srv_job_row *row, void *ud)
         j->info.progress = 0;
         /* a campaign resumes from its stored members */
         j->info.members_done = row->members_stored;
+        if (row->campaign && row->members_total)
+            j->info.progress = 100.0 * (double)row->members_stored / (double)row->members_total;
         snprintf(j->info.message, sizeof j->info.message, "queued (restored at start-up)");
     } else {
         j->info.status = st;

@@ -228,7 +228,8 @@ static void record_flight(worker *w, job *j, srv_flight *f)
                      f->document ? srv_store_error() : "out of memory writing the result");
         }
         j->info.has_result = stored == 0 && f->document != NULL;
-        srv_jobs_set_bytes(&q->jobs, j, stored == 0 ? bytes : j->bytes);
+        /* a campaign keeps its spec (its members' job specs): it counts with the result */
+        srv_jobs_set_bytes(&q->jobs, j, stored != 0 ? j->bytes : j->info.campaign ? bytes + j->bytes : bytes);
         srv_jobs_set_status(&q->jobs, j, st);
         j->info.finished = fin;
         j->info.updated = fin;
