@@ -167,6 +167,9 @@ static int fold_envelope(camp_doc *d, const fa_result *r, size_t m)
     return FA_OK;
 }
 
+/* The member's flight succeeded (its loads count, whatever its verdict). */
+static int row_flown(const camp_row *w) { return w->status == FA_OK || w->status == FA_REACHED_END; }
+
 static int find_keep(const camp_campaign *c, size_t m)
 {
     for (size_t i = 0; i < c->n_keep; i++)
@@ -213,7 +216,7 @@ static char *member_doc(const run_ctx *x, size_t p, const fa_result *r, int with
     if (!u || camp_doc_copy_header(u, d) != FA_OK || camp_doc_copy_row(u, 0, d, p) != FA_OK)
         goto done;
     size_t m = d->rows[p].index;
-    if (r && d->rows[p].go && fold_envelope(u, r, m) != FA_OK) goto done;
+    if (r && row_flown(&d->rows[p]) && fold_envelope(u, r, m) != FA_OK) goto done;
     if (with_flight && r) {
         if (!(u->flights = calloc(1, sizeof *u->flights))) goto done;
         char *doc = api_result_json(NULL, r);
@@ -307,7 +310,8 @@ static void *worker(void *arg)
         if (rc != FA_OK) {
             if (!x->failed) x->failed = rc;
         } else {
-            if (row->go && r) rc = fold_envelope(d, r, m);
+            /* every flown member, NO-GO ones included (they are the design's worst) */
+            if (row_flown(row) && r) rc = fold_envelope(d, r, m);
             if (rc != FA_OK) x->failed = rc;
             else if (r) taken = consider(x, p, r);
             /* a kept flight is written now: once the lock is released another thread may

@@ -242,6 +242,8 @@ check_jq "the worst members are those of the least margin" allow.out \
 for k in 0 1; do "$FA" campaign allow.json -j1 --shard $k/2 -o ash$k.json; done
 "$FA" campaign merge ash1.json ash0.json -o amerged.json
 same_doc "with allowables, 2 shards merged give the one-process document" allow.out amerged.json
+check_jq "with allowables the envelope holds every flown member, NO-GO ones too" allow.out \
+  '.envelope as $e | [.members[] | select(.status == "successful") | .body_peak as $b | ($e.station | index($b.station)) as $k | $e.resultant[$k] >= $b.value] | all'
 check_jq "the moment allowable over the factor of safety at each station" allow.out \
   '.allowable_moment == [5400000 / 1.4, 5400000 / 1.4]'
 # the campaign figures from the result file (the daemon draws the same ones)
