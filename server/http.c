@@ -60,7 +60,8 @@ static const srv_route routes[] = {
     {.method = "GET", .path = "/jobs/*/figures/*", .handler = srv_route_figure},
     {.method = "POST", .path = "/winds/qc", .handler = srv_route_winds_qc, .body_max = BODY_CFG,
      .body_type = "text/plain", .offload = 1},
-    {.method = "GET", .path = "/jobs/*/members/*/spec", .handler = srv_route_member_spec},
+    {.method = "GET", .path = "/jobs/*/members/*/spec", .handler = srv_route_member_spec,
+     .offload = 1},
 };
 #define N_ROUTES (sizeof routes / sizeof routes[0])
 
