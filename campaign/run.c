@@ -30,6 +30,9 @@ typedef struct {
 typedef struct {
     const camp_campaign *c;
     const camp_run_opts *o;
+    const fa_vehicle *v; /* the base job's vehicle, built once, flown by every worker */
+    int v_status;        /* NULL v: why it could not be built (every member's status) */
+    fa_error v_err;
     camp_doc *d;
     atomic_size_t next;
     pthread_mutex_t lock;
@@ -238,15 +241,16 @@ static void *worker(void *arg)
         memset(&err, 0, sizeof err);
         int st = rc;
         double t0 = monotonic();
-        if (rc == FA_OK) {
+        if (rc == FA_OK && !x->v) { /* the model failed for every wind alike */
+            st = x->v_status;
+            err = x->v_err;
+        } else if (rc == FA_OK) {
             double *head = buf, *cross = buf + cap;
             int both = camp_wind_flown(&w, az, buf + 2 * cap, buf + 3 * cap, head, cross);
-            fa_spec s = *api_job_spec(c->base);
-            s.wind = (fa_table){w.n, w.alt, head};
+            fa_table wt = {w.n, w.alt, head};
             /* the crosswind, which the yaw plane flies (none for a headwind table) */
-            s.crosswind = both ? (fa_table){w.n, w.alt, cross} : (fa_table){0, NULL, NULL};
-            s.compare_rigid = 0;
-            st = fa_flight_run(&s, &ro, &r, &err);
+            fa_table ct = both ? (fa_table){w.n, w.alt, cross} : (fa_table){0, NULL, NULL};
+            st = fa_vehicle_fly(x->v, &wt, &ct, &ro, &r, &err);
             if (r) r->wall_seconds = monotonic() - t0;
         }
         camp_row *row = &d->rows[p];
@@ -356,6 +360,7 @@ int camp_run(const camp_campaign *c, const camp_run_opts *o, camp_doc **out, fa_
     x.worst = calloc(c->worst ? c->worst : 1, sizeof *x.worst);
     x.asked = calloc(c->n_keep ? c->n_keep : 1, sizeof *x.asked);
     int rc = FA_ENOMEM;
+    fa_vehicle *veh = NULL;
     pthread_t th[CAMP_MAX_THREADS];
     unsigned started = 0;
     if (!d || !x.worst || !x.asked || pthread_mutex_init(&x.lock, NULL) != 0) goto fail;
@@ -379,6 +384,21 @@ int camp_run(const camp_campaign *c, const camp_run_opts *o, camp_doc **out, fa_
     for (size_t p = 0; p < n; p++) d->rows[p].index = o->shard_index + p * o->shard_count;
     atomic_init(&x.next, 0);
     double t0 = monotonic();
+    /* the vehicle without its wind (each member brings its own) and no rigid comparison:
+       built once here, shared read-only by the workers (fa_vehicle_fly is re-entrant) */
+    fa_spec vs = *bs;
+    vs.wind = vs.crosswind = (fa_table){0, NULL, NULL};
+    vs.compare_rigid = 0;
+    fa_run_opts vo = {NULL, NULL, NULL, o->cancel};
+    double vcpu = thread_cpu();
+    x.v_status = fa_vehicle_create(&vs, &vo, &veh, &x.v_err);
+    x.cpu += thread_cpu() - vcpu;
+    x.v = veh;
+    if (x.v_status == FA_ENOMEM || x.v_status == FA_CANCELLED) {
+        rc = x.v_status;
+        pthread_mutex_destroy(&x.lock);
+        goto fail;
+    }
     unsigned nt = o->threads < n ? o->threads : (unsigned)(n ? n : 1);
     for (; started < nt; started++)
         if (pthread_create(&th[started], NULL, worker, &x) != 0) break;
@@ -390,6 +410,7 @@ int camp_run(const camp_campaign *c, const camp_run_opts *o, camp_doc **out, fa_
     rc = x.failed ? x.failed : keep_flights(&x);
     pthread_mutex_destroy(&x.lock);
 fail:
+    fa_vehicle_free(&veh);
     for (size_t i = 0; i < x.n_worst; i++) {
         int asked = 0;
         for (size_t j = 0; j < c->n_keep; j++) asked |= x.asked[j] == x.worst[i].r;

@@ -810,6 +810,40 @@ int fa_flight_run(const fa_spec *spec, const fa_run_opts *opts, fa_result **out,
                   fa_error *err);
 
 /* ---------------------------------------------------------------------------------------- */
+/* A prepared vehicle: one spec's model built once, flown through many winds                 */
+/* ---------------------------------------------------------------------------------------- */
+/* What a flight builds before it flies and that does not depend on the wind (the mesh, the
+ * mass, slosh, bending-mode and aerodynamic tables at every table time up to t_final, the
+ * zero-lift pitch reference) is built once by fa_vehicle_create; fa_vehicle_fly then flies the
+ * spec through a given wind without rebuilding it.  A flight through a vehicle gives the same
+ * result, bit for bit, as fa_flight_run of the spec with that wind (fa_flight_run is
+ * fa_vehicle_create + fa_vehicle_fly + fa_vehicle_free).
+ *
+ * Thread safety: a vehicle is immutable after fa_vehicle_create returns.  Any number of
+ * threads may call fa_vehicle_fly on one vehicle at the same time without locking (each
+ * flight owns its work space and result); fa_vehicle_free must not overlap any of them. */
+typedef struct fa_vehicle fa_vehicle;
+
+/* Check the spec (fa_spec_check) and build its vehicle.  s is copied, its arrays borrowed:
+ * they must outlive the vehicle.  opts (may be NULL) gives the allocator of the vehicle and
+ * the cancel flag, checked between table times (FA_CANCELLED); progress is not called.
+ * FA_OK and *out (free with fa_vehicle_free), or the failure in err and *out NULL. */
+int fa_vehicle_create(const fa_spec *s, const fa_run_opts *opts, fa_vehicle **out,
+                      fa_error *err);
+void fa_vehicle_free(fa_vehicle **pp); /* accepts NULL, NULLs the pointer */
+/* The vehicle's spec (borrowed, valid until fa_vehicle_free); NULL for a NULL vehicle. */
+const fa_spec *fa_vehicle_spec(const fa_vehicle *v);
+
+/* Fly the vehicle's spec with its wind and crosswind tables replaced by *wind and *crosswind
+ * (NULL: the spec's own; a table with n == 0: none; a crosswind flies the yaw plane as in
+ * fa_spec_flies_yaw).  The tables are borrowed for the call and checked as fa_spec_check
+ * checks a spec's (FA_ESPEC, err naming "wind.x" etc.).  opts (may be NULL): the allocator of
+ * the result and the work space, progress, cancel.  Ownership, return value and partial
+ * results as fa_flight_run. */
+int fa_vehicle_fly(const fa_vehicle *v, const fa_table *wind, const fa_table *crosswind,
+                   const fa_run_opts *opts, fa_result **out, fa_error *err);
+
+/* ---------------------------------------------------------------------------------------- */
 /* The equations of motion as an ODE system (for callers that evaluate or integrate them     */
 /* themselves: benchmarks, tests, tools; fa_flight_run does all of this for a flight).       */
 /* ---------------------------------------------------------------------------------------- */

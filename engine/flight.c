@@ -657,24 +657,28 @@ static void rigid_comparison(fa_result *r, const fa_spec *s, const fa_alloc *a,
     fa_result_free(&rr);
 }
 
-int fa_flight_run(const fa_spec *spec, const fa_run_opts *opts, fa_result **out,
-                  fa_error *err)
+int fa_vehicle_fly(const fa_vehicle *v, const fa_table *wind, const fa_table *crosswind,
+                   const fa_run_opts *opts, fa_result **out, fa_error *err)
 {
     fa_error dummy;
     if (!err) err = &dummy;
     memset(err, 0, sizeof *err);
+    if (!out || !v) {
+        fa_error_set(err, FA_EINVAL, "", "no vehicle or no output pointer");
+        return FA_EINVAL;
+    }
     *out = NULL;
     const fa_alloc *a = opts && opts->alloc ? opts->alloc : fa_alloc_default();
-    int rc = fa_spec_check(spec, err);
+    fa_spec s = v->spec;
+    if (wind) s.wind = *wind;
+    if (crosswind) s.crosswind = *crosswind;
+    int rc = fa_spec_check(&s, err); /* the winds (the rest was checked with the vehicle) */
     if (rc) return rc;
-    fa_spec s = *spec;
-    if (s.ref_area <= 0) s.ref_area = FA_PI * s.diameter * s.diameter / 4;
 
     flight F;
     memset(&F, 0, sizeof F);
     fa_result *r = NULL;
-    if ((rc = eng_model_build_cancellable(&F.m, &s, a, opts ? opts->cancel : NULL, err)))
-        goto fail;
+    eng_model_view(&F.m, &v->m, &s, a);
     F.eom.m = &F.m;
     const eng_model *m = &F.m;
 
@@ -722,5 +726,19 @@ fail:
     fa_result_free(&r);
 done:
     flight_free(&F, a);
+    return rc;
+}
+
+int fa_flight_run(const fa_spec *spec, const fa_run_opts *opts, fa_result **out,
+                  fa_error *err)
+{
+    fa_error dummy;
+    if (!err) err = &dummy;
+    if (out) *out = NULL;
+    fa_vehicle *v = NULL;
+    int rc = fa_vehicle_create(spec, opts, &v, err);
+    if (rc) return rc;
+    rc = fa_vehicle_fly(v, NULL, NULL, opts, out, err);
+    fa_vehicle_free(&v);
     return rc;
 }

@@ -70,6 +70,8 @@ typedef struct {
     size_t n_ref;
     double *ref_t, *ref_gamma;
 
+    int view;             /* nonzero: a flight's view of a prepared vehicle's model (every
+                             array above borrowed from it; eng_model_free frees nothing) */
 } eng_model;
 
 /* Build every table from the spec (mass distribution, slosh, modes, aero). */
@@ -78,7 +80,21 @@ int eng_model_build(eng_model *m, const fa_spec *s, const fa_alloc *a, fa_error 
  * nonzero (then m must still be freed). */
 int eng_model_build_cancellable(eng_model *m, const fa_spec *s, const fa_alloc *a,
                                 const atomic_int *cancel, fa_error *err);
+/* m is freed (or, for a view, forgotten) and zeroed; accepts NULL. */
 void eng_model_free(eng_model *m);
+/* A flight's view of the built model base for the spec s (base's spec but for the winds):
+ * base's arrays borrowed read-only (they outlive the view), s and a as the flight's own, the
+ * layout of the planes s flies.  Free with eng_model_free (which then frees nothing). */
+void eng_model_view(eng_model *view, const eng_model *base, const fa_spec *s,
+                    const fa_alloc *a);
+
+/* A prepared vehicle (fa_vehicle_create): the spec as given (arrays borrowed, ref_area's
+ * default filled) and its model, built once; read-only after creation. */
+struct fa_vehicle {
+    const fa_alloc *alloc;
+    fa_spec spec;
+    eng_model m;
+};
 
 /* Beam modes at one table time: fills modes_out [n * 2 nn] (w, slope per node),
  * omega2 [n], gmass [n].  prev (may be NULL) is the previous time's modes for tracking. */

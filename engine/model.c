@@ -449,9 +449,25 @@ nomem:
     return rc;
 }
 
+void eng_model_view(eng_model *view, const eng_model *base, const fa_spec *s,
+                    const fa_alloc *a)
+{
+    *view = *base;
+    view->spec = s;
+    view->alloc = a ? a : fa_alloc_default();
+    view->view = 1;
+    /* the one wind-dependent part of a model: a crosswind flies the yaw plane */
+    fa_layout_init_planes(&view->lay, base->n_modes, base->n_slosh,
+                          fa_spec_flies_yaw(s, base->n_modes, base->n_slosh) ? 2 : 1);
+}
+
 void eng_model_free(eng_model *m)
 {
     if (!m) return;
+    if (m->view) {
+        memset(m, 0, sizeof *m);
+        return;
+    }
     const fa_alloc *a = m->alloc;
     fa_free(a, m->x);
     fa_free(a, m->mach);

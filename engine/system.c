@@ -2,12 +2,10 @@
  * callers that evaluate or integrate them themselves: benchmarks, tests, tools). */
 #include "internal.h"
 
-#include <string.h>
-
 struct fa_system {
     const fa_alloc *alloc;
-    fa_spec spec;       /* the caller's spec, shallow copy (arrays borrowed), defaults filled */
-    eng_model m;
+    fa_vehicle *v;      /* the spec's model (its spec a shallow copy, defaults filled) */
+    eng_model m;        /* a view of it, with the spec's own winds */
     eng_eom eom;
     fa_ode_system ode;
 };
@@ -19,8 +17,6 @@ int fa_system_create(const fa_spec *s, const fa_alloc *a, fa_system **out, fa_er
         return FA_EINVAL;
     }
     *out = NULL;
-    int rc = fa_spec_check(s, err);
-    if (rc) return rc;
     if (!a) a = fa_alloc_default();
     fa_system *sys = fa_calloc(a, 1, sizeof *sys);
     if (!sys) {
@@ -28,12 +24,13 @@ int fa_system_create(const fa_spec *s, const fa_alloc *a, fa_system **out, fa_er
         return FA_ENOMEM;
     }
     sys->alloc = a;
-    sys->spec = *s;
-    if (sys->spec.ref_area <= 0) sys->spec.ref_area = FA_PI * s->diameter * s->diameter / 4;
-    if ((rc = eng_model_build(&sys->m, &sys->spec, a, err))) {
+    fa_run_opts o = {a, NULL, NULL, NULL};
+    int rc = fa_vehicle_create(s, &o, &sys->v, err);
+    if (rc) {
         fa_system_free(&sys);
         return rc;
     }
+    eng_model_view(&sys->m, &sys->v->m, &sys->v->spec, a);
     sys->eom.m = &sys->m;
     sys->ode = (fa_ode_system){eng_eom_rhs, sys->m.lay.dim, &sys->eom};
     *out = sys;
@@ -45,6 +42,7 @@ void fa_system_free(fa_system **pp)
     if (!pp || !*pp) return;
     fa_system *sys = *pp;
     eng_model_free(&sys->m);
+    fa_vehicle_free(&sys->v);
     fa_free(sys->alloc, sys);
     *pp = NULL;
 }

@@ -1,7 +1,8 @@
 /* Rigid-body flight physics against closed forms (MODEL.md §13): vacuum ballistic flight,
  * vertical rise against the rocket equation, divergence of an uncontrolled statically unstable
  * vehicle at its linearized rate, a constant crosswind under attitude hold (trim ratio and
- * drift rate), and failure paths that keep the partial history. */
+ * drift rate), failure paths that keep the partial history, and a prepared vehicle shared by
+ * flights through different winds on several threads. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -9,6 +10,7 @@
 #include <cmocka.h>
 
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -450,6 +452,123 @@ static void test_zero_lift_no_wind(void **st)
     api_job_free(&job);
 }
 
+/* ---- a prepared vehicle flown through many winds ---------------------------------------- */
+
+/* Two results equal to the last bit: every history, the loads at the stations, the
+ * envelope and the peaks (a flight through a shared vehicle must be the very flight
+ * fa_flight_run flies, or a campaign's rows would depend on how they were computed). */
+static void assert_same_flight(const fa_result *a, const fa_result *b)
+{
+    assert_int_equal(a->status, b->status);
+    assert_int_equal(a->n_out, b->n_out);
+    assert_int_equal(a->n_planes, b->n_planes);
+    size_t n = a->n_out;
+    for (int h = 0; h < FA_H_COUNT; h++)
+        if (memcmp(a->hist[h], b->hist[h], n * sizeof(double)))
+            fail_msg("history %s differs", fa_hist_name(h));
+    for (size_t i = 0; i < a->n_stations; i++) {
+        size_t o = i * a->cap_out;
+        assert_memory_equal(a->bending + o, b->bending + o, n * sizeof(double));
+        assert_memory_equal(a->bending_yaw + o, b->bending_yaw + o, n * sizeof(double));
+        assert_memory_equal(a->axial + o, b->axial + o, n * sizeof(double));
+        assert_memory_equal(&a->peaks_res[i], &b->peaks_res[i], sizeof a->peaks_res[i]);
+    }
+    assert_memory_equal(a->env_res_max, b->env_res_max, a->n_env * sizeof(double));
+    assert_memory_equal(&a->stats, &b->stats, sizeof a->stats);
+}
+
+/* The example's headwind table scaled by f into y (the crosswind of a member). */
+static void scaled_wind(const fa_spec *s, double f, double *y)
+{
+    for (size_t k = 0; k < s->wind.n; k++) y[k] = f * s->wind.y[k];
+}
+
+typedef struct {
+    const fa_vehicle *v;
+    fa_table wind, cross;
+    fa_result *r;
+    int rc;
+} fly_job;
+
+static void *fly_thread(void *arg)
+{
+    fly_job *j = arg;
+    fa_error err;
+    j->rc = fa_vehicle_fly(j->v, &j->wind, &j->cross, NULL, &j->r, &err);
+    return NULL;
+}
+
+/* One vehicle (the example, built without its wind), flown through the headwind alone, then
+ * with a crosswind (the yaw plane), then by two threads at once: each flight equals
+ * fa_flight_run of the spec with those winds, bit for bit, and the shared vehicle is left as
+ * it was (the concurrent flights agree with the serial ones).  A bad member wind is refused
+ * with the field named, and the vehicle still flies afterwards. */
+static void test_vehicle_shared(void **st)
+{
+    (void)st;
+    api_job *job = example_job("paper");
+    fa_spec s = *api_job_spec(job);
+    s.method = "dopri5"; /* the cheaper integrator: this test is about sharing, not accuracy */
+    s.compare_rigid = 0;
+    fa_spec base = s;
+    base.wind = base.crosswind = (fa_table){0, NULL, NULL};
+    fa_vehicle *v = NULL;
+    fa_error err;
+    assert_int_equal(fa_vehicle_create(&base, NULL, &v, &err), FA_OK);
+    assert_non_null(fa_vehicle_spec(v));
+    size_t nw = s.wind.n;
+    double *cy = malloc(nw * sizeof *cy), *cy2 = malloc(nw * sizeof *cy2);
+    assert_non_null(cy);
+    assert_non_null(cy2);
+    scaled_wind(&s, 0.6, cy);
+    scaled_wind(&s, -0.3, cy2);
+    fa_table none = {0, NULL, NULL}, cross = {nw, s.wind.x, cy}, cross2 = {nw, s.wind.x, cy2};
+    fa_table winds[3] = {none, cross, cross2};
+    fa_result *serial[3] = {NULL, NULL, NULL};
+    for (int c = 0; c < 3; c++) {
+        fa_spec one = s;
+        one.crosswind = winds[c];
+        fa_result *ref = NULL;
+        assert_int_equal(fa_flight_run(&one, NULL, &ref, &err), FA_REACHED_END);
+        assert_int_equal(fa_vehicle_fly(v, &s.wind, &winds[c], NULL, &serial[c], &err),
+                         FA_REACHED_END);
+        assert_int_equal(serial[c]->n_planes, c == 0 ? 1 : 2);
+        assert_same_flight(ref, serial[c]);
+        fa_result_free(&ref);
+    }
+    /* the crosswind made a difference (else the comparison above proves little) */
+    assert_true(serial[1]->peaks_res[1].max != serial[0]->peaks_res[1].max);
+
+    fly_job jobs[2] = {{v, s.wind, cross, NULL, 0}, {v, s.wind, cross2, NULL, 0}};
+    pthread_t th[2];
+    for (int i = 0; i < 2; i++) assert_int_equal(pthread_create(&th[i], NULL, fly_thread, &jobs[i]), 0);
+    for (int i = 0; i < 2; i++) pthread_join(th[i], NULL);
+    for (int i = 0; i < 2; i++) {
+        assert_int_equal(jobs[i].rc, FA_REACHED_END);
+        assert_same_flight(serial[1 + i], jobs[i].r);
+        fa_result_free(&jobs[i].r);
+    }
+
+    /* a member wind that is not a table: refused, naming it; the vehicle is unharmed */
+    double bx[2] = {1000, 0}, by[2] = {1, 2};
+    fa_table bad = {2, bx, by};
+    fa_result *r = NULL;
+    assert_int_equal(fa_vehicle_fly(v, &bad, NULL, NULL, &r, &err), FA_ESPEC);
+    assert_null(r);
+    assert_non_null(strstr(err.path, "wind"));
+    assert_int_equal(fa_vehicle_fly(v, &s.wind, &none, NULL, &r, &err), FA_REACHED_END);
+    assert_same_flight(serial[0], r);
+    fa_result_free(&r);
+
+    for (int c = 0; c < 3; c++) fa_result_free(&serial[c]);
+    free(cy);
+    free(cy2);
+    fa_vehicle_free(&v);
+    assert_null(v);
+    fa_vehicle_free(&v); /* NULL: nothing */
+    api_job_free(&job);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -462,6 +581,7 @@ int main(void)
         cmocka_unit_test(test_allocation_failures),
         cmocka_unit_test(test_step_floor_keeps_history),
         cmocka_unit_test(test_zero_lift_no_wind),
+        cmocka_unit_test(test_vehicle_shared),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
