@@ -8,9 +8,10 @@
  *                  plane), each plane's air-relative angle (alpha, beta)
  *   forces      -> the axial force and thrust (shared), then per plane: aerodynamics (§5.1),
  *                  gimbal side force and engine inertia (§5.3), the modal forces
- *   solve       -> per plane, the accelerations: the baseline right-hand side with the cached
- *                  factor (both planes have the same mass matrix), or the full equations
- *                  (pitch plane only) with their state-dependent matrix
+ *   solve       -> per plane, the accelerations: the baseline right-hand side, both planes
+ *                  solved in one pass with the cached factor (they have the same mass
+ *                  matrix), or the full equations (pitch plane only) with their
+ *                  state-dependent matrix
  *   derivatives -> kinematics (trajectory plane), per plane the elastic and slosh rates,
  *                  sensors, autopilot, actuator (§7)
  * The two planes run the same functions on their own blocks with plane-specific inputs: the
@@ -68,6 +69,31 @@ static void cholesky_solve(const double *L, double *b, size_t n)
     }
 }
 
+/* The same for two right-hand sides at once (both planes share the mass matrix): each
+ * vector sees exactly the operations of cholesky_solve, in the same order, so the results are
+ * those of two calls, bit for bit; one pass over L serves both. */
+static void cholesky_solve2(const double *L, double *b, double *c, size_t n)
+{
+    for (size_t i = 0; i < n; i++) {
+        double v = b[i], u = c[i];
+        for (size_t k = 0; k < i; k++) {
+            v -= L[i * n + k] * b[k];
+            u -= L[i * n + k] * c[k];
+        }
+        b[i] = v / L[i * n + i];
+        c[i] = u / L[i * n + i];
+    }
+    for (size_t i = n; i-- > 0;) {
+        double v = b[i], u = c[i];
+        for (size_t k = i + 1; k < n; k++) {
+            v -= L[k * n + i] * b[k];
+            u -= L[k * n + i] * c[k];
+        }
+        b[i] = v / L[i * n + i];
+        c[i] = u / L[i * n + i];
+    }
+}
+
 /* ---- the mass matrix -------------------------------------------------------------------- */
 
 /* The pitch-plane block of the mass matrix (MODEL.md §6.3) into A (na x na, row-major,
@@ -109,21 +135,28 @@ static inline void mass_block(const eng_model *m, const double *row, double M, d
 /* ---- step: table time ------------------------------------------------------------------- */
 
 /* The time row at tw, the mass totals and, for the baseline equations, the factored mass
- * matrix, cached until the table time changes (the RK stages share times). */
+ * matrix into w->cur: a cached entry of that table time, or the oldest entry recomputed. */
 static inline int tables_at(eng_eom *w, double tw)
 {
-    if (w->cache_valid && w->cache_tw == tw) return 0;
+    for (unsigned i = 0; i < ENG_EOM_CACHE; i++)
+        if (w->cache[i].valid && w->cache[i].tw == tw) {
+            w->cur = &w->cache[i];
+            return 0;
+        }
     const eng_model *m = w->m;
-    eng_model_row(m, tw, &w->hint_t, w->row, NULL, NULL);
-    eng_row_totals(m, w->row, &w->mass, &w->xcg, &w->inertia);
-    w->cache_valid = 0;
+    eng_eom_tables *c = &w->cache[w->cache_next];
+    w->cache_next = (w->cache_next + 1) % ENG_EOM_CACHE;
+    c->valid = 0;
+    eng_model_row(m, tw, &w->hint_t, c->row, NULL, NULL);
+    eng_row_totals(m, c->row, &c->mass, &c->xcg, &c->inertia);
     if (m->spec->equations != FA_EQ_FULL) { /* the full equations factor their own matrix */
         size_t na = 2 + m->n_modes + m->n_slosh;
-        mass_block(m, w->row, w->mass, w->xcg, w->inertia, 0, na, w->chol);
-        if (cholesky_factor(w->chol, na)) return FA_ELINALG;
+        mass_block(m, c->row, c->mass, c->xcg, c->inertia, 0, na, c->chol);
+        if (cholesky_factor(c->chol, na)) return FA_ELINALG;
     }
-    w->cache_valid = 1;
-    w->cache_tw = tw;
+    c->valid = 1;
+    c->tw = tw;
+    w->cur = c;
     return 0;
 }
 
@@ -201,7 +234,7 @@ static inline void air_data(eng_eom *w, double t, const eom_state *st, eom_air *
     air->vmw = sqrt(ux * ux + uy * uy);
     air->rho = s->aero_on ? air->at.density : 0.0;
     air->qbar = 0.5 * air->rho * air->vmw * air->vmw;
-    air->mach = s->nominal_mach ? fa_table_eval(&s->nominal_mach_table, t, NULL)
+    air->mach = s->nominal_mach ? fa_table_eval(&s->nominal_mach_table, t, &w->hint_nominal_mach)
                                 : air->vmw / air->at.speed_of_sound;
     air->angle[FA_PLANE_PITCH] = air->vmw > 0 ? atan2(-uy, ux) : 0.0;
     if (st->np > 1) {
@@ -362,12 +395,12 @@ static inline void forces(eng_eom *w, double t, double tw, const eom_state *st,
     double ar[AERO_MAX];
     aero_integrals(w, tw, air->mach, ar);
     for (size_t pl = 0; pl < st->np; pl++)
-        aero_forces(m, ar, air, air->angle[pl], &st->p[pl], w->xcg, &F->p[pl]);
+        aero_forces(m, ar, air, air->angle[pl], &st->p[pl], w->cur->xcg, &F->p[pl]);
     F->axial = air->qbar * s->ref_area *
-               (s->axial_coeff.n ? fa_table_eval(&s->axial_coeff, air->mach, NULL) : 0.0);
+               (s->axial_coeff.n ? fa_table_eval(&s->axial_coeff, air->mach, &w->hint_axial) : 0.0);
     double T = eng_thrust(s, t, air->at.pressure, &w->hint_thrust);
     double Tc = s->gimbaled_fraction * T;
-    double lc = w->xcg - s->gimbal_station;
+    double lc = w->cur->xcg - s->gimbal_station;
     /* the axial thrust is the trajectory plane's (the yaw deflection's cosine loss is of
        second order and neglected with the other cross-couplings) */
     double fxT = plane_thrust(m, row, &st->p[FA_PLANE_PITCH], T, Tc, lc, &F->p[FA_PLANE_PITCH]);
@@ -376,7 +409,7 @@ static inline void forces(eng_eom *w, double t, double tw, const eom_state *st,
     F->tc = Tc;
     F->fx_thrust = fxT;
     F->fx = fxT - F->axial;
-    F->ax = F->fx / w->mass;
+    F->ax = F->fx / w->cur->mass;
     double g = s->gravity_on ? m->g0 : 0.0;
     if (g > 0 && s->gravity_inverse_square) {
         double r0 = s->units == FA_UNITS_SI ? FA_EARTH_RADIUS_M : FA_EARTH_RADIUS_M / FA_FT;
@@ -390,9 +423,9 @@ static inline void forces(eng_eom *w, double t, double tw, const eom_state *st,
 /* ---- step: solve ------------------------------------------------------------------------ */
 
 /* Baseline equations (MODEL.md §6.3) of one plane: the right-hand side [Vy', theta'', q''[n],
- * zeta''[m]] solved with the cached factor into the plane's aux->acc; its slosh forces and
- * couples into the plane's aux. */
-static inline void solve_baseline(const eng_eom *w, const double *row, double vx,
+ * zeta''[m]] into the plane's aux->acc, to be solved with the cached factor (solve_planes);
+ * its slosh forces and couples into the plane's aux. */
+static inline void rhs_baseline(const eng_eom *w, const double *row, double vx,
                                   const eom_plane_state *ps, const eom_forces *F,
                                   const eom_plane *P, eng_aux_plane *ap)
 {
@@ -403,7 +436,7 @@ static inline void solve_baseline(const eng_eom *w, const double *row, double vx
     const size_t iy = 0, it = 1, iq = 2, iz = 2 + n;
     const double *q = ps->q, *qd = ps->qd, *z = ps->z, *zd = ps->zd;
     double *acc = ap->acc;
-    double M = w->mass, g = F->g, ax = F->ax;
+    double M = w->cur->mass, g = F->g, ax = F->ax;
     double n0 = ps->thd * vx + g * ps->gc;
     acc[iy] = P->fy - M * g * ps->gc - M * ps->thd * vx;
     acc[it] = P->mcg;
@@ -421,7 +454,15 @@ static inline void solve_baseline(const eng_eom *w, const double *row, double vx
         acc[iz + k] = -ck * zd[k] - kk * z[k] - mk * n0;
         for (size_t i = 0; i < n; i++) acc[iq + i] += dph[i] * Ck - mk * ph[i] * n0;
     }
-    cholesky_solve(w->chol, acc, 2 + n + ns);
+}
+
+/* The baseline accelerations of the planes p0 .. np-1 from their right-hand sides in place
+ * (the cached factor; both planes in one pass when both are solved here). */
+static inline void solve_planes(const eng_eom *w, eng_aux *aux, size_t p0, size_t np)
+{
+    size_t na = 2 + w->m->n_modes + w->m->n_slosh;
+    if (np - p0 == 2) cholesky_solve2(w->cur->chol, aux->p[p0].acc, aux->p[p0 + 1].acc, na);
+    else if (np - p0 == 1) cholesky_solve(w->cur->chol, aux->p[p0].acc, na);
 }
 
 /* Full ("Lagrangian-consistent") equations of the pitch plane, MODEL.md §6.2: the
@@ -441,11 +482,11 @@ static inline int solve_full(const eng_eom *w, const double *row, const eom_stat
     const eom_plane_state *ps = &st->p[FA_PLANE_PITCH];
     const eom_plane *P = &F->p[FA_PLANE_PITCH];
     const double *q = ps->q, *qd = ps->qd, *z = ps->z, *zd = ps->zd;
-    double M = w->mass, g = F->g, ax = F->ax;
+    double M = w->cur->mass, g = F->g, ax = F->ax;
     double thd = ps->thd, vx = st->vx, vy = ps->vy;
     double cth = st->cth, sth = st->sth, n0 = thd * vx + g * cth;
     double A[(ENG_MAX_ACC + 1) * (ENG_MAX_ACC + 1)], b[ENG_MAX_ACC + 1];
-    mass_block(m, row, M, w->xcg, w->inertia, 1, na, A);
+    mass_block(m, row, M, w->cur->xcg, w->cur->inertia, 1, na, A);
     double Sy = 0, Syd = 0, Syy = 0, Syyd = 0, Mqq = 0, Mqqd = 0;
     double yk[FA_MAX_SLOSH], ykd[FA_MAX_SLOSH];
     for (size_t k = 0; k < ns; k++) {
@@ -536,7 +577,7 @@ static inline void rates(const eng_model *m, const fa_plane_layout *L, const dou
 static inline double control(const eng_model *m, const fa_autopilot *ap,
                              const fa_plane_layout *L, double t, const double *row,
                              const eom_plane_state *ps, double thc, double thc_rate,
-                             double *dydt)
+                             size_t hint[3], double *dydt)
 {
     const fa_spec *s = m->spec;
     const eng_row_layout *rl = &m->rl;
@@ -546,8 +587,9 @@ static inline double control(const eng_model *m, const fa_autopilot *ap,
         ths += row[rl->dphi_att + i] * ps->q[i];
         thds += row[rl->dphi_rate + i] * ps->qd[i];
     }
-    double KA = fa_table_eval(&ap->gain_a, t, NULL), KR = fa_table_eval(&ap->gain_r, t, NULL);
-    double KI = ap->gain_i.n ? fa_table_eval(&ap->gain_i, t, NULL) : 0.0;
+    double KA = fa_table_eval(&ap->gain_a, t, &hint[0]);
+    double KR = fa_table_eval(&ap->gain_r, t, &hint[1]);
+    double KI = ap->gain_i.n ? fa_table_eval(&ap->gain_i, t, &hint[2]) : 0.0;
     double thf = ths + KR * (thds - (s->command_rate_feedforward ? thc_rate : 0.0));
     double eps = thc - thf;
     double xf1 = ps->xf1, xf2 = ps->xf2, xI = ps->xi;
@@ -595,9 +637,9 @@ static inline void diagnostics(const eng_eom *w, double tw, const eom_state *st,
     double gam = vel > 0 ? atan2(dydt[FA_Y_H], dydt[FA_Y_R]) : th;
     aux->tw = tw;
     aux->n_planes = st->np;
-    aux->mass = w->mass;
-    aux->xcg = w->xcg;
-    aux->inertia = w->inertia;
+    aux->mass = w->cur->mass;
+    aux->xcg = w->cur->xcg;
+    aux->inertia = w->cur->inertia;
     aux->rho = air->at.density;
     aux->sound = air->at.speed_of_sound;
     aux->pressure = air->at.pressure;
@@ -646,7 +688,7 @@ int eng_eom_eval(eng_eom *w, double t, const double *y, double *dydt, eng_aux *a
 
     double tw = s->frozen ? 0.0 : t;
     if (tables_at(w, tw)) return FA_ELINALG;
-    const double *row = w->row;
+    const double *row = w->cur->row;
     if (auxp) memcpy(aux->row, row, m->rl.len * sizeof *row);
 
     eom_state st;
@@ -657,14 +699,16 @@ int eng_eom_eval(eng_eom *w, double t, const double *y, double *dydt, eng_aux *a
     forces(w, t, tw, &st, &air, row, &F);
 
     double vxdot = st.p[FA_PLANE_PITCH].thd * st.p[FA_PLANE_PITCH].vy - F.g * st.sth + F.ax;
-    if (s->equations == FA_EQ_FULL) {
+    int full = s->equations == FA_EQ_FULL;
+    if (full) {
         if (solve_full(w, row, &st, &F, &vxdot, &aux->p[FA_PLANE_PITCH])) return FA_ELINALG;
     } else {
-        solve_baseline(w, row, st.vx, &st.p[FA_PLANE_PITCH], &F, &F.p[FA_PLANE_PITCH],
-                       &aux->p[FA_PLANE_PITCH]);
+        rhs_baseline(w, row, st.vx, &st.p[FA_PLANE_PITCH], &F, &F.p[FA_PLANE_PITCH],
+                     &aux->p[FA_PLANE_PITCH]);
     }
     for (size_t pl = 1; pl < st.np; pl++) /* fa_spec_check: the full equations fly one plane */
-        solve_baseline(w, row, st.vx, &st.p[pl], &F, &F.p[pl], &aux->p[pl]);
+        rhs_baseline(w, row, st.vx, &st.p[pl], &F, &F.p[pl], &aux->p[pl]);
+    solve_planes(w, aux, full ? 1 : 0, st.np);
     kinematics(&st, vxdot, dydt);
 
     double thc_rate = 0;
@@ -674,7 +718,8 @@ int eng_eom_eval(eng_eom *w, double t, const double *y, double *dydt, eng_aux *a
         rates(m, L, row, &st.p[pl], aux->p[pl].acc, F.ax, dydt);
         /* the yaw plane holds the trajectory plane: its attitude command is 0 */
         double c = pl == FA_PLANE_PITCH ? thc : 0.0, cr = pl == FA_PLANE_PITCH ? thc_rate : 0.0;
-        aux->p[pl].delta_c = control(m, &m->ap[pl], L, t, row, &st.p[pl], c, cr, dydt);
+        aux->p[pl].delta_c = control(m, &m->ap[pl], L, t, row, &st.p[pl], c, cr,
+                                   w->hint_gain[pl], dydt);
         aux->p[pl].cmd = c;
         aux->p[pl].cmd_rate = cr;
     }

@@ -156,17 +156,34 @@ typedef struct {
     eng_aux_plane p[FA_PLANES];
 } eng_aux;
 
-/* Workspace of one flight's equations of motion.  The mass matrix depends only on the table
- * time, so its Cholesky factor and the interpolated row are cached per table time (the RK
- * stages share times: 3 of 4 in RK4, 5 of 11 evaluations in a Richardson attempt). */
+/* The equations' tables at one table time: the interpolated row, the mass totals and (the
+ * baseline equations) the Cholesky factor of the mass matrix, which depends only on the
+ * table time. */
 typedef struct {
-    const eng_model *m;
-    size_t hint_t, hint_mach, hint_wind, hint_cross, hint_thrust, hint_pitch;
-    int cache_valid;
-    double cache_tw;
+    int valid;
+    double tw;
     double row[ENG_ROW_MAX];
     double chol[ENG_MAX_ACC * ENG_MAX_ACC];
     double mass, xcg, inertia;
+} eng_eom_tables;
+
+/* Table times cached per flight.  The RK stages revisit times: an RK4-Richardson attempt
+ * evaluates at t + h/2 (x2), t + h, t + h/4 (x2), t + h/2 (x2), t + 3h/4 (x2), t + h (x2), so
+ * four entries (first in, first out) compute the tables 4 times in 11 evaluations where one
+ * entry computed them 6 times; dopri5's stages are at distinct times (one entry is enough
+ * there, more cost nothing but a comparison). */
+#define ENG_EOM_CACHE 4
+
+/* Workspace of one flight's equations of motion: bracket hints of its tables and the table
+ * times cached (each entry computed exactly as it would be afresh, so the cache changes no
+ * result). */
+typedef struct {
+    const eng_model *m;
+    size_t hint_t, hint_mach, hint_wind, hint_cross, hint_thrust, hint_pitch;
+    size_t hint_axial, hint_nominal_mach, hint_gain[FA_PLANES][3];
+    eng_eom_tables cache[ENG_EOM_CACHE];
+    unsigned cache_next;         /* the entry replaced next */
+    const eng_eom_tables *cur;   /* the entry of the evaluation in progress */
 } eng_eom;
 
 /* The flight's RHS (fa_rhs_fn signature with params = eng_eom*). */
