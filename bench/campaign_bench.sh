@@ -1,17 +1,24 @@
 #!/usr/bin/env bash
 # Campaign figures (printed, never asserted): the per-member cost of a campaign of the
-# example vehicle (synthetic members, no rigid comparison, no flight kept) on 1 and 2 threads,
-# the parallel efficiency, a 1,000-member campaign with its statistics, and the start-up time
-# of commands that draw nothing.  Usage: bench/campaign_bench.sh [MEMBERS] (default 40).
+# example vehicle (synthetic members: both planes flown, no rigid comparison, no flight kept)
+# on 1 and 2 threads, the parallel efficiency, a 1,000-member campaign with its statistics,
+# and the start-up of commands that draw nothing (and that they map no renderer library).
+#
+# The machine may be loaded by other work: every figure is a median of REPS runs, and the
+# headline figures are CPU time (the campaign's own per-thread CPU clock, and user+sys of the
+# process), which a loaded machine distorts far less than the wall clock.  The wall-clock
+# figures are printed beside them and say so.
+#   Usage: bench/campaign_bench.sh [MEMBERS] [REPS] [BIG]   (defaults 40, 3 and 1000)
 set -u
 BUILD=${BUILD:-build}
 root=$(cd "$(dirname "$0")/.." && pwd)
 FA="$root/$BUILD/flexascent"
 n=${1:-40}
+reps=${2:-3}
+big=${3:-1000}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 "$FA" example > "$work/paper.json"
-now() { date +%s.%N; }
 
 # campaign METHOD COUNT -> campaign file with that integrator and member count
 campaign() {
@@ -20,30 +27,67 @@ campaign() {
      "$work/paper.json" > "$work/c-$1-$2.json"
   echo "$work/c-$1-$2.json"
 }
+median() { sort -g | awk '{v[NR] = $1} END {if (NR) print (NR % 2 ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2)}'; }
+
+# fly CAMPAIGN THREADS OUT -> "core_ms_per_member user_sys_ms_per_member wall_s" of one run
+fly() {
+  /usr/bin/time -f "%U %S %e" -o "$work/time" "$FA" campaign "$1" -j"$2" -o "$3" || return 1
+  read -r u s e < "$work/time"
+  jq -r --arg u "$u" --arg s "$s" --arg e "$e" \
+    '"\(.timing.cpu_ms_per_member) \((($u | tonumber) + ($s | tonumber)) * 1000 / (.members | length)) \($e) \(.timing.wall_seconds)"' "$3"
+}
+
 for method in rk4-richardson dopri5; do
   c=$(campaign $method "$n")
-  "$FA" campaign "$c" -j1 -o "$work/j1.json"
-  "$FA" campaign "$c" -j2 -o "$work/j2.json"
-  jq -n -r --arg m $method --argjson n "$n" --slurpfile a "$work/j1.json" --slurpfile b "$work/j2.json" '
-    ($a[0].timing) as $t1 | ($b[0].timing) as $t2 |
-    "campaign, example vehicle, \($m), \($n) synthetic members: 1 thread \($t1.cpu_ms_per_member | . * 10 | round / 10) ms core/member, \($t1.members_per_second | . * 10 | round / 10) members/s; 2 threads \($t2.cpu_ms_per_member | . * 10 | round / 10) ms core/member, \($t2.members_per_second | . * 10 | round / 10) members/s; parallel efficiency 1->2 threads \(($t1.wall_seconds / $t2.wall_seconds / 2 * 100) | round) % by wall clock (load-dependent), \(($t1.cpu_ms_per_member / $t2.cpu_ms_per_member * 100) | round) % by core time per member; mean steps \([$b[0].members[].steps] | add / length | round)"'
+  : > "$work/r1"; : > "$work/r2"
+  for r in $(seq "$reps"); do  # interleaved, so a change of load hits both alike
+    fly "$c" 1 "$work/j1.json" >> "$work/r1"
+    fly "$c" 2 "$work/j2.json" >> "$work/r2"
+  done
+  c1=$(cut -d' ' -f1 "$work/r1" | median); c2=$(cut -d' ' -f1 "$work/r2" | median)
+  p1=$(cut -d' ' -f2 "$work/r1" | median); p2=$(cut -d' ' -f2 "$work/r2" | median)
+  w1=$(cut -d' ' -f4 "$work/r1" | median); w2=$(cut -d' ' -f4 "$work/r2" | median)
+  steps=$(jq '[.members[].steps] | add / length | round' "$work/j2.json")
+  awk -v m=$method -v n="$n" -v r="$reps" -v c1="$c1" -v c2="$c2" -v p1="$p1" -v p2="$p2" \
+      -v w1="$w1" -v w2="$w2" -v st="$steps" 'BEGIN {
+    printf "campaign, example vehicle, %s, %d synthetic members (both planes), median of %d:\n", m, n, r
+    printf "  core time per member: %.1f ms on 1 thread, %.1f ms on 2 (process user+sys: %.1f, %.1f ms)\n", c1, c2, p1, p2
+    printf "  parallel efficiency 1->2 threads: %.0f %% by core time per member; %.0f %% by wall clock (load-dependent)\n", c1 / c2 * 100, w1 / w2 / 2 * 100
+    printf "  members/s on this machine by core time, 2 cores: %.1f; mean steps per member %d\n", 2000 / c2, st }'
 done
 
-# 1,000 members with the statistics (bootstrap 1000 per station), 2 threads, wall clock
+# BIG (1,000) members with the statistics (bootstrap 1000 per station), 2 threads, one run each
 for method in rk4-richardson dopri5; do
-  c=$(campaign $method 1000)
-  t0=$(now)
-  "$FA" campaign "$c" -j2 -o "$work/k.json"
-  t1=$(now)
-  jq -r --arg w "$(echo "$t1 - $t0" | bc)" --arg m $method '
-    "campaign, 1,000 members (\($m)), 2 threads: \($w | tonumber | . * 10 | round / 10) s wall with statistics and the document (\(.timing.wall_seconds | . * 10 | round / 10) s flying), \(.timing.cpu_ms_per_member | . * 10 | round / 10) ms core/member"' "$work/k.json"
+  c=$(campaign $method "$big")
+  fly "$c" 2 "$work/k.json" > "$work/r" || continue
+  read -r core us wall flying < "$work/r"
+  awk -v m=$method -v big="$big" -v core="$core" -v us="$us" -v wall="$wall" -v fl="$flying" 'BEGIN {
+    printf "campaign, %d members (%s), 2 threads: %.1f s wall with statistics and the document (%.1f s flying; load-dependent), %.1f ms core/member; process user+sys %.1f s, so %.1f s on 2 idle cores\n", big, m, wall, fl, core, us * big / 1000, us * big / 2000 }'
 done
 
-# start-up of commands that draw nothing (50 runs each; the mean)
-for cmd in "--version" "validate $work/paper.json"; do
-  t0=$(now)
-  for i in $(seq 50); do "$FA" $cmd >/dev/null; done
-  t1=$(now)
-  echo "start-up: flexascent ${cmd%% *}: $(echo "($t1 - $t0) * 1000 / 50" | bc -l | xargs printf '%.1f') ms per run (mean of 50)"
+# start-up of commands that draw nothing: CPU per run (perf stat task-clock when perf is
+# there, else user+sys of 50 runs), and the libraries each maps (no OSMesa/LLVM/GL)
+startup() {
+  if command -v perf >/dev/null 2>&1 &&
+     perf stat -x, -e task-clock -r 50 -o "$work/ps" "$FA" "$@" >/dev/null 2>&1; then
+    awk -F, '/task-clock/ {printf "%.2f ms CPU (perf stat task-clock, mean of 50)", $1}' "$work/ps"
+  else
+    /usr/bin/time -f "%U %S" -o "$work/t" bash -c 'for i in $(seq 50); do "$@" >/dev/null; done' _ "$FA" "$@"
+    awk '{printf "%.2f ms CPU (user+sys of 50 runs / 50)", ($1 + $2) * 20}' "$work/t"
+  fi
+}
+"$FA" wind "$root/tests/fixtures/wind/headwind.csv" > /dev/null 2>&1 && wind_ok=1 || wind_ok=0
+for cmd in "--version" "example" "validate $work/paper.json" "run $work/tiny.json -o /dev/null" \
+           "wind $root/tests/fixtures/wind/headwind.csv"; do
+  [ "${cmd%% *}" = wind ] && [ $wind_ok = 0 ] && continue
+  if [ "${cmd%% *}" = run ]; then  # a 0.1-s flight: start-up plus two table times' modes
+    jq '.integration.t_final = 0.1 | .integration.output_interval = 0.1' "$work/paper.json" > "$work/tiny.json"
+  fi
+  # shellcheck disable=SC2086
+  libs=$(LD_DEBUG=libs "$FA" $cmd 2>&1 >/dev/null | grep -c 'calling init:')
+  # shellcheck disable=SC2086
+  gl=$(LD_DEBUG=libs "$FA" $cmd 2>&1 >/dev/null | grep -ciE 'calling init:.*(osmesa|llvm|gallium|libGL)')
+  # shellcheck disable=SC2086
+  echo "start-up: flexascent ${cmd%% *}: $(startup $cmd); $libs libraries initialised, $gl of them OSMesa/LLVM/GL"
 done
 exit 0
