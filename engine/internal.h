@@ -207,6 +207,7 @@ typedef struct {
     double *item_f, *item_p, *item_md, *item_mdf; /* [ne] point items per element */
     double *acc_w;     /* [2 nn] acceleration field (w, slope DOFs) */
     double *md_field;  /* [2 nn] mode-displacement field sum_i w_i^2 q_i phi_i */
+    double *aero_g;    /* [nn] aerodynamic load per unit coefficient at each node */
 } eng_loads_scratch;
 int eng_loads_scratch_alloc(const eng_model *m, eng_loads_scratch *ws);
 void eng_loads_scratch_free(const eng_model *m, eng_loads_scratch *ws);

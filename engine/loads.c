@@ -21,8 +21,9 @@ int eng_loads_scratch_alloc(const eng_model *m, eng_loads_scratch *ws)
     ws->item_mdf = fa_calloc(m->alloc, m->ne, sizeof(double));
     ws->acc_w = fa_calloc(m->alloc, 2 * m->nn, sizeof(double));
     ws->md_field = fa_calloc(m->alloc, 2 * m->nn, sizeof(double));
+    ws->aero_g = fa_calloc(m->alloc, m->nn, sizeof(double));
     if (!ws->em || !ws->modes || !ws->item_f || !ws->item_p || !ws->item_md || !ws->item_mdf ||
-        !ws->acc_w || !ws->md_field) {
+        !ws->acc_w || !ws->md_field || !ws->aero_g) {
         eng_loads_scratch_free(m, ws);
         return FA_ENOMEM;
     }
@@ -39,6 +40,7 @@ void eng_loads_scratch_free(const eng_model *m, eng_loads_scratch *ws)
     fa_free(m->alloc, ws->item_mdf);
     fa_free(m->alloc, ws->acc_w);
     fa_free(m->alloc, ws->md_field);
+    fa_free(m->alloc, ws->aero_g);
     memset(ws, 0, sizeof *ws);
 }
 
@@ -72,25 +74,6 @@ void eng_loads_nodes(const eng_model *m, const double *y, const eng_aux *aux, in
     double thdd = ap->acc[1], ny = ap->ny;
     const double *qdd = ap->acc + 2;
 
-    /* acceleration field (w, slope DOFs), elastic velocity/deflection and the
-       mode-displacement field, per node */
-    double *aw = ws->acc_w, *md = ws->md_field;
-    for (size_t k = 0; k < nn; k++) {
-        double a_w = ny + (m->x[k] - xcg) * thdd, a_t = thdd, m_w = 0, m_t = 0;
-        for (size_t i = 0; i < n; i++) {
-            const double *f = ws->modes + i * 2 * nn + 2 * k;
-            double om = row[rl->omega + i];
-            a_w += f[0] * qdd[i];
-            a_t += f[1] * qdd[i];
-            m_w += om * om * q[i] * f[0];
-            m_t += om * om * q[i] * f[1];
-        }
-        aw[2 * k] = a_w;
-        aw[2 * k + 1] = a_t;
-        md[2 * k] = m_w;
-        md[2 * k + 1] = m_t;
-    }
-
     /* Mach interpolation of the element aero coefficients */
     size_t im = 0;
     double wm = 0;
@@ -106,6 +89,33 @@ void eng_loads_nodes(const eng_model *m, const double *y, const eng_aux *aux, in
     double rv = s->aero_on ? 0.5 * aux->rho * aux->vmw * s->ref_area : 0.0;
     double rv_rigid = s->aero_pitch_damping ? rv : 0.0;
     if (!s->aero_on) qs = 0;
+    int aero = qs != 0 || rv != 0;
+
+    /* acceleration field (w, slope DOFs), elastic velocity/deflection and the
+       mode-displacement field, per node; and the node's aerodynamic load per unit
+       coefficient (local angle from the elastic slope, damping from the elastic velocity),
+       which both elements at the node weigh with their own coefficient */
+    double *aw = ws->acc_w, *md = ws->md_field, *ag = ws->aero_g;
+    for (size_t k = 0; k < nn; k++) {
+        double a_w = ny + (m->x[k] - xcg) * thdd, a_t = thdd, m_w = 0, m_t = 0;
+        double up = 0, ud = 0;
+        for (size_t i = 0; i < n; i++) {
+            const double *f = ws->modes + i * 2 * nn + 2 * k;
+            double om = row[rl->omega + i];
+            a_w += f[0] * qdd[i];
+            a_t += f[1] * qdd[i];
+            m_w += om * om * q[i] * f[0];
+            m_t += om * om * q[i] * f[1];
+            up += f[1] * q[i];
+            ud += f[0] * qd[i];
+        }
+        aw[2 * k] = a_w;
+        aw[2 * k + 1] = a_t;
+        md[2 * k] = m_w;
+        md[2 * k + 1] = m_t;
+        if (aero)
+            ag[k] = qs * (ap->alpha_r + up) - rv_rigid * thd * (m->x[k] - xcg) - rv * ud;
+    }
 
     /* point items, bucketed per element */
     memset(ws->item_f, 0, ne * sizeof(double));
@@ -154,19 +164,13 @@ void eng_loads_nodes(const eng_model *m, const double *y, const eng_aux *aux, in
             Pmd += xa * g0 + g1 + xb * g2 + g3 + ws->item_md[e];
         }
         /* aerodynamics at the two nodes of the element */
-        if (qs != 0 || rv != 0) {
+        if (aero) {
             for (int side = 0; side < 2; side++) {
                 size_t k = e + (size_t)side;
                 double c = (1 - wm) * ca[2 * e + (size_t)side] + wm * cb[2 * e + (size_t)side];
-                double xk = m->x[k], up = 0, ud = 0;
-                for (size_t i = 0; i < n; i++) {
-                    const double *f = ws->modes + i * 2 * nn + 2 * k;
-                    up += f[1] * q[i];
-                    ud += f[0] * qd[i];
-                }
-                double dn = c * (qs * (ap->alpha_r + up) - rv_rigid * thd * (xk - xcg) - rv * ud);
+                double dn = c * ag[k];
                 S += dn;
-                P += dn * xk;
+                P += dn * m->x[k];
             }
         }
         S += ws->item_f[e];
