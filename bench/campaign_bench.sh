@@ -65,6 +65,31 @@ for method in rk4-richardson dopri5; do
     printf "campaign, %d members (%s), 2 threads: %.1f s wall with statistics and the document (%.1f s flying; load-dependent), %.1f ms core/member; process user+sys %.1f s, so %.1f s on 2 idle cores\n", big, m, wall, fl, core, us * big / 1000, us * big / 2000 }'
 done
 
+# Work-precision of a campaign: the members' peak resultant moments at the stations and
+# along the body against a dopri5 rtol 1e-9 reference (6 members), and the cost, per method and
+# rtol (atol = rtol / 100, the example's ratio).  What a study may trade: the example asks for
+# 1e-6; the figures show what a looser base tolerance would cost in accuracy.
+tol_campaign() {  # METHOD RTOL -> result file
+  jq --arg m "$1" --argjson r "$2" '.integration.method = $m | .integration.rtol = $r |
+     .integration.atol = ($r / 100) |
+     {name: "tol", base: ., members: {synthetic: {count: 6}}, outputs: {worst: 0, bootstrap: 10}}' \
+     "$work/paper.json" > "$work/tol.json"
+  "$FA" campaign "$work/tol.json" -j2 -o "$work/tol-$1-$2.json" && echo "$work/tol-$1-$2.json"
+}
+ref=$(tol_campaign dopri5 1e-9)
+echo "campaign work-precision, 6 members, error against dopri5 rtol 1e-9 (max over members):"
+for method in rk4-richardson dopri5; do
+  for r in 1e-4 1e-5 1e-6; do
+    f=$(tol_campaign $method $r) || continue
+    jq -r --slurpfile ref "$ref" --arg m $method --arg r $r '
+      [range(0; .members | length) as $i | (.members[$i].peak_moment | to_entries[] |
+        (.value - $ref[0].members[$i].peak_moment[.key]) / $ref[0].members[$i].peak_moment[.key] | fabs)] as $e |
+      [range(0; .members | length) as $i | ((.members[$i].body_peak.value - $ref[0].members[$i].body_peak.value) /
+        $ref[0].members[$i].body_peak.value | fabs)] as $b |
+      "  \($m) rtol \($r): peak moment error \($e | max * 1e6 | round / 1e4) % at the stations, \($b | max * 1e6 | round / 1e4) % along the body; \([.members[].steps] | add / length | round) steps, \(.timing.cpu_ms_per_member | . * 10 | round / 10) ms core/member"' "$f"
+  done
+done
+
 # start-up of commands that draw nothing: CPU per run (perf stat task-clock when perf is
 # there, else user+sys of 50 runs), and the libraries each maps (no OSMesa/LLVM/GL)
 startup() {
