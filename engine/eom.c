@@ -2,7 +2,8 @@
  * (LOADS.md §1).  One evaluation is a sequence of named steps, each a static function below,
  * in this order:
  *   table time  -> the time row, mass totals and (baseline) the factored mass matrix, cached
- *                  per table time (tables_at)
+ *                  per table time (tables_at), with the schedules of time: the attitude
+ *                  command and the gains (schedules_at, used by the control step)
  *   state       -> the state vector unpacked (unpack): the trajectory and each plane's block
  *   air data    -> atmosphere, winds, airspeed, dynamic pressure, Mach (from the trajectory
  *                  plane), each plane's air-relative angle (alpha, beta)
@@ -146,7 +147,7 @@ static inline int tables_at(eng_eom *w, double tw)
     const eng_model *m = w->m;
     eng_eom_tables *c = &w->cache[w->cache_next];
     w->cache_next = (w->cache_next + 1) % ENG_EOM_CACHE;
-    c->valid = 0;
+    c->valid = c->t_valid = 0;
     eng_model_row(m, tw, &w->hint_t, c->row, NULL, NULL);
     eng_row_totals(m, c->row, &c->mass, &c->xcg, &c->inertia);
     if (m->spec->equations != FA_EQ_FULL) { /* the full equations factor their own matrix */
@@ -158,6 +159,25 @@ static inline int tables_at(eng_eom *w, double tw)
     c->tw = tw;
     w->cur = c;
     return 0;
+}
+
+/* The schedules of time at t into w->cur (the attitude command and each of the np planes'
+ * gains), unless it holds them for t already: the RK stages that share a time share them. */
+static inline void schedules_at(eng_eom *w, double t, size_t np)
+{
+    eng_eom_tables *c = w->cur;
+    if (c->t_valid && c->t == t) return;
+    const eng_model *m = w->m;
+    c->thc_rate = 0;
+    c->thc = eng_theta_command(m, t, &c->thc_rate, &w->hint_pitch);
+    for (size_t pl = 0; pl < np; pl++) {
+        const fa_autopilot *ap = &m->ap[pl];
+        c->gain[pl][0] = fa_table_eval(&ap->gain_a, t, &w->hint_gain[pl][0]);
+        c->gain[pl][1] = fa_table_eval(&ap->gain_r, t, &w->hint_gain[pl][1]);
+        c->gain[pl][2] = ap->gain_i.n ? fa_table_eval(&ap->gain_i, t, &w->hint_gain[pl][2]) : 0.0;
+    }
+    c->t = t;
+    c->t_valid = 1;
 }
 
 /* ---- step: state ------------------------------------------------------------------------ */
@@ -350,8 +370,16 @@ static inline double plane_thrust(const eng_model *m, const double *row,
         fxT = Tc * cos(dl) + (T - Tc);
         fyT = -Tc * sin(dl);
     } else {
-        fxT = Tc * cos(ug - dl) + (T - Tc) * cos(ug);
-        fyT = Tc * sin(ug - dl) + (T - Tc) * sin(ug);
+        /* the fixed engines' share: none when every engine gimbals (the default), then the
+           second sincos is not needed (0 cos ug and 0 sin ug are +0 and a zero of the sign
+           of ug, for |ug| < pi/2: the same sums, bit for bit) */
+        double Tf = T - Tc, cu = 1.0, su = copysign(0.0, ug);
+        if (Tf != 0) {
+            cu = cos(ug);
+            su = sin(ug);
+        }
+        fxT = Tc * cos(ug - dl) + Tf * cu;
+        fyT = Tc * sin(ug - dl) + Tf * su;
     }
     double MT = -lc * fyT;
     double fyE = 0, ME = 0;
@@ -573,11 +601,12 @@ static inline void rates(const eng_model *m, const fa_plane_layout *L, const dou
 }
 
 /* One plane's sensors, autopilot (MODEL.md §7) and third-order actuator (§7.3): their state
- * rates for the attitude command thc (rate thc_rate); returns the gimbal command. */
+ * rates for the attitude command thc (rate thc_rate) and the gains K = {K_A, K_R, K_I} at
+ * the time; returns the gimbal command. */
 static inline double control(const eng_model *m, const fa_autopilot *ap,
-                             const fa_plane_layout *L, double t, const double *row,
+                             const fa_plane_layout *L, const double *row,
                              const eom_plane_state *ps, double thc, double thc_rate,
-                             size_t hint[3], double *dydt)
+                             const double K[3], double *dydt)
 {
     const fa_spec *s = m->spec;
     const eng_row_layout *rl = &m->rl;
@@ -587,9 +616,7 @@ static inline double control(const eng_model *m, const fa_autopilot *ap,
         ths += row[rl->dphi_att + i] * ps->q[i];
         thds += row[rl->dphi_rate + i] * ps->qd[i];
     }
-    double KA = fa_table_eval(&ap->gain_a, t, &hint[0]);
-    double KR = fa_table_eval(&ap->gain_r, t, &hint[1]);
-    double KI = ap->gain_i.n ? fa_table_eval(&ap->gain_i, t, &hint[2]) : 0.0;
+    double KA = K[0], KR = K[1], KI = K[2];
     double thf = ths + KR * (thds - (s->command_rate_feedforward ? thc_rate : 0.0));
     double eps = thc - thf;
     double xf1 = ps->xf1, xf2 = ps->xf2, xI = ps->xi;
@@ -711,15 +738,15 @@ int eng_eom_eval(eng_eom *w, double t, const double *y, double *dydt, eng_aux *a
     solve_planes(w, aux, full ? 1 : 0, st.np);
     kinematics(&st, vxdot, dydt);
 
-    double thc_rate = 0;
-    double thc = eng_theta_command(m, t, &thc_rate, &w->hint_pitch);
+    schedules_at(w, t, st.np);
+    double thc = w->cur->thc, thc_rate = w->cur->thc_rate;
     for (size_t pl = 0; pl < st.np; pl++) {
         const fa_plane_layout *L = &m->lay.plane[pl];
         rates(m, L, row, &st.p[pl], aux->p[pl].acc, F.ax, dydt);
         /* the yaw plane holds the trajectory plane: its attitude command is 0 */
         double c = pl == FA_PLANE_PITCH ? thc : 0.0, cr = pl == FA_PLANE_PITCH ? thc_rate : 0.0;
-        aux->p[pl].delta_c = control(m, &m->ap[pl], L, t, row, &st.p[pl], c, cr,
-                                   w->hint_gain[pl], dydt);
+        aux->p[pl].delta_c = control(m, &m->ap[pl], L, row, &st.p[pl], c, cr,
+                                   w->cur->gain[pl], dydt);
         aux->p[pl].cmd = c;
         aux->p[pl].cmd_rate = cr;
     }

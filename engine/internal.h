@@ -158,13 +158,18 @@ typedef struct {
 
 /* The equations' tables at one table time: the interpolated row, the mass totals and (the
  * baseline equations) the Cholesky factor of the mass matrix, which depends only on the
- * table time. */
+ * table time; and the schedules of time (attitude command, gains). */
 typedef struct {
     int valid;
     double tw;
     double row[ENG_ROW_MAX];
     double chol[ENG_MAX_ACC * ENG_MAX_ACC];
     double mass, xcg, inertia;
+    /* the time schedules, kept with the table time they were evaluated at (t = tw unless the
+       tables are frozen) */
+    int t_valid;
+    double t, thc, thc_rate;     /* attitude command and its rate */
+    double gain[FA_PLANES][3];   /* each plane's K_A, K_R, K_I */
 } eng_eom_tables;
 
 /* Table times cached per flight.  The RK stages revisit times: an RK4-Richardson attempt
@@ -183,7 +188,7 @@ typedef struct {
     size_t hint_axial, hint_nominal_mach, hint_gain[FA_PLANES][3];
     eng_eom_tables cache[ENG_EOM_CACHE];
     unsigned cache_next;         /* the entry replaced next */
-    const eng_eom_tables *cur;   /* the entry of the evaluation in progress */
+    eng_eom_tables *cur;         /* the entry of the evaluation in progress */
 } eng_eom;
 
 /* The flight's RHS (fa_rhs_fn signature with params = eng_eom*). */
