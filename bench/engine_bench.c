@@ -3,7 +3,8 @@
  * evaluations, ns per RHS evaluation (measured by itself on a mid-flight state), the
  * eigen-solve time per table time, and a work-precision table against a 1e-11 reference.
  * Per flight: the median wall time and the least CPU time of the repetitions (the steadier
- * figure on a loaded machine).
+ * figure on a loaded machine); for both planes, what a campaign saves by flying one prepared
+ * vehicle (fa_vehicle) instead of rebuilding the model per flight.
  *   build/bench/engine_bench [--quick]                                                    */
 #include <math.h>
 #include <stdio.h>
@@ -191,6 +192,45 @@ static void bench_case(const char *title, const fa_spec *base, double t_final, i
     }
 }
 
+/* A campaign's saving: the same flight (dopri5) by fa_flight_run, which builds the model
+ * each time, and through one prepared vehicle (fa_vehicle_fly), which does not; the medians
+ * of reps CPU times and the vehicle's own build time. */
+static void vehicle_cost(const fa_spec *base, int quick)
+{
+    fa_spec s = *base;
+    s.method = "dopri5";
+    s.compare_rigid = 0;
+    fa_spec vs = s;
+    vs.wind = vs.crosswind = (fa_table){0, NULL, NULL};
+    int reps = quick ? 3 : 7;
+    double full[16], shared[16], build[16];
+    fa_error err;
+    for (int k = 0; k < reps; k++) {
+        fa_result *r = NULL;
+        double c0 = cpu_now();
+        int rc = fa_flight_run(&s, NULL, &r, &err);
+        full[k] = cpu_now() - c0;
+        fa_result_free(&r);
+        fa_vehicle *v = NULL;
+        c0 = cpu_now();
+        if (rc != FA_REACHED_END || fa_vehicle_create(&vs, NULL, &v, &err)) return;
+        build[k] = cpu_now() - c0;
+        c0 = cpu_now();
+        rc = fa_vehicle_fly(v, &s.wind, &s.crosswind, NULL, &r, &err);
+        shared[k] = cpu_now() - c0;
+        fa_result_free(&r);
+        fa_vehicle_free(&v);
+        if (rc != FA_REACHED_END) return;
+    }
+    qsort(full, (size_t)reps, sizeof *full, cmp);
+    qsort(shared, (size_t)reps, sizeof *shared, cmp);
+    qsort(build, (size_t)reps, sizeof *build, cmp);
+    printf("  prepared vehicle (dopri5, CPU medians of %d): fa_flight_run %.1f ms; through a "
+           "vehicle built once %.1f ms per flight (%.0f %% less), the vehicle itself %.1f ms\n",
+           reps, full[reps / 2] * 1e3, shared[reps / 2] * 1e3,
+           (1 - shared[reps / 2] / full[reps / 2]) * 100, build[reps / 2] * 1e3);
+}
+
 /* The example's spec with its wind turned 30 deg off the flight azimuth (speed = |headwind|,
  * direction 30 or 210 deg): a crosswind of half the wind, so both planes fly. */
 static char *crosswind_example(void)
@@ -244,6 +284,7 @@ int main(int argc, char **argv)
         fa_spec s = *api_job_spec(job);
         if (c == 3) s.pitch_only = 1;
         bench_case(titles[c], &s, tf[c], quick, c < 2);
+        if (c == 2) vehicle_cost(&s, quick);
         api_job_free(&job);
         api_issues_free(&is);
     }
