@@ -101,25 +101,32 @@ static void eigen_cost(const fa_spec *s)
     sp.pitch_kind = FA_PITCH_TABLE; /* model only: skip the pitch reference */
     static double zx[1] = {0}, zy[1] = {1.5};
     sp.pitch_table = (fa_table){1, zx, zy};
-    sp.t_final = 1e9; /* every table time (a flight computes only those it reaches) */
-    sp.output_interval = 1e6; /* within FA_MAX_SAMPLES of that t_final (the spec is checked) */
+    /* every table time (a flight computes only those it reaches): the longest flight a spec
+       may ask for, with output samples few enough for FA_MAX_SAMPLES (the spec is checked) */
+    sp.t_final = FA_MAX_T_FINAL;
+    sp.output_interval = FA_MAX_T_FINAL / 1000;
     fa_system *sys = NULL;
     fa_error err;
     sp.n_modes = 0;
-    double t0 = now();
+    if (fa_system_create(&sp, NULL, &sys, &err)) {
+        fprintf(stderr, "model build failed: %s: %s\n", err.path, err.message);
+        return;
+    }
+    fa_system_free(&sys);
+    double t0 = cpu_now();
     for (int k = 0; k < 20; k++) {
         fa_system_create(&sp, NULL, &sys, &err);
         fa_system_free(&sys);
     }
-    double rigid = (now() - t0) / 20;
+    double rigid = (cpu_now() - t0) / 20;
     sp.n_modes = s->n_modes;
-    t0 = now();
+    t0 = cpu_now();
     for (int k = 0; k < 20; k++) {
         fa_system_create(&sp, NULL, &sys, &err);
         fa_system_free(&sys);
     }
-    double flex = (now() - t0) / 20;
-    printf("  model build: %.2f ms rigid, %.2f ms with %zu modes at %zu table times -> "
+    double flex = (cpu_now() - t0) / 20;
+    printf("  model build (CPU): %.2f ms rigid, %.2f ms with %zu modes at %zu table times -> "
            "eigen-solve %.3f ms per table time\n",
            rigid * 1e3, flex * 1e3, s->n_modes, s->n_table_times,
            (flex - rigid) / (double)s->n_table_times * 1e3);
