@@ -672,8 +672,9 @@ int fa_vehicle_fly(const fa_vehicle *v, const fa_table *wind, const fa_table *cr
     fa_spec s = v->spec;
     if (wind) s.wind = *wind;
     if (crosswind) s.crosswind = *crosswind;
-    int rc = fa_spec_check(&s, err); /* the winds (the rest was checked with the vehicle) */
-    if (rc) return rc;
+    int rc = FA_OK;
+    /* the winds given here (the rest, and the spec's own winds, were checked with the vehicle) */
+    if ((wind || crosswind) && (rc = fa_spec_check(&s, err))) return rc;
 
     flight F;
     memset(&F, 0, sizeof F);
