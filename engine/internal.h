@@ -70,6 +70,8 @@ typedef struct {
     size_t n_ref;
     double *ref_t, *ref_gamma;
 
+    int view;             /* nonzero: a flight's view of a prepared vehicle's model (every
+                             array above borrowed from it; eng_model_free frees nothing) */
 } eng_model;
 
 /* Build every table from the spec (mass distribution, slosh, modes, aero). */
@@ -78,7 +80,21 @@ int eng_model_build(eng_model *m, const fa_spec *s, const fa_alloc *a, fa_error 
  * nonzero (then m must still be freed). */
 int eng_model_build_cancellable(eng_model *m, const fa_spec *s, const fa_alloc *a,
                                 const atomic_int *cancel, fa_error *err);
+/* m is freed (or, for a view, forgotten) and zeroed; accepts NULL. */
 void eng_model_free(eng_model *m);
+/* A flight's view of the built model base for the spec s (base's spec but for the winds):
+ * base's arrays borrowed read-only (they outlive the view), s and a as the flight's own, the
+ * layout of the planes s flies.  Free with eng_model_free (which then frees nothing). */
+void eng_model_view(eng_model *view, const eng_model *base, const fa_spec *s,
+                    const fa_alloc *a);
+
+/* A prepared vehicle (fa_vehicle_create): the spec as given (arrays borrowed, ref_area's
+ * default filled) and its model, built once; read-only after creation. */
+struct fa_vehicle {
+    const fa_alloc *alloc;
+    fa_spec spec;
+    eng_model m;
+};
 
 /* Beam modes at one table time: fills modes_out [n * 2 nn] (w, slope per node),
  * omega2 [n], gmass [n].  prev (may be NULL) is the previous time's modes for tracking. */
@@ -140,17 +156,39 @@ typedef struct {
     eng_aux_plane p[FA_PLANES];
 } eng_aux;
 
-/* Workspace of one flight's equations of motion.  The mass matrix depends only on the table
- * time, so its Cholesky factor and the interpolated row are cached per table time (the RK
- * stages share times: 3 of 4 in RK4, 5 of 11 evaluations in a Richardson attempt). */
+/* The equations' tables at one table time: the interpolated row, the mass totals and (the
+ * baseline equations) the Cholesky factor of the mass matrix, which depends only on the
+ * table time; and the schedules of time (attitude command, gains). */
 typedef struct {
-    const eng_model *m;
-    size_t hint_t, hint_mach, hint_wind, hint_cross, hint_thrust, hint_pitch;
-    int cache_valid;
-    double cache_tw;
+    int valid;
+    double tw;
     double row[ENG_ROW_MAX];
     double chol[ENG_MAX_ACC * ENG_MAX_ACC];
     double mass, xcg, inertia;
+    /* the time schedules, kept with the table time they were evaluated at (t = tw unless the
+       tables are frozen) */
+    int t_valid;
+    double t, thc, thc_rate;     /* attitude command and its rate */
+    double gain[FA_PLANES][3];   /* each plane's K_A, K_R, K_I */
+} eng_eom_tables;
+
+/* Table times cached per flight.  The RK stages revisit times: an RK4-Richardson attempt
+ * evaluates at t + h/2 (x2), t + h, t + h/4 (x2), t + h/2 (x2), t + 3h/4 (x2), t + h (x2), so
+ * four entries (first in, first out) compute the tables 4 times in 11 evaluations where one
+ * entry computed them 6 times; dopri5's stages are at distinct times (one entry is enough
+ * there, more cost nothing but a comparison). */
+#define ENG_EOM_CACHE 4
+
+/* Workspace of one flight's equations of motion: bracket hints of its tables and the table
+ * times cached (each entry computed exactly as it would be afresh, so the cache changes no
+ * result). */
+typedef struct {
+    const eng_model *m;
+    size_t hint_t, hint_mach, hint_wind, hint_cross, hint_thrust, hint_pitch;
+    size_t hint_axial, hint_nominal_mach, hint_gain[FA_PLANES][3];
+    eng_eom_tables cache[ENG_EOM_CACHE];
+    unsigned cache_next;         /* the entry replaced next */
+    eng_eom_tables *cur;         /* the entry of the evaluation in progress */
 } eng_eom;
 
 /* The flight's RHS (fa_rhs_fn signature with params = eng_eom*). */
@@ -174,6 +212,7 @@ typedef struct {
     double *item_f, *item_p, *item_md, *item_mdf; /* [ne] point items per element */
     double *acc_w;     /* [2 nn] acceleration field (w, slope DOFs) */
     double *md_field;  /* [2 nn] mode-displacement field sum_i w_i^2 q_i phi_i */
+    double *aero_g;    /* [nn] aerodynamic load per unit coefficient at each node */
 } eng_loads_scratch;
 int eng_loads_scratch_alloc(const eng_model *m, eng_loads_scratch *ws);
 void eng_loads_scratch_free(const eng_model *m, eng_loads_scratch *ws);
