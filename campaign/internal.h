@@ -176,6 +176,8 @@ struct camp_doc {
     unsigned shard_index, shard_count;
     size_t n_st;
     double *stations;
+    double *allow_moment;      /* [n_st] bending-moment allowable / factor of safety (the
+                                  largest resultant moment with MS >= 0), NaN none; or NULL */
     int has_margins;
     size_t n_rows;
     camp_row *rows;            /* sorted by index */
@@ -192,12 +194,21 @@ struct camp_doc {
 };
 
 camp_doc *camp_doc_alloc(size_t n_rows, size_t n_st, size_t n_env);
+/* The campaign's identity and settings (name, hashes, units, seed, members, worst,
+ * bootstrap, kept indices, stations, margins) from one document to another of as many
+ * stations; the margin table is allocated for to's rows.  FA_OK or FA_ENOMEM. */
+int camp_doc_copy_header(camp_doc *to, const camp_doc *from);
+/* Row q of from into row r of to (names copied).  FA_OK or FA_ENOMEM. */
+int camp_doc_copy_row(camp_doc *to, size_t r, const camp_doc *from, size_t q);
 /* The worst-member order: larger is worse; failed flights -inf. */
 double camp_row_severity(const camp_doc *d, size_t row);
 /* 1 when row a ranks worse than row b (severity, then lower index). */
 int camp_row_worse(const camp_doc *d, size_t a, size_t b);
 /* Row positions of the k worst flown members, worst first; returns how many (<= k). */
 size_t camp_worst_rows(const camp_doc *d, size_t k, size_t *out);
+/* The design value of sorted[0..n-1] (n >= 1) at CAMP_P_DESIGN: the empirical quantile when
+ * n >= CAMP_EMPIRICAL_MIN_N, else the moments-fitted Gumbel value; *empirical says which. */
+double camp_design_value(const double *sorted, size_t n, int *empirical);
 /* The statistics object of a complete document (campaign/stats.c). */
 void camp_stats_write(api_sb *b, const camp_doc *d);
 /* Normalise a JSON text to the compact shortest-exact form (NULL on bad JSON / no memory). */
