@@ -352,6 +352,13 @@ example = json.loads(subprocess.run([CLI, "example"], check=True, capture_output
 rigid = json.loads(subprocess.run([CLI, "example", "rigid"], check=True, capture_output=True).stdout)
 
 
+def cli_valid(spec, tag):
+    f = os.path.join(WORK, "spec-%s.json" % tag)
+    with open(f, "w") as fh:
+        json.dump(spec, fh)
+    return subprocess.run([CLI, "validate", f], capture_output=True).returncode == 0
+
+
 def variant(f):
     s = copy.deepcopy(example)
     f(s)
@@ -403,8 +410,12 @@ fs = doc["components"]["schemas"]["FlightSpec"]
 
 
 def schema_type(sch):
+    """The JSON type a schema gives (of an anyOf: the first alternative's, which the process
+    description names)."""
     while "$ref" in sch:
         sch = resolve(sch["$ref"])
+    if "anyOf" in sch:
+        return schema_type(sch["anyOf"][0])
     return sch.get("type")
 
 
@@ -436,35 +447,42 @@ _, _, b = probe("execute async, fails in flight", "POST", "/processes/flight/exe
 FAILING = json.loads(b)["jobID"]
 
 # a synchronous request whose job is dismissed meanwhile: 410
-sync_answer = {}
+def sync_dismissed(process, inputs):
+    """A synchronous execution of `process` whose job is dismissed while the request waits:
+    410; returns the dismissed job's ID (or None)."""
+    answer = {}
+    before = {j["jobID"] for j in json.loads(request(URL, "GET", "/jobs?limit=10000")[2])["jobs"]}
+
+    def sync_long():
+        answer["r"] = request(URL, "POST", "/processes/%s/execution" % process, None, {"inputs": inputs}, timeout=60)
+
+    th = threading.Thread(target=sync_long)
+    th.start()
+    sync_job = None
+    for _ in range(200):
+        jobs = [j["jobID"] for j in json.loads(request(URL, "GET", "/jobs?status=accepted,running")[2])["jobs"]
+                if j["jobID"] not in before and j["processID"] == process]
+        if jobs:
+            sync_job = jobs[0]
+            break
+        time.sleep(0.05)
+    if sync_job:
+        probe("dismiss the sync %s job" % process, "DELETE", "/jobs/" + sync_job, 200)
+    th.join(60)
+    if "r" in answer:
+        s, h, b = answer["r"]
+        t = "/processes/%s/execution" % process
+        check("sync execute %s, dismissed meanwhile: 410" % process, s == 410, (s, b[:200]))
+        if s == 410:
+            seen.setdefault(("POST", t), set()).add(410)
+            conform("sync execute %s, dismissed meanwhile (POST 410)" % process,
+                    doc["paths"][t]["post"]["responses"]["410"], s, h, b)
+    else:
+        fail("sync execute %s, dismissed meanwhile" % process, "no answer")
+    return sync_job
 
 
-def sync_long():
-    sync_answer["r"] = request(URL, "POST", "/processes/flight/execution", None, {"inputs": long_}, timeout=60)
-
-
-th = threading.Thread(target=sync_long)
-th.start()
-sync_job = None
-for _ in range(200):
-    jobs = [j["jobID"] for j in json.loads(request(URL, "GET", "/jobs?status=accepted,running")[2])["jobs"]
-            if j["jobID"] not in (OK, RIGID, NOLIFT, FAILING)]
-    if jobs:
-        sync_job = jobs[0]
-        break
-    time.sleep(0.05)
-if sync_job:
-    probe("dismiss the sync job's flight", "DELETE", "/jobs/" + sync_job, 200)
-th.join(60)
-if "r" in sync_answer:
-    s, h, b = sync_answer["r"]
-    resp = doc["paths"]["/processes/flight/execution"]["post"]["responses"]
-    check("sync execute, dismissed meanwhile: 410", s == 410, (s, b[:200]))
-    if s == 410:
-        seen.setdefault(("POST", "/processes/flight/execution"), set()).add(410)
-        conform("sync execute, dismissed meanwhile (POST 410)", resp["410"], s, h, b)
-else:
-    fail("sync execute, dismissed meanwhile", "no answer")
+sync_dismissed("flight", long_)
 
 # jobs
 _, _, b = probe("execute async, long", "POST", "/processes/flight/execution", 201, ASYNC, {"inputs": long_})
@@ -497,7 +515,7 @@ probe("results, selected and decimated", "GET", "/jobs/%s/results?variables=alti
 probe("results, bad parameters", "GET", "/jobs/%s/results?format=xml&stride=0" % OK, 400)
 probe("results, unknown variable", "GET", "/jobs/%s/results?variables=nope" % OK, 400)
 probe("results, unknown job", "GET", "/jobs/%s/results" % MISSING, 404)
-for fig in doc["components"]["schemas"]["FigureName"]["enum"]:
+for fig in doc["components"]["schemas"]["FlightFigureName"]["enum"]:
     probe("figure " + fig, "GET", "/jobs/%s/figures/%s?width=320&height=240" % (OK, fig), 200)
 probe("figure, every parameter", "GET", "/jobs/%s/figures/deformed.png?width=200&height=150&time=1&exaggeration=50" % OK, 200)
 probe("figure, bending window", "GET", "/jobs/%s/figures/bending.png?t0=0&t1=2&normalize=true" % OK, 200)
@@ -506,6 +524,143 @@ probe("figure, unknown", "GET", "/jobs/%s/figures/nope.png" % OK, 404)
 probe("figure, needs modes (rigid job)", "GET", "/jobs/%s/figures/modes.png" % RIGID, 400)
 probe("figure, unknown job", "GET", "/jobs/%s/figures/wind.png" % MISSING, 404)
 probe("figure, never flew", "GET", "/jobs/%s/figures/wind.png" % NOLIFT, 422)
+
+# ------------------------------------------------------------------------------------------
+# The campaign process: a campaign of two synthetic members of the short flight (t_final 2 s,
+# allowables: every campaign figure can be drawn), one azimuth, a small bootstrap
+# ------------------------------------------------------------------------------------------
+camp_example = json.loads(subprocess.run([CLI, "campaign", "example"], check=True, capture_output=True).stdout)
+
+
+def campaign(base, count=2):
+    c = copy.deepcopy(camp_example)
+    c.update({"name": "conform", "base": base, "members": {"synthetic": {"count": count, "seed": 1}},
+              "azimuths": [90], "outputs": {"worst": 1, "bootstrap": 10}})
+    return c
+
+
+# the assessment window from lift-off: a 2 s flight never reaches Mach 0.5 (ALLOWABLES' window),
+# and the margin histogram needs margins
+camp = campaign(variant(lambda s: (s["integration"].__setitem__("t_final", 2),
+                                   s.__setitem__("allowables", dict(ALLOWABLES, window={"mach": [0, 2]})))))
+camp_long = campaign(long_)
+_, _, pd = probe("process campaign", "GET", "/processes/campaign", 200)
+cdesc = json.loads(pd)
+cs = doc["components"]["schemas"]["CampaignSpec"]
+check("campaign description: the inputs are the campaign spec's top-level members",
+      sorted(cdesc["inputs"]) == sorted(cs["properties"]), (sorted(cdesc["inputs"]), sorted(cs["properties"])))
+mism = [k for k, v in cdesc["inputs"].items() if k in cs["properties"] and
+        ((v["minOccurs"] == 1) != (k in cs["required"]) or v["schema"].get("type") != schema_type(cs["properties"][k]))]
+check("campaign description: each input's type and minOccurs agree with CampaignSpec", not mism, mism)
+check("campaign description: its example is `flexascent campaign example`", cdesc["example"]["inputs"] == camp_example)
+
+CEXEC = "/processes/campaign/execution"
+_, h, b = probe("campaign execute async", "POST", CEXEC, 201, ASYNC, {"inputs": camp})
+CAMP = json.loads(b)["jobID"]
+check("campaign status info: processID campaign, members {done, total 2}",
+      json.loads(b)["processID"] == "campaign" and json.loads(b)["members"]["total"] == 2, b[:300])
+_, _, b = probe("campaign execute sync (the campaign result)", "POST", CEXEC, 200, None, {"inputs": camp})
+sync_camp = json.loads(b)
+check("campaign sync result: both members, their statistics",
+      sync_camp["format"] == "flexascent-campaign" and len(sync_camp["members"]) == 2
+      and sync_camp["statistics"]["members"] == 2, b[:300])
+probe("campaign execute, bad JSON", "POST", CEXEC, 400, None, b'{"inputs": [')
+probe("campaign execute, bad request", "POST", CEXEC, 400, None, {"inputs": camp, "extra": 1})
+bad_camp = copy.deepcopy(camp)
+bad_camp["members"]["synthetic"]["count"] = 0
+bad_camp["base"]["vehicle"]["length"] = -1
+_, _, b = probe("campaign execute, invalid spec", "POST", CEXEC, 400, None, {"inputs": bad_camp})
+paths = {e["path"] for e in json.loads(b).get("errors", [])}
+check("invalid campaign: every problem by path", {"members.synthetic.count", "base.vehicle.length"} <= paths, paths)
+probe("campaign execute, not JSON", "POST", CEXEC, 415, {"Content-Type": "text/plain"}, b"hello")
+probe("campaign execute, body over --body-max", "POST", CEXEC, 413, None,
+      b'{"inputs": "' + b"x" * (1 << 20) + b'"}', chunked=True)
+CAMP_DISMISSED = sync_dismissed("campaign", camp_long)
+
+check("campaign job ends successful", wait_status(CAMP, "successful", 120))
+_, _, b = probe("campaign status, successful", "GET", "/jobs/" + CAMP, 200)
+st = json.loads(b)
+check("campaign status: members done = total = 2, progress 100",
+      st.get("members") == {"done": 2, "total": 2} and st["progress"] == 100 and st["processID"] == "campaign", st)
+_, _, b = probe("campaign results", "GET", "/jobs/%s/results" % CAMP, 200)
+res = json.loads(b)
+errs = [e.message for e in validator({"$ref": "#/components/schemas/CampaignResult"}).iter_errors(res)]
+check("campaign results: a CampaignResult with both members", not errs and len(res["members"]) == 2, errs[:3])
+strip = lambda r: json.dumps(dict(r, timing=None, flights=[dict(f, result=None) for f in r["flights"]]), sort_keys=True)
+check("campaign results: the async job's document is the sync one's (but timing)", strip(res) == strip(sync_camp))
+_, h, b = probe("campaign results as CSV (the member table)", "GET", "/jobs/%s/results?format=csv" % CAMP, 200)
+check("campaign member table: text/csv, a header and a row per member",
+      h.get("content-type", "").startswith("text/csv") and len(b.decode().strip().splitlines()) == 3, b[:300])
+_, _, b = probe("campaign results, variables refused", "GET", "/jobs/%s/results?variables=t&stride=2" % CAMP, 400)
+check("campaign results, variables and stride named", {e["path"] for e in json.loads(b)["errors"]} == {"variables", "stride"}, b[:300])
+for fig in doc["components"]["schemas"]["CampaignFigureName"]["enum"]:
+    probe("campaign figure " + fig, "GET", "/jobs/%s/figures/%s?width=320&height=240" % (CAMP, fig), 200)
+probe("campaign figure, bad parameters", "GET", "/jobs/%s/figures/exceedance.png?width=1" % CAMP, 400)
+probe("campaign figure, a flight's figure", "GET", "/jobs/%s/figures/wind.png" % CAMP, 404)
+probe("flight figure, a campaign's figure", "GET", "/jobs/%s/figures/exceedance.png" % OK, 404)
+MSPEC = "/jobs/%s/members/%s/spec"
+_, _, b = probe("member spec", "GET", MSPEC % (CAMP, 1), 200)
+member = json.loads(b)
+check("member spec: valid for flexascent validate, the base with member 1's wind at azimuth 90",
+      cli_valid(member, "member") and member["vehicle"]["length"] == camp["base"]["vehicle"]["length"]
+      and member["wind"] != camp["base"].get("wind") and member["wind"].get("flight_azimuth") == 90,
+      (cli_valid(member, "member"), sorted(member["wind"])))
+probe("member spec, index past the members", "GET", MSPEC % (CAMP, 2), 404)
+probe("member spec, not an index", "GET", MSPEC % (CAMP, "x"), 404)
+probe("member spec, a flight job", "GET", MSPEC % (OK, 0), 404)
+probe("member spec, unknown job", "GET", MSPEC % (MISSING, 0), 404)
+if CAMP_DISMISSED:
+    probe("member spec, dismissed campaign", "GET", MSPEC % (CAMP_DISMISSED, 0), 410)
+    probe("campaign results, dismissed", "GET", "/jobs/%s/results" % CAMP_DISMISSED, 410)
+    _, _, b = probe("campaign status, dismissed", "GET", "/jobs/" + CAMP_DISMISSED, 200)
+    check("dismissed campaign: status dismissed, members total 2", json.loads(b)["status"] == "dismissed"
+          and json.loads(b)["members"]["total"] == 2, b[:300])
+
+# a campaign that fails as a whole: stopped at --job-time-max (LIMIT_URL: --job-time-max 1)
+LIMIT_URL = os.environ.get("LIMIT_URL")
+if LIMIT_URL:
+    probe("campaign execute sync, stopped at the run-time limit", "POST", CEXEC, 422, None,
+          {"inputs": camp_long}, base=LIMIT_URL)
+else:
+    fail("campaign at the run-time limit", "LIMIT_URL is not set (run.sh starts that daemon)")
+
+# POST /winds/qc: the fixtures of tests/fixtures/wind
+WF = os.path.join(ROOT, "tests", "fixtures", "wind")
+TEXT = {"Content-Type": "text/plain"}
+uwyo = open(os.path.join(WF, "uwyo_oun.txt"), "rb").read()
+_, _, b = probe("winds qc", "POST", "/winds/qc?azimuth=90&units=US", 200, TEXT, uwyo)
+cli = subprocess.run([CLI, "wind", os.path.join(WF, "uwyo_oun.txt"), "--azimuth", "90", "--units", "US"],
+                     capture_output=True).stdout
+check("winds qc: the document `flexascent wind` prints", b == cli, b[:200])
+_, _, b = probe("winds qc, no azimuth", "POST", "/winds/qc", 200, TEXT, uwyo)
+check("winds qc, no azimuth: components null", json.loads(b)["headwind"] is None)
+_, _, b = probe("winds qc, every coverage option", "POST",
+                "/winds/qc?format=esc&index=2&max_altitude=20000&above=refuse&launch_altitude=10&gap=500"
+                "&station_elevation=100", 200, TEXT, open(os.path.join(WF, "esc_two.cls"), "rb").read())
+check("winds qc, refused above its top: usable false", json.loads(b)["usable"] is False
+      and json.loads(b)["coverage"]["refused"] is True, b[:200])
+_, _, b = probe("winds qc, one level: usable false", "POST", "/winds/qc?heights=agl&station_elevation=1170ft&csv_units=SI",
+                200, TEXT, b"altitude_m,speed_mps,direction_deg\n0,5,270\n")
+check("winds qc, one level: usable false", json.loads(b)["usable"] is False)
+_, _, b = probe("winds qc, list", "POST", "/winds/qc?list=true&month=5&hour=12", 200, TEXT,
+                open(os.path.join(WF, "igra_usm00072357.txt"), "rb").read())
+check("winds qc, list: the soundings", len(json.loads(b)["soundings"]) >= 1, b[:200])
+_, _, b = probe("winds qc, igra by date", "POST", "/winds/qc?date=2011-05-22&hour=12", 200, TEXT,
+                open(os.path.join(WF, "igra_usm00072357.txt"), "rb").read())
+_, _, b = probe("winds qc, headerless csv", "POST", "/winds/qc?format=csv&columns=altitude_m,speed_mps,direction_deg",
+                200, TEXT, b"0,5,270\n1000,10,260\n2000,12,250\n")
+check("winds qc, headerless csv: 3 levels", json.loads(b)["levels_used"] == 3, b[:200])
+_, _, b = probe("winds qc, a bad option", "POST", "/winds/qc?azimuth=east", 400, TEXT, uwyo)
+check("winds qc, a bad option: errors[0].path is the option", json.loads(b)["errors"][0]["path"] == "azimuth", b[:200])
+_, _, b = probe("winds qc, an unknown option", "POST", "/winds/qc?fast=1", 400, TEXT, uwyo)
+check("winds qc, an unknown option: named", json.loads(b)["errors"][0]["path"] == "fast", b[:200])
+_, _, b = probe("winds qc, not a sounding", "POST", "/winds/qc", 400, TEXT, b"this is not a sounding\n")
+pb = json.loads(b)
+check("winds qc, not a sounding: bad-sounding at body", pb["type"] == "/problems/bad-sounding"
+      and pb["errors"][0]["path"] == "body", b[:200])
+probe("winds qc, empty", "POST", "/winds/qc", 400, TEXT, b"")
+probe("winds qc, JSON", "POST", "/winds/qc", 415, None, uwyo)
+probe("winds qc, body over --body-max", "POST", "/winds/qc", 413, TEXT, b"1" * ((1 << 20) + 1), chunked=True)
 
 # the queue full: a daemon of one worker and a queue of one (QUEUE_URL)
 QUEUE_URL = os.environ.get("QUEUE_URL")
@@ -516,6 +671,8 @@ if QUEUE_URL:
         if s == 201:
             ids.append(json.loads(b)["jobID"])
     probe("execute, queue full", "POST", "/processes/flight/execution", 503, ASYNC, {"inputs": short}, base=QUEUE_URL)
+    probe("campaign execute, queue full", "POST", "/processes/campaign/execution", 503, ASYNC, {"inputs": camp},
+          base=QUEUE_URL)
     for j in ids:
         request(QUEUE_URL, "DELETE", "/jobs/" + j)
 
@@ -537,7 +694,7 @@ for m, t, op in ops:
 # ------------------------------------------------------------------------------------------
 # 3. The reverse: what the document does not list is not served
 # ------------------------------------------------------------------------------------------
-SAMPLE = {"jobID": OK, "figure": "wind.png", "processID": "nope", "file": "app.js"}
+SAMPLE = {"jobID": OK, "figure": "wind.png", "processID": "nope", "file": "app.js", "member": "0"}
 
 
 def sample_path(t):
@@ -551,7 +708,9 @@ for t, item in doc["paths"].items():
         probe("%s %s: 405" % (m, t), m, sample_path(t), 405, None, {} if m in ("POST", "PUT", "PATCH") else None)
 for p in ["/nope", "/api/x", "/apis", "/processes/flight/x", "/processes/flight/execution/x",
           "/jobs/%s/other" % OK, "/jobs/%s/figures" % OK, "/jobs/%s/results/x" % OK, "/ui",
-          "/healthz", "/metrics/x", "/conformance/x", "/jobs/%s/figures/wind.png/x" % OK, "/index.html"]:
+          "/healthz", "/metrics/x", "/conformance/x", "/jobs/%s/figures/wind.png/x" % OK, "/index.html",
+          "/winds", "/winds/qc/x", "/jobs/%s/members" % OK, "/jobs/%s/members/0" % OK,
+          "/jobs/%s/members/0/spec/x" % OK, "/processes/campaign/x"]:
     probe("undocumented %s: 404" % p, "GET", p, 404)
 
 # the route table itself (server/http.c): {.method = "GET", .path = "/jobs/*", ...}; '*' is
@@ -603,13 +762,6 @@ spec_validator = validator({"$ref": "#/components/schemas/FlightSpec"})
 result_doc = json.loads(request(URL, "GET", "/jobs/%s/results" % OK)[2])
 allow = variant(lambda s: s.__setitem__("allowables", ALLOWABLES))
 samples = {"example": example, "rigid": rigid, "echo of a run": result_doc["spec"], "allowables": allow}
-
-
-def cli_valid(spec, tag):
-    f = os.path.join(WORK, "spec-%s.json" % tag)
-    with open(f, "w") as fh:
-        json.dump(spec, fh)
-    return subprocess.run([CLI, "validate", f], capture_output=True).returncode == 0
 
 
 for name, s in samples.items():

@@ -5,8 +5,8 @@
 # the document's schemas with python3-jsonschema), the reverse (405 and 404 for what the
 # document does not list; the token exactly where its security says), the document's
 # structure, and the job spec's schema against `flexascent validate`.  owslib_client.py:
-# Debian's OWSLib with its default headers.  Three daemons on free loopback ports (the main
-# one, one with a token, one with a queue of one), stopped by PID at the end.  Debian's
+# Debian's OWSLib with its default headers.  Four daemons on free loopback ports (the main
+# one, one with a token, one with a queue of one, one with a run-time limit of 1 s), stopped by PID at the end.  Debian's
 # /usr/bin/python3 runs the scripts (python3-jsonschema and python3-owslib live there).
 set -u
 here=$(cd "$(dirname "$0")" && pwd)
@@ -56,9 +56,10 @@ echo secret-token-for-openapi > "$T/token"
 start_daemon A "$T/a" --workers 2 --body-max 1048576 || { fail "start A"; summary; exit 1; }
 start_daemon B "$T/b" --token-file "$T/token" --workers 1 || { fail "start B"; summary; exit 1; }
 start_daemon Q "$T/q" --workers 1 --queue-max 1 || { fail "start Q"; summary; exit 1; }
+start_daemon L "$T/l" --workers 1 --job-time-max 1 || { fail "start L"; summary; exit 1; }
 
 echo "== the daemon against its OpenAPI document"
-QUEUE_URL=$URL_Q run_py conform "$here/conform.py" "$URL_A" "$URL_B" secret-token-for-openapi "$CLI" "$T" "$FA_ROOT"
+QUEUE_URL=$URL_Q LIMIT_URL=$URL_L run_py conform "$here/conform.py" "$URL_A" "$URL_B" secret-token-for-openapi "$CLI" "$T" "$FA_ROOT"
 echo "== OWSLib (python3-owslib) with its default headers"
 run_py owslib "$here/owslib_client.py" "$URL_A" "$URL_B" secret-token-for-openapi
 
