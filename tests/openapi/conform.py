@@ -769,11 +769,22 @@ for name, s in samples.items():
     check("spec schema: %s is valid (and the validator agrees)" % name, not errs and cli_valid(s, "sample"), errs[:3])
 
 
-def mutations(schema, inst, path):
+def json_type(inst):
+    return {dict: "object", list: "array", str: "string", bool: "boolean"}.get(type(inst), "number")
+
+
+def mutations(schema, inst, path, any_of=False):
     """(description, mutate(spec), must the schema refuse it) for each member the schema
-    describes at this point: removed, given as a string, and an unknown member beside them."""
-    while "$ref" in schema:
-        schema = resolve(schema["$ref"])
+    describes at this point: removed, given as a string, and an unknown member beside them.
+    any_of: also descend into the alternative of an anyOf that has the instance's type."""
+    while "$ref" in schema or (any_of and "anyOf" in schema):
+        if "$ref" in schema:
+            schema = resolve(schema["$ref"])
+            continue
+        alts = [a for a in schema["anyOf"] if schema_type(a) == json_type(inst)]
+        if not alts:
+            return
+        schema = alts[0]
     if schema.get("type") != "object" or not isinstance(inst, dict):
         return
     props = schema.get("properties", {})
@@ -790,11 +801,16 @@ def mutations(schema, inst, path):
             sub = resolve(sub["$ref"])
         if sub.get("type") in ("number", "integer", "array", "object"):
             yield ("%s%s given as a string" % (path, k), lambda d, k=k: d.__setitem__(k, "x"), True)
-        for desc, f, must_fail in mutations(sub, v, path + k + "."):
+        for desc, f, must_fail in mutations(sub, v, path + k + ".", any_of):
             yield (desc, lambda d, k=k, f=f: f(d[k]), must_fail)
-        if sub.get("type") == "array" and isinstance(v, list) and v:  # the first entry's members
-            for desc, f, must_fail in mutations(sub["items"], v[0], path + k + "[0]."):
-                yield (desc, lambda d, k=k, f=f: f(d[k][0]), must_fail)
+        if any_of and "anyOf" in sub and isinstance(v, list):
+            sub = next((a for a in sub["anyOf"] if schema_type(a) == "array"), sub)
+            while "$ref" in sub:
+                sub = resolve(sub["$ref"])
+        if sub.get("type") == "array" and isinstance(v, list) and v:  # the entries' members
+            for i in range(len(v) if any_of else 1):
+                for desc, f, must_fail in mutations(sub["items"], v[i], path + k + "[%d]." % i, any_of):
+                    yield (desc, lambda d, k=k, f=f, i=i: f(d[k][i]), must_fail)
 
 
 # Cross-field rules the schema does not state (docs/spec.md): the validator alone refuses these.
@@ -816,6 +832,68 @@ for desc, f, must_fail in mutations(doc["components"]["schemas"]["FlightSpec"], 
         disagree.append("%s: the schema says %s, flexascent validate %s" % (desc, schema_ok, cli_ok))
 check("spec schema: %d mutations of the example, the schema and the validator agree on each"
       % count, not disagree and count > 100, disagree[:8])
+
+# The campaign spec's schema against `flexascent campaign validate` (camp_parse, the parser the
+# daemon runs): every member kind, every member outside `base` (whose members are FlightSpec's,
+# checked above) removed, given as a string, an unknown one added.
+camp_spec_validator = validator({"$ref": "#/components/schemas/CampaignSpec"})
+WIND_TABLE = {"altitude": [0, 10000, 30000], "speed": [5, 30, 10], "direction": [270, 260, 250]}
+
+
+def fixture(name):
+    return open(os.path.join(WF, name)).read()
+
+
+rich = copy.deepcopy(camp)
+rich.update({"seed": 3, "outputs": {"worst": 1, "flights": [0], "bootstrap": 10}, "members": [
+    {"synthetic": {"count": 2, "seed": 1, "name": "s", "model": "von_karman", "poe": 1e-3, "scale_length": 2500,
+                   "top": 30000, "spacing": 30}},
+    {"winds": [{"name": "w", "wind": WIND_TABLE}]},
+    {"soundings": [fixture("uwyo_oun.txt"), {"name": "e", "text": fixture("esc_two.cls"), "format": "esc", "index": 1}]},
+    {"igra": {"text": fixture("igra_usm00072357.txt"), "year": 2011, "month": 5, "hour": 12}},
+    {"pairs": [{"name": "p", "hours": 3.5, "first": WIND_TABLE, "second": dict(WIND_TABLE, speed=[6, 32, 12])}]}]})
+design = dict(copy.deepcopy(rich), members={"design": {
+    "name": "d", "ref_altitudes": [10000, 12000], "wavelengths": [100], "directions": [0, 180], "ref_speed": 250,
+    "gust_amplitude": 30, "shear_1km": 80}})
+
+
+def camp_cli_valid(spec):
+    f = os.path.join(WORK, "campaign-m.json")
+    with open(f, "w") as fh:
+        json.dump(spec, fh)
+    return subprocess.run([CLI, "campaign", "validate", f], capture_output=True).returncode == 0
+
+
+for name, c in [("the conform campaign", camp), ("every member kind", rich), ("a design sweep", design),
+                ("flexascent campaign example", camp_example)]:
+    errs = [e.message for e in camp_spec_validator.iter_errors(c)]
+    check("campaign schema: %s is valid (and the validator agrees)" % name, not errs and camp_cli_valid(c), errs[:3])
+for name, c in [("the daemon refuses a directory", dict(camp, members={"soundings": {"directory": "."}})),
+                ("the daemon refuses an igra file", dict(camp, members={"igra": {"file": "x.txt"}})),
+                ("two kinds in one source", dict(camp, members={"synthetic": {"count": 1}, "winds": []}))]:
+    check("campaign schema: %s" % name, any(True for _ in camp_spec_validator.iter_errors(c)))
+# Rules the schema does not state: the validator alone refuses these.
+CAMP_VALIDATOR_ONLY = {
+    # esc_two.cls holds two soundings: without an index none is selected (the wind reader's rule)
+    "optional member members[2].soundings[1].index removed",
+}
+disagree = []
+count = 0
+for sample in (rich, design):
+    for desc, f, must_fail in mutations(doc["components"]["schemas"]["CampaignSpec"], sample, "", any_of=True):
+        if re.search(r"(^|\s)base\.", desc):  # inside base: FlightSpec's, checked above
+            continue
+        c = copy.deepcopy(sample)
+        f(c)
+        schema_ok = not any(True for _ in camp_spec_validator.iter_errors(c))
+        cli_ok = camp_cli_valid(c)
+        count += 1
+        if must_fail and schema_ok:
+            disagree.append("%s: the schema accepts it" % desc)
+        elif schema_ok != cli_ok and desc not in CAMP_VALIDATOR_ONLY:
+            disagree.append("%s: the schema says %s, flexascent campaign validate %s" % (desc, schema_ok, cli_ok))
+check("campaign schema: %d mutations outside base, the schema and the validator agree on each" % count,
+      not disagree and count > 60, disagree[:8])
 
 print("conform: %d failed" % failures)
 sys.exit(1 if failures else 0)
