@@ -544,6 +544,26 @@ def campaign(base, count=2):
 camp = campaign(variant(lambda s: (s["integration"].__setitem__("t_final", 2),
                                    s.__setitem__("allowables", dict(ALLOWABLES, window={"mach": [0, 2]})))))
 camp_long = campaign(long_)
+# every member kind (a sounding's qc, a pair's statistics), the fixtures of tests/fixtures/wind
+WF = os.path.join(ROOT, "tests", "fixtures", "wind")
+WIND_TABLE = {"altitude": [0, 10000, 30000], "speed": [5, 30, 10], "direction": [270, 260, 250]}
+
+
+def fixture(name):
+    return open(os.path.join(WF, name)).read()
+
+
+rich = copy.deepcopy(camp)
+rich.update({"seed": 3, "outputs": {"worst": 1, "flights": [0], "bootstrap": 10}, "members": [
+    {"synthetic": {"count": 2, "seed": 1, "name": "s", "model": "von_karman", "poe": 1e-3, "scale_length": 2500,
+                   "top": 30000, "spacing": 30}},
+    {"winds": [{"name": "w", "wind": WIND_TABLE}]},
+    {"soundings": [fixture("uwyo_oun.txt"), {"name": "e", "text": fixture("esc_two.cls"), "format": "esc", "index": 1}]},
+    {"igra": {"text": fixture("igra_usm00072357.txt"), "year": 2011, "month": 5, "hour": 12}},
+    {"pairs": [{"name": "p", "hours": 3.5, "first": WIND_TABLE, "second": dict(WIND_TABLE, speed=[6, 32, 12])}]}]})
+design = dict(copy.deepcopy(rich), members={"design": {
+    "name": "d", "ref_altitudes": [10000, 12000], "wavelengths": [100], "directions": [0, 180], "ref_speed": 250,
+    "gust_amplitude": 30, "shear_1km": 80}})
 _, _, pd = probe("process campaign", "GET", "/processes/campaign", 200)
 cdesc = json.loads(pd)
 cs = doc["components"]["schemas"]["CampaignSpec"]
@@ -559,6 +579,8 @@ _, h, b = probe("campaign execute async", "POST", CEXEC, 201, ASYNC, {"inputs": 
 CAMP = json.loads(b)["jobID"]
 check("campaign status info: processID campaign, members {done, total 2}",
       json.loads(b)["processID"] == "campaign" and json.loads(b)["members"]["total"] == 2, b[:300])
+_, _, b = probe("campaign execute async, every member kind", "POST", CEXEC, 201, ASYNC, {"inputs": rich})
+RICH = json.loads(b)["jobID"]
 _, _, b = probe("campaign execute sync (the campaign result)", "POST", CEXEC, 200, None, {"inputs": camp})
 sync_camp = json.loads(b)
 check("campaign sync result: both members, their statistics",
@@ -588,6 +610,12 @@ errs = [e.message for e in validator({"$ref": "#/components/schemas/CampaignResu
 check("campaign results: a CampaignResult with both members", not errs and len(res["members"]) == 2, errs[:3])
 strip = lambda r: json.dumps(dict(r, timing=None, flights=[dict(f, result=None) for f in r["flights"]]), sort_keys=True)
 check("campaign results: the async job's document is the sync one's (but timing)", strip(res) == strip(sync_camp))
+check("campaign of every member kind ends successful", wait_status(RICH, "successful", 120))
+_, _, b = probe("campaign results, every member kind", "GET", "/jobs/%s/results" % RICH, 200)
+res = json.loads(b)
+check("campaign results, every member kind: 9 rows, a sounding's qc, a synthetic seed, pair statistics",
+      len(res["members"]) == 9 and any("qc" in m for m in res["members"]) and any("seed" in m for m in res["members"])
+      and res["statistics"]["pairs"]["n"] == 1, b[:300])
 _, h, b = probe("campaign results as CSV (the member table)", "GET", "/jobs/%s/results?format=csv" % CAMP, 200)
 check("campaign member table: text/csv, a header and a row per member",
       h.get("content-type", "").startswith("text/csv") and len(b.decode().strip().splitlines()) == 3, b[:300])
@@ -625,7 +653,6 @@ else:
     fail("campaign at the run-time limit", "LIMIT_URL is not set (run.sh starts that daemon)")
 
 # POST /winds/qc: the fixtures of tests/fixtures/wind
-WF = os.path.join(ROOT, "tests", "fixtures", "wind")
 TEXT = {"Content-Type": "text/plain"}
 uwyo = open(os.path.join(WF, "uwyo_oun.txt"), "rb").read()
 _, _, b = probe("winds qc", "POST", "/winds/qc?azimuth=90&units=US", 200, TEXT, uwyo)
@@ -837,26 +864,6 @@ check("spec schema: %d mutations of the example, the schema and the validator ag
 # daemon runs): every member kind, every member outside `base` (whose members are FlightSpec's,
 # checked above) removed, given as a string, an unknown one added.
 camp_spec_validator = validator({"$ref": "#/components/schemas/CampaignSpec"})
-WIND_TABLE = {"altitude": [0, 10000, 30000], "speed": [5, 30, 10], "direction": [270, 260, 250]}
-
-
-def fixture(name):
-    return open(os.path.join(WF, name)).read()
-
-
-rich = copy.deepcopy(camp)
-rich.update({"seed": 3, "outputs": {"worst": 1, "flights": [0], "bootstrap": 10}, "members": [
-    {"synthetic": {"count": 2, "seed": 1, "name": "s", "model": "von_karman", "poe": 1e-3, "scale_length": 2500,
-                   "top": 30000, "spacing": 30}},
-    {"winds": [{"name": "w", "wind": WIND_TABLE}]},
-    {"soundings": [fixture("uwyo_oun.txt"), {"name": "e", "text": fixture("esc_two.cls"), "format": "esc", "index": 1}]},
-    {"igra": {"text": fixture("igra_usm00072357.txt"), "year": 2011, "month": 5, "hour": 12}},
-    {"pairs": [{"name": "p", "hours": 3.5, "first": WIND_TABLE, "second": dict(WIND_TABLE, speed=[6, 32, 12])}]}]})
-design = dict(copy.deepcopy(rich), members={"design": {
-    "name": "d", "ref_altitudes": [10000, 12000], "wavelengths": [100], "directions": [0, 180], "ref_speed": 250,
-    "gust_amplitude": 30, "shear_1km": 80}})
-
-
 def camp_cli_valid(spec):
     f = os.path.join(WORK, "campaign-m.json")
     with open(f, "w") as fh:
