@@ -1,8 +1,11 @@
 /* flexascent browser UI: plain JavaScript, no libraries, nothing fetched but the daemon's own
- * API (shared/API.md).  Three views behind the URL hash:
- *   #/            job list (filter by status, live progress)
+ * API (shared/API.md).  Five views behind the URL hash:
+ *   #/            job list (filter by status, live progress; campaign jobs tagged)
  *   #/new         new job: JSON editor, example, spec/wind uploads, field-path errors
  *   #/jobs/{id}   job page: status, summary, figures, time slider, downloads, cancel
+ *   #/campaign/new       new campaign: sounding files (QC each), synthetic members, azimuths
+ *   #/campaigns/{id}     campaign page: progress in members, availability, sortable member
+ *                        table (a row flies that member as a flight job), figures
  * With --token-file the first 401 asks for the token once; it is kept in sessionStorage and
  * sent as "Authorization: Bearer" on every fetch (figures are fetched as blobs for that). */
 'use strict';
@@ -298,14 +301,16 @@
     function row(job) {
       let r = rows.get(job.jobID);
       if (!r) {
-        const link = h('a', { href: '#/jobs/' + job.jobID });
+        const camp = job.processID === 'campaign';
+        const link = h('a', { href: (camp ? '#/campaigns/' : '#/jobs/') + job.jobID });
         const bar = progressBar(false);
         const st = badge(job.status);
         const created = h('td', { 'data-label': 'Created' });
         const finished = h('td', { 'data-label': 'Finished' });
         const msg = h('td', { 'data-label': 'Message', class: 'small' });
-        const tr = h('tr', { 'data-job': job.jobID },
-          h('td', { class: 'name', 'data-label': 'Name' }, h('div', null, link, h('br'),
+        const tr = h('tr', { 'data-job': job.jobID, 'data-process': job.processID || 'flight' },
+          h('td', { class: 'name', 'data-label': 'Name' }, h('div', null, link,
+            camp ? h('span', { class: 'proc', 'data-process': 'campaign', title: 'process campaign' }, 'campaign') : null, h('br'),
             h('span', { class: 'id' }, job.jobID))),
           h('td', { 'data-label': 'Status' }, st),
           h('td', { 'data-label': 'Progress' }, bar), created, finished, msg);
@@ -313,7 +318,7 @@
         rows.set(job.jobID, r);
       }
       r.link.textContent = jobName(job) || 'job ' + job.jobID.slice(0, 8);
-      if (!jobName(job) && job.status === 'successful') learnName(job.jobID);
+      if (!jobName(job) && job.status === 'successful' && job.processID !== 'campaign') learnName(job.jobID);
       setBadge(r.st, job.status);
       r.bar.set(job.progress, job.status);
       r.created.replaceChildren(timeEl(job.created));
@@ -1287,6 +1292,7 @@
               h('h1', null, 'No such job'), h('p', null, problemText(body, res))));
             return;
           }
+          if (res.ok && body.processID === 'campaign') { location.replace('#/campaigns/' + id); return; }
           if (res.ok) { errors = 0; show(body); }
           if (info && !['accepted', 'running'].includes(info.status)) return;
         } catch (e) {
@@ -1297,6 +1303,493 @@
     })();
   }
 
+  /* ================================================================= view: new campaign */
+  /* A campaign (docs/campaign.md) from a set of sounding files: each file picked or dropped is
+   * read by POST /winds/qc (accepted: usable; refused: the daemon's reason) and each accepted
+   * file becomes one item of a `soundings` member source {name, text} (format auto); optional
+   * synthetic members {count, seed}; the azimuths are asked for (no default); the base is the
+   * New job editor's spec (this tab's draft) or the built-in example. */
+  const CAMPAIGN_FIGURES = [
+    ['availability', 'Launch availability'],
+    ['exceedance', 'Exceedance of the peak moment per station'],
+    ['design-envelope', 'Design envelope along the body'],
+    ['margin-histogram', 'Minimum margin of safety, histogram'],
+  ];
+  const ASSESSED_CAMPAIGN_FIGURES = new Set(['margin-histogram']);
+  const MEMBER_FLIGHTS_KEY = 'flexascent.member-flights';
+
+  function viewCampaignNew(gen) {
+    markNav('campaign');
+    document.title = 'New campaign — flexascent';
+    const files = [];   /* {name, text, state: 'reading'|'accepted'|'refused', detail, tr} */
+    const picker = h('input', { type: 'file', id: 'camp-files', multiple: true });
+    const drop = h('div', { class: 'drop', id: 'camp-drop', tabindex: '0', role: 'button',
+      'aria-label': 'Drop sounding files here, or press Enter to choose them' },
+      h('strong', null, 'Drop sounding files here'), h('br'),
+      h('span', { class: 'small muted' }, 'one member per file: UWyo TEXT:LIST (text or HTML), NCAR/EOL ESC, SPC/SHARPpy, IGRA v2, CSV — or use “Sounding files…”'));
+    const tbody = h('tbody');
+    const ftable = h('table', { id: 'camp-file-list', class: 'stack', hidden: true },
+      h('caption', null, 'Sounding files'),
+      h('thead', null, h('tr', null, h('th', { scope: 'col' }, 'File'), h('th', { scope: 'col' }, 'Quality control'),
+        h('th', { scope: 'col' }, 'Member'), h('th', { scope: 'col' }, h('span', { class: 'visually-hidden' }, 'Remove')))),
+      tbody);
+    const fcount = h('p', { id: 'camp-file-count', class: 'small muted', 'aria-live': 'polite' }, 'No files yet.');
+    const name = h('input', { id: 'camp-name', type: 'text', placeholder: 'e.g. July availability' });
+    const az = h('input', { id: 'camp-azimuths', type: 'text', inputmode: 'decimal', required: true, placeholder: 'required, e.g. 90 or 90, 95', 'aria-describedby': 'camp-az-help' });
+    const synCount = h('input', { id: 'camp-syn-count', type: 'number', min: '0', step: '1', placeholder: '0' });
+    const synSeed = h('input', { id: 'camp-syn-seed', type: 'number', step: '1', placeholder: '1' });
+    const seed = h('input', { id: 'camp-seed', type: 'number', step: '1', placeholder: 'the default' });
+    const baseSel = h('select', { id: 'camp-base' });
+    const baseInfo = h('p', { id: 'camp-base-info', class: 'small muted' });
+    const submit = h('button', { type: 'button', class: 'primary', id: 'camp-submit' }, 'Submit campaign');
+    const errList = h('ul', { class: 'errors', id: 'camp-errors' });
+    const errHead = h('p', { class: 'small muted', id: 'camp-errors-summary' }, 'Problems are listed here by field path.');
+    const row = (label, ctl, help) => h('div', { class: 'snd-row' }, h('label', { for: ctl.id }, label), ctl, help || null);
+    main.replaceChildren(h('div', { class: 'sheet' },
+      h('div', { class: 'crumbs' }, h('a', { href: '#/' }, 'Jobs'), ' / new campaign'),
+      h('div', { class: 'titlebar' }, h('h1', null, 'New campaign')),
+      h('div', { class: 'new-grid' },
+        h('div', { class: 'editor' },
+          h('h2', null, 'Winds'), drop,
+          h('div', { class: 'toolbar' }, h('label', { class: 'file', for: 'camp-files' }, 'Sounding files…', picker)),
+          fcount, h('div', { class: 'scroll' }, ftable),
+          h('div', { class: 'snd-controls' },
+            row('Synthetic members', synCount, h('span', { class: 'small muted' }, 'turbulence realisations on the base wind (docs/campaign.md)')),
+            row('Synthetic seed', synSeed)),
+          h('h2', null, 'Campaign'),
+          h('div', { class: 'snd-controls' },
+            row('Name', name),
+            row('Flight azimuths', az, h('span', { id: 'camp-az-help', class: 'small muted' }, '° clockwise from north, comma-separated; every member flies at each; no default')),
+            row('Campaign seed', seed),
+            row('Base (vehicle)', baseSel, baseInfo)),
+          h('div', { class: 'below' }, h('span'), submit)),
+        h('aside', { class: 'side', 'aria-labelledby': 'camp-val-title' },
+          h('h2', { id: 'camp-val-title' }, 'Validation'), errHead, errList))));
+
+    /* the base: the New job editor's draft (when it parses and has a vehicle) or the example */
+    let example = null;
+    function draftSpec() {
+      try {
+        const s = JSON.parse(sessionStorage.getItem(DRAFT_KEY) || '');
+        return s && typeof s === 'object' && !Array.isArray(s) && s.vehicle ? s : null;
+      } catch (e) { return null; }
+    }
+    function baseSpec() {
+      const s = baseSel.value === 'draft' ? draftSpec() : example;
+      if (!s) return null;
+      const b = clone(s);
+      /* a wind file attached to the editor is not in the draft: the base flies calm air then */
+      const w = b.wind;
+      if (w && ((typeof w.sounding === 'string' && w.sounding.startsWith(CSV_PLACEHOLDER)) || (typeof w.csv === 'string' && w.csv.startsWith(CSV_PLACEHOLDER)))) delete b.wind;
+      return b;
+    }
+    function describeBase() {
+      const b = baseSpec();
+      if (!b) { baseInfo.textContent = 'loading the example…'; return; }
+      const it = b.integration || {};
+      baseInfo.textContent = `“${b.name || 'unnamed'}”, ${b.units || 'US'} units, flown to t = ${it.t_final ?? '—'} s` +
+        (b.allowables ? ', with allowables (verdicts and margins)' : ', no allowables (no verdict)');
+    }
+    function fillBases() {
+      const d = draftSpec();
+      baseSel.replaceChildren(
+        d ? h('option', { value: 'draft' }, `the New job editor’s spec: ${d.name || 'unnamed'}`) : null,
+        h('option', { value: 'example' }, 'the built-in example'));
+      describeBase();
+    }
+    baseSel.addEventListener('change', describeBase);
+    fillBases();
+    apiJson('/processes/flight').then(({ res, body }) => {
+      if (gen !== viewGen) return;
+      if (res.ok && body.example && body.example.inputs) example = body.example.inputs;
+      describeBase();
+    }).catch(() => {});
+
+    function counts() {
+      const acc = files.filter((f) => f.state === 'accepted').length;
+      const ref = files.filter((f) => f.state === 'refused').length;
+      const rd = files.length - acc - ref;
+      fcount.textContent = files.length ? `${files.length} file${files.length > 1 ? 's' : ''}: ${acc} accepted, ${ref} refused` + (rd ? `, ${rd} being read` : '') : 'No files yet.';
+      ftable.hidden = !files.length;
+      let k = 0;
+      for (const f of files) f.memberCell.textContent = f.state === 'accepted' ? String(k++) : '—';
+    }
+    async function qcOf(f) {
+      const units = (baseSpec() || {}).units === 'SI' ? 'SI' : 'US';
+      let res, b;
+      try {
+        ({ res, body: b } = await apiJson('/winds/qc?units=' + units, { method: 'POST', headers: { 'Content-Type': 'text/plain; charset=utf-8' }, body: f.text }));
+      } catch (e) { f.state = 'refused'; f.detail = 'cannot reach the daemon: ' + e.message; return; }
+      if (!res.ok) {
+        const ers = (b && Array.isArray(b.errors)) ? b.errors.map((e) => e.message) : [];
+        f.state = 'refused';
+        f.detail = [problemText(b, res), ...ers].join(' — ');
+      } else if (!b.usable) {
+        f.state = 'refused';
+        f.detail = `${b.format}: not usable, ${b.levels_used} usable level${b.levels_used === 1 ? '' : 's'} (2 needed)`;
+      } else {
+        f.state = 'accepted';
+        f.qc = b;
+        f.detail = `${b.format}${b.station ? ' · ' + b.station : ''}${b.time ? ' · ' + b.time : ''}: ${b.levels_used.toLocaleString('en-US')} of ${b.levels_read.toLocaleString('en-US')} levels used` +
+          `${b.dropped_total ? ', ' + b.dropped_total + ' dropped' : ''}${b.gaps.length ? ', ' + b.gaps.length + ' gap' + (b.gaps.length > 1 ? 's' : '') : ''}; ${num(b.bottom)}–${num(b.top)} ${b.units.altitude}`;
+      }
+    }
+    function show(f) {
+      f.tr.dataset.state = f.state;
+      f.stateCell.replaceChildren(h('span', { class: 'status ' + (f.state === 'accepted' ? 'successful' : f.state === 'refused' ? 'failed' : 'running') }, f.state), ' ', h('span', { class: 'small' }, f.detail || ''));
+    }
+    async function add(list) {
+      const added = [];
+      for (const file of list) {
+        const text = await file.text();
+        if (gen !== viewGen) return;
+        const f = { name: file.name, text, state: 'reading', detail: 'reading on the server…' };
+        const rm = h('button', { type: 'button', class: 'link', 'aria-label': 'Remove ' + file.name }, 'Remove');
+        f.stateCell = h('td', { 'data-label': 'Quality control' });
+        f.memberCell = h('td', { class: 'num', 'data-label': 'Member' });
+        f.tr = h('tr', { 'data-file': file.name }, h('td', { 'data-label': 'File' }, h('strong', null, file.name), h('br'),
+          h('span', { class: 'small muted' }, `${text.length.toLocaleString('en-US')} bytes`)), f.stateCell, f.memberCell, h('td', null, rm));
+        rm.addEventListener('click', () => { files.splice(files.indexOf(f), 1); f.tr.remove(); counts(); drop.focus(); });
+        files.push(f);
+        tbody.append(f.tr);
+        show(f);
+        added.push(f);
+      }
+      counts();
+      /* one file at a time: the QC lane is the daemon's task threads, shared */
+      for (const f of added) {
+        await qcOf(f);
+        if (gen !== viewGen) return;
+        show(f);
+        counts();
+      }
+    }
+    picker.addEventListener('change', () => { const l = [...picker.files]; picker.value = ''; add(l); });
+    drop.addEventListener('click', () => picker.click());
+    drop.addEventListener('keydown', (e) => { if (e.key === 'Enter' || e.key === ' ') { e.preventDefault(); picker.click(); } });
+    drop.addEventListener('dragover', (e) => { e.preventDefault(); drop.classList.add('over'); });
+    drop.addEventListener('dragleave', () => drop.classList.remove('over'));
+    drop.addEventListener('drop', (e) => {
+      e.preventDefault();
+      drop.classList.remove('over');
+      const l = e.dataTransfer && e.dataTransfer.files ? [...e.dataTransfer.files] : [];
+      if (l.length) add(l);
+    });
+
+    function showErrors(errors, detail) {
+      errList.replaceChildren(...errors.map((er) => h('li', { 'data-path': er.path || '' }, h('code', null, er.path || '(campaign)'), ' ', h('span', { class: 'msg' }, er.message))));
+      errHead.className = 'small error';
+      errHead.textContent = detail;
+    }
+    /* the campaign spec from the page, or the problems that stop it (path, message) */
+    function build() {
+      const problems = [];
+      const azText = az.value.trim();
+      const azimuths = azText === '' ? [] : azText.split(/[\s,;]+/).filter(Boolean).map(Number);
+      if (!azimuths.length)
+        problems.push({ path: 'azimuths', message: 'required: enter the flight azimuth(s) (deg clockwise from north) — a sounding’s headwind and crosswind depend on it, and it has no default' });
+      else if (azimuths.some((a) => !Number.isFinite(a)))
+        problems.push({ path: 'azimuths', message: `not a list of numbers: "${azText}"` });
+      if (files.some((f) => f.state === 'reading')) problems.push({ path: 'members', message: 'wait: a sounding file is still being read' });
+      const members = [];
+      const acc = files.filter((f) => f.state === 'accepted');
+      if (acc.length) members.push({ soundings: acc.map((f) => ({ name: f.name, text: f.text })) });
+      const n = synCount.value.trim() === '' ? 0 : Number(synCount.value);
+      if (!Number.isInteger(n) || n < 0) problems.push({ path: 'members[].synthetic.count', message: `a whole number ≥ 0: "${synCount.value}"` });
+      else if (n > 0) members.push({ synthetic: { count: n, seed: synSeed.value.trim() === '' ? 1 : Number(synSeed.value) } });
+      if (!members.length && !problems.some((p) => p.path === 'members')) problems.push({ path: 'members', message: 'no members: add at least one accepted sounding file, or synthetic members' });
+      const base = baseSpec();
+      if (!base) problems.push({ path: 'base', message: 'no base spec yet (the example is loading)' });
+      const c = { name: name.value.trim() || (base && base.name ? `${base.name}: ${acc.length} sounding${acc.length === 1 ? '' : 's'}` : 'campaign'), base, members, azimuths };
+      if (seed.value.trim() !== '') c.seed = Number(seed.value);
+      return { c, problems };
+    }
+    submit.addEventListener('click', async () => {
+      const { c, problems } = build();
+      if (problems.length) {
+        showErrors(problems, 'Not submitted: ' + (problems.length > 1 ? `${problems.length} problems` : 'one problem'));
+        if (problems.some((p) => p.path === 'azimuths')) az.focus();
+        return;
+      }
+      submit.disabled = true;
+      const old = submit.textContent;
+      submit.textContent = 'Submitting…';
+      try {
+        const { res, body } = await apiJson('/processes/campaign/execution', {
+          method: 'POST',
+          headers: { 'Content-Type': 'application/json', 'Prefer': 'respond-async', 'Accept': 'application/json' },
+          body: JSON.stringify({ inputs: c }),
+        });
+        if (gen !== viewGen) return;
+        if (res.status === 201 && body && body.jobID) {
+          rememberName(body.jobID, c.name);
+          location.hash = '#/campaigns/' + body.jobID;
+          return;
+        }
+        showErrors((body && Array.isArray(body.errors)) ? body.errors : [], problemText(body, res));
+      } catch (e) {
+        showErrors([], 'cannot reach the daemon: ' + e.message);
+      } finally {
+        submit.disabled = false;
+        submit.textContent = old;
+      }
+    });
+  }
+  function clone(v) { return JSON.parse(JSON.stringify(v)); }
+
+  /* ================================================================= view: campaign job */
+  /* Progress in members while it runs (polled), cancel; when done: the availability, the member
+   * table (sortable by every column; a row opens that member's flight: its job spec from
+   * GET /jobs/ID/members/K/spec flown as a flight job), downloads, the four figures. */
+  function viewCampaign(gen, id) {
+    markNav('');
+    document.title = 'Campaign — flexascent';
+    const title = h('h1', { id: 'job-name' }, 'campaign ' + id.slice(0, 8));
+    const st = badge('accepted');
+    const cancel = h('button', { type: 'button', class: 'danger', id: 'cancel', hidden: true }, 'Cancel campaign');
+    const bar = progressBar(true);
+    bar.id = 'job-progress';
+    const membersOut = h('p', { id: 'camp-progress', class: 'small', 'aria-live': 'polite' });
+    const dd = {};
+    const meta = h('dl', { class: 'meta' }, ['Job ID', 'Status message', 'Created', 'Started', 'Finished'].map((k) => {
+      dd[k] = h('dd', null, '—');
+      return [h('dt', null, k), dd[k]];
+    }));
+    dd['Job ID'].replaceChildren(h('code', null, id));
+    const alertBox = h('div', { id: 'job-alert', hidden: true, tabindex: '-1' });
+    const results = h('section', { id: 'results', hidden: true, 'aria-label': 'Campaign results' });
+    main.replaceChildren(h('div', { class: 'sheet' },
+      h('div', { class: 'crumbs' }, h('a', { href: '#/' }, 'Jobs'), ' / campaign'),
+      h('div', { class: 'titlebar' }, title, h('span', { class: 'proc', 'data-process': 'campaign' }, 'campaign'), st, cancel),
+      bar, membersOut, meta, alertBox, results));
+
+    let info = null, loaded = false;
+    function show(j) {
+      info = j;
+      const nm = jobName(j);
+      title.textContent = nm || 'campaign ' + id.slice(0, 8);
+      document.title = `${nm || 'campaign ' + id.slice(0, 8)} (${j.status}) — flexascent`;
+      setBadge(st, j.status);
+      bar.set(j.progress, j.status);
+      const m = j.members || {};
+      membersOut.textContent = m.total !== undefined ? `${m.done} of ${m.total} member${m.total === 1 ? '' : 's'} flown` : '';
+      membersOut.dataset.done = m.done ?? '';
+      membersOut.dataset.total = m.total ?? '';
+      dd['Status message'].textContent = j.message || '—';
+      dd.Created.replaceChildren(timeEl(j.created));
+      dd.Started.replaceChildren(timeEl(j.started));
+      dd.Finished.replaceChildren(timeEl(j.finished), j.finished && j.started ? h('span', { class: 'muted' }, ` (ran ${duration(j.started, j.finished)})`) : '');
+      const active = j.status === 'accepted' || j.status === 'running';
+      if (cancel.hidden === active) cancel.hidden = !active;
+      if (j.status === 'failed' || j.status === 'dismissed') {
+        alertBox.hidden = false;
+        alertBox.className = j.status === 'failed' ? 'alert' : 'alert info';
+        alertBox.setAttribute('role', j.status === 'failed' ? 'alert' : 'status');
+        alertBox.replaceChildren(h('h3', null, j.status === 'failed' ? 'The campaign failed' : 'Dismissed'), h('p', { id: 'fail-reason' }, j.message || ''));
+      } else alertBox.hidden = true;
+      if (j.status === 'successful' && !loaded) {
+        loaded = true;
+        loadResults().catch((e) => {
+          loaded = false;
+          results.hidden = false;
+          results.replaceChildren(h('p', { class: 'error' }, 'cannot load the results: ' + e.message));
+        });
+      }
+    }
+    cancel.addEventListener('click', async () => {
+      cancel.disabled = true;
+      try {
+        const { res, body } = await apiJson('/jobs/' + id, { method: 'DELETE' });
+        if (gen !== viewGen) return;
+        if (res.ok) { show(body); toast('Campaign dismissed.'); alertBox.focus(); }
+        else toast(problemText(body, res));
+      } catch (e) { toast('cannot reach the daemon: ' + e.message); }
+      finally { cancel.disabled = false; }
+    });
+
+    async function loadResults() {
+      const { res, body: doc } = await apiJson(`/jobs/${id}/results`);
+      if (gen !== viewGen) return;
+      if (!res.ok) throw new Error(problemText(doc, res));
+      if (doc.name) { rememberName(id, doc.name); title.textContent = doc.name; }
+      const U = doc.units || {};
+      const L = unit(U.station || (doc.unit_system === 'SI' ? 'm' : 'ft')), uM = unit(U.moment), uQA = unit(U.q_alpha);
+      const rows = Array.isArray(doc.members) ? doc.members : [];
+      const stations = Array.isArray(doc.stations) ? doc.stations : [];
+      const assessed = rows.some((r) => r.verdict !== null && r.verdict !== undefined);
+      const S = doc.statistics || {};
+      const A = S.availability;
+      const avail = A ? h('section', { id: 'availability', class: 'verdict ' + (A.go === A.n ? 'go' : 'nogo'), 'aria-label': 'Availability' },
+        h('h2', null, 'Availability: ', h('span', { id: 'avail-go' }, `GO ${A.go}/${A.n}`)),
+        h('p', { id: 'avail-p' }, `p = ${num(A.p * 100, 4)} %; Wilson 95 % interval ${num(A.wilson95[0] * 100, 4)}–${num(A.wilson95[1] * 100, 4)} %`),
+        h('p', { class: 'small muted' }, A.rule || '')) : h('p', { class: 'muted' }, 'No statistics in this document.');
+
+      const fname = (doc.name || 'campaign').replace(/[^A-Za-z0-9._-]+/g, '_').slice(0, 60) + '-' + id.slice(0, 8);
+      const dlJson = h('button', { type: 'button', id: 'dl-json' }, 'Download result JSON');
+      const dlCsv = h('button', { type: 'button', id: 'dl-csv' }, 'Download member table CSV');
+      const dlRun = (btn, path, file) => btn.addEventListener('click', async () => {
+        btn.disabled = true;
+        try { await download(path, file); } catch (e) { toast('download failed: ' + e.message); }
+        finally { btn.disabled = false; }
+      });
+      dlRun(dlJson, `/jobs/${id}/results`, fname + '.json');
+      dlRun(dlCsv, `/jobs/${id}/results?format=csv`, fname + '.csv');
+
+      /* columns: key, label, value of a row (number, string or null), cell text */
+      const minOf = (a) => Array.isArray(a) && a.some((x) => typeof x === 'number') ? Math.min(...a.filter((x) => typeof x === 'number')) : null;
+      const pv = (p) => p && typeof p.value === 'number' ? p.value : null;
+      const cols = [
+        ['index', '#', (r) => r.index, (r) => String(r.index)],
+        ['name', 'Member', (r) => r.name || '', (r) => r.name || ''],
+        ['source', 'Source', (r) => r.source || '', (r) => r.source || ''],
+        ['azimuth', 'Azimuth [deg]', (r) => r.azimuth, (r) => num(r.azimuth)],
+        ['status', 'Status', (r) => r.status || '', (r) => r.status + (r.reason ? ': ' + r.reason : '')],
+        ['verdict', 'Verdict', (r) => r.verdict === null || r.verdict === undefined ? (r.go ? 'GO' : 'NO-GO') : r.verdict,
+          (r) => r.verdict === null || r.verdict === undefined ? (r.status === 'successful' ? '—' : 'NO-GO') : r.verdict],
+        assessed ? ['min_margin', 'Min margin', (r) => typeof r.min_margin_flight === 'number' ? r.min_margin_flight : minOf(r.min_margin),
+          (r) => { const v = typeof r.min_margin_flight === 'number' ? r.min_margin_flight : minOf(r.min_margin); return v === null ? '—' : (v >= 0 ? '+' : '') + v.toFixed(3); }] : null,
+        ['controlling_station', `Controlling station [${L}]`, (r) => r.controlling_station, (r) => num(r.controlling_station)],
+        ...stations.map((s, i) => [`peak_moment_${i}`, `Peak moment @${num(s)} ${L} [${uM}]`, (r) => Array.isArray(r.peak_moment) ? r.peak_moment[i] : null,
+          (r) => num(Array.isArray(r.peak_moment) ? r.peak_moment[i] : null)]),
+        ['body_peak', `Body peak [${uM}]`, (r) => pv(r.body_peak), (r) => r.body_peak ? `${num(r.body_peak.value)} at ${num(r.body_peak.station)}` : '—'],
+        ['max_q_alpha', `Max q·α [${uQA}]`, (r) => pv(r.max_q_alpha), (r) => num(pv(r.max_q_alpha))],
+        ['max_gimbal', 'Max gimbal [deg]', (r) => pv(r.max_gimbal), (r) => num(pv(r.max_gimbal), 4)],
+      ].filter(Boolean);
+      const tbody = h('tbody');
+      const heads = cols.map(([key, label]) => {
+        const b = h('button', { type: 'button', class: 'sort', 'data-sort': key }, label);
+        const th = h('th', { scope: 'col', 'data-col': key, 'aria-sort': key === 'index' ? 'ascending' : 'none' }, b);
+        b.addEventListener('click', () => sortBy(key));
+        return th;
+      });
+      const table = h('table', { id: 'members', class: 'stack members' },
+        h('caption', null, `${rows.length} member${rows.length === 1 ? '' : 's'} — click a header to sort, a row to open that member’s flight`),
+        h('thead', null, h('tr', null, heads)), tbody);
+      const trs = rows.map((r) => {
+        const open = h('button', { type: 'button', class: 'link', 'data-open': r.index, title: 'Fly this member as a flight job and open it' }, cols[0][3](r));
+        const tr = h('tr', { 'data-member': r.index, class: 'member-row' + (r.go ? '' : ' nogo') },
+          cols.map((c, ci) => h('td', { class: typeof c[2](r) === 'number' ? 'num' : '', 'data-label': c[1], 'data-col': c[0] }, ci === 0 ? open : c[3](r))));
+        tr.addEventListener('click', (e) => { if (!e.target.closest('button') || e.target === open) openMember(r.index, open); });
+        return { r, tr };
+      });
+      let sortKey = 'index', dir = 1;
+      function sortBy(key) {
+        if (key === sortKey) dir = -dir; else { sortKey = key; dir = 1; }
+        const c = cols.find((x) => x[0] === key);
+        /* numbers numerically, strings by locale; missing values last either way */
+        const cmp = (a, b) => {
+          const x = c[2](a.r), y = c[2](b.r);
+          const xm = x === null || x === undefined || x === '', ym = y === null || y === undefined || y === '';
+          if (xm || ym) return xm === ym ? a.r.index - b.r.index : (xm ? 1 : -1);
+          const d = (typeof x === 'number' && typeof y === 'number') ? x - y : String(x).localeCompare(String(y), 'en', { numeric: true });
+          return d * dir || a.r.index - b.r.index;
+        };
+        trs.sort(cmp);
+        tbody.replaceChildren(...trs.map((t) => t.tr));
+        for (const th of heads) th.setAttribute('aria-sort', th.dataset.col === key ? (dir > 0 ? 'ascending' : 'descending') : 'none');
+      }
+      tbody.replaceChildren(...trs.map((t) => t.tr));
+      const openStatus = h('p', { id: 'member-open-status', class: 'small', 'aria-live': 'polite' });
+
+      async function openMember(k, btn) {
+        /* a member flown before from this page: open that job while the daemon still has it */
+        let known = {};
+        try { known = JSON.parse(localStorage.getItem(MEMBER_FLIGHTS_KEY) || '{}') || {}; } catch (e) { known = {}; }
+        const key = id + '/' + k;
+        if (known[key]) {
+          const { res } = await apiJson('/jobs/' + known[key]);
+          if (gen !== viewGen) return;
+          if (res.ok) { location.hash = '#/jobs/' + known[key]; return; }
+        }
+        btn.disabled = true;
+        openStatus.className = 'small muted';
+        openStatus.textContent = `Member ${k}: fetching its job spec and submitting it as a flight…`;
+        try {
+          const { res: r1, body: spec } = await apiJson(`/jobs/${id}/members/${k}/spec`);
+          if (gen !== viewGen) return;
+          if (!r1.ok) throw new Error(problemText(spec, r1));
+          const { res: r2, body: job } = await apiJson('/processes/flight/execution', {
+            method: 'POST',
+            headers: { 'Content-Type': 'application/json', 'Prefer': 'respond-async', 'Accept': 'application/json' },
+            body: JSON.stringify({ inputs: spec }),
+          });
+          if (gen !== viewGen) return;
+          if (r2.status !== 201 || !job || !job.jobID) throw new Error(problemText(job, r2));
+          const row = rows.find((x) => x.index === k);
+          rememberName(job.jobID, `${doc.name || 'campaign'} · member ${k}${row && row.name ? ' ' + row.name : ''}`);
+          known[key] = job.jobID;
+          const ks = Object.keys(known);
+          if (ks.length > 500) delete known[ks[0]];
+          try { localStorage.setItem(MEMBER_FLIGHTS_KEY, JSON.stringify(known)); } catch (e) { /* a nicety */ }
+          location.hash = '#/jobs/' + job.jobID;
+        } catch (e) {
+          openStatus.className = 'small error';
+          openStatus.textContent = `Member ${k}: cannot fly it: ${e.message}`;
+        } finally { btn.disabled = false; }
+      }
+
+      const figs = h('div', { class: 'figures', id: 'figures' });
+      for (const [nm, label] of CAMPAIGN_FIGURES) {
+        if (ASSESSED_CAMPAIGN_FIGURES.has(nm) && !assessed) continue;
+        const img = h('img', { alt: `${label} (figure “${nm}”)`, 'data-figure': nm, width: '1200', height: '800' });
+        const dl = h('button', { type: 'button', class: 'link small' }, 'PNG');
+        dl.addEventListener('click', () => download(`/jobs/${id}/figures/${nm}.png`, `${nm}-${id.slice(0, 8)}.png`).catch((e) => toast(e.message)));
+        const fig = h('figure', { id: 'fig-' + nm, 'aria-busy': 'true' }, img, h('figcaption', null, h('span', { class: 'title' }, label), dl));
+        figs.append(fig);
+        campaignFigure(img, `/jobs/${id}/figures/${nm}.png`, gen).finally(() => fig.setAttribute('aria-busy', 'false'));
+      }
+      const failedN = rows.filter((r) => r.status !== 'successful').length;
+      results.replaceChildren(avail,
+        h('div', { class: 'downloads' }, dlJson, dlCsv),
+        h('p', { class: 'small muted', id: 'camp-counts' }, `${rows.length} members, ${rows.length - failedN} flown, ${failedN} failed; stations ${stations.map((s) => num(s)).join(', ')} ${L}` +
+          (doc.timing ? `; ${num(doc.timing.cpu_ms_per_member, 3)} ms of core time per member` : '')),
+        h('h2', null, 'Members'), openStatus, h('div', { class: 'scroll' }, table),
+        h('h2', null, 'Figures'), figs);
+      results.hidden = false;
+    }
+
+    (async () => {
+      let errors = 0;
+      while (gen === viewGen) {
+        try {
+          const { res, body } = await apiJson('/jobs/' + id);
+          if (gen !== viewGen) return;
+          if (res.status === 404) {
+            main.replaceChildren(h('div', { class: 'sheet' }, h('div', { class: 'crumbs' }, h('a', { href: '#/' }, 'Jobs'), ' / campaign'),
+              h('h1', null, 'No such job'), h('p', null, problemText(body, res))));
+            return;
+          }
+          if (res.ok) {
+            if (body.processID && body.processID !== 'campaign') { location.replace('#/jobs/' + id); return; }
+            errors = 0;
+            show(body);
+          }
+          if (info && !['accepted', 'running'].includes(info.status)) return;
+        } catch (e) {
+          if (++errors === 3) toast('cannot reach the daemon; still trying');
+        }
+        await sleep(document.hidden ? 5 * POLL_JOB_MS : POLL_JOB_MS);
+      }
+    })();
+  }
+  /* a figure fetched as a blob (the bearer token is sent), shown through an object URL */
+  async function campaignFigure(img, path, gen) {
+    try {
+      const res = await api(path);
+      if (!res.ok) {
+        let b = null;
+        try { b = await res.json(); } catch (e) { /* not JSON */ }
+        img.alt += ': ' + problemText(b, res);
+        img.dataset.error = '1';
+        return;
+      }
+      const blob = await res.blob();
+      if (gen !== viewGen) return;
+      await new Promise((resolve) => { img.onload = img.onerror = () => resolve(); img.src = objectUrl(blob); });
+      img.dataset.loaded = '1';
+    } catch (e) { img.alt += ': ' + e.message; img.dataset.error = '1'; }
+  }
+
   /* ---------------------------------------------------------------- router */
   let firstRoute = true;
   function route() {
@@ -1304,8 +1797,11 @@
     for (const u of [...objectUrls]) revoke(u);
     const hash = location.hash || '#/';
     const m = /^#\/jobs\/([0-9a-fA-F-]{36})$/.exec(hash);
+    const c = /^#\/campaigns\/([0-9a-fA-F-]{36})$/.exec(hash);
     if (m) viewJob(gen, m[1].toLowerCase());
+    else if (c) viewCampaign(gen, c[1].toLowerCase());
     else if (hash === '#/new') viewNew(gen);
+    else if (hash === '#/campaign/new') viewCampaignNew(gen);
     else viewList(gen);
     /* after a navigation the old view's focused control is gone: start from the new view
      * (not on the first load, where Tab should reach the skip link first) */
