@@ -1708,6 +1708,9 @@
           const { res: r1, body: spec } = await apiJson(`/jobs/${id}/members/${k}/spec`);
           if (gen !== viewGen) return;
           if (!r1.ok) throw new Error(problemText(spec, r1));
+          /* the name says which member it is (a label: the flight is the member's own) */
+          const row = rows.find((x) => x.index === k);
+          spec.name = `${doc.name || 'campaign'} · member ${k}${row && row.name ? ' ' + row.name : ''}`;
           const { res: r2, body: job } = await apiJson('/processes/flight/execution', {
             method: 'POST',
             headers: { 'Content-Type': 'application/json', 'Prefer': 'respond-async', 'Accept': 'application/json' },
@@ -1715,8 +1718,7 @@
           });
           if (gen !== viewGen) return;
           if (r2.status !== 201 || !job || !job.jobID) throw new Error(problemText(job, r2));
-          const row = rows.find((x) => x.index === k);
-          rememberName(job.jobID, `${doc.name || 'campaign'} · member ${k}${row && row.name ? ' ' + row.name : ''}`);
+          rememberName(job.jobID, spec.name);
           known[key] = job.jobID;
           const ks = Object.keys(known);
           if (ks.length > 500) delete known[ks[0]];

@@ -327,10 +327,226 @@ def submit_spec(spec):
 
 
 # ------------------------------------------------------------------------------------------
+# Campaigns (issue 13): the campaign pages, with sounding fixtures written here
+def sounding_csv(peak_mps, direction):
+    """A spreadsheet csv sounding: a jet of `peak_mps` at 11 km over a 3 m/s floor, from
+    `direction`, every 250 m from 3 m to 20 km (81 levels, none dropped)."""
+    lines = ['altitude_m,speed_mps,direction_deg']
+    for i in range(81):
+        z = 3 + 250 * i
+        lines.append(f'{z},{3 + peak_mps * math.exp(-((z - 11000) / 5000) ** 2):.3f},{direction}')
+    return '\n'.join(lines) + '\n'
+
+
+def sounding_uwyo(peak_knots):
+    """A University of Wyoming TEXT:LIST table (7-character columns), 30 levels every 500
+    geopotential m, westerly, a jet of `peak_knots` at 11 km; no dropped levels."""
+    def row(p, hgt, drct, sknt, t):
+        return ''.join([f'{p:7.1f}', f'{hgt:7d}', f'{t:7.1f}', f'{t - 5:7.1f}', f'{60:7d}', f'{5.0:7.2f}',
+                        f'{drct:7d}', f'{sknt:7d}', f'{300.0:7.1f}', f'{320.0:7.1f}', f'{301.0:7.1f}'])
+    lines = ['72210 TBW Tampa Bay Observations at 00Z 02 Jul 2012', '', '-' * 77,
+             '   PRES   HGHT   TEMP   DWPT   RELH   MIXR   DRCT   SKNT   THTA   THTE   THTV',
+             '    hPa      m      C      C      %   g/kg    deg   knot      K      K      K', '-' * 77]
+    for i in range(30):
+        hgt = 13 + 500 * i
+        p = 1013.25 * (1 - 2.25577e-5 * hgt) ** 5.25588
+        lines.append(row(p, hgt, 270, int(5 + peak_knots * math.exp(-((hgt - 11000) / 4000) ** 2)), 15.0 - 0.0065 * hgt))
+    return '\n'.join(lines) + '\n'
+
+
+def upload_many(sel, files):
+    """Gives a multiple file input several files at once: {name: bytes}."""
+    d = tempfile.mkdtemp(prefix='upload-', dir=TMP)
+    paths = []
+    for name, data in files.items():
+        p = os.path.join(d, name)
+        with open(p, 'wb') as f:
+            f.write(data)
+        paths.append(p)
+    el(sel).send_keys('\n'.join(paths))
+
+
+def member_order():
+    return js('return [...document.querySelectorAll("#members tbody tr")].map((r) => Number(r.dataset.member));')
+
+
+def campaign_phase():
+    global phase, expected_status
+    phase = 'campaign'
+    state = {}
+
+    @check('campaign: sounding files picked at once are read one by one, accepted and refused shown before submission')
+    def _():
+        # the base: the New job editor's spec (short flights, bending allowables: verdicts, margins)
+        spec = clone(EXAMPLE)
+        spec['name'] = 'campaign base'
+        spec['integration']['t_final'] = 20
+        spec['allowables'] = {'bending_moment': [{'from': 0, 'to': 180, 'value': 400000}]}
+        goto(BASE + '/#/new')
+        wait_js(EDITOR_HAS_EXAMPLE, 20)
+        set_spec(spec)
+        wait_js('return sessionStorage.getItem("flexascent.draft").includes("campaign base");', 5)
+        click('a[data-nav="campaign"]')
+        wait_url(re.compile(r'#/campaign/new$'), 10)
+        wait_css('#camp-drop')
+        if 'campaign base' not in text('#camp-base') or '20 s' not in text('#camp-base-info'):
+            return 'the base is not the editor spec: ' + text('#camp-base') + ' / ' + text('#camp-base-info')
+        files = {'calm.csv': sounding_csv(2, 250).encode(), 'tampa.txt': sounding_uwyo(60).encode(),
+                 'jet.csv': sounding_csv(45, 260).encode(), 'notes.txt': b'this is not a sounding\n'}
+        expected_status[:] = ['400']          # /winds/qc refuses notes.txt
+        upload_many('#camp-files', files)
+        wait_js('return /4 files: 3 accepted, 1 refused$/.test(document.querySelector("#camp-file-count").textContent);', 30)
+        states = js('return [...document.querySelectorAll("#camp-file-list tbody tr")].map((r) => [r.dataset.file, r.dataset.state, r.cells[2].textContent]);')
+        if states != [['calm.csv', 'accepted', '0'], ['tampa.txt', 'accepted', '1'], ['jet.csv', 'accepted', '2'], ['notes.txt', 'refused', '—']]:
+            return f'file states: {states}'
+        if 'uwyo' not in text('#camp-file-list tr[data-file="tampa.txt"]') or '30 of 30 levels used' not in text('#camp-file-list tr[data-file="tampa.txt"]'):
+            return 'tampa.txt QC: ' + text('#camp-file-list tr[data-file="tampa.txt"]')
+        screenshot('campaign-new.png')
+
+    @check('campaign: refused on the page without the azimuth (names azimuths, focuses it)')
+    def _():
+        before = url()
+        click('#camp-submit')
+        wait_js('return !!document.querySelector("#camp-errors li[data-path=\'azimuths\']");', 10)
+        time.sleep(0.3)
+        if url() != before:
+            return 'submitted without an azimuth'
+        if js('return document.activeElement && document.activeElement.id;') != 'camp-azimuths':
+            return 'the azimuth field is not focused'
+        _, body = api('/jobs?limit=200')
+        if any(j.get('processID') == 'campaign' for j in json.loads(body)['jobs']):
+            return 'a campaign job exists although nothing was submitted'
+
+    @check('campaign: submitted, progress in members shown while it runs, then 3 of 3')
+    def _():
+        fill('#camp-name', 'three soundings')
+        fill('#camp-azimuths', '90')
+        click('#camp-submit')
+        wait_url(re.compile(r'#/campaigns/[0-9a-f-]{36}$'), 15)
+        state['id'] = re.search(r'#/campaigns/([0-9a-f-]{36})$', url()).group(1)
+        seen = []
+        t0 = time.monotonic()
+        while time.monotonic() - t0 < 90:
+            s = js('const p = document.querySelector("#camp-progress"); const b = document.querySelector(".titlebar .status");'
+                   'return p && b ? [b.dataset.status, p.textContent, document.querySelector("#job-progress").getAttribute("aria-valuenow")] : null;')
+            if s and (not seen or seen[-1] != s):
+                seen.append(s)
+            if s and s[0] in ('successful', 'failed', 'dismissed'):
+                break
+            time.sleep(0.05)
+        print('  campaign progress seen:', seen, flush=True)
+        if not seen or seen[-1] != ['successful', '3 of 3 members flown', '100']:
+            return f'progress: {seen}'
+        if not any(s[0] in ('accepted', 'running') and re.match(r'[0-2] of 3 members flown$', s[1]) for s in seen):
+            return f'no progress in members shown before the end: {seen}'
+        _, body = api('/jobs/' + state['id'])
+        j = json.loads(body)
+        if j.get('processID') != 'campaign' or j.get('members') != {'done': 3, 'total': 3}:
+            return f'status info: {j}'
+
+    @check('campaign: availability GO n/N, p and Wilson 95 % as the result document says')
+    def _():
+        wait_css('#availability', 30)
+        _, body = api(f'/jobs/{state["id"]}/results')
+        doc = json.loads(body)
+        state['doc'] = doc
+        A = doc['statistics']['availability']
+        if text('#avail-go') != f'GO {A["go"]}/{A["n"]}' or A['n'] != 3:
+            return f'{text("#avail-go")} vs {A}'
+        p = text('#avail-p')
+        lo = f'{A["wilson95"][0] * 100:.4g}'
+        if 'Wilson 95 %' not in p or lo not in p:
+            return f'{p} vs {A}'
+
+    @check('campaign: the member table sorts by a numeric column both ways (order as the result rows say)')
+    def _():
+        doc = state['doc']
+        rows = doc['members']
+        wait_css('#members')
+        if member_order() != [0, 1, 2]:
+            return f'initial order {member_order()}'
+        names = js('return [...document.querySelectorAll("#members tbody tr td[data-col=name]")].map((c) => c.textContent);')
+        if names != ['calm.csv', 'tampa.txt', 'jet.csv']:
+            return f'names {names}'
+        # peak resultant moment at the second station: the calm sounding's is the smallest
+        want = sorted(range(3), key=lambda k: rows[k]['peak_moment'][1])
+        vals = [rows[k]['peak_moment'][1] for k in range(3)]
+        if len(set(vals)) != 3:
+            return f'peaks not distinct: {vals}'
+        click('#members th[data-col="peak_moment_1"] button')
+        if member_order() != want or attr('#members th[data-col="peak_moment_1"]', 'aria-sort') != 'ascending':
+            return f'ascending: {member_order()} (want {want}, peaks {vals})'
+        click('#members th[data-col="peak_moment_1"] button')
+        if member_order() != want[::-1] or attr('#members th[data-col="peak_moment_1"]', 'aria-sort') != 'descending':
+            return f'descending: {member_order()} (want {want[::-1]})'
+        # numeric, not textual: max gimbal (values < 1 deg and their order by number)
+        wantg = sorted(range(3), key=lambda k: rows[k]['max_gimbal']['value'])
+        click('#members th[data-col="max_gimbal"] button')
+        if member_order() != wantg:
+            return f'gimbal ascending {member_order()} want {wantg}'
+        state['max_member'] = want[-1]
+        screenshot('campaign.png', full=True)
+
+    @check('campaign: the four figures load')
+    def _():
+        wait_js('const imgs = [...document.querySelectorAll("#figures img")];'
+                'return imgs.length === 4 && imgs.every((i) => i.complete && i.naturalWidth > 0);', 60)
+        got = js('return [...document.querySelectorAll("#figures img")].map((i) => i.dataset.figure);')
+        if sorted(got) != ['availability', 'design-envelope', 'exceedance', 'margin-histogram']:
+            return f'figures {got}'
+
+    @check('campaign: clicking a member row flies it as a flight job whose peak matches the row')
+    def _():
+        k = state['max_member']
+        row = state['doc']['members'][k]
+        click(f'#members tr[data-member="{k}"] td[data-col="status"]')
+        wait_url(UUID, 20)
+        fid = UUID.search(url()).group(1)
+        if fid == state['id']:
+            return 'still on the campaign'
+        wait_css('.titlebar .status[data-status="successful"]', 90)
+        wait_css('#summary', 30)
+        _, body = api(f'/jobs/{fid}/results?variables=t&stride=1000000000')
+        res = json.loads(body)
+        sr = res['summary']['stations_resultant']
+        for i, s in enumerate(sr):
+            # the member's job spec is the base as the campaign ran it with that wind: the same
+            # flight, so the same peak to rounding (1e-9 relative: printed with 17 digits)
+            if abs(s['max'] - row['peak_moment'][i]) > 1e-9 * abs(row['peak_moment'][i]):
+                return f'station {s["station"]}: flight {s["max"]} vs member row {row["peak_moment"][i]}'
+        if res['spec']['wind'].get('flight_azimuth') != 90:
+            return f'flight wind {res["spec"]["wind"].keys()}'
+        if f'member {k}' not in text('#job-name'):
+            return 'job name: ' + text('#job-name')
+        state['flight'] = fid
+
+    @check('campaign: the job list tags the campaign and opens the campaign page from it')
+    def _():
+        goto(BASE + '/#/')
+        sel = f'#jobs tr[data-job="{state["id"]}"]'
+        wait_css(sel, 20)
+        if attr(sel, 'data-process') != 'campaign' or 'campaign' not in text(sel + ' .proc'):
+            return 'no campaign tag: ' + text(sel)
+        if attr(f'#jobs tr[data-job="{state["flight"]}"]', 'data-process') != 'flight':
+            return 'the member flight is not a flight row'
+        click(sel + ' a')
+        wait_url(re.compile(r'#/campaigns/' + state['id'] + '$'), 10)
+        wait_css('#members', 30)
+        # the job page URL of a campaign lands on the campaign page too
+        goto(BASE + '/#/jobs/' + state['id'])
+        wait_url(re.compile(r'#/campaigns/' + state['id'] + '$'), 10)
+        wait_css('#members', 30)
+
+    expected_status[:] = []
+
+# ------------------------------------------------------------------------------------------
 def main():
     global phase, label, expected_status
     set_viewport(1360, 900)
     state = {'job': None}
+    if os.environ.get('FA_UI_ONLY') == 'campaign':     # development: the campaign checks alone
+        campaign_phase()
+        return
 
     phase = 'list'
 
@@ -907,6 +1123,8 @@ def main():
         st = json.loads(body).get('status')
         if st != 'dismissed':
             return f'server says {st}'
+
+    campaign_phase()
 
     phase = 'narrow'
 
