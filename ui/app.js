@@ -1315,6 +1315,7 @@
     ['design-envelope', 'Design envelope along the body'],
     ['margin-histogram', 'Minimum margin of safety, histogram'],
   ];
+  /* Figures that need a structural margin in some member (allowables in the base). */
   const ASSESSED_CAMPAIGN_FIGURES = new Set(['margin-histogram']);
   const MEMBER_FLIGHTS_KEY = 'flexascent.member-flights';
 
@@ -1421,9 +1422,10 @@
         ({ res, body: b } = await apiJson('/winds/qc?units=' + units, { method: 'POST', headers: { 'Content-Type': 'text/plain; charset=utf-8' }, body: f.text }));
       } catch (e) { f.state = 'refused'; f.detail = 'cannot reach the daemon: ' + e.message; return; }
       if (!res.ok) {
-        const ers = (b && Array.isArray(b.errors)) ? b.errors.map((e) => e.message) : [];
+        const head = problemText(b, res);
+        const ers = (b && Array.isArray(b.errors)) ? b.errors.map((e) => e.message).filter((m) => m && !head.includes(m)) : [];
         f.state = 'refused';
-        f.detail = [problemText(b, res), ...ers].join(' — ');
+        f.detail = [head, ...ers].join(' — ');
       } else if (!b.usable) {
         f.state = 'refused';
         f.detail = `${b.format}: not usable, ${b.levels_used} usable level${b.levels_used === 1 ? '' : 's'} (2 needed)`;
@@ -1640,8 +1642,7 @@
       const pv = (p) => p && typeof p.value === 'number' ? p.value : null;
       const cols = [
         ['index', '#', (r) => r.index, (r) => String(r.index)],
-        ['name', 'Member', (r) => r.name || '', (r) => r.name || ''],
-        ['source', 'Source', (r) => r.source || '', (r) => r.source || ''],
+        ['name', 'Member', (r) => r.name || '', (r) => r.name || '', (r) => r.source || ''],
         ['azimuth', 'Azimuth [deg]', (r) => r.azimuth, (r) => num(r.azimuth)],
         ['status', 'Status', (r) => r.status || '', (r) => r.status + (r.reason ? ': ' + r.reason : '')],
         ['verdict', 'Verdict', (r) => r.verdict === null || r.verdict === undefined ? (r.go ? 'GO' : 'NO-GO') : r.verdict,
@@ -1649,7 +1650,7 @@
         assessed ? ['min_margin', 'Min margin', (r) => typeof r.min_margin_flight === 'number' ? r.min_margin_flight : minOf(r.min_margin),
           (r) => { const v = typeof r.min_margin_flight === 'number' ? r.min_margin_flight : minOf(r.min_margin); return v === null ? '—' : (v >= 0 ? '+' : '') + v.toFixed(3); }] : null,
         ['controlling_station', `Controlling station [${L}]`, (r) => r.controlling_station, (r) => num(r.controlling_station)],
-        ...stations.map((s, i) => [`peak_moment_${i}`, `Peak moment @${num(s)} ${L} [${uM}]`, (r) => Array.isArray(r.peak_moment) ? r.peak_moment[i] : null,
+        ...stations.map((s, i) => [`peak_moment_${i}`, `Peak moment at ${num(s)} ${L} [${uM}]`, (r) => Array.isArray(r.peak_moment) ? r.peak_moment[i] : null,
           (r) => num(Array.isArray(r.peak_moment) ? r.peak_moment[i] : null)]),
         ['body_peak', `Body peak [${uM}]`, (r) => pv(r.body_peak), (r) => r.body_peak ? `${num(r.body_peak.value)} at ${num(r.body_peak.station)}` : '—'],
         ['max_q_alpha', `Max q·α [${uQA}]`, (r) => pv(r.max_q_alpha), (r) => num(pv(r.max_q_alpha))],
@@ -1668,7 +1669,8 @@
       const trs = rows.map((r) => {
         const open = h('button', { type: 'button', class: 'link', 'data-open': r.index, title: 'Fly this member as a flight job and open it' }, cols[0][3](r));
         const tr = h('tr', { 'data-member': r.index, class: 'member-row' + (r.go ? '' : ' nogo') },
-          cols.map((c, ci) => h('td', { class: typeof c[2](r) === 'number' ? 'num' : '', 'data-label': c[1], 'data-col': c[0] }, ci === 0 ? open : c[3](r))));
+          cols.map((c, ci) => h('td', { class: typeof c[2](r) === 'number' ? 'num' : '', 'data-label': c[1], 'data-col': c[0] },
+            ci === 0 ? open : c[3](r), c[4] ? h('span', { class: 'src' }, c[4](r)) : null)));
         tr.addEventListener('click', (e) => { if (!e.target.closest('button') || e.target === open) openMember(r.index, open); });
         return { r, tr };
       });
@@ -1731,8 +1733,10 @@
       }
 
       const figs = h('div', { class: 'figures', id: 'figures' });
+      /* the histogram needs a structural margin in some member (the renderer refuses it else) */
+      const hasMargin = rows.some((r) => typeof r.min_margin_flight === 'number' || minOf(r.min_margin) !== null);
       for (const [nm, label] of CAMPAIGN_FIGURES) {
-        if (ASSESSED_CAMPAIGN_FIGURES.has(nm) && !assessed) continue;
+        if (ASSESSED_CAMPAIGN_FIGURES.has(nm) && !hasMargin) continue;
         const img = h('img', { alt: `${label} (figure “${nm}”)`, 'data-figure': nm, width: '1200', height: '800' });
         const dl = h('button', { type: 'button', class: 'link small' }, 'PNG');
         dl.addEventListener('click', () => download(`/jobs/${id}/figures/${nm}.png`, `${nm}-${id.slice(0, 8)}.png`).catch((e) => toast(e.message)));

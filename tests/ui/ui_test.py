@@ -465,8 +465,8 @@ def campaign_phase():
         wait_css('#members')
         if member_order() != [0, 1, 2]:
             return f'initial order {member_order()}'
-        names = js('return [...document.querySelectorAll("#members tbody tr td[data-col=name]")].map((c) => c.textContent);')
-        if names != ['calm.csv', 'tampa.txt', 'jet.csv']:
+        names = js('return [...document.querySelectorAll("#members tbody tr td[data-col=name]")].map((c) => c.firstChild.textContent + " " + c.querySelector(".src").textContent);')
+        if names != [f'{n} members[0].soundings[{k}]' for k, n in enumerate(['calm.csv', 'tampa.txt', 'jet.csv'])]:
             return f'names {names}'
         # peak resultant moment at the second station: the calm sounding's is the smallest
         want = sorted(range(3), key=lambda k: rows[k]['peak_moment'][1])
@@ -485,7 +485,6 @@ def campaign_phase():
         if member_order() != wantg:
             return f'gimbal ascending {member_order()} want {wantg}'
         state['max_member'] = want[-1]
-        screenshot('campaign.png', full=True)
 
     @check('campaign: the four figures load')
     def _():
@@ -494,6 +493,8 @@ def campaign_phase():
         got = js('return [...document.querySelectorAll("#figures img")].map((i) => i.dataset.figure);')
         if sorted(got) != ['availability', 'design-envelope', 'exceedance', 'margin-histogram']:
             return f'figures {got}'
+        js('window.scrollTo(0, 0); document.querySelector("#members").parentElement.scrollLeft = 0;')
+        screenshot('campaign.png', full=True)
 
     @check('campaign: clicking a member row flies it as a flight job whose peak matches the row')
     def _():
