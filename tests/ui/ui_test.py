@@ -538,6 +538,30 @@ def campaign_phase():
         wait_url(re.compile(r'#/campaigns/' + state['id'] + '$'), 10)
         wait_css('#members', 30)
 
+    @check('campaign: synthetic members on the example base, cancelled while running (dismissed)')
+    def _():
+        goto(BASE + '/#/campaign/new')
+        wait_css('#camp-base')
+        Select(el('#camp-base')).select_by_value('example')
+        wait_js('return document.querySelector("#camp-base-info").textContent.includes("flown to t = 100 s");', 20)
+        fill('#camp-syn-count', '200')
+        fill('#camp-syn-seed', '7')
+        fill('#camp-azimuths', '90, 95')
+        fill('#camp-name', 'to cancel')
+        click('#camp-submit')
+        wait_url(re.compile(r'#/campaigns/[0-9a-f-]{36}$'), 15)
+        cid = re.search(r'#/campaigns/([0-9a-f-]{36})$', url()).group(1)
+        wait_js('return document.querySelector("#camp-progress").textContent.endsWith("of 400 members flown");', 20)
+        wait_css('.titlebar .status[data-status="running"]', 30)
+        click('#cancel')
+        wait_css('.titlebar .status[data-status="dismissed"]', 20)
+        if is_visible('#cancel'):
+            return 'cancel still shown'
+        _, body = api('/jobs/' + cid)
+        j = json.loads(body)
+        if j.get('status') != 'dismissed' or j.get('members', {}).get('total') != 400:
+            return f'server says {j.get("status")}, members {j.get("members")}'
+
     expected_status[:] = []
 
 # ------------------------------------------------------------------------------------------
