@@ -1744,11 +1744,33 @@
         figs.append(fig);
         campaignFigure(img, `/jobs/${id}/figures/${nm}.png`, gen).finally(() => fig.setAttribute('aria-busy', 'false'));
       }
+      /* the design loads (docs/campaign.md "Statistics"): per station the peak moment's
+       * distribution and its 99.865 % design value with its basis, and the least margin's */
+      const stats = Array.isArray(S.stations) ? S.stations : [];
+      const dv = (b) => b && b.design && typeof b.design.value === 'number' ? b.design : null;
+      const ci = (d) => d && d[d.basis] && Array.isArray(d[d.basis].ci95) ? ` (95 % ${num(d[d.basis].ci95[0], 4)}–${num(d[d.basis].ci95[1], 4)})` : '';
+      const th = (t) => h('th', { class: 'num', scope: 'col' }, t);
+      const design = stats.length ? h('table', { id: 'design-loads', class: 'stack' },
+        h('caption', null, `Design loads at the output stations (${S.flown ?? '—'} flown members; quantiles type 7)`),
+        h('thead', null, h('tr', null, th(`Station [${L}]`), th('n'), th(`Mean peak [${uM}]`), th(`SD [${uM}]`),
+          th(`99.865 % design peak [${uM}]`), th('Basis'), th('Design min margin'))),
+        h('tbody', null, stats.map((x) => {
+          const d = dv(x.peak_moment), m = dv(x.min_margin);
+          return h('tr', { 'data-station': x.station },
+            h('td', { class: 'num', 'data-label': `Station [${L}]` }, num(x.station)),
+            h('td', { class: 'num', 'data-label': 'n' }, x.peak_moment ? String(x.peak_moment.n) : '—'),
+            h('td', { class: 'num', 'data-label': 'Mean peak' }, num(x.peak_moment && x.peak_moment.mean)),
+            h('td', { class: 'num', 'data-label': 'SD' }, num(x.peak_moment && x.peak_moment.sd)),
+            h('td', { class: 'num', 'data-label': '99.865 % design peak', 'data-value': d ? d.value : '' }, d ? num(d.value) + ci(d) : '—'),
+            h('td', { 'data-label': 'Basis' }, d ? d.basis : '—'),
+            h('td', { class: 'num', 'data-label': 'Design min margin', 'data-value': m ? m.value : '' }, m ? (m.value >= 0 ? '+' : '') + m.value.toFixed(3) + ` (${m.basis})` : '—'));
+        }))) : null;
       const failedN = rows.filter((r) => r.status !== 'successful').length;
       results.replaceChildren(avail,
         h('div', { class: 'downloads' }, dlJson, dlCsv),
         h('p', { class: 'small muted', id: 'camp-counts' }, `${rows.length} members, ${rows.length - failedN} flown, ${failedN} failed; stations ${stations.map((s) => num(s)).join(', ')} ${L}` +
           (doc.timing ? `; ${num(doc.timing.cpu_ms_per_member, 3)} ms of core time per member` : '')),
+        design ? h('div', { class: 'scroll' }, design) : null,
         h('h2', null, 'Members'), openStatus, h('div', { class: 'scroll' }, table),
         h('h2', null, 'Figures'), figs);
       results.hidden = false;

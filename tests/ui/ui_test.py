@@ -457,6 +457,11 @@ def campaign_phase():
         lo = f'{A["wilson95"][0] * 100:.4g}'
         if 'Wilson 95 %' not in p or lo not in p:
             return f'{p} vs {A}'
+        # the design loads: each station's 99.865 % design peak and its basis, as the document has them
+        got = js('return [...document.querySelectorAll("#design-loads tbody tr")].map((r) => [Number(r.dataset.station), Number(r.cells[4].dataset.value), r.cells[5].textContent]);')
+        want = [[s['station'], s['peak_moment']['design']['value'], s['peak_moment']['design']['basis']] for s in doc['statistics']['stations']]
+        if got != want:
+            return f'design loads {got} vs {want}'
 
     @check('campaign: the member table sorts by a numeric column both ways (order as the result rows say)')
     def _():
