@@ -1346,7 +1346,7 @@
     const errList = h('ul', { class: 'errors', id: 'camp-errors' });
     const errHead = h('p', { class: 'small muted', id: 'camp-errors-summary' }, 'Problems are listed here by field path.');
     const row = (label, ctl, help) => h('div', { class: 'snd-row' }, h('label', { for: ctl.id }, label), ctl, help || null);
-    main.replaceChildren(h('div', { class: 'sheet' },
+    main.replaceChildren(h('div', { class: 'sheet camp-form' },
       h('div', { class: 'crumbs' }, h('a', { href: '#/' }, 'Jobs'), ' / new campaign'),
       h('div', { class: 'titlebar' }, h('h1', null, 'New campaign')),
       h('div', { class: 'new-grid' },

@@ -543,6 +543,27 @@ def campaign_phase():
         wait_url(re.compile(r'#/campaigns/' + state['id'] + '$'), 10)
         wait_css('#members', 30)
 
+    @check('campaign: narrow screen (390 px): the campaign pages do not scroll sideways, member rows stacked')
+    def _():
+        set_viewport(390, 844)
+        try:
+            goto(BASE + '/#/campaigns/' + state['id'])
+            wait_js('const imgs = [...document.querySelectorAll("#figures img")];'
+                    'return imgs.length === 4 && imgs.every((i) => i.complete && i.naturalWidth > 0);', 60)
+            w = js('return document.documentElement.scrollWidth;')
+            if w > 392:
+                return f'campaign page is {w} px wide'
+            if js('return getComputedStyle(document.querySelector("#members tbody tr")).display;') != 'block':
+                return 'member rows not stacked'
+            screenshot('campaign-narrow.png', full=True)
+            goto(BASE + '/#/campaign/new')
+            wait_css('#camp-drop')
+            w = js('return document.documentElement.scrollWidth;')
+            if w > 392:
+                return f'new-campaign page is {w} px wide'
+        finally:
+            set_viewport(1360, 900)
+
     @check('campaign: synthetic members on the example base, cancelled while running (dismissed)')
     def _():
         goto(BASE + '/#/campaign/new')
