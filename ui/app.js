@@ -1339,7 +1339,7 @@
     const az = h('input', { id: 'camp-azimuths', type: 'text', inputmode: 'decimal', required: true, placeholder: 'required, e.g. 90 or 90, 95', 'aria-describedby': 'camp-az-help' });
     const synCount = h('input', { id: 'camp-syn-count', type: 'number', min: '0', step: '1', placeholder: '0' });
     const synSeed = h('input', { id: 'camp-syn-seed', type: 'number', step: '1', placeholder: '1' });
-    const seed = h('input', { id: 'camp-seed', type: 'number', step: '1', placeholder: 'the default' });
+    const seed = h('input', { id: 'camp-seed', type: 'number', step: '1', placeholder: '0 (the campaign’s default)' });
     const baseSel = h('select', { id: 'camp-base' });
     const baseInfo = h('p', { id: 'camp-base-info', class: 'small muted' });
     const submit = h('button', { type: 'button', class: 'primary', id: 'camp-submit' }, 'Submit campaign');

@@ -564,10 +564,32 @@ def campaign_phase():
         finally:
             set_viewport(1360, 900)
 
-    @check('campaign: synthetic members on the example base, cancelled while running (dismissed)')
+    @check('campaign: sounding files dropped together join the list; Remove takes one out')
     def _():
         goto(BASE + '/#/campaign/new')
+        wait_css('#camp-drop')
+        js('const dt = new DataTransfer();'
+           'dt.items.add(new File([arguments[0]], "a.txt", {type: "text/plain"}));'
+           'dt.items.add(new File([arguments[1]], "b.csv", {type: "text/csv"}));'
+           'const z = document.querySelector("#camp-drop");'
+           'z.dispatchEvent(new DragEvent("dragover", {dataTransfer: dt, bubbles: true, cancelable: true}));'
+           'z.dispatchEvent(new DragEvent("drop", {dataTransfer: dt, bubbles: true, cancelable: true}));',
+           sounding_uwyo(30), sounding_csv(10, 240))
+        wait_js('return /^2 files: 2 accepted, 0 refused$/.test(document.querySelector("#camp-file-count").textContent);', 30)
+        click('#camp-file-list tr[data-file="a.txt"] button')
+        wait_js('return /^1 file: 1 accepted, 0 refused$/.test(document.querySelector("#camp-file-count").textContent);', 5)
+        got = js('return [...document.querySelectorAll("#camp-file-list tbody tr")].map((r) => [r.dataset.file, r.cells[2].textContent]);')
+        if got != [['b.csv', '0']]:
+            return f'after removal: {got}'
+
+    @check('campaign: synthetic members on the example base, cancelled while running (dismissed)')
+    def _():
+        goto(BASE + '/#/')                  # a new campaign page (the last one holds a file)
+        wait_css('#jobs')
+        goto(BASE + '/#/campaign/new')
         wait_css('#camp-base')
+        if js('return document.querySelectorAll("#camp-file-list tbody tr").length;') != 0:
+            return 'the new campaign page starts with files'
         Select(el('#camp-base')).select_by_value('example')
         wait_js('return document.querySelector("#camp-base-info").textContent.includes("flown to t = 100 s");', 20)
         fill('#camp-syn-count', '200')
