@@ -1318,6 +1318,8 @@
   /* Figures that need a structural margin in some member (allowables in the base). */
   const ASSESSED_CAMPAIGN_FIGURES = new Set(['margin-histogram']);
   const MEMBER_FLIGHTS_KEY = 'flexascent.member-flights';
+  /* member rows in the page at once (a 10^5-member table would make the page crawl) */
+  const MEMBER_ROWS_SHOWN = 2000;
 
   function viewCampaignNew(gen) {
     markNav('campaign');
@@ -1666,14 +1668,22 @@
       const table = h('table', { id: 'members', class: 'stack members' },
         h('caption', null, `${rows.length} member${rows.length === 1 ? '' : 's'} — click a header to sort, a row to open that member’s flight`),
         h('thead', null, h('tr', null, heads)), tbody);
-      const trs = rows.map((r) => {
+      /* rows are built when first shown: a long campaign shows its first MEMBER_ROWS_SHOWN in
+       * the current order (sorting reaches the others) */
+      const trs = rows.map((r) => ({ r, tr: null }));
+      const rowEl = (t) => {
+        if (t.tr) return t.tr;
+        const r = t.r;
         const open = h('button', { type: 'button', class: 'link', 'data-open': r.index, title: 'Fly this member as a flight job and open it' }, cols[0][3](r));
-        const tr = h('tr', { 'data-member': r.index, class: 'member-row' + (r.go ? '' : ' nogo') },
+        t.tr = h('tr', { 'data-member': r.index, class: 'member-row' + (r.go ? '' : ' nogo') },
           cols.map((c, ci) => h('td', { class: typeof c[2](r) === 'number' ? 'num' : '', 'data-label': c[1], 'data-col': c[0] },
             ci === 0 ? open : c[3](r), c[4] ? h('span', { class: 'src' }, c[4](r)) : null)));
-        tr.addEventListener('click', (e) => { if (!e.target.closest('button') || e.target === open) openMember(r.index, open); });
-        return { r, tr };
-      });
+        t.tr.addEventListener('click', (e) => { if (!e.target.closest('button') || e.target === open) openMember(r.index, open); });
+        return t.tr;
+      };
+      const shownNote = h('p', { class: 'small muted', id: 'members-shown', hidden: trs.length <= MEMBER_ROWS_SHOWN },
+        `The first ${MEMBER_ROWS_SHOWN.toLocaleString('en-US')} of ${trs.length.toLocaleString('en-US')} members in this order are shown: sort by a column to see its other end; every row is in the CSV.`);
+      const fillRows = () => tbody.replaceChildren(...trs.slice(0, MEMBER_ROWS_SHOWN).map(rowEl));
       let sortKey = 'index', dir = 1;
       function sortBy(key) {
         if (key === sortKey) dir = -dir; else { sortKey = key; dir = 1; }
@@ -1687,10 +1697,10 @@
           return d * dir || a.r.index - b.r.index;
         };
         trs.sort(cmp);
-        tbody.replaceChildren(...trs.map((t) => t.tr));
+        fillRows();
         for (const th of heads) th.setAttribute('aria-sort', th.dataset.col === key ? (dir > 0 ? 'ascending' : 'descending') : 'none');
       }
-      tbody.replaceChildren(...trs.map((t) => t.tr));
+      fillRows();
       const openStatus = h('p', { id: 'member-open-status', class: 'small', 'aria-live': 'polite' });
 
       async function openMember(k, btn) {
@@ -1771,7 +1781,7 @@
         h('p', { class: 'small muted', id: 'camp-counts' }, `${rows.length} members, ${rows.length - failedN} flown, ${failedN} failed; stations ${stations.map((s) => num(s)).join(', ')} ${L}` +
           (doc.timing ? `; ${num(doc.timing.cpu_ms_per_member, 3)} ms of core time per member` : '')),
         design ? h('div', { class: 'scroll' }, design) : null,
-        h('h2', null, 'Members'), openStatus, h('div', { class: 'scroll' }, table),
+        h('h2', null, 'Members'), openStatus, h('div', { class: 'scroll' }, table), shownNote,
         h('h2', null, 'Figures'), figs);
       results.hidden = false;
     }
