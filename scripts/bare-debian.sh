@@ -10,8 +10,8 @@
 #     bookworm, bookworm-updates and bookworm-security suites a Debian install has;
 #  2. for each case, a fresh copy of the base (plus the /etc/hosts an install writes): "root"
 #     (the commands run as root) and "user" (as user fa, who may use sudo without a password;
-#     sudo is installed for it), /proc, /sys,
-#     /dev, /dev/pts and a new /dev/shm mounted, the committed HEAD of this repository cloned
+#     sudo is installed for it), /proc, /sys (with the host's /sys/fs/cgroup, as systemd
+#     mounts it on a booted machine), /dev, /dev/pts and a new /dev/shm mounted, the committed HEAD of this repository cloned
 #     into the home directory;
 #  3. the two commands of the README's quick-start block, read from the README itself, run in
 #     the clone with a clean environment (env -i, plus HOME, PATH, USER, LOGNAME, SHELL as a
@@ -73,7 +73,7 @@ cleanup() {
     case $r in "$work"/*) kill -KILL "${p#/proc/}" 2>/dev/null ;; esac
   done
   for ((i = ${#mounted[@]} - 1; i >= 0; i--)); do
-    umount "${mounted[i]}" 2>/dev/null || umount -l "${mounted[i]}"
+    umount -R "${mounted[i]}" 2>/dev/null || umount -R -l "${mounted[i]}"
   done
   if [ $keep = 1 ]; then echo "bare-debian: kept $work"; else rm -rf --one-file-system "$work"; fi
 }
@@ -111,9 +111,17 @@ prepare() {   # prepare NAME USER -> sets ch, home
   cp /etc/resolv.conf "$ch/etc/resolv.conf"
   # what an installed Debian has and debootstrap does not write: without it "localhost" does
   # not resolve (chromedriver's client connects to localhost)
-  [ -f "$ch/etc/hosts" ] || printf '127.0.0.1\tlocalhost\n::1\t\tlocalhost ip6-localhost ip6-loopback\n' >"$ch/etc/hosts"
+  # as the Debian installer writes it: localhost, and the machine's own name on 127.0.1.1
+  # (slurmctld binds to its host name's address)
+  [ -f "$ch/etc/hosts" ] || printf '127.0.0.1\tlocalhost\n127.0.1.1\t%s\n::1\t\tlocalhost ip6-localhost ip6-loopback\n' \
+    "$(hostname -s)" >"$ch/etc/hosts"
   mount -t proc proc "$ch/proc"; mounted+=("$ch/proc")
   mount -t sysfs sys "$ch/sys"; mounted+=("$ch/sys")
+  # the cgroup hierarchy a booted Debian has (systemd mounts it; slurmd needs it)
+  if mountpoint -q /sys/fs/cgroup; then
+    mount --rbind /sys/fs/cgroup "$ch/sys/fs/cgroup"; mount --make-rslave "$ch/sys/fs/cgroup"
+    mounted+=("$ch/sys/fs/cgroup")
+  fi
   mount --bind /dev "$ch/dev"; mounted+=("$ch/dev")
   mount --make-private "$ch/dev"     # what is mounted below it stays out of the host's /dev
   mount --bind /dev/pts "$ch/dev/pts"; mounted+=("$ch/dev/pts")

@@ -31,12 +31,22 @@ stop_all() {
 cleanup() { stop_all; rm -rf "$T"; }
 trap cleanup EXIT
 
-# wait_for SECONDS CMD... : poll every 0.2 s until CMD succeeds; returns 1 on time-out
+# wait_for SECONDS CMD... : poll every 0.2 s until CMD succeeds; returns 1 when SECONDS have
+# passed (a deadline, not a count: sinfo or squeue can take seconds each when a daemon is
+# down) or when one of the cluster's daemons has exited
 wait_for() {
-  local limit=$1 i; shift
-  for i in $(seq $((limit * 5))); do "$@" >/dev/null 2>&1 && return 0; sleep 0.2; done
+  local end=$(( $(date +%s) + $1 )) p; shift
+  while [ "$(date +%s)" -lt "$end" ]; do
+    "$@" >/dev/null 2>&1 && return 0
+    for p in "${pids[@]}"; do kill -0 "$p" 2>/dev/null || { echo "wait_for: daemon $p exited" >&2; return 1; }; done
+    sleep 0.2
+  done
   return 1
 }
+# every client call is cut off after 10 s (they retry for long against a controller that is down)
+sinfo() { timeout 10 env sinfo "$@"; }
+squeue() { timeout 10 env squeue "$@"; }
+scontrol() { timeout 10 env scontrol "$@"; }
 dump_logs() { for f in "$T"/log/*.log; do echo "---- $f"; tail -n 20 "$f"; done; }
 
 [ -x "$FA" ] || { fail "binary" "$FA missing (make first)"; summary; exit 1; }
@@ -63,6 +73,18 @@ if wait_for 10 test -S "$sock" && wait_for 10 sh -c "munge --socket='$sock' -n |
   ok "munged answers on its own socket"
 else
   fail "munged answers on its own socket" "$(tail -5 "$T/log/munged.log" 2>/dev/null)"; summary; exit 1
+fi
+
+# slurmctld binds to the address its host name resolves to (NoCtldInAddrAny, loopback only),
+# and slurmd initialises a cgroup plugin: say so at once rather than wait for a cluster that
+# cannot start
+if ! getent hosts "$node" >/dev/null; then
+  fail "the host name resolves" "getent hosts $node finds nothing: slurmctld binds to its host name's address (a Debian install lists it in /etc/hosts as 127.0.1.1 $node)"
+  summary; exit 1
+fi
+if ! mountpoint -q /sys/fs/cgroup 2>/dev/null; then
+  fail "a cgroup file system on /sys/fs/cgroup" "slurmd needs one (a booted Debian has it from systemd; a chroot must mount it)"
+  summary; exit 1
 fi
 
 # ---- slurm.conf: loopback, free ports, state and spool under $T -----------------------------
