@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Slurm suite: a single-node Slurm cluster from Debian's packages (munge, slurmctld, slurmd),
 # with its own configuration, key, sockets and state under a temporary directory, on
-# 127.0.0.1 with free ports; scripts/slurm/submit.sh runs a campaign as a job array of 3
+# the host name's loopback address with free ports; scripts/slurm/submit.sh runs a campaign as a job array of 3
 # shards and a dependent merge; the merged result must equal the one-process result (apart
 # from timing).  Every daemon is stopped by its PID at the end; every wait is bounded.
 # Runs as root (SlurmUser=root, as in CI); as another user the daemons run as that user
@@ -78,10 +78,17 @@ fi
 # slurmctld binds to the address its host name resolves to (NoCtldInAddrAny, loopback only),
 # and slurmd initialises a cgroup plugin: say so at once rather than wait for a cluster that
 # cannot start
-if ! getent hosts "$node" >/dev/null; then
-  fail "the host name resolves" "getent hosts $node finds nothing: slurmctld binds to its host name's address (a Debian install lists it in /etc/hosts as 127.0.1.1 $node)"
+# (a Debian install lists the host name as 127.0.1.1, this kind of machine as 127.0.0.1: the
+# cluster uses whichever loopback address it is)
+lo=$(getent ahostsv4 "$node" 2>/dev/null | awk 'NR == 1 {print $1}')
+if [ -z "$lo" ]; then
+  fail "the host name resolves" "getent ahostsv4 $node finds nothing: slurmctld binds to its host name's address (a Debian install lists it in /etc/hosts as 127.0.1.1 $node)"
   summary; exit 1
 fi
+case $lo in
+  127.*) ;;
+  *) fail "the host name is a loopback address" "$node resolves to $lo: slurmctld would listen there, and this suite keeps the cluster on loopback"; summary; exit 1 ;;
+esac
 if ! mountpoint -q /sys/fs/cgroup 2>/dev/null; then
   fail "a cgroup file system on /sys/fs/cgroup" "slurmd needs one (a booted Debian has it from systemd; a chroot must mount it)"
   summary; exit 1
@@ -93,7 +100,7 @@ while [ "$d_port" = "$ctl_port" ]; do d_port=$(free_port); done
 export SLURM_CONF="$T/slurm.conf"
 cat > "$SLURM_CONF" <<EOF
 ClusterName=fatest
-SlurmctldHost=$node(127.0.0.1)
+SlurmctldHost=$node($lo)
 SlurmctldPort=$ctl_port
 SlurmdPort=$d_port
 SlurmUser=$user
@@ -125,7 +132,7 @@ SlurmdTimeout=30
 InactiveLimit=0
 KillWait=5
 MinJobAge=300
-NodeName=$node NodeAddr=127.0.0.1 NodeHostname=$node CPUs=$(nproc) State=UNKNOWN
+NodeName=$node NodeAddr=$lo NodeHostname=$node CPUs=$(nproc) State=UNKNOWN
 PartitionName=fatest Nodes=$node Default=YES MaxTime=INFINITE State=UP
 EOF
 slurmctld -D -i -f "$SLURM_CONF" >"$T/log/slurmctld.out" 2>&1 &
@@ -138,11 +145,11 @@ if wait_for 60 node_idle; then
 else
   fail "slurmctld and slurmd up, node $node idle" "$(sinfo -N 2>&1 | head -3)"; dump_logs; summary; exit 1
 fi
-# loopback only: each daemon's port is bound to 127.0.0.1 and to nothing else
+# loopback only: each daemon's port is bound to the loopback address $lo and to nothing else
 for port in $ctl_port $d_port; do
   binds=$(ss -Hltn | awk '{print $4}' | grep -E ":$port\$" | sort -u | tr '\n' ' ')
-  if [ "$binds" = "127.0.0.1:$port " ]; then ok "port $port is bound to 127.0.0.1 only"
-  else fail "port $port is bound to 127.0.0.1 only" "bound to: $binds"; fi
+  if [ "$binds" = "$lo:$port " ]; then ok "port $port is bound to $lo only"
+  else fail "port $port is bound to $lo only" "bound to: $binds"; fi
 done
 
 # ---- a campaign: one process, then a job array of 3 shards and a merge ----------------------
