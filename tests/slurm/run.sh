@@ -50,8 +50,8 @@ scontrol() { timeout 10 env scontrol "$@"; }
 dump_logs() { for f in "$T"/log/*.log; do echo "---- $f"; tail -n 20 "$f"; done; }
 
 [ -x "$FA" ] || { fail "binary" "$FA missing (make first)"; summary; exit 1; }
-for b in munged mungekey slurmctld slurmd sbatch squeue sinfo; do
-  command -v $b >/dev/null 2>&1 || { fail "$b installed" "missing: make deps installs munge, slurmctld, slurmd, slurm-client"; }
+for b in munged mungekey slurmctld slurmd sbatch squeue sinfo ss; do
+  command -v $b >/dev/null 2>&1 || { fail "$b installed" "missing: make deps installs munge, slurmctld, slurmd, slurm-client, iproute2"; }
 done
 [ "$FAIL" -eq 0 ] || { summary; exit 1; }
 
