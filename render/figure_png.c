@@ -28,9 +28,8 @@ static int draw_png(render_ctx *ctx, const fa_result *r, const render_campaign *
                     const char *figure, const render_params *p, unsigned char **png,
                     size_t *png_len, fa_error *err);
 
-int render_figure_png(render_ctx *ctx, const fa_result *r, const char *figure,
-                      const render_params *p, unsigned char **png, size_t *png_len,
-                      fa_error *err)
+/* Both entry points: the outputs cleared, the context and output pointers given. */
+static int check_call(const render_ctx *ctx, unsigned char **png, size_t *png_len, fa_error *err)
 {
     if (png) *png = NULL;
     if (png_len) *png_len = 0;
@@ -39,6 +38,14 @@ int render_figure_png(render_ctx *ctx, const fa_result *r, const char *figure,
         fa_error_set(err, FA_EINVAL, "png", "NULL output pointer");
         return FA_EINVAL;
     }
+    return FA_OK;
+}
+
+int render_figure_png(render_ctx *ctx, const fa_result *r, const char *figure,
+                      const render_params *p, unsigned char **png, size_t *png_len,
+                      fa_error *err)
+{
+    if (check_call(ctx, png, png_len, err) != FA_OK) return FA_EINVAL;
     if (rnd_fig_index(figure, err) < 0) return FA_EINVAL;
     render_params def;
     if (!p) { render_params_init(&def); p = &def; }
@@ -77,13 +84,7 @@ int render_campaign_png(render_ctx *ctx, const render_campaign *c, const char *f
                         const render_params *p, unsigned char **png, size_t *png_len,
                         fa_error *err)
 {
-    if (png) *png = NULL;
-    if (png_len) *png_len = 0;
-    if (!ctx) { fa_error_set(err, FA_EINVAL, "ctx", "no render context"); return FA_EINVAL; }
-    if (!png || !png_len) {
-        fa_error_set(err, FA_EINVAL, "png", "NULL output pointer");
-        return FA_EINVAL;
-    }
+    if (check_call(ctx, png, png_len, err) != FA_OK) return FA_EINVAL;
     if (rnd_campaign_fig_index(figure, err) < 0) return FA_EINVAL;
     render_params def;
     if (!p) { render_params_init(&def); p = &def; }

@@ -262,6 +262,24 @@ static void submit_failed(srv_outcome *o, srv_code c, const srv_config *cfg)
     }
 }
 
+/* The end of a spec check: 0 when the parser said FA_OK and no rule was broken; otherwise
+ * -1 with the outcome set (every issue by its path, or the parser's status).  Frees *is. */
+static int check_outcome(srv_request *rq, int rc, api_issues *is)
+{
+    if (rc == FA_OK && !is->n) {
+        api_issues_free(is);
+        return 0;
+    }
+    if (is->n)
+        srv_outcome_issues(srv_req_outcome(rq), SRV_OUT_INVALID_SPEC, is);
+    else
+        srv_outcome_fail(srv_req_outcome(rq), rc == FA_ENOMEM ? SRV_OUT_NO_MEMORY
+                                                              : SRV_OUT_INVALID_SPEC,
+                         "%s", fa_strerror(rc));
+    api_issues_free(is);
+    return -1;
+}
+
 /* Validate the spec (every issue listed) and check its budget: the result document it would
  * produce must fit --result-max.  0, or -1 with the outcome set. */
 static int check_spec(srv_request *rq, const char *spec, size_t len)
@@ -282,18 +300,7 @@ static int check_spec(srv_request *rq, const char *spec, size_t len)
                            "times or fewer modes", bound / 1e6, (double)cfg->result_max / 1e6);
     }
     api_job_free(&aj);
-    if (rc == FA_OK && !is.n) {
-        api_issues_free(&is);
-        return 0;
-    }
-    if (is.n)
-        srv_outcome_issues(srv_req_outcome(rq), SRV_OUT_INVALID_SPEC, &is);
-    else
-        srv_outcome_fail(srv_req_outcome(rq), rc == FA_ENOMEM ? SRV_OUT_NO_MEMORY
-                                                              : SRV_OUT_INVALID_SPEC,
-                         "%s", fa_strerror(rc));
-    api_issues_free(&is);
-    return -1;
+    return check_outcome(rq, rc, &is);
 }
 
 /* A campaign: validated by the campaign library's own parser (every bad field by its path),
@@ -323,18 +330,7 @@ static int check_campaign(srv_request *rq, const char *spec, size_t len, size_t 
                            "samples", bound / 1e6, (double)cfg->result_max / 1e6);
     }
     camp_free(&c);
-    if (rc == FA_OK && !is.n) {
-        api_issues_free(&is);
-        return 0;
-    }
-    if (is.n)
-        srv_outcome_issues(srv_req_outcome(rq), SRV_OUT_INVALID_SPEC, &is);
-    else
-        srv_outcome_fail(srv_req_outcome(rq), rc == FA_ENOMEM ? SRV_OUT_NO_MEMORY
-                                                              : SRV_OUT_INVALID_SPEC,
-                         "%s", fa_strerror(rc));
-    api_issues_free(&is);
-    return -1;
+    return check_outcome(rq, rc, &is);
 }
 
 srv_handled srv_route_execute(srv_request *rq)
