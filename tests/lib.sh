@@ -33,8 +33,11 @@ start_daemon() {
     local pid=$!
     PIDS+=("$pid")
     local k
-    for k in $(seq 1 100); do     # up to 5 s for /health
-      if curl -s -m 1 -o /dev/null "http://127.0.0.1:$port/health"; then
+    for k in $(seq 1 100); do     # up to 5 s for /health, answered by this daemon (its own
+      # "listening" line: another test's daemon may have bound the port between free_port and
+      # this one's bind, and this one then exits with "cannot listen")
+      if curl -s -m 1 -o /dev/null "http://127.0.0.1:$port/health" &&
+         grep -qF "listening on 127.0.0.1:$port;" "$T/$name.log"; then
         printf -v "PID_$name" '%s' "$pid"; printf -v "URL_$name" '%s' "http://127.0.0.1:$port"
         return 0
       fi

@@ -3,15 +3,18 @@
 # tests/server/run.sh with daemon A at --workers 1 while busy loops keep every CPU busy.  The
 # busy loops run at the caller's priority and the suite STRESS_NICE (10) below it, as on a
 # shared machine where the tests are niced and other people's work is not.
-#   tests/server/stress.sh [REPS (50)] [HOGS (2 per CPU)]
-# Not part of `make test` (it takes REPS times the suite's time, several times longer under
-# load).  A failed repetition keeps its logs in build/stress/rep-N/; the last line is
-# "N passed, N failed" counting repetitions.
+#   tests/server/stress.sh [REPS (50)] [HOGS (2 per CPU)] [STREAMS (1)]
+# STREAMS repetitions run at once (each its own daemons, ports and directories), so the suites
+# load each other as well as the busy loops: more contention per repetition, and REPS done in
+# less time than REPS one after another.  Not part of `make test` (it takes REPS times the
+# suite's time, several times longer under load).  A failed repetition keeps its logs in
+# build/stress/rep-N/; the last line is "N passed, N failed" counting repetitions.
 set -u
 here=$(cd "$(dirname "$0")" && pwd)
 . "$here/../lib.sh"
 reps=${1:-50}
 hogs=${2:-$(( $(nproc) * 2 ))}
+streams=${3:-1}
 out="$FA_ROOT/$BUILD/stress"
 rm -rf "$out"; mkdir -p "$out/snap/tests/server" "$out/bin"
 # run a snapshot of the suite and the binaries: editing or rebuilding meanwhile changes nothing
@@ -25,25 +28,44 @@ for d in "$FA_ROOT"/* "$FA_ROOT"/.dockerignore; do
 done
 mkdir -p "$(dirname "$out/snap/$BUILD")"; ln -sfn "$FA_ROOT/$BUILD" "$out/snap/$BUILD"
 HOG_PIDS=()
-stop_hogs() { local p; for p in "${HOG_PIDS[@]}"; do kill "$p" 2>/dev/null; done; for p in "${HOG_PIDS[@]}"; do wait "$p" 2>/dev/null; done; }
-trap stop_hogs EXIT
+STREAM_PIDS=()
+stop_all() {
+  local p
+  for p in "${STREAM_PIDS[@]}"; do pkill -TERM -P "$p" 2>/dev/null; kill "$p" 2>/dev/null; done
+  for p in "${HOG_PIDS[@]}"; do kill "$p" 2>/dev/null; done
+  for p in "${HOG_PIDS[@]}" "${STREAM_PIDS[@]}"; do wait "$p" 2>/dev/null; done
+}
+trap stop_all EXIT
 trap 'exit 130' INT TERM
 for i in $(seq 1 "$hogs"); do
   ( while :; do :; done ) &
   HOG_PIDS+=($!)
 done
-echo "stress: $reps repetitions of the server suite ($FA_BIN), daemon A --workers 1, $hogs busy loops on $(nproc) CPUs, the suite at nice +${STRESS_NICE:-10}"
-for r in $(seq 1 "$reps"); do
+# rep R: one run of the suite; "R RC SECONDS SUMMARY" in rep-R.result, a line on stdout as it ends
+rep() {
+  local r=$1 t0 rc line
   t0=$(date +%s)
   FA_ROOT="$FA_ROOT" BUILD="$BUILD/stress/bin" FA_TEST_WORKERS=1 FA_TEST_KEEP="$out/rep-$r" \
     nice -n "${STRESS_NICE:-10}" "$out/snap/tests/server/run.sh" > "$out/rep-$r.log" 2>&1
   rc=$?
   line=$(grep -E '^[0-9]+ passed, [0-9]+ failed' "$out/rep-$r.log" | tail -1)
+  echo "$r $rc $(( $(date +%s) - t0 )) ${line:-no summary}" > "$out/rep-$r.result"
+  echo "  repetition $r ended: rc $rc, ${line:-no summary}, $(( $(date +%s) - t0 )) s, load $(cut -d' ' -f1 /proc/loadavg)"
+  [ "$rc" -eq 0 ] && rm -f "$out/rep-$r.log"
+}
+echo "stress: $reps repetitions of the server suite ($FA_BIN), daemon A --workers 1, $streams at once, $hogs busy loops on $(nproc) CPUs, the suite at nice +${STRESS_NICE:-10}"
+for s in $(seq 1 "$streams"); do
+  ( for r in $(seq "$s" "$streams" "$reps"); do rep "$r"; done ) &
+  STREAM_PIDS+=($!)
+done
+for p in "${STREAM_PIDS[@]}"; do wait "$p"; done
+STREAM_PIDS=()
+for r in $(seq 1 "$reps"); do
+  read -r _ rc secs line < "$out/rep-$r.result" 2>/dev/null || { fail "repetition $r" "no result"; continue; }
   if [ "$rc" -eq 0 ]; then
-    ok "repetition $r ($line, $(( $(date +%s) - t0 )) s)"
-    rm -f "$out/rep-$r.log"
+    ok "repetition $r ($line, $secs s)"
   else
-    fail "repetition $r" "${line:-no summary} (log: $out/rep-$r.log)"
+    fail "repetition $r" "$line (log: $out/rep-$r.log)"
     grep '^FAIL' "$out/rep-$r.log" | head -5 | sed 's/^/      /'
   fi
 done
