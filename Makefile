@@ -30,6 +30,12 @@ PKG_CONFIG ?= pkg-config
 WARNINGS := -Wall -Wextra -Wshadow -Wpointer-arith -Wstrict-prototypes -Wmissing-prototypes \
             -Wformat=2 -Wvla -Wno-unused-parameter
 OPT ?= -O2 -g
+# The engine's objects (the equations of motion, integrators, loads: where a flight's time
+# goes) are built with ENGINE_OPT after OPT.  -O3 and -fno-math-errno (sqrt inlined: the
+# engine never reads errno) leave every result bit for bit as at -O2 (no fast-math: IEEE
+# operations in the same order) and cut the instructions of a campaign member by ~6 %
+# (callgrind; docs/campaign.md "Speed").  `make ENGINE_OPT=` builds it as the rest.
+ENGINE_OPT ?= -O3 -fno-math-errno
 BASE_CFLAGS := -std=c11 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE $(OPT) $(WARNINGS) \
                $(SANFLAGS) -MMD -MP -I.
 ALL_CFLAGS = $(BASE_CFLAGS) $(PKG_CFLAGS) $(CFLAGS)
@@ -113,6 +119,7 @@ $(BUILD)/obj/%.o: %.c
 	@mkdir -p $(dir $@)
 	$(CC) $(ALL_CFLAGS) -c $< -o $@
 
+$(call obj,$(ENGINE_SRC)): ALL_CFLAGS += $(ENGINE_OPT)
 $(LIB_ENGINE): $(call obj,$(ENGINE_SRC))
 	@mkdir -p $(dir $@)
 	$(AR) rcs $@ $^

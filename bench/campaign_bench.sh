@@ -3,6 +3,10 @@
 # example vehicle (synthetic members: both planes flown, no rigid comparison, no flight kept)
 # on 1 and 2 threads, the parallel efficiency, a 1,000-member campaign with its statistics,
 # and the start-up of commands that draw nothing (and that they map no renderer library).
+# Each for the example campaign's integrator (`flexascent campaign example`: dopri5) and for
+# the example flight's (`flexascent example`: the paper's rk4-richardson), the issue's goals
+# printed beside them (issue 13: <= 40 ms core per member, >= 90 % efficiency, 1,000 members
+# within 30 s wall).
 #
 # The machine may be loaded by other work: every figure is a median of REPS runs, and the
 # headline figures are CPU time (the campaign's own per-thread CPU clock, and user+sys of the
@@ -19,6 +23,15 @@ big=${3:-1000}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 "$FA" example > "$work/paper.json"
+camp_method=$("$FA" campaign example | jq -r .base.integration.method)
+flight_method=$(jq -r .integration.method "$work/paper.json")
+methods="$camp_method"; [ "$flight_method" != "$camp_method" ] && methods="$methods $flight_method"
+label() { # METHOD -> whose integrator it is
+  local w=""
+  [ "$1" = "$camp_method" ] && w="the example campaign's"
+  [ "$1" = "$flight_method" ] && w="${w:+$w and }the example flight's (the paper's)"
+  echo "$1, $w"
+}
 
 # campaign METHOD COUNT -> campaign file with that integrator and member count
 campaign() {
@@ -37,7 +50,7 @@ fly() {
     '"\(.timing.cpu_ms_per_member) \((($u | tonumber) + ($s | tonumber)) * 1000 / (.members | length)) \($e) \(.timing.wall_seconds)"' "$3"
 }
 
-for method in rk4-richardson dopri5; do
+for method in $methods; do
   c=$(campaign $method "$n")
   : > "$work/r1"; : > "$work/r2"
   for r in $(seq "$reps"); do  # interleaved, so a change of load hits both alike
@@ -48,21 +61,21 @@ for method in rk4-richardson dopri5; do
   p1=$(cut -d' ' -f2 "$work/r1" | median); p2=$(cut -d' ' -f2 "$work/r2" | median)
   w1=$(cut -d' ' -f4 "$work/r1" | median); w2=$(cut -d' ' -f4 "$work/r2" | median)
   steps=$(jq '[.members[].steps] | add / length | round' "$work/j2.json")
-  awk -v m=$method -v n="$n" -v r="$reps" -v c1="$c1" -v c2="$c2" -v p1="$p1" -v p2="$p2" \
+  awk -v m="$(label $method)" -v n="$n" -v r="$reps" -v c1="$c1" -v c2="$c2" -v p1="$p1" -v p2="$p2" \
       -v w1="$w1" -v w2="$w2" -v st="$steps" 'BEGIN {
     printf "campaign, example vehicle, %s, %d synthetic members (both planes), median of %d:\n", m, n, r
-    printf "  core time per member: %.1f ms on 1 thread, %.1f ms on 2 (process user+sys: %.1f, %.1f ms)\n", c1, c2, p1, p2
-    printf "  parallel efficiency 1->2 threads: %.0f %% by core time per member; %.0f %% by wall clock (load-dependent)\n", c1 / c2 * 100, w1 / w2 / 2 * 100
+    printf "  core time per member: %.1f ms on 1 thread, %.1f ms on 2 (process user+sys: %.1f, %.1f ms); goal <= 40 ms: %s\n", c1, c2, p1, p2, (c2 <= 40 ? "met" : "missed")
+    printf "  parallel efficiency 1->2 threads: %.0f %% by core time per member (goal >= 90 %%: %s); %.0f %% by wall clock (load-dependent)\n", c1 / c2 * 100, (c1 / c2 >= 0.9 ? "met" : "missed"), w1 / w2 / 2 * 100
     printf "  members/s on this machine by core time, 2 cores: %.1f; mean steps per member %d\n", 2000 / c2, st }'
 done
 
 # BIG (1,000) members with the statistics (bootstrap 1000 per station), 2 threads, one run each
-for method in rk4-richardson dopri5; do
+for method in $methods; do
   c=$(campaign $method "$big")
   fly "$c" 2 "$work/k.json" > "$work/r" || continue
   read -r core us wall flying < "$work/r"
-  awk -v m=$method -v big="$big" -v core="$core" -v us="$us" -v wall="$wall" -v fl="$flying" 'BEGIN {
-    printf "campaign, %d members (%s), 2 threads: %.1f s wall with statistics and the document (%.1f s flying; load-dependent), %.1f ms core/member; process user+sys %.1f s, so %.1f s on 2 idle cores\n", big, m, wall, fl, core, us * big / 1000, us * big / 2000 }'
+  awk -v m="$(label $method)" -v big="$big" -v core="$core" -v us="$us" -v wall="$wall" -v fl="$flying" 'BEGIN {
+    printf "campaign, %d members (%s), 2 threads: %.1f s wall with statistics and the document (%.1f s flying; load-dependent; goal <= 30 s: %s), %.1f ms core/member; process user+sys %.1f s, so %.1f s on 2 idle cores\n", big, m, wall, fl, (wall <= 30 ? "met" : "missed"), core, us * big / 1000, us * big / 2000 }'
 done
 
 # Work-precision of a campaign: the members' peak resultant moments at the stations and

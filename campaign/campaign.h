@@ -84,9 +84,19 @@ typedef struct camp_campaign camp_campaign;
 int camp_parse(const char *json, size_t len, camp_campaign **out, api_issues *issues);
 void camp_free(camp_campaign **pp);
 
+/* The integrator of the example campaign's base: the example flight's (`flexascent example`,
+ * the paper's step doubling rk4-richardson) with this method at the same tolerances.  A
+ * campaign flies each member as its base says (a member re-flown alone equals its row), so
+ * the method is the study's choice, made here for the example: over the members of a
+ * campaign dopri5 at rtol 1e-6 gives peak moments within 0.003 % of a dopri5 1e-9 reference
+ * (rk4-richardson 0.0004 %), far inside the campaign's sampling scatter, at about half the
+ * cost per member (6 RHS evaluations per step, not 11; docs/campaign.md "Speed"). */
+#define CAMP_EXAMPLE_METHOD "dopri5"
+
 /* A runnable campaign of the example vehicle (`flexascent campaign example`, the daemon's
- * process description): 20 turbulence realisations at two azimuths.  malloc'd text ending in
- * a newline; NULL on no memory. */
+ * process description): 20 turbulence realisations at two azimuths, the base the example
+ * flight with integration.method CAMP_EXAMPLE_METHOD.  malloc'd text ending in a newline;
+ * NULL on no memory. */
 char *camp_example_json(void);
 
 /* Number of members (items x azimuths). */

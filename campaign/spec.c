@@ -454,9 +454,24 @@ double camp_result_size_bound(const camp_campaign *c, const char **path)
     return rows + worst + asked + fixed;
 }
 
+/* The example flight's spec with the example campaign's integrator (CAMP_EXAMPLE_METHOD). */
+static char *example_base(void)
+{
+    char *text = api_example_spec(NULL);
+    cJSON *root = text ? cJSON_Parse(text) : NULL;
+    free(text);
+    cJSON *in = cJSON_GetObjectItemCaseSensitive(root, "integration");
+    char *out = NULL;
+    if (in && cJSON_ReplaceItemInObjectCaseSensitive(in, "method",
+                                                     cJSON_CreateString(CAMP_EXAMPLE_METHOD)))
+        out = cJSON_Print(root);
+    cJSON_Delete(root);
+    return out;
+}
+
 char *camp_example_json(void)
 {
-    char *base = api_example_spec(NULL);
+    char *base = example_base();
     if (!base) return NULL;
     api_sb b;
     api_sb_init(&b);

@@ -373,7 +373,8 @@ static const struct {
     {NULL, NULL, NULL, 0},
 };
 
-/* The campaign spec's top-level members (docs/campaign.md). */
+/* The campaign spec's top-level members (docs/campaign.md); a type "A|B" accepts either
+ * (a schema oneOf). */
 static const struct {
     const char *name, *title, *type;
     int required;
@@ -382,13 +383,32 @@ static const struct {
     {"base", "The job spec of the vehicle (docs/spec.md); its wind is the base of synthetic "
              "members, its outputs.stations the campaign's stations", "object", 1},
     {"members", "One member source or an array of them: winds, soundings, igra, synthetic, "
-                "design, pairs", "object", 1},
+                "design, pairs", "object|array", 1},
     {"azimuths", "Flight azimuths (deg) every item is flown at", "array", 0},
     {"seed", "Campaign seed (integer 0 ... 2^53 - 1)", "integer", 0},
     {"outputs", "worst (flights kept of the worst members), flights (member indices whose "
                 "flight is kept), bootstrap (resamples)", "object", 0},
     {NULL, NULL, NULL, 0},
 };
+
+/* An input's "schema": {"type": T}, or {"oneOf": [{"type": A}, {"type": B}]} for "A|B". */
+static void add_type_schema(cJSON *in, const char *type)
+{
+    cJSON *schema = cJSON_AddObjectToObject(in, "schema");
+    const char *bar = strchr(type, '|');
+    if (!bar) {
+        cJSON_AddStringToObject(schema, "type", type);
+        return;
+    }
+    cJSON *one = cJSON_AddArrayToObject(schema, "oneOf");
+    cJSON *a = cJSON_CreateObject(), *b = cJSON_CreateObject();
+    char first[16];
+    snprintf(first, sizeof first, "%.*s", (int)(bar - type), type);
+    cJSON_AddStringToObject(a, "type", first);
+    cJSON_AddStringToObject(b, "type", bar + 1);
+    cJSON_AddItemToArray(one, a);
+    cJSON_AddItemToArray(one, b);
+}
 
 srv_handled srv_route_process(srv_request *rq)
 {
@@ -411,9 +431,7 @@ srv_handled srv_route_process(srv_request *rq)
         cJSON_AddNumberToObject(in, "minOccurs", campaign ? campaign_members[i].required
                                                           : spec_members[i].required);
         cJSON_AddNumberToObject(in, "maxOccurs", 1);
-        cJSON *schema = cJSON_AddObjectToObject(in, "schema");
-        cJSON_AddStringToObject(schema, "type",
-                                campaign ? campaign_members[i].type : spec_members[i].type);
+        add_type_schema(in, campaign ? campaign_members[i].type : spec_members[i].type);
     }
     cJSON *outputs = cJSON_AddObjectToObject(o, "outputs");
     cJSON *res = cJSON_AddObjectToObject(outputs, "result");

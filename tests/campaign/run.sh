@@ -46,6 +46,14 @@ expect_rc "campaign example" 0 "$FA" campaign example
 cp "$work/out" example.json
 expect_rc "the example campaign validates" 0 "$FA" campaign validate example.json
 grep_file "the example has 40 members" "$work/out" "ok: 40 members"
+# its base is the example flight with the campaign's integrator (campaign.h CAMP_EXAMPLE_METHOD)
+if cmp -s <(jq -S '.base | del(.integration.method)' example.json) <(jq -S 'del(.integration.method)' paper.json) &&
+   [ "$(jq -r .base.integration.method example.json)" = dopri5 ] &&
+   [ "$(jq -r .integration.method paper.json)" = rk4-richardson ]; then
+  ok "the example campaign's base is the example flight, flown with dopri5 (the flight: rk4-richardson)"
+else
+  fail "the example campaign's base" "$(diff <(jq -S '.base' example.json) <(jq -S . paper.json) | head -c 300)"
+fi
 
 # ---- validation ------------------------------------------------------------------------------
 expect_rc "validate an empty object" 2 "$FA" campaign validate empty.json

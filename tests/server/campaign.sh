@@ -6,8 +6,11 @@
 echo "== campaign: kill -9 mid-campaign, restart, resume (daemon N)"
 # 12 members (6 turbulence realisations x 2 azimuths) of the example vehicle, shortened
 # (t_final 40 s: max q is at ~70 s, so the loads are smaller but every code path runs) so that
-# the suite stays short on a loaded machine; one worst flight kept, 50 bootstrap resamples
-jq '.members.synthetic.count = 6 | .base.integration.t_final = 40 | .outputs = {worst: 1, bootstrap: 50}' \
+# the suite stays short on a loaded machine; one worst flight kept, 50 bootstrap resamples;
+# the paper's integrator (the example campaign's dopri5 is about twice as fast), so that the
+# members take long enough for the kill -9 and DELETE below to land in mid-campaign
+jq '.members.synthetic.count = 6 | .base.integration.t_final = 40 | .base.integration.method = "rk4-richardson" |
+    .outputs = {worst: 1, bootstrap: 50}' \
   "$T/campaign-example.json" > "$T/camp.json"
 jq -c '{inputs: .}' "$T/camp.json" > "$T/bodies/camp"
 "$CLI" campaign "$T/camp.json" -j 2 -o "$T/camp-cli.json" 2>/dev/null
