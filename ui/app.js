@@ -1369,7 +1369,8 @@
         h('aside', { class: 'side', 'aria-labelledby': 'camp-val-title' },
           h('h2', { id: 'camp-val-title' }, 'Validation'), errHead, errList))));
 
-    /* the base: the New job editor's draft (when it parses and has a vehicle) or the example */
+    /* the base: the New job editor's draft (when it parses and has a vehicle) or the example
+       campaign's base (the example flight with the campaign's integrator, docs/campaign.md) */
     let example = null;
     function draftSpec() {
       try {
@@ -1390,7 +1391,7 @@
       const b = baseSpec();
       if (!b) { baseInfo.textContent = 'loading the example…'; return; }
       const it = b.integration || {};
-      baseInfo.textContent = `“${b.name || 'unnamed'}”, ${b.units || 'US'} units, flown to t = ${it.t_final ?? '—'} s` +
+      baseInfo.textContent = `“${b.name || 'unnamed'}”, ${b.units || 'US'} units, flown to t = ${it.t_final ?? '—'} s with ${it.method || 'rk4-richardson'}` +
         (b.allowables ? ', with allowables (verdicts and margins)' : ', no allowables (no verdict)');
     }
     function fillBases() {
@@ -1402,9 +1403,9 @@
     }
     baseSel.addEventListener('change', describeBase);
     fillBases();
-    apiJson('/processes/flight').then(({ res, body }) => {
+    apiJson('/processes/campaign').then(({ res, body }) => {
       if (gen !== viewGen) return;
-      if (res.ok && body.example && body.example.inputs) example = body.example.inputs;
+      if (res.ok && body.example && body.example.inputs && body.example.inputs.base) example = body.example.inputs.base;
       describeBase();
     }).catch(() => {});
 

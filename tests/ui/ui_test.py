@@ -591,7 +591,8 @@ def campaign_phase():
         if js('return document.querySelectorAll("#camp-file-list tbody tr").length;') != 0:
             return 'the new campaign page starts with files'
         Select(el('#camp-base')).select_by_value('example')
-        wait_js('return document.querySelector("#camp-base-info").textContent.includes("flown to t = 100 s");', 20)
+        # the example campaign's base: the example flight with the campaign's dopri5
+        wait_js('return document.querySelector("#camp-base-info").textContent.includes("flown to t = 100 s with dopri5");', 20)
         fill('#camp-syn-count', '200')
         fill('#camp-syn-seed', '7')
         fill('#camp-azimuths', '90, 95')
