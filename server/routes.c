@@ -374,7 +374,7 @@ static const struct {
 };
 
 /* The campaign spec's top-level members (docs/campaign.md); a type "A|B" accepts either
- * (a schema oneOf). */
+ * (a schema anyOf). */
 static const struct {
     const char *name, *title, *type;
     int required;
@@ -391,7 +391,7 @@ static const struct {
     {NULL, NULL, NULL, 0},
 };
 
-/* An input's "schema": {"type": T}, or {"oneOf": [{"type": A}, {"type": B}]} for "A|B". */
+/* An input's "schema": {"type": T}, or {"anyOf": [{"type": A}, {"type": B}]} for "A|B". */
 static void add_type_schema(cJSON *in, const char *type)
 {
     cJSON *schema = cJSON_AddObjectToObject(in, "schema");
@@ -400,7 +400,7 @@ static void add_type_schema(cJSON *in, const char *type)
         cJSON_AddStringToObject(schema, "type", type);
         return;
     }
-    cJSON *one = cJSON_AddArrayToObject(schema, "oneOf");
+    cJSON *one = cJSON_AddArrayToObject(schema, "anyOf");
     cJSON *a = cJSON_CreateObject(), *b = cJSON_CreateObject();
     char first[16];
     snprintf(first, sizeof first, "%.*s", (int)(bar - type), type);

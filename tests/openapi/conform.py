@@ -410,17 +410,17 @@ fs = doc["components"]["schemas"]["FlightSpec"]
 
 
 def schema_type(sch):
-    """The JSON type a schema gives (of an anyOf: the first alternative's, which the process
-    description names)."""
+    """The JSON types a schema gives, in order: [type], or each anyOf alternative's (a process
+    description names them the same way: {"type": T} or {"anyOf": [{"type": A}, ...]})."""
     while "$ref" in sch:
         sch = resolve(sch["$ref"])
     if "anyOf" in sch:
-        return schema_type(sch["anyOf"][0])
-    return sch.get("type")
+        return [t for alt in sch["anyOf"] for t in schema_type(alt)]
+    return [sch.get("type")]
 
 
 mism = [k for k, v in pdoc["inputs"].items() if k in fs["properties"] and
-        ((v["minOccurs"] == 1) != (k in fs["required"]) or v["schema"].get("type") != schema_type(fs["properties"][k]))]
+        ((v["minOccurs"] == 1) != (k in fs["required"]) or schema_type(v["schema"]) != schema_type(fs["properties"][k]))]
 check("process description: each input's type and minOccurs agree with FlightSpec", not mism, mism)
 
 # execution
@@ -570,7 +570,7 @@ cs = doc["components"]["schemas"]["CampaignSpec"]
 check("campaign description: the inputs are the campaign spec's top-level members",
       sorted(cdesc["inputs"]) == sorted(cs["properties"]), (sorted(cdesc["inputs"]), sorted(cs["properties"])))
 mism = [k for k, v in cdesc["inputs"].items() if k in cs["properties"] and
-        ((v["minOccurs"] == 1) != (k in cs["required"]) or v["schema"].get("type") != schema_type(cs["properties"][k]))]
+        ((v["minOccurs"] == 1) != (k in cs["required"]) or schema_type(v["schema"]) != schema_type(cs["properties"][k]))]
 check("campaign description: each input's type and minOccurs agree with CampaignSpec", not mism, mism)
 check("campaign description: its example is `flexascent campaign example`", cdesc["example"]["inputs"] == camp_example)
 
@@ -808,7 +808,7 @@ def mutations(schema, inst, path, any_of=False):
         if "$ref" in schema:
             schema = resolve(schema["$ref"])
             continue
-        alts = [a for a in schema["anyOf"] if schema_type(a) == json_type(inst)]
+        alts = [a for a in schema["anyOf"] if json_type(inst) in schema_type(a)]
         if not alts:
             return
         schema = alts[0]
@@ -831,7 +831,7 @@ def mutations(schema, inst, path, any_of=False):
         for desc, f, must_fail in mutations(sub, v, path + k + ".", any_of):
             yield (desc, lambda d, k=k, f=f: f(d[k]), must_fail)
         if any_of and "anyOf" in sub and isinstance(v, list):
-            sub = next((a for a in sub["anyOf"] if schema_type(a) == "array"), sub)
+            sub = next((a for a in sub["anyOf"] if schema_type(a) == ["array"]), sub)
             while "$ref" in sub:
                 sub = resolve(sub["$ref"])
         if sub.get("type") == "array" and isinstance(v, list) and v:  # the entries' members
