@@ -35,7 +35,11 @@ int cli_print_verdict(FILE *f, const fa_result *r)
     }
     const char *L = fa_unit_label("L", r->units);
     const fa_margin *c = &v->controlling;
-    fprintf(f, "verdict: %s (factor of safety %g", v->go ? "GO" : "NO-GO", v->factor_of_safety);
+    if (isfinite(v->factor_of_safety))
+        fprintf(f, "verdict: %s (factor of safety %g", v->go ? "GO" : "NO-GO", v->factor_of_safety);
+    else /* assessed only because the wind must cover the flight (above_top refuse) */
+        fprintf(f, "verdict: %s (no allowables given: the wind's cover of the flight alone",
+                v->go ? "GO" : "NO-GO");
     if (isfinite(c->margin))
         fprintf(f, "; least margin %+.3f at x = %g %s, %s, t = %.2f s, %s plane", c->margin,
                 c->station, L, fa_criterion_name(c->criterion), c->time,

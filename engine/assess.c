@@ -164,7 +164,7 @@ void eng_assess_init(const eng_model *m, fa_result *r)
     fa_verdict *v = &r->verdict;
     memset(v, 0, sizeof *v);
     v->assessed = a->given || a->wind_cover_flight;
-    v->factor_of_safety = a->factor_of_safety;
+    v->factor_of_safety = a->given ? a->factor_of_safety : NAN; /* none applied */
     v->window_t0 = v->window_t1 = NAN;
     v->saturation_time = NAN;
     v->controlling_node = (size_t)-1;

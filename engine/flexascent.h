@@ -668,7 +668,8 @@ typedef struct {
 typedef struct {
     int assessed;      /* allowables were given, or the wind must cover the flight
                           (fa_allowables.wind_cover_flight) */
-    double factor_of_safety;    /* as applied to the structural allowables */
+    double factor_of_safety;    /* as applied to the structural allowables (NaN: no
+                                   allowables given, the verdict is the wind's cover alone) */
     int go;            /* assessed, the flight succeeded and nothing is violated */
     double window_t0, window_t1; /* the assessment window as flown (s; NaN: empty) */
     size_t n_violations;

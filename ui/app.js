@@ -1181,7 +1181,9 @@
           'it is marked by a red dashed line on the deformed-vehicle figure.'));
       else lines.push(h('p', { id: 'controlling' }, 'No structural allowable is loaded.'));
       const w = V.window || {};
-      lines.push(h('p', { class: 'small muted' }, `Factor of safety ${num(V.factor_of_safety, 4)}; assessment window `,
+      lines.push(h('p', { class: 'small muted' }, V.factor_of_safety === null || V.factor_of_safety === undefined
+        ? 'No allowables given: the verdict is the wind’s cover of the flight alone; assessment window '
+        : `Factor of safety ${num(V.factor_of_safety, 4)}; assessment window `,
         w.t0 === null || w.t0 === undefined ? 'empty' : `${num(w.t0, 4)}–${num(w.t1, 4)} s`,
         `; gimbal ${num(V.gimbal && V.gimbal.max ? V.gimbal.max.value : null, 4)}° of ${num(V.gimbal ? V.gimbal.allowable : null, 4)}°`));
       const vs = Array.isArray(V.violations) ? V.violations : [];

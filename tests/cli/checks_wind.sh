@@ -151,6 +151,8 @@ jq '.wind = {"csv": "altitude_m,speed_mps,direction_deg\n0,5,270\n3000,20,270\n"
 expect_rc "validate: above_top refuse is a valid spec (it runs)" 0 "$FA" validate refuse.json
 expect_rc "run: above_top refuse, a profile ending below the flight: flown, NO-GO (exit 3)" 3 "$FA" run refuse.json -o refuse-out.json
 grep_err "run: the NO-GO says where the wind ended and when" "wind_table: the wind ended at 9842.52 ft, the flight passed it at t = "
+grep_err "run: refuse without allowables names no factor of safety" "verdict: NO-GO (no allowables given: the wind's cover of the flight alone"
+check_jq "run: refuse without allowables: factor_of_safety null (none applied)" refuse-out.json '.summary.verdict.factor_of_safety == null'
 check_jq "run: refuse: flown to the end, verdict NO-GO by wind_table at the time it left" refuse-out.json \
   '.summary.verdict.assessed and .summary.verdict.go == false and ([.summary.verdict.violations[] | select(.criterion == "wind_table")] | length) == 1 and .summary.verdict.violations[0].time == .wind_qc.left_table.time and .summary.verdict.violations[0].allowable == .wind_qc.top and .wind_qc.refused == true and (.histories.t | last) >= .spec.integration.t_final - 1e-6'
 # the same profile held: flown, not assessed (no allowables), refused false
