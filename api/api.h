@@ -89,12 +89,20 @@ char *api_result_wind_qc(const api_job *job, const fa_result *r);
  * api_wind_report_free. */
 enum { API_WIND_USABLE = 0, API_WIND_UNUSABLE, API_WIND_BAD_OPTION, API_WIND_BAD_FILE,
        API_WIND_NO_MEMORY };
+/* Bad options a report keeps (API_WIND_BAD_OPTION: every bad one up to this many, named). */
+#define API_WIND_BAD_MAX 16
+typedef struct {
+    char option[32];
+    char message[400];
+} api_wind_bad;
 typedef struct {
     char *json;
     int status;
-    char option[32];
+    char option[32];    /* the first bad option (status API_WIND_BAD_OPTION) */
     char message[400];
     char notes[200];
+    size_t n_bad;       /* every bad option: bad[0 .. min(n_bad, API_WIND_BAD_MAX) - 1] */
+    api_wind_bad bad[API_WIND_BAD_MAX];
 } api_wind_report;
 int api_wind_report_make(const char *buf, size_t len, const char *const *names,
                          const char *const *values, size_t n, api_wind_report *r);

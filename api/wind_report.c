@@ -37,6 +37,17 @@ static int fail(api_wind_report *r, int status, const char *option, const char *
     return status;
 }
 
+/* The bad option that fail() has just set, kept in r->bad (up to API_WIND_BAD_MAX). */
+static void keep_bad(api_wind_report *r)
+{
+    if (r->n_bad < API_WIND_BAD_MAX) {
+        api_wind_bad *b = &r->bad[r->n_bad];
+        snprintf(b->option, sizeof b->option, "%s", r->option);
+        snprintf(b->message, sizeof b->message, "%s", r->message);
+    }
+    r->n_bad++;
+}
+
 /* A length: metres, or with a unit suffix "ft"/"m". */
 static int parse_length(const char *s, double *out)
 {
@@ -424,11 +435,19 @@ int api_wind_report_make(const char *buf, size_t len, const char *const *names,
     report_opts x = {.units = WIND_UNITS_SI, .azimuth = NAN, .launch = NAN, .max_alt = NAN,
                      .above = -1};
     wind_read_opts_init(&x.o);
+    /* every option is read, each bad one kept (the caller names them all) */
     for (size_t i = 0; i < n; i++)
-        if (set_option(&x, names[i], values[i] ? values[i] : "", r)) return r->status;
+        if (set_option(&x, names[i], values[i] ? values[i] : "", r)) keep_bad(r);
     if (!x.csv_units_set) x.o.csv_units = x.units;
-    if (x.above >= 0 && isnan(x.max_alt))
-        return fail(r, API_WIND_BAD_OPTION, "above", "needs max_altitude (the flight's highest)");
+    if (x.above >= 0 && isnan(x.max_alt)) {
+        fail(r, API_WIND_BAD_OPTION, "above", "needs max_altitude (the flight's highest)");
+        keep_bad(r);
+    }
+    if (r->n_bad) { /* the first in option and message */
+        snprintf(r->option, sizeof r->option, "%s", r->bad[0].option);
+        snprintf(r->message, sizeof r->message, "%s", r->bad[0].message);
+        return r->status = API_WIND_BAD_OPTION;
+    }
     wind_error err = {0};
     if (wind_read_opts_validate(&x.o, &err)) {
         /* the library names its field first ("station_elevation: ..."): the option's name,

@@ -50,6 +50,15 @@ static int usage(const char *fmt, ...)
     return EXIT_USAGE;
 }
 
+/* One bad option's line (as usage() words it, without the hint). */
+static void bad_option(const char *option, const char *message)
+{
+    if (!strcmp(message, "unknown option"))
+        fprintf(stderr, "flexascent wind: unknown option '--%s'\n", option);
+    else
+        fprintf(stderr, "flexascent wind: --%s: %s\n", option[0] ? option : "options", message);
+}
+
 /* Options taking a value: passed to api_wind_report_make by name (dashes as '_'). */
 #define MAX_OPTS 32
 
@@ -83,8 +92,13 @@ int cli_wind(int argc, char **argv)
     }
     api_wind_report r;
     if (api_wind_report_make(NULL, 0, names, values, n, &r) == API_WIND_BAD_OPTION) {
-        if (!strcmp(r.message, "unknown option")) return usage("unknown option '--%s'", r.option);
-        return usage("--%s: %s", r.option[0] ? r.option : "options", r.message);
+        /* every bad option, one line each, then the usage hint */
+        size_t nb = r.n_bad < API_WIND_BAD_MAX ? r.n_bad : API_WIND_BAD_MAX;
+        for (size_t i = 0; i + 1 < nb; i++) bad_option(r.bad[i].option, r.bad[i].message);
+        const char *opt = nb ? r.bad[nb - 1].option : r.option;
+        const char *msg = nb ? r.bad[nb - 1].message : r.message;
+        if (!strcmp(msg, "unknown option")) return usage("unknown option '--%s'", opt);
+        return usage("--%s: %s", opt[0] ? opt : "options", msg);
     }
     if (!path) return usage("%s", "missing FILE");
     size_t len = 0;

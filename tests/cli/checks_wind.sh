@@ -10,6 +10,9 @@ expect_rc "wind with an unknown option" 2 "$FA" wind "$W/uwyo_oun.txt" --fast 1
 expect_rc "wind with a missing file" 2 "$FA" wind "$work/none.txt"
 expect_rc "wind --units bad" 2 "$FA" wind "$W/uwyo_oun.txt" --units metric
 grep_err "wind --units names the rule" "units must be SI or US"
+expect_rc "wind with three bad options" 2 "$FA" wind "$W/uwyo_oun.txt" --azimuth east --units metric --above refuse
+check "wind: every bad option named, one line each, in order" bash -c \
+  "grep -c '^flexascent wind: --' '$work/err' | grep -qx 3 && grep -n '' '$work/err' | grep -q '^1:.*--azimuth' && grep -n '' '$work/err' | grep -q '^2:.*--units' && grep -n '' '$work/err' | grep -q '^3:.*--above: needs max_altitude'"
 
 # UWyo plain: the QC members and the drops in the file's units
 expect_rc "wind uwyo" 0 "$FA" wind "$W/uwyo_oun.txt" --azimuth 90

@@ -42,6 +42,9 @@ qc "" "heights=agl" "$WF/uwyo_oun.txt"
 check_jq "winds/qc: agl without a station elevation names station_elevation" "$T/wq.out" '.status == 400 and .errors[0].path == "station_elevation"'
 qc "" "units=metric" "$WF/uwyo_oun.txt"
 check_jq "winds/qc: bad units named" "$T/wq.out" '.status == 400 and .errors[0].path == "units"'
+qc "" "azimuth=east&units=metric&fast=1&above=refuse" "$WF/uwyo_oun.txt"
+check_jq "winds/qc: every bad option named, in order (4)" "$T/wq.out" \
+  '.status == 400 and ([.errors[].path] == ["azimuth", "units", "fast", "above"]) and (.errors[1].message | test("metric"))'
 printf 'this is not a sounding\n' >"$T/wq-bad.txt"
 qc "" "azimuth=0" "$T/wq-bad.txt"
 check_jq "winds/qc: an unreadable file is 400 bad-sounding naming the body and the line ($code)" "$T/wq.out" \
