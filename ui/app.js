@@ -196,6 +196,34 @@
     if (!body) return `HTTP ${res.status}`;
     return [body.title, body.detail].filter(Boolean).join(': ') || `HTTP ${res.status}`;
   }
+  /* A job page's Cancel button (a flight's or a campaign's): DELETE the job and show the
+   * answer; current() says whether the page is still the one shown. */
+  function wireCancel(cancel, id, current, show, alertBox, what) {
+    cancel.addEventListener('click', async () => {
+      cancel.disabled = true;
+      try {
+        const { res, body } = await apiJson('/jobs/' + id, { method: 'DELETE' });
+        if (!current()) return;
+        if (res.ok) { show(body); toast(what + ' dismissed.'); alertBox.focus(); }
+        else toast(problemText(body, res));
+      } catch (e) { toast('cannot reach the daemon: ' + e.message); }
+      finally { cancel.disabled = false; }
+    });
+  }
+  /* A job page's results, loaded once when its status allows (again after a failure, which
+   * is shown in the results panel): returns the function the status updates call. */
+  function resultsOnce(results, load) {
+    let loaded = false;
+    return () => {
+      if (loaded) return;
+      loaded = true;
+      load().catch((e) => {
+        loaded = false;
+        results.hidden = false;
+        results.replaceChildren(h('p', { class: 'error' }, 'cannot load the results: ' + e.message));
+      });
+    };
+  }
   function objectUrl(blob) {
     const u = URL.createObjectURL(blob);
     objectUrls.add(u);
@@ -995,7 +1023,8 @@
       h('div', { class: 'titlebar' }, title, st, cancel),
       bar, meta, alertBox, results));
 
-    let info = null, loaded = false, figuresGen = 0;
+    let info = null, figuresGen = 0;
+    const loadOnce = resultsOnce(results, () => loadResults());
     function show(j) {
       info = j;
       const name = jobName(j);
@@ -1025,25 +1054,9 @@
       }
       // a flight that failed numerically keeps its partial history: show it like a result
       const partial = j.status === 'failed' && (j.links || []).some((l) => /\/results$/.test(l.href || ''));
-      if ((j.status === 'successful' || partial) && !loaded) {
-        loaded = true;
-        loadResults().catch((e) => {
-          loaded = false;
-          results.hidden = false;
-          results.replaceChildren(h('p', { class: 'error' }, 'cannot load the results: ' + e.message));
-        });
-      }
+      if (j.status === 'successful' || partial) loadOnce();
     }
-    cancel.addEventListener('click', async () => {
-      cancel.disabled = true;
-      try {
-        const { res, body } = await apiJson('/jobs/' + id, { method: 'DELETE' });
-        if (gen !== viewGen) return;
-        if (res.ok) { show(body); toast('Job dismissed.'); alertBox.focus(); }
-        else toast(problemText(body, res));
-      } catch (e) { toast('cannot reach the daemon: ' + e.message); }
-      finally { cancel.disabled = false; }
-    });
+    wireCancel(cancel, id, () => gen === viewGen, show, alertBox, 'Job');
 
     async function loadResults() {
       /* Summary, units, spec echo and warnings without the full histories (they can be
@@ -1570,7 +1583,8 @@
       h('div', { class: 'titlebar' }, title, h('span', { class: 'proc', 'data-process': 'campaign' }, 'campaign'), st, cancel),
       bar, membersOut, meta, alertBox, results));
 
-    let info = null, loaded = false;
+    let info = null;
+    const loadOnce = resultsOnce(results, () => loadResults());
     function show(j) {
       info = j;
       const nm = jobName(j);
@@ -1594,25 +1608,9 @@
         alertBox.setAttribute('role', j.status === 'failed' ? 'alert' : 'status');
         alertBox.replaceChildren(h('h3', null, j.status === 'failed' ? 'The campaign failed' : 'Dismissed'), h('p', { id: 'fail-reason' }, j.message || ''));
       } else alertBox.hidden = true;
-      if (j.status === 'successful' && !loaded) {
-        loaded = true;
-        loadResults().catch((e) => {
-          loaded = false;
-          results.hidden = false;
-          results.replaceChildren(h('p', { class: 'error' }, 'cannot load the results: ' + e.message));
-        });
-      }
+      if (j.status === 'successful') loadOnce();
     }
-    cancel.addEventListener('click', async () => {
-      cancel.disabled = true;
-      try {
-        const { res, body } = await apiJson('/jobs/' + id, { method: 'DELETE' });
-        if (gen !== viewGen) return;
-        if (res.ok) { show(body); toast('Campaign dismissed.'); alertBox.focus(); }
-        else toast(problemText(body, res));
-      } catch (e) { toast('cannot reach the daemon: ' + e.message); }
-      finally { cancel.disabled = false; }
-    });
+    wireCancel(cancel, id, () => gen === viewGen, show, alertBox, 'Campaign');
 
     async function loadResults() {
       const { res, body: doc } = await apiJson(`/jobs/${id}/results`);
