@@ -106,18 +106,24 @@ check "member re-flown: peak moment equals the member row ($pk_fl = $pk_row)" \
   awk -v a="$pk_fl" -v b="$pk_row" 'BEGIN { exit !(a == b) }'
 
 echo "== campaign: DELETE of a running campaign"
-jq -c '{inputs: (.members.synthetic.count = 40)}' "$T/camp.json" > "$T/bodies/camp-big"
+# 4,000 members: flown alone it runs for a minute or more (~100 members/s at most on 2
+# workers), so idle within STOP_MS (15 s) shows the cancel reached its flights, on a loaded
+# machine too (a 1 s bound on 80 members timed the machine: 1,232 ms at load 7 in a stress run)
+jq -c '{inputs: (.members.synthetic.count = 2000)}' "$T/camp.json" > "$T/bodies/camp-big"
 CB=$(curl -s -m 30 -X POST -H 'Content-Type: application/json' -H 'Prefer: respond-async' \
   --data-binary @"$T/bodies/camp-big" "$N/processes/campaign/execution" | jq -r '.jobID // empty')
 for i in $(seq 1 2400); do   # until at least one member is stored (bounded: 240 s)
-  [ "$(curl -s -m 2 "$N/jobs/$CB" | jq '.members.done // 0')" -ge 1 ] && break
+  curl -s -m 2 -o "$T/camp-big-st.json" "$N/jobs/$CB"
+  [ "$(jq '.members.done // 0' "$T/camp-big-st.json")" -ge 1 ] && break
   sleep 0.1
 done
+check_jq "campaign DELETE: sent while it runs (members flown, not all)" "$T/camp-big-st.json" \
+  '.status == "running" and .members.done >= 1 and .members.done < .members.total'
 t0=$(now_ms)
 code=$(curl -s -o "$T/camp-del.json" -w '%{http_code}' -X DELETE "$N/jobs/$CB")
 check "campaign DELETE while running: 200 dismissed" test "$code" = 200 -a "$(jq -r .status "$T/camp-del.json")" = dismissed
 stopped=$(idle_since "$N" "$t0")
-check "campaign DELETE: its flights stop within 1 s (${stopped:-never} ms)" test -n "$stopped" -a "${stopped:-9999}" -lt 1000
+check "campaign DELETE: its flights stop (${stopped:-never} ms; bound $STOP_MS)" test -n "$stopped" -a "${stopped:-99999}" -lt "$STOP_MS"
 check "campaign DELETE: its stored members are deleted" \
   test "$(sqlite3 "$T/n/results.db" "SELECT count(*) FROM members WHERE id = '$CB'")" = 0
 code=$(curl -s -o /dev/null -w '%{http_code}' "$N/jobs/$CB/results")
