@@ -35,9 +35,23 @@
 
 /* ---- linear algebra --------------------------------------------------------------------- */
 
+/* The three routines below are written once for any n (the *_n bodies, always inlined) and
+ * dispatched on n: for mass matrices up to 10 x 10 (EOM_FIXED_N_CASES) the compiler sees n as
+ * a constant and unrolls the short inner loops (the example's factor: 15 % fewer
+ * instructions), the same operations in the same order, so the results are those of the
+ * loops, bit for bit. */
+#if defined(__GNUC__)
+#define EOM_ALWAYS_INLINE static inline __attribute__((always_inline))
+#else
+#define EOM_ALWAYS_INLINE static inline
+#endif
+#define EOM_FIXED_N_CASES(CALL)                                                              \
+    case 2: CALL(2); case 3: CALL(3); case 4: CALL(4); case 5: CALL(5); case 6: CALL(6);     \
+    case 7: CALL(7); case 8: CALL(8); case 9: CALL(9); case 10: CALL(10)
+
 /* Cholesky factor of the SPD matrix A (n x n row-major, lower triangle overwritten).
  * Returns 0, or -1 when A is not positive definite. */
-static int cholesky_factor(double *A, size_t n)
+EOM_ALWAYS_INLINE int cholesky_factor_n(double *A, size_t n)
 {
     for (size_t j = 0; j < n; j++) {
         double d = A[j * n + j];
@@ -55,8 +69,18 @@ static int cholesky_factor(double *A, size_t n)
     return 0;
 }
 
+static int cholesky_factor(double *A, size_t n)
+{
+#define CALL(N) return cholesky_factor_n(A, N)
+    switch (n) {
+        EOM_FIXED_N_CASES(CALL);
+    default: return cholesky_factor_n(A, n);
+    }
+#undef CALL
+}
+
 /* Solve L L^T x = b in place with the factor from cholesky_factor. */
-static void cholesky_solve(const double *L, double *b, size_t n)
+EOM_ALWAYS_INLINE void cholesky_solve_n(const double *L, double *b, size_t n)
 {
     for (size_t i = 0; i < n; i++) {
         double v = b[i];
@@ -73,7 +97,7 @@ static void cholesky_solve(const double *L, double *b, size_t n)
 /* The same for two right-hand sides at once (both planes share the mass matrix): each
  * vector sees exactly the operations of cholesky_solve, in the same order, so the results are
  * those of two calls, bit for bit; one pass over L serves both. */
-static void cholesky_solve2(const double *L, double *b, double *c, size_t n)
+EOM_ALWAYS_INLINE void cholesky_solve2_n(const double *L, double *b, double *c, size_t n)
 {
     for (size_t i = 0; i < n; i++) {
         double v = b[i], u = c[i];
@@ -93,6 +117,26 @@ static void cholesky_solve2(const double *L, double *b, double *c, size_t n)
         b[i] = v / L[i * n + i];
         c[i] = u / L[i * n + i];
     }
+}
+
+static void cholesky_solve(const double *L, double *b, size_t n)
+{
+#define CALL(N) cholesky_solve_n(L, b, N); return
+    switch (n) {
+        EOM_FIXED_N_CASES(CALL);
+    default: cholesky_solve_n(L, b, n);
+    }
+#undef CALL
+}
+
+static void cholesky_solve2(const double *L, double *b, double *c, size_t n)
+{
+#define CALL(N) cholesky_solve2_n(L, b, c, N); return
+    switch (n) {
+        EOM_FIXED_N_CASES(CALL);
+    default: cholesky_solve2_n(L, b, c, n);
+    }
+#undef CALL
 }
 
 /* ---- the mass matrix -------------------------------------------------------------------- */

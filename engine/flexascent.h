@@ -258,6 +258,10 @@ int fa_evolve_dense(const fa_evolve *e, double tq, double *y_out);
 const fa_ode_stats *fa_evolve_stats(const fa_evolve *e);
 double fa_evolve_next_dt(const fa_evolve *e);
 
+/* The derivative f(t, y) at the current point as the integrator holds it (the RHS value the
+ * next step starts from), or NULL before the first step. */
+const double *fa_evolve_deriv(const fa_evolve *e);
+
 /* ---------------------------------------------------------------------------------------- */
 /* Job specification (plain data; the api layer fills it from JSON and owns the arrays).     */
 /* ---------------------------------------------------------------------------------------- */

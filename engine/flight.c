@@ -1,6 +1,7 @@
 /* Flight driver: builds the model, integrates the equations of motion from the pad to
- * t_final landing exactly on every output time and table breakpoint, samples histories and
- * loads, and keeps the partial history and the reason when a flight fails. */
+ * t_final landing exactly on every output time and table breakpoint, and on the predicted
+ * time of every wind level the vehicle climbs through, samples histories and loads, and keeps
+ * the partial history and the reason when a flight fails. */
 #include "internal.h"
 
 #include <math.h>
@@ -15,6 +16,14 @@
 
 /* Below this altitude under the launch point (after lift-off) the vehicle has crashed. */
 #define GROUND_MARGIN_FRACTION 1e-6
+
+/* A wind level predicted within this fraction of the controller's step from the step's start
+ * (or from the point the step lands on anyway) is not landed on: a kink that close to either
+ * end costs the step nothing, a sliver of a step costs a whole step. */
+#define LEVEL_NEAR_FRACTION 1e-3
+
+/* Wind points whose two slopes agree to this fraction are collinear (no kink, not landed on). */
+#define LEVEL_SLOPE_REL 1e-9
 
 static int cmp_double(const void *a, const void *b)
 {
@@ -182,6 +191,10 @@ typedef struct {
     double *y, *dydt, *scale; /* [dim] state, derivative, atol scale per component */
     double *bp;               /* [n_bp] breakpoints: times the steps land on */
     size_t n_bp;
+    double *levels;           /* [n_levels] the wind tables' altitudes (both planes), sorted */
+    size_t n_levels;
+    size_t next_level;        /* the lowest level not yet landed on or climbed through */
+    double hd_last, t_last;   /* climb rate at the previous accepted point (for its rate) */
     fa_evolve *ev;
 } flight;
 
@@ -406,6 +419,61 @@ static size_t breakpoints(const fa_spec *s, double *bp, size_t cap)
     return u;
 }
 
+/* Whether table t's slope changes at its point i (held values outside it: slope 0 there),
+ * by more than the rounding of collinear points' slopes (LEVEL_SLOPE_REL of the larger). */
+static int slope_jumps(const fa_table *t, size_t i)
+{
+    double left = i > 0 ? (t->y[i] - t->y[i - 1]) / (t->x[i] - t->x[i - 1]) : 0.0;
+    double right = i + 1 < t->n ? (t->y[i + 1] - t->y[i]) / (t->x[i + 1] - t->x[i]) : 0.0;
+    return fabs(left - right) > LEVEL_SLOPE_REL * fmax(fabs(left), fabs(right));
+}
+
+/* The altitudes of the wind tables' points, both planes' merged (each is strictly
+ * increasing), into levels; returns their number.  The wind is linear between them, so its
+ * slope jumps at each: a step that crosses one loses its order, and the error controller,
+ * rejecting and halving, pays for every level many times over.  The steps land on them
+ * instead (next_level_time). */
+static size_t wind_levels(const fa_spec *s, double *levels)
+{
+    const fa_table *a = &s->wind, *b = &s->crosswind;
+    size_t na = a->n > 1 ? a->n : 0, nb = b->n > 1 ? b->n : 0, i = 0, j = 0, n = 0;
+    while (i < na || j < nb) {
+        double v = j >= nb || (i < na && a->x[i] <= b->x[j]) ? a->x[i] : b->x[j];
+        int kink = 0;
+        for (; i < na && a->x[i] <= v; i++) kink |= slope_jumps(a, i);
+        for (; j < nb && b->x[j] <= v; j++) kink |= slope_jumps(b, j);
+        if (kink) levels[n++] = v;
+    }
+    return n;
+}
+
+/* The time at which the vehicle, climbing from (t, y), reaches the next wind level above it,
+ * or INFINITY when none is ahead before t1 (no level above, not climbing, or a level within
+ * LEVEL_NEAR_FRACTION of a step from t or from t1).  The altitude is extrapolated to second
+ * order with the climb rate the integrator holds at (t, y) and its rate of change since the
+ * previous accepted point: a prediction only (the step lands near the level, which is all
+ * the order of the step needs); the flight's equations are untouched. */
+static double next_level_time(flight *F, double t, const double *y, double t1)
+{
+    const double *f = fa_evolve_deriv(F->ev);
+    const double h = y[FA_Y_H], near = LEVEL_NEAR_FRACTION * fa_evolve_next_dt(F->ev);
+    while (F->next_level < F->n_levels && F->levels[F->next_level] <= h) F->next_level++;
+    if (!f || !(f[FA_Y_H] > 0)) return INFINITY;
+    const double hd = f[FA_Y_H];
+    const double hdd = t > F->t_last && isfinite(F->hd_last) ? (hd - F->hd_last) / (t - F->t_last)
+                                                             : 0.0;
+    F->hd_last = hd;
+    F->t_last = t;
+    while (F->next_level < F->n_levels) {
+        const double dz = F->levels[F->next_level] - h, disc = hd * hd + 2.0 * hdd * dz;
+        if (!(disc >= 0)) return INFINITY; /* decelerating: not reached on this arc */
+        const double tc = t + 2.0 * dz / (hd + sqrt(disc));
+        if (tc - t > near) return tc < t1 - near ? tc : INFINITY;
+        F->next_level++; /* at the start of the step already */
+    }
+    return INFINITY;
+}
+
 /* Room for the breakpoints of s (see breakpoints). */
 static size_t breakpoints_cap(const fa_spec *s)
 {
@@ -422,6 +490,7 @@ static int flight_alloc(flight *F, const fa_spec *s, const fa_alloc *a, size_t c
     F->dydt = fa_calloc(a, dim, sizeof *F->dydt);
     F->scale = fa_calloc(a, dim, sizeof *F->scale);
     F->bp = fa_calloc(a, breakpoints_cap(s), sizeof *F->bp);
+    F->levels = fa_calloc(a, s->wind.n + s->crosswind.n + 1, sizeof *F->levels);
     F->mb = fa_calloc(a, m->nn, sizeof(double));
     F->sh = fa_calloc(a, m->nn, sizeof(double));
     F->mbmd = fa_calloc(a, m->nn, sizeof(double));
@@ -430,7 +499,7 @@ static int flight_alloc(flight *F, const fa_spec *s, const fa_alloc *a, size_t c
     F->nx = fa_calloc(a, m->nn, sizeof(double));
     F->keep = fa_calloc(a, cap, 1);
     F->station_node = fa_calloc(a, s->n_stations ? s->n_stations : 1, sizeof(size_t));
-    if (!F->y || !F->dydt || !F->scale || !F->bp || !F->mb || !F->sh || !F->mbmd || !F->mby ||
+    if (!F->y || !F->dydt || !F->scale || !F->bp || !F->levels || !F->mb || !F->sh || !F->mbmd || !F->mby ||
         !F->shy || !F->nx || !F->keep || !F->station_node)
         return FA_ENOMEM;
     if (eng_loads_scratch_alloc(m, &F->ls)) return FA_ENOMEM;
@@ -452,6 +521,7 @@ static void flight_free(flight *F, const fa_alloc *a)
     fa_free(a, F->dydt);
     fa_free(a, F->scale);
     fa_free(a, F->bp);
+    fa_free(a, F->levels);
     fa_free(a, F->mb);
     fa_free(a, F->sh);
     fa_free(a, F->mbmd);
@@ -557,7 +627,11 @@ static int integrate(flight *F, fa_result *r, const fa_spec *s, size_t n_samples
                     status = FA_CANCELLED;
                     break;
                 }
-                status = fa_evolve_step(F->ev, &sys, &t, t1, y);
+                const double tl = F->n_levels ? next_level_time(F, t, y, t1) : INFINITY;
+                status = fa_evolve_step(F->ev, &sys, &t, tl < t1 ? tl : t1, y);
+                /* landed on the level's predicted time: climbed through it, whichever side
+                   of it the prediction left the vehicle */
+                if (status == FA_OK && t == tl) F->next_level++;
                 if (opts && opts->progress && ++n_steps % PROGRESS_STEPS == 0)
                     opts->progress(t, s->t_final, opts->progress_ud);
             }
@@ -709,6 +783,9 @@ int fa_vehicle_fly(const fa_vehicle *v, const fa_table *wind, const fa_table *cr
     if ((rc = liftoff_check(m, &s, err))) goto fail;
 
     F.n_bp = breakpoints(&s, F.bp, breakpoints_cap(&s));
+    F.n_levels = wind_levels(&s, F.levels);
+    F.next_level = 0;
+    F.hd_last = NAN;
     int status = integrate(&F, r, &s, n_samples, opts);
     r->status = status;
     r->stats = *fa_evolve_stats(F.ev);

@@ -11,10 +11,14 @@
 #define SLIVER_FACTOR 1.01
 /* t1 - t within SNAP_ULPS ulps of t1 counts as arrived: the change of y is below round-off. */
 #define SNAP_ULPS 4.0
-/* Standard controller (Hairer-Wanner DOPRI5): safety factor and limits of h_new / h. */
+/* Standard controller (Hairer-Wanner DOPRI5): safety factor and limits of h_new / h, and
+ * the PI (Lund) stabilisation of dopri5.f: h_new = h safety err^-(1/k - 0.75 beta)
+ * err_old^beta, err_old the previous accepted step's error (at least CTRL_ERR_OLD_MIN). */
 #define CTRL_SAFETY 0.9
 #define CTRL_FAC_MIN 0.2
 #define CTRL_FAC_MAX 5.0
+#define CTRL_PI_BETA 0.04
+#define CTRL_ERR_OLD_MIN 1e-4
 /* Step-size factor after a failed RHS evaluation or a non-finite trial state. */
 #define FAIL_FACTOR 0.5
 
@@ -173,6 +177,7 @@ void fa_evolve_reset(fa_evolve *e)
     e->sys_params = NULL;
     e->h = initial_h(e);
     e->last_rejected = 0;
+    e->err_old = CTRL_ERR_OLD_MIN;
     memset(&e->stats, 0, sizeof e->stats);
 }
 
@@ -202,6 +207,12 @@ static int sync_point(fa_evolve *e, const fa_ode_system *sys, double t, const do
     e->have_f = 0;
     e->have_dense = 0;
     return FA_OK;
+}
+
+/* The error exponent of the SAFETY controller: 1/k - 0.75 beta (k = err_order). */
+static double ctrl_exponent(const fa_stepper_type *type)
+{
+    return 1.0 / type->err_order - 0.75 * CTRL_PI_BETA;
 }
 
 /* Why an attempt failed. */
@@ -287,7 +298,7 @@ int fa_evolve_step(fa_evolve *e, const fa_ode_system *sys, double *t, double t1,
         e->last_rejected = 1;
         double hn;
         if (why == ATT_ERROR && type->control == ENG_CTRL_SAFETY) {
-            double fac = CTRL_SAFETY * pow(err, -1.0 / type->err_order);
+            double fac = CTRL_SAFETY * pow(err, -ctrl_exponent(type));
             hn = ht * (fac > CTRL_FAC_MIN ? fac : CTRL_FAC_MIN);
         } else {
             hn = FAIL_FACTOR * ht; /* HALVE_DOUBLE rejects by halving; failures halve */
@@ -325,8 +336,10 @@ int fa_evolve_step(fa_evolve *e, const fa_ode_system *sys, double *t, double t1,
             /* doubling multiplies an h^err_order error by 2^err_order (1/32: MODEL §11.3) */
             prop = err < ldexp(1.0, -type->err_order) ? 2.0 * ht : ht;
         } else {
-            double fac = err > 0.0 ? CTRL_SAFETY * pow(err, -1.0 / type->err_order)
+            double fac = err > 0.0 ? CTRL_SAFETY * pow(err, -ctrl_exponent(type)) *
+                                         pow(e->err_old, CTRL_PI_BETA)
                                    : CTRL_FAC_MAX;
+            e->err_old = err > CTRL_ERR_OLD_MIN ? err : CTRL_ERR_OLD_MIN;
             const double fmax = e->last_rejected ? 1.0 : CTRL_FAC_MAX;
             if (fac > fmax) fac = fmax;
             if (fac < CTRL_FAC_MIN) fac = CTRL_FAC_MIN;
@@ -370,6 +383,11 @@ int fa_evolve_dense(const fa_evolve *e, double tq, double *y_out)
 }
 
 const fa_ode_stats *fa_evolve_stats(const fa_evolve *e) { return e ? &e->stats : NULL; }
+
+const double *fa_evolve_deriv(const fa_evolve *e)
+{
+    return e && e->have_f ? e->pt[e->cur].f : NULL;
+}
 
 double fa_evolve_next_dt(const fa_evolve *e)
 {

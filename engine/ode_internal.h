@@ -66,6 +66,7 @@ struct fa_evolve {
 
     double h;               /* suggested next step (step-size history) */
     int last_rejected;      /* the previous attempt was rejected (SAFETY: no growth next) */
+    double err_old;         /* SAFETY: the last accepted step's error norm (PI control) */
     fa_ode_stats stats;
 };
 

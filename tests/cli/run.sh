@@ -69,6 +69,15 @@ check_jq "station peaks name the stations in order" $res \
 check_jq "solver stats" $res \
   '.summary.solver | (.method | type == "string") and .steps > 0 and (.rejected_steps >= 0) and .rhs_evaluations >= .steps and .wall_seconds > 0'
 check_jq "solver method is the spec's" $res '.summary.solver.method == .spec.integration.method'
+# the steps land on the wind table's kinks (engine/flight.c wind_levels): a step that straddled
+# one was rejected and halved, 1,839 rejections for 8,070 steps of the example (23 %) before
+check_jq "rk4-richardson: the steps land on the wind's levels (rejected < 15 % of accepted)" $res \
+  '.summary.solver.method == "rk4-richardson" and .summary.solver.rejected_steps < 0.15 * .summary.solver.steps'
+# dopri5 with the PI step control of dopri5.f (engine/ode.c): 1,629 of 5,538 (29 %) before
+jq '.integration.method = "dopri5"' ex.json > ex-dopri5.json
+expect_rc "run: the example with dopri5" 0 "$FA" run ex-dopri5.json -o res-dopri5.json
+check_jq "dopri5: PI control and the wind's levels (rejected < 12 % of accepted)" res-dopri5.json \
+  '.summary.solver.method == "dopri5" and .summary.solver.rejected_steps < 0.12 * .summary.solver.steps'
 check_jq "required histories present" $res \
   '.histories | has("t") and has("altitude") and has("range") and has("velocity") and has("airspeed") and has("mach") and has("dynamic_pressure") and has("density") and has("speed_of_sound") and has("theta") and has("theta_command") and has("gamma") and has("alpha") and has("alpha_wind") and has("delta") and has("wind") and has("mode_q") and has("slosh") and has("bending_moment") and has("shear") and has("bending_moment_md")'
 check_jq "every history has a unit and every unit a history" $res '(.units | keys) == (.histories | keys)'
