@@ -21,6 +21,16 @@ check_jq() {
 summary() { echo "$PASS passed, $FAIL failed"; [ "$FAIL" -eq 0 ]; }
 # A free TCP port on 127.0.0.1 (the kernel picks it).
 free_port() { python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1]); s.close()'; }
+# kill_ours SIGNAL PID...: signal each PID that is still a child of this shell.  A process
+# that has ended leaves its PID free, and on a busy machine the kernel soon gives it to
+# another process (another suite's, a user's): an EXIT trap that signalled every PID it ever
+# started killed a concurrent suite that way (tests/server/stress.sh, 5 suites at once).
+is_ours() { [ "$(sed 's/.*) //' "/proc/$1/stat" 2>/dev/null | cut -d' ' -f2)" = "$$" ]; }
+kill_ours() {
+  local sig=$1 p; shift
+  for p in "$@"; do is_ours "$p" && kill "-$sig" "$p" 2>/dev/null; done
+  return 0
+}
 # start_daemon NAME DATA_DIR [flags...]: a daemon ($DAEMON) on a free loopback port, its PID
 # appended to PIDS (the caller's EXIT trap stops them); sets PID_<NAME>, URL_<NAME>; log in
 # $T/NAME.log
@@ -44,7 +54,7 @@ start_daemon() {
       kill -0 "$pid" 2>/dev/null || break
       sleep 0.05
     done
-    kill -9 "$pid" 2>/dev/null; wait "$pid" 2>/dev/null
+    kill_ours 9 "$pid"; wait "$pid" 2>/dev/null
   done
   echo "daemon $name did not start; log:"; tail -20 "$T/$name.log"
   return 1

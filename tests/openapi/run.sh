@@ -27,10 +27,10 @@ T=$(mktemp -d "${TMPDIR:-/tmp}/fa-openapi-test.XXXXXX")
 PIDS=()
 cleanup() {
   local p
-  for p in "${PIDS[@]}"; do kill -TERM "$p" 2>/dev/null; done
+  kill_ours TERM "${PIDS[@]}"   # only those still running as ours (a PID may be reused)
   for p in "${PIDS[@]}"; do
     for _ in $(seq 1 100); do kill -0 "$p" 2>/dev/null || break; sleep 0.05; done
-    kill -9 "$p" 2>/dev/null; wait "$p" 2>/dev/null
+    kill_ours 9 "$p"; wait "$p" 2>/dev/null
   done
   rm -rf "$T"
 }

@@ -22,7 +22,7 @@ T=$(mktemp -d "${TMPDIR:-/tmp}/fa-server-test.XXXXXX")
 PIDS=()
 cleanup() {
   local p
-  for p in "${PIDS[@]}"; do kill -9 "$p" 2>/dev/null; done
+  kill_ours 9 "${PIDS[@]}"   # only those still running as ours (a PID may be reused)
   for p in "${PIDS[@]}"; do wait "$p" 2>/dev/null; done
   # FA_TEST_KEEP=DIR keeps the daemons' logs and the case files of a failed run there
   if [ "$FAIL" -gt 0 ] && [ -n "${FA_TEST_KEEP:-}" ]; then
@@ -40,12 +40,12 @@ trap 'exit 130' INT TERM
 # left in STOP_RC (not echoed: `wait` must run in this shell, the daemon's parent)
 stop_daemon() {
   local pid=$1 sig=${2:-TERM} i
-  kill -"$sig" "$pid" 2>/dev/null
+  kill_ours "$sig" "$pid"
   for i in $(seq 1 100); do
-    kill -0 "$pid" 2>/dev/null || break
+    is_ours "$pid" || break
     sleep 0.05
   done
-  if kill -0 "$pid" 2>/dev/null; then kill -9 "$pid"; wait "$pid" 2>/dev/null; STOP_RC=137; return; fi
+  if is_ours "$pid"; then kill -9 "$pid"; wait "$pid" 2>/dev/null; STOP_RC=137; return; fi
   wait "$pid" 2>/dev/null; STOP_RC=$?
 }
 
