@@ -88,8 +88,8 @@ void camp_free(camp_campaign **pp);
  * the paper's step doubling rk4-richardson) with this method at the same tolerances.  A
  * campaign flies each member as its base says (a member re-flown alone equals its row), so
  * the method is the study's choice, made here for the example: over the members of a
- * campaign dopri5 at rtol 1e-6 gives peak moments within 0.003 % of a dopri5 1e-9 reference
- * (rk4-richardson 0.0004 %), far inside the campaign's sampling scatter, at about half the
+ * campaign dopri5 at rtol 1e-6 gives peak moments within 0.002 % of a dopri5 1e-9 reference
+ * (rk4-richardson 0.0004 %), far inside the campaign's sampling scatter, at 55-65 % of the
  * cost per member (6 RHS evaluations per step, not 11; docs/campaign.md "Speed"). */
 #define CAMP_EXAMPLE_METHOD "dopri5"
 
