@@ -101,7 +101,8 @@ typedef struct {
     char option[32];    /* the first bad option (status API_WIND_BAD_OPTION) */
     char message[400];
     char notes[200];
-    size_t n_bad;       /* every bad option: bad[0 .. min(n_bad, API_WIND_BAD_MAX) - 1] */
+    size_t n_bad;       /* every bad option (status API_WIND_BAD_OPTION, also one found after
+                           the options were read): bad[0 .. min(n_bad, API_WIND_BAD_MAX) - 1] */
     api_wind_bad bad[API_WIND_BAD_MAX];
 } api_wind_report;
 int api_wind_report_make(const char *buf, size_t len, const char *const *names,

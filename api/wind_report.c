@@ -34,18 +34,15 @@ static int fail(api_wind_report *r, int status, const char *option, const char *
     va_end(ap);
     snprintf(r->option, sizeof r->option, "%s", option ? option : "");
     r->status = status;
-    return status;
-}
-
-/* The bad option that fail() has just set, kept in r->bad (up to API_WIND_BAD_MAX). */
-static void keep_bad(api_wind_report *r)
-{
-    if (r->n_bad < API_WIND_BAD_MAX) {
-        api_wind_bad *b = &r->bad[r->n_bad];
-        snprintf(b->option, sizeof b->option, "%s", r->option);
-        snprintf(b->message, sizeof b->message, "%s", r->message);
+    if (status == API_WIND_BAD_OPTION) { /* every bad option kept (up to API_WIND_BAD_MAX) */
+        if (r->n_bad < API_WIND_BAD_MAX) {
+            api_wind_bad *b = &r->bad[r->n_bad];
+            snprintf(b->option, sizeof b->option, "%s", r->option);
+            snprintf(b->message, sizeof b->message, "%s", r->message);
+        }
+        r->n_bad++;
     }
-    r->n_bad++;
+    return status;
 }
 
 /* A length: metres, or with a unit suffix "ft"/"m". */
@@ -437,12 +434,10 @@ int api_wind_report_make(const char *buf, size_t len, const char *const *names,
     wind_read_opts_init(&x.o);
     /* every option is read, each bad one kept (the caller names them all) */
     for (size_t i = 0; i < n; i++)
-        if (set_option(&x, names[i], values[i] ? values[i] : "", r)) keep_bad(r);
+        set_option(&x, names[i], values[i] ? values[i] : "", r);
     if (!x.csv_units_set) x.o.csv_units = x.units;
-    if (x.above >= 0 && isnan(x.max_alt)) {
+    if (x.above >= 0 && isnan(x.max_alt))
         fail(r, API_WIND_BAD_OPTION, "above", "needs max_altitude (the flight's highest)");
-        keep_bad(r);
-    }
     if (r->n_bad) { /* the first in option and message */
         snprintf(r->option, sizeof r->option, "%s", r->bad[0].option);
         snprintf(r->message, sizeof r->message, "%s", r->bad[0].message);

@@ -36,6 +36,8 @@ static const char wind_usage[] =
     "  --above hold|refuse|nasa   above the top: hold it, refuse, or extend with the NASA\n"
     "                         synthetic profile (with --max-altitude)\n";
 
+#define USAGE_HINT "try 'flexascent wind --help'\n"
+
 #if defined(__GNUC__)
 __attribute__((format(printf, 1, 2)))
 #endif
@@ -46,7 +48,8 @@ static int usage(const char *fmt, ...)
     fputs("flexascent wind: ", stderr);
     vfprintf(stderr, fmt, ap);
     va_end(ap);
-    fputs("\ntry 'flexascent wind --help'\n", stderr);
+    fputc('\n', stderr);
+    fputs(USAGE_HINT, stderr);
     return EXIT_USAGE;
 }
 
@@ -93,12 +96,10 @@ int cli_wind(int argc, char **argv)
     api_wind_report r;
     if (api_wind_report_make(NULL, 0, names, values, n, &r) == API_WIND_BAD_OPTION) {
         /* every bad option, one line each, then the usage hint */
-        size_t nb = r.n_bad < API_WIND_BAD_MAX ? r.n_bad : API_WIND_BAD_MAX;
-        for (size_t i = 0; i + 1 < nb; i++) bad_option(r.bad[i].option, r.bad[i].message);
-        const char *opt = nb ? r.bad[nb - 1].option : r.option;
-        const char *msg = nb ? r.bad[nb - 1].message : r.message;
-        if (!strcmp(msg, "unknown option")) return usage("unknown option '--%s'", opt);
-        return usage("--%s: %s", opt[0] ? opt : "options", msg);
+        for (size_t i = 0; i < r.n_bad && i < API_WIND_BAD_MAX; i++)
+            bad_option(r.bad[i].option, r.bad[i].message);
+        fputs(USAGE_HINT, stderr);
+        return EXIT_USAGE;
     }
     if (!path) return usage("%s", "missing FILE");
     size_t len = 0;

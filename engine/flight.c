@@ -499,8 +499,8 @@ static int flight_alloc(flight *F, const fa_spec *s, const fa_alloc *a, size_t c
     F->nx = fa_calloc(a, m->nn, sizeof(double));
     F->keep = fa_calloc(a, cap, 1);
     F->station_node = fa_calloc(a, s->n_stations ? s->n_stations : 1, sizeof(size_t));
-    if (!F->y || !F->dydt || !F->scale || !F->bp || !F->levels || !F->mb || !F->sh || !F->mbmd || !F->mby ||
-        !F->shy || !F->nx || !F->keep || !F->station_node)
+    if (!F->y || !F->dydt || !F->scale || !F->bp || !F->levels || !F->mb || !F->sh ||
+        !F->mbmd || !F->mby || !F->shy || !F->nx || !F->keep || !F->station_node)
         return FA_ENOMEM;
     if (eng_loads_scratch_alloc(m, &F->ls)) return FA_ENOMEM;
     if (eng_node_loads_alloc(m, &F->nl)) return FA_ENOMEM;

@@ -40,12 +40,10 @@ srv_handled srv_route_winds_qc(srv_request *rq)
     if (rc == API_WIND_NO_MEMORY) return srv_req_fail(rq, SRV_OUT_NO_MEMORY, "%s", r.message);
     api_issues is;
     api_issues_init(&is);
-    if (rc == API_WIND_BAD_OPTION && r.n_bad) /* every bad option, by name */
+    if (rc == API_WIND_BAD_OPTION) /* every bad option, by name */
         for (size_t i = 0; i < r.n_bad && i < API_WIND_BAD_MAX; i++)
             api_issues_add(&is, r.bad[i].option[0] ? r.bad[i].option : "(query)", "%s",
                            r.bad[i].message);
-    else if (rc == API_WIND_BAD_OPTION)
-        api_issues_add(&is, r.option[0] ? r.option : "(query)", "%s", r.message);
     else
         api_issues_add(&is, "body", "%s", len ? r.message : "empty: the body is the sounding file's text");
     srv_outcome_issues(srv_req_outcome(rq), rc == API_WIND_BAD_OPTION ? SRV_OUT_BAD_PARAMETERS
