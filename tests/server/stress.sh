@@ -31,8 +31,8 @@ HOG_PIDS=()
 STREAM_PIDS=()
 stop_all() {
   local p
-  for p in "${STREAM_PIDS[@]}"; do pkill -TERM -P "$p" 2>/dev/null; kill "$p" 2>/dev/null; done
-  for p in "${HOG_PIDS[@]}"; do kill "$p" 2>/dev/null; done
+  for p in "${STREAM_PIDS[@]}"; do is_ours "$p" && pkill -TERM -P "$p" 2>/dev/null; done
+  kill_ours TERM "${STREAM_PIDS[@]}" "${HOG_PIDS[@]}"   # ours only (a PID may be reused)
   for p in "${HOG_PIDS[@]}" "${STREAM_PIDS[@]}"; do wait "$p" 2>/dev/null; done
 }
 trap stop_all EXIT
@@ -43,14 +43,15 @@ for i in $(seq 1 "$hogs"); do
 done
 # rep R: one run of the suite; "R RC SECONDS SUMMARY" in rep-R.result, a line on stdout as it ends
 rep() {
-  local r=$1 t0 rc line
+  local r=$1 t0 rc line secs
   t0=$(date +%s)
   FA_ROOT="$FA_ROOT" BUILD="$BUILD/stress/bin" FA_TEST_WORKERS=1 FA_TEST_KEEP="$out/rep-$r" \
     nice -n "${STRESS_NICE:-10}" "$out/snap/tests/server/run.sh" > "$out/rep-$r.log" 2>&1
   rc=$?
   line=$(grep -E '^[0-9]+ passed, [0-9]+ failed' "$out/rep-$r.log" | tail -1)
-  echo "$r $rc $(( $(date +%s) - t0 )) ${line:-no summary}" > "$out/rep-$r.result"
-  echo "  repetition $r ended: rc $rc, ${line:-no summary}, $(( $(date +%s) - t0 )) s, load $(cut -d' ' -f1 /proc/loadavg)"
+  secs=$(( $(date +%s) - t0 ))
+  echo "$r $rc $secs ${line:-no summary}" > "$out/rep-$r.result"
+  echo "  repetition $r ended: rc $rc, ${line:-no summary}, $secs s, load $(cut -d' ' -f1 /proc/loadavg)"
   [ "$rc" -eq 0 ] && rm -f "$out/rep-$r.log"
 }
 echo "stress: $reps repetitions of the server suite ($FA_BIN), daemon A --workers 1, $streams at once, $hogs busy loops on $(nproc) CPUs, the suite at nice +${STRESS_NICE:-10}"
