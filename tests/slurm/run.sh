@@ -18,14 +18,14 @@ pids=()
 
 stop_all() {
   local p i
-  for p in "${pids[@]}"; do kill "$p" 2>/dev/null; done
+  kill_ours TERM "${pids[@]}"   # ours only (a PID may be reused)
   for i in $(seq 50); do # 5 s for a clean exit, then SIGKILL
     local alive=0
-    for p in "${pids[@]}"; do kill -0 "$p" 2>/dev/null && alive=1; done
+    for p in "${pids[@]}"; do is_ours "$p" && alive=1; done
     [ $alive -eq 0 ] && break
     sleep 0.1
   done
-  for p in "${pids[@]}"; do kill -9 "$p" 2>/dev/null; done
+  kill_ours 9 "${pids[@]}"
   pids=()
 }
 cleanup() { stop_all; rm -rf "$T"; }

@@ -15,7 +15,7 @@ tmp=$(mktemp -d /tmp/fa-ui.XXXXXX)
 pids=()
 cleanup() {
   local p
-  for p in "${pids[@]}"; do kill "$p" 2>/dev/null; done
+  kill_ours TERM "${pids[@]}"   # ours only (a PID may be reused)
   for p in "${pids[@]}"; do wait "$p" 2>/dev/null; done
   rm -rf "$tmp"
 }
