@@ -9,8 +9,8 @@
  *                  plane), each plane's air-relative angle (alpha, beta)
  *   forces      -> the axial force and thrust (shared), then per plane: aerodynamics (§5.1),
  *                  gimbal side force and engine inertia (§5.3), the modal forces
- *   solve       -> per plane, the accelerations: the baseline right-hand side, both planes
- *                  solved in one pass with the cached factor (they have the same mass
+ *   solve       -> per plane, the accelerations: the baseline right-hand side solved with
+ *                  the factor cached for the table time (both planes have the same mass
  *                  matrix), or the full equations (pitch plane only) with their
  *                  state-dependent matrix
  *   derivatives -> kinematics (trajectory plane), per plane the elastic and slosh rates,
@@ -35,11 +35,12 @@
 
 /* ---- linear algebra --------------------------------------------------------------------- */
 
-/* The three routines below are written once for any n (the *_n bodies, always inlined) and
- * dispatched on n: for mass matrices up to 10 x 10 (EOM_FIXED_N_CASES) the compiler sees n as
- * a constant and unrolls the short inner loops (the example's factor: 15 % fewer
- * instructions), the same operations in the same order, so the results are those of the
- * loops, bit for bit. */
+/* The full equations' dense Cholesky factor and solve (their matrix depends on the state;
+ * the baseline matrix has a structure of its own, solved below with eng_mass_solve).  Both
+ * routines are written once for any n (the *_n bodies, always inlined) and dispatched on n:
+ * for matrices up to 10 x 10 (EOM_FIXED_N_CASES) the compiler sees n as a constant and
+ * unrolls the short inner loops, the same operations in the same order, so the results are
+ * those of the loops, bit for bit. */
 #if defined(__GNUC__)
 #define EOM_ALWAYS_INLINE static inline __attribute__((always_inline))
 #else
@@ -94,31 +95,6 @@ EOM_ALWAYS_INLINE void cholesky_solve_n(const double *L, double *b, size_t n)
     }
 }
 
-/* The same for two right-hand sides at once (both planes share the mass matrix): each
- * vector sees exactly the operations of cholesky_solve, in the same order, so the results are
- * those of two calls, bit for bit; one pass over L serves both. */
-EOM_ALWAYS_INLINE void cholesky_solve2_n(const double *L, double *b, double *c, size_t n)
-{
-    for (size_t i = 0; i < n; i++) {
-        double v = b[i], u = c[i];
-        for (size_t k = 0; k < i; k++) {
-            v -= L[i * n + k] * b[k];
-            u -= L[i * n + k] * c[k];
-        }
-        b[i] = v / L[i * n + i];
-        c[i] = u / L[i * n + i];
-    }
-    for (size_t i = n; i-- > 0;) {
-        double v = b[i], u = c[i];
-        for (size_t k = i + 1; k < n; k++) {
-            v -= L[k * n + i] * b[k];
-            u -= L[k * n + i] * c[k];
-        }
-        b[i] = v / L[i * n + i];
-        c[i] = u / L[i * n + i];
-    }
-}
-
 static void cholesky_solve(const double *L, double *b, size_t n)
 {
 #define CALL(N) cholesky_solve_n(L, b, N); return
@@ -129,22 +105,12 @@ static void cholesky_solve(const double *L, double *b, size_t n)
 #undef CALL
 }
 
-static void cholesky_solve2(const double *L, double *b, double *c, size_t n)
-{
-#define CALL(N) cholesky_solve2_n(L, b, c, N); return
-    switch (n) {
-        EOM_FIXED_N_CASES(CALL);
-    default: cholesky_solve2_n(L, b, c, n);
-    }
-#undef CALL
-}
-
 /* ---- the mass matrix -------------------------------------------------------------------- */
 
 /* The pitch-plane block of the mass matrix (MODEL.md §6.3) into A (na x na, row-major,
  * zeroed here), its rows and columns [Vy, theta, q[n], zeta[m]] starting at index off: the
- * baseline matrix is this block alone (off 0), the full equations' matrix has the axial
- * velocity before it (off 1) and adds their state-dependent terms. */
+ * baseline matrix is this block alone (off 0: eng_mass_matrix), the full equations' matrix
+ * has the axial velocity before it (off 1) and adds their state-dependent terms. */
 static inline void mass_block(const eng_model *m, const double *row, double M, double xcg,
                               double I, size_t off, size_t na, double *A)
 {
@@ -177,10 +143,86 @@ static inline void mass_block(const eng_model *m, const double *row, double M, d
     }
 }
 
+void eng_mass_matrix(const eng_model *m, const double *row, double M, double xcg,
+                     double inertia, double *A)
+{
+    mass_block(m, row, M, xcg, inertia, 0, 2 + m->n_modes + m->n_slosh, A);
+}
+
+/* The baseline mass matrix factored in the order [zeta[m], Vy, theta, q[n]].  Eliminating
+ * slosh DOF k (pivot m_k, its row m_k [v_k^T, 1] with v_k = [1, xi_k, phi_1k .. phi_nk])
+ * takes m_k v_k v_k^T from the rest, and the matrix's rest is, by its table,
+ *   diag(M, I, M_1 .. M_n) + sum_k m_k (v_k v_k^T - r_k r_k^T),   r_k = [1, xi_k, 0 .. 0]:
+ * the Schur complement is block diagonal, exactly: the 2 x 2 rigid block of the vehicle
+ * without its slosh masses, R = [[M - sum m_k, -sum m_k xi_k], [., I - sum m_k xi_k^2]], and the
+ * generalized masses M_i (their sum m_k phi phi terms cancel).  The factor is therefore R's
+ * LDL^T and the pivots M_i and m_k, computed once per table time; a solve is O(n m) products,
+ * no division.  A drained tank (m_k = 0: no mass, no coupling, no force) has its DOF
+ * decoupled and at rest.  The matrix is positive definite exactly when R is and every
+ * M_i > 0, which is what this checks; -1 otherwise (as a Cholesky factor of the whole fails). */
+int eng_mass_factor(const eng_model *m, const double *row, double M, double xcg,
+                    double inertia, eng_mass_factored *f)
+{
+    const eng_row_layout *rl = &m->rl;
+    double r00 = M, r01 = 0, r11 = inertia;
+    for (size_t k = 0; k < m->n_slosh; k++) {
+        double mk = row[rl->sl_mass + k], xik = row[rl->sl_x + k] - xcg;
+        f->sl_inv[k] = mk > 0 ? 1.0 / mk : 0.0;
+        f->sl_xi[k] = xik;
+        if (!(mk > 0)) continue;
+        r00 -= mk;
+        r01 -= mk * xik;
+        r11 -= mk * xik * xik;
+    }
+    if (!(r00 > 0)) return -1;
+    double l = r01 / r00, d = r11 - l * r01;
+    if (!(d > 0)) return -1;
+    f->r_inv = 1.0 / r00;
+    f->r_l = l;
+    f->r_dinv = 1.0 / d;
+    for (size_t i = 0; i < m->n_modes; i++) {
+        double Mi = row[rl->gmass + i];
+        if (!(Mi > 0)) return -1;
+        f->gm_inv[i] = 1.0 / Mi;
+    }
+    return 0;
+}
+
+/* Solve the baseline system in place: a holds the right-hand side [f_Y, f_theta, f_q[n],
+ * f_zeta[m]] and becomes [Vy', theta'', q''[n], zeta''[m]]. */
+void eng_mass_solve(const eng_model *m, const double *row, const eng_mass_factored *f,
+                    double *a)
+{
+    const eng_row_layout *rl = &m->rl;
+    const size_t n = m->n_modes, ns = m->n_slosh, iz = 2 + n;
+    for (size_t k = 0; k < ns; k++) { /* eliminate the slosh DOFs */
+        if (f->sl_inv[k] == 0) continue;
+        const double *ph = row + rl->sl_phi + k * n;
+        double fz = a[iz + k];
+        a[0] -= fz;
+        a[1] -= f->sl_xi[k] * fz;
+        for (size_t i = 0; i < n; i++) a[2 + i] -= ph[i] * fz;
+    }
+    double th = (a[1] - f->r_l * a[0]) * f->r_dinv; /* the rigid block by its LDL^T */
+    a[0] = a[0] * f->r_inv - f->r_l * th;
+    a[1] = th;
+    for (size_t i = 0; i < n; i++) a[2 + i] *= f->gm_inv[i];
+    for (size_t k = 0; k < ns; k++) { /* back: each slosh acceleration */
+        if (f->sl_inv[k] == 0) {
+            a[iz + k] = 0;
+            continue;
+        }
+        const double *ph = row + rl->sl_phi + k * n;
+        double u = a[0] + f->sl_xi[k] * a[1];
+        for (size_t i = 0; i < n; i++) u += ph[i] * a[2 + i];
+        a[iz + k] = a[iz + k] * f->sl_inv[k] - u;
+    }
+}
+
 /* ---- step: table time ------------------------------------------------------------------- */
 
 /* The time row at tw, the mass totals and, for the baseline equations, the factored mass
- * matrix into w->cur: a cached entry of that table time, or the oldest entry recomputed. */
+ * matrix (eng_mass_factor) into w->cur: a cached entry of that table time, or the oldest entry recomputed. */
 static inline int tables_at(eng_eom *w, double tw)
 {
     for (unsigned i = 0; i < ENG_EOM_CACHE; i++)
@@ -195,9 +237,8 @@ static inline int tables_at(eng_eom *w, double tw)
     eng_model_row(m, tw, &w->hint_t, c->row, NULL, NULL);
     eng_row_totals(m, c->row, &c->mass, &c->xcg, &c->inertia);
     if (m->spec->equations != FA_EQ_FULL) { /* the full equations factor their own matrix */
-        size_t na = 2 + m->n_modes + m->n_slosh;
-        mass_block(m, c->row, c->mass, c->xcg, c->inertia, 0, na, c->chol);
-        if (cholesky_factor(c->chol, na)) return FA_ELINALG;
+        if (eng_mass_factor(m, c->row, c->mass, c->xcg, c->inertia, &c->fac))
+            return FA_ELINALG;
     }
     c->valid = 1;
     c->tw = tw;
@@ -528,13 +569,12 @@ static inline void rhs_baseline(const eng_eom *w, const double *row, double vx,
     }
 }
 
-/* The baseline accelerations of the planes p0 .. np-1 from their right-hand sides in place
- * (the cached factor; both planes in one pass when both are solved here). */
+/* The baseline accelerations of the planes p0 .. np-1 from their right-hand sides in place,
+ * with the factor cached for the table time. */
 static inline void solve_planes(const eng_eom *w, eng_aux *aux, size_t p0, size_t np)
 {
-    size_t na = 2 + w->m->n_modes + w->m->n_slosh;
-    if (np - p0 == 2) cholesky_solve2(w->cur->chol, aux->p[p0].acc, aux->p[p0 + 1].acc, na);
-    else if (np - p0 == 1) cholesky_solve(w->cur->chol, aux->p[p0].acc, na);
+    for (size_t pl = p0; pl < np; pl++)
+        eng_mass_solve(w->m, w->cur->row, &w->cur->fac, aux->p[pl].acc);
 }
 
 /* Full ("Lagrangian-consistent") equations of the pitch plane, MODEL.md §6.2: the

@@ -156,14 +156,36 @@ typedef struct {
     eng_aux_plane p[FA_PLANES];
 } eng_aux;
 
+/* The baseline mass matrix (MODEL.md §6.3) of one table time, factored by eng_mass_factor:
+ * the rigid block of the vehicle without its slosh masses by its LDL^T (1/R00, R01/R00 and
+ * the inverse of the second pivot), the generalized masses' and slosh masses' inverses (0:
+ * a drained tank) and each slosh mass's station relative to the c.g. */
+typedef struct {
+    double r_inv, r_l, r_dinv;
+    double gm_inv[FA_MAX_MODES];
+    double sl_inv[FA_MAX_SLOSH], sl_xi[FA_MAX_SLOSH];
+} eng_mass_factored;
+
+/* The baseline mass matrix at a row with its totals (mass M, c.g. xcg, pitch inertia) into A
+ * ((2+n+m)^2, row-major, rows and columns [Vy, theta, q[n], zeta[m]]), as MODEL.md §6.3
+ * tabulates it. */
+void eng_mass_matrix(const eng_model *m, const double *row, double M, double xcg,
+                     double inertia, double *A);
+/* Its factor: 0, or -1 when the matrix is not positive definite. */
+int eng_mass_factor(const eng_model *m, const double *row, double M, double xcg,
+                    double inertia, eng_mass_factored *f);
+/* Solve in place: a = [f_Y, f_theta, f_q[n], f_zeta[m]] becomes the accelerations. */
+void eng_mass_solve(const eng_model *m, const double *row, const eng_mass_factored *f,
+                    double *a);
+
 /* The equations' tables at one table time: the interpolated row, the mass totals and (the
- * baseline equations) the Cholesky factor of the mass matrix, which depends only on the
- * table time; and the schedules of time (attitude command, gains). */
+ * baseline equations) the factored mass matrix, which depends only on the table time; and
+ * the schedules of time (attitude command, gains). */
 typedef struct {
     int valid;
     double tw;
     double row[ENG_ROW_MAX];
-    double chol[ENG_MAX_ACC * ENG_MAX_ACC];
+    eng_mass_factored fac;
     double mass, xcg, inertia;
     /* the time schedules, kept with the table time they were evaluated at (t = tw unless the
        tables are frozen) */

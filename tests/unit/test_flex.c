@@ -732,6 +732,98 @@ static void test_full_equations_conservation(void **st)
     fa_result_free(&r);
 }
 
+/* The baseline mass matrix's structured factor (eng_mass_factor/eng_mass_solve: the slosh DOFs
+ * eliminated first, the rest block diagonal) solves the matrix as MODEL.md §6.3 tabulates it
+ * (eng_mass_matrix, assembled term by term): on the example vehicle at table times from lift-off
+ * to burnout, for random right-hand sides, the residual |A x - b| is below 1e-13 of
+ * |A| |x| + |b| (a backward-stable solve leaves a few units of round-off, 1.1e-16, times the
+ * order 9; the stored structure's cancellation of the sum m_k phi phi terms is exact in the
+ * matrix, so an error in any term of either shows at its own size, far above this), and the
+ * solution equals LAPACK's dposv on the same matrix within 1e-9 of its largest component
+ * (both backward stable: they differ by the condition number, up to 1e6 here, times
+ * round-off).  A drained tank (m_k = 0: no coupling, and the floor on its diagonal) has its
+ * acceleration 0, as the matrix gives for its zero force; a matrix that is not positive
+ * definite is refused. */
+static void test_mass_solve_structured(void **st)
+{
+    (void)st;
+    api_job *job = example_job("paper");
+    fa_spec s = *api_job_spec(job);
+    eng_model m;
+    fa_error err;
+    assert_int_equal(eng_model_build(&m, &s, NULL, &err), FA_OK);
+    const size_t na = 2 + m.n_modes + m.n_slosh;
+    assert_true(m.n_modes >= 2 && m.n_slosh >= 2);
+    static const double times[] = {0, 17.5, 50, 83.25, 120, 150};
+    uint64_t seed = 12345;
+    size_t checked = 0;
+    for (size_t it = 0; it < sizeof times / sizeof *times; it++) {
+        for (int drained = 0; drained < 2; drained++) {
+            double row[ENG_ROW_MAX], M, xcg, Iy;
+            size_t hint = 0;
+            eng_model_row(&m, times[it], &hint, row, NULL, NULL);
+            if (drained) row[m.rl.sl_mass + 1] = 0; /* the second tank drained */
+            eng_row_totals(&m, row, &M, &xcg, &Iy);
+            double A[ENG_MAX_ACC * ENG_MAX_ACC], L[ENG_MAX_ACC * ENG_MAX_ACC];
+            eng_mass_matrix(&m, row, M, xcg, Iy, A);
+            eng_mass_factored f;
+            assert_int_equal(eng_mass_factor(&m, row, M, xcg, Iy, &f), 0);
+            for (int rep = 0; rep < 4; rep++) {
+                double b[ENG_MAX_ACC], x[ENG_MAX_ACC], xl[ENG_MAX_ACC];
+                for (size_t i = 0; i < na; i++) {
+                    seed = seed * 6364136223846793005ULL + 1442695040888963407ULL;
+                    double u = (double)(seed >> 11) / 9007199254740992.0 - 0.5;
+                    b[i] = u * (i < 2 ? M * 30 : 1e4); /* forces of the flight's orders */
+                }
+                if (drained) b[2 + m.n_modes + 1] = 0; /* a drained tank has no force */
+                memcpy(x, b, sizeof b);
+                eng_mass_solve(&m, row, &f, x);
+                memcpy(xl, b, sizeof b);
+                memcpy(L, A, sizeof A);
+                assert_int_equal(LAPACKE_dposv(LAPACK_ROW_MAJOR, 'L', (lapack_int)na, 1, L,
+                                               (lapack_int)na, xl, 1), 0);
+                double an = 0, xn = 0, bn = 0, res = 0, dx = 0, xln = 0;
+                for (size_t i = 0; i < na; i++) {
+                    double r = -b[i], ar = 0;
+                    for (size_t j = 0; j < na; j++) {
+                        r += A[i * na + j] * x[j];
+                        ar += fabs(A[i * na + j]);
+                    }
+                    an = fmax(an, ar);
+                    xn = fmax(xn, fabs(x[i]));
+                    bn = fmax(bn, fabs(b[i]));
+                    res = fmax(res, fabs(r));
+                    dx = fmax(dx, fabs(x[i] - xl[i]));
+                    xln = fmax(xln, fabs(xl[i]));
+                }
+                if (!(res <= 1e-13 * (an * xn + bn)))
+                    fail_msg("t %g: residual %g vs |A||x| + |b| %g", times[it], res, an * xn + bn);
+                if (!(dx <= 1e-9 * xln))
+                    fail_msg("t %g: differs from dposv by %g of %g", times[it], dx, xln);
+                if (drained) assert_true(x[2 + m.n_modes + 1] == 0);
+                checked++;
+            }
+        }
+    }
+    assert_int_equal(checked, 6 * 2 * 4);
+    /* not positive definite: a generalized mass <= 0, or a rigid block without mass */
+    double row[ENG_ROW_MAX], M, xcg, Iy;
+    size_t hint = 0;
+    eng_model_row(&m, 0, &hint, row, NULL, NULL);
+    eng_row_totals(&m, row, &M, &xcg, &Iy);
+    eng_mass_factored f;
+    double gm = row[m.rl.gmass + 1];
+    row[m.rl.gmass + 1] = 0;
+    assert_int_equal(eng_mass_factor(&m, row, M, xcg, Iy, &f), -1);
+    row[m.rl.gmass + 1] = gm;
+    assert_int_equal(eng_mass_factor(&m, row, M, xcg, Iy, &f), 0);
+    double msum = 0;
+    for (size_t k = 0; k < m.n_slosh; k++) msum += row[m.rl.sl_mass + k];
+    assert_int_equal(eng_mass_factor(&m, row, msum, xcg, Iy, &f), -1); /* M - sum m_k = 0 */
+    eng_model_free(&m);
+    api_job_free(&job);
+}
+
 /* Force summation and mode displacement agree when the modes respond statically and the
  * load is smooth (MODEL.md §13 test 11): a uniform free-free beam under an exponentially
  * decaying normal-force distribution from the nose (lambda = 40 ft, no discontinuity on the
@@ -811,6 +903,7 @@ int main(void)
         cmocka_unit_test(test_closure_frozen_example),
         cmocka_unit_test(test_full_equations_conservation),
         cmocka_unit_test(test_force_summation_vs_mode_displacement),
+        cmocka_unit_test(test_mass_solve_structured),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
