@@ -82,6 +82,9 @@ BENCH_BINS := $(patsubst bench/%.c,$(BUILD)/bench/%,$(BENCH_SRC))
 LINK_ALL = $(LIB_CAMPAIGN) $(LIB_RENDER) $(LIB_API) $(LIB_ENGINE) $(RENDER_LIBS) $(CJSON_LIBS) $(LAPACK_LIBS) -lpthread -lm
 LINK_NORENDER = $(LIB_CAMPAIGN) $(LIB_API) $(LIB_ENGINE) $(CJSON_LIBS) $(LAPACK_LIBS) -lpthread -lm
 
+# A plain `make` builds everything (the first rule below would otherwise be the goal).
+.DEFAULT_GOAL := all
+
 # Wind library (issue 11, wind/wind.h): pure C11 on libc/libm, linked into every program.
 WIND_SRC := $(wildcard wind/*.c)
 LIB_WIND := $(BUILD)/libfawind.a
