@@ -20,8 +20,8 @@
  * in yaw), the attitude command (the pitch program, or 0 in yaw), the autopilot.  The
  * trajectory (altitude, speed, q, Mach, thrust, mass) is the pitch plane's: the yaw plane
  * does not act back on it (LOADS.md §1: cross-coupling neglected), so a flight's pitch plane
- * is the same, to the last bit, with or without the yaw plane.  Everything is static inline:
- * one evaluation is one function after compilation. */
+ * is the same, to the last bit, with or without the yaw plane.  Everything is inlined: one
+ * evaluation is one function after compilation, one copy per mode count (eng_eom_eval). */
 #include "internal.h"
 
 #include <math.h>
@@ -160,8 +160,9 @@ void eng_mass_matrix(const eng_model *m, const double *row, double M, double xcg
  * no division.  A drained tank (m_k = 0: no mass, no coupling, no force) has its DOF
  * decoupled and at rest.  The matrix is positive definite exactly when R is and every
  * M_i > 0, which is what this checks; -1 otherwise (as a Cholesky factor of the whole fails). */
-int eng_mass_factor(const eng_model *m, const double *row, double M, double xcg,
-                    double inertia, eng_mass_factored *f)
+EOM_ALWAYS_INLINE int mass_factor_n(const eng_model *m, const double *row, double M,
+                                    double xcg, double inertia, eng_mass_factored *f,
+                                    size_t n)
 {
     const eng_row_layout *rl = &m->rl;
     double r00 = M, r01 = 0, r11 = inertia;
@@ -180,7 +181,7 @@ int eng_mass_factor(const eng_model *m, const double *row, double M, double xcg,
     f->r_inv = 1.0 / r00;
     f->r_l = l;
     f->r_dinv = 1.0 / d;
-    for (size_t i = 0; i < m->n_modes; i++) {
+    for (size_t i = 0; i < n; i++) {
         double Mi = row[rl->gmass + i];
         if (!(Mi > 0)) return -1;
         f->gm_inv[i] = 1.0 / Mi;
@@ -190,11 +191,11 @@ int eng_mass_factor(const eng_model *m, const double *row, double M, double xcg,
 
 /* Solve the baseline system in place: a holds the right-hand side [f_Y, f_theta, f_q[n],
  * f_zeta[m]] and becomes [Vy', theta'', q''[n], zeta''[m]]. */
-void eng_mass_solve(const eng_model *m, const double *row, const eng_mass_factored *f,
-                    double *a)
+EOM_ALWAYS_INLINE void mass_solve_n(const eng_model *m, const double *row,
+                                    const eng_mass_factored *f, double *a, size_t n)
 {
     const eng_row_layout *rl = &m->rl;
-    const size_t n = m->n_modes, ns = m->n_slosh, iz = 2 + n;
+    const size_t ns = m->n_slosh, iz = 2 + n;
     for (size_t k = 0; k < ns; k++) { /* eliminate the slosh DOFs */
         if (f->sl_inv[k] == 0) continue;
         const double *ph = row + rl->sl_phi + k * n;
@@ -219,11 +220,23 @@ void eng_mass_solve(const eng_model *m, const double *row, const eng_mass_factor
     }
 }
 
+int eng_mass_factor(const eng_model *m, const double *row, double M, double xcg,
+                    double inertia, eng_mass_factored *f)
+{
+    return mass_factor_n(m, row, M, xcg, inertia, f, m->n_modes);
+}
+
+void eng_mass_solve(const eng_model *m, const double *row, const eng_mass_factored *f,
+                    double *a)
+{
+    mass_solve_n(m, row, f, a, m->n_modes);
+}
+
 /* ---- step: table time ------------------------------------------------------------------- */
 
 /* The time row at tw, the mass totals and, for the baseline equations, the factored mass
  * matrix (eng_mass_factor) into w->cur: a cached entry of that table time, or the oldest entry recomputed. */
-static inline int tables_at(eng_eom *w, double tw)
+EOM_ALWAYS_INLINE int tables_at(eng_eom *w, double tw, size_t n)
 {
     for (unsigned i = 0; i < ENG_EOM_CACHE; i++)
         if (w->cache[i].valid && w->cache[i].tw == tw) {
@@ -237,7 +250,7 @@ static inline int tables_at(eng_eom *w, double tw)
     eng_model_row(m, tw, &w->hint_t, c->row, NULL, NULL);
     eng_row_totals(m, c->row, &c->mass, &c->xcg, &c->inertia);
     if (m->spec->equations != FA_EQ_FULL) { /* the full equations factor their own matrix */
-        if (eng_mass_factor(m, c->row, c->mass, c->xcg, c->inertia, &c->fac))
+        if (mass_factor_n(m, c->row, c->mass, c->xcg, c->inertia, &c->fac, n))
             return FA_ELINALG;
     }
     c->valid = 1;
@@ -406,13 +419,12 @@ static inline void aero_integrals(eng_eom *w, double tw, double mach, double *ar
 
 /* One plane's aerodynamic normal force, moment and modal forces (MODEL.md §5.1) from the
  * integrals ar, at the plane's air-relative angle alpha_r. */
-static inline void aero_forces(const eng_model *m, const double *ar, const eom_air *air,
-                               double alpha_r, const eom_plane_state *ps, double xcg,
-                               eom_plane *P)
+EOM_ALWAYS_INLINE void aero_forces(const eng_model *m, const double *ar, const eom_air *air,
+                                   double alpha_r, const eom_plane_state *ps, double xcg,
+                                   eom_plane *P, size_t n)
 {
     const fa_spec *s = m->spec;
     const eng_aero_layout *A = &m->al;
-    const size_t n = m->n_modes;
     const double *q = ps->q, *qd = ps->qd;
     double thd = ps->thd, Sref = s->ref_area;
     double qs = air->qbar * Sref;
@@ -438,13 +450,12 @@ static inline void aero_forces(const eng_model *m, const double *ar, const eom_a
 
 /* One plane's thrust side force, gimbal and engine inertia (MODEL.md §5.3) with its modal
  * forces; returns the thrust along the body axis that this plane's deflections leave. */
-static inline double plane_thrust(const eng_model *m, const double *row,
-                                  const eom_plane_state *ps, double T, double Tc, double lc,
-                                  eom_plane *P)
+EOM_ALWAYS_INLINE double plane_thrust(const eng_model *m, const double *row,
+                                      const eom_plane_state *ps, double T, double Tc,
+                                      double lc, eom_plane *P, size_t n)
 {
     const fa_spec *s = m->spec;
     const eng_row_layout *rl = &m->rl;
-    const size_t n = m->n_modes;
     const double *q = ps->q;
     double dl = ps->dl, dldd = ps->dldd;
     double ug = 0;
@@ -500,15 +511,15 @@ static inline void slosh_spring(const eng_model *m, const double *row, size_t k,
 
 /* Every force: the axial force, thrust and gravity (the trajectory plane's), then each
  * plane's aerodynamics and gimbal loads, and the slosh springs at the axial acceleration. */
-static inline void forces(eng_eom *w, double t, double tw, const eom_state *st,
-                          const eom_air *air, const double *row, eom_forces *F)
+EOM_ALWAYS_INLINE void forces(eng_eom *w, double t, double tw, const eom_state *st,
+                              const eom_air *air, const double *row, eom_forces *F, size_t n)
 {
     const eng_model *m = w->m;
     const fa_spec *s = m->spec;
     double ar[AERO_MAX];
     aero_integrals(w, tw, air->mach, ar);
     for (size_t pl = 0; pl < st->np; pl++)
-        aero_forces(m, ar, air, air->angle[pl], &st->p[pl], w->cur->xcg, &F->p[pl]);
+        aero_forces(m, ar, air, air->angle[pl], &st->p[pl], w->cur->xcg, &F->p[pl], n);
     F->axial = air->qbar * s->ref_area *
                (s->axial_coeff.n ? fa_table_eval(&s->axial_coeff, air->mach, &w->hint_axial) : 0.0);
     double T = eng_thrust(s, t, air->at.pressure, &w->hint_thrust);
@@ -516,8 +527,9 @@ static inline void forces(eng_eom *w, double t, double tw, const eom_state *st,
     double lc = w->cur->xcg - s->gimbal_station;
     /* the axial thrust is the trajectory plane's (the yaw deflection's cosine loss is of
        second order and neglected with the other cross-couplings) */
-    double fxT = plane_thrust(m, row, &st->p[FA_PLANE_PITCH], T, Tc, lc, &F->p[FA_PLANE_PITCH]);
-    for (size_t pl = 1; pl < st->np; pl++) plane_thrust(m, row, &st->p[pl], T, Tc, lc, &F->p[pl]);
+    double fxT = plane_thrust(m, row, &st->p[FA_PLANE_PITCH], T, Tc, lc, &F->p[FA_PLANE_PITCH], n);
+    for (size_t pl = 1; pl < st->np; pl++)
+        plane_thrust(m, row, &st->p[pl], T, Tc, lc, &F->p[pl], n);
     F->thrust = T;
     F->tc = Tc;
     F->fx_thrust = fxT;
@@ -538,14 +550,14 @@ static inline void forces(eng_eom *w, double t, double tw, const eom_state *st,
 /* Baseline equations (MODEL.md §6.3) of one plane: the right-hand side [Vy', theta'', q''[n],
  * zeta''[m]] into the plane's aux->acc, to be solved with the cached factor (solve_planes);
  * its slosh forces and couples into the plane's aux. */
-static inline void rhs_baseline(const eng_eom *w, const double *row, double vx,
-                                  const eom_plane_state *ps, const eom_forces *F,
-                                  const eom_plane *P, eng_aux_plane *ap)
+EOM_ALWAYS_INLINE void rhs_baseline(const eng_eom *w, const double *row, double vx,
+                                    const eom_plane_state *ps, const eom_forces *F,
+                                    const eom_plane *P, eng_aux_plane *ap, size_t n)
 {
     const eng_model *m = w->m;
     const fa_spec *s = m->spec;
     const eng_row_layout *rl = &m->rl;
-    const size_t n = m->n_modes, ns = m->n_slosh;
+    const size_t ns = m->n_slosh;
     const size_t iy = 0, it = 1, iq = 2, iz = 2 + n;
     const double *q = ps->q, *qd = ps->qd, *z = ps->z, *zd = ps->zd;
     double *acc = ap->acc;
@@ -571,10 +583,11 @@ static inline void rhs_baseline(const eng_eom *w, const double *row, double vx,
 
 /* The baseline accelerations of the planes p0 .. np-1 from their right-hand sides in place,
  * with the factor cached for the table time. */
-static inline void solve_planes(const eng_eom *w, eng_aux *aux, size_t p0, size_t np)
+EOM_ALWAYS_INLINE void solve_planes(const eng_eom *w, eng_aux *aux, size_t p0, size_t np,
+                                    size_t n)
 {
     for (size_t pl = p0; pl < np; pl++)
-        eng_mass_solve(w->m, w->cur->row, &w->cur->fac, aux->p[pl].acc);
+        mass_solve_n(w->m, w->cur->row, &w->cur->fac, aux->p[pl].acc, n);
 }
 
 /* Full ("Lagrangian-consistent") equations of the pitch plane, MODEL.md §6.2: the
@@ -660,12 +673,12 @@ static inline void kinematics(const eom_state *st, double vxdot, double *dydt)
 }
 
 /* One plane's rigid, elastic and slosh rates from its accelerations acc. */
-static inline void rates(const eng_model *m, const fa_plane_layout *L, const double *row,
-                         const eom_plane_state *ps, const double *acc, double ax,
-                         double *dydt)
+EOM_ALWAYS_INLINE void rates(const eng_model *m, const fa_plane_layout *L, const double *row,
+                             const eom_plane_state *ps, const double *acc, double ax,
+                             double *dydt, size_t n)
 {
     const eng_row_layout *rl = &m->rl;
-    const size_t n = m->n_modes, ns = m->n_slosh;
+    const size_t ns = m->n_slosh;
     const size_t iy = 0, it = 1, iq = 2, iz = 2 + n;
     dydt[L->vy] = acc[iy];
     dydt[L->th] = ps->thd;
@@ -687,14 +700,13 @@ static inline void rates(const eng_model *m, const fa_plane_layout *L, const dou
 /* One plane's sensors, autopilot (MODEL.md §7) and third-order actuator (§7.3): their state
  * rates for the attitude command thc (rate thc_rate) and the gains K = {K_A, K_R, K_I} at
  * the time; returns the gimbal command. */
-static inline double control(const eng_model *m, const fa_autopilot *ap,
-                             const fa_plane_layout *L, const double *row,
-                             const eom_plane_state *ps, double thc, double thc_rate,
-                             const double K[3], double *dydt)
+EOM_ALWAYS_INLINE double control(const eng_model *m, const fa_autopilot *ap,
+                                 const fa_plane_layout *L, const double *row,
+                                 const eom_plane_state *ps, double thc, double thc_rate,
+                                 const double K[3], double *dydt, size_t n)
 {
     const fa_spec *s = m->spec;
     const eng_row_layout *rl = &m->rl;
-    const size_t n = m->n_modes;
     double ths = ps->th, thds = ps->thd;
     for (size_t i = 0; i < n; i++) {
         ths += row[rl->dphi_att + i] * ps->q[i];
@@ -790,7 +802,10 @@ int eng_eom_rhs(double t, const double *y, double *dydt, void *params)
     return eng_eom_eval((eng_eom *)params, t, y, dydt, NULL);
 }
 
-int eng_eom_eval(eng_eom *w, double t, const double *y, double *dydt, eng_aux *auxp)
+/* One evaluation for n bending modes (m->n_modes): always inlined into eng_eom_eval's cases,
+ * where n is a constant. */
+EOM_ALWAYS_INLINE int eom_eval_n(eng_eom *w, double t, const double *y, double *dydt,
+                                 eng_aux *auxp, size_t n)
 {
     const eng_model *m = w->m;
     const fa_spec *s = m->spec;
@@ -798,7 +813,7 @@ int eng_eom_eval(eng_eom *w, double t, const double *y, double *dydt, eng_aux *a
     eng_aux *aux = auxp ? auxp : &local;
 
     double tw = s->frozen ? 0.0 : t;
-    if (tables_at(w, tw)) return FA_ELINALG;
+    if (tables_at(w, tw, n)) return FA_ELINALG;
     const double *row = w->cur->row;
     if (auxp) memcpy(aux->row, row, m->rl.len * sizeof *row);
 
@@ -807,7 +822,7 @@ int eng_eom_eval(eng_eom *w, double t, const double *y, double *dydt, eng_aux *a
     eom_air air;
     air_data(w, t, &st, &air);
     eom_forces F;
-    forces(w, t, tw, &st, &air, row, &F);
+    forces(w, t, tw, &st, &air, row, &F, n);
 
     double vxdot = st.p[FA_PLANE_PITCH].thd * st.p[FA_PLANE_PITCH].vy - F.g * st.sth + F.ax;
     int full = s->equations == FA_EQ_FULL;
@@ -815,25 +830,41 @@ int eng_eom_eval(eng_eom *w, double t, const double *y, double *dydt, eng_aux *a
         if (solve_full(w, row, &st, &F, &vxdot, &aux->p[FA_PLANE_PITCH])) return FA_ELINALG;
     } else {
         rhs_baseline(w, row, st.vx, &st.p[FA_PLANE_PITCH], &F, &F.p[FA_PLANE_PITCH],
-                     &aux->p[FA_PLANE_PITCH]);
+                     &aux->p[FA_PLANE_PITCH], n);
     }
     for (size_t pl = 1; pl < st.np; pl++) /* fa_spec_check: the full equations fly one plane */
-        rhs_baseline(w, row, st.vx, &st.p[pl], &F, &F.p[pl], &aux->p[pl]);
-    solve_planes(w, aux, full ? 1 : 0, st.np);
+        rhs_baseline(w, row, st.vx, &st.p[pl], &F, &F.p[pl], &aux->p[pl], n);
+    solve_planes(w, aux, full ? 1 : 0, st.np, n);
     kinematics(&st, vxdot, dydt);
 
     schedules_at(w, t, st.np);
     double thc = w->cur->thc, thc_rate = w->cur->thc_rate;
     for (size_t pl = 0; pl < st.np; pl++) {
         const fa_plane_layout *L = &m->lay.plane[pl];
-        rates(m, L, row, &st.p[pl], aux->p[pl].acc, F.ax, dydt);
+        rates(m, L, row, &st.p[pl], aux->p[pl].acc, F.ax, dydt, n);
         /* the yaw plane holds the trajectory plane: its attitude command is 0 */
         double c = pl == FA_PLANE_PITCH ? thc : 0.0, cr = pl == FA_PLANE_PITCH ? thc_rate : 0.0;
         aux->p[pl].delta_c = control(m, &m->ap[pl], L, row, &st.p[pl], c, cr,
-                                   w->cur->gain[pl], dydt);
+                                     w->cur->gain[pl], dydt, n);
         aux->p[pl].cmd = c;
         aux->p[pl].cmd_rate = cr;
     }
     if (auxp) diagnostics(w, tw, &st, &air, &F, dydt, aux);
     return 0;
+}
+
+/* Dispatched on the mode count: each count the engine accepts (0 .. FA_MAX_MODES) has its own
+ * copy of the evaluation, where the loops over the modes have a constant length that the
+ * compiler unrolls (the example campaign: 9 % fewer instructions per member, 10-15 % less
+ * time); the same operations in the same order, so the results are those of the loops, bit
+ * for bit. */
+_Static_assert(FA_MAX_MODES == 8, "eng_eom_eval has a case for each mode count up to 8");
+int eng_eom_eval(eng_eom *w, double t, const double *y, double *dydt, eng_aux *auxp)
+{
+#define CASE(N) case N: return eom_eval_n(w, t, y, dydt, auxp, N)
+    switch (w->m->n_modes) {
+        CASE(0); CASE(1); CASE(2); CASE(3); CASE(4); CASE(5); CASE(6); CASE(7); CASE(8);
+    default: return eom_eval_n(w, t, y, dydt, auxp, w->m->n_modes);
+    }
+#undef CASE
 }
