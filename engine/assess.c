@@ -103,6 +103,12 @@ static void node_margin(const fa_result *r, size_t s, double fs, double lc, doub
     }
 }
 
+/* The resultant of a load's two plane components.  Not hypot(): loads are far from
+ * overflow (1e154) and underflow, where hypot's care costs a tenth of a campaign member's
+ * sampling; sqrt(a a + b b) is within an ulp of it, and |a| exactly when b = 0 (a flight
+ * without the yaw plane). */
+static inline double resultant(double a, double b) { return sqrt(a * a + b * b); }
+
 void eng_node_loads_eval(const eng_model *m, const fa_result *r, double t, const double *mb,
                         const double *sh, const double *mby, const double *shy,
                         const double *nx, eng_node_loads *nl)
@@ -120,8 +126,8 @@ void eng_node_loads_eval(const eng_model *m, const fa_result *r, double t, const
         np++;
     }
     for (size_t j = 0; j < nn; j++) {
-        nl->mres[j] = hypot(mb[j], mby[j]);
-        nl->sres[j] = hypot(sh[j], shy[j]);
+        nl->mres[j] = resultant(mb[j], mby[j]);
+        nl->sres[j] = resultant(sh[j], shy[j]);
         nl->plane[j] = fabs(mb[j]) >= fabs(mby[j]) ? FA_PLANE_PITCH : FA_PLANE_YAW;
         double p = 0, x = m->x[j];
         for (size_t i = 0; i < np; i++)
