@@ -115,17 +115,25 @@ startup() {
   fi
 }
 "$FA" wind "$root/tests/fixtures/wind/headwind.csv" > /dev/null 2>&1 && wind_ok=1 || wind_ok=0
-for cmd in "--version" "example" "validate $work/paper.json" "run $work/tiny.json -o /dev/null" \
-           "wind $root/tests/fixtures/wind/headwind.csv"; do
+# run: a 0.1-s flight of the rigid example (start-up, the spec read and checked, the flight,
+# its document); and of the example, which adds the bending modes at two table times (the
+# eigen-solves are work, not start-up: printed apart)
+"$FA" example rigid | jq '.integration.t_final = 0.1 | .integration.output_interval = 0.1' > "$work/tiny-rigid.json"
+jq '.integration.t_final = 0.1 | .integration.output_interval = 0.1' "$work/paper.json" > "$work/tiny.json"
+for cmd in "--version" "example" "validate $work/paper.json" "run $work/tiny-rigid.json -o /dev/null" \
+           "run $work/tiny.json -o /dev/null" "wind $root/tests/fixtures/wind/headwind.csv"; do
   [ "${cmd%% *}" = wind ] && [ $wind_ok = 0 ] && continue
-  if [ "${cmd%% *}" = run ]; then  # a 0.1-s flight: start-up plus two table times' modes
-    jq '.integration.t_final = 0.1 | .integration.output_interval = 0.1' "$work/paper.json" > "$work/tiny.json"
-  fi
+  what=${cmd%% *}
+  case $cmd in
+    "run $work/tiny-rigid.json"*) what="run (a 0.1-s rigid flight)" ;;
+    "run $work/tiny.json"*)
+      what="run (a 0.1-s flight with $(jq .vehicle.structure.modes "$work/tiny.json") bending modes: start-up and the eigen-solves of the table times it spans)" ;;
+  esac
   # shellcheck disable=SC2086
   libs=$(LD_DEBUG=libs "$FA" $cmd 2>&1 >/dev/null | grep -c 'calling init:')
   # shellcheck disable=SC2086
   gl=$(LD_DEBUG=libs "$FA" $cmd 2>&1 >/dev/null | grep -ciE 'calling init:.*(osmesa|llvm|gallium|libGL)')
   # shellcheck disable=SC2086
-  echo "start-up: flexascent ${cmd%% *}: $(startup $cmd); $libs libraries initialised, $gl of them OSMesa/LLVM/GL"
+  echo "start-up: flexascent $what: $(startup $cmd); $libs libraries initialised, $gl of them OSMesa/LLVM/GL"
 done
 exit 0
