@@ -126,7 +126,8 @@ static int require_result(srv_request *rq, const srv_job_info *info)
         return -1;
     default:
         if (info->has_result) return 0;
-        srv_req_fail(rq, SRV_OUT_FLIGHT_FAILED, "job %s failed: %s", info->id, info->message);
+        srv_req_fail(rq, info->campaign ? SRV_OUT_CAMPAIGN_FAILED : SRV_OUT_FLIGHT_FAILED,
+                     "job %s failed: %s", info->id, info->message);
         return -1;
     }
 }

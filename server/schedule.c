@@ -217,6 +217,7 @@ static void record_flight(worker *w, job *j, srv_flight *f)
         stored = srv_store_fail(q->store, id, fin, f->message);
     pthread_mutex_lock(&q->mu);
     void *wt = NULL;
+    int campaign = 0;
     if (j->info.status == SRV_DISMISSED || gone) {
         if (j->info.status != SRV_DISMISSED) srv_jobs_set_status(&q->jobs, j, SRV_DISMISSED);
     } else {
@@ -242,6 +243,7 @@ static void record_flight(worker *w, job *j, srv_flight *f)
         log_state(j, st == SRV_SUCCESSFUL ? extra : f->message);
         wt = j->waiter;
         j->waiter = NULL;
+        campaign = j->info.campaign;
     }
     q->dirty = 1;
     pthread_mutex_unlock(&q->mu);
@@ -253,7 +255,8 @@ static void record_flight(worker *w, job *j, srv_flight *f)
         srv_outcome_payload(&o, SRV_OUT_OK, "application/json", f->document, f->len);
         f->document = NULL;
     } else
-        srv_outcome_fail(&o, SRV_OUT_FLIGHT_FAILED, "%s%s", f->message,
+        srv_outcome_fail(&o, campaign ? SRV_OUT_CAMPAIGN_FAILED : SRV_OUT_FLIGHT_FAILED, "%s%s",
+                         f->message,
                          f->document ? "; the partial history up to the failure is at "
                                        "/jobs/{id}/results"
                                      : "");

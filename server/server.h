@@ -191,6 +191,7 @@ void srv_copy_text(char *dst, size_t cap, const char *src);
     X(UNSUPPORTED_MEDIA_TYPE, 415, "unsupported-media-type", "Unsupported media type", 0)       \
     X(MISDIRECTED, 421, "misdirected-request", "Host not served here", 0)                       \
     X(FLIGHT_FAILED, 422, "flight-failed", "The flight failed", 0)                              \
+    X(CAMPAIGN_FAILED, 422, "campaign-failed", "The campaign failed", 0)                        \
     X(QUERY_TOO_LARGE, 431, "query-too-large", "Too many query parameters", 0)                  \
     X(NO_MEMORY, 500, "no-memory", "Out of memory", 0)                                          \
     X(RESULT_UNREADABLE, 500, "result-unreadable", "Stored result unreadable", 0)               \

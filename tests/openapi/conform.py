@@ -336,10 +336,10 @@ def probe(name, method, path, want, headers=None, body=None, base=None, chunked=
     return status, hdrs, data
 
 
-def wait_status(job, want, seconds):
+def wait_status(job, want, seconds, base=None):
     end = time.time() + seconds
     while time.time() < end:
-        s = json.loads(request(URL, "GET", "/jobs/" + job)[2]).get("status")
+        s = json.loads(request(base or URL, "GET", "/jobs/" + job)[2]).get("status")
         if s == want:
             return True
         if s in ("successful", "failed", "dismissed"):
@@ -647,8 +647,20 @@ if CAMP_DISMISSED:
 # a campaign that fails as a whole: stopped at --job-time-max (LIMIT_URL: --job-time-max 1)
 LIMIT_URL = os.environ.get("LIMIT_URL")
 if LIMIT_URL:
-    probe("campaign execute sync, stopped at the run-time limit", "POST", CEXEC, 422, None,
-          {"inputs": camp_long}, base=LIMIT_URL)
+    _, _, b = probe("campaign execute sync, stopped at the run-time limit", "POST", CEXEC, 422, None,
+                    {"inputs": camp_long}, base=LIMIT_URL)
+    check("campaign stopped at the run-time limit: problem type campaign-failed",
+          json.loads(b or b"{}").get("type", "").endswith("/problems/campaign-failed"), b[:300])
+    _, _, b = probe("campaign execute async, to stop at the run-time limit", "POST", CEXEC, 201, ASYNC,
+                    {"inputs": camp_long}, base=LIMIT_URL)
+    LIMITED = json.loads(b)["jobID"]
+    if wait_status(LIMITED, "failed", 60, base=LIMIT_URL):
+        _, _, b = probe("results of a campaign stopped at the run-time limit", "GET",
+                        "/jobs/%s/results" % LIMITED, 422, base=LIMIT_URL)
+        check("results of a campaign stopped at the run-time limit: campaign-failed",
+              json.loads(b or b"{}").get("type", "").endswith("/problems/campaign-failed"), b[:300])
+    else:
+        fail("campaign stopped at the run-time limit", "job %s did not fail within 60 s" % LIMITED)
 else:
     fail("campaign at the run-time limit", "LIMIT_URL is not set (run.sh starts that daemon)")
 
