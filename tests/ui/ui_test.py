@@ -582,6 +582,46 @@ def campaign_phase():
         if got != [['b.csv', '0']]:
             return f'after removal: {got}'
 
+    @check('campaign: 2,050 members: the first 2,000 rows shown in the current order, said so; sorting reaches the other end')
+    def _():
+        # the campaign process's example made cheap: a rigid vehicle flown 2 s, 1,025 members at two
+        # azimuths (2,050 rows, over the page's 2,000-row cap)
+        _, body = api('/processes/campaign')
+        c = json.loads(body)['example']['inputs']
+        c['name'] = 'many members'
+        c['base']['vehicle']['structure']['modes'] = 0
+        c['base']['integration'].update(t_final=2, output_interval=0.5)
+        c['members'] = {'synthetic': {'count': 1025, 'seed': 3}}
+        c['azimuths'] = [90, 100]
+        c['outputs'] = {'bootstrap': 10}
+        status, body = api('/processes/campaign/execution', 'POST', {'inputs': c},
+                           {'Content-Type': 'application/json', 'Prefer': 'respond-async'})
+        if status != 201:
+            return f'submission: {status} {body[:300]}'
+        cid = json.loads(body)['jobID']
+        end = time.time() + 120
+        while time.time() < end and json.loads(api('/jobs/' + cid)[1]).get('status') in ('accepted', 'running'):
+            time.sleep(0.2)
+        if json.loads(api('/jobs/' + cid)[1]).get('status') != 'successful':
+            return 'the campaign did not succeed within 120 s'
+        goto(BASE + '/#/campaigns/' + cid)
+        wait_css('#members', 60)
+        n = js('return document.querySelectorAll("#members tbody tr").length;')
+        if n != 2000:
+            return f'{n} rows in the table'
+        if not text('#members caption').startswith('2050 members'):
+            return 'caption: ' + text('#members caption')
+        note = text('#members-shown') if is_visible('#members-shown') else ''
+        if 'first 2,000 of 2,050 members' not in note:
+            return f'the cap is not said: {note!r}'
+        order = member_order()
+        if order != list(range(2000)):
+            return f'first rows {order[:5]} .. {order[-3:]}'
+        click('#members th[data-col="index"] button')   # index descending: the other end
+        order = member_order()
+        if len(order) != 2000 or order[:3] != [2049, 2048, 2047] or order[-1] != 50:
+            return f'descending: {order[:3]} .. {order[-1:]} ({len(order)} rows)'
+
     @check('campaign: synthetic members on the example base, cancelled while running (dismissed)')
     def _():
         goto(BASE + '/#/')                  # a new campaign page (the last one holds a file)
