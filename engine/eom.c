@@ -235,7 +235,8 @@ void eng_mass_solve(const eng_model *m, const double *row, const eng_mass_factor
 /* ---- step: table time ------------------------------------------------------------------- */
 
 /* The time row at tw, the mass totals and, for the baseline equations, the factored mass
- * matrix (eng_mass_factor) into w->cur: a cached entry of that table time, or the oldest entry recomputed. */
+ * matrix (eng_mass_factor) into w->cur: a cached entry of that table time, or the oldest
+ * entry recomputed. */
 EOM_ALWAYS_INLINE int tables_at(eng_eom *w, double tw, size_t n)
 {
     for (unsigned i = 0; i < ENG_EOM_CACHE; i++)
