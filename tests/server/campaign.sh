@@ -106,10 +106,11 @@ check "member re-flown: peak moment equals the member row ($pk_fl = $pk_row)" \
   awk -v a="$pk_fl" -v b="$pk_row" 'BEGIN { exit !(a == b) }'
 
 echo "== campaign: DELETE of a running campaign"
-# 4,000 members: flown alone it runs for a minute or more (~100 members/s at most on 2
-# workers), so idle within STOP_MS (15 s) shows the cancel reached its flights, on a loaded
-# machine too (a 1 s bound on 80 members timed the machine: 1,232 ms at load 7 in a stress run)
-jq -c '{inputs: (.members.synthetic.count = 2000)}' "$T/camp.json" > "$T/bodies/camp-big"
+# 8,000 members (4,000 realisations x 2 azimuths): flown alone it runs for a minute or more
+# (4,000 took 31 s on 2 idle cores here after the engine's speed-ups), so idle within STOP_MS
+# (15 s) shows the cancel reached its flights, on a loaded machine too (a 1 s bound on 80
+# members timed the machine: 1,232 ms at load 7 in a stress run)
+jq -c '{inputs: (.members.synthetic.count = 4000)}' "$T/camp.json" > "$T/bodies/camp-big"
 CB=$(curl -s -m 30 -X POST -H 'Content-Type: application/json' -H 'Prefer: respond-async' \
   --data-binary @"$T/bodies/camp-big" "$N/processes/campaign/execution" | jq -r '.jobID // empty')
 for i in $(seq 1 2400); do   # until at least one member is stored (bounded: 240 s)
