@@ -35,24 +35,18 @@
 
 /* ---- linear algebra --------------------------------------------------------------------- */
 
-/* The full equations' dense Cholesky factor and solve (their matrix depends on the state;
- * the baseline matrix has a structure of its own, solved below with eng_mass_solve).  Both
- * routines are written once for any n (the *_n bodies, always inlined) and dispatched on n:
- * for matrices up to 10 x 10 (EOM_FIXED_N_CASES) the compiler sees n as a constant and
- * unrolls the short inner loops, the same operations in the same order, so the results are
- * those of the loops, bit for bit. */
+/* The full equations' dense Cholesky factor and solve: their matrix depends on the state, so
+ * it is factored at every evaluation (the baseline matrix has a structure of its own,
+ * eng_mass_factor below). */
 #if defined(__GNUC__)
 #define EOM_ALWAYS_INLINE static inline __attribute__((always_inline))
 #else
 #define EOM_ALWAYS_INLINE static inline
 #endif
-#define EOM_FIXED_N_CASES(CALL)                                                              \
-    case 2: CALL(2); case 3: CALL(3); case 4: CALL(4); case 5: CALL(5); case 6: CALL(6);     \
-    case 7: CALL(7); case 8: CALL(8); case 9: CALL(9); case 10: CALL(10)
 
 /* Cholesky factor of the SPD matrix A (n x n row-major, lower triangle overwritten).
  * Returns 0, or -1 when A is not positive definite. */
-EOM_ALWAYS_INLINE int cholesky_factor_n(double *A, size_t n)
+static int cholesky_factor(double *A, size_t n)
 {
     for (size_t j = 0; j < n; j++) {
         double d = A[j * n + j];
@@ -70,18 +64,8 @@ EOM_ALWAYS_INLINE int cholesky_factor_n(double *A, size_t n)
     return 0;
 }
 
-static int cholesky_factor(double *A, size_t n)
-{
-#define CALL(N) return cholesky_factor_n(A, N)
-    switch (n) {
-        EOM_FIXED_N_CASES(CALL);
-    default: return cholesky_factor_n(A, n);
-    }
-#undef CALL
-}
-
 /* Solve L L^T x = b in place with the factor from cholesky_factor. */
-EOM_ALWAYS_INLINE void cholesky_solve_n(const double *L, double *b, size_t n)
+static void cholesky_solve(const double *L, double *b, size_t n)
 {
     for (size_t i = 0; i < n; i++) {
         double v = b[i];
@@ -93,16 +77,6 @@ EOM_ALWAYS_INLINE void cholesky_solve_n(const double *L, double *b, size_t n)
         for (size_t k = i + 1; k < n; k++) v -= L[k * n + i] * b[k];
         b[i] = v / L[i * n + i];
     }
-}
-
-static void cholesky_solve(const double *L, double *b, size_t n)
-{
-#define CALL(N) cholesky_solve_n(L, b, N); return
-    switch (n) {
-        EOM_FIXED_N_CASES(CALL);
-    default: cholesky_solve_n(L, b, n);
-    }
-#undef CALL
 }
 
 /* ---- the mass matrix -------------------------------------------------------------------- */
