@@ -18,6 +18,7 @@
 
 #include "api/api.h"
 #include "engine/internal.h"
+#include "wind/wind.h"
 #include "testutil.h"
 
 #define L_BEAM 100.0
@@ -755,7 +756,8 @@ static void test_mass_solve_structured(void **st)
     const size_t na = 2 + m.n_modes + m.n_slosh;
     assert_true(m.n_modes >= 2 && m.n_slosh >= 2);
     static const double times[] = {0, 17.5, 50, 83.25, 120, 150};
-    uint64_t seed = 12345;
+    wind_rng rng; /* the project's generator (wind/wind.h), fixed seed */
+    wind_rng_seed(&rng, 12345);
     size_t checked = 0;
     for (size_t it = 0; it < sizeof times / sizeof *times; it++) {
         for (int drained = 0; drained < 2; drained++) {
@@ -771,8 +773,7 @@ static void test_mass_solve_structured(void **st)
             for (int rep = 0; rep < 4; rep++) {
                 double b[ENG_MAX_ACC], x[ENG_MAX_ACC], xl[ENG_MAX_ACC];
                 for (size_t i = 0; i < na; i++) {
-                    seed = seed * 6364136223846793005ULL + 1442695040888963407ULL;
-                    double u = (double)(seed >> 11) / 9007199254740992.0 - 0.5;
+                    double u = wind_rng_uniform(&rng) - 0.5;
                     b[i] = u * (i < 2 ? M * 30 : 1e4); /* forces of the flight's orders */
                 }
                 if (drained) b[2 + m.n_modes + 1] = 0; /* a drained tank has no force */
